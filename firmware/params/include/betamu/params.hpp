@@ -1,0 +1,212 @@
+// betamu parameter struct: the vehicle and its observer tuning.
+//
+// One struct serves the host and the ECU. On the host it is filled by the
+// TOML loader (tools/config); on the ECU a build-time step turns the chosen
+// vehicle file into constant data (betamu/build_params.hpp), so the ECU never
+// parses text. The schema below (key, unit, range, default) is the single
+// list both use; ../shared/spec/vehicle-config.md is the contract and
+// docs/configuration.md documents every observer.* key.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace betamu {
+
+/// Which tire model the observer linearises.
+enum class ObserverModel : std::uint8_t {
+  Nonlinear = 0,  ///< arctan tire model, extended cornering power c'_p = F_y/alpha (the paper)
+  Linear = 1,     ///< fixed nominal cornering stiffness (the baseline)
+};
+
+/// How the output-feedback gain K places the error poles.
+enum class GainStructure : std::uint8_t {
+  Paper = 0,      ///< Geng and Hori, section 2.2
+  Decoupled = 1,  ///< A - K C diagonal: beta error decoupled from yaw-rate error
+};
+
+struct VehicleBody {
+  float mass_kg;             ///< total mass m, kg
+  float yaw_inertia_kgm2;    ///< yaw moment of inertia I_z, kg m^2
+  float cg_to_front_axle_m;  ///< l_f, m
+  float cg_to_rear_axle_m;   ///< l_r, m
+  float track_front_m;       ///< front track width, m
+  float track_rear_m;        ///< rear track width, m
+  float cg_height_m;         ///< height of the centre of gravity, m
+  float steering_ratio;      ///< steering-wheel angle / road-wheel angle, 1
+};
+
+struct WheelParams {
+  float radius_m;                      ///< effective rolling radius r, m
+  float inertia_kgm2;                  ///< wheel plus rotor about the axle J_w, kg m^2
+  float motor_torque_constant_nm_per_a;  ///< wheel torque per motor current K_t, N m/A
+};
+
+struct TireParams {
+  float cornering_stiffness_front_n_per_rad;  ///< C of one front tire at static load, N/rad
+  float cornering_stiffness_rear_n_per_rad;   ///< C of one rear tire at static load, N/rad
+  float mu_default;                           ///< mu used until identified, 1
+  float longitudinal_stiffness;               ///< dF_x/d(slip) / F_z of one tire, 1
+};
+
+struct InputsConfig {
+  bool ground_speed;    ///< the vehicle sends GROUND_SPEED
+  bool wheel_speeds;    ///< the vehicle sends WHEEL_SPEED_FRONT/REAR
+  bool motor_currents;  ///< the vehicle sends MOTOR_CURRENT_FRONT/REAR
+};
+
+struct ObserverParams {
+  ObserverModel model;     ///< tire model of the observer
+  GainStructure gain;      ///< structure of K
+  std::uint32_t period_ms; ///< control period, ms
+  std::uint32_t substeps;  ///< integration sub-steps per period
+  float pole1_per_s;       ///< error pole lambda1, 1/s (negative)
+  float pole2_per_s;       ///< error pole lambda2, 1/s (negative)
+  float min_speed_mps;     ///< below this speed BetaValid = 0, m/s
+  float mu_hold_s;         ///< identified mu stays valid this long without new identification, s
+  float mu_return_rate_per_s;  ///< rate at which mu returns to mu_default after the hold, 1/s
+  float cp_floor_ratio;    ///< floor on c'_p as a fraction of the nominal C, 1
+  float neutral_steer_floor;  ///< floor on |Cf l_f - Cr l_r| / (Cf l_f + Cr l_r), 1
+  float force_filter_hz;   ///< cut-off of the driving-force observer's low-pass, Hz
+  bool mu_identification;  ///< longitudinal mu identification (motor current and slip) on
+  float mu_id_forgetting;  ///< forgetting factor of the recursive mu estimate per update, 1
+  float mu_id_min_rho;     ///< excitation gate: minimum utilised friction |F_x/F_z|, 1
+  float mu_id_min_slip;    ///< excitation gate: minimum |slip ratio|, 1
+  bool mu_lateral;         ///< lateral mu information (utilised-friction bound, a_y residual) on
+  float mu_bound_margin;   ///< mu is lifted to (utilised friction) * this margin, 1
+  bool offset_estimation;  ///< estimate and remove yaw-rate and accelerometer offsets
+};
+
+struct Params {
+  char name[32];  ///< vehicle.name, NUL-terminated, truncated to 31 characters
+  VehicleBody vehicle;
+  WheelParams wheel;
+  TireParams tire;
+  InputsConfig inputs;
+  ObserverParams observer;
+};
+
+// ---------------------------------------------------------------------------
+// Schema. One row per key of the vehicle file.
+//
+// BETAMU_FLOAT_PARAMS(X): X(section, key, member, required, default, min,
+//                           min_exclusive, max, max_exclusive, unit, doc)
+// BETAMU_UINT_PARAMS(X):  X(section, key, member, required, default, min, max, unit, doc)
+// BETAMU_BOOL_PARAMS(X):  X(section, key, member, required, default, doc)
+// BETAMU_ENUM_PARAMS(X):  X(section, key, member, default, names, doc) with
+//                         names a const char* const[] in enum order.
+// Required keys carry the default vehicle's value as their default (used only
+// by default_params(), never to fill a missing key).
+// ---------------------------------------------------------------------------
+#define BETAMU_FLOAT_PARAMS(X)                                                                     \
+  X(vehicle, mass, vehicle.mass_kg, true, 1400.0f, 0.0f, true, 100000.0f, false, "kg",             \
+    "total mass")                                                                                  \
+  X(vehicle, yaw_inertia, vehicle.yaw_inertia_kgm2, true, 1900.0f, 0.0f, true, 1.0e6f, false,      \
+    "kg m^2", "yaw moment of inertia")                                                             \
+  X(vehicle, cg_to_front_axle, vehicle.cg_to_front_axle_m, true, 1.05f, 0.0f, true, 5.0f, true,    \
+    "m", "l_f")                                                                                    \
+  X(vehicle, cg_to_rear_axle, vehicle.cg_to_rear_axle_m, true, 1.25f, 0.0f, true, 5.0f, true, "m", \
+    "l_r")                                                                                         \
+  X(vehicle, track_front, vehicle.track_front_m, true, 1.40f, 0.0f, true, 10.0f, false, "m",       \
+    "front track width")                                                                           \
+  X(vehicle, track_rear, vehicle.track_rear_m, true, 1.38f, 0.0f, true, 10.0f, false, "m",         \
+    "rear track width")                                                                            \
+  X(vehicle, cg_height, vehicle.cg_height_m, true, 0.55f, 0.0f, true, 10.0f, false, "m",           \
+    "height of the centre of gravity")                                                             \
+  X(vehicle, steering_ratio, vehicle.steering_ratio, true, 15.0f, 1.0f, false, 40.0f, false, "1",  \
+    "steering-wheel angle / road-wheel angle")                                                     \
+  X(wheel, radius, wheel.radius_m, true, 0.28f, 0.0f, true, 5.0f, false, "m",                      \
+    "effective rolling radius")                                                                    \
+  X(wheel, inertia, wheel.inertia_kgm2, true, 1.0f, 0.0f, true, 1000.0f, false, "kg m^2",          \
+    "wheel plus motor rotor about the axle")                                                       \
+  X(wheel, motor_torque_constant, wheel.motor_torque_constant_nm_per_a, true, 2.0f, 0.0f, true,    \
+    1000.0f, false, "N m/A", "wheel torque per unit motor current, gear included")                 \
+  X(tire, cornering_stiffness_front, tire.cornering_stiffness_front_n_per_rad, true, 35000.0f,     \
+    0.0f, true, 1.0e7f, false, "N/rad", "C of one front tire at its static load")                  \
+  X(tire, cornering_stiffness_rear, tire.cornering_stiffness_rear_n_per_rad, true, 42000.0f, 0.0f, \
+    true, 1.0e7f, false, "N/rad", "C of one rear tire at its static load")                         \
+  X(tire, mu_default, tire.mu_default, true, 0.9f, 0.05f, false, 2.0f, false, "1",                 \
+    "friction coefficient used until mu is identified")                                            \
+  X(tire, longitudinal_stiffness, tire.longitudinal_stiffness, false, 20.0f, 0.0f, true, 1000.0f,  \
+    false, "1", "dF_x/d(slip ratio) divided by F_z, one tire")                                     \
+  X(observer, pole1, observer.pole1_per_s, false, -10.0f, -1000.0f, false, 0.0f, true, "1/s",      \
+    "error pole lambda1 (negative)")                                                               \
+  X(observer, pole2, observer.pole2_per_s, false, -12.0f, -1000.0f, false, 0.0f, true, "1/s",      \
+    "error pole lambda2 (negative)")                                                               \
+  X(observer, min_speed, observer.min_speed_mps, false, 3.0f, 0.0f, true, 5.0f, false, "m/s",      \
+    "below this speed BetaValid = 0")                                                              \
+  X(observer, mu_hold_s, observer.mu_hold_s, false, 30.0f, 0.0f, false, 3600.0f, false, "s",       \
+    "how long an identified mu stays valid without new identification")                            \
+  X(observer, mu_return_rate, observer.mu_return_rate_per_s, false, 0.05f, 0.0f, true, 10.0f,      \
+    false, "1/s", "rate at which mu returns to mu_default once the hold has expired")              \
+  X(observer, cp_floor_ratio, observer.cp_floor_ratio, false, 0.05f, 0.0f, true, 1.0f, false, "1", \
+    "floor on c'_p as a fraction of the nominal cornering stiffness")                              \
+  X(observer, neutral_steer_floor, observer.neutral_steer_floor, false, 0.02f, 0.0f, true, 1.0f,   \
+    false, "1", "floor on |Cf l_f - Cr l_r| / (Cf l_f + Cr l_r) in the gain")                      \
+  X(observer, force_filter_hz, observer.force_filter_hz, false, 10.0f, 0.1f, false, 200.0f, false, \
+    "Hz", "cut-off of the driving-force observer's low-pass filter")                               \
+  X(observer, mu_id_forgetting, observer.mu_id_forgetting, false, 0.995f, 0.5f, false, 1.0f,       \
+    false, "1", "forgetting factor of the recursive mu estimate, per update")                      \
+  X(observer, mu_id_min_rho, observer.mu_id_min_rho, false, 0.1f, 0.0f, false, 2.0f, false, "1",   \
+    "excitation gate: minimum utilised friction |F_x/F_z|")                                        \
+  X(observer, mu_id_min_slip, observer.mu_id_min_slip, false, 0.01f, 0.0f, false, 1.0f, false,     \
+    "1", "excitation gate: minimum |slip ratio|")                                                  \
+  X(observer, mu_bound_margin, observer.mu_bound_margin, false, 1.05f, 1.0f, false, 2.0f, false,   \
+    "1", "mu is lifted to at least the utilised friction times this margin")
+
+#define BETAMU_UINT_PARAMS(X)                                                                  \
+  X(observer, period_ms, observer.period_ms, false, 10u, 1u, 100u, "ms", "control period")     \
+  X(observer, substeps, observer.substeps, false, 4u, 1u, 64u, "1",                           \
+    "integration sub-steps per control period")
+
+#define BETAMU_BOOL_PARAMS(X)                                                               \
+  X(inputs, ground_speed, inputs.ground_speed, false, false, "the vehicle sends GROUND_SPEED") \
+  X(inputs, wheel_speeds, inputs.wheel_speeds, false, true,                                  \
+    "the vehicle sends WHEEL_SPEED_FRONT/REAR")                                              \
+  X(inputs, motor_currents, inputs.motor_currents, false, true,                              \
+    "the vehicle sends MOTOR_CURRENT_FRONT/REAR")                                            \
+  X(observer, mu_identification, observer.mu_identification, false, true,                   \
+    "longitudinal mu identification from motor current and slip")                            \
+  X(observer, mu_lateral, observer.mu_lateral, false, true,                                  \
+    "lateral mu information: utilised-friction bound and a_y-residual adaptation")           \
+  X(observer, offset_estimation, observer.offset_estimation, false, true,                    \
+    "estimate and remove yaw-rate and accelerometer offsets")
+
+inline constexpr const char* kObserverModelNames[] = {"nonlinear", "linear"};
+inline constexpr const char* kGainStructureNames[] = {"paper", "decoupled"};
+
+#define BETAMU_ENUM_PARAMS(X)                                                              \
+  X(observer, model, observer.model, ::betamu::ObserverModel::Nonlinear,                   \
+    ::betamu::kObserverModelNames, "tire model of the observer: nonlinear or linear")      \
+  X(observer, gain, observer.gain, ::betamu::GainStructure::Paper,                         \
+    ::betamu::kGainStructureNames, "structure of the gain K: paper or decoupled")
+
+/// The default vehicle (config/vehicles/compact-4wm-ev.toml) with every
+/// optional key at its documented default.
+constexpr Params default_params() {
+  Params p{};
+  const char kName[] = "compact-4wm-ev";
+  for (std::size_t i = 0; i < sizeof(kName); ++i) {
+    p.name[i] = kName[i];
+  }
+#define BETAMU_DEFAULT_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) p.m = def;
+#define BETAMU_DEFAULT_U(s, k, m, req, def, lo, hi, unit, doc) p.m = def;
+#define BETAMU_DEFAULT_B(s, k, m, req, def, doc) p.m = def;
+#define BETAMU_DEFAULT_E(s, k, m, def, names, doc) p.m = def;
+  BETAMU_FLOAT_PARAMS(BETAMU_DEFAULT_F)
+  BETAMU_UINT_PARAMS(BETAMU_DEFAULT_U)
+  BETAMU_BOOL_PARAMS(BETAMU_DEFAULT_B)
+  BETAMU_ENUM_PARAMS(BETAMU_DEFAULT_E)
+#undef BETAMU_DEFAULT_F
+#undef BETAMU_DEFAULT_U
+#undef BETAMU_DEFAULT_B
+#undef BETAMU_DEFAULT_E
+  return p;
+}
+
+/// Control period in integer microseconds.
+constexpr std::uint64_t period_us(const Params& p) {
+  return static_cast<std::uint64_t>(p.observer.period_ms) * 1000u;
+}
+
+}  // namespace betamu

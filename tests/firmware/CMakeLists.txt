@@ -1,0 +1,1 @@
+betamu_add_subdirectories()

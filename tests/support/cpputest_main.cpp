@@ -1,0 +1,4 @@
+// Shared CppUTest main for every betamu test executable.
+#include <CppUTest/CommandLineTestRunner.h>
+
+int main(int argc, char** argv) { return CommandLineTestRunner::RunAllTests(argc, argv); }
