@@ -58,14 +58,27 @@ struct EstimatorOutputs {
   bool speed_from_ground = false;     ///< speed came from GROUND_SPEED
 };
 
-}  // namespace betamu::core
+/// PLACEHOLDER until the estimation core lands (issue 3): publishes mu_default,
+/// zero beta and never BetaValid. The public interface below is the contract
+/// the control task relies on.
+class Estimator {
+ public:
+  /// (Re)initialises from parameters; no heap use after this.
+  void init(const Params& p) {
+    params_ = p;
+    reset();
+  }
+  /// Re-initialises the states, keeps the parameters.
+  void reset() {}
+  /// One control period.
+  void step(const EstimatorInputs& in, EstimatorOutputs& out) {
+    (void)in;
+    out = EstimatorOutputs{};
+    out.mu = params_.tire.mu_default;
+  }
 
-// The Estimator class (defined in this header by the estimation core) has at
-// least this public interface, which the control task relies on:
-//
-//   class Estimator {
-//    public:
-//     void init(const Params& p);   // (re)initialise from parameters; no heap after this
-//     void reset();                 // re-initialise the states, keep the parameters
-//     void step(const EstimatorInputs& in, EstimatorOutputs& out);  // one control period
-//   };
+ private:
+  Params params_ = default_params();
+};
+
+}  // namespace betamu::core
