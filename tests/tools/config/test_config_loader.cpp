@@ -1,0 +1,225 @@
+// Tests of tools/config: the vehicle-file loader on the shipped file and on one
+// broken file per rule of ../shared/spec/vehicle-config.md, and the ECU
+// build's generated constant data against the loader.
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "betamu/build_params.hpp"
+#include "betamu/config/loader.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+namespace {
+
+std::string shipped_path() {
+  return std::string(BETAMU_SOURCE_DIR) + "/config/vehicles/compact-4wm-ev.toml";
+}
+
+std::string shipped_text() {
+  std::ifstream in(shipped_path());
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// The shipped file with the first line starting with `prefix` replaced by
+/// `replacement` (empty: the line is removed). Fails the test when absent.
+std::string edit(const std::string& prefix, const std::string& replacement) {
+  std::istringstream in(shipped_text());
+  std::string line, out;
+  bool found = false;
+  while (std::getline(in, line)) {
+    if (!found && line.rfind(prefix, 0) == 0) {
+      found = true;
+      if (!replacement.empty()) out += replacement + "\n";
+      continue;
+    }
+    out += line + "\n";
+  }
+  CHECK_TEXT(found, prefix.c_str());
+  return out;
+}
+
+/// Loads text and expects failure with a message "bad.toml: <key>: ..." that
+/// contains `reason`.
+void expect_refused(const std::string& text, const std::string& key, const std::string& reason) {
+  betamu::Params p = betamu::default_params();
+  p.vehicle.mass_kg = 1.0f;  // sentinel: must stay untouched
+  std::string error;
+  CHECK_FALSE(betamu::config::load_vehicle_string(text, "bad.toml", p, error));
+  const std::string head = "bad.toml: " + key + ": ";
+  CHECK_TEXT(error.rfind(head, 0) == 0, error.c_str());
+  CHECK_TEXT(error.find(reason) != std::string::npos, error.c_str());
+  DOUBLES_EQUAL(1.0, p.vehicle.mass_kg, 0.0);
+}
+
+bool same_params(const betamu::Params& a, const betamu::Params& b) {
+  if (std::strcmp(a.name, b.name) != 0) return false;
+#define CMP_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) if (a.m != b.m) return false;
+#define CMP_U(s, k, m, req, def, lo, hi, unit, doc) if (a.m != b.m) return false;
+#define CMP_B(s, k, m, req, def, doc) if (a.m != b.m) return false;
+#define CMP_E(s, k, m, def, names, doc) if (a.m != b.m) return false;
+  BETAMU_FLOAT_PARAMS(CMP_F)
+  BETAMU_UINT_PARAMS(CMP_U)
+  BETAMU_BOOL_PARAMS(CMP_B)
+  BETAMU_ENUM_PARAMS(CMP_E)
+#undef CMP_F
+#undef CMP_U
+#undef CMP_B
+#undef CMP_E
+  return true;
+}
+
+}  // namespace
+
+TEST_GROUP(config_loader){};
+
+TEST(config_loader, shipped_file_is_the_default_vehicle) {
+  betamu::Params p{};
+  std::string error;
+  CHECK_TEXT(betamu::config::load_vehicle_file(shipped_path(), p, error), error.c_str());
+  CHECK_TRUE(same_params(betamu::default_params(), p));
+  STRCMP_EQUAL(shipped_path().c_str(), betamu::config::default_vehicle_path());
+}
+
+TEST(config_loader, generated_constant_data_equals_the_loaded_file) {
+  // build_params.hpp was generated at build time from the same file.
+  betamu::Params p{};
+  std::string error;
+  CHECK_TEXT(betamu::config::load_vehicle_file(shipped_path(), p, error), error.c_str());
+  CHECK_TRUE(same_params(betamu::kBuildParams, p));
+  UNSIGNED_LONGS_EQUAL(betamu::config::params_hash(p), betamu::kBuildParamsHash);
+}
+
+TEST(config_loader, hash_changes_with_any_value) {
+  betamu::Params a = betamu::default_params();
+  betamu::Params b = a;
+  b.observer.pole1_per_s = -10.5f;
+  CHECK(betamu::config::params_hash(a) != betamu::config::params_hash(b));
+}
+
+TEST(config_loader, integers_accepted_for_floats_and_optional_keys_read) {
+  betamu::Params p{};
+  std::string error;
+  std::string text = edit("mass =", "mass = 1500");
+  text += "pole1 = -7.5\nmodel = \"linear\"\ngain = \"decoupled\"\nperiod_ms = 5\n";
+  CHECK_TEXT(betamu::config::load_vehicle_string(text, "ok.toml", p, error), error.c_str());
+  DOUBLES_EQUAL(1500.0, p.vehicle.mass_kg, 0.0);
+  DOUBLES_EQUAL(-7.5, p.observer.pole1_per_s, 0.0);
+  CHECK(p.observer.model == betamu::ObserverModel::Linear);
+  CHECK(p.observer.gain == betamu::GainStructure::Decoupled);
+  UNSIGNED_LONGS_EQUAL(5000u, betamu::period_us(p));
+}
+
+TEST(config_loader, optional_keys_take_their_defaults) {
+  // Only the required keys.
+  const std::string text =
+      "[vehicle]\nname = \"min\"\nmass = 1400.0\nyaw_inertia = 1900.0\ncg_to_front_axle = 1.05\n"
+      "cg_to_rear_axle = 1.25\ntrack_front = 1.40\ntrack_rear = 1.38\ncg_height = 0.55\n"
+      "steering_ratio = 15.0\n[wheel]\nradius = 0.28\ninertia = 1.0\nmotor_torque_constant = 2.0\n"
+      "[tire]\ncornering_stiffness_front = 35000.0\ncornering_stiffness_rear = 42000.0\n"
+      "mu_default = 0.9\n";
+  betamu::Params p{};
+  std::string error;
+  CHECK_TEXT(betamu::config::load_vehicle_string(text, "min.toml", p, error), error.c_str());
+  STRCMP_EQUAL("min", p.name);
+  DOUBLES_EQUAL(20.0, p.tire.longitudinal_stiffness, 0.0);
+  CHECK_FALSE(p.inputs.ground_speed);
+  CHECK_TRUE(p.inputs.wheel_speeds);
+  DOUBLES_EQUAL(3.0, p.observer.min_speed_mps, 0.0);
+  DOUBLES_EQUAL(30.0, p.observer.mu_hold_s, 0.0);
+}
+
+TEST(config_loader, unknown_key_refused) {
+  expect_refused(edit("mass =", "mass = 1400.0\nmasss = 1.0"), "vehicle.masss", "unknown key");
+}
+
+TEST(config_loader, unknown_section_refused) {
+  expect_refused(shipped_text() + "[engine]\npower = 1.0\n", "engine", "unknown section");
+}
+
+TEST(config_loader, missing_required_key_refused) {
+  expect_refused(edit("yaw_inertia =", ""), "vehicle.yaw_inertia", "missing required key");
+  expect_refused(edit("name =", ""), "vehicle.name", "missing required key");
+  expect_refused(edit("mu_default =", ""), "tire.mu_default", "missing required key");
+}
+
+TEST(config_loader, wrong_type_refused) {
+  expect_refused(edit("mass =", "mass = \"heavy\""), "vehicle.mass", "expected a number");
+  expect_refused(edit("name =", "name = 7"), "vehicle.name", "expected a string");
+  expect_refused(edit("ground_speed =", "ground_speed = 1"), "inputs.ground_speed",
+                 "expected a boolean");
+  expect_refused(shipped_text() + "period_ms = 10.0\n", "observer.period_ms",
+                 "expected an integer");
+  expect_refused(shipped_text() + "model = \"quadratic\"\n", "observer.model", "unknown value");
+  // A section given as a value.
+  std::string no_observer = shipped_text();
+  no_observer = no_observer.substr(0, no_observer.find("[observer]"));
+  expect_refused("observer = 3\n" + no_observer, "observer", "expected a table");
+}
+
+TEST(config_loader, nan_and_infinity_refused) {
+  expect_refused(edit("mass =", "mass = nan"), "vehicle.mass", "NaN");
+  expect_refused(edit("cg_height =", "cg_height = inf"), "vehicle.cg_height", "finite");
+}
+
+TEST(config_loader, out_of_physical_range_refused) {
+  expect_refused(edit("mass =", "mass = 0.0"), "vehicle.mass", "out of range");
+  expect_refused(edit("mass =", "mass = -1400.0"), "vehicle.mass", "out of range");
+  expect_refused(edit("yaw_inertia =", "yaw_inertia = -1.0"), "vehicle.yaw_inertia",
+                 "out of range");
+  expect_refused(edit("cg_to_front_axle =", "cg_to_front_axle = 5.0"),
+                 "vehicle.cg_to_front_axle", "out of range");
+  expect_refused(edit("steering_ratio =", "steering_ratio = 0.5"), "vehicle.steering_ratio",
+                 "out of range");
+  expect_refused(edit("steering_ratio =", "steering_ratio = 40.5"), "vehicle.steering_ratio",
+                 "out of range");
+  expect_refused(edit("mu_default =", "mu_default = 2.5"), "tire.mu_default", "out of range");
+  expect_refused(edit("mu_default =", "mu_default = 0.04"), "tire.mu_default", "out of range");
+  expect_refused(edit("motor_torque_constant =", "motor_torque_constant = 0"),
+                 "wheel.motor_torque_constant", "out of range");
+  expect_refused(edit("min_speed =", "min_speed = 5.5"), "observer.min_speed", "out of range");
+  expect_refused(shipped_text() + "pole1 = 3.0\n", "observer.pole1", "out of range");
+}
+
+TEST(config_loader, range_limits_are_inclusive) {
+  betamu::Params p{};
+  std::string error;
+  CHECK_TEXT(betamu::config::load_vehicle_string(edit("mu_default =", "mu_default = 2.0"), "a",
+                                                 p, error),
+             error.c_str());
+  CHECK_TEXT(betamu::config::load_vehicle_string(edit("steering_ratio =", "steering_ratio = 1"),
+                                                 "b", p, error),
+             error.c_str());
+  CHECK_TEXT(betamu::config::load_vehicle_string(edit("min_speed =", "min_speed = 5.0"), "c", p,
+                                                 error),
+             error.c_str());
+}
+
+TEST(config_loader, vehicle_without_ground_speed_needs_wheel_speeds) {
+  expect_refused(edit("wheel_speeds =", "wheel_speeds = false"), "inputs.wheel_speeds",
+                 "must have wheel speeds");
+  betamu::Params p{};
+  std::string error;
+  std::string text = edit("wheel_speeds =", "wheel_speeds = false");
+  text = text.replace(text.find("ground_speed = false"), 20, "ground_speed = true");
+  CHECK_TEXT(betamu::config::load_vehicle_string(text, "gs.toml", p, error), error.c_str());
+}
+
+TEST(config_loader, syntax_error_names_file_and_line) {
+  betamu::Params p{};
+  std::string error;
+  CHECK_FALSE(betamu::config::load_vehicle_string("[vehicle]\nname = \"x\"\nmass = = 3\n",
+                                                  "syn.toml", p, error));
+  CHECK_TEXT(error.rfind("syn.toml:3: ", 0) == 0, error.c_str());
+}
+
+TEST(config_loader, missing_file_names_the_file) {
+  betamu::Params p{};
+  std::string error;
+  CHECK_FALSE(betamu::config::load_vehicle_file("/nonexistent/v.toml", p, error));
+  CHECK_TEXT(error.rfind("/nonexistent/v.toml: cannot open file", 0) == 0, error.c_str());
+}

@@ -1,0 +1,25 @@
+# Host configuration loader (toml++) and the ECU build's generator.
+add_library(betamu_config STATIC src/loader.cpp)
+target_include_directories(betamu_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(betamu_config PUBLIC betamu_params PRIVATE tomlplusplus::tomlplusplus betamu_host_flags)
+target_compile_definitions(betamu_config PRIVATE
+  BETAMU_DEFAULT_VEHICLE="${PROJECT_SOURCE_DIR}/config/vehicles/compact-4wm-ev.toml")
+
+add_executable(betamu-config-gen src/config_gen.cpp)
+target_link_libraries(betamu-config-gen PRIVATE betamu_config betamu_host_flags)
+
+# The chosen vehicle file as constant data, for code that is built into this
+# host build (tests compare it with the loader). The ECU build runs the host
+# build's betamu-config-gen the same way.
+set(_gen_dir ${PROJECT_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${_gen_dir}/betamu/build_params.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen_dir}/betamu
+  COMMAND betamu-config-gen ${BETAMU_VEHICLE_FILE} ${_gen_dir}/betamu/build_params.hpp
+  DEPENDS betamu-config-gen ${BETAMU_VEHICLE_FILE}
+  COMMENT "Generating build_params.hpp from ${BETAMU_VEHICLE_FILE}")
+add_custom_target(betamu_build_params_gen DEPENDS ${_gen_dir}/betamu/build_params.hpp)
+add_library(betamu_build_params INTERFACE)
+target_include_directories(betamu_build_params INTERFACE ${_gen_dir})
+target_link_libraries(betamu_build_params INTERFACE betamu_params)
+add_dependencies(betamu_build_params betamu_build_params_gen)

@@ -1,0 +1,38 @@
+// Host loader of vehicle files (../shared/spec/vehicle-config.md).
+//
+// Every rule of the specification is enforced: an unknown section or key, a
+// missing required key, a value of the wrong type, NaN or infinity, and a value
+// outside its physical range (firmware/params/include/betamu/params.hpp holds
+// the schema) are refused with a message naming the file, the key and the
+// reason. Nothing is returned on a half-valid file. Programs exit with status
+// 2 on such an error (see exit_status_config_error).
+#pragma once
+
+#include <string>
+
+#include "betamu/params.hpp"
+
+namespace betamu::config {
+
+/// Exit status of every betamu program for a bad configuration or input file.
+inline constexpr int kExitBadInput = 2;
+
+/// Path of the shipped default vehicle file (config/vehicles/compact-4wm-ev.toml
+/// in the source tree this build came from).
+const char* default_vehicle_path();
+
+/// Loads the vehicle file at path into out. Returns true on success. On
+/// failure returns false, leaves out untouched and sets error to
+/// "FILE: KEY: reason" (or "FILE:LINE: reason" for a TOML syntax error, or
+/// "FILE: reason" when the file cannot be read).
+bool load_vehicle_file(const std::string& path, Params& out, std::string& error);
+
+/// The same for a document held in memory; file names it in messages.
+bool load_vehicle_string(const std::string& text, const std::string& file, Params& out,
+                         std::string& error);
+
+/// A 32-bit FNV-1a hash of every parameter (the BETAMU_INFO frame carries its
+/// low 24 bits).
+std::uint32_t params_hash(const Params& p);
+
+}  // namespace betamu::config
