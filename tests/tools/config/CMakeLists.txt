@@ -6,3 +6,9 @@ add_test(NAME config_gen_rejects_bad_file
 $<TARGET_FILE:betamu-config-gen> bad.toml out.hpp 2> err.txt; rc=$?; cat err.txt; \
 test $rc -eq 2 && grep -q 'bad.toml: vehicle.name: expected a string' err.txt && test ! -e out.hpp"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+# docs/configuration.md's key table is the schema's (regenerate with
+# betamu-config-gen --markdown when a key changes).
+add_test(NAME config_doc_matches_schema
+  COMMAND sh -c "sed -n '/<!-- keys:begin -->/,/<!-- keys:end -->/p' docs/configuration.md | sed '1d;$d' > ${CMAKE_CURRENT_BINARY_DIR}/doc_keys.md && \
+$<TARGET_FILE:betamu-config-gen> --markdown | diff -u ${CMAKE_CURRENT_BINARY_DIR}/doc_keys.md - && echo same"
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

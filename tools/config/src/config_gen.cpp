@@ -28,9 +28,42 @@ std::string decf(float v) {
 
 }  // namespace
 
+/// The key table of docs/configuration.md, from the schema itself.
+void print_markdown() {
+  std::cout << "| key | type | required | default | range | unit | meaning |\n"
+            << "|---|---|---|---|---|---|---|\n"
+            << "| vehicle.name | string | yes | | 1 to 31 characters | | short identifier |\n";
+#define MD_F(s, key, m, req, def, lo, lox, hi, hix, unit, doc)                                  \
+  std::cout << "| " #s "." #key " | float | " << (req ? "yes" : "no") << " | "                 \
+            << (req ? std::string() : decf(def)) << " | " << (lox ? "(" : "[") << decf(lo) << ", " \
+            << decf(hi) << (hix ? ")" : "]") << " | " unit " | " doc " |\n";
+#define MD_U(s, key, m, req, def, lo, hi, unit, doc)                                        \
+  std::cout << "| " #s "." #key " | integer | " << (req ? "yes" : "no") << " | " << def       \
+            << " | [" << lo << ", " << hi << "] | " unit " | " doc " |\n";
+#define MD_B(s, key, m, req, def, doc)                                                      \
+  std::cout << "| " #s "." #key " | bool | " << (req ? "yes" : "no") << " | "                \
+            << (def ? "true" : "false") << " | | | " doc " |\n";
+#define MD_E(s, key, m, def, names, doc)                                                    \
+  {                                                                                         \
+    std::string all;                                                                        \
+    for (const char* n : names) all += (all.empty() ? "" : ", ") + std::string("\"") + n + "\""; \
+    std::cout << "| " #s "." #key " | string | no | \"" << names[static_cast<unsigned>(def)]  \
+              << "\" | " << all << " | | " doc " |\n";                                      \
+  }
+  BETAMU_FLOAT_PARAMS(MD_F)
+  BETAMU_UINT_PARAMS(MD_U)
+  BETAMU_BOOL_PARAMS(MD_B)
+  BETAMU_ENUM_PARAMS(MD_E)
+}
+
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--markdown") {
+    print_markdown();
+    return 0;
+  }
   if (argc != 3) {
-    std::cerr << "usage: betamu-config-gen VEHICLE.toml OUT.hpp\n";
+    std::cerr << "usage: betamu-config-gen VEHICLE.toml OUT.hpp\n"
+                 "       betamu-config-gen --markdown   (the key table of docs/configuration.md)\n";
     return betamu::config::kExitBadInput;
   }
   betamu::Params p{};
