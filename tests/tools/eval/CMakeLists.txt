@@ -1,0 +1,1 @@
+betamu_add_cpputest(test_eval_metrics SOURCES test_eval_metrics.cpp LIBS betamu_eval)

@@ -1,0 +1,115 @@
+// Tests of tools/eval: the metrics against hand-computed answers.
+#include <cmath>
+#include <string>
+
+#include "betamu/eval/metrics.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using betamu::eval::Metrics;
+using betamu::eval::Table;
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+Table make(const std::string& csv) {
+  Table t;
+  std::string error;
+  CHECK_TEXT(betamu::eval::parse_csv(csv, "mem.csv", t, error), error.c_str());
+  return t;
+}
+
+/// Truth: 1 s at 1 kHz, beta = 0, mu = 1, a_y = 2 m/s^2 for t < 0.5 (linear
+/// region) then 6 m/s^2 (>= 0.4 g: nonlinear), vx = 20 m/s.
+Table truth() {
+  std::string csv = "t,beta,mu,lat_accel,vx\n";
+  for (int i = 0; i <= 1000; ++i) {
+    const double t = i * 0.001;
+    csv += std::to_string(t) + ",0,1," + (t < 0.5 ? "2" : "6") + ",20\n";
+  }
+  return make(csv);
+}
+}  // namespace
+
+TEST_GROUP(eval_metrics){};
+
+TEST(eval_metrics, csv_parser_reports_file_and_line) {
+  Table t;
+  std::string error;
+  CHECK_FALSE(betamu::eval::parse_csv("a,b\n1,2\n3\n", "x.csv", t, error));
+  STRCMP_EQUAL("x.csv:3: expected 2 cells, got 1", error.c_str());
+  CHECK_FALSE(betamu::eval::parse_csv("a,b\n1,zz\n", "x.csv", t, error));
+  STRCMP_EQUAL("x.csv:2: not a number: 'zz'", error.c_str());
+}
+
+TEST(eval_metrics, interpolation_is_linear_and_clamped) {
+  const Table t = make("t,v\n0,0\n1,10\n2,30\n");
+  DOUBLES_EQUAL(5.0, betamu::eval::interpolate(t, 0, 1, 0.5), 1e-12);
+  DOUBLES_EQUAL(20.0, betamu::eval::interpolate(t, 0, 1, 1.5), 1e-12);
+  DOUBLES_EQUAL(0.0, betamu::eval::interpolate(t, 0, 1, -1.0), 1e-12);
+  DOUBLES_EQUAL(30.0, betamu::eval::interpolate(t, 0, 1, 5.0), 1e-12);
+}
+
+TEST(eval_metrics, rms_and_max_split_by_region) {
+  // Ticks every 10 ms; error 1 deg in the linear half, alternating 2 and 4 deg
+  // in the nonlinear half: RMS there sqrt((4 + 16) / 2) = sqrt(10).
+  std::string csv = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation\n";
+  for (int k = 0; k < 100; ++k) {
+    const double t = k * 0.01;
+    const double e_deg = t < 0.5 ? 1.0 : (k % 2 == 0 ? 2.0 : 4.0);
+    csv += std::to_string(t) + "," + std::to_string(e_deg * kDeg) + ",1,1,0," +
+           (k < 10 ? "1" : "0") + "," + (t < 0.5 ? "0" : "1") + "\n";
+  }
+  Metrics m;
+  std::string error;
+  CHECK_TEXT(betamu::eval::evaluate(make(csv), truth(), {}, m, error), error.c_str());
+  UNSIGNED_LONGS_EQUAL(100, m.ticks);
+  UNSIGNED_LONGS_EQUAL(50, m.beta_linear.n);
+  UNSIGNED_LONGS_EQUAL(50, m.beta_nonlinear.n);
+  DOUBLES_EQUAL(1.0, m.beta_linear.rms_deg, 1e-4);
+  DOUBLES_EQUAL(std::sqrt(10.0), m.beta_nonlinear.rms_deg, 1e-4);
+  DOUBLES_EQUAL(4.0, m.beta_nonlinear.max_deg, 1e-4);
+  DOUBLES_EQUAL(std::sqrt((50 * 1.0 + 25 * 4.0 + 25 * 16.0) / 100.0), m.beta_all.rms_deg, 1e-4);
+  DOUBLES_EQUAL(1.0, m.coverage, 1e-12);
+  DOUBLES_EQUAL(0.1, m.share_degraded, 1e-12);
+  DOUBLES_EQUAL(0.5, m.share_tire_saturation, 1e-12);
+  DOUBLES_EQUAL(0.0, m.share_mu_identified, 1e-12);
+}
+
+TEST(eval_metrics, invalid_ticks_are_not_scored_but_lower_coverage) {
+  std::string csv = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation\n";
+  for (int k = 0; k < 100; ++k) {
+    // Invalid ticks carry a huge error that must not count.
+    const bool valid = k >= 25;
+    csv += std::to_string(k * 0.01) + "," + (valid ? "0" : "1") + ",1," + (valid ? "1" : "0") +
+           ",0,0,0\n";
+  }
+  Metrics m;
+  std::string error;
+  CHECK_TEXT(betamu::eval::evaluate(make(csv), truth(), {}, m, error), error.c_str());
+  UNSIGNED_LONGS_EQUAL(75, m.beta_all.n);
+  DOUBLES_EQUAL(0.0, m.beta_all.max_deg, 1e-12);
+  DOUBLES_EQUAL(0.75, m.coverage, 1e-12);
+}
+
+TEST(eval_metrics, mu_time_to_identify) {
+  // mu estimate 0.5 until 0.3 s, then 0.95: within 0.1 of the truth (1.0) from 0.3 s on.
+  std::string csv = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation\n";
+  for (int k = 0; k < 100; ++k) {
+    const double t = k * 0.01;
+    csv += std::to_string(t) + ",0," + (k < 30 ? "0.5" : "0.95") + ",1,1,0,0\n";
+  }
+  Metrics m;
+  std::string error;
+  CHECK_TEXT(betamu::eval::evaluate(make(csv), truth(), {}, m, error), error.c_str());
+  DOUBLES_EQUAL(0.29, m.time_to_identify_s, 1e-9);
+  DOUBLES_EQUAL(-0.05, m.mu_final_error, 1e-9);
+  DOUBLES_EQUAL(std::sqrt((30 * 0.25 + 70 * 0.0025) / 100.0), m.mu_rms, 1e-9);
+}
+
+TEST(eval_metrics, missing_column_is_an_error) {
+  Metrics m;
+  std::string error;
+  CHECK_FALSE(betamu::eval::evaluate(make("t,beta\n0,0\n"), truth(), {}, m, error));
+  STRCMP_EQUAL("replay CSV has no column 'mu'", error.c_str());
+}
