@@ -126,8 +126,12 @@ std::uint16_t encode_uint16(float physical, float scale);
 
 // Pack: fills id, len = 8, data including counter (low nibble of byte 6, taken
 // mod 16), status bits and CRC. Unpack: decodes the signals of a frame of the
-// right id; returns false (and leaves out untouched) when id or len is wrong.
+// right id; returns false (and leaves out untouched) when id or len is wrong
+// (and for extended, remote or FD frames, which are never frames of the matrix).
 // Unpack does not check CRC or counter: that is RxCheckTable's job.
+// pack_wheel_speed and pack_motor_current with an id that is not one of their
+// two identifiers produce a frame with len 0 (which every receiver rejects).
+// FaultCode values above 15 saturate to 15.
 void pack_imu(const ImuSignals& s, std::uint8_t counter, CanFrame& out);
 void pack_steering(const SteeringSignals& s, std::uint8_t counter, CanFrame& out);
 void pack_wheel_speed(std::uint32_t id, const WheelSpeedSignals& s, std::uint8_t counter,

@@ -1,0 +1,2 @@
+// Receive checks: see ../include/betamu/protocol/rx_check.hpp.
+#include "betamu/protocol/rx_check.hpp"

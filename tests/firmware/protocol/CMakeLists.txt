@@ -1,0 +1,1 @@
+betamu_add_cpputest(test_can_matrix SOURCES test_can_matrix.cpp LIBS betamu_protocol)
