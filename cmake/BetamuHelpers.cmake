@@ -5,7 +5,7 @@
 # their parent's CMakeLists.txt (targets may be referenced before they are
 # defined; CMake resolves names at generate time).
 function(betamu_add_subdirectories)
-  file(GLOB _children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+  file(GLOB _children LIST_DIRECTORIES true CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
        ${CMAKE_CURRENT_SOURCE_DIR}/*)
   list(SORT _children)
   foreach(_child IN LISTS _children)
