@@ -1,4 +1,4 @@
-// Tests of tools/eval: the metrics against hand-computed answers.
+// Tests of tools/accuracy: the metrics against hand-computed answers.
 #include <cmath>
 #include <string>
 
