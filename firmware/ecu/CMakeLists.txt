@@ -1,0 +1,106 @@
+# betamu ECU image (Cortex-M4F, QEMU mps2-an386) and its on-target tests.
+# Built only by the ecu preset (BETAMU_ECU=ON, cmake/toolchain-arm-none-eabi.cmake);
+# docs/ecu.md describes the memory map, how to run it and the measured numbers.
+if(NOT BETAMU_ECU)
+  return()
+endif()
+
+set(BETAMU_HOST_TOOLS_DIR "${CMAKE_SOURCE_DIR}/build/host/bin" CACHE PATH
+    "Directory of the host build's programs (betamu-config-gen)")
+set(BETAMU_ECU_STEPS 2000 CACHE STRING "Estimator steps of the on-target self-test and benchmark")
+set(BETAMU_ECU_FLASH_BUDGET 262144 CACHE STRING "Largest allowed text + data of the ECU image, bytes")
+set(BETAMU_ECU_RAM_BUDGET 65536 CACHE STRING "Largest allowed data + bss + reserved stack, bytes")
+
+# --- parameters compiled in at build time -----------------------------------
+set(_gen ${BETAMU_HOST_TOOLS_DIR}/betamu-config-gen)
+if(NOT EXISTS ${_gen})
+  message(FATAL_ERROR
+    "betamu-config-gen not found at ${_gen}.\n"
+    "The ECU build compiles ${BETAMU_VEHICLE_FILE} into constant data with the host build's "
+    "generator: build the host preset first (cmake --preset host && cmake --build --preset host; "
+    "tools/check does this), or set BETAMU_HOST_TOOLS_DIR to the directory that holds it.")
+endif()
+if(NOT EXISTS ${BETAMU_VEHICLE_FILE})
+  message(FATAL_ERROR "BETAMU_VEHICLE_FILE ${BETAMU_VEHICLE_FILE} does not exist")
+endif()
+set(_params_dir ${CMAKE_BINARY_DIR}/generated)
+set(_params_hpp ${_params_dir}/betamu/build_params.hpp)
+add_custom_command(
+  OUTPUT ${_params_hpp}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_params_dir}/betamu
+  COMMAND ${_gen} ${BETAMU_VEHICLE_FILE} ${_params_hpp}
+  DEPENDS ${_gen} ${BETAMU_VEHICLE_FILE}
+  COMMENT "betamu-config-gen: ${BETAMU_VEHICLE_FILE} -> build_params.hpp"
+  VERBATIM)
+add_custom_target(betamu_build_params_hpp DEPENDS ${_params_hpp})
+
+file(REAL_PATH ${BETAMU_VEHICLE_FILE} _vehicle)
+file(REAL_PATH ${PROJECT_SOURCE_DIR}/config/vehicles/compact-4wm-ev.toml _default_vehicle)
+if(_vehicle STREQUAL _default_vehicle)
+  set(_is_default_vehicle 1)
+else()
+  set(_is_default_vehicle 0)
+endif()
+
+# --- the image ----------------------------------------------------------------
+set(_ld ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+add_executable(betamu-ecu
+  startup.cpp semihosting.cpp cycle_counter.cpp ecu_test.cpp synthetic_drive.cpp main.cpp
+  ${_params_hpp})
+set_target_properties(betamu-ecu PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
+add_dependencies(betamu-ecu betamu_build_params_hpp)
+target_include_directories(betamu-ecu PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(betamu-ecu PRIVATE
+  BETAMU_ECU_STEPS=${BETAMU_ECU_STEPS}
+  BETAMU_ECU_DEFAULT_VEHICLE=${_is_default_vehicle})
+target_link_libraries(betamu-ecu PRIVATE betamu_firmware_flags betamu_core betamu_params
+  betamu_protocol)
+# Short __FILE__ strings in the image (check messages), independent of the checkout path.
+target_compile_options(betamu-ecu PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
+target_link_options(betamu-ecu PRIVATE -T${_ld} -Wl,-Map=$<TARGET_FILE:betamu-ecu>.map
+  -Wl,--print-memory-usage)
+
+# A deliberately double-precision program linked the same way: proves that the
+# double-helper check can fail (test ecu_no_double_helpers_detects).
+add_executable(betamu-ecu-double-canary startup.cpp semihosting.cpp double_canary.cpp)
+set_target_properties(betamu-ecu-double-canary PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
+target_include_directories(betamu-ecu-double-canary PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_options(betamu-ecu-double-canary PRIVATE -T${_ld})
+
+# --- on-target tests (ctest --preset ecu) -------------------------------------
+find_program(BETAMU_QEMU_ARM qemu-system-arm)
+if(NOT BETAMU_QEMU_ARM)
+  message(FATAL_ERROR "qemu-system-arm not found: apt-get install qemu-system-arm "
+                      "(tools/debian-packages-full.txt)")
+endif()
+find_program(BETAMU_ARM_SIZE arm-none-eabi-size)
+if(NOT BETAMU_ARM_SIZE OR NOT CMAKE_NM OR NOT CMAKE_OBJDUMP)
+  message(FATAL_ERROR "arm-none-eabi-size/nm/objdump not found: apt-get install binutils-arm-none-eabi")
+endif()
+# The top-level CMakeLists.txt enables testing for the host build only; ctest
+# reads the build root's CTestTestfile.cmake, so point it at this directory.
+if(NOT CMAKE_TESTING_ENABLED)
+  file(WRITE ${CMAKE_BINARY_DIR}/CTestTestfile.cmake
+       "# Written by firmware/ecu/CMakeLists.txt: the ECU build's tests.\nsubdirs(\"firmware/ecu\")\n")
+endif()
+enable_testing()
+
+add_test(NAME ecu_selftest_qemu
+  COMMAND ${BETAMU_QEMU_ARM} -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none
+          -semihosting -icount shift=0 -kernel $<TARGET_FILE:betamu-ecu>)
+set_tests_properties(ecu_selftest_qemu PROPERTIES
+  TIMEOUT 120 LABELS "ecu;slow"
+  FAIL_REGULAR_EXPRESSION "FAULT|Errors \\(|check failed")
+
+set(_check ${CMAKE_CURRENT_SOURCE_DIR}/check_image.sh)
+add_test(NAME ecu_no_double_helpers
+  COMMAND sh ${_check} doubles $<TARGET_FILE:betamu-ecu> ${CMAKE_NM} ${CMAKE_OBJDUMP})
+add_test(NAME ecu_image_size
+  COMMAND sh ${_check} size $<TARGET_FILE:betamu-ecu> ${BETAMU_ARM_SIZE}
+          ${BETAMU_ECU_FLASH_BUDGET} ${BETAMU_ECU_RAM_BUDGET} ${CMAKE_NM})
+add_test(NAME ecu_no_double_helpers_detects
+  COMMAND sh ${_check} doubles $<TARGET_FILE:betamu-ecu-double-canary> ${CMAKE_NM} ${CMAKE_OBJDUMP})
+set_tests_properties(ecu_no_double_helpers_detects PROPERTIES
+  PASS_REGULAR_EXPRESSION "__aeabi_dmul  called from:[^\n]*betamu_canary_double_math")
+set_tests_properties(ecu_no_double_helpers ecu_image_size ecu_no_double_helpers_detects
+  PROPERTIES LABELS ecu)

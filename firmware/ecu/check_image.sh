@@ -1,0 +1,60 @@
+#!/bin/sh
+# Checks of the linked ECU image (ctest tests of the ecu preset).
+#
+#   check_image.sh doubles ELF NM OBJDUMP
+#       fails when the image contains any double-precision helper routine
+#       (soft-float double arithmetic, comparison or conversion: __aeabi_d*,
+#       __aeabi_*2d, libgcc's __*df* names), listing each one and the
+#       functions that call it. The Cortex-M4F's FPU is single precision, so
+#       every double operation would be one of these calls.
+#   check_image.sh size ELF SIZE FLASH_BUDGET RAM_BUDGET NM
+#       prints text/data/bss (arm-none-eabi-size) and the reserved stack, and
+#       fails when text + data > FLASH_BUDGET or data + bss + stack > RAM_BUDGET.
+set -eu
+mode=$1; elf=$2
+[ -f "$elf" ] || { echo "check_image: no image $elf" >&2; exit 1; }
+
+case "$mode" in
+doubles)
+  nm=$3; objdump=$4
+  pattern='^(__aeabi_d[a-z0-9]+|__aeabi_[a-z0-9]*2d|__[a-z]*df[0-9]|__(float|fix)[a-z]*df[a-z]*|__extendsfdf2|__truncdfsf2)$'
+  found=$("$nm" "$elf" | awk '{ print $NF }' | grep -E "$pattern" | sort -u || true)
+  total=$("$nm" "$elf" | wc -l)
+  if [ -z "$found" ]; then
+    echo "ecu_no_double_helpers: OK, none of the $total symbols of $(basename "$elf") is a double-precision helper"
+    exit 0
+  fi
+  echo "ecu_no_double_helpers: FAILED, the image links double-precision helper routines:"
+  # For each helper, the functions whose code branches to it.
+  "$objdump" -d -C "$elf" | awk -v list="$found" '
+    BEGIN { n = split(list, h, "\n"); for (i = 1; i <= n; i++) want[h[i]] = 1 }
+    /^[0-9a-f]+ <.*>:$/ { fn = $0; sub(/^[0-9a-f]+ </, "", fn); sub(/>:$/, "", fn); next }
+    /\t(bl|b|b\.w|blx)\t/ {
+      if (match($0, /<[^>+]+>/)) {
+        t = substr($0, RSTART + 1, RLENGTH - 2)
+        if (t in want && !((t, fn) in seen)) { seen[t, fn] = 1; callers[t] = callers[t] " [" fn "]" }
+      }
+    }
+    END { for (t in want) printf "  %s  called from:%s\n", t, (t in callers ? callers[t] : " (no direct call: an alias, or called from another helper)") }' | sort
+  exit 1
+  ;;
+size)
+  size=$3; flash_budget=$4; ram_budget=$5; nm=$6
+  "$size" -A "$elf" | sed -n '1,/^Total/p'
+  "$size" -B "$elf"
+  set -- $("$size" -B "$elf" | awk 'NR == 2 { print $1, $2, $3 }')
+  text=$1; data=$2; bss=$3
+  top=$("$nm" "$elf" | awk '$3 == "__stack_top__" { print $1 }')
+  bottom=$("$nm" "$elf" | awk '$3 == "__stack_bottom__" { print $1 }')
+  stack=$(( 0x$top - 0x$bottom ))
+  flash=$((text + data)); ram=$((data + bss + stack))
+  echo "ecu_image_size: flash (text + data) $flash bytes of budget $flash_budget;" \
+       "RAM data $data + bss $bss + stack $stack = $ram bytes of budget $ram_budget"
+  status=0
+  [ "$flash" -le "$flash_budget" ] || { echo "ecu_image_size: FAILED, flash above budget"; status=1; }
+  [ "$ram" -le "$ram_budget" ] || { echo "ecu_image_size: FAILED, RAM above budget"; status=1; }
+  exit $status
+  ;;
+*)
+  echo "check_image: unknown mode $mode" >&2; exit 2 ;;
+esac

@@ -1,0 +1,389 @@
+// betamu ECU self-test and benchmark, run under QEMU (mps2-an386, Cortex-M4F)
+// with semihosting: checks the compiled-in parameters, the CAN codec and the
+// estimator on the target's own compiler and FPU, steps the estimator over a
+// deterministic synthetic drive through the full CAN chain, prints the cost
+// per step (SysTick under -icount shift=0: instructions) and the peak stack
+// use, and exits 0 when everything passed, 1 otherwise.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "betamu/build_params.hpp"
+#include "betamu/core/estimator.hpp"
+#include "betamu/params.hpp"
+#include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/rx_check.hpp"
+#include "cycle_counter.hpp"
+#include "ecu_test.hpp"
+#include "semihosting.hpp"
+#include "startup.hpp"
+#include "synthetic_drive.hpp"
+
+#ifndef BETAMU_ECU_STEPS
+#define BETAMU_ECU_STEPS 2000
+#endif
+// The receive checks' implementation (firmware/protocol/src/rx_check.cpp) is
+// still an empty file on main; switch on when it lands.
+#ifndef BETAMU_ECU_HAVE_RX_CHECK
+#define BETAMU_ECU_HAVE_RX_CHECK 0
+#endif
+#ifndef BETAMU_ECU_DEFAULT_VEHICLE
+#define BETAMU_ECU_DEFAULT_VEHICLE 0
+#endif
+
+namespace {
+
+using betamu::kBuildParams;
+using betamu::ecu::Context;
+using betamu::ecu::CycleCounter;
+using betamu::ecu::Line;
+
+// The parameters are constant data fixed at build time: usable in constant
+// expressions, nothing parsed at run time.
+static_assert(kBuildParams.vehicle.mass_kg > 0.0f, "kBuildParams must be a constant expression");
+static_assert(kBuildParams.observer.period_ms >= 1u, "period_ms out of range");
+
+constexpr std::uint32_t kSteps = BETAMU_ECU_STEPS;
+
+struct Cost {
+  std::uint64_t estimator_ticks = 0;
+  std::uint32_t estimator_max_ticks = 0;
+  std::uint64_t chain_ticks = 0;
+  std::uint32_t chain_max_ticks = 0;
+  std::uint32_t steps = 0;
+};
+Cost g_cost;
+
+betamu::core::Estimator g_estimator;
+
+bool all_finite(const betamu::core::EstimatorOutputs& o) {
+  bool ok = std::isfinite(o.beta_rad) && std::isfinite(o.yaw_rate_est_radps) &&
+            std::isfinite(o.alpha_front_rad) && std::isfinite(o.alpha_rear_rad) &&
+            std::isfinite(o.mu) && std::isfinite(o.mu_confidence) && std::isfinite(o.speed_mps) &&
+            std::isfinite(o.yaw_moment_nm);
+  for (int w = 0; w < 4; ++w) {
+    ok = ok && std::isfinite(o.fx_n[w]) && std::isfinite(o.fz_n[w]);
+  }
+  return ok;
+}
+
+// --- compiled-in parameters -------------------------------------------------
+
+void test_build_params_in_schema(Context& ctx) {
+  const betamu::Params& p = kBuildParams;
+  ECU_CHECK(ctx, p.name[0] != '\0');
+  ECU_CHECK(ctx, std::memchr(p.name, '\0', sizeof(p.name)) != nullptr);
+  // Every float finite and inside its schema range, every integer in range.
+#define BETAMU_ECU_CHECK_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc)      \
+  ECU_CHECK(ctx, std::isfinite(p.m) && ((lox) ? p.m > (lo) : p.m >= (lo)) && \
+                     ((hix) ? p.m < (hi) : p.m <= (hi)));
+#define BETAMU_ECU_CHECK_U(s, k, m, req, def, lo, hi, unit, doc) \
+  ECU_CHECK(ctx, p.m >= (lo) && p.m <= (hi));
+  BETAMU_FLOAT_PARAMS(BETAMU_ECU_CHECK_F)
+  BETAMU_UINT_PARAMS(BETAMU_ECU_CHECK_U)
+#undef BETAMU_ECU_CHECK_F
+#undef BETAMU_ECU_CHECK_U
+  ECU_CHECK(ctx, p.inputs.ground_speed || p.inputs.wheel_speeds);
+}
+
+void test_build_params_default_vehicle(Context& ctx) {
+#if BETAMU_ECU_DEFAULT_VEHICLE
+  // Built from config/vehicles/compact-4wm-ev.toml: every required key has
+  // the value ../shared/spec/vehicle-config.md fixes, bit for bit.
+  const betamu::Params& p = kBuildParams;
+  const betamu::Params d = betamu::default_params();
+  ECU_CHECK(ctx, std::strcmp(p.name, "compact-4wm-ev") == 0);
+#define BETAMU_ECU_SAME_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) \
+  if (req) {                                                           \
+    ECU_CHECK(ctx, p.m == d.m);                                        \
+  }
+  BETAMU_FLOAT_PARAMS(BETAMU_ECU_SAME_F)
+#undef BETAMU_ECU_SAME_F
+  ECU_CHECK(ctx, p.vehicle.mass_kg == 1400.0f);
+  ECU_CHECK(ctx, p.tire.cornering_stiffness_rear_n_per_rad == 42000.0f);
+#else
+  // Another vehicle file: only its consistency can be checked here.
+  ECU_CHECK(ctx, kBuildParams.vehicle.cg_to_front_axle_m + kBuildParams.vehicle.cg_to_rear_axle_m >
+                     0.0f);
+#endif
+}
+
+// --- CAN codec on the target ------------------------------------------------
+namespace proto = betamu::protocol;
+
+void test_crc_check_value(Context& ctx) {
+  const std::uint8_t text[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  ECU_CHECK(ctx, proto::crc8_sae_j1850(text, 9u) == 0x4Bu);
+}
+
+void test_codec_round_trip(Context& ctx) {
+  proto::ImuSignals s;
+  s.yaw_rate_radps = -0.12346f;
+  s.lat_accel_mps2 = 3.2104f;
+  s.long_accel_mps2 = -1.0f;
+  s.yaw_rate_valid = true;
+  s.lat_accel_valid = true;
+  s.long_accel_valid = false;
+  proto::CanFrame f;
+  proto::pack_imu(s, 17u, f);
+  ECU_CHECK(ctx, f.id == proto::kIdImu && f.len == 8u);
+  ECU_CHECK(ctx, proto::frame_counter(f) == 1u);  // 17 mod 16
+  ECU_CHECK(ctx, f.data[7] == proto::frame_crc(f.id, f.data));
+  // -0.12346 / 0.0001 = -1234.6 rounds to -1235 = 0xFB2D (little endian).
+  ECU_CHECK(ctx, f.data[0] == 0x2Du && f.data[1] == 0xFBu);
+  proto::ImuSignals u;
+  ECU_CHECK(ctx, proto::unpack_imu(f, u));
+  ECU_NEAR(ctx, u.yaw_rate_radps, -0.1235f, 1.0e-6f);
+  ECU_NEAR(ctx, u.lat_accel_mps2, 3.210f, 1.0e-5f);
+  ECU_NEAR(ctx, u.long_accel_mps2, -1.0f, 1.0e-5f);
+  ECU_CHECK(ctx, u.yaw_rate_valid && u.lat_accel_valid && !u.long_accel_valid);
+  // Saturation at the raw limits and the NaN rule (raw 0).
+  ECU_CHECK(ctx, proto::encode_int16(1.0e9f, 0.001f) == 32767);
+  ECU_CHECK(ctx, proto::encode_int16(-INFINITY, 0.001f) == -32768);
+  ECU_CHECK(ctx, proto::encode_int16(NAN, 0.001f) == 0);
+  ECU_CHECK(ctx, proto::encode_uint16(-5.0f, 0.001f) == 0u);
+}
+
+#if BETAMU_ECU_HAVE_RX_CHECK
+void test_rx_checks(Context& ctx) {
+  proto::RxCheckTable table;
+  proto::ImuSignals s;
+  proto::CanFrame f;
+  proto::pack_imu(s, 3u, f);
+  ECU_CHECK(ctx, table.check(f, 1000u) == proto::RxVerdict::Accepted);
+  ECU_CHECK(ctx, table.check(f, 11000u) == proto::RxVerdict::RepeatedCounter);
+  proto::pack_imu(s, 4u, f);
+  f.data[7] = static_cast<std::uint8_t>(f.data[7] ^ 0x01u);
+  ECU_CHECK(ctx, table.check(f, 21000u) == proto::RxVerdict::BadCrc);
+  proto::pack_imu(s, 6u, f);
+  f.len = 7u;
+  ECU_CHECK(ctx, table.check(f, 31000u) == proto::RxVerdict::BadDlc);
+  f.len = 8u;
+  ECU_CHECK(ctx, table.check(f, 31000u) == proto::RxVerdict::Accepted);
+  const proto::RxCheckEntry& e = table.entry(proto::RxMsg::Imu);
+  ECU_CHECK(ctx, e.accepted == 2u && e.lost_frames == 2u && e.crc_failures == 1u &&
+                     e.counter_failures == 1u && e.dlc_failures == 1u);
+  ECU_CHECK(ctx, !table.stale(proto::RxMsg::Imu, 61000u) && table.stale(proto::RxMsg::Imu, 61001u));
+  ECU_CHECK(ctx, table.missing(proto::RxMsg::Steering, 0u));
+}
+#endif
+
+// The synthetic drive's sensor values through the CAN matrix and the receive
+// checks, as the control task would see them.
+class CanChain {
+ public:
+  void to_estimator(const betamu::core::EstimatorInputs& truth_in, const betamu::Params& p,
+                    betamu::core::EstimatorInputs& in) {
+    const std::uint64_t t = truth_in.time_us;
+    in = betamu::core::EstimatorInputs{};
+    in.time_us = t;
+    proto::CanFrame f;
+
+    proto::ImuSignals imu;
+    imu.yaw_rate_radps = truth_in.yaw_rate_radps;
+    imu.lat_accel_mps2 = truth_in.lat_accel_mps2;
+    imu.long_accel_mps2 = truth_in.long_accel_mps2;
+    imu.yaw_rate_valid = imu.lat_accel_valid = imu.long_accel_valid = true;
+    proto::pack_imu(imu, counter_, f);
+    if (accept(f, t) && proto::unpack_imu(f, imu)) {
+      in.yaw_rate_radps = imu.yaw_rate_radps;
+      in.yaw_rate_valid = imu.yaw_rate_valid;
+      in.lat_accel_mps2 = imu.lat_accel_mps2;
+      in.lat_accel_valid = imu.lat_accel_valid;
+      in.long_accel_mps2 = imu.long_accel_mps2;
+      in.long_accel_valid = imu.long_accel_valid;
+    }
+
+    proto::SteeringSignals st;
+    st.angle_rad = truth_in.road_wheel_angle_rad * p.vehicle.steering_ratio;
+    st.angle_valid = true;
+    proto::pack_steering(st, counter_, f);
+    if (accept(f, t) && proto::unpack_steering(f, st)) {
+      in.road_wheel_angle_rad = st.angle_rad / p.vehicle.steering_ratio;
+      in.steering_valid = st.angle_valid;
+    }
+
+    if (p.inputs.wheel_speeds) {
+      for (int axle = 0; axle < 2; ++axle) {
+        proto::WheelSpeedSignals ws;
+        ws.left_radps = truth_in.wheel_speed_radps[2 * axle];
+        ws.right_radps = truth_in.wheel_speed_radps[2 * axle + 1];
+        ws.left_valid = ws.right_valid = true;
+        proto::pack_wheel_speed(axle == 0 ? proto::kIdWheelSpeedFront : proto::kIdWheelSpeedRear,
+                                ws, counter_, f);
+        if (accept(f, t) && proto::unpack_wheel_speed(f, ws)) {
+          in.wheel_speed_radps[2 * axle] = ws.left_radps;
+          in.wheel_speed_radps[2 * axle + 1] = ws.right_radps;
+          in.wheel_speed_valid[2 * axle] = ws.left_valid;
+          in.wheel_speed_valid[2 * axle + 1] = ws.right_valid;
+        }
+      }
+    }
+    if (p.inputs.motor_currents) {
+      for (int axle = 0; axle < 2; ++axle) {
+        proto::MotorCurrentSignals mc;
+        mc.left_a = truth_in.motor_current_a[2 * axle];
+        mc.right_a = truth_in.motor_current_a[2 * axle + 1];
+        mc.left_valid = mc.right_valid = true;
+        proto::pack_motor_current(
+            axle == 0 ? proto::kIdMotorCurrentFront : proto::kIdMotorCurrentRear, mc, counter_, f);
+        if (accept(f, t) && proto::unpack_motor_current(f, mc)) {
+          in.motor_current_a[2 * axle] = mc.left_a;
+          in.motor_current_a[2 * axle + 1] = mc.right_a;
+          in.motor_current_valid[2 * axle] = mc.left_valid;
+          in.motor_current_valid[2 * axle + 1] = mc.right_valid;
+        }
+      }
+    }
+    if (p.inputs.ground_speed) {
+      proto::GroundSpeedSignals gs;
+      gs.long_speed_mps = truth_in.ground_speed_mps;
+      gs.valid = true;
+      proto::pack_ground_speed(gs, counter_, f);
+      if (accept(f, t) && proto::unpack_ground_speed(f, gs)) {
+        in.ground_speed_mps = gs.long_speed_mps;
+        in.ground_speed_valid = gs.valid;
+      }
+    }
+    counter_ = proto::next_counter(counter_);
+  }
+
+  void publish(const betamu::core::EstimatorOutputs& out) {
+    proto::BetaMuSignals bm;
+    bm.body_slip_angle_rad = out.beta_rad;
+    bm.road_friction = out.mu;
+    bm.vehicle_speed_mps = out.speed_mps;
+    bm.beta_valid = out.beta_valid;
+    bm.mu_identified = out.mu_identified;
+    bm.tire_saturation = out.tire_saturation;
+    proto::pack_beta_mu(bm, out_counter_, last_beta_mu_);
+    proto::ObserverStateSignals os;
+    os.yaw_rate_estimate_radps = out.yaw_rate_est_radps;
+    os.front_slip_angle_rad = out.alpha_front_rad;
+    os.rear_slip_angle_rad = out.alpha_rear_rad;
+    proto::pack_observer_state(os, out_counter_, last_observer_state_);
+    out_counter_ = proto::next_counter(out_counter_);
+  }
+
+  std::uint32_t rejected() const { return rejected_; }
+  const proto::CanFrame& last_beta_mu() const { return last_beta_mu_; }
+
+ private:
+  bool accept(const proto::CanFrame& f, std::uint64_t t) {
+#if BETAMU_ECU_HAVE_RX_CHECK
+    const bool ok = rx_.check(f, t) == proto::RxVerdict::Accepted;
+#else
+    (void)t;
+    const bool ok = f.len == proto::kDlc && f.data[7] == proto::frame_crc(f.id, f.data);
+#endif
+    if (!ok) {
+      ++rejected_;
+    }
+    return ok;
+  }
+  proto::RxCheckTable rx_;
+  std::uint8_t counter_ = 0;
+  std::uint8_t out_counter_ = 0;
+  std::uint32_t rejected_ = 0;
+  proto::CanFrame last_beta_mu_;
+  proto::CanFrame last_observer_state_;
+};
+CanChain g_chain;
+
+// --- the estimator over the synthetic drive -----------------------------------
+
+void test_estimator_drive(Context& ctx) {
+  const betamu::Params& p = kBuildParams;
+  // 20 m/s, 0.02 rad road-wheel amplitude (about 2.5 m/s^2 peak lateral
+  // acceleration: the tires' linear range), 4 s period.
+  betamu::ecu::SyntheticDrive drive(p, 20.0f, 0.02f, 4.0f);
+  g_estimator.init(p);
+  betamu::core::EstimatorInputs raw;
+  betamu::core::EstimatorInputs in;
+  betamu::core::EstimatorOutputs out;
+  std::uint32_t non_finite = 0;
+  std::uint32_t mu_out_of_range = 0;
+  float max_abs_beta = 0.0f;
+  for (std::uint32_t k = 0; k < kSteps; ++k) {
+    drive.next(raw);
+    const std::uint32_t t0 = CycleCounter::now();
+    g_chain.to_estimator(raw, p, in);
+    const std::uint32_t t1 = CycleCounter::now();
+    g_estimator.step(in, out);
+    const std::uint32_t t2 = CycleCounter::now();
+    g_chain.publish(out);
+    const std::uint32_t t3 = CycleCounter::now();
+    const std::uint32_t est = CycleCounter::elapsed(t1, t2);
+    const std::uint32_t chain = CycleCounter::elapsed(t0, t3);
+    g_cost.estimator_ticks += est;
+    g_cost.chain_ticks += chain;
+    g_cost.estimator_max_ticks = est > g_cost.estimator_max_ticks ? est : g_cost.estimator_max_ticks;
+    g_cost.chain_max_ticks = chain > g_cost.chain_max_ticks ? chain : g_cost.chain_max_ticks;
+    ++g_cost.steps;
+
+    if (!all_finite(out)) {
+      ++non_finite;
+    }
+    if (!(out.mu >= 0.05f && out.mu <= 2.0f)) {
+      ++mu_out_of_range;
+    }
+    const float b = std::fabs(out.beta_rad);
+    max_abs_beta = b > max_abs_beta ? b : max_abs_beta;
+  }
+  ECU_CHECK(ctx, g_cost.steps == kSteps);
+  ECU_CHECK(ctx, non_finite == 0u);
+  ECU_CHECK(ctx, mu_out_of_range == 0u);
+  ECU_CHECK(ctx, max_abs_beta < 1.6f);
+  ECU_CHECK(ctx, g_chain.rejected() == 0u);
+  ECU_CHECK(ctx, g_chain.last_beta_mu().id == betamu::protocol::kIdBetaMu);
+  Line().str("RESULT steps=").u64(kSteps).str(" beta_rad=").fixed(out.beta_rad, 5)
+      .str(" beta_true_rad=").fixed(drive.truth().beta_rad, 5).str(" mu=").fixed(out.mu, 3)
+      .str(" beta_valid=").u64(out.beta_valid ? 1u : 0u).str(" max_abs_beta_rad=")
+      .fixed(max_abs_beta, 5).flush();
+}
+
+const betamu::ecu::TestCase kTests[] = {
+    {"build_params_in_schema", test_build_params_in_schema},
+    {"build_params_default_vehicle", test_build_params_default_vehicle},
+    {"crc_check_value", test_crc_check_value},
+    {"codec_round_trip", test_codec_round_trip},
+#if BETAMU_ECU_HAVE_RX_CHECK
+    {"rx_checks", test_rx_checks},
+#endif
+    {"estimator_drive", test_estimator_drive},
+};
+
+void print_cost(std::uint32_t milli_insns_per_tick) {
+  const std::uint64_t n = g_cost.steps == 0u ? 1u : g_cost.steps;
+  const auto insns = [milli_insns_per_tick](std::uint64_t ticks) {
+    return (ticks * milli_insns_per_tick + 500u) / 1000u;
+  };
+  Line().str("COST calibration: ").u64(milli_insns_per_tick).str(" milli-instructions per SysTick tick")
+      .flush();
+  Line().str("COST estimator step: mean ").u64(insns(g_cost.estimator_ticks) / n)
+      .str(" insns, max ").u64(insns(g_cost.estimator_max_ticks)).str(" insns (")
+      .u64(g_cost.estimator_ticks / n).str(" / ").u64(g_cost.estimator_max_ticks)
+      .str(" SysTick ticks)").flush();
+  Line().str("COST full step (CAN rx checks + unpack + estimator + pack): mean ")
+      .u64(insns(g_cost.chain_ticks) / n).str(" insns, max ").u64(insns(g_cost.chain_max_ticks))
+      .str(" insns").flush();
+  Line().str("STACK peak ").u64(betamu::ecu::stack_peak_bytes()).str(" of ")
+      .u64(betamu::ecu::stack_size_bytes()).str(" bytes").flush();
+}
+
+}  // namespace
+
+int main() {
+  CycleCounter::start();
+  const std::uint32_t milli_insns_per_tick = CycleCounter::calibrate_milli_insns_per_tick();
+  Line().str("betamu ECU self-test: vehicle ").str(kBuildParams.name).str(", ").u64(kSteps)
+      .str(" steps of ").u64(kBuildParams.observer.period_ms).str(" ms").flush();
+  const bool ok = betamu::ecu::run_tests(kTests, sizeof(kTests) / sizeof(kTests[0]));
+  print_cost(milli_insns_per_tick);
+  // The stack must keep a margin: less than half of the reserved stack used.
+  const bool stack_ok = betamu::ecu::stack_peak_bytes() < betamu::ecu::stack_size_bytes() / 2u;
+  if (!stack_ok) {
+    Line().str("FAILED: stack use above half of the reserved stack").flush();
+  }
+  return ok && stack_ok && milli_insns_per_tick != 0u ? 0 : 1;
+}

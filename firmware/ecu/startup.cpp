@@ -1,0 +1,132 @@
+// Cortex-M4F start-up for the betamu ECU image: vector table, reset handler
+// (FPU on before any floating-point instruction, .data copied, .bss zeroed,
+// stack painted, static constructors), fault handlers that report through
+// semihosting and end the run with a failure instead of hanging.
+#include <cstdint>
+
+#include "semihosting.hpp"
+#include "startup.hpp"
+
+extern "C" {
+// Linker script symbols (mps2_an386.ld).
+extern std::uint32_t __data_load__;
+extern std::uint32_t __data_start__;
+extern std::uint32_t __data_end__;
+extern std::uint32_t __bss_start__;
+extern std::uint32_t __bss_end__;
+extern std::uint32_t __stack_bottom__;
+extern std::uint32_t __stack_top__;
+using InitFn = void (*)();
+extern InitFn __init_array_start[];
+extern InitFn __init_array_end[];
+
+int main();
+[[noreturn]] void Reset_Handler();
+void Default_Handler();
+void HardFault_Handler();
+}
+
+namespace {
+
+constexpr std::uint32_t kStackPaint = 0xDEADBEEFu;
+
+volatile std::uint32_t& reg(std::uint32_t address) {
+  return *reinterpret_cast<volatile std::uint32_t*>(address);
+}
+
+[[noreturn]] void fault(const char* what) {
+  betamu::ecu::semihost_write("FAULT: ");
+  betamu::ecu::semihost_write(what);
+  betamu::ecu::semihost_write("\n");
+  betamu::ecu::semihost_exit(false);
+}
+
+}  // namespace
+
+extern "C" void Default_Handler() { fault("unexpected exception"); }
+extern "C" void HardFault_Handler() { fault("HardFault"); }
+extern "C" void MemManage_Handler() { fault("MemManage"); }
+extern "C" void BusFault_Handler() { fault("BusFault"); }
+extern "C" void UsageFault_Handler() { fault("UsageFault"); }
+
+// Runtime hooks a C++ image may reference (no libstdc++/libsupc++ linked).
+extern "C" void __cxa_pure_virtual() { fault("pure virtual call"); }
+
+extern "C" [[noreturn]] void Reset_Handler() {
+  // CPACR: CP10 and CP11 full access, then barriers, before any VFP instruction.
+  reg(0xE000ED88u) |= (0xFu << 20);
+  __asm__ volatile("dsb\n\tisb" ::: "memory");
+
+  // Volatile accesses keep the compiler from turning these loops into library
+  // calls that might run before the FPU is on or before .data exists.
+  volatile std::uint32_t* src = &__data_load__;
+  for (volatile std::uint32_t* dst = &__data_start__; dst < &__data_end__;) {
+    *dst++ = *src++;
+  }
+  for (volatile std::uint32_t* dst = &__bss_start__; dst < &__bss_end__;) {
+    *dst++ = 0u;
+  }
+
+  // Paint the unused stack below the current frame (a 256-byte margin) so
+  // the peak depth can be measured later.
+  std::uint32_t sp = 0;
+  __asm__ volatile("mov %0, sp" : "=r"(sp));
+  for (volatile std::uint32_t* p = &__stack_bottom__;
+       reinterpret_cast<std::uint32_t>(p) < sp - 256u;) {
+    *p++ = kStackPaint;
+  }
+
+  // Bus, memory-management and usage faults get their own handlers.
+  reg(0xE000ED24u) |= (1u << 16) | (1u << 17) | (1u << 18);  // SHCSR
+
+  for (InitFn* f = __init_array_start; f < __init_array_end; ++f) {
+    (*f)();
+  }
+
+  const int rc = main();
+  betamu::ecu::semihost_exit(rc == 0);
+}
+
+namespace betamu::ecu {
+
+std::uint32_t stack_size_bytes() {
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top__) -
+                                    reinterpret_cast<std::uintptr_t>(&__stack_bottom__));
+}
+
+std::uint32_t stack_peak_bytes() {
+  const volatile std::uint32_t* p = &__stack_bottom__;
+  while (p < &__stack_top__ && *p == kStackPaint) {
+    ++p;
+  }
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top__) -
+                                    reinterpret_cast<std::uintptr_t>(p));
+}
+
+}  // namespace betamu::ecu
+
+// Cortex-M vector table: initial stack pointer, then the handlers. The
+// AN386's external interrupts are unused and stay at Default_Handler.
+using Handler = void (*)();
+extern "C" __attribute__((section(".isr_vector"), used)) const Handler kVectorTable[16 + 32] = {
+    reinterpret_cast<Handler>(&__stack_top__),
+    Reset_Handler,
+    Default_Handler,     // NMI
+    HardFault_Handler,
+    MemManage_Handler,
+    BusFault_Handler,
+    UsageFault_Handler,
+    nullptr, nullptr, nullptr, nullptr,
+    Default_Handler,     // SVCall
+    Default_Handler,     // DebugMonitor
+    nullptr,
+    Default_Handler,     // PendSV
+    Default_Handler,     // SysTick (polled, never enabled as an interrupt)
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler,
+};
