@@ -294,9 +294,9 @@ CanChain g_chain;
 
 void test_estimator_drive(Context& ctx) {
   const betamu::Params& p = kBuildParams;
-  // 20 m/s, 0.02 rad road-wheel amplitude (about 2.5 m/s^2 peak lateral
-  // acceleration: the tires' linear range), 4 s period.
-  betamu::ecu::SyntheticDrive drive(p, 20.0f, 0.02f, 4.0f);
+  // 8 m/s, 0.06 rad road-wheel amplitude, 4 s period: about 1.5 m/s^2 peak
+  // lateral acceleration (the tires' linear range) and 0.02 rad peak beta.
+  betamu::ecu::SyntheticDrive drive(p, 8.0f, 0.06f, 4.0f);
   g_estimator.init(p);
   betamu::core::EstimatorInputs raw;
   betamu::core::EstimatorInputs in;
@@ -304,6 +304,11 @@ void test_estimator_drive(Context& ctx) {
   std::uint32_t non_finite = 0;
   std::uint32_t mu_out_of_range = 0;
   float max_abs_beta = 0.0f;
+  float max_abs_beta_true = 0.0f;
+  std::uint32_t settled_steps = 0;
+  std::uint32_t valid_steps = 0;
+  float max_beta_error = 0.0f;  // rad
+  float sum_beta_error = 0.0f;  // rad
   for (std::uint32_t k = 0; k < kSteps; ++k) {
     drive.next(raw);
     const std::uint32_t t0 = CycleCounter::now();
@@ -329,6 +334,18 @@ void test_estimator_drive(Context& ctx) {
     }
     const float b = std::fabs(out.beta_rad);
     max_abs_beta = b > max_abs_beta ? b : max_abs_beta;
+    // Against the single-track truth once the observer has settled (3 s).
+    if (in.time_us > 3000000u) {
+      ++settled_steps;
+      const float bt = std::fabs(drive.truth().beta_rad);
+      max_abs_beta_true = bt > max_abs_beta_true ? bt : max_abs_beta_true;
+      if (out.beta_valid) {
+        ++valid_steps;
+        const float e = std::fabs(out.beta_rad - drive.truth().beta_rad);
+        max_beta_error = e > max_beta_error ? e : max_beta_error;
+        sum_beta_error += e;
+      }
+    }
   }
   ECU_CHECK(ctx, g_cost.steps == kSteps);
   ECU_CHECK(ctx, non_finite == 0u);
@@ -340,6 +357,12 @@ void test_estimator_drive(Context& ctx) {
       .str(" beta_true_rad=").fixed(drive.truth().beta_rad, 5).str(" mu=").fixed(out.mu, 3)
       .str(" beta_valid=").u64(out.beta_valid ? 1u : 0u).str(" max_abs_beta_rad=")
       .fixed(max_abs_beta, 5).flush();
+  const float mean_beta_error =
+      valid_steps > 0u ? sum_beta_error / static_cast<float>(valid_steps) : 0.0f;
+  Line().str("RESULT after 3 s: beta_valid in ").u64(valid_steps).str(" of ").u64(settled_steps)
+      .str(" steps, |beta - beta_true| mean ").fixed(mean_beta_error, 5).str(" rad, max ")
+      .fixed(max_beta_error, 5).str(" rad; max |beta_true| ").fixed(max_abs_beta_true, 5)
+      .str(" rad").flush();
 }
 
 const betamu::ecu::TestCase kTests[] = {
