@@ -99,7 +99,8 @@ add_test(NAME ecu_image_size
   COMMAND sh ${_check} size $<TARGET_FILE:betamu-ecu> ${BETAMU_ARM_SIZE}
           ${BETAMU_ECU_FLASH_BUDGET} ${BETAMU_ECU_RAM_BUDGET} ${CMAKE_NM})
 add_test(NAME ecu_no_double_helpers_detects
-  COMMAND sh ${_check} doubles $<TARGET_FILE:betamu-ecu-double-canary> ${CMAKE_NM} ${CMAKE_OBJDUMP})
+  COMMAND sh ${_check} doubles $<TARGET_FILE:betamu-ecu-double-canary> ${CMAKE_NM} ${CMAKE_OBJDUMP}
+          canary)
 set_tests_properties(ecu_no_double_helpers_detects PROPERTIES
   PASS_REGULAR_EXPRESSION "__aeabi_dmul  called from:[^\n]*betamu_canary_double_math")
 set_tests_properties(ecu_no_double_helpers ecu_image_size ecu_no_double_helpers_detects

@@ -1,12 +1,13 @@
 #!/bin/sh
 # Checks of the linked ECU image (ctest tests of the ecu preset).
 #
-#   check_image.sh doubles ELF NM OBJDUMP
+#   check_image.sh doubles ELF NM OBJDUMP [canary]
 #       fails when the image contains any double-precision helper routine
 #       (soft-float double arithmetic, comparison or conversion: __aeabi_d*,
 #       __aeabi_*2d, libgcc's __*df* names), listing each one and the
 #       functions that call it. The Cortex-M4F's FPU is single precision, so
-#       every double operation would be one of these calls.
+#       every double operation would be one of these calls. With "canary" the
+#       verdict is inverted: ELF is a deliberately double program.
 #   check_image.sh size ELF SIZE FLASH_BUDGET RAM_BUDGET NM
 #       prints text/data/bss (arm-none-eabi-size) and the reserved stack, and
 #       fails when text + data > FLASH_BUDGET or data + bss + stack > RAM_BUDGET.
@@ -16,15 +17,23 @@ mode=$1; elf=$2
 
 case "$mode" in
 doubles)
-  nm=$3; objdump=$4
+  nm=$3; objdump=$4; canary=${5:-}
   pattern='^(__aeabi_d[a-z0-9]+|__aeabi_[a-z0-9]*2d|__[a-z]*df[0-9]|__(float|fix)[a-z]*df[a-z]*|__extendsfdf2|__truncdfsf2)$'
   found=$("$nm" "$elf" | awk '{ print $NF }' | grep -E "$pattern" | sort -u || true)
   total=$("$nm" "$elf" | wc -l)
   if [ -z "$found" ]; then
+    if [ -n "$canary" ]; then
+      echo "ecu_no_double_helpers_detects: FAILED, no helper found in the double-precision canary"
+      exit 1
+    fi
     echo "ecu_no_double_helpers: OK, none of the $total symbols of $(basename "$elf") is a double-precision helper"
     exit 0
   fi
-  echo "ecu_no_double_helpers: FAILED, the image links double-precision helper routines:"
+  if [ -n "$canary" ]; then
+    echo "ecu_no_double_helpers_detects: OK, the check finds the canary's double-precision helpers:"
+  else
+    echo "ecu_no_double_helpers: FAILED, the image links double-precision helper routines:"
+  fi
   # For each helper, the functions whose code branches to it.
   "$objdump" -d -C "$elf" | awk -v list="$found" '
     BEGIN { n = split(list, h, "\n"); for (i = 1; i <= n; i++) want[h[i]] = 1 }
@@ -35,7 +44,12 @@ doubles)
         if (t in want && !((t, fn) in seen)) { seen[t, fn] = 1; callers[t] = callers[t] " [" fn "]" }
       }
     }
-    END { for (t in want) printf "  %s  called from:%s\n", t, (t in callers ? callers[t] : " (no direct call: an alias, or called from another helper)") }' | sort
+    END {
+      for (t in want) if (t in callers) printf "  %s  called from:%s\n", t, callers[t]
+      for (t in want) if (!(t in callers)) { rest = rest " " t; nrest++ }
+      if (nrest) printf "  and %d more without a direct call (aliases, or called by the helpers above):%s\n", nrest, rest
+    }'
+  [ -n "$canary" ] && exit 0
   exit 1
   ;;
 size)
