@@ -168,6 +168,20 @@ void test_rx_checks(Context& ctx) {
 }
 #endif
 
+// Bit of an input frame in CanChain's drop mask (the RxMsg order).
+std::uint32_t drop_bit(std::uint32_t id) {
+  switch (id) {
+    case proto::kIdImu: return 0u;
+    case proto::kIdSteering: return 1u;
+    case proto::kIdWheelSpeedFront: return 2u;
+    case proto::kIdWheelSpeedRear: return 3u;
+    case proto::kIdMotorCurrentFront: return 4u;
+    case proto::kIdMotorCurrentRear: return 5u;
+    case proto::kIdGroundSpeed: return 6u;
+    default: return 31u;
+  }
+}
+
 // The synthetic drive's sensor values through the CAN matrix and the receive
 // checks, as the control task would see them.
 class CanChain {
@@ -183,7 +197,9 @@ class CanChain {
     imu.yaw_rate_radps = truth_in.yaw_rate_radps;
     imu.lat_accel_mps2 = truth_in.lat_accel_mps2;
     imu.long_accel_mps2 = truth_in.long_accel_mps2;
-    imu.yaw_rate_valid = imu.lat_accel_valid = imu.long_accel_valid = true;
+    imu.yaw_rate_valid = truth_in.yaw_rate_valid;
+    imu.lat_accel_valid = truth_in.lat_accel_valid;
+    imu.long_accel_valid = truth_in.long_accel_valid;
     proto::pack_imu(imu, counter_, f);
     if (accept(f, t) && proto::unpack_imu(f, imu)) {
       in.yaw_rate_radps = imu.yaw_rate_radps;
@@ -196,7 +212,7 @@ class CanChain {
 
     proto::SteeringSignals st;
     st.angle_rad = truth_in.road_wheel_angle_rad * p.vehicle.steering_ratio;
-    st.angle_valid = true;
+    st.angle_valid = truth_in.steering_valid;
     proto::pack_steering(st, counter_, f);
     if (accept(f, t) && proto::unpack_steering(f, st)) {
       in.road_wheel_angle_rad = st.angle_rad / p.vehicle.steering_ratio;
@@ -208,7 +224,8 @@ class CanChain {
         proto::WheelSpeedSignals ws;
         ws.left_radps = truth_in.wheel_speed_radps[2 * axle];
         ws.right_radps = truth_in.wheel_speed_radps[2 * axle + 1];
-        ws.left_valid = ws.right_valid = true;
+        ws.left_valid = truth_in.wheel_speed_valid[2 * axle];
+        ws.right_valid = truth_in.wheel_speed_valid[2 * axle + 1];
         proto::pack_wheel_speed(axle == 0 ? proto::kIdWheelSpeedFront : proto::kIdWheelSpeedRear,
                                 ws, counter_, f);
         if (accept(f, t) && proto::unpack_wheel_speed(f, ws)) {
@@ -224,7 +241,8 @@ class CanChain {
         proto::MotorCurrentSignals mc;
         mc.left_a = truth_in.motor_current_a[2 * axle];
         mc.right_a = truth_in.motor_current_a[2 * axle + 1];
-        mc.left_valid = mc.right_valid = true;
+        mc.left_valid = truth_in.motor_current_valid[2 * axle];
+        mc.right_valid = truth_in.motor_current_valid[2 * axle + 1];
         proto::pack_motor_current(
             axle == 0 ? proto::kIdMotorCurrentFront : proto::kIdMotorCurrentRear, mc, counter_, f);
         if (accept(f, t) && proto::unpack_motor_current(f, mc)) {
@@ -238,7 +256,7 @@ class CanChain {
     if (p.inputs.ground_speed) {
       proto::GroundSpeedSignals gs;
       gs.long_speed_mps = truth_in.ground_speed_mps;
-      gs.valid = true;
+      gs.valid = truth_in.ground_speed_valid;
       proto::pack_ground_speed(gs, counter_, f);
       if (accept(f, t) && proto::unpack_ground_speed(f, gs)) {
         in.ground_speed_mps = gs.long_speed_mps;
@@ -265,11 +283,18 @@ class CanChain {
     out_counter_ = proto::next_counter(out_counter_);
   }
 
+  /// Bit i set: the frame of RxMsg i is lost on the bus in the next to_estimator().
+  void set_drop_mask(std::uint32_t mask) { drop_mask_ = mask; }
   std::uint32_t rejected() const { return rejected_; }
   const proto::CanFrame& last_beta_mu() const { return last_beta_mu_; }
 
  private:
   bool accept(const proto::CanFrame& f, std::uint64_t t) {
+    // Frames the caller chose to lose on the bus never reach the checks.
+    const std::uint32_t bit = 1u << drop_bit(f.id);
+    if ((drop_mask_ & bit) != 0u) {
+      return false;
+    }
 #if BETAMU_ECU_HAVE_RX_CHECK
     const bool ok = rx_.check(f, t) == proto::RxVerdict::Accepted;
 #else
@@ -285,6 +310,7 @@ class CanChain {
   std::uint8_t counter_ = 0;
   std::uint8_t out_counter_ = 0;
   std::uint32_t rejected_ = 0;
+  std::uint32_t drop_mask_ = 0;
   proto::CanFrame last_beta_mu_;
   proto::CanFrame last_observer_state_;
 };
@@ -365,6 +391,103 @@ void test_estimator_drive(Context& ctx) {
       .str(" rad").flush();
 }
 
+// Untrusted inputs: every signal drawn at random over its whole raw range
+// (saturated extremes included), Valid bits and whole frames dropped at
+// random, NaN in every signal whose Valid bit is 0 (the estimator must not
+// read it), time gaps up to 1 s. Outputs must stay finite; the worst step's
+// cost is the cost figure that matters for the deadline.
+class Hostile {
+ public:
+  std::uint32_t next_u32() {
+    // xorshift32, fixed seed
+    state_ ^= state_ << 13;
+    state_ ^= state_ >> 17;
+    state_ ^= state_ << 5;
+    return state_;
+  }
+  /// Uniform in [-limit, limit]; one draw in eight is exactly +-limit.
+  float value(float limit) {
+    const std::uint32_t r = next_u32();
+    if ((r & 7u) == 0u) {
+      return (r & 8u) != 0u ? limit : -limit;
+    }
+    const float u = static_cast<float>(r >> 8) * (1.0f / 16777216.0f);
+    return limit * (2.0f * u - 1.0f);
+  }
+  bool chance(std::uint32_t one_in) { return next_u32() % one_in == 0u; }
+
+ private:
+  std::uint32_t state_ = 0x1234567u;
+};
+
+std::uint32_t g_hostile_max_ticks = 0;
+
+void test_estimator_hostile_inputs(Context& ctx) {
+  const betamu::Params& p = kBuildParams;
+  Hostile h;
+  CanChain chain;
+  betamu::core::Estimator est;
+  est.init(p);
+  betamu::core::EstimatorInputs raw;
+  betamu::core::EstimatorInputs in;
+  betamu::core::EstimatorOutputs out;
+  std::uint64_t t_us = 0;
+  std::uint32_t non_finite = 0;
+  std::uint32_t bad_mu = 0;
+  const float kNan = NAN;
+  for (std::uint32_t k = 0; k < kSteps; ++k) {
+    t_us += h.chance(50u) ? 1000000u : p.observer.period_ms * 1000u;
+    raw = betamu::core::EstimatorInputs{};
+    raw.time_us = t_us;
+    // Raw limits of the matrix: int16 * scale.
+    raw.yaw_rate_radps = h.value(3.2767f);
+    raw.lat_accel_mps2 = h.value(32.767f);
+    raw.long_accel_mps2 = h.value(32.767f);
+    raw.road_wheel_angle_rad = h.value(32.767f) / p.vehicle.steering_ratio;
+    raw.ground_speed_mps = h.value(327.67f);
+    raw.yaw_rate_valid = !h.chance(8u);
+    raw.lat_accel_valid = !h.chance(8u);
+    raw.long_accel_valid = !h.chance(8u);
+    raw.steering_valid = !h.chance(8u);
+    raw.ground_speed_valid = !h.chance(8u);
+    // Mostly a plausible common wheel speed, sometimes each wheel anywhere.
+    const float common = h.value(327.67f);
+    for (int w = 0; w < 4; ++w) {
+      raw.wheel_speed_radps[w] = h.chance(4u) ? h.value(327.67f) : common;
+      raw.wheel_speed_valid[w] = !h.chance(8u);
+      raw.motor_current_a[w] = h.value(655.34f);
+      raw.motor_current_valid[w] = !h.chance(8u);
+    }
+    chain.set_drop_mask(h.chance(4u) ? (h.next_u32() & 0x7Fu) : 0u);
+    chain.to_estimator(raw, p, in);
+    // Whatever is not valid carries NaN: the estimator must not look at it.
+    if (!in.yaw_rate_valid) in.yaw_rate_radps = kNan;
+    if (!in.lat_accel_valid) in.lat_accel_mps2 = kNan;
+    if (!in.long_accel_valid) in.long_accel_mps2 = kNan;
+    if (!in.steering_valid) in.road_wheel_angle_rad = kNan;
+    if (!in.ground_speed_valid) in.ground_speed_mps = kNan;
+    for (int w = 0; w < 4; ++w) {
+      if (!in.wheel_speed_valid[w]) in.wheel_speed_radps[w] = kNan;
+      if (!in.motor_current_valid[w]) in.motor_current_a[w] = kNan;
+    }
+    const std::uint32_t t0 = CycleCounter::now();
+    est.step(in, out);
+    const std::uint32_t t1 = CycleCounter::now();
+    const std::uint32_t ticks = CycleCounter::elapsed(t0, t1);
+    g_hostile_max_ticks = ticks > g_hostile_max_ticks ? ticks : g_hostile_max_ticks;
+    chain.publish(out);
+    if (!all_finite(out)) {
+      ++non_finite;
+    }
+    if (!(out.mu > 0.0f)) {
+      ++bad_mu;
+    }
+  }
+  ECU_CHECK(ctx, non_finite == 0u);
+  ECU_CHECK(ctx, bad_mu == 0u);
+  ECU_CHECK(ctx, chain.rejected() == 0u);
+}
+
 const betamu::ecu::TestCase kTests[] = {
     {"build_params_in_schema", test_build_params_in_schema},
     {"build_params_default_vehicle", test_build_params_default_vehicle},
@@ -374,6 +497,7 @@ const betamu::ecu::TestCase kTests[] = {
     {"rx_checks", test_rx_checks},
 #endif
     {"estimator_drive", test_estimator_drive},
+    {"estimator_hostile_inputs", test_estimator_hostile_inputs},
 };
 
 void print_cost(std::uint32_t milli_insns_per_tick) {
@@ -389,6 +513,8 @@ void print_cost(std::uint32_t milli_insns_per_tick) {
       .str(" SysTick ticks)").flush();
   Line().str("COST full step (CAN rx checks + unpack + estimator + pack): mean ")
       .u64(insns(g_cost.chain_ticks) / n).str(" insns, max ").u64(insns(g_cost.chain_max_ticks))
+      .str(" insns").flush();
+  Line().str("COST estimator step, hostile inputs: max ").u64(insns(g_hostile_max_ticks))
       .str(" insns").flush();
   Line().str("STACK peak ").u64(betamu::ecu::stack_peak_bytes()).str(" of ")
       .u64(betamu::ecu::stack_size_bytes()).str(" bytes").flush();
