@@ -95,6 +95,8 @@ set_tests_properties(ecu_selftest_qemu PROPERTIES
 set(_check ${CMAKE_CURRENT_SOURCE_DIR}/check_image.sh)
 add_test(NAME ecu_no_double_helpers
   COMMAND sh ${_check} doubles $<TARGET_FILE:betamu-ecu> ${CMAKE_NM} ${CMAKE_OBJDUMP})
+add_test(NAME ecu_no_heap_no_stdio
+  COMMAND sh ${_check} runtime $<TARGET_FILE:betamu-ecu> ${CMAKE_NM} ${CMAKE_OBJDUMP})
 add_test(NAME ecu_image_size
   COMMAND sh ${_check} size $<TARGET_FILE:betamu-ecu> ${BETAMU_ARM_SIZE}
           ${BETAMU_ECU_FLASH_BUDGET} ${BETAMU_ECU_RAM_BUDGET} ${CMAKE_NM})
@@ -103,5 +105,5 @@ add_test(NAME ecu_no_double_helpers_detects
           canary)
 set_tests_properties(ecu_no_double_helpers_detects PROPERTIES
   PASS_REGULAR_EXPRESSION "__aeabi_dmul  called from:[^\n]*betamu_canary_double_math")
-set_tests_properties(ecu_no_double_helpers ecu_image_size ecu_no_double_helpers_detects
-  PROPERTIES LABELS ecu)
+set_tests_properties(ecu_no_double_helpers ecu_no_heap_no_stdio ecu_image_size
+  ecu_no_double_helpers_detects PROPERTIES LABELS ecu)
