@@ -1,0 +1,1 @@
+betamu_add_cpputest(test_candump_log SOURCES test_candump_log.cpp LIBS betamu_canlog)
