@@ -1,1 +1,2 @@
 betamu_add_cpputest(test_can_matrix SOURCES test_can_matrix.cpp LIBS betamu_protocol)
+betamu_add_cpputest(test_rx_check SOURCES test_rx_check.cpp LIBS betamu_protocol)

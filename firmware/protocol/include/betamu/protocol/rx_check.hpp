@@ -7,7 +7,10 @@
 // - a counter step of more than 1 is accepted, the frames in between are lost;
 // - when the previous accepted frame is older than 100 ms, the next good frame
 //   is accepted whatever its counter step (resynchronisation) and the frames
-//   lost are round(gap / 10 ms) - 1.
+//   lost are round(gap / 10 ms) - 1 (a gap of exactly 100 ms still uses the
+//   counter);
+// - an unknown id, or an extended, remote or FD frame, changes no entry.
+// Counts saturate at 2^32 - 1.
 // Allocation-free; usable on the ECU.
 #pragma once
 
@@ -66,13 +69,17 @@ class RxCheckTable {
   /// entry. Unknown identifiers change no entry.
   RxVerdict check(const hal::CanFrame& frame, std::uint64_t rx_time_us);
 
-  const RxCheckEntry& entry(RxMsg msg) const { return entries_[static_cast<std::uint32_t>(msg)]; }
+  /// The entry of msg (an empty, never-seen entry for RxMsg::Count or beyond).
+  const RxCheckEntry& entry(RxMsg msg) const;
+
+  // Times: a now_us earlier than the last accepted (or rejected) frame's
+  // receive time counts as an elapsed time of 0.
 
   /// now_us - last_accept_us > 30 ms, or never seen.
   bool stale(RxMsg msg, std::uint64_t now_us) const;
   /// now_us - last_accept_us > 100 ms, or never seen.
   bool missing(RxMsg msg, std::uint64_t now_us) const;
-  /// A frame of msg was rejected within the last 100 ms.
+  /// A frame of msg was rejected within the last 100 ms: now_us - last_reject_us <= 100 ms.
   bool rejected_recently(RxMsg msg, std::uint64_t now_us) const;
 
   void reset();
