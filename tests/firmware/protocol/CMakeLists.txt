@@ -1,2 +1,5 @@
 betamu_add_cpputest(test_can_matrix SOURCES test_can_matrix.cpp LIBS betamu_protocol)
 betamu_add_cpputest(test_rx_check SOURCES test_rx_check.cpp LIBS betamu_protocol)
+# The codec against config/can/betamu.dbc (read with the host DBC reader).
+betamu_add_cpputest(test_dbc_agreement SOURCES test_dbc_agreement.cpp
+                    LIBS betamu_protocol betamu_canlog)
