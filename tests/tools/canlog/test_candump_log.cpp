@@ -507,3 +507,51 @@ TEST(candump_files, can_utils_log2asc_reads_what_write_log_writes) {
   }
   UNSIGNED_LONGS_EQUAL(recs.size(), k);
 }
+
+TEST_GROUP(candump_robustness){};
+
+// Random corruptions of good lines (fixed seed): every line is either rejected
+// with a reason or accepted as a record whose canonical form parses back to
+// the same record; nothing reads out of bounds (run under the sanitizers).
+TEST(candump_robustness, corrupted_lines_are_rejected_or_consistent) {
+  const char* seeds[] = {
+      "(1700000000.123456) vcan0 123#1122334455667788",
+      "(0000000001.000000) vcan0 1F334455#11.22.33",
+      "(0000000001.000000) can1 123#R5",
+      "(0000000001.000000) vcan0 123##1112233",
+      "(0000000001.000000) vcan0 20000004#0004000000000000",
+  };
+  const char alphabet[] = "0123456789ABCDEFabcdefRr#.() \t\r\nxG-";
+  std::mt19937 rng(31337);
+  std::size_t accepted = 0, rejected = 0;
+  for (int n = 0; n < 20000; ++n) {
+    std::string line = seeds[rng() % 5];
+    const int edits = 1 + static_cast<int>(rng() % 3);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t pos = line.empty() ? 0 : rng() % line.size();
+      const char c = alphabet[rng() % (sizeof alphabet - 1)];
+      switch (rng() % 4) {
+        case 0: if (!line.empty()) line[pos] = c; break;
+        case 1: line.insert(line.begin() + static_cast<long>(pos), c); break;
+        case 2: if (!line.empty()) line.erase(pos, 1); break;
+        default: line.resize(pos); break;  // truncation
+      }
+    }
+    LogRecord r;
+    bool is_record = false;
+    std::string reason;
+    if (!parse_line(line, r, is_record, reason)) {
+      CHECK_TEXT(!reason.empty(), line.c_str());
+      ++rejected;
+      continue;
+    }
+    if (!is_record) continue;
+    ++accepted;
+    const std::string canon = format_line(r);
+    const LogRecord p = parse_ok(canon);
+    STRCMP_EQUAL_TEXT(canon.c_str(), format_line(p).c_str(), line.c_str());
+    CHECK(p.time_us == r.time_us);
+  }
+  CHECK(accepted > 1000);  // the corruptions are not all fatal ...
+  CHECK(rejected > 1000);  // ... nor all harmless
+}

@@ -3,7 +3,9 @@
 // errors with their line numbers.
 #include "betamu/canlog/dbc.hpp"
 
+#include <cstdio>
 #include <string>
+#include <string_view>
 
 #include <CppUTest/TestHarness.h>
 
@@ -160,4 +162,28 @@ TEST(dbc, read_dbc_prefixes_the_file_name) {
   const std::string real = std::string(BETAMU_SOURCE_DIR) + "/config/can/betamu.dbc";
   CHECK_TEXT(read_dbc(real, d, error), error.c_str());
   UNSIGNED_LONGS_EQUAL(10u, d.messages.size());
+}
+
+// Every truncation of the real DBC parses or fails with a line number; none
+// reads out of bounds (run under the sanitizers).
+TEST(dbc, truncations_of_the_real_dbc_never_crash) {
+  const std::string path = std::string(BETAMU_SOURCE_DIR) + "/config/can/betamu.dbc";
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  CHECK(f != nullptr);
+  std::string text;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  std::fclose(f);
+  CHECK(text.size() > 1000);
+  std::size_t failures = 0;
+  for (std::size_t len = 0; len <= text.size(); len += 5) {
+    Dbc d;
+    std::string error;
+    if (!parse_dbc(std::string_view(text).substr(0, len), d, error)) {
+      ++failures;
+      CHECK(error.find(": ") != std::string::npos);
+    }
+  }
+  CHECK(failures > 0);
 }
