@@ -1,0 +1,1 @@
+betamu_add_cpputest(test_hal_linux SOURCES test_linux_tick.cpp LIBS betamu_hal_linux)
