@@ -1,0 +1,177 @@
+// The fixed-rate control task: the same code on the ECU, in betamu-linux and in
+// betamu-replay. Each tick it
+//   1. drains the frames received before the tick through the receive checks
+//      (protocol::RxCheckTable), ignoring frames of inputs the vehicle does not
+//      have (params.inputs.*) and identifiers outside the matrix;
+//   2. keeps each input's last accepted sample with its receive time (age);
+//   3. derives the estimator's inputs (road-wheel angle = steering-wheel angle
+//      / steering_ratio; a signal is usable while its frame is <= 100 ms old and
+//      its Valid bit is 1);
+//   4. steps the estimation core (and, optionally, a shadow linear-baseline
+//      estimator on the same inputs, never published);
+//   5. decides Degraded / BetaValid / MuIdentified / FaultCode by the status
+//      table of ../shared/spec/can-matrix.md (see status.hpp);
+//   6. publishes BETA_MU and OBSERVER_STATE with their alive counters and CRC;
+//   7. measures its own execution time and counts overruns.
+// No heap, no exceptions, bounded loops; single-precision float.
+#pragma once
+
+#include <cstdint>
+
+#include "betamu/core/estimator.hpp"
+#include "betamu/hal/can_frame.hpp"
+#include "betamu/params.hpp"
+#include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/rx_check.hpp"
+#include "betamu/task/status.hpp"
+
+namespace betamu::task {
+
+/// Where the task's received frames come from (a HAL CAN backend, a log).
+class FrameSource {
+ public:
+  /// Takes the next received frame that belongs to this tick (received no
+  /// later than the tick's time). Non-blocking: returns false when none is
+  /// pending.
+  virtual bool next(hal::TimedCanFrame& out) = 0;
+
+ protected:
+  ~FrameSource() = default;
+};
+
+/// Where the task's frames go.
+class FrameSink {
+ public:
+  /// Queues one frame for transmission. Returns false on a transmit failure.
+  virtual bool send(const hal::CanFrame& frame) = 0;
+  /// The CAN controller is bus-off.
+  virtual bool bus_off() const { return false; }
+
+ protected:
+  ~FrameSink() = default;
+};
+
+/// The monotonic clock the task measures its execution time with (the HAL
+/// clock on the ECU and on Linux, the virtual clock in replay).
+class ExecClock {
+ public:
+  virtual std::uint64_t now_us() const = 0;  ///< monotonic time, us
+
+ protected:
+  ~ExecClock() = default;
+};
+
+inline constexpr std::uint32_t kMaxFramesPerTick = 256;  ///< drain bound per tick
+inline constexpr std::uint64_t kConditionHoldUs = 100000;  ///< codes 5, 7, 9 stay this long, us
+/// The observer is re-initialised (Estimator::reset) when its inputs return
+/// after IMU, steering or speed were missing for at least this long, us.
+inline constexpr std::uint64_t kReinitAfterMissingUs = 500000;
+
+/// Last accepted sample of one input signal.
+struct Sample {
+  float value = 0.0f;        ///< physical value, SI units
+  bool valid_bit = false;    ///< the signal's Valid bit in its last accepted frame
+  bool usable = false;       ///< this tick: frame <= 100 ms old and Valid bit 1
+  std::uint64_t age_us = 0;  ///< this tick's time minus the frame's receive time, us (0 if never)
+};
+
+/// Statistics since init(). Counters wrap at their type's limit.
+struct TaskStatistics {
+  std::uint64_t cycles = 0;             ///< ticks run
+  std::uint64_t overruns = 0;           ///< ticks whose execution exceeded the period, plus missed deadlines
+  std::uint64_t exec_time_last_us = 0;  ///< execution time of the last tick, us
+  std::uint64_t exec_time_max_us = 0;   ///< longest execution time, us
+  std::uint32_t accepted[protocol::kRxMsgCount] = {};  ///< frames accepted per input
+  std::uint32_t rejected[protocol::kRxMsgCount] = {};  ///< frames rejected per input (CRC, counter, DLC)
+  std::uint32_t ignored[protocol::kRxMsgCount] = {};   ///< frames of inputs the vehicle does not have
+  std::uint32_t unknown_frames = 0;     ///< identifiers outside the matrix's inputs
+  std::uint32_t drain_limit_hits = 0;   ///< ticks that left frames for later (> kMaxFramesPerTick)
+  std::uint32_t tx_frames = 0;          ///< frames handed to the sink
+  std::uint32_t tx_failures = 0;        ///< frames the sink refused
+  std::uint32_t estimator_resets = 0;   ///< observer re-initialisations after long outages
+};
+
+/// What one tick computed and published.
+struct TickReport {
+  std::uint64_t tick_time_us = 0;       ///< the tick's time, us
+  core::EstimatorInputs inputs;         ///< what the estimator was given
+  core::EstimatorOutputs outputs;       ///< what it returned (after the task's finite guard)
+  bool has_linear = false;              ///< a shadow linear estimator ran
+  float beta_linear_rad = 0.0f;         ///< its beta, rad (0 when none)
+  bool beta_linear_valid = false;       ///< its BetaValid (with the same input gating)
+  StatusConditions conditions;          ///< the status table's inputs
+  StatusDecision decision;              ///< the status table's result
+  protocol::BetaMuSignals beta_mu;      ///< published BETA_MU signals
+  protocol::ObserverStateSignals observer_state;  ///< published OBSERVER_STATE signals
+  hal::CanFrame frames[2];              ///< the two published frames: BETA_MU, OBSERVER_STATE
+};
+
+class ControlTask {
+ public:
+  /// (Re)initialises everything from p. shadow_linear, when not null, is an
+  /// estimator the task initialises with a copy of p whose observer.model is
+  /// Linear and steps on the same inputs; the caller owns its storage (the ECU
+  /// passes null and saves the memory).
+  void init(const Params& p, core::Estimator* shadow_linear = nullptr);
+
+  /// One control period at tick_time_us (monotonic, us; strictly increasing).
+  /// clock may be null (execution time then counts as 0).
+  void tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& tx, const ExecClock* clock);
+
+  /// The scheduler reports that `missed` periods passed without a tick
+  /// (a late wake-up): they count as overruns and set FaultCode 7.
+  void note_missed_deadlines(std::uint32_t missed, std::uint64_t now_us);
+
+  const TickReport& last() const { return report_; }
+  const TaskStatistics& stats() const { return stats_; }
+  const protocol::RxCheckTable& rx_checks() const { return rx_; }
+  const Params& params() const { return params_; }
+
+  /// Last sample of each signal (this tick's ages).
+  const Sample& yaw_rate() const { return yaw_rate_; }
+  const Sample& lat_accel() const { return lat_accel_; }
+  const Sample& long_accel() const { return long_accel_; }
+  const Sample& steering_wheel_angle() const { return steer_angle_; }
+  const Sample& wheel_speed(int wheel) const { return wheel_speed_[wheel & 3]; }
+  const Sample& motor_current(int wheel) const { return motor_current_[wheel & 3]; }
+  const Sample& ground_speed() const { return ground_speed_; }
+
+  /// The input is configured on this vehicle (IMU and steering always are).
+  bool expected(protocol::RxMsg msg) const;
+
+ private:
+  void drain(std::uint64_t tick_time_us, FrameSource& rx);
+  void accept(const hal::CanFrame& frame, protocol::RxMsg msg, std::uint64_t rx_time_us);
+  void refresh_samples(std::uint64_t tick_time_us);
+  void build_conditions(std::uint64_t tick_time_us);
+  void publish(std::uint64_t tick_time_us, FrameSink& tx);
+
+  Params params_ = default_params();
+  core::Estimator estimator_;
+  core::Estimator* linear_ = nullptr;
+  protocol::RxCheckTable rx_;
+
+  Sample yaw_rate_, lat_accel_, long_accel_, steer_angle_, ground_speed_;
+  Sample wheel_speed_[4], motor_current_[4];
+  std::uint64_t frame_rx_us_[protocol::kRxMsgCount] = {};  ///< receive time of last accepted frame
+  bool frame_seen_[protocol::kRxMsgCount] = {};
+  std::uint64_t last_rx_time_us_ = 0;  ///< monotone receive-time guard
+
+  std::uint8_t counter_beta_mu_ = 0;
+  std::uint8_t counter_observer_state_ = 0;
+
+  bool have_overrun_ = false;
+  std::uint64_t last_overrun_us_ = 0;
+  bool have_tx_failure_ = false;
+  std::uint64_t last_tx_failure_us_ = 0;
+
+  bool beta_inputs_were_ok_ = false;
+  bool beta_inputs_missing_ = true;
+  std::uint64_t beta_inputs_missing_since_us_ = 0;
+  bool started_ = false;
+
+  TickReport report_;
+  TaskStatistics stats_;
+};
+
+}  // namespace betamu::task

@@ -1,0 +1,406 @@
+#include "betamu/task/control_task.hpp"
+
+#include <cmath>
+
+namespace betamu::task {
+
+using protocol::RxMsg;
+using protocol::RxVerdict;
+
+namespace {
+
+constexpr std::uint32_t idx(RxMsg m) { return static_cast<std::uint32_t>(m); }
+
+bool finite(float x) { return std::isfinite(x); }
+
+/// Replaces every non-finite float of the estimator's outputs; true when one was.
+bool guard_outputs(core::EstimatorOutputs& o, float mu_default) {
+  bool clamped = false;
+  auto fix = [&clamped](float& x, float safe) {
+    if (!finite(x)) {
+      x = safe;
+      clamped = true;
+    }
+  };
+  fix(o.beta_rad, 0.0f);
+  fix(o.yaw_rate_est_radps, 0.0f);
+  fix(o.alpha_front_rad, 0.0f);
+  fix(o.alpha_rear_rad, 0.0f);
+  fix(o.mu, mu_default);
+  fix(o.mu_confidence, 0.0f);
+  fix(o.speed_mps, 0.0f);
+  fix(o.yaw_moment_nm, 0.0f);
+  for (int i = 0; i < 4; ++i) {
+    fix(o.fx_n[i], 0.0f);
+    fix(o.fz_n[i], 0.0f);
+  }
+  if (clamped) {
+    o.beta_valid = false;
+  }
+  return clamped;
+}
+
+void clear_sample(Sample& s) { s = Sample{}; }
+
+}  // namespace
+
+bool ControlTask::expected(RxMsg msg) const {
+  switch (msg) {
+    case RxMsg::Imu:
+    case RxMsg::Steering:
+      return true;
+    case RxMsg::WheelSpeedFront:
+    case RxMsg::WheelSpeedRear:
+      return params_.inputs.wheel_speeds;
+    case RxMsg::MotorCurrentFront:
+    case RxMsg::MotorCurrentRear:
+      return params_.inputs.motor_currents;
+    case RxMsg::GroundSpeed:
+      return params_.inputs.ground_speed;
+    default:
+      return false;
+  }
+}
+
+void ControlTask::init(const Params& p, core::Estimator* shadow_linear) {
+  params_ = p;
+  estimator_.init(params_);
+  linear_ = shadow_linear;
+  if (linear_ != nullptr) {
+    Params lp = params_;
+    lp.observer.model = ObserverModel::Linear;
+    linear_->init(lp);
+  }
+  rx_.reset();
+  clear_sample(yaw_rate_);
+  clear_sample(lat_accel_);
+  clear_sample(long_accel_);
+  clear_sample(steer_angle_);
+  clear_sample(ground_speed_);
+  for (int i = 0; i < 4; ++i) {
+    clear_sample(wheel_speed_[i]);
+    clear_sample(motor_current_[i]);
+  }
+  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+    frame_rx_us_[i] = 0;
+    frame_seen_[i] = false;
+  }
+  last_rx_time_us_ = 0;
+  counter_beta_mu_ = 0;
+  counter_observer_state_ = 0;
+  have_overrun_ = false;
+  last_overrun_us_ = 0;
+  have_tx_failure_ = false;
+  last_tx_failure_us_ = 0;
+  beta_inputs_missing_ = true;
+  beta_inputs_missing_since_us_ = 0;
+  started_ = false;
+  report_ = TickReport{};
+  stats_ = TaskStatistics{};
+}
+
+void ControlTask::note_missed_deadlines(std::uint32_t missed, std::uint64_t now_us) {
+  if (missed == 0u) {
+    return;
+  }
+  stats_.overruns += missed;
+  have_overrun_ = true;
+  last_overrun_us_ = now_us;
+}
+
+void ControlTask::accept(const hal::CanFrame& frame, RxMsg msg, std::uint64_t rx_time_us) {
+  bool ok = false;
+  switch (msg) {
+    case RxMsg::Imu: {
+      protocol::ImuSignals s;
+      ok = protocol::unpack_imu(frame, s);
+      if (ok) {
+        yaw_rate_.value = s.yaw_rate_radps;
+        yaw_rate_.valid_bit = s.yaw_rate_valid;
+        lat_accel_.value = s.lat_accel_mps2;
+        lat_accel_.valid_bit = s.lat_accel_valid;
+        long_accel_.value = s.long_accel_mps2;
+        long_accel_.valid_bit = s.long_accel_valid;
+      }
+      break;
+    }
+    case RxMsg::Steering: {
+      protocol::SteeringSignals s;
+      ok = protocol::unpack_steering(frame, s);
+      if (ok) {
+        steer_angle_.value = s.angle_rad;
+        steer_angle_.valid_bit = s.angle_valid;
+      }
+      break;
+    }
+    case RxMsg::WheelSpeedFront:
+    case RxMsg::WheelSpeedRear: {
+      protocol::WheelSpeedSignals s;
+      ok = protocol::unpack_wheel_speed(frame, s);
+      if (ok) {
+        const int base = (msg == RxMsg::WheelSpeedFront) ? core::kFL : core::kRL;
+        wheel_speed_[base].value = s.left_radps;
+        wheel_speed_[base].valid_bit = s.left_valid;
+        wheel_speed_[base + 1].value = s.right_radps;
+        wheel_speed_[base + 1].valid_bit = s.right_valid;
+      }
+      break;
+    }
+    case RxMsg::MotorCurrentFront:
+    case RxMsg::MotorCurrentRear: {
+      protocol::MotorCurrentSignals s;
+      ok = protocol::unpack_motor_current(frame, s);
+      if (ok) {
+        const int base = (msg == RxMsg::MotorCurrentFront) ? core::kFL : core::kRL;
+        motor_current_[base].value = s.left_a;
+        motor_current_[base].valid_bit = s.left_valid;
+        motor_current_[base + 1].value = s.right_a;
+        motor_current_[base + 1].valid_bit = s.right_valid;
+      }
+      break;
+    }
+    case RxMsg::GroundSpeed: {
+      protocol::GroundSpeedSignals s;
+      ok = protocol::unpack_ground_speed(frame, s);
+      if (ok) {
+        ground_speed_.value = s.long_speed_mps;
+        ground_speed_.valid_bit = s.valid;
+      }
+      break;
+    }
+    default:
+      break;
+  }
+  if (ok) {
+    frame_rx_us_[idx(msg)] = rx_time_us;
+    frame_seen_[idx(msg)] = true;
+  }
+}
+
+void ControlTask::drain(std::uint64_t tick_time_us, FrameSource& rx) {
+  std::uint32_t n = 0;
+  for (; n < kMaxFramesPerTick; ++n) {
+    hal::TimedCanFrame f;
+    if (!rx.next(f)) {
+      break;
+    }
+    const hal::CanFrame& fr = f.frame;
+    const RxMsg msg =
+        (fr.extended || fr.remote || fr.fd) ? RxMsg::Count : protocol::rx_msg_of(fr.id);
+    if (msg == RxMsg::Count) {
+      ++stats_.unknown_frames;
+      continue;
+    }
+    if (!expected(msg)) {
+      ++stats_.ignored[idx(msg)];  // an input the vehicle does not have: no error
+      continue;
+    }
+    // Untrusted timestamps: a frame cannot be received after this tick nor
+    // before the previous frame handed to the checks.
+    std::uint64_t t = f.time_us;
+    if (t > tick_time_us) t = tick_time_us;
+    if (t < last_rx_time_us_) t = last_rx_time_us_;
+    last_rx_time_us_ = t;
+    const RxVerdict v = rx_.check(fr, t);
+    if (v == RxVerdict::Accepted) {
+      ++stats_.accepted[idx(msg)];
+      accept(fr, msg, t);
+    } else if (v == RxVerdict::UnknownId) {
+      ++stats_.unknown_frames;
+    } else {
+      ++stats_.rejected[idx(msg)];
+    }
+  }
+  if (n == kMaxFramesPerTick) {
+    ++stats_.drain_limit_hits;
+  }
+}
+
+void ControlTask::refresh_samples(std::uint64_t tick_time_us) {
+  auto refresh = [this, tick_time_us](Sample& s, RxMsg msg) {
+    const std::uint32_t i = idx(msg);
+    s.age_us = (frame_seen_[i] && tick_time_us >= frame_rx_us_[i]) ? tick_time_us - frame_rx_us_[i]
+                                                                   : 0u;
+    s.usable = expected(msg) && frame_seen_[i] && !rx_.missing(msg, tick_time_us) && s.valid_bit;
+  };
+  refresh(yaw_rate_, RxMsg::Imu);
+  refresh(lat_accel_, RxMsg::Imu);
+  refresh(long_accel_, RxMsg::Imu);
+  refresh(steer_angle_, RxMsg::Steering);
+  refresh(wheel_speed_[core::kFL], RxMsg::WheelSpeedFront);
+  refresh(wheel_speed_[core::kFR], RxMsg::WheelSpeedFront);
+  refresh(wheel_speed_[core::kRL], RxMsg::WheelSpeedRear);
+  refresh(wheel_speed_[core::kRR], RxMsg::WheelSpeedRear);
+  refresh(motor_current_[core::kFL], RxMsg::MotorCurrentFront);
+  refresh(motor_current_[core::kFR], RxMsg::MotorCurrentFront);
+  refresh(motor_current_[core::kRL], RxMsg::MotorCurrentRear);
+  refresh(motor_current_[core::kRR], RxMsg::MotorCurrentRear);
+  refresh(ground_speed_, RxMsg::GroundSpeed);
+}
+
+void ControlTask::build_conditions(std::uint64_t t) {
+  StatusConditions& c = report_.conditions;
+  c = StatusConditions{};
+  c.imu_stale = rx_.stale(RxMsg::Imu, t);
+  c.imu_missing = !yaw_rate_.usable || !lat_accel_.usable;
+  c.long_accel_missing = !long_accel_.usable;
+  c.steering_stale = rx_.stale(RxMsg::Steering, t);
+  c.steering_missing = !steer_angle_.usable;
+  if (params_.inputs.wheel_speeds) {
+    c.wheel_speed_stale =
+        rx_.stale(RxMsg::WheelSpeedFront, t) || rx_.stale(RxMsg::WheelSpeedRear, t);
+    for (int i = 0; i < 4; ++i) {
+      if (wheel_speed_[i].usable) {
+        c.any_wheel_speed = true;
+      } else {
+        c.wheel_speed_missing = true;
+      }
+    }
+  }
+  if (params_.inputs.motor_currents) {
+    c.motor_current_stale =
+        rx_.stale(RxMsg::MotorCurrentFront, t) || rx_.stale(RxMsg::MotorCurrentRear, t);
+    for (int i = 0; i < 4; ++i) {
+      if (!motor_current_[i].usable) {
+        c.motor_current_missing = true;
+      }
+    }
+  }
+  c.ground_speed_expected = params_.inputs.ground_speed;
+  if (c.ground_speed_expected) {
+    c.ground_speed_stale = rx_.stale(RxMsg::GroundSpeed, t);
+    c.ground_speed_missing = !ground_speed_.usable;
+  }
+  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+    const RxMsg m = static_cast<RxMsg>(i);
+    if (expected(m) && rx_.rejected_recently(m, t)) {
+      c.frame_rejected = true;
+    }
+  }
+  c.overrun = have_overrun_ && t >= last_overrun_us_ && (t - last_overrun_us_) < kConditionHoldUs;
+}
+
+void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& tx,
+                       const ExecClock* clock) {
+  const std::uint64_t start_us = (clock != nullptr) ? clock->now_us() : 0u;
+  const std::uint64_t t = tick_time_us;
+  report_.tick_time_us = t;
+
+  drain(t, rx);
+  refresh_samples(t);
+  build_conditions(t);
+  StatusConditions& c = report_.conditions;
+  c.can_fault = tx.bus_off() ||
+                (have_tx_failure_ && t >= last_tx_failure_us_ &&
+                 (t - last_tx_failure_us_) < kConditionHoldUs);
+
+  // Estimator inputs.
+  core::EstimatorInputs& in = report_.inputs;
+  in = core::EstimatorInputs{};
+  in.time_us = t;
+  in.yaw_rate_radps = yaw_rate_.value;
+  in.yaw_rate_valid = yaw_rate_.usable;
+  in.lat_accel_mps2 = lat_accel_.value;
+  in.lat_accel_valid = lat_accel_.usable;
+  in.long_accel_mps2 = long_accel_.value;
+  in.long_accel_valid = long_accel_.usable;
+  float ratio = params_.vehicle.steering_ratio;
+  if (!finite(ratio) || ratio < 1.0f) ratio = 1.0f;
+  in.road_wheel_angle_rad = steer_angle_.value / ratio;
+  in.steering_valid = steer_angle_.usable;
+  for (int i = 0; i < 4; ++i) {
+    in.wheel_speed_radps[i] = wheel_speed_[i].value;
+    in.wheel_speed_valid[i] = wheel_speed_[i].usable;
+    in.motor_current_a[i] = motor_current_[i].value;
+    in.motor_current_valid[i] = motor_current_[i].usable;
+  }
+  in.ground_speed_mps = ground_speed_.value;
+  in.ground_speed_valid = ground_speed_.usable;
+
+  // Re-initialise the observer when its inputs return after a long outage:
+  // its states were not propagated meanwhile and are worth nothing.
+  const bool beta_ok = decide_status(c).beta_inputs_ok;
+  if (!beta_ok) {
+    if (!beta_inputs_missing_) {
+      beta_inputs_missing_ = true;
+      beta_inputs_missing_since_us_ = t;
+    }
+  } else {
+    if (beta_inputs_missing_ && started_ && t - beta_inputs_missing_since_us_ >= kReinitAfterMissingUs) {
+      estimator_.reset();
+      if (linear_ != nullptr) linear_->reset();
+      ++stats_.estimator_resets;
+    }
+    beta_inputs_missing_ = false;
+  }
+  if (!started_) {
+    started_ = true;
+    beta_inputs_missing_since_us_ = t;
+  }
+
+  core::EstimatorOutputs& out = report_.outputs;
+  estimator_.step(in, out);
+  const bool task_guard = guard_outputs(out, params_.tire.mu_default);
+  c.numeric_guard = out.numeric_guard || task_guard;
+
+  report_.has_linear = (linear_ != nullptr);
+  report_.beta_linear_rad = 0.0f;
+  report_.beta_linear_valid = false;
+  if (linear_ != nullptr) {
+    core::EstimatorOutputs lo;
+    linear_->step(in, lo);
+    guard_outputs(lo, params_.tire.mu_default);
+    report_.beta_linear_rad = lo.beta_rad;
+    report_.beta_linear_valid = lo.beta_valid && beta_ok;
+  }
+
+  report_.decision = decide_status(c);
+  publish(t, tx);
+
+  ++stats_.cycles;
+  const std::uint64_t end_us = (clock != nullptr) ? clock->now_us() : 0u;
+  const std::uint64_t exec_us = (end_us >= start_us) ? end_us - start_us : 0u;
+  stats_.exec_time_last_us = exec_us;
+  if (exec_us > stats_.exec_time_max_us) stats_.exec_time_max_us = exec_us;
+  if (exec_us > period_us(params_)) {
+    ++stats_.overruns;
+    have_overrun_ = true;
+    last_overrun_us_ = t;
+  }
+}
+
+void ControlTask::publish(std::uint64_t t, FrameSink& tx) {
+  const core::EstimatorOutputs& out = report_.outputs;
+  const StatusDecision& d = report_.decision;
+
+  protocol::BetaMuSignals& bm = report_.beta_mu;
+  bm.body_slip_angle_rad = out.beta_rad;
+  bm.road_friction = out.mu;
+  bm.vehicle_speed_mps = out.speed_mps;
+  bm.beta_valid = out.beta_valid && d.beta_inputs_ok;
+  bm.mu_identified = out.mu_identified;
+  bm.degraded = d.degraded;
+  bm.tire_saturation = out.tire_saturation;
+
+  protocol::ObserverStateSignals& os = report_.observer_state;
+  os.yaw_rate_estimate_radps = out.yaw_rate_est_radps;
+  os.front_slip_angle_rad = out.alpha_front_rad;
+  os.rear_slip_angle_rad = out.alpha_rear_rad;
+  os.fault_code = static_cast<std::uint8_t>(d.fault_code);
+
+  protocol::pack_beta_mu(bm, counter_beta_mu_, report_.frames[0]);
+  counter_beta_mu_ = protocol::next_counter(counter_beta_mu_);
+  protocol::pack_observer_state(os, counter_observer_state_, report_.frames[1]);
+  counter_observer_state_ = protocol::next_counter(counter_observer_state_);
+
+  for (int i = 0; i < 2; ++i) {
+    ++stats_.tx_frames;
+    if (!tx.send(report_.frames[i])) {
+      ++stats_.tx_failures;
+      have_tx_failure_ = true;
+      last_tx_failure_us_ = t;
+    }
+  }
+}
+
+}  // namespace betamu::task

@@ -1,0 +1,1 @@
+betamu_add_cpputest(test_task_status SOURCES test_status.cpp LIBS betamu_task_status)
