@@ -6,11 +6,8 @@ add_library(betamu_task_status STATIC src/status.cpp)
 target_include_directories(betamu_task_status PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(betamu_task_status PRIVATE betamu_firmware_flags)
 
-# TEMPORARY until the codec (firmware/protocol) lands on main.
-if(EXISTS ${PROJECT_SOURCE_DIR}/firmware/protocol/CMakeLists.txt)
-  add_library(betamu_task STATIC src/control_task.cpp)
-  target_include_directories(betamu_task PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(betamu_task
-    PUBLIC betamu_task_status betamu_protocol betamu_core betamu_params betamu_hal
-    PRIVATE betamu_firmware_flags)
-endif()
+add_library(betamu_task STATIC src/control_task.cpp)
+target_include_directories(betamu_task PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(betamu_task
+  PUBLIC betamu_task_status betamu_protocol betamu_core betamu_params betamu_hal
+  PRIVATE betamu_firmware_flags)

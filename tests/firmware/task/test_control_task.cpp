@@ -1,0 +1,432 @@
+// Unit tests of the control task (firmware/task) with hand-made frames: the
+// status rows of ../shared/spec/can-matrix.md in time, the published frames'
+// counters and CRC, the receive checks in front, overruns and CAN faults.
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "betamu/protocol/can_matrix.hpp"
+#include "betamu/task/control_task.hpp"
+#include "task_harness.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace task_test;
+using betamu::Params;
+using betamu::protocol::RxMsg;
+
+namespace {
+unsigned idx(RxMsg m) { return static_cast<unsigned>(m); }
+
+/// Runs until every input has been present for a while.
+void settle(Harness& h) { h.run(30); }
+}  // namespace
+
+TEST_GROUP(control_task){};
+
+TEST(control_task, first_tick_publishes_both_frames_with_beta_invalid_and_code_1) {
+  Harness h(betamu::default_params());
+  h.step();  // tick 0: nothing received yet
+  UNSIGNED_LONGS_EQUAL(2, h.sink.sent.size());
+  UNSIGNED_LONGS_EQUAL(protocol::kIdBetaMu, h.sink.sent[0].id);
+  UNSIGNED_LONGS_EQUAL(protocol::kIdObserverState, h.sink.sent[1].id);
+  UNSIGNED_LONGS_EQUAL(8, h.sink.sent[0].len);
+  protocol::BetaMuSignals bm;
+  protocol::ObserverStateSignals os;
+  CHECK_TRUE(protocol::unpack_beta_mu(h.sink.sent[0], bm));
+  CHECK_TRUE(protocol::unpack_observer_state(h.sink.sent[1], os));
+  CHECK_FALSE(bm.beta_valid);
+  CHECK_TRUE(bm.degraded);
+  UNSIGNED_LONGS_EQUAL(1, os.fault_code);
+  DOUBLES_EQUAL(0.9, bm.road_friction, 0.0005);  // mu_default until identified
+}
+
+TEST(control_task, healthy_inputs_clear_every_condition) {
+  Harness h(betamu::default_params());
+  settle(h);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_FALSE(h.degraded());
+  CHECK_TRUE(h.task.last().decision.beta_inputs_ok);
+  UNSIGNED_LONGS_EQUAL(0, h.task.stats().rejected[idx(RxMsg::Imu)]);
+  UNSIGNED_LONGS_EQUAL(29, h.task.stats().accepted[idx(RxMsg::Imu)]);
+  UNSIGNED_LONGS_EQUAL(30, h.task.stats().cycles);
+  // The sample's age: the frame came 8 ms before the tick.
+  UNSIGNED_LONGS_EQUAL(8000, h.task.yaw_rate().age_us);
+}
+
+TEST(control_task, frames_of_tick_k_are_those_received_before_it) {
+  Harness h(betamu::default_params());
+  // The first frames arrive at 2 ms: the tick at 0 has seen nothing, the tick
+  // at 10 ms has seen them.
+  h.step();
+  CHECK_FALSE(h.task.yaw_rate().usable);
+  h.step();
+  CHECK_TRUE(h.task.yaw_rate().usable);
+  UNSIGNED_LONGS_EQUAL(1, h.task.stats().accepted[idx(RxMsg::Imu)]);
+}
+
+TEST(control_task, road_wheel_angle_is_steering_wheel_angle_over_ratio) {
+  Harness h(betamu::default_params());
+  h.feed.steering_wheel_rad = 0.3f;  // 15:1 -> 0.02 rad
+  settle(h);
+  DOUBLES_EQUAL(0.02, h.task.last().inputs.road_wheel_angle_rad, 1e-6);
+  CHECK_TRUE(h.task.last().inputs.steering_valid);
+  DOUBLES_EQUAL(20.0 / 0.28, h.task.last().inputs.wheel_speed_radps[3], 0.006);
+  DOUBLES_EQUAL(20.0, h.task.last().inputs.motor_current_a[0], 0.011);
+}
+
+TEST(control_task, imu_stale_after_30_ms_is_degraded_then_missing_after_100_ms_is_code_1) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.feed.imu = false;
+  // The last IMU frame came at (n-2)*10 ms + 2 ms (seen by the last tick).
+  const std::uint64_t last_frame_us = (h.n - 2) * kPeriodUs + kFrameOffsetUs;
+  h.run(2);  // ages 18, 28 ms: not stale
+  UNSIGNED_LONGS_EQUAL(28000, h.last_tick_us() - last_frame_us);
+  CHECK_FALSE(h.degraded());
+  h.step();  // 38 ms: stale
+  CHECK_TRUE(h.degraded());
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_TRUE(h.task.last().decision.beta_inputs_ok);
+  h.run(6);  // 98 ms: stale, not missing
+  UNSIGNED_LONGS_EQUAL(98000, h.last_tick_us() - last_frame_us);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_TRUE(h.task.last().inputs.yaw_rate_valid);
+  h.step();  // 108 ms: missing
+  UNSIGNED_LONGS_EQUAL(1, h.code());
+  CHECK_TRUE(h.degraded());
+  CHECK_FALSE(h.beta_valid());
+  CHECK_FALSE(h.task.last().decision.beta_inputs_ok);
+  CHECK_FALSE(h.task.last().inputs.yaw_rate_valid);
+  CHECK_FALSE(h.task.last().inputs.lat_accel_valid);
+}
+
+TEST(control_task, steering_missing_is_code_2) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.feed.steering = false;
+  h.run(9);  // 98 ms
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_TRUE(h.degraded());
+  h.step();
+  UNSIGNED_LONGS_EQUAL(2, h.code());
+  CHECK_FALSE(h.beta_valid());
+  CHECK_FALSE(h.task.last().inputs.steering_valid);
+}
+
+TEST(control_task, wheels_missing_without_ground_speed_is_code_3) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.feed.wheels_front = h.feed.wheels_rear = false;
+  h.run(11);
+  UNSIGNED_LONGS_EQUAL(3, h.code());
+  CHECK_FALSE(h.task.last().decision.beta_inputs_ok);
+  CHECK_FALSE(h.beta_valid());
+}
+
+TEST(control_task, one_wheel_frame_missing_is_code_4_and_beta_inputs_stay) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.feed.wheels_rear = false;
+  h.run(11);
+  UNSIGNED_LONGS_EQUAL(4, h.code());
+  CHECK_TRUE(h.degraded());
+  CHECK_TRUE(h.task.last().decision.beta_inputs_ok);
+  CHECK_TRUE(h.task.last().inputs.wheel_speed_valid[0]);
+  CHECK_FALSE(h.task.last().inputs.wheel_speed_valid[2]);
+}
+
+TEST(control_task, motor_currents_missing_is_code_4) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.feed.motors_front = false;
+  h.run(11);
+  UNSIGNED_LONGS_EQUAL(4, h.code());
+  CHECK_TRUE(h.task.last().decision.beta_inputs_ok);
+  CHECK_FALSE(h.task.last().inputs.motor_current_valid[0]);
+  CHECK_TRUE(h.task.last().inputs.motor_current_valid[2]);
+}
+
+TEST(control_task, valid_bit_0_is_missing_but_the_frame_keeps_the_others_alive) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.feed.yaw_valid = false;
+  h.step();
+  UNSIGNED_LONGS_EQUAL(1, h.code());
+  CHECK_TRUE(h.degraded());
+  CHECK_FALSE(h.task.last().inputs.yaw_rate_valid);
+  CHECK_TRUE(h.task.last().inputs.lat_accel_valid);
+  CHECK_TRUE(h.task.last().inputs.long_accel_valid);
+  CHECK_FALSE(h.task.last().conditions.imu_stale);
+  h.feed.yaw_valid = true;
+  h.feed.long_valid = false;  // LongAccel missing: Degraded, no code
+  h.step();
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_TRUE(h.degraded());
+  CHECK_TRUE(h.task.last().decision.beta_inputs_ok);
+  h.feed.long_valid = true;
+  h.feed.wheel_valid[1] = false;  // one wheel's Valid bit: code 4
+  h.step();
+  UNSIGNED_LONGS_EQUAL(4, h.code());
+}
+
+TEST(control_task, inputs_the_vehicle_does_not_have_are_ignored) {
+  Params p = betamu::default_params();
+  p.inputs.motor_currents = false;  // and ground_speed false by default
+  Harness h(p);
+  h.feed.ground = true;        // GROUND_SPEED frames on the bus anyway
+  h.feed.motors_front = false; // front inverter silent, rear sends
+  settle(h);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_FALSE(h.degraded());
+  CHECK_FALSE(h.task.last().inputs.ground_speed_valid);
+  CHECK_FALSE(h.task.last().inputs.motor_current_valid[2]);
+  UNSIGNED_LONGS_EQUAL(29, h.task.stats().ignored[idx(RxMsg::GroundSpeed)]);
+  UNSIGNED_LONGS_EQUAL(29, h.task.stats().ignored[idx(RxMsg::MotorCurrentRear)]);
+  UNSIGNED_LONGS_EQUAL(0, h.task.stats().accepted[idx(RxMsg::GroundSpeed)]);
+  // A corrupt frame of an input the vehicle does not have is no rejection.
+  TimedCanFrame bad;
+  protocol::pack_ground_speed(protocol::GroundSpeedSignals{10.0f, true}, 3, bad.frame);
+  bad.frame.data[7] ^= 0x55u;
+  bad.time_us = h.next_tick_us() - 1000;
+  h.src.push(bad);
+  h.step();
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_FALSE(h.degraded());
+}
+
+TEST(control_task, expected_ground_speed_missing_with_wheels_is_code_8) {
+  Params p = betamu::default_params();
+  p.inputs.ground_speed = true;
+  Harness h(p);
+  h.feed.ground = true;
+  settle(h);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_TRUE(h.task.last().inputs.ground_speed_valid);
+  DOUBLES_EQUAL(20.0, h.task.last().inputs.ground_speed_mps, 0.006);
+  h.feed.ground = false;
+  h.run(11);
+  UNSIGNED_LONGS_EQUAL(8, h.code());
+  CHECK_TRUE(h.degraded());
+  CHECK_TRUE(h.task.last().decision.beta_inputs_ok);
+  // Ground speed back, wheels gone: GROUND_SPEED is the speed source (code 4).
+  h.feed.ground = true;
+  h.feed.wheels_front = h.feed.wheels_rear = false;
+  h.run(11);
+  UNSIGNED_LONGS_EQUAL(4, h.code());
+  CHECK_TRUE(h.task.last().decision.beta_inputs_ok);
+  // Both gone: no speed source.
+  h.feed.ground = false;
+  h.run(11);
+  UNSIGNED_LONGS_EQUAL(3, h.code());
+  CHECK_FALSE(h.task.last().decision.beta_inputs_ok);
+}
+
+TEST(control_task, rejected_frame_sets_code_5_for_100_ms) {
+  Harness h(betamu::default_params());
+  settle(h);
+  TimedCanFrame bad;
+  protocol::pack_steering(protocol::SteeringSignals{0.1f, 0.0f, true}, 9, bad.frame);
+  bad.frame.data[7] ^= 0x01u;  // CRC wrong
+  const std::uint64_t t_bad = h.next_tick_us() - 5000;
+  bad.time_us = t_bad;
+  h.src.push(bad);
+  h.step();
+  UNSIGNED_LONGS_EQUAL(5, h.code());
+  CHECK_TRUE(h.degraded());
+  CHECK_TRUE(h.task.last().decision.beta_inputs_ok);
+  UNSIGNED_LONGS_EQUAL(1, h.task.stats().rejected[idx(RxMsg::Steering)]);
+  // Still 5 up to 95 ms after the rejected frame, cleared after 100 ms.
+  while (h.next_tick_us() - t_bad < 100000) {
+    h.step();
+    UNSIGNED_LONGS_EQUAL(5, h.code());
+  }
+  h.run(2);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_FALSE(h.degraded());
+}
+
+TEST(control_task, bad_dlc_and_repeated_counter_are_rejected) {
+  Harness h(betamu::default_params());
+  settle(h);
+  // A stuck sender: the IMU repeats its last counter; those frames are
+  // rejected, the IMU goes missing and code 1 outranks code 5.
+  TimedCanFrame f;
+  protocol::ImuSignals s;
+  s.yaw_rate_valid = s.lat_accel_valid = s.long_accel_valid = true;
+  h.feed.imu = false;
+  const std::uint8_t stuck = h.feed.counter[idx(RxMsg::Imu)];
+  for (int i = 0; i < 15; ++i) {
+    protocol::pack_imu(s, stuck, f.frame);
+    f.time_us = h.next_tick_us() - 3000;
+    h.src.push(f);
+    h.step();
+  }
+  UNSIGNED_LONGS_EQUAL(15, h.task.stats().rejected[idx(RxMsg::Imu)]);
+  UNSIGNED_LONGS_EQUAL(1, h.code());
+  CHECK_TRUE(h.task.last().conditions.frame_rejected);
+  // A wrong DLC is rejected as well.
+  h.feed.imu = true;
+  h.run(12);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  protocol::pack_imu(s, 0, f.frame);
+  f.frame.len = 7;
+  f.time_us = h.next_tick_us() - 500;
+  h.src.push(f);
+  h.step();
+  UNSIGNED_LONGS_EQUAL(5, h.code());
+  UNSIGNED_LONGS_EQUAL(16, h.task.stats().rejected[idx(RxMsg::Imu)]);
+}
+
+TEST(control_task, counter_resynchronises_after_a_gap) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.feed.imu = false;
+  h.run(20);  // 200 ms gap
+  UNSIGNED_LONGS_EQUAL(1, h.code());
+  h.feed.counter[idx(RxMsg::Imu)] = static_cast<std::uint8_t>((h.feed.counter[idx(RxMsg::Imu)] + 7u) & 15u);
+  h.feed.imu = true;
+  h.run(2);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_FALSE(h.task.last().conditions.frame_rejected);
+  CHECK_TRUE(h.task.last().decision.beta_inputs_ok);
+  UNSIGNED_LONGS_EQUAL(0, h.task.stats().rejected[idx(RxMsg::Imu)]);
+}
+
+TEST(control_task, published_counters_never_repeat_and_crcs_are_right) {
+  Harness h(betamu::default_params());
+  h.run(100);
+  UNSIGNED_LONGS_EQUAL(200, h.sink.sent.size());
+  for (std::size_t i = 0; i < h.sink.sent.size(); ++i) {
+    const CanFrame& f = h.sink.sent[i];
+    UNSIGNED_LONGS_EQUAL((i % 2 == 0) ? protocol::kIdBetaMu : protocol::kIdObserverState, f.id);
+    UNSIGNED_LONGS_EQUAL(8, f.len);
+    CHECK_FALSE(f.extended);
+    UNSIGNED_LONGS_EQUAL(ref_crc(f), f.data[7]);
+    // Tick k carries counter k mod 16.
+    UNSIGNED_LONGS_EQUAL((i / 2) % 16, protocol::frame_counter(f));
+  }
+}
+
+TEST(control_task, overrun_is_counted_and_sets_code_7_for_100_ms) {
+  Harness h(betamu::default_params());
+  settle(h);
+  CHECK(h.task.stats().exec_time_max_us <= 10000);
+  h.clock.step_us = 10001;  // this tick takes longer than the period
+  h.step();
+  UNSIGNED_LONGS_EQUAL(1, h.task.stats().overruns);
+  UNSIGNED_LONGS_EQUAL(10001, h.task.stats().exec_time_last_us);
+  UNSIGNED_LONGS_EQUAL(10001, h.task.stats().exec_time_max_us);
+  UNSIGNED_LONGS_EQUAL(0, h.code());  // the frames of that tick were built before it ended
+  h.clock.step_us = 100;
+  h.step();
+  UNSIGNED_LONGS_EQUAL(7, h.code());
+  CHECK_FALSE(h.degraded());
+  h.run(8);
+  UNSIGNED_LONGS_EQUAL(7, h.code());
+  h.step();
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  UNSIGNED_LONGS_EQUAL(1, h.task.stats().overruns);
+  // The scheduler's missed deadlines count as overruns too.
+  h.task.note_missed_deadlines(3, h.next_tick_us());
+  h.step();
+  UNSIGNED_LONGS_EQUAL(4, h.task.stats().overruns);
+  UNSIGNED_LONGS_EQUAL(7, h.code());
+}
+
+TEST(control_task, transmit_failure_and_bus_off_are_code_9) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.sink.fail = true;
+  h.step();
+  UNSIGNED_LONGS_EQUAL(2, h.task.stats().tx_failures);
+  h.sink.fail = false;
+  h.step();
+  UNSIGNED_LONGS_EQUAL(9, h.code());
+  h.run(10);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  h.sink.off = true;
+  h.step();
+  UNSIGNED_LONGS_EQUAL(9, h.code());
+  CHECK_FALSE(h.degraded());
+  h.sink.off = false;
+  h.step();
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+}
+
+TEST(control_task, unknown_and_extended_identifiers_are_counted_and_dropped) {
+  Harness h(betamu::default_params());
+  settle(h);
+  TimedCanFrame f;
+  protocol::ImuSignals s;
+  protocol::pack_imu(s, 5, f.frame);
+  f.frame.extended = true;  // 29-bit 0x100 is not the IMU
+  f.time_us = h.next_tick_us() - 100;
+  h.src.push(f);
+  f.frame.extended = false;
+  f.frame.id = 0x555;
+  h.src.push(f);
+  h.step();
+  UNSIGNED_LONGS_EQUAL(2, h.task.stats().unknown_frames);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_FALSE(h.degraded());
+}
+
+TEST(control_task, inputs_that_return_clear_the_faults_within_200_ms_after_a_reinit) {
+  Harness h(betamu::default_params());
+  settle(h);
+  UNSIGNED_LONGS_EQUAL(0, h.task.stats().estimator_resets);
+  h.feed.imu = h.feed.steering = false;
+  h.run(100);  // 1 s outage
+  UNSIGNED_LONGS_EQUAL(1, h.code());
+  h.feed.imu = h.feed.steering = true;
+  const std::uint64_t back_us = h.next_tick_us();
+  while (h.code() != 0 && h.next_tick_us() - back_us < 300000) h.step();
+  CHECK(h.last_tick_us() - back_us <= 200000);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK_FALSE(h.degraded());
+  CHECK_TRUE(h.task.last().decision.beta_inputs_ok);
+  UNSIGNED_LONGS_EQUAL(1, h.task.stats().estimator_resets);
+}
+
+TEST(control_task, a_short_outage_does_not_reinitialise) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.feed.imu = false;
+  h.run(20);  // 200 ms: missing for about 100 ms
+  UNSIGNED_LONGS_EQUAL(1, h.code());
+  h.feed.imu = true;
+  h.run(3);
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  UNSIGNED_LONGS_EQUAL(0, h.task.stats().estimator_resets);
+}
+
+TEST(control_task, frames_from_the_future_count_as_received_at_the_tick) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.feed.imu = false;
+  TimedCanFrame f;
+  protocol::ImuSignals s;
+  s.yaw_rate_valid = s.lat_accel_valid = s.long_accel_valid = true;
+  protocol::pack_imu(s, protocol::next_counter(h.feed.counter[idx(RxMsg::Imu)]), f.frame);
+  f.time_us = h.next_tick_us() + 50000;
+  h.src.limit_us = ~0ull;
+  h.src.push(f);
+  h.task.tick(h.next_tick_us(), h.src, h.sink, nullptr);
+  UNSIGNED_LONGS_EQUAL(0, h.task.yaw_rate().age_us);
+}
+
+TEST(control_task, shadow_linear_estimator_runs_on_the_same_inputs) {
+  betamu::core::Estimator linear;
+  Harness h(betamu::default_params(), &linear);
+  settle(h);
+  CHECK_TRUE(h.task.last().has_linear);
+  CHECK(std::isfinite(h.task.last().beta_linear_rad));
+  Harness h2(betamu::default_params());
+  settle(h2);
+  CHECK_FALSE(h2.task.last().has_linear);
+  // The published frames do not depend on the shadow.
+  for (std::size_t i = 0; i < h.sink.sent.size(); ++i) {
+    for (int b = 0; b < 8; ++b) UNSIGNED_LONGS_EQUAL(h2.sink.sent[i].data[b], h.sink.sent[i].data[b]);
+  }
+}
