@@ -236,6 +236,11 @@ void ControlTask::refresh_samples(std::uint64_t tick_time_us) {
   refresh(motor_current_[core::kRL], RxMsg::MotorCurrentRear);
   refresh(motor_current_[core::kRR], RxMsg::MotorCurrentRear);
   refresh(ground_speed_, RxMsg::GroundSpeed);
+  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+    report_.frame_seen[i] = frame_seen_[i];
+    report_.frame_age_us[i] =
+        (frame_seen_[i] && tick_time_us >= frame_rx_us_[i]) ? tick_time_us - frame_rx_us_[i] : 0u;
+  }
 }
 
 void ControlTask::build_conditions(std::uint64_t t) {

@@ -99,6 +99,8 @@ struct TickReport {
   bool has_linear = false;              ///< a shadow linear estimator ran
   float beta_linear_rad = 0.0f;         ///< its beta, rad (0 when none)
   bool beta_linear_valid = false;       ///< its BetaValid (with the same input gating)
+  std::uint64_t frame_age_us[protocol::kRxMsgCount] = {};  ///< age of each input's last accepted frame, us
+  bool frame_seen[protocol::kRxMsgCount] = {};             ///< a frame of that input was accepted
   StatusConditions conditions;          ///< the status table's inputs
   StatusDecision decision;              ///< the status table's result
   protocol::BetaMuSignals beta_mu;      ///< published BETA_MU signals
