@@ -48,6 +48,8 @@ bool parse_frame(std::string_view text, hal::CanFrame& frame, bool& error_frame,
 
 /// Formats one record as candump -L writes it:
 /// "(1700000000.123456) vcan0 123#1122334455667788".
+/// r.iface is written as given: it must be a valid interface name (non-empty,
+/// no white space) for the line to parse back.
 std::string format_line(const LogRecord& r);
 
 /// Formats the frame part alone, as can-utils' sprint_canframe does without
