@@ -1,4 +1,16 @@
-# Estimation core (issue 3). Header-only placeholder until the core lands.
-add_library(betamu_core INTERFACE)
-target_include_directories(betamu_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(betamu_core INTERFACE betamu_params Eigen3::Eigen)
+# Estimation core (issue 3): tire model, loads, driving-force observer, speed,
+# mu identification, sensor offsets, the beta observer and the top-level
+# Estimator. Allocation-free, single precision, fixed-size Eigen.
+add_library(betamu_core STATIC
+  src/tire.cpp
+  src/loads.cpp
+  src/drive_force.cpp
+  src/speed.cpp
+  src/mu_identifier.cpp
+  src/offsets.cpp
+  src/observer.cpp
+  src/estimator.cpp)
+target_include_directories(betamu_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(betamu_core PUBLIC betamu_params Eigen3::Eigen PRIVATE betamu_firmware_flags)
+# Fixed-size Eigen only: no dynamic allocation may hide inside Eigen.
+target_compile_definitions(betamu_core PUBLIC EIGEN_NO_MALLOC_IN_FIXED_SIZE=1)

@@ -75,6 +75,18 @@ struct ObserverParams {
   bool mu_lateral;         ///< lateral mu information (utilised-friction bound, a_y residual) on
   float mu_bound_margin;   ///< mu is lifted to (utilised friction) * this margin, 1
   bool offset_estimation;  ///< estimate and remove yaw-rate and accelerometer offsets
+  float mu_bound_decay_per_s;  ///< decay rate of the utilised-friction lower bound, 1/s
+  float mu_bound_filter_hz;    ///< low-pass cut-off on the utilised friction, Hz
+  float mu_id_max_linearity;   ///< excitation gate: rho/(k slip) at most this, 1
+  float mu_lateral_gain_per_s; ///< mu adaptation rate from the a_y residual, 1/s
+  float mu_lateral_max_sigma;  ///< gate on the lateral mu's standard deviation, 1
+  float gain_coupling_max;     ///< bound on |c| of the paper gain, 1
+  float gain_coupling_min;     ///< floor on |c| of the paper gain, 1
+  float cornering_load_exponent;  ///< C_i = C (F_z,i / F_z,static)^this, 1
+  float offset_standstill_tau_s;  ///< offset estimate time constant at standstill, s
+  float offset_driving_tau_s;  ///< offset estimate time constant driving straight, s
+  float speed_wheel_tau_s;     ///< speed blend time constant towards the wheels, s
+  float speed_slip_tau_s;      ///< the same while the wheels slip, s
 };
 
 struct Params {
@@ -152,7 +164,31 @@ struct Params {
   X(observer, mu_id_min_slip, observer.mu_id_min_slip, false, 0.01f, 0.0f, false, 1.0f, false,     \
     "1", "excitation gate: minimum |slip ratio|")                                                  \
   X(observer, mu_bound_margin, observer.mu_bound_margin, false, 1.05f, 1.0f, false, 2.0f, false,   \
-    "1", "mu is lifted to at least the utilised friction times this margin")
+    "1", "mu is lifted to at least the utilised friction times this margin")                      \
+  X(observer, mu_bound_decay, observer.mu_bound_decay_per_s, false, 0.5f, 0.0f, true, 100.0f,      \
+    false, "1/s", "rate at which the utilised-friction lower bound on mu decays")                 \
+  X(observer, mu_bound_filter_hz, observer.mu_bound_filter_hz, false, 5.0f, 0.1f, false, 100.0f,   \
+    false, "Hz", "cut-off of the low-pass on the utilised friction sqrt(a_x^2+a_y^2)/g")          \
+  X(observer, mu_id_max_linearity, observer.mu_id_max_linearity, false, 0.9f, 0.0f, true, 1.0f,    \
+    false, "1", "excitation gate: rho/(k*slip) at most this (sample off the linear slope)")       \
+  X(observer, mu_lateral_gain, observer.mu_lateral_gain_per_s, false, 20.0f, 0.0f, false, 100.0f,   \
+    false, "1/s", "rate at which mu follows the lateral (axle-force) solution when it is informative")              \
+  X(observer, mu_lateral_max_sigma, observer.mu_lateral_max_sigma, false, 0.5f, 0.0f, true, 10.0f, \
+    false, "1", "lateral mu is used only while its standard deviation is below this")            \
+  X(observer, gain_coupling_max, observer.gain_coupling_max, false, 20.0f, 0.0f, true, 1000.0f,    \
+    false, "1", "bound on |c|, the beta-row coupling of the paper gain (K(1,1) = c - 1)")         \
+  X(observer, cornering_load_exponent, observer.cornering_load_exponent, false, 1.0f, 0.0f, false, \
+    1.0f, false, "1", "tire C scales as (F_z / static F_z)^this (0: constant C, 1: proportional)") \
+  X(observer, gain_coupling_min, observer.gain_coupling_min, false, 1.0f, 1.0e-4f, false, 1000.0f, \
+    false, "1", "floor on |c| of the paper gain: bounds K(2,2) near neutral steer")               \
+  X(observer, offset_standstill_tau, observer.offset_standstill_tau_s, false, 1.0f, 0.01f, false,  \
+    1000.0f, false, "s", "time constant of the sensor-offset estimate at standstill")             \
+  X(observer, offset_driving_tau, observer.offset_driving_tau_s, false, 30.0f, 0.1f, false,       \
+    10000.0f, false, "s", "time constant of the sensor-offset estimate while driving straight")   \
+  X(observer, speed_wheel_tau, observer.speed_wheel_tau_s, false, 0.1f, 0.001f, false, 100.0f,    \
+    false, "s", "time constant pulling the speed estimate to the reference wheel speed")          \
+  X(observer, speed_slip_tau, observer.speed_slip_tau_s, false, 3.0f, 0.001f, false, 1000.0f,     \
+    false, "s", "the same while the wheels slip (speed then follows integrated LongAccel)")
 
 #define BETAMU_UINT_PARAMS(X)                                                                  \
   X(observer, period_ms, observer.period_ms, false, 10u, 1u, 100u, "ms", "control period")     \

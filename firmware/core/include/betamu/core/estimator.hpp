@@ -4,10 +4,16 @@
 // (firmware/task) feeds it from CAN; tests feed it directly.
 //
 // Wheel order everywhere: 0 FL, 1 FR, 2 RL, 3 RR. Signs: ISO 8855.
+// The equations, singularities and rules are in docs/observer.md.
 #pragma once
 
 #include <cstdint>
 
+#include "betamu/core/drive_force.hpp"
+#include "betamu/core/mu_identifier.hpp"
+#include "betamu/core/observer.hpp"
+#include "betamu/core/offsets.hpp"
+#include "betamu/core/speed.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
@@ -19,7 +25,9 @@ inline constexpr int kRR = 3;
 
 /// One control period's inputs, already validated by the receive checks.
 /// A *_valid flag of false means "do not use the value" (missing, stale beyond
-/// 100 ms, Valid bit 0, or an input the vehicle does not have).
+/// 100 ms, Valid bit 0, or an input the vehicle does not have). The
+/// estimator checks again: a non-finite or physically impossible value is
+/// treated as invalid.
 struct EstimatorInputs {
   std::uint64_t time_us = 0;              ///< tick time, monotonic, us
   float yaw_rate_radps = 0.0f;            ///< measured yaw rate, rad/s
@@ -56,29 +64,56 @@ struct EstimatorOutputs {
   bool numeric_guard = false;         ///< a state or output had to be clamped (FaultCode 6)
   bool speed_valid = false;           ///< a usable speed source exists
   bool speed_from_ground = false;     ///< speed came from GROUND_SPEED
+  // Diagnostics (added by the core; not on the CAN matrix).
+  float beta_kinematic_rad = 0.0f;    ///< pure integration of a_y/v - gamma (offsets removed), rad
+  float cp_front_n_per_rad = 0.0f;    ///< front axle extended cornering power (arctan), N/rad
+  float cp_rear_n_per_rad = 0.0f;     ///< rear axle extended cornering power (arctan), N/rad
+  float gain_k[2][2] = {};            ///< the observer gain K of the last sub-step
+  float gain_coupling = 0.0f;         ///< c of the paper gain (K(1,1) = c - 1)
+  float ay_residual_mps2 = 0.0f;      ///< observer a_y_hat - measured a_y, m/s^2
+  float mu_longitudinal = 0.0f;       ///< the longitudinal (RLS) estimate, 1
+  float mu_lower_bound = 0.0f;        ///< utilised-friction lower bound, 1
+  float yaw_rate_offset_radps = 0.0f; ///< estimated gyro offset, rad/s
+  float lat_accel_offset_mps2 = 0.0f; ///< estimated lateral accelerometer offset, m/s^2
+  float long_accel_offset_mps2 = 0.0f;///< estimated longitudinal accelerometer offset, m/s^2
+  bool mu_longitudinal_active = false;///< the longitudinal identification updated this period
+  bool mu_lateral_active = false;     ///< the lateral adaptation acted this period
+  bool wheels_slipping = false;       ///< speed follows integrated LongAccel (all wheels slip)
+  float mu_lateral = 0.0f;            ///< the lateral (axle-force) mu solution, 1
+  float mu_lateral_sigma = 0.0f;      ///< its standard deviation, 1
 };
 
-/// PLACEHOLDER until the estimation core lands (issue 3): publishes mu_default,
-/// zero beta and never BetaValid. The public interface below is the contract
-/// the control task relies on.
+/// The estimation core: offsets, loads, driving forces, speed, mu and the
+/// beta observer (nonlinear or linear by observer.model).
 class Estimator {
  public:
-  /// (Re)initialises from parameters; no heap use after this.
-  void init(const Params& p) {
-    params_ = p;
-    reset();
-  }
+  /// (Re)initialises from parameters; no heap use after this (nor during).
+  void init(const Params& p);
   /// Re-initialises the states, keeps the parameters.
-  void reset() {}
-  /// One control period.
-  void step(const EstimatorInputs& in, EstimatorOutputs& out) {
-    (void)in;
-    out = EstimatorOutputs{};
-    out.mu = params_.tire.mu_default;
-  }
+  void reset();
+  /// One control period (observer.period_ms).
+  void step(const EstimatorInputs& in, EstimatorOutputs& out);
+
+  const Params& params() const { return params_; }
+  const Observer& observer() const { return observer_; }
+  /// Test hook: sets the observer's state (rad, rad/s) as if it had run.
+  void set_observer_state(float beta_rad, float yaw_rate_radps);
 
  private:
   Params params_ = default_params();
+  float dt_s_ = 0.01f;
+  OffsetEstimator offsets_;
+  DriveForceObserver drive_;
+  SpeedEstimator speed_;
+  MuEstimator mu_;
+  Observer observer_;
+  bool running_ = false;
+  float beta_hold_rad_ = 0.0f;
+  float beta_kin_rad_ = 0.0f;
+  float yaw_prev_radps_ = 0.0f;
+  float yaw_accel_radps2_ = 0.0f;
+  bool yaw_prev_ok_ = false;
+  LateralMuResult lat_prev_{};  ///< warm start of the lateral mu solution
 };
 
 }  // namespace betamu::core

@@ -1,0 +1,124 @@
+// mu identification and the rules that combine its sources.
+//
+// Longitudinal (the paper's reference [9]): per driven wheel the slip ratio
+// lambda and the utilised friction rho = F_x / F_z; a recursive least-squares
+// estimate (scalar, linearised, with forgetting) of the peak mu of the arctan
+// mu-slip curve rho = (2/pi) mu atan(pi k lambda / (2 mu)), k =
+// tire.longitudinal_stiffness; an update only on excitation.
+//
+// Lateral (beyond the paper): the utilised friction sqrt(a_x^2 + a_y^2)/g
+// times observer.mu_bound_margin is a lower bound on mu; near saturation mu
+// follows the value that makes the arctan model reproduce both measured axle
+// lateral forces (solve_lateral_mu), while that value is well determined.
+// See docs/observer.md for the rules.
+#pragma once
+
+#include <cstdint>
+
+#include "betamu/params.hpp"
+
+namespace betamu::core {
+
+inline constexpr float kMuMin = 0.05f;
+inline constexpr float kMuMax = 2.0f;
+
+/// Slip ratio (r omega - V) / max(|r omega|, |V|, 1 m/s), 1, bounded to +-1.
+float slip_ratio(float wheel_speed_mps, float ground_speed_mps);
+
+/// The identifier's mu-slip curve: rho(lambda) for peak mu and slope k.
+float mu_slip_curve(float slip, float mu, float k);
+
+/// Recursive estimate of the peak mu from (slip, rho) samples.
+class MuRls {
+ public:
+  void init(const Params& p);
+  void reset(float mu0);
+  /// One sample; returns true when it passed the excitation gate and updated.
+  bool update(float slip, float rho);
+  float mu() const { return mu_; }
+  float confidence() const;
+  std::uint32_t accepted() const { return accepted_; }
+  /// The gate alone (for tests and diagnostics).
+  bool excited(float slip, float rho) const;
+
+ private:
+  float k_ = 20.0f;
+  float forget_ = 0.995f;
+  float min_rho_ = 0.1f, min_slip_ = 0.01f, max_lin_ = 0.9f;
+  float mu_ = 0.9f;
+  float p_ = 0.25f;
+  std::uint32_t accepted_ = 0;
+};
+
+struct MuSample {
+  float slip = 0.0f;
+  float rho = 0.0f;
+  bool valid = false;
+};
+
+/// Inputs of the lateral mu solution (one period).
+struct LateralMuInput {
+  float speed_mps = 0.0f;
+  float yaw_rate_radps = 0.0f;       ///< measured (offset removed)
+  float yaw_accel_radps2 = 0.0f;     ///< filtered derivative of the measured yaw rate
+  float delta_rad = 0.0f;
+  float lat_accel_mps2 = 0.0f;       ///< measured (offset removed)
+  float yaw_moment_nm = 0.0f;        ///< direct yaw moment N of the driving forces
+  float fx_n[4] = {};
+  float fz_n[4] = {};
+  float alpha_rear_rad = 0.0f;       ///< linearisation point: the observer's rear slip angle
+  float mu = 0.9f;                   ///< linearisation point: the mu in use
+  bool valid = false;                ///< inputs valid and the observer running
+};
+
+struct LateralMuResult {
+  float mu = 0.0f;             ///< mu that makes both axles' model forces equal the measured ones
+  float sigma_mu = 1.0e3f;     ///< its standard deviation for the nominal force noise, 1
+  float alpha_rear_rad = 0.0f; ///< the rear slip angle of that solution
+  bool fits = false;           ///< the solution reproduces both measured forces
+  bool valid = false;          ///< solved, fits, and informative (sigma below the gate)
+};
+
+/// Axle forces from the measurements (m a_y and Iz gamma_dot - N split over
+/// the axles) matched by the arctan model in the two unknowns (alpha_r, mu),
+/// with alpha_f - alpha_r = L gamma / v - delta known: a few damped
+/// Gauss-Newton steps from the linearisation point. Informative only near
+/// saturation (in the linear region the forces do not depend on mu).
+LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in);
+
+class MuEstimator {
+ public:
+  void init(const Params& p, float dt_s);
+  void reset();
+  void step(std::uint64_t time_us, const MuSample samples[4], float ax_mps2, float ay_mps2,
+            bool accel_valid, const LateralMuResult& lat);
+  float mu() const { return used_; }
+  bool identified() const { return identified_; }
+  float confidence() const { return confidence_; }
+  float lower_bound() const { return bound_; }
+  float longitudinal_mu() const { return rls_.mu(); }
+  bool longitudinal_active() const { return long_active_; }
+  bool lateral_active() const { return lat_active_; }
+  const MuRls& rls() const { return rls_; }
+
+ private:
+  Params p_ = default_params();
+  float dt_ = 0.01f;
+  float util_a_ = 1.0f;
+  MuRls rls_;
+  float state_ = 0.9f;
+  float used_ = 0.9f;
+  float util_ = 0.0f;
+  float bound_ = 0.0f;
+  float confidence_ = 0.0f;
+  float event_conf_ = 0.0f;
+  std::uint64_t last_event_us_ = 0;
+  std::uint64_t last_long_us_ = 0;
+  bool have_event_ = false;
+  bool have_long_ = false;
+  bool identified_ = false;
+  bool long_active_ = false;
+  bool lat_active_ = false;
+};
+
+}  // namespace betamu::core

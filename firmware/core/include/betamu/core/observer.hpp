@@ -1,0 +1,119 @@
+// The body slip angle observer of Geng and Hori (nonlinear, arctan tires) and
+// its linear baseline (fixed nominal cornering stiffness), one code path.
+//
+// State x = [beta, gamma] (rad, rad/s), input u = [delta_f, N], output
+// y = [gamma, a_y]. Model (eq. 7 of the paper) with per-axle extended
+// cornering powers Cf = c'_FL + c'_FR, Cr = c'_RL + c'_RR:
+//   A = [[-(Cf+Cr)/(m v), -(Cf lf - Cr lr)/(m v^2) - 1],
+//        [-(Cf lf - Cr lr)/Iz, -(Cf lf^2 + Cr lr^2)/(Iz v)]]
+//   B = [[Cf/(m v), 0], [Cf lf/Iz, 1/Iz]]
+//   C = [[0, 1], [v a11, v (a12 + 1)]],  a_y = C x + (Cf/m) delta_f
+// Observer: x_hat_dot = f(u, x_hat) - K (y_hat - y); K places the error
+// poles: A - K C = M with eig(M) = {lambda1, lambda2} (see docs/observer.md).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "betamu/params.hpp"
+
+namespace betamu::core {
+
+inline constexpr float kObserverBetaMax_rad = 0.7f;      ///< state bound on beta_hat, rad
+inline constexpr float kObserverYawRateMax_radps = 3.0f;  ///< state bound on gamma_hat, rad/s
+inline constexpr float kObserverSpeedMin_mps = 1.0f;      ///< the model's speed floor, m/s
+inline constexpr float kObserverSpeedMax_mps = 100.0f;    ///< the model's speed ceiling, m/s
+
+/// The linear(ised) plant at one operating point.
+struct PlantModel {
+  Eigen::Matrix2f A;
+  Eigen::Vector2f b_delta;  ///< B column of delta_f
+  float b_yaw_moment;       ///< B(2,2) = 1/Iz
+  Eigen::Matrix2f C;
+  float d_ay_delta;         ///< a_y feed-through of delta_f: v b11 = Cf/m, m/s^2/rad
+};
+
+/// The gain and the error dynamics it produces.
+struct ObserverGain {
+  Eigen::Matrix2f K;
+  Eigen::Matrix2f M;            ///< A - K C as designed
+  float coupling = 0.0f;        ///< c of the paper gain (beta row), 0 for Decoupled
+  bool neutral_regularised = false;  ///< |Cf lf - Cr lr| was below the floor
+  bool coupling_clamped = false;     ///< |c| hit observer.gain_coupling_max
+};
+
+/// A, B, C, D at speed v_mps (clamped to the model range) and axle powers.
+/// front_arm_m is the yaw arm of the front lateral force (l_f, or l_f plus
+/// the steered track term, see Observer); a negative value means l_f.
+void plant_model(const Params& p, float v_mps, float cf_n_per_rad, float cr_n_per_rad,
+                 PlantModel& out, float front_arm_m = -1.0f);
+
+/// The gain for poles l1, l2 (negative). sign_memory (+1 or -1) holds the
+/// sign of Cf lf - Cr lr through the neutral-steer band (hysteresis); it is
+/// updated.
+void observer_gain(const Params& p, const PlantModel& pm, float cf_n_per_rad, float cr_n_per_rad,
+                   GainStructure structure, float l1, float l2, float& sign_memory,
+                   ObserverGain& out);
+
+/// Extended cornering powers of the four tires for axle slip angles alpha_f,
+/// alpha_r (each tire's C at its own load), with the per-axle floor
+/// Cf, Cr >= observer.cp_floor_ratio * 2 C. sens_n (may be null) receives
+/// d|F_y|/d mu per tire (0 on an axle where the floor holds).
+void cornering_powers(const Params& p, float alpha_f_rad, float alpha_r_rad, const float fz_n[4],
+                      const float fx_n[4], float mu, float cp_n_per_rad[4], float sens_n[4]);
+
+struct ObserverInput {
+  float speed_mps = 0.0f;        ///< v, > 0 (clamped to the model range)
+  float delta_rad = 0.0f;        ///< front road-wheel angle
+  float yaw_moment_nm = 0.0f;    ///< direct yaw moment N
+  float yaw_rate_radps = 0.0f;   ///< measured gamma (offset removed)
+  float lat_accel_mps2 = 0.0f;   ///< measured a_y (offset removed)
+  float mu = 0.9f;               ///< peak friction for the tire model
+  float fz_n[4] = {};
+  float fx_n[4] = {};
+};
+
+struct ObserverDiagnostics {
+  float alpha_front_rad = 0.0f, alpha_rear_rad = 0.0f;
+  float cp_n_per_rad[4] = {};      ///< arctan c'_p per tire (after the floor), both models
+  float cf_arctan = 0.0f, cr_arctan = 0.0f;  ///< axle sums of cp_n_per_rad, N/rad
+  float cf_model = 0.0f, cr_model = 0.0f;    ///< axle powers the model used, N/rad
+  float K[2][2] = {};
+  float coupling = 0.0f;
+  float ay_hat_mps2 = 0.0f;        ///< a_y of the model at the final state
+  float ay_residual_mps2 = 0.0f;   ///< a_y_hat - a_y
+  float yaw_rate_residual_radps = 0.0f;
+  float ay_mu_sensitivity = 0.0f;  ///< d a_y_hat / d mu (arctan tires), m/s^2
+  float mu_nonlinearity = 0.0f;    ///< share of the model's |F_y| that depends on mu, 0..1
+  bool neutral_regularised = false;
+  bool coupling_clamped = false;
+  bool state_clamped = false;      ///< a numeric guard: a state had to be clamped or reset
+};
+
+class Observer {
+ public:
+  /// Precomputes the discretisation for observer.period_ms / substeps.
+  void init(const Params& p);
+  void reset(float beta_rad, float yaw_rate_radps);
+  /// One control period: observer.substeps exact zero-order-hold steps of the
+  /// error dynamics with A, B, K re-evaluated at the start of each.
+  void step(const ObserverInput& in);
+  float beta_rad() const { return x_(0); }
+  float yaw_rate_radps() const { return x_(1); }
+  const ObserverDiagnostics& diagnostics() const { return diag_; }
+  void set_model(ObserverModel m) { model_ = m; }
+  void set_gain_structure(GainStructure g) { gain_ = g; }
+
+ private:
+  void substep(const ObserverInput& in, bool last);
+  Params p_ = default_params();
+  ObserverModel model_ = ObserverModel::Nonlinear;
+  GainStructure gain_ = GainStructure::Paper;
+  Eigen::Vector2f x_ = Eigen::Vector2f::Zero();
+  float l1_ = -10.0f, l2_ = -12.0f;
+  float a0_ = 1.0f, a1_ = 0.0f;  ///< exp(M h) = a0 I + a1 M for any M with eig {l1, l2}
+  float sign_memory_ = -1.0f;
+  std::uint32_t substeps_ = 1;
+  ObserverDiagnostics diag_{};
+};
+
+}  // namespace betamu::core

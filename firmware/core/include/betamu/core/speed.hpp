@@ -1,0 +1,58 @@
+// Vehicle speed estimate: GROUND_SPEED when it is valid; otherwise the wheel
+// speeds (each turned into a CG speed with the yaw rate and steering angle)
+// blended with integrated LongAccel. The reference wheel is chosen by the
+// drive torque: under traction the slowest wheel (a spinning wheel is fast),
+// under braking the fastest (a locked wheel is slow), when coasting the median.
+// While the reference disagrees with integrated acceleration in the direction
+// slip would cause (all wheels slipping) the speed follows the acceleration
+// and the wheels pull only slowly (observer.speed_slip_tau).
+#pragma once
+
+#include "betamu/params.hpp"
+
+namespace betamu::core {
+
+struct SpeedInputs {
+  float wheel_speed_radps[4] = {};
+  bool wheel_speed_valid[4] = {};
+  float wheel_torque_nm[4] = {};  ///< K_t i per wheel, 0 when unknown
+  float ground_speed_mps = 0.0f;
+  bool ground_speed_valid = false;
+  float long_accel_mps2 = 0.0f;   ///< measured (offset removed)
+  bool long_accel_valid = false;
+  float yaw_rate_radps = 0.0f;
+  bool yaw_rate_valid = false;
+  float delta_rad = 0.0f;
+  bool steering_valid = false;
+  float lateral_speed_mps = 0.0f;  ///< v_y estimate (v beta_hat) for a_x = dv_x/dt - v_y r
+};
+
+class SpeedEstimator {
+ public:
+  void init(const Params& p, float dt_s);
+  void reset();
+  void step(const SpeedInputs& in);
+  float speed_mps() const { return v_; }
+  bool valid() const { return valid_; }
+  bool from_ground() const { return from_ground_; }
+  /// The wheels slip: the estimate is following integrated acceleration.
+  bool wheels_slipping() const { return slipping_; }
+
+ private:
+  Params p_ = default_params();
+  float dt_ = 0.01f;
+  float k_fast_ = 0.1f, k_slow_ = 0.003f;
+  float v_ = 0.0f;
+  bool init_ = false;
+  bool valid_ = false;
+  bool from_ground_ = false;
+  bool slipping_ = false;
+};
+
+/// Ground speed of wheel i's centre along its heading, m/s, for the CG speed
+/// v_mps, lateral speed v_y, yaw rate and steering angle: the reference of
+/// the slip ratio.
+float wheel_ground_speed(const Params& p, int i, float v_mps, float vy_mps, float yaw_rate_radps,
+                         float delta_rad);
+
+}  // namespace betamu::core

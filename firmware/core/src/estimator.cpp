@@ -1,0 +1,272 @@
+#include "betamu/core/estimator.hpp"
+
+#include "betamu/core/loads.hpp"
+#include "betamu/core/math.hpp"
+
+namespace betamu::core {
+namespace {
+// Physical plausibility bounds of the inputs; beyond them a value is invalid.
+constexpr float kYawRateMax_radps = 5.0f;
+constexpr float kAccelMax_mps2 = 50.0f;
+constexpr float kRoadWheelMax_rad = 1.0f;
+constexpr float kWheelSpeedMax_radps = 600.0f;
+constexpr float kCurrentMax_a = 2000.0f;
+constexpr float kGroundSpeedMax_mps = 150.0f;
+constexpr float kBetaHoldTau_s = 0.5f;
+
+float pub(float x, float lim, bool& guard) {
+  if (!finite(x)) {
+    guard = true;
+    return 0.0f;
+  }
+  if (absf(x) > lim) {
+    guard = true;
+    return clampf(x, -lim, lim);
+  }
+  return x;
+}
+}  // namespace
+
+void Estimator::init(const Params& p) {
+  params_ = p;
+  dt_s_ = static_cast<float>(p.observer.period_ms) * 1.0e-3f;
+  offsets_.init(p, dt_s_);
+  drive_.init(p, dt_s_);
+  speed_.init(p, dt_s_);
+  mu_.init(p, dt_s_);
+  observer_.init(p);
+  reset();
+}
+
+void Estimator::reset() {
+  offsets_.reset();
+  drive_.reset();
+  speed_.reset();
+  mu_.reset();
+  observer_.reset(0.0f, 0.0f);
+  running_ = false;
+  beta_hold_rad_ = 0.0f;
+  beta_kin_rad_ = 0.0f;
+  yaw_prev_radps_ = 0.0f;
+  yaw_accel_radps2_ = 0.0f;
+  yaw_prev_ok_ = false;
+  lat_prev_ = LateralMuResult{};
+}
+
+void Estimator::set_observer_state(float beta_rad, float yaw_rate_radps) {
+  observer_.reset(beta_rad, yaw_rate_radps);
+  running_ = true;
+}
+
+void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
+  const Params& p = params_;
+  out = EstimatorOutputs{};
+  bool guard = false;
+
+  // 1. Inputs: a non-finite or impossible value is invalid.
+  const bool g_ok = raw.yaw_rate_valid && usable(raw.yaw_rate_radps, kYawRateMax_radps);
+  const bool ay_ok = raw.lat_accel_valid && usable(raw.lat_accel_mps2, kAccelMax_mps2);
+  const bool ax_ok = raw.long_accel_valid && usable(raw.long_accel_mps2, kAccelMax_mps2);
+  const bool d_ok = raw.steering_valid && usable(raw.road_wheel_angle_rad, kRoadWheelMax_rad);
+  const bool gs_ok = p.inputs.ground_speed && raw.ground_speed_valid &&
+                     usable(raw.ground_speed_mps, kGroundSpeedMax_mps);
+  float omega[4];
+  bool omega_ok[4];
+  float current[4];
+  bool current_ok[4];
+  for (int i = 0; i < 4; ++i) {
+    omega_ok[i] = p.inputs.wheel_speeds && raw.wheel_speed_valid[i] &&
+                  usable(raw.wheel_speed_radps[i], kWheelSpeedMax_radps);
+    omega[i] = omega_ok[i] ? raw.wheel_speed_radps[i] : 0.0f;
+    current_ok[i] = p.inputs.motor_currents && raw.motor_current_valid[i] &&
+                    usable(raw.motor_current_a[i], kCurrentMax_a);
+    current[i] = current_ok[i] ? raw.motor_current_a[i] : 0.0f;
+  }
+  const float delta = d_ok ? raw.road_wheel_angle_rad : 0.0f;
+
+  // 2. Sensor offsets (with the previous period's speed estimate).
+  OffsetInputs oi;
+  oi.yaw_rate_radps = g_ok ? raw.yaw_rate_radps : 0.0f;
+  oi.yaw_rate_valid = g_ok;
+  oi.lat_accel_mps2 = ay_ok ? raw.lat_accel_mps2 : 0.0f;
+  oi.lat_accel_valid = ay_ok;
+  oi.long_accel_mps2 = ax_ok ? raw.long_accel_mps2 : 0.0f;
+  oi.long_accel_valid = ax_ok;
+  oi.delta_rad = delta;
+  oi.steering_valid = d_ok;
+  for (int i = 0; i < 4; ++i) {
+    oi.wheel_speed_radps[i] = omega[i];
+    oi.wheel_speed_valid[i] = omega_ok[i];
+  }
+  oi.ground_speed_mps = gs_ok ? raw.ground_speed_mps : 0.0f;
+  oi.ground_speed_valid = gs_ok;
+  oi.speed_mps = speed_.speed_mps();
+  oi.speed_valid = speed_.valid();
+  offsets_.step(oi);
+  const float gamma = g_ok ? raw.yaw_rate_radps - offsets_.yaw_rate_offset_radps() : 0.0f;
+  const float ay = ay_ok ? raw.lat_accel_mps2 - offsets_.lat_accel_offset_mps2() : 0.0f;
+  const float ax = ax_ok ? raw.long_accel_mps2 - offsets_.long_accel_offset_mps2() : 0.0f;
+
+  // 3. Loads, driving forces, yaw moment.
+  float fz[4];
+  wheel_loads(p, ax, ay, fz);
+  drive_.step(current, current_ok, omega, omega_ok);
+  float fx[4];
+  for (int i = 0; i < 4; ++i) {
+    fx[i] = drive_.force_n(i);
+  }
+  const float yaw_moment = direct_yaw_moment(p, fx, delta);
+
+  // 4. Speed.
+  SpeedInputs si;
+  for (int i = 0; i < 4; ++i) {
+    si.wheel_speed_radps[i] = omega[i];
+    si.wheel_speed_valid[i] = omega_ok[i];
+    si.wheel_torque_nm[i] = current_ok[i] ? p.wheel.motor_torque_constant_nm_per_a * current[i] : 0.0f;
+  }
+  si.ground_speed_mps = gs_ok ? raw.ground_speed_mps : 0.0f;
+  si.ground_speed_valid = gs_ok;
+  si.long_accel_mps2 = ax;
+  si.long_accel_valid = ax_ok;
+  si.yaw_rate_radps = gamma;
+  si.yaw_rate_valid = g_ok;
+  si.delta_rad = delta;
+  si.steering_valid = d_ok;
+  si.lateral_speed_mps = running_ ? speed_.speed_mps() * observer_.beta_rad() : 0.0f;
+  speed_.step(si);
+  const float v = speed_.speed_mps();
+  const bool v_ok = speed_.valid();
+  const bool beta_valid = v_ok && g_ok && ay_ok && d_ok && v >= p.observer.min_speed_mps;
+
+  // 5. mu: longitudinal samples, lateral information of the last period.
+  MuSample samples[4];
+  const float vy = running_ ? v * observer_.beta_rad() : 0.0f;
+  for (int i = 0; i < 4; ++i) {
+    samples[i].valid = v_ok && v >= p.observer.min_speed_mps && omega_ok[i] && drive_.full(i);
+    if (samples[i].valid) {
+      const float vw = wheel_ground_speed(p, i, v, vy, gamma, delta);
+      samples[i].slip = slip_ratio(omega[i] * p.wheel.radius_m, vw);
+      samples[i].rho = fx[i] / fz[i];
+    }
+  }
+  // Yaw acceleration: filtered derivative of the measured yaw rate.
+  if (g_ok && yaw_prev_ok_) {
+    const float raw_dot = clampf((gamma - yaw_prev_radps_) / dt_s_, -50.0f, 50.0f);
+    yaw_accel_radps2_ += lowpass_coeff(p.observer.force_filter_hz, dt_s_) * (raw_dot - yaw_accel_radps2_);
+  } else {
+    yaw_accel_radps2_ = 0.0f;
+  }
+  yaw_prev_ok_ = g_ok;
+  yaw_prev_radps_ = gamma;
+  LateralMuInput li;
+  li.valid = beta_valid && running_ && p.observer.mu_lateral &&
+             p.observer.model == ObserverModel::Nonlinear;
+  li.speed_mps = v;
+  li.yaw_rate_radps = gamma;
+  li.yaw_accel_radps2 = yaw_accel_radps2_;
+  li.delta_rad = delta;
+  li.lat_accel_mps2 = ay;
+  li.yaw_moment_nm = yaw_moment;
+  for (int i = 0; i < 4; ++i) {
+    li.fx_n[i] = fx[i];
+    li.fz_n[i] = fz[i];
+  }
+  // Warm start from the last period's solution (continuation), else from the
+  // observer's rear slip angle and the mu in use.
+  const bool warm = lat_prev_.mu > 0.0f;  // the solver ran last period
+  li.alpha_rear_rad = warm ? lat_prev_.alpha_rear_rad : observer_.diagnostics().alpha_rear_rad;
+  li.mu = warm ? lat_prev_.mu : mu_.mu();
+  const LateralMuResult lat = solve_lateral_mu(p, li);
+  lat_prev_ = lat;
+  mu_.step(raw.time_us, samples, ax, ay, ax_ok && ay_ok, lat);
+  out.mu_lateral = finite(lat.mu) ? lat.mu : 0.0f;
+  out.mu_lateral_sigma = finite(lat.sigma_mu) ? clampf(lat.sigma_mu, 0.0f, 1.0e3f) : 1.0e3f;
+  const float mu = mu_.mu();
+
+  // 6. The observer.
+  if (beta_valid) {
+    if (!running_) {
+      observer_.reset(0.0f, gamma);
+      beta_kin_rad_ = 0.0f;
+    }
+    ObserverInput obs;
+    obs.speed_mps = v;
+    obs.delta_rad = delta;
+    obs.yaw_moment_nm = yaw_moment;
+    obs.yaw_rate_radps = gamma;
+    obs.lat_accel_mps2 = ay;
+    obs.mu = mu;
+    for (int i = 0; i < 4; ++i) {
+      obs.fz_n[i] = fz[i];
+      obs.fx_n[i] = fx[i];
+    }
+    observer_.step(obs);
+    running_ = true;
+    const ObserverDiagnostics& dg = observer_.diagnostics();
+    guard = guard || dg.state_clamped;
+    beta_hold_rad_ = observer_.beta_rad();
+    beta_kin_rad_ = clampf(beta_kin_rad_ + (ay / v - gamma) * dt_s_, -kObserverBetaMax_rad,
+                           kObserverBetaMax_rad);
+    out.alpha_front_rad = dg.alpha_front_rad;
+    out.alpha_rear_rad = dg.alpha_rear_rad;
+    out.cp_front_n_per_rad = dg.cf_arctan;
+    out.cp_rear_n_per_rad = dg.cr_arctan;
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) {
+        out.gain_k[r][c] = dg.K[r][c];
+      }
+    }
+    out.gain_coupling = dg.coupling;
+    out.ay_residual_mps2 = dg.ay_residual_mps2;
+    out.yaw_rate_est_radps = observer_.yaw_rate_radps();
+    const float cf_nom = 2.0f * p.tire.cornering_stiffness_front_n_per_rad;
+    const float cr_nom = 2.0f * p.tire.cornering_stiffness_rear_n_per_rad;
+    out.tire_saturation = dg.cf_arctan < 0.7f * cf_nom || dg.cr_arctan < 0.7f * cr_nom;
+  } else {
+    // Not observable (slow, reversing, inputs missing): beta decays to 0,
+    // the observer restarts when the conditions return.
+    running_ = false;
+    beta_hold_rad_ -= tau_coeff(kBetaHoldTau_s, dt_s_) * beta_hold_rad_;
+    beta_kin_rad_ = 0.0f;
+    out.yaw_rate_est_radps = gamma;
+  }
+
+  // 7. Outputs: finite and in range, always.
+  out.beta_rad = pub(running_ ? observer_.beta_rad() : beta_hold_rad_, kObserverBetaMax_rad, guard);
+  out.yaw_rate_est_radps = pub(out.yaw_rate_est_radps, kObserverYawRateMax_radps, guard);
+  out.alpha_front_rad = pub(out.alpha_front_rad, 1.6f, guard);
+  out.alpha_rear_rad = pub(out.alpha_rear_rad, 1.6f, guard);
+  out.mu = finite(mu) ? clampf(mu, kMuMin, kMuMax) : p.tire.mu_default;
+  out.mu_confidence = finite(mu_.confidence()) ? clampf(mu_.confidence(), 0.0f, 1.0f) : 0.0f;
+  out.speed_mps = pub(v, kGroundSpeedMax_mps, guard);
+  out.yaw_moment_nm = pub(yaw_moment, 1.0e5f, guard);
+  for (int i = 0; i < 4; ++i) {
+    out.fx_n[i] = pub(fx[i], kDriveForceMax_n, guard);
+    out.fz_n[i] = pub(fz[i], 1.0e6f, guard);
+  }
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) {
+      out.gain_k[r][c] = pub(out.gain_k[r][c], 1.0e7f, guard);
+    }
+  }
+  out.cp_front_n_per_rad = pub(out.cp_front_n_per_rad, 1.0e8f, guard);
+  out.cp_rear_n_per_rad = pub(out.cp_rear_n_per_rad, 1.0e8f, guard);
+  out.gain_coupling = pub(out.gain_coupling, 1.0e4f, guard);
+  out.ay_residual_mps2 = pub(out.ay_residual_mps2, 1.0e3f, guard);
+  out.beta_kinematic_rad = pub(beta_kin_rad_, kObserverBetaMax_rad, guard);
+  out.mu_longitudinal = finite(mu_.longitudinal_mu()) ? mu_.longitudinal_mu() : 0.0f;
+  out.mu_lower_bound = finite(mu_.lower_bound()) ? mu_.lower_bound() : 0.0f;
+  out.yaw_rate_offset_radps = offsets_.yaw_rate_offset_radps();
+  out.lat_accel_offset_mps2 = offsets_.lat_accel_offset_mps2();
+  out.long_accel_offset_mps2 = offsets_.long_accel_offset_mps2();
+  out.mu_longitudinal_active = mu_.longitudinal_active();
+  out.mu_lateral_active = mu_.lateral_active();
+  out.wheels_slipping = speed_.wheels_slipping();
+  out.beta_valid = beta_valid;
+  out.mu_identified = mu_.identified();
+  out.speed_valid = v_ok;
+  out.speed_from_ground = speed_.from_ground();
+  out.numeric_guard = guard;
+}
+
+}  // namespace betamu::core

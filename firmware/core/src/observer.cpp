@@ -1,0 +1,281 @@
+#include "betamu/core/observer.hpp"
+
+#include <cmath>
+
+#include "betamu/core/loads.hpp"
+#include "betamu/core/math.hpp"
+#include "betamu/core/tire.hpp"
+
+namespace betamu::core {
+
+void plant_model(const Params& p, float v_mps, float cf, float cr, PlantModel& out,
+                 float front_arm_m) {
+  const float v = clampf(finite(v_mps) ? v_mps : kObserverSpeedMin_mps, kObserverSpeedMin_mps,
+                         kObserverSpeedMax_mps);
+  const float m = p.vehicle.mass_kg;
+  const float iz = p.vehicle.yaw_inertia_kgm2;
+  const float lf = p.vehicle.cg_to_front_axle_m;
+  const float lr = p.vehicle.cg_to_rear_axle_m;
+  const float af = front_arm_m >= 0.0f ? front_arm_m : lf;
+  const float d = cf * lf - cr * lr;
+  out.A(0, 0) = -(cf + cr) / (m * v);
+  out.A(0, 1) = -d / (m * v * v) - 1.0f;
+  out.A(1, 0) = -(cf * af - cr * lr) / iz;
+  out.A(1, 1) = -(cf * af * lf + cr * lr * lr) / (iz * v);
+  out.b_delta(0) = cf / (m * v);
+  out.b_delta(1) = cf * af / iz;
+  out.b_yaw_moment = 1.0f / iz;
+  out.C(0, 0) = 0.0f;
+  out.C(0, 1) = 1.0f;
+  out.C(1, 0) = v * out.A(0, 0);
+  out.C(1, 1) = v * (out.A(0, 1) + 1.0f);
+  out.d_ay_delta = cf / m;
+}
+
+void observer_gain(const Params& p, const PlantModel& pm, float cf, float cr,
+                   GainStructure structure, float l1, float l2, float& sign_memory,
+                   ObserverGain& out) {
+  out.neutral_regularised = false;
+  out.coupling_clamped = false;
+  if (structure == GainStructure::Decoupled) {
+    out.M << l1, 0.0f, 0.0f, l2;
+    out.coupling = 0.0f;
+  } else {
+    // Paper gain: A - K C = [[0, -c], [d, l1 + l2]], c d = l1 l2, with
+    // c = Iz l1 l2 D / (Cf Cr L^2), D = Cf lf - Cr lr. D is kept out of the
+    // band |D| < floor (Cf lf + Cr lr) with its last sign (hysteresis), and
+    // |c| is bounded: both only bound K; the poles stay exact.
+    const float lf = p.vehicle.cg_to_front_axle_m;
+    const float lr = p.vehicle.cg_to_rear_axle_m;
+    const float wb = lf + lr;
+    const float d = cf * lf - cr * lr;
+    const float band = p.observer.neutral_steer_floor * (cf * lf + cr * lr);
+    if (d > band) {
+      sign_memory = 1.0f;
+    } else if (d < -band) {
+      sign_memory = -1.0f;
+    }
+    float dreg = d;
+    if (absf(d) < band || signf(d) != sign_memory) {
+      dreg = sign_memory * band;
+      out.neutral_regularised = true;
+    }
+    const float iz = p.vehicle.yaw_inertia_kgm2;
+    float c = iz * l1 * l2 * dreg / (cf * cr * wb * wb);
+    const float cmax = p.observer.gain_coupling_max;
+    if (absf(c) > cmax) {
+      c = signf(c) * cmax;
+      out.coupling_clamped = true;
+    }
+    // |c| >= gain_coupling_min bounds d = l1 l2 / c and with it K(2,2) and
+    // the yaw-rate transient a beta error causes (docs/observer.md).
+    const float cmin = p.observer.gain_coupling_min;
+    if (absf(c) < cmin) {
+      c = sign_memory * cmin;
+      out.neutral_regularised = true;
+    }
+    out.coupling = c;
+    out.M << 0.0f, -c, l1 * l2 / c, l1 + l2;
+  }
+  // K = (A - M) C^{-1}; det C = -v a11 = (Cf + Cr)/m > 0.
+  const Eigen::Matrix2f& C = pm.C;
+  const float det = C(0, 0) * C(1, 1) - C(0, 1) * C(1, 0);
+  Eigen::Matrix2f cinv;
+  cinv << C(1, 1), -C(0, 1), -C(1, 0), C(0, 0);
+  cinv /= det;
+  out.K.noalias() = (pm.A - out.M) * cinv;
+}
+
+void cornering_powers(const Params& p, float alpha_f, float alpha_r, const float fz_n[4],
+                      const float fx_n[4], float mu, float cp[4], float sens[4]) {
+  for (int i = 0; i < 4; ++i) {
+    const float c = tire_stiffness_at_load(p, i, fz_n[i]);
+    const float a = i < 2 ? alpha_f : alpha_r;
+    const float kx = friction_ellipse_factor(fx_n[i], mu, fz_n[i]);
+    cp[i] = tire_cornering_power(a, c, mu, fz_n[i], kx);
+    if (sens != nullptr) {
+      sens[i] = tire_mu_sensitivity(a, c, mu, fz_n[i], kx);
+    }
+  }
+  // Floor per axle (not per tire: a lightly loaded inner tire may be far
+  // below it while the axle is not): Cf, Cr >= cp_floor_ratio * 2 C. Where
+  // it holds, both tires are scaled up alike and the axle force no longer
+  // depends on mu.
+  for (int axle = 0; axle < 2; ++axle) {
+    const int i0 = 2 * axle;
+    const float cnom = axle == 0 ? p.tire.cornering_stiffness_front_n_per_rad
+                                 : p.tire.cornering_stiffness_rear_n_per_rad;
+    const float floor = p.observer.cp_floor_ratio * 2.0f * cnom;
+    const float sum = cp[i0] + cp[i0 + 1];
+    if (sum < floor) {
+      const float k = floor / maxf(sum, 1.0e-3f);
+      cp[i0] = sum > 1.0e-3f ? cp[i0] * k : 0.5f * floor;
+      cp[i0 + 1] = sum > 1.0e-3f ? cp[i0 + 1] * k : 0.5f * floor;
+      if (sens != nullptr) {
+        sens[i0] = 0.0f;
+        sens[i0 + 1] = 0.0f;
+      }
+    }
+  }
+}
+
+void Observer::init(const Params& p) {
+  p_ = p;
+  model_ = p.observer.model;
+  gain_ = p.observer.gain;
+  l1_ = p.observer.pole1_per_s;
+  l2_ = p.observer.pole2_per_s;
+  substeps_ = p.observer.substeps < 1u ? 1u : p.observer.substeps;
+  const float h = static_cast<float>(p.observer.period_ms) * 1.0e-3f / static_cast<float>(substeps_);
+  // exp(M h) = a0 I + a1 M (Sylvester, eigenvalues l1, l2 of M known).
+  const float e1 = std::exp(l1_ * h);
+  const float e2 = std::exp(l2_ * h);
+  const float dl = l1_ - l2_;
+  if (absf(dl) > 1.0e-3f * maxf(absf(l1_), absf(l2_))) {
+    a1_ = (e1 - e2) / dl;
+    a0_ = (l1_ * e2 - l2_ * e1) / dl;
+  } else {
+    const float lm = 0.5f * (l1_ + l2_);
+    const float em = std::exp(lm * h);
+    a1_ = h * em;
+    a0_ = em * (1.0f - lm * h);
+  }
+  reset(0.0f, 0.0f);
+}
+
+void Observer::reset(float beta_rad, float yaw_rate_radps) {
+  x_(0) = finite(beta_rad) ? clampf(beta_rad, -kObserverBetaMax_rad, kObserverBetaMax_rad) : 0.0f;
+  x_(1) = finite(yaw_rate_radps)
+              ? clampf(yaw_rate_radps, -kObserverYawRateMax_radps, kObserverYawRateMax_radps)
+              : 0.0f;
+  sign_memory_ = (2.0f * p_.tire.cornering_stiffness_front_n_per_rad * p_.vehicle.cg_to_front_axle_m >=
+                  2.0f * p_.tire.cornering_stiffness_rear_n_per_rad * p_.vehicle.cg_to_rear_axle_m)
+                     ? 1.0f
+                     : -1.0f;
+  diag_ = ObserverDiagnostics{};
+}
+
+void Observer::step(const ObserverInput& in) {
+  diag_.state_clamped = false;
+  diag_.neutral_regularised = false;
+  diag_.coupling_clamped = false;
+  for (std::uint32_t s = 0; s < substeps_; ++s) {
+    substep(in, s + 1u == substeps_);
+  }
+}
+
+void Observer::substep(const ObserverInput& in, bool last) {
+  const float v = clampf(in.speed_mps, kObserverSpeedMin_mps, kObserverSpeedMax_mps);
+  const float lf = p_.vehicle.cg_to_front_axle_m;
+  const float lr = p_.vehicle.cg_to_rear_axle_m;
+  const float m = p_.vehicle.mass_kg;
+  const float beta = x_(0);
+  const float gamma = x_(1);
+  const float af = beta + lf * gamma / v - in.delta_rad;
+  const float ar = beta - lr * gamma / v;
+  float cp[4];
+  float sens[4];
+  cornering_powers(p_, af, ar, in.fz_n, in.fx_n, in.mu, cp, sens);
+  const float cf_nl = cp[0] + cp[1];
+  const float cr_nl = cp[2] + cp[3];
+  float cf = cf_nl;
+  float cr = cr_nl;
+  if (model_ == ObserverModel::Linear) {
+    cf = 2.0f * p_.tire.cornering_stiffness_front_n_per_rad;
+    cr = 2.0f * p_.tire.cornering_stiffness_rear_n_per_rad;
+  }
+  // The front tires' lateral forces act on the body turned by delta_f: the
+  // plant sees Cf cos(delta) (docs/observer.md).
+  const float cosd = std::cos(clampf(in.delta_rad, -1.0f, 1.0f));
+  const float sind = std::sin(clampf(in.delta_rad, -1.0f, 1.0f));
+  const float cfe = cf * cosd;
+  // Yaw arm of the front lateral forces: l_f cos(d) on their sum plus
+  // (t_f/2) sin(d) on their difference (F_FL - F_FR), per unit of Cf cos(d).
+  float arm = lf;
+  if (model_ == ObserverModel::Nonlinear && cf > 1.0f) {
+    arm = lf + 0.5f * p_.vehicle.track_front_m * (sind / maxf(cosd, 0.5f)) * (cp[0] - cp[1]) / cf;
+  }
+  PlantModel pm;
+  plant_model(p_, v, cfe, cr, pm, arm);
+  ObserverGain g;
+  observer_gain(p_, pm, cfe, cr, gain_, l1_, l2_, sign_memory_, g);
+  diag_.neutral_regularised = diag_.neutral_regularised || g.neutral_regularised;
+  diag_.coupling_clamped = diag_.coupling_clamped || g.coupling_clamped;
+
+  // x_dot = M x + w,  w = B u - K (D u - y)  (D u: the a_y feed-through).
+  Eigen::Vector2f y(in.yaw_rate_radps, in.lat_accel_mps2);
+  // Known lateral force of the front driving forces, (F_FL + F_FR) sin(delta).
+  const float fext = (in.fx_n[0] + in.fx_n[1]) * sind;
+  Eigen::Vector2f dff(0.0f, pm.d_ay_delta * in.delta_rad + fext / m);
+  Eigen::Vector2f w = pm.b_delta * in.delta_rad;
+  w(0) += fext / (m * v);
+  w(1) += pm.b_yaw_moment * in.yaw_moment_nm;
+  w.noalias() -= g.K * (dff - y);
+  // Exact ZOH step: x+ = Phi x + Gamma w, Phi = a0 I + a1 M,
+  // Gamma = M^-1 (Phi - I) = (a0 - 1) M^-1 + a1 I, det M = l1 l2.
+  const Eigen::Matrix2f& M = g.M;
+  Eigen::Matrix2f minv;
+  minv << M(1, 1), -M(0, 1), -M(1, 0), M(0, 0);
+  minv /= (l1_ * l2_);
+  const Eigen::Matrix2f phi = a0_ * Eigen::Matrix2f::Identity() + a1_ * M;
+  const Eigen::Matrix2f gam = (a0_ - 1.0f) * minv + a1_ * Eigen::Matrix2f::Identity();
+  Eigen::Vector2f xn = phi * x_ + gam * w;
+
+  if (!finite(xn(0)) || !finite(xn(1))) {
+    // Cannot happen with finite inputs (every division is bounded); guard
+    // anyway: restart from the measurement.
+    xn(0) = 0.0f;
+    xn(1) = finite(in.yaw_rate_radps) ? in.yaw_rate_radps : 0.0f;
+    diag_.state_clamped = true;
+  }
+  if (absf(xn(0)) > kObserverBetaMax_rad) {
+    xn(0) = clampf(xn(0), -kObserverBetaMax_rad, kObserverBetaMax_rad);
+    diag_.state_clamped = true;
+  }
+  if (absf(xn(1)) > kObserverYawRateMax_radps) {
+    xn(1) = clampf(xn(1), -kObserverYawRateMax_radps, kObserverYawRateMax_radps);
+    diag_.state_clamped = true;
+  }
+  x_ = xn;
+
+  if (last) {
+    // Diagnostics at the new state (slip angles, c'_p, residuals).
+    const float b2 = x_(0);
+    const float g2 = x_(1);
+    const float af2 = b2 + lf * g2 / v - in.delta_rad;
+    const float ar2 = b2 - lr * g2 / v;
+    cornering_powers(p_, af2, ar2, in.fz_n, in.fx_n, in.mu, cp, sens);
+    diag_.alpha_front_rad = af2;
+    diag_.alpha_rear_rad = ar2;
+    for (int i = 0; i < 4; ++i) {
+      diag_.cp_n_per_rad[i] = cp[i];
+    }
+    diag_.cf_arctan = cp[0] + cp[1];
+    diag_.cr_arctan = cp[2] + cp[3];
+    diag_.cf_model = cf;
+    diag_.cr_model = cr;
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) {
+        diag_.K[r][c] = g.K(r, c);
+      }
+    }
+    diag_.coupling = g.coupling;
+    // a_y_hat = sum F_y / m with F_y = -c'_p alpha, the model's own tires.
+    const float cfm = model_ == ObserverModel::Linear ? cf : diag_.cf_arctan;
+    const float crm = model_ == ObserverModel::Linear ? cr : diag_.cr_arctan;
+    diag_.ay_hat_mps2 = (-(cfm * cosd * af2 + crm * ar2) + fext) / m;
+    diag_.ay_residual_mps2 = diag_.ay_hat_mps2 - in.lat_accel_mps2;
+    diag_.yaw_rate_residual_radps = g2 - in.yaw_rate_radps;
+    // d a_y_hat / d mu: F_y,i = -sign(alpha) |F|(mu).
+    const float sf = (sens[0] + sens[1]) * signf(af2);
+    const float sr = (sens[2] + sens[3]) * signf(ar2);
+    diag_.ay_mu_sensitivity = -(sf + sr) / m;
+    const float fabs_sum = diag_.cf_arctan * absf(af2) + diag_.cr_arctan * absf(ar2);
+    const float mu = clampf(in.mu, kTireMuMin, kTireMuMax);
+    // sum(mu d|F|/dmu) / sum |F|: 0 in the linear region, -> 1 at the peak.
+    const float num = mu * (sens[0] + sens[1] + sens[2] + sens[3]);
+    diag_.mu_nonlinearity = fabs_sum > 1.0f ? clampf(num / fabs_sum, 0.0f, 1.0f) : 0.0f;
+  }
+}
+
+}  // namespace betamu::core

@@ -1,0 +1,140 @@
+#include "betamu/core/speed.hpp"
+
+#include <cmath>
+
+#include "betamu/core/math.hpp"
+
+namespace betamu::core {
+namespace {
+constexpr float kWheelSpeedMax_radps = 600.0f;
+constexpr float kGroundSpeedMax_mps = 150.0f;
+constexpr float kAccelMax_mps2 = 50.0f;
+
+float wheel_y(const Params& p, int i) {
+  const float t = i < 2 ? p.vehicle.track_front_m : p.vehicle.track_rear_m;
+  return (i == 0 || i == 2) ? 0.5f * t : -0.5f * t;
+}
+}  // namespace
+
+float wheel_ground_speed(const Params& p, int i, float v, float vy, float r, float delta) {
+  const float y = wheel_y(p, i);
+  const float vx_w = v - r * y;
+  if (i >= 2) {
+    return vx_w;
+  }
+  const float vy_w = vy + r * p.vehicle.cg_to_front_axle_m;
+  return vx_w * std::cos(delta) + vy_w * std::sin(delta);
+}
+
+void SpeedEstimator::init(const Params& p, float dt_s) {
+  p_ = p;
+  dt_ = dt_s;
+  k_fast_ = tau_coeff(p.observer.speed_wheel_tau_s, dt_s);
+  k_slow_ = tau_coeff(p.observer.speed_slip_tau_s, dt_s);
+  reset();
+}
+
+void SpeedEstimator::reset() {
+  v_ = 0.0f;
+  init_ = false;
+  valid_ = false;
+  from_ground_ = false;
+  slipping_ = false;
+}
+
+void SpeedEstimator::step(const SpeedInputs& in) {
+  const bool ax_ok = in.long_accel_valid && usable(in.long_accel_mps2, kAccelMax_mps2);
+  const bool r_ok = in.yaw_rate_valid && usable(in.yaw_rate_radps, 5.0f);
+  const bool d_ok = in.steering_valid && usable(in.delta_rad, 1.0f);
+  const float r = r_ok ? in.yaw_rate_radps : 0.0f;
+  const float delta = d_ok ? in.delta_rad : 0.0f;
+  const float vy = usable(in.lateral_speed_mps, 100.0f) ? in.lateral_speed_mps : 0.0f;
+  slipping_ = false;
+
+  if (p_.inputs.ground_speed && in.ground_speed_valid &&
+      usable(in.ground_speed_mps, kGroundSpeedMax_mps)) {
+    v_ = in.ground_speed_mps;
+    init_ = true;
+    valid_ = true;
+    from_ground_ = true;
+    return;
+  }
+  from_ground_ = false;
+
+  // CG speeds from the valid wheels.
+  float cand[4];
+  int n = 0;
+  float drive_nm = 0.0f;
+  for (int i = 0; i < 4; ++i) {
+    if (!p_.inputs.wheel_speeds || !in.wheel_speed_valid[i] ||
+        !usable(in.wheel_speed_radps[i], kWheelSpeedMax_radps)) {
+      continue;
+    }
+    const float vw = in.wheel_speed_radps[i] * p_.wheel.radius_m;
+    const float y = wheel_y(p_, i);
+    float v_i;
+    if (i < 2) {
+      // v_w = (v - r y) cos d + (v_y + r lf) sin d  ->  v
+      const float cd = maxf(std::cos(delta), 0.5f);
+      v_i = (vw - (vy + r * p_.vehicle.cg_to_front_axle_m) * std::sin(delta)) / cd + r * y;
+    } else {
+      v_i = vw + r * y;
+    }
+    // insertion sort (n <= 4)
+    int k = n;
+    while (k > 0 && cand[k - 1] > v_i) {
+      cand[k] = cand[k - 1];
+      --k;
+    }
+    cand[k] = v_i;
+    ++n;
+    if (usable(in.wheel_torque_nm[i], 1.0e5f)) {
+      drive_nm += in.wheel_torque_nm[i];
+    }
+  }
+  if (n == 0) {
+    valid_ = false;
+    init_ = false;
+    return;
+  }
+  const float median = (n % 2 == 1) ? cand[n / 2] : 0.5f * (cand[n / 2 - 1] + cand[n / 2]);
+  float dir = signf(median);
+  if (absf(median) < 0.1f && init_) {
+    dir = signf(v_);
+  }
+  // Drive force threshold: 2 % of the weight.
+  const float drive_n = dir * drive_nm / p_.wheel.radius_m;
+  const float thr = 0.02f * p_.vehicle.mass_kg * kGravity_mps2;
+  const int mode = drive_n > thr ? 1 : (drive_n < -thr ? -1 : 0);
+  float ref = median;
+  if (mode == 1) {
+    ref = dir > 0.0f ? cand[0] : cand[n - 1];  // least |v| under traction
+  } else if (mode == -1) {
+    ref = dir > 0.0f ? cand[n - 1] : cand[0];  // most |v| under braking
+  }
+  if (!init_) {
+    v_ = ref;
+    init_ = true;
+    valid_ = true;
+    return;
+  }
+  const float pred = ax_ok ? v_ + (in.long_accel_mps2 + vy * r) * dt_ : v_;
+  const float e = ref - pred;
+  const float tol = 0.3f + 0.03f * absf(pred);
+  float k = k_fast_;
+  if (ax_ok && absf(e) > tol) {
+    const bool toward_slip = (mode == 1 && dir * e > 0.0f) || (mode == -1 && dir * e < 0.0f) ||
+                             mode == 0;
+    if (toward_slip) {
+      k = k_slow_;
+      slipping_ = true;
+    }
+  }
+  if (!ax_ok) {
+    k = maxf(k_fast_, 0.5f);
+  }
+  v_ = pred + k * e;
+  valid_ = true;
+}
+
+}  // namespace betamu::core

@@ -1,0 +1,3 @@
+# Tests of the estimation core (firmware/core).
+betamu_add_cpputest(test_core_tire SOURCES test_tire.cpp LIBS betamu_core)
+betamu_add_cpputest(test_core_observer SOURCES test_observer.cpp LIBS betamu_core)

@@ -1,0 +1,368 @@
+// Tests of the beta observer: pole placement, singularities, the
+// discretisation, and convergence on an independent test vehicle.
+#include <cmath>
+#include <cstdio>
+
+#include "betamu/core/estimator.hpp"
+#include "betamu/core/loads.hpp"
+#include "betamu/core/observer.hpp"
+#include "betamu/params.hpp"
+#include "test_vehicle.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace betamu;
+using namespace betamu::core;
+using testveh::kDeg;
+
+namespace {
+
+struct Eig {
+  double re1, re2, im;
+};
+
+// Eigenvalues of A - K C computed in double from the float matrices.
+Eig error_poles(const PlantModel& pm, const ObserverGain& g) {
+  double m[2][2];
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) {
+      double kc = 0.0;
+      for (int k = 0; k < 2; ++k) kc += double(g.K(r, k)) * double(pm.C(k, c));
+      m[r][c] = double(pm.A(r, c)) - kc;
+    }
+  }
+  const double tr = m[0][0] + m[1][1];
+  const double det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+  const double disc = tr * tr / 4.0 - det;
+  if (disc >= 0.0) {
+    return {tr / 2.0 - std::sqrt(disc), tr / 2.0 + std::sqrt(disc), 0.0};
+  }
+  return {tr / 2.0, tr / 2.0, std::sqrt(-disc)};
+}
+
+double kmax(const ObserverGain& g) {
+  double k = 0.0;
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 2; ++c) k = std::fmax(k, std::fabs(double(g.K(r, c))));
+  return k;
+}
+
+}  // namespace
+
+TEST_GROUP(observer_gain){};
+
+TEST(observer_gain, poles_exact_at_many_operating_points) {
+  for (GainStructure gs : {GainStructure::Paper, GainStructure::Decoupled}) {
+    Params p = default_params();
+    const double l1 = p.observer.pole1_per_s, l2 = p.observer.pole2_per_s;
+    float fz[4];
+    const float fx[4] = {0, 0, 0, 0};
+    int exact = 0, regularised = 0, total = 0;
+    double worst = 0.0, kworst = 0.0;
+    for (float v = 5.0f; v <= 60.0f; v += 5.0f) {
+      for (float mu : {0.1f, 0.3f, 0.6f, 0.9f, 1.2f, 1.5f}) {
+        for (float af : {0.0f, 0.01f, 0.03f, 0.08f, 0.2f, 0.5f}) {
+          for (float ar : {0.0f, -0.01f, 0.03f, 0.08f, 0.2f, -0.5f}) {
+            wheel_loads(p, 0.0f, 0.0f, fz);
+            float cp[4];
+            cornering_powers(p, af, ar, fz, fx, mu, cp, nullptr);
+            const float cf = cp[0] + cp[1], cr = cp[2] + cp[3];
+            PlantModel pm;
+            plant_model(p, v, cf, cr, pm);
+            ObserverGain g;
+            float sign = -1.0f;
+            observer_gain(p, pm, cf, cr, gs, float(l1), float(l2), sign, g);
+            const Eig e = error_poles(pm, g);
+            ++total;
+            kworst = std::fmax(kworst, kmax(g));
+            CHECK(std::isfinite(kmax(g)));
+            CHECK(e.re1 < 0.0 && e.re2 < 0.0);  // stable everywhere
+            if (g.neutral_regularised || g.coupling_clamped) {
+              ++regularised;
+              CHECK(kmax(g) < 1.0e5);
+            }
+            // The poles are placed exactly, regularised or not.
+            const double err = std::fmax(std::fabs(e.re1 - l2) / std::fabs(l2),
+                                         std::fabs(e.re2 - l1) / std::fabs(l1));
+            worst = std::fmax(worst, err);
+            CHECK(e.im == 0.0);
+            CHECK(err < 1e-3);
+            if (!(g.neutral_regularised || g.coupling_clamped)) ++exact;
+          }
+        }
+      }
+    }
+    std::printf("\n  %s gain: %d points, %d unregularised, %d regularised, worst pole error %.2e, max |K| %.1f\n",
+                gs == GainStructure::Paper ? "paper" : "decoupled", total, exact, regularised, worst, kworst);
+    CHECK(total >= 2000);
+    CHECK(exact >= 1000 || gs == GainStructure::Decoupled);
+  }
+}
+
+TEST(observer_gain, paper_gain_has_the_corrected_entries) {
+  // K(1,2) = 1/v and K(1,1) = c - 1 (observer-math.md: the extracted "I" is 1).
+  Params p = default_params();
+  for (float v : {5.0f, 20.0f, 55.0f}) {
+    const float cf = 70000.0f, cr = 84000.0f;
+    PlantModel pm;
+    plant_model(p, v, cf, cr, pm);
+    ObserverGain g;
+    float sign = -1.0f;
+    observer_gain(p, pm, cf, cr, GainStructure::Paper, -10.0f, -12.0f, sign, g);
+    DOUBLES_EQUAL(1.0 / v, g.K(0, 1), 1e-5 / v);
+    DOUBLES_EQUAL(g.coupling - 1.0, g.K(0, 0), 1e-4);
+    // Unregularised at the nominal point when the floor allows the paper's c:
+    const double L = 2.3, d = cf * 1.05 - cr * 1.25;
+    const double c_paper = 1900.0 * 120.0 * d / (double(cf) * cr * L * L);
+    if (std::fabs(c_paper) >= p.observer.gain_coupling_min) {
+      DOUBLES_EQUAL(c_paper, g.coupling, 1e-4 * std::fabs(c_paper));
+    } else {
+      DOUBLES_EQUAL(-p.observer.gain_coupling_min, g.coupling, 1e-6);  // floor, sign of D kept
+    }
+  }
+  // With the floor lowered the paper's own c is used exactly.
+  p.observer.gain_coupling_min = 1e-3f;
+  PlantModel pm;
+  plant_model(p, 20.0f, 70000.0f, 84000.0f, pm);
+  ObserverGain g;
+  float sign = -1.0f;
+  observer_gain(p, pm, 70000.0f, 84000.0f, GainStructure::Paper, -10.0f, -12.0f, sign, g);
+  const double c_paper = 1900.0 * 120.0 * (73500.0 - 105000.0) / (70000.0 * 84000.0 * 2.3 * 2.3);
+  DOUBLES_EQUAL(c_paper, g.coupling, 1e-5);
+  CHECK_FALSE(g.neutral_regularised);
+  // A - K C = [[0, -c], [l1 l2 / c, l1 + l2]] entry by entry.
+  const Eigen::Matrix2f m = pm.A - g.K * pm.C;
+  DOUBLES_EQUAL(0.0, m(0, 0), 1e-4);
+  DOUBLES_EQUAL(-c_paper, m(0, 1), 1e-4);
+  DOUBLES_EQUAL(120.0 / c_paper, m(1, 0), 2e-3 * std::fabs(120.0 / c_paper));
+  DOUBLES_EQUAL(-22.0, m(1, 1), 2e-3);
+}
+
+TEST(observer_gain, neutral_steer_and_saturation_stay_bounded_and_stable) {
+  // Sweep Cf lf - Cr lr through 0 (and the axles down to the c'_p floor):
+  // the gain stays bounded, both error poles stay in the left half-plane.
+  const Params p = default_params();
+  const float lf = 1.05f, lr = 1.25f;
+  double kworst = 0.0;
+  int n = 0, regularised = 0;
+  for (float cr : {4200.0f, 20000.0f, 84000.0f}) {
+    for (float rel = -0.05f; rel <= 0.05f; rel += 0.0025f) {
+      const float cf = (cr * lr * (1.0f + rel)) / lf;  // D = rel * Cr lr
+      for (float v : {5.0f, 30.0f, 60.0f}) {
+        for (float sign0 : {-1.0f, 1.0f}) {
+          PlantModel pm;
+          plant_model(p, v, cf, cr, pm);
+          ObserverGain g;
+          float sign = sign0;
+          observer_gain(p, pm, cf, cr, GainStructure::Paper, -10.0f, -12.0f, sign, g);
+          const Eig e = error_poles(pm, g);
+          CHECK(e.re1 < 0.0 && e.re2 < 0.0);
+          CHECK(std::isfinite(kmax(g)));
+          kworst = std::fmax(kworst, kmax(g));
+          regularised += g.neutral_regularised ? 1 : 0;
+          ++n;
+        }
+      }
+    }
+  }
+  // The bound follows from |c| >= gain_coupling_min: d <= l1 l2 / c_min.
+  std::printf("\n  neutral steer sweep: %d points, %d regularised, max |K| %.1f\n", n, regularised, kworst);
+  CHECK(regularised > n / 2);
+  CHECK(kworst < 2.0e3);
+  // Degenerate: both axles at the floor, v at its floor, D exactly 0.
+  PlantModel pm;
+  plant_model(p, 0.0f, 1.0f, 1.0f * lf / lr, pm);
+  ObserverGain g;
+  float sign = 1.0f;
+  observer_gain(p, pm, 1.0f, 1.0f * lf / lr, GainStructure::Paper, -10.0f, -12.0f, sign, g);
+  CHECK(std::isfinite(kmax(g)));
+}
+
+TEST(observer_gain, sign_hysteresis_through_neutral_steer) {
+  const Params p = default_params();
+  const float cr = 84000.0f;
+  float sign = -1.0f;
+  const float band = p.observer.neutral_steer_floor;
+  // Inside the band the remembered sign holds; outside it follows D.
+  for (float rel : {-0.5f * band, 0.0f, 0.5f * band}) {
+    const float cf = cr * 1.25f * (1.0f + rel) / 1.05f;
+    PlantModel pm;
+    plant_model(p, 20.0f, cf, cr, pm);
+    ObserverGain g;
+    observer_gain(p, pm, cf, cr, GainStructure::Paper, -10.0f, -12.0f, sign, g);
+    CHECK(g.coupling < 0.0f);
+    CHECK(g.neutral_regularised);
+  }
+  const float cf = cr * 1.25f * (1.0f + 4.0f * band) / 1.05f;
+  PlantModel pm;
+  plant_model(p, 20.0f, cf, cr, pm);
+  ObserverGain g;
+  observer_gain(p, pm, cf, cr, GainStructure::Paper, -10.0f, -12.0f, sign, g);
+  CHECK(g.coupling > 0.0f);
+  DOUBLES_EQUAL(1.0, sign, 0.0);
+}
+
+TEST(observer_gain, cornering_power_floor_per_axle) {
+  Params p = default_params();
+  float fz[4];
+  wheel_loads(p, 0.0f, 0.0f, fz);
+  const float fx[4] = {0, 0, 0, 0};
+  float cp[4], sens[4];
+  cornering_powers(p, 1.5f, -1.5f, fz, fx, 0.05f, cp, sens);
+  DOUBLES_EQUAL(p.observer.cp_floor_ratio * 2.0 * 35000.0, cp[0] + cp[1], 1.0);
+  DOUBLES_EQUAL(p.observer.cp_floor_ratio * 2.0 * 42000.0, cp[2] + cp[3], 1.0);
+  DOUBLES_EQUAL(0.0, sens[0] + sens[3], 0.0);
+  cornering_powers(p, 0.0f, 0.0f, fz, fx, 0.9f, cp, sens);
+  DOUBLES_EQUAL(35000.0, cp[0], 0.01);
+  DOUBLES_EQUAL(42000.0, cp[3], 0.01);
+}
+
+TEST_GROUP(observer_discretisation){};
+
+namespace {
+// Runs the bare observer from a 5 degree error on a fixed input (the
+// vehicle's steady corner) and returns beta after t seconds.
+void run_observer(const Params& p, const testveh::Vehicle& car, double t, double* beta_out, int n_out) {
+  Observer obs;
+  obs.init(p);
+  obs.reset(float(car.beta() + 5.0 / kDeg), float(car.r));
+  ObserverInput in;
+  in.speed_mps = float(car.vx);
+  in.delta_rad = float(car.delta);
+  in.yaw_rate_radps = float(car.r);
+  in.lat_accel_mps2 = float(car.ay);
+  in.mu = float(car.mu);
+  wheel_loads(p, float(car.ax), float(car.ay), in.fz_n);
+  const int steps = int(t / (p.observer.period_ms * 1e-3) + 0.5);
+  for (int k = 0; k < steps; ++k) {
+    obs.step(in);
+    if (k < n_out) beta_out[k] = obs.beta_rad();
+  }
+}
+}  // namespace
+
+TEST(observer_discretisation, substeps_against_a_fine_reference) {
+  Params p = default_params();
+  const double d = testveh::steady_corner_delta(p, 0.9, 20.0, 5.0);
+  testveh::Vehicle car(p, 0.9);
+  car.vx = 20.0;
+  car.delta = d;
+  car.settle(6.0);
+  static double ref[100], b1[100], b4[100];
+  Params q = p;
+  q.observer.substeps = 64;
+  run_observer(q, car, 1.0, ref, 100);
+  q.observer.substeps = 1;
+  run_observer(q, car, 1.0, b1, 100);
+  q.observer.substeps = p.observer.substeps;
+  run_observer(q, car, 1.0, b4, 100);
+  double e1 = 0.0, e4 = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    e1 = std::fmax(e1, std::fabs(b1[k] - ref[k]));
+    e4 = std::fmax(e4, std::fabs(b4[k] - ref[k]));
+  }
+  std::printf("\n  discretisation: max |beta - beta_64| over a 5 deg transient: 1 sub-step %.4f deg, %u sub-steps %.4f deg\n",
+              e1 * kDeg, p.observer.substeps, e4 * kDeg);
+  CHECK(e4 * kDeg < 0.02);
+  CHECK(e1 * kDeg < 0.2);
+  CHECK(e4 <= e1);
+}
+
+TEST(observer_discretisation, stable_for_fast_poles_in_one_step) {
+  // Forward Euler would diverge for |lambda| h > 2; the exact step cannot.
+  Params p = default_params();
+  p.observer.pole1_per_s = -300.0f;
+  p.observer.pole2_per_s = -400.0f;
+  p.observer.substeps = 1;
+  const double d = testveh::steady_corner_delta(p, 0.9, 20.0, 3.0);
+  testveh::Vehicle car(p, 0.9);
+  car.vx = 20.0;
+  car.delta = d;
+  car.settle(6.0);
+  static double b[50];
+  run_observer(p, car, 0.5, b, 50);
+  DOUBLES_EQUAL(car.beta(), b[49], 0.05 / kDeg);
+  // Equal poles use the confluent form.
+  p.observer.pole1_per_s = -10.0f;
+  p.observer.pole2_per_s = -10.0f;
+  p.observer.gain = GainStructure::Decoupled;
+  p.observer.substeps = 4;
+  run_observer(p, car, 0.5, b, 50);
+  // 5 deg * exp(-5) = 0.034 deg in the linearised error dynamics.
+  CHECK(std::fabs(b[49] - car.beta()) < 0.1 / kDeg);
+  CHECK(std::fabs(b[9] - car.beta()) < 5.0 / kDeg);
+}
+
+TEST_GROUP(observer_convergence){};
+
+namespace {
+struct ConvResult {
+  double t_settle = -1.0;   // first time after which |error| stays < 0.05 deg
+  double final_err_deg = 0.0;
+  double max_err_after_1s = 0.0;
+};
+
+ConvResult converge(Params p, double mu, double v, double ay, double beta0_err_deg, double T) {
+  const double d = testveh::steady_corner_delta(p, mu, v, ay);
+  testveh::Vehicle car(p, mu);
+  car.vx = v;
+  car.delta = d;
+  car.settle(6.0);
+  Estimator est;
+  p.tire.mu_default = float(mu);
+  est.init(p);
+  std::uint64_t t = 0;
+  ConvResult r;
+  testveh::drive(car, est, t, 1, [](int, testveh::Vehicle&, const EstimatorOutputs&) {});
+  est.set_observer_state(float(car.beta() + beta0_err_deg / kDeg), float(car.r));
+  const int n = int(T / 0.01 + 0.5);
+  testveh::drive(car, est, t, n, [&](int k, testveh::Vehicle& c, const EstimatorOutputs& out) {
+    const double err = (out.beta_rad - c.beta()) * kDeg;
+    const double tk = (k + 1) * 0.01;
+    if (std::fabs(err) >= 0.05) r.t_settle = -1.0;
+    else if (r.t_settle < 0.0) r.t_settle = tk;
+    if (tk >= 1.0) r.max_err_after_1s = std::fmax(r.max_err_after_1s, std::fabs(err));
+    r.final_err_deg = err;
+  });
+  return r;
+}
+}  // namespace
+
+TEST(observer_convergence, five_degrees_to_five_hundredths_within_one_second) {
+  for (GainStructure gs : {GainStructure::Paper, GainStructure::Decoupled}) {
+    Params p = default_params();
+    p.observer.gain = gs;
+    for (double sign : {1.0, -1.0}) {
+      const ConvResult r = converge(p, 0.9, 20.0, 3.0, 5.0 * sign, 2.0);
+      std::printf("\n  convergence (%s gain, %+.0f deg): within 0.05 deg after %.2f s, max error after 1 s %.4f deg, final %.4f deg",
+                  gs == GainStructure::Paper ? "paper" : "decoupled", 5.0 * sign, r.t_settle,
+                  r.max_err_after_1s, r.final_err_deg);
+      CHECK(r.t_settle > 0.0 && r.t_settle <= 1.0);
+      CHECK(r.max_err_after_1s < 0.05);
+    }
+  }
+  std::printf("\n");
+}
+
+TEST(observer_convergence, linear_matches_in_the_linear_region_and_errs_beyond) {
+  Params nl = default_params();
+  Params lin = default_params();
+  lin.observer.model = ObserverModel::Linear;
+  // Linear region: 0.15 mu g.
+  const ConvResult a = converge(nl, 0.9, 20.0, 0.15 * 0.9 * 9.80665, 0.0, 2.0);
+  const ConvResult b = converge(lin, 0.9, 20.0, 0.15 * 0.9 * 9.80665, 0.0, 2.0);
+  std::printf("\n  a_y = 0.15 mu g: nonlinear error %.4f deg, linear %.4f deg", a.final_err_deg, b.final_err_deg);
+  CHECK(std::fabs(a.final_err_deg) < 0.05);
+  CHECK(std::fabs(b.final_err_deg) < 0.1);
+  CHECK(std::fabs(a.final_err_deg - b.final_err_deg) < 0.1);
+  // Beyond 0.6 mu g the linear observer errs more, clearly.
+  for (double frac : {0.65, 0.75, 0.85}) {
+    const ConvResult c = converge(nl, 0.9, 20.0, frac * 0.9 * 9.80665, 0.0, 3.0);
+    const ConvResult e = converge(lin, 0.9, 20.0, frac * 0.9 * 9.80665, 0.0, 3.0);
+    std::printf("\n  a_y = %.2f mu g: nonlinear error %.3f deg, linear %.3f deg", frac, c.final_err_deg, e.final_err_deg);
+    CHECK(std::fabs(e.final_err_deg) > 3.0 * std::fabs(c.final_err_deg));
+    CHECK(std::fabs(e.final_err_deg) > 0.5);
+    CHECK(std::fabs(c.final_err_deg) < 0.2);
+  }
+  std::printf("\n");
+}

@@ -1,0 +1,208 @@
+// Tests of the tire model, the load transfer and the driving-force observer.
+#include <cmath>
+
+#include "betamu/core/drive_force.hpp"
+#include "betamu/core/loads.hpp"
+#include "betamu/core/math.hpp"
+#include "betamu/core/tire.hpp"
+#include "betamu/params.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace betamu;
+using namespace betamu::core;
+
+TEST_GROUP(tire){};
+
+TEST(tire, cornering_power_tends_to_c_at_zero_slip) {
+  const float c = 35000.0f, mu = 0.9f, fz = 3700.0f;
+  DOUBLES_EQUAL(c, tire_cornering_power(0.0f, c, mu, fz, 1.0f), 0.0);
+  DOUBLES_EQUAL(0.6 * c, tire_cornering_power(0.0f, c, mu, fz, 0.6f), 1e-2);
+  double prev_err = 1e30;
+  for (float a = 0.1f; a > 1e-7f; a *= 0.1f) {
+    const double err = std::fabs(tire_cornering_power(a, c, mu, fz, 1.0f) - c) / c;
+    CHECK(err <= prev_err);  // converges monotonically
+    prev_err = err;
+  }
+  CHECK(prev_err < 1e-6);
+  // Matches F_y/alpha away from 0 and across the series switch.
+  for (float a : {1e-5f, 5e-5f, 1e-4f, 3e-4f, 1e-3f, 0.01f, 0.1f}) {
+    const double ratio = tire_lateral_force(a, c, mu, fz, 1.0f) / a;
+    DOUBLES_EQUAL(ratio, tire_cornering_power(a, c, mu, fz, 1.0f), 1e-4 * c);
+  }
+}
+
+TEST(tire, analytic_point_and_bound) {
+  // z = pi C alpha / (2 mu Fz) = 1  ->  F_y = k_x mu F_z / 2.
+  const float c = 40000.0f, mu = 0.8f, fz = 4000.0f;
+  const float a = 2.0f * mu * fz / (kPi * c);
+  DOUBLES_EQUAL(0.5 * mu * fz, tire_lateral_force(a, c, mu, fz, 1.0f), 0.5);
+  DOUBLES_EQUAL(0.5 * 0.7 * mu * fz, tire_lateral_force(a, c, mu, fz, 0.7f), 0.5);
+  int n = 0;
+  for (float mu_i : {0.05f, 0.1f, 0.3f, 0.9f, 1.5f, 2.0f}) {
+    for (float fz_i : {10.0f, 500.0f, 4000.0f, 12000.0f}) {
+      for (float fx_ratio : {0.0f, 0.3f, 0.9f, 1.5f}) {
+        const float kx = friction_ellipse_factor(fx_ratio * mu_i * fz_i, mu_i, fz_i);
+        CHECK(kx >= kTireKxMin && kx <= 1.0f);
+        for (float alpha = -1.5f; alpha <= 1.5f; alpha += 0.01f) {
+          const float f = tire_lateral_force(alpha, 35000.0f, mu_i, fz_i, kx);
+          CHECK(std::fabs(f) <= kx * mu_i * fz_i * (1.0f + 1e-6f));
+          ++n;
+        }
+      }
+    }
+  }
+  CHECK(n > 20000);
+}
+
+TEST(tire, odd_symmetry) {
+  for (float alpha = 0.0f; alpha <= 1.5f; alpha += 0.013f) {
+    for (float mu : {0.2f, 1.0f}) {
+      const float f = tire_lateral_force(alpha, 42000.0f, mu, 3000.0f, 0.9f);
+      const float g = tire_lateral_force(-alpha, 42000.0f, mu, 3000.0f, 0.9f);
+      DOUBLES_EQUAL(-f, g, 0.0);
+      DOUBLES_EQUAL(tire_cornering_power(alpha, 42000.0f, mu, 3000.0f, 0.9f),
+                    tire_cornering_power(-alpha, 42000.0f, mu, 3000.0f, 0.9f), 0.0);
+      CHECK(alpha == 0.0f || f > 0.0f);
+    }
+  }
+}
+
+TEST(tire, friction_ellipse) {
+  DOUBLES_EQUAL(1.0, friction_ellipse_factor(0.0f, 0.9f, 4000.0f), 0.0);
+  DOUBLES_EQUAL(0.8, friction_ellipse_factor(0.6f * 0.9f * 4000.0f, 0.9f, 4000.0f), 1e-5);
+  DOUBLES_EQUAL(0.8, friction_ellipse_factor(-0.6f * 0.9f * 4000.0f, 0.9f, 4000.0f), 1e-5);
+  DOUBLES_EQUAL(kTireKxMin, friction_ellipse_factor(5000.0f, 0.9f, 4000.0f), 0.0);
+  DOUBLES_EQUAL(kTireKxMin, friction_ellipse_factor(NAN, 0.9f, 4000.0f), 0.0);
+}
+
+TEST(tire, derivatives_match_finite_differences) {
+  const float c = 35000.0f, fz = 3700.0f, kx = 0.95f;
+  for (float mu : {0.3f, 0.9f, 1.5f}) {
+    for (float a : {0.005f, 0.02f, 0.05f, 0.1f, 0.2f}) {
+      const float h = 1e-3f;
+      const double dmu = (tire_lateral_force(a, c, mu + h, fz, kx) -
+                          tire_lateral_force(a, c, mu - h, fz, kx)) / (2.0 * h);
+      DOUBLES_EQUAL(dmu, tire_mu_sensitivity(a, c, mu, fz, kx), 2e-3 * kx * fz + 1.0);
+      const float ha = 1e-4f;
+      const double da = (tire_lateral_force(a + ha, c, mu, fz, kx) -
+                         tire_lateral_force(a - ha, c, mu, fz, kx)) / (2.0 * ha);
+      DOUBLES_EQUAL(da, tire_tangent_stiffness(a, c, mu, fz, kx), 2e-3 * c);
+    }
+  }
+}
+
+TEST(tire, garbage_inputs_stay_finite) {
+  const float bad[] = {NAN, INFINITY, -INFINITY, 0.0f, -1.0f, 1e30f};
+  for (float x : bad) {
+    CHECK(std::isfinite(tire_lateral_force(x, 35000.0f, 0.9f, 3000.0f, 1.0f)));
+    CHECK(std::isfinite(tire_cornering_power(0.1f, x, 0.9f, 3000.0f, 1.0f)));
+    CHECK(std::isfinite(tire_cornering_power(0.1f, 35000.0f, x, 3000.0f, 1.0f)));
+    CHECK(std::isfinite(tire_cornering_power(0.1f, 35000.0f, 0.9f, x, 1.0f)));
+    CHECK(std::isfinite(tire_cornering_power(0.1f, 35000.0f, 0.9f, 3000.0f, x)));
+    CHECK(tire_cornering_power(x, 35000.0f, 0.9f, 3000.0f, 1.0f) > 0.0f);
+  }
+}
+
+TEST_GROUP(loads){};
+
+TEST(loads, static_and_transfer) {
+  const Params p = default_params();
+  const double m = 1400.0, g = kGravity_mps2, L = 2.3, h = 0.55;
+  float fz[4];
+  wheel_loads(p, 0.0f, 0.0f, fz);
+  DOUBLES_EQUAL(0.5 * m * g * 1.25 / L, fz[0], 0.01);
+  DOUBLES_EQUAL(fz[0], fz[1], 0.0);
+  DOUBLES_EQUAL(0.5 * m * g * 1.05 / L, fz[2], 0.01);
+  // Accelerating: the rear gains m a_x h / L in total.
+  wheel_loads(p, 3.0f, 0.0f, fz);
+  DOUBLES_EQUAL(0.5 * m * g * 1.25 / L - 0.5 * m * 3.0 * h / L, fz[0], 0.05);
+  DOUBLES_EQUAL(0.5 * m * g * 1.05 / L + 0.5 * m * 3.0 * h / L, fz[3], 0.05);
+  // Left turn (a_y > 0): the right wheels gain m_axle a_y h / track each.
+  wheel_loads(p, 0.0f, 5.0f, fz);
+  DOUBLES_EQUAL(0.5 * m * g * 1.25 / L + (m * 1.25 / L) * 5.0 * h / 1.40, fz[1], 0.05);
+  DOUBLES_EQUAL(0.5 * m * g * 1.25 / L - (m * 1.25 / L) * 5.0 * h / 1.40, fz[0], 0.05);
+  DOUBLES_EQUAL(0.5 * m * g * 1.05 / L + (m * 1.05 / L) * 5.0 * h / 1.38, fz[3], 0.05);
+  // Load is conserved wherever no wheel lifts.
+  for (float ax : {-4.0f, -2.0f, 0.0f, 4.0f}) {
+    for (float ay : {-5.0f, -1.0f, 0.0f, 5.0f}) {
+      wheel_loads(p, ax, ay, fz);
+      DOUBLES_EQUAL(m * g, fz[0] + fz[1] + fz[2] + fz[3], 0.05);
+    }
+  }
+}
+
+TEST(loads, extreme_inputs_keep_positive_loads) {
+  const Params p = default_params();
+  float fz[4];
+  for (float ay : {-1e9f, -40.0f, 40.0f, NAN, INFINITY}) {
+    wheel_loads(p, ay, ay, fz);
+    for (float f : fz) {
+      CHECK(std::isfinite(f));
+      CHECK(f > 0.0f);
+    }
+  }
+}
+
+TEST(loads, stiffness_scales_with_load) {
+  Params p = default_params();
+  const float f0 = static_load_front_n(p);
+  DOUBLES_EQUAL(35000.0, tire_stiffness_at_load(p, 0, f0), 0.01);
+  DOUBLES_EQUAL(70000.0, tire_stiffness_at_load(p, 1, 2.0f * f0), 0.05);
+  p.observer.cornering_load_exponent = 0.0f;
+  DOUBLES_EQUAL(42000.0, tire_stiffness_at_load(p, 3, 123.0f), 0.0);
+  p.observer.cornering_load_exponent = 0.5f;
+  DOUBLES_EQUAL(35000.0 * std::sqrt(2.0), tire_stiffness_at_load(p, 0, 2.0f * f0), 0.5);
+}
+
+TEST_GROUP(drive_force){};
+
+TEST(drive_force, steady_torque_and_wheel_acceleration) {
+  const Params p = default_params();  // K_t 2 N m/A, J 1 kg m^2, r 0.28 m
+  DriveForceObserver dob;
+  dob.init(p, 0.01f);
+  float i[4] = {100.0f, 50.0f, -40.0f, 0.0f};
+  bool iv[4] = {true, true, true, true};
+  float w[4] = {70.0f, 70.0f, 70.0f, 70.0f};
+  bool wv[4] = {true, true, true, true};
+  for (int k = 0; k < 100; ++k) {
+    dob.step(i, iv, w, wv);
+  }
+  DOUBLES_EQUAL(2.0 * 100.0 / 0.28, dob.force_n(0), 0.5);
+  DOUBLES_EQUAL(2.0 * 50.0 / 0.28, dob.force_n(1), 0.5);
+  DOUBLES_EQUAL(-2.0 * 40.0 / 0.28, dob.force_n(2), 0.5);
+  DOUBLES_EQUAL(0.0, dob.force_n(3), 1e-3);
+  CHECK(dob.valid(0) && dob.full(0));
+  // Wheel 3 spins up at 20 rad/s^2 with no current: F = -J w_dot / r.
+  for (int k = 0; k < 100; ++k) {
+    w[3] += 20.0f * 0.01f;
+    dob.step(i, iv, w, wv);
+  }
+  DOUBLES_EQUAL(-1.0 * 20.0 / 0.28, dob.force_n(3), 0.5);
+  // A step in current: 63 % after one time constant of the 10 Hz filter.
+  DriveForceObserver d2;
+  d2.init(p, 0.001f);
+  float i0[4] = {0, 0, 0, 0};
+  d2.step(i0, iv, w, wv);
+  for (int k = 0; k < 16; ++k) {  // 1/(2 pi 10 Hz) = 15.9 ms
+    d2.step(i, iv, w, wv);
+  }
+  DOUBLES_EQUAL(0.63 * 2.0 * 100.0 / 0.28, d2.force_n(0), 0.03 * 2.0 * 100.0 / 0.28);
+  // Invalid current: zero force, not valid.
+  iv[1] = false;
+  dob.step(i, iv, w, wv);
+  DOUBLES_EQUAL(0.0, dob.force_n(1), 0.0);
+  CHECK_FALSE(dob.valid(1));
+}
+
+TEST(drive_force, yaw_moment_known_answers) {
+  const Params p = default_params();
+  const float a[4] = {0.0f, 1000.0f, 0.0f, 0.0f};
+  DOUBLES_EQUAL(700.0, direct_yaw_moment(p, a, 0.0f), 1e-3);
+  const float b[4] = {0.0f, 0.0f, -500.0f, 500.0f};
+  DOUBLES_EQUAL(690.0, direct_yaw_moment(p, b, 0.3f), 1e-3);
+  const float c[4] = {1000.0f, 1000.0f, 0.0f, 0.0f};
+  DOUBLES_EQUAL(2000.0 * 1.05 * std::sin(0.1), direct_yaw_moment(p, c, 0.1f), 1e-2);
+  const float d[4] = {1000.0f, 0.0f, 0.0f, 0.0f};
+  DOUBLES_EQUAL(-700.0 * std::cos(0.2) + 1000.0 * 1.05 * std::sin(0.2), direct_yaw_moment(p, d, 0.2f), 1e-2);
+}
