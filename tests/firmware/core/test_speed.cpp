@@ -1,0 +1,170 @@
+// Tests of the vehicle speed estimate.
+#include <cmath>
+
+#include "betamu/core/estimator.hpp"
+#include "betamu/core/speed.hpp"
+#include "betamu/params.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace betamu;
+using namespace betamu::core;
+
+namespace {
+constexpr float kR = 0.28f;
+constexpr float kDt = 0.01f;
+
+SpeedInputs rolling(float v, float torque_each, float yaw = 0.0f) {
+  SpeedInputs in;
+  const float y[4] = {0.7f, -0.7f, 0.69f, -0.69f};
+  for (int i = 0; i < 4; ++i) {
+    in.wheel_speed_radps[i] = (v - yaw * y[i]) / kR;
+    in.wheel_speed_valid[i] = true;
+    in.wheel_torque_nm[i] = torque_each;
+  }
+  in.yaw_rate_radps = yaw;
+  in.yaw_rate_valid = true;
+  in.steering_valid = true;
+  in.long_accel_valid = true;
+  return in;
+}
+}  // namespace
+
+TEST_GROUP(speed) {
+  Params p = default_params();
+  SpeedEstimator se;
+  void setup() override { se.init(p, kDt); }
+};
+
+TEST(speed, ground_speed_present_and_absent) {
+  p.inputs.ground_speed = true;
+  se.init(p, kDt);
+  SpeedInputs in = rolling(20.0f, 0.0f);
+  in.wheel_speed_radps[0] *= 1.2f;  // wheels disagree: GROUND_SPEED wins
+  in.ground_speed_mps = 19.5f;
+  in.ground_speed_valid = true;
+  se.step(in);
+  DOUBLES_EQUAL(19.5, se.speed_mps(), 0.0);
+  CHECK(se.from_ground() && se.valid());
+  // GROUND_SPEED lost: the wheels take over, without a jump.
+  in = rolling(19.5f, 0.0f);
+  for (int k = 0; k < 100; ++k) se.step(in);
+  CHECK_FALSE(se.from_ground());
+  CHECK(se.valid());
+  DOUBLES_EQUAL(19.5, se.speed_mps(), 0.02);
+  // Not fitted: a valid GROUND_SPEED frame is ignored.
+  p.inputs.ground_speed = false;
+  se.init(p, kDt);
+  in = rolling(10.0f, 0.0f);
+  in.ground_speed_mps = 30.0f;
+  in.ground_speed_valid = true;
+  for (int k = 0; k < 10; ++k) se.step(in);
+  DOUBLES_EQUAL(10.0, se.speed_mps(), 0.01);
+  CHECK_FALSE(se.from_ground());
+}
+
+TEST(speed, cornering_wheels_map_to_the_cg) {
+  SpeedInputs in = rolling(15.0f, 0.0f, 0.5f);
+  for (int k = 0; k < 50; ++k) se.step(in);
+  DOUBLES_EQUAL(15.0, se.speed_mps(), 0.01);
+}
+
+TEST(speed, one_wheel_spinning_under_traction) {
+  float v = 10.0f;
+  double worst = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    v += 2.0f * kDt;
+    SpeedInputs in = rolling(v, 300.0f);
+    in.long_accel_mps2 = 2.0f;
+    if (k > 50) in.wheel_speed_radps[kRL] = v * (1.0f + 0.003f * float(k - 50)) / kR;  // up to +75 %
+    se.step(in);
+    worst = std::fmax(worst, std::fabs(se.speed_mps() - v));
+  }
+  CHECK(worst < 0.1);
+}
+
+TEST(speed, one_wheel_locked_under_braking) {
+  float v = 25.0f;
+  double worst = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    v -= 5.0f * kDt;
+    SpeedInputs in = rolling(v, -250.0f);
+    in.long_accel_mps2 = -5.0f;
+    if (k > 30) in.wheel_speed_radps[kFR] = 0.0f;  // locked
+    se.step(in);
+    worst = std::fmax(worst, std::fabs(se.speed_mps() - v));
+  }
+  CHECK(worst < 0.1);
+  // Locked while coasting (friction brake, no motor torque): the median.
+  se.init(p, kDt);
+  v = 20.0f;
+  worst = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    v -= 3.0f * kDt;
+    SpeedInputs in = rolling(v, 0.0f);
+    in.long_accel_mps2 = -3.0f;
+    if (k > 30) in.wheel_speed_radps[kRR] = 0.0f;
+    se.step(in);
+    worst = std::fmax(worst, std::fabs(se.speed_mps() - v));
+  }
+  CHECK(worst < 0.1);
+}
+
+TEST(speed, all_wheels_slipping_under_traction) {
+  // All four wheels 15 % (and growing) faster than the ground while the car
+  // accelerates at 3 m/s^2: the estimate follows integrated LongAccel.
+  float v = 12.0f;
+  double worst = 0.0, wheel_err = 0.0;
+  int slipping = 0;
+  for (int k = 0; k < 200; ++k) {
+    v += 3.0f * kDt;
+    SpeedInputs in = rolling(v, 400.0f);
+    in.long_accel_mps2 = 3.0f;
+    if (k > 20) {
+      for (int i = 0; i < 4; ++i) in.wheel_speed_radps[i] *= 1.15f + 0.001f * float(k);
+    }
+    se.step(in);
+    worst = std::fmax(worst, std::fabs(se.speed_mps() - v));
+    wheel_err = std::fmax(wheel_err, std::fabs(in.wheel_speed_radps[0] * kR - v));
+    slipping += se.wheels_slipping() ? 1 : 0;
+  }
+  // Wheels alone are 2 m/s or more off.
+  // The estimate creeps towards the wheels with speed_slip_tau (10 s) only.
+  CHECK(wheel_err > 2.0);
+  CHECK(worst < 0.7);
+  CHECK(slipping > 150);
+}
+
+TEST(speed, reversing_is_negative) {
+  for (int k = 0; k < 100; ++k) {
+    SpeedInputs in = rolling(-3.0f, -50.0f);
+    se.step(in);
+  }
+  DOUBLES_EQUAL(-3.0, se.speed_mps(), 0.01);
+  CHECK(se.valid());
+}
+
+TEST(speed, no_source_is_invalid_and_nan_is_ignored) {
+  SpeedInputs in = rolling(10.0f, 0.0f);
+  se.step(in);
+  CHECK(se.valid());
+  for (int i = 0; i < 4; ++i) in.wheel_speed_valid[i] = false;
+  se.step(in);
+  CHECK_FALSE(se.valid());
+  in = rolling(10.0f, 0.0f);
+  in.wheel_speed_radps[0] = NAN;
+  in.wheel_speed_radps[1] = INFINITY;
+  in.long_accel_mps2 = NAN;
+  in.yaw_rate_radps = NAN;
+  for (int k = 0; k < 20; ++k) se.step(in);
+  CHECK(se.valid());
+  CHECK(std::isfinite(se.speed_mps()));
+  DOUBLES_EQUAL(10.0, se.speed_mps(), 0.05);
+}
+
+TEST(speed, slip_reference_speed_of_a_wheel) {
+  // Rear right wheel in a left turn runs faster than the CG by r * t/2.
+  DOUBLES_EQUAL(10.0 + 0.5 * 0.69, wheel_ground_speed(p, kRR, 10.0f, 0.0f, 0.5f, 0.0f), 1e-5);
+  DOUBLES_EQUAL(10.0 * std::cos(0.2) + (1.0 + 0.5 * 1.05) * std::sin(0.2) - 0.5 * 0.7 * std::cos(0.2),
+                wheel_ground_speed(p, kFL, 10.0f, 1.0f, 0.5f, 0.2f), 1e-4);
+}
