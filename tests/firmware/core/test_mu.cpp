@@ -1,0 +1,272 @@
+// Tests of mu identification: the longitudinal recursive estimate, its
+// gate and fallback, and the lateral sources on the test vehicle.
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "betamu/core/estimator.hpp"
+#include "betamu/core/loads.hpp"
+#include "betamu/core/math.hpp"
+#include "betamu/core/mu_identifier.hpp"
+#include "betamu/params.hpp"
+#include "test_vehicle.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace betamu;
+using namespace betamu::core;
+using testveh::kDeg;
+
+namespace {
+// Slip of the arctan mu-slip curve at utilised friction rho (inverse).
+double slip_for(double rho, double mu, double k) {
+  return std::tan(rho * M_PI / (2.0 * mu)) * 2.0 * mu / (M_PI * k);
+}
+}  // namespace
+
+TEST_GROUP(mu_rls){};
+
+TEST(mu_rls, identifies_peak_mu_from_noisy_samples) {
+  // Excitation: a 1 s traction phase per road, the utilised friction of the
+  // four wheels ramping from 0.3 to 0.9 of the peak (slip 0.5 % .. 8 %),
+  // rho noise 0.01 (1 sigma), 4 samples per 10 ms.
+  const Params p = default_params();
+  const double k = p.tire.longitudinal_stiffness;
+  std::mt19937 rng(1);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (double mu : {0.3, 0.5, 0.8, 1.0}) {
+    MuRls rls;
+    rls.init(p);
+    rls.reset(p.tire.mu_default);
+    for (int s = 0; s < 100; ++s) {
+      for (int w = 0; w < 4; ++w) {
+        const double u = 0.3 + 0.6 * (s + 0.25 * w) / 100.0;
+        const double lam = slip_for(u * mu, mu, k);
+        const double rho = mu_slip_curve(float(lam), float(mu), float(k)) + noise(rng);
+        rls.update(float(lam), float(rho));
+      }
+    }
+    std::printf("\n  mu %.1f: identified %.4f after %u accepted samples, confidence %.2f", mu, rls.mu(),
+                rls.accepted(), rls.confidence());
+    DOUBLES_EQUAL(mu, rls.mu(), 0.05);
+    CHECK(rls.accepted() > 50u);
+  }
+  std::printf("\n");
+}
+
+TEST(mu_rls, gate_rejects_unexcited_samples) {
+  const Params p = default_params();
+  MuRls rls;
+  rls.init(p);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 2000; ++i) {
+    // Below the rho gate (any slip), or on the linear slope rho = k lambda.
+    const float lam = float(0.004 * u(rng));
+    rls.update(lam, 0.099f * float(u(rng)));
+    rls.update(lam, float(p.tire.longitudinal_stiffness) * lam);
+    rls.update(0.02f, 0.4f);   // rho = k lambda exactly: no information on the peak
+    rls.update(0.05f, -0.5f);  // force against slip
+    rls.update(NAN, 0.5f);
+  }
+  UNSIGNED_LONGS_EQUAL(0u, rls.accepted());
+  DOUBLES_EQUAL(p.tire.mu_default, rls.mu(), 0.0);
+}
+
+TEST_GROUP(mu_estimator){};
+
+TEST(mu_estimator, no_change_without_excitation_then_hold_then_fallback) {
+  Params p = default_params();
+  p.observer.mu_hold_s = 2.0f;
+  MuEstimator me;
+  me.init(p, 0.01f);
+  const LateralMuResult none;
+  MuSample low[4];
+  for (auto& s : low) {
+    s.slip = 0.004f;
+    s.rho = 0.06f;  // below mu_id_min_rho
+    s.valid = true;
+  }
+  std::uint64_t t = 0;
+  for (int i = 0; i < 500; ++i) {
+    t += 10000;
+    me.step(t, low, 0.6f, 0.0f, true, none);
+    CHECK_FALSE(me.identified());
+    DOUBLES_EQUAL(p.tire.mu_default, me.mu(), 0.0);
+    CHECK_FALSE(me.longitudinal_active());
+  }
+  // Excitation on a mu 0.5 road for 1 s.
+  MuSample ex[4];
+  for (int i = 0; i < 100; ++i) {
+    t += 10000;
+    for (int w = 0; w < 4; ++w) {
+      const double uu = 0.4 + 0.5 * i / 100.0;
+      ex[w].slip = float(slip_for(uu * 0.5, 0.5, 20.0));
+      ex[w].rho = float(uu * 0.5);
+      ex[w].valid = true;
+    }
+    me.step(t, ex, 3.0f, 0.0f, true, none);
+  }
+  CHECK(me.identified());
+  DOUBLES_EQUAL(0.5, me.mu(), 0.03);
+  const float mu_id = me.mu();
+  // Unexcited: the value holds for mu_hold_s.
+  const std::uint64_t t_last = t;
+  while (t < t_last + 1900000u) {
+    t += 10000;
+    me.step(t, low, 0.2f, 0.0f, true, none);
+    CHECK(me.identified());
+    DOUBLES_EQUAL(mu_id, me.mu(), 0.0);
+  }
+  // After the hold: MuIdentified = 0, mu returns to mu_default at
+  // mu_return_rate (0.05/s).
+  while (t < t_last + 2100000u) {
+    t += 10000;
+    me.step(t, low, 0.2f, 0.0f, true, none);
+  }
+  CHECK_FALSE(me.identified());
+  for (int i = 0; i < 400; ++i) {
+    t += 10000;
+    me.step(t, low, 0.2f, 0.0f, true, none);
+    CHECK_FALSE(me.identified());
+  }
+  DOUBLES_EQUAL(mu_id + 0.05 * 4.1, me.mu(), 0.01);
+}
+
+TEST(mu_estimator, utilised_friction_lifts_mu) {
+  Params p = default_params();
+  p.tire.mu_default = 0.5f;
+  MuEstimator me;
+  me.init(p, 0.01f);
+  const LateralMuResult none;
+  MuSample nos[4];
+  std::uint64_t t = 0;
+  for (int i = 0; i < 100; ++i) {
+    t += 10000;
+    me.step(t, nos, 4.0f, 6.0f, true, none);  // 0.735 g
+  }
+  DOUBLES_EQUAL(1.05 * std::sqrt(52.0) / kGravity_mps2, me.mu(), 0.01);
+  CHECK(me.identified());
+}
+
+TEST_GROUP(mu_longitudinal_estimator){};
+
+TEST(mu_longitudinal_estimator, traction_phase_through_the_estimator) {
+  // Straight-line traction at 70 % of the road's friction with GROUND_SPEED:
+  // per wheel F = rho F_z, slip from the arctan curve, currents from the
+  // torque balance K_t i = F r + J omega_dot.
+  for (double mu : {0.3, 0.5, 0.8}) {
+    Params p = default_params();
+    p.inputs.ground_speed = true;
+    Estimator est;
+    est.init(p);
+    EstimatorOutputs out;
+    double v = 10.0;
+    const double a = 0.7 * mu * 9.80665 * 0.97;
+    std::uint64_t t = 0;
+    double w_prev[4] = {v / 0.28, v / 0.28, v / 0.28, v / 0.28};
+    double t_id = -1.0;
+    for (int k = 0; k < 300; ++k) {
+      const bool traction = k >= 50;
+      const double acc = traction ? a : 0.0;
+      v += acc * 0.01;
+      t += 10000;
+      EstimatorInputs in;
+      in.time_us = t;
+      in.yaw_rate_valid = in.lat_accel_valid = in.long_accel_valid = in.steering_valid = true;
+      in.long_accel_mps2 = float(acc);
+      in.ground_speed_mps = float(v);
+      in.ground_speed_valid = true;
+      float fz[4];
+      wheel_loads(p, float(acc), 0.0f, fz);
+      for (int i = 0; i < 4; ++i) {
+        const double f = 1400.0 * acc / 4.0;
+        const double rho = f / fz[i];
+        const double lam = traction ? slip_for(rho, mu, 20.0) : 0.0;
+        const double w = v * (1.0 + lam) / 0.28;
+        in.wheel_speed_radps[i] = float(w);
+        in.wheel_speed_valid[i] = true;
+        in.motor_current_a[i] = float((f * 0.28 + 1.0 * (w - w_prev[i]) / 0.01) / 2.0);
+        in.motor_current_valid[i] = true;
+        w_prev[i] = w;
+      }
+      est.step(in, out);
+      if (t_id < 0.0 && out.mu_identified && std::fabs(out.mu - mu) < 0.1) t_id = (k - 50) * 0.01;
+      if (!traction) CHECK_FALSE(out.mu_identified);
+    }
+    std::printf("\n  mu %.1f through the estimator: mu %.3f, within 0.1 after %.2f s, confidence %.2f", mu, out.mu,
+                t_id, out.mu_confidence);
+    DOUBLES_EQUAL(mu, out.mu, 0.05);
+    CHECK(out.mu_identified);
+    CHECK(t_id >= 0.0 && t_id < 1.5);
+  }
+  std::printf("\n");
+}
+
+TEST_GROUP(mu_lateral){};
+
+namespace {
+struct CornerResult {
+  double t_reach = -1.0;        // first time |a_y| >= 95 % of the target
+  double mu_at_reach_1s = 0.0;  // mu 1 s after reaching the corner
+  double mu_at_steer_2s = 0.0;  // mu 2 s after the steering starts
+  double max_err_deg = 0.0;     // over the whole run after 0.5 s
+  double max_err_hold_deg = 0.0;  // over the steady corner
+  double t_below_06 = -1.0;     // first time mu < 0.6, from the start of steering
+};
+
+// Straight for 1 s, steering ramps in over 2 s to the steady-corner angle,
+// holds for 3 s. No traction (constant speed), no mu identification excitation.
+CornerResult corner(Params p, double mu_true, double ay_target, double cs_scale) {
+  p.tire.cornering_stiffness_front_n_per_rad *= float(cs_scale);
+  p.tire.cornering_stiffness_rear_n_per_rad *= float(cs_scale);
+  const double d = testveh::steady_corner_delta(p, mu_true, 20.0, ay_target);
+  testveh::Vehicle car(p, mu_true);
+  car.vx = 20.0;
+  Estimator est;
+  est.init(p);
+  std::uint64_t t = 0;
+  CornerResult r;
+  testveh::drive(car, est, t, 600, [&](int k, testveh::Vehicle& c, const EstimatorOutputs& out) {
+    const double tk = (k + 1) * 0.01;
+    c.delta = tk < 1.0 ? 0.0 : (tk < 3.0 ? d * (tk - 1.0) / 2.0 : d);
+    const double err = std::fabs(out.beta_rad - c.beta()) * kDeg;
+    if (tk > 0.5) r.max_err_deg = std::fmax(r.max_err_deg, err);
+    if (r.t_reach < 0.0 && std::fabs(c.ay) >= 0.95 * ay_target) r.t_reach = tk;
+    if (r.t_reach > 0.0) r.max_err_hold_deg = std::fmax(r.max_err_hold_deg, err);
+    if (r.t_reach > 0.0 && tk <= r.t_reach + 1.0) r.mu_at_reach_1s = out.mu;
+    if (tk <= 3.0) r.mu_at_steer_2s = out.mu;
+    if (r.t_below_06 < 0.0 && out.mu < 0.6) r.t_below_06 = tk - 1.0;
+  });
+  return r;
+}
+}  // namespace
+
+// The default vehicle's arctan tires (C = 35/42 kN/rad) cannot hold 1.2 g
+// in a steady corner (the curve approaches mu F_z too slowly); the test
+// vehicle for this case has tires twice as stiff, given to the observer too.
+TEST(mu_lateral, high_grip_road_with_a_low_default) {
+  Params p = default_params();
+  p.tire.mu_default = 0.8f;
+  const CornerResult r = corner(p, 1.5, 1.2 * 9.80665, 2.0);
+  std::printf("\n  mu 1.5, default 0.8, 1.2 g: reached at %.2f s, mu 1 s later %.3f, beta error max %.3f deg "
+              "(steady corner %.3f deg)\n", r.t_reach, r.mu_at_reach_1s, r.max_err_deg, r.max_err_hold_deg);
+  CHECK(r.t_reach > 0.0);
+  CHECK(r.mu_at_reach_1s > 1.2);
+  CHECK(r.max_err_hold_deg < 0.5);
+  CHECK(r.max_err_deg < 0.5);
+}
+
+TEST(mu_lateral, low_grip_road_with_a_high_default) {
+  Params p = default_params();
+  p.tire.mu_default = 1.5f;
+  for (double cs : {1.0, 2.0}) {
+    const CornerResult r = corner(p, 0.4, 0.35 * 9.80665, cs);
+    std::printf("\n  mu 0.4, default 1.5, 0.35 g (C x%.0f): mu < 0.6 after %.2f s of steering, beta error max %.3f deg\n",
+                cs, r.t_below_06, r.max_err_deg);
+    CHECK(r.t_reach > 0.0);
+    CHECK(r.max_err_deg < 1.5);
+    CHECK(r.t_below_06 >= 0.0 && r.t_below_06 <= 2.0);
+    CHECK(r.mu_at_steer_2s < 0.6);
+  }
+}
