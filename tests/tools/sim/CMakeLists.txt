@@ -1,0 +1,1 @@
+betamu_add_cpputest(test_sim_model SOURCES test_sim_model.cpp LIBS betamu_sim)

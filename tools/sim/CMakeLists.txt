@@ -1,0 +1,14 @@
+# Vehicle simulator (issue 4): library betamu_sim and program betamu-sim.
+# Host code (double precision, standard library). It shares the protocol codec,
+# the candump log writer and the configuration loader, never the observer.
+add_library(betamu_sim STATIC
+  src/tire.cpp
+  src/profile.cpp
+  src/vehicle_model.cpp
+  src/scenario.cpp
+  src/simulator.cpp
+  src/truth_csv.cpp
+  src/calibration.cpp)
+target_include_directories(betamu_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(betamu_sim PUBLIC betamu_params PRIVATE tomlplusplus::tomlplusplus betamu_host_flags)
+target_compile_definitions(betamu_sim PRIVATE BETAMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,93 @@
+// The simulation run: driver, road, vehicle, sensors with their send schedules
+// and faults; produces the sensor messages (to be packed into CAN frames) and
+// the truth rows (docs/simulator.md).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "betamu/params.hpp"
+#include "betamu/sim/scenario.hpp"
+#include "betamu/sim/vehicle_model.hpp"
+
+namespace betamu::sim {
+
+/// Log and truth clock: seconds since the Unix epoch at simulation time 0.
+inline constexpr std::uint64_t kEpochUs = 1700000000ull * 1000000ull;
+
+enum class Corruption : std::uint8_t { None = 0, BadCrc, BadDlc };
+
+/// One transmission of one sensor frame, in physical units.
+struct SensorMessage {
+  std::uint64_t time_us = 0;  ///< send time, us since simulation start
+  SensorFrame frame = SensorFrame::Imu;
+  std::uint8_t counter = 0;   ///< alive counter, 0..15
+  std::array<double, 3> values{};  ///< signals in the frame's order (frame_signals)
+  std::array<bool, 3> valid{};
+  Corruption corruption = Corruption::None;
+  bool stuck_counter = false;  ///< counter repeated on purpose
+};
+
+/// The signals of a frame, in their order in SensorMessage::values; returns the count.
+std::size_t frame_signals(SensorFrame f, std::array<Signal, 3>& out);
+
+/// One row of the truth CSV (SI units, angles in rad).
+struct TruthRow {
+  std::uint64_t t_us = 0;        ///< simulation time, us (CSV: epoch + t, s)
+  double beta = 0.0;             ///< atan2(v_y, v_x) at the CG, rad
+  double mu = 0.0;               ///< road friction at the CG, at nominal load
+  double vx = 0.0;               ///< m/s
+  double vy = 0.0;               ///< m/s
+  double yaw_rate = 0.0;         ///< rad/s
+  double lat_accel = 0.0;        ///< a_y = dv_y/dt + v_x r, m/s^2
+  double long_accel = 0.0;       ///< a_x = dv_x/dt - v_y r, m/s^2
+  double steering_wheel_angle = 0.0;  ///< rad
+  double steering_wheel_rate = 0.0;   ///< rad/s
+  double road_wheel_angle = 0.0;      ///< rad
+  double alpha_f = 0.0;          ///< front axle slip angle (mean of its tires), rad
+  double alpha_r = 0.0;          ///< rear axle slip angle, rad
+  double fy_f = 0.0;             ///< front axle lateral force (wheel frames), N
+  double fy_r = 0.0;             ///< rear axle lateral force, N
+  double fx_f = 0.0;             ///< front axle longitudinal force (wheel frames), N
+  double fx_r = 0.0;             ///< rear axle longitudinal force, N
+  double n_yaw = 0.0;            ///< N: yaw moment of the longitudinal tire forces, N m
+  std::array<double, kWheels> slip{};    ///< slip ratios FL, FR, RL, RR, 1
+  std::array<double, kWheels> fz{};      ///< vertical loads, N
+  std::array<double, kWheels> omega{};   ///< wheel speeds, rad/s
+  std::array<double, kWheels> torque{};  ///< wheel torques, N m
+  std::array<double, kWheels> fx{};      ///< tire longitudinal forces, N
+  std::array<double, kWheels> fy{};      ///< tire lateral forces, N
+  std::array<double, kWheels> mu_wheel{};  ///< road friction each wheel sees
+  double x = 0.0;                ///< position, m
+  double y = 0.0;                ///< position, m
+  double psi = 0.0;              ///< heading, rad
+  double distance = 0.0;         ///< distance travelled, m
+};
+
+struct SimOptions {
+  std::uint64_t seed = 1;
+  std::uint64_t step_us = 1000;     ///< integration step, us
+  std::uint32_t truth_every = 1;    ///< a truth row every n steps
+  double duration_s = -1.0;         ///< < 0: the scenario's duration
+};
+
+struct SimResult {
+  TruthVehicle vehicle;                 ///< the truth vehicle the run used
+  std::vector<SensorMessage> messages;  ///< sorted by time, then frame
+  std::vector<TruthRow> truth;
+  /// Per frame: transmissions corrupted on purpose (bad CRC, bad DLC, repeated
+  /// counter): the ones a receiver must reject.
+  std::array<std::uint32_t, kFrameCount> rejected_on_purpose{};
+  /// Per frame: transmissions suppressed by dropouts.
+  std::array<std::uint32_t, kFrameCount> dropped{};
+  /// Per frame: whether the vehicle sends it.
+  std::array<bool, kFrameCount> sent{};
+};
+
+/// Runs a scenario on a vehicle. False with error on an inconsistent setup.
+bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, SimResult& out,
+              std::string& error);
+
+}  // namespace betamu::sim

@@ -1,0 +1,113 @@
+// The truth vehicle: a planar two-track model with four wheels, in-wheel motor
+// torque, quasi-static load transfer and the truth tires (docs/simulator.md).
+// Double precision; host only. Shares nothing with the observer's equations.
+#pragma once
+
+#include <array>
+#include <cstddef>
+
+#include "betamu/params.hpp"
+#include "betamu/sim/tire.hpp"
+
+namespace betamu::sim {
+
+inline constexpr double kGravity = 9.80665;  ///< m/s^2
+
+/// Wheel index: front left, front right, rear left, rear right.
+enum Wheel : std::size_t { FL = 0, FR = 1, RL = 2, RR = 3 };
+inline constexpr std::size_t kWheels = 4;
+
+/// Chassis, resistance and tire-dynamics values of the truth that are not in
+/// the vehicle file (each with a documented default).
+struct ChassisConfig {
+  double roll_stiffness_front_share = 0.55;  ///< share of lateral load transfer on the front axle, 1
+  double load_transfer_time_constant_s = 0.03;  ///< lag of the quasi-static load transfer, s
+  double rolling_resistance = 0.012;   ///< rolling-resistance coefficient f_r, 1
+  double drag_area_m2 = 0.6;           ///< c_d A, m^2
+  double air_density_kgpm3 = 1.2;      ///< rho, kg/m^3
+  double relaxation_length_m = 0.15;   ///< longitudinal relaxation length sigma_x, m
+  double slip_damping_s = 0.007;       ///< tau_d: carcass damping, F ~ u + tau_d du/dt, s
+  double low_speed_mps = 1.0;          ///< v_eps: slip-angle regularisation speed, m/s
+  double rolling_resistance_speed_radps = 1.0;  ///< omega_0 of the tanh on the rolling resistance, rad/s
+};
+
+/// The truth vehicle in double precision (vehicle file plus the scenario's truth overrides).
+struct TruthVehicle {
+  double mass_kg = 1400.0;
+  double yaw_inertia_kgm2 = 1900.0;
+  double lf_m = 1.05;
+  double lr_m = 1.25;
+  double track_front_m = 1.40;
+  double track_rear_m = 1.38;
+  double cg_height_m = 0.55;
+  double steering_ratio = 15.0;
+  double wheel_radius_m = 0.28;
+  double wheel_inertia_kgm2 = 1.0;
+  double motor_torque_constant_nm_per_a = 2.0;
+  double cornering_stiffness_front_n_per_rad = 35000.0;  ///< one tire at static load
+  double cornering_stiffness_rear_n_per_rad = 42000.0;   ///< one tire at static load
+  double longitudinal_stiffness = 20.0;                  ///< C_kappa / F_z
+  ChassisConfig chassis;
+  TireCoefficients tire;
+
+  double wheelbase_m() const { return lf_m + lr_m; }
+  /// Static load of one tire of the front (or rear) axle, N.
+  double static_load_n(bool front) const;
+  /// m + sum J_w / r^2: the mass a drive force accelerates, kg.
+  double effective_mass_kg() const;
+};
+
+/// Builds the truth from the vehicle file's parameters (before overrides of the scenario).
+TruthVehicle truth_from_params(const Params& p);
+
+/// State vector. Index names below.
+enum StateIndex : std::size_t {
+  kVx = 0,   ///< longitudinal speed at the CG, body frame, m/s
+  kVy,       ///< lateral speed at the CG, body frame, m/s
+  kR,        ///< yaw rate, rad/s
+  kX,        ///< position, earth frame, m
+  kY,        ///< position, earth frame, m
+  kPsi,      ///< heading, rad
+  kDist,     ///< distance travelled by the CG, m
+  kOmega0,   ///< wheel angular speeds FL, FR, RL, RR (4), rad/s
+  kU0 = kOmega0 + kWheels,  ///< longitudinal tire deflections (4), m
+  kAxF = kU0 + kWheels,     ///< lagged a_x for the load transfer, m/s^2
+  kAyF,                     ///< lagged a_y for the load transfer, m/s^2
+  kStateSize
+};
+using State = std::array<double, kStateSize>;
+
+/// Inputs held over one integration step.
+struct Inputs {
+  double road_wheel_angle_rad = 0.0;              ///< delta of both front wheels, rad
+  std::array<double, kWheels> torque_nm = {};     ///< wheel torque, N m, + drives forward
+  std::array<double, kWheels> mu_road = {1.0, 1.0, 1.0, 1.0};  ///< road friction each wheel sees
+};
+
+/// Everything derived from a state and its inputs (the truth outputs).
+struct Outputs {
+  double ax_mps2 = 0.0;   ///< a_x = dv_x/dt - v_y r, m/s^2
+  double ay_mps2 = 0.0;   ///< a_y = dv_y/dt + v_x r, m/s^2
+  double yaw_moment_nm = 0.0;       ///< total yaw moment about the CG, N m
+  double direct_yaw_moment_nm = 0.0;  ///< N: yaw moment of the tires' longitudinal forces, N m
+  double drag_n = 0.0;              ///< aerodynamic drag, N
+  std::array<double, kWheels> fz_n = {};      ///< vertical loads, N
+  std::array<double, kWheels> fx_n = {};      ///< longitudinal tire forces, wheel frame, N
+  std::array<double, kWheels> fy_n = {};      ///< lateral tire forces, wheel frame, N
+  std::array<double, kWheels> slip_ratio = {};  ///< slip ratio the tire works at (relaxed), 1
+  std::array<double, kWheels> slip_angle_rad = {};  ///< tire slip angles, rad
+  std::array<double, kWheels> peak_force_n = {};   ///< mu(F_z) F_z, N
+};
+
+/// Right-hand side of the equations of motion; fills out when not null.
+void derivatives(const TruthVehicle& v, const State& x, const Inputs& in, State& dx,
+                 Outputs* out);
+
+/// One classical Runge-Kutta (RK4) step of dt_s with inputs held.
+void rk4_step(const TruthVehicle& v, State& x, const Inputs& in, double dt_s);
+
+/// State of a vehicle rolling straight at speed_mps with free-rolling wheels
+/// and the static tire deflection of steady rolling.
+State rolling_state(const TruthVehicle& v, double speed_mps);
+
+}  // namespace betamu::sim

@@ -1,0 +1,383 @@
+// Simulation loop: driver and road inputs, RK4 integration of the truth model,
+// sensor sampling on each sender's own jittered 10 ms schedule, faults.
+#include "betamu/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "betamu/sim/rng.hpp"
+
+namespace betamu::sim {
+
+std::size_t frame_signals(SensorFrame f, std::array<Signal, 3>& out) {
+  switch (f) {
+    case SensorFrame::Imu:
+      out = {Signal::YawRate, Signal::LatAccel, Signal::LongAccel};
+      return 3;
+    case SensorFrame::Steering:
+      out = {Signal::SteeringAngle, Signal::SteeringRate, Signal::SteeringRate};
+      return 2;
+    case SensorFrame::WheelSpeedFront:
+      out = {Signal::WheelSpeedFL, Signal::WheelSpeedFR, Signal::WheelSpeedFR};
+      return 2;
+    case SensorFrame::WheelSpeedRear:
+      out = {Signal::WheelSpeedRL, Signal::WheelSpeedRR, Signal::WheelSpeedRR};
+      return 2;
+    case SensorFrame::MotorCurrentFront:
+      out = {Signal::MotorCurrentFL, Signal::MotorCurrentFR, Signal::MotorCurrentFR};
+      return 2;
+    case SensorFrame::MotorCurrentRear:
+      out = {Signal::MotorCurrentRL, Signal::MotorCurrentRR, Signal::MotorCurrentRR};
+      return 2;
+    case SensorFrame::GroundSpeed:
+    case SensorFrame::Count:
+      break;
+  }
+  out = {Signal::GroundSpeed, Signal::GroundSpeed, Signal::GroundSpeed};
+  return 1;
+}
+
+namespace {
+
+constexpr std::uint64_t kSendPeriodUs = 10000;
+
+/// The true value of every signal at one instant (interpolated between steps).
+using SignalValues = std::array<double, kSignalCount>;
+
+SignalValues lerp(const SignalValues& a, const SignalValues& b, double w) {
+  SignalValues out{};
+  for (std::size_t i = 0; i < kSignalCount; ++i) out[i] = a[i] + w * (b[i] - a[i]);
+  return out;
+}
+
+struct Driver {
+  const Scenario& sc;
+  const TruthVehicle& v;
+  double integral = 0.0;  ///< speed-controller integral of the error, m
+
+  double steering_wheel_angle(double t) const {
+    const double a = sc.steering_rad.value(t);
+    return sc.steering_road_wheel ? a * v.steering_ratio : a;
+  }
+  double steering_wheel_rate(double t) const {
+    const double a = sc.steering_rad.rate(t);
+    return sc.steering_road_wheel ? a * v.steering_ratio : a;
+  }
+  double road_mu(double t, double dist, double offset_m) const {
+    return sc.road.distance_basis ? sc.road.mu_at(dist + offset_m) : sc.road.mu_at(t);
+  }
+
+  /// Inputs at time t for state x; advances the controller by dt when step is true.
+  Inputs inputs(double t, const State& x, double dt, bool step) {
+    Inputs in;
+    in.road_wheel_angle_rad = steering_wheel_angle(t) / v.steering_ratio;
+    const double px[kWheels] = {v.lf_m, v.lf_m, -v.lr_m, -v.lr_m};
+    for (std::size_t i = 0; i < kWheels; ++i) in.mu_road[i] = road_mu(t, x[kDist], px[i]);
+    const DriveConfig& d = sc.drive;
+    const double rw = v.wheel_radius_m;
+    std::array<double, kWheels> torque{};
+    bool saturated = false;
+    double err = 0.0;
+    if (d.mode == DriveMode::Speed) {
+      const double vt = d.speed_mps.value(t);
+      const double at = d.speed_mps.rate(t);
+      err = vt - x[kVx];
+      const double vx = x[kVx];
+      const double resist = v.chassis.rolling_resistance * v.mass_kg * kGravity * std::tanh(vx / 0.3) +
+                            0.5 * v.chassis.air_density_kgpm3 * v.chassis.drag_area_m2 * vx *
+                                std::fabs(vx);
+      const double force = v.effective_mass_kg() * at +
+                           v.mass_kg * (d.kp_per_s * err + d.ki_per_s2 * integral) + resist;
+      const double total = force * rw;
+      torque[FL] = torque[FR] = 0.5 * total * d.front_share;
+      torque[RL] = torque[RR] = 0.5 * total * (1.0 - d.front_share);
+    } else {
+      const double all = d.torque_all_nm.value(t);
+      const double f = d.torque_front_nm.value(t);
+      const double r = d.torque_rear_nm.value(t);
+      torque[FL] = torque[FR] = all + f;
+      torque[RL] = torque[RR] = all + r;
+    }
+    if (!sc.yaw_moment_nm.empty()) {
+      const double dt_lr = sc.yaw_moment_nm.value(t) * rw / (v.track_front_m + v.track_rear_m);
+      torque[FL] -= dt_lr;
+      torque[RL] -= dt_lr;
+      torque[FR] += dt_lr;
+      torque[RR] += dt_lr;
+    }
+    for (std::size_t i = 0; i < kWheels; ++i) {
+      const double lim = d.max_torque_nm;
+      if (torque[i] > lim || torque[i] < -lim) saturated = true;
+      in.torque_nm[i] = std::clamp(torque[i], -lim, lim);
+    }
+    if (step && d.mode == DriveMode::Speed) {
+      // Conditional integration (anti-windup): hold the integral while a motor saturates
+      // in the direction the error pushes.
+      if (!saturated || (err * integral < 0.0)) integral += err * dt;
+    }
+    return in;
+  }
+};
+
+struct Sender {
+  bool enabled = false;
+  std::uint64_t phase_us = 0;
+  std::uint64_t index = 0;        ///< transmissions scheduled so far
+  std::uint64_t next_time_us = 0; ///< the next transmission's time
+  std::uint8_t next_counter = 0;
+  std::uint8_t last_counter = 0;
+  bool any_sent = false;
+  Rng jitter;
+  std::array<std::uint32_t, 16> fault_count{};  ///< per fault index: transmissions inside its interval
+};
+
+}  // namespace
+
+bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, SimResult& out,
+              std::string& error) {
+  out = SimResult{};
+  TruthVehicle v;
+  if (!make_truth(vehicle, sc, v, error)) return false;
+  out.vehicle = v;
+  if (opt.step_us == 0 || opt.step_us > kSendPeriodUs) {
+    error = "simulate: integration step must be in 1..10000 us";
+    return false;
+  }
+  if (sc.faults.size() > 16) {
+    error = sc.path + ": faults: at most 16 faults";
+    return false;
+  }
+  const double duration_s = opt.duration_s >= 0.0 ? std::min(opt.duration_s, sc.duration_s)
+                                                  : sc.duration_s;
+  const std::uint64_t duration_us =
+      static_cast<std::uint64_t>(std::llround(duration_s * 1e6)) / opt.step_us * opt.step_us;
+  const double dt = static_cast<double>(opt.step_us) * 1e-6;
+
+  // Which frames the vehicle sends.
+  std::array<bool, kFrameCount> sent{};
+  sent[static_cast<std::size_t>(SensorFrame::Imu)] = true;
+  sent[static_cast<std::size_t>(SensorFrame::Steering)] = true;
+  const bool wheel = sc.sensors.wheel_speeds.value_or(vehicle.inputs.wheel_speeds);
+  const bool current = sc.sensors.motor_currents.value_or(vehicle.inputs.motor_currents);
+  const bool ground = sc.sensors.ground_speed.value_or(vehicle.inputs.ground_speed);
+  sent[static_cast<std::size_t>(SensorFrame::WheelSpeedFront)] = wheel;
+  sent[static_cast<std::size_t>(SensorFrame::WheelSpeedRear)] = wheel;
+  sent[static_cast<std::size_t>(SensorFrame::MotorCurrentFront)] = current;
+  sent[static_cast<std::size_t>(SensorFrame::MotorCurrentRear)] = current;
+  sent[static_cast<std::size_t>(SensorFrame::GroundSpeed)] = ground;
+  out.sent = sent;
+
+  // Random streams: one per purpose, so that changing one leaves the others alone.
+  Rng phase_rng(stream_seed(opt.seed, 1));
+  std::array<Sender, kFrameCount> senders;
+  const auto jitter_us = static_cast<std::int64_t>(std::llround(sc.sensors.jitter_s * 1e6));
+  for (std::size_t f = 0; f < kFrameCount; ++f) {
+    Sender& s = senders[f];
+    s.enabled = sent[f];
+    // Drawn for every frame, used or not, so the streams do not depend on the inputs.
+    const auto drawn = static_cast<std::uint64_t>(phase_rng.uniform_int(500, 9500));
+    s.phase_us = sc.sensors.phase_s[f].has_value()
+                     ? static_cast<std::uint64_t>(std::llround(*sc.sensors.phase_s[f] * 1e6))
+                     : drawn;
+    s.jitter.reseed(stream_seed(opt.seed, 100 + f));
+    const std::int64_t j = s.jitter.uniform_int(-jitter_us, jitter_us);
+    s.next_time_us = static_cast<std::uint64_t>(
+        std::max<std::int64_t>(static_cast<std::int64_t>(s.phase_us) + j, 1));
+  }
+  std::array<Rng, kSignalCount> noise;
+  for (std::size_t i = 0; i < kSignalCount; ++i) noise[i].reseed(stream_seed(opt.seed, 200 + i));
+
+  // Initial state.
+  State x = rolling_state(v, sc.initial_speed_mps);
+  x[kVy] = sc.initial_lateral_speed_mps;
+  x[kR] = sc.initial_yaw_rate_radps;
+  if (std::fabs(sc.initial_speed_mps) > 0.1 && std::fabs(sc.initial_yaw_rate_radps) > 0.0) {
+    x[kAyF] = sc.initial_speed_mps * sc.initial_yaw_rate_radps;
+  }
+  Driver driver{sc, v};
+
+  auto signals_of = [&](double t, const State& s, const Inputs& in, const Outputs& o) {
+    SignalValues sv{};
+    sv[static_cast<std::size_t>(Signal::YawRate)] = s[kR];
+    sv[static_cast<std::size_t>(Signal::LatAccel)] = o.ay_mps2;
+    sv[static_cast<std::size_t>(Signal::LongAccel)] = o.ax_mps2;
+    sv[static_cast<std::size_t>(Signal::SteeringAngle)] = driver.steering_wheel_angle(t);
+    sv[static_cast<std::size_t>(Signal::SteeringRate)] = driver.steering_wheel_rate(t);
+    for (std::size_t i = 0; i < kWheels; ++i) {
+      sv[static_cast<std::size_t>(Signal::WheelSpeedFL) + i] = s[kOmega0 + i];
+      sv[static_cast<std::size_t>(Signal::MotorCurrentFL) + i] =
+          in.torque_nm[i] / v.motor_torque_constant_nm_per_a;
+    }
+    sv[static_cast<std::size_t>(Signal::GroundSpeed)] = s[kVx];
+    return sv;
+  };
+
+  auto truth_row = [&](std::uint64_t t_us, double t, const State& s, const Inputs& in,
+                       const Outputs& o) {
+    TruthRow row;
+    row.t_us = t_us;
+    row.beta = std::atan2(s[kVy], s[kVx]);
+    row.mu = driver.road_mu(t, s[kDist], 0.0);
+    row.vx = s[kVx];
+    row.vy = s[kVy];
+    row.yaw_rate = s[kR];
+    row.lat_accel = o.ay_mps2;
+    row.long_accel = o.ax_mps2;
+    row.steering_wheel_angle = driver.steering_wheel_angle(t);
+    row.steering_wheel_rate = driver.steering_wheel_rate(t);
+    row.road_wheel_angle = in.road_wheel_angle_rad;
+    row.alpha_f = 0.5 * (o.slip_angle_rad[FL] + o.slip_angle_rad[FR]);
+    row.alpha_r = 0.5 * (o.slip_angle_rad[RL] + o.slip_angle_rad[RR]);
+    row.fy_f = o.fy_n[FL] + o.fy_n[FR];
+    row.fy_r = o.fy_n[RL] + o.fy_n[RR];
+    row.fx_f = o.fx_n[FL] + o.fx_n[FR];
+    row.fx_r = o.fx_n[RL] + o.fx_n[RR];
+    row.n_yaw = o.direct_yaw_moment_nm;
+    for (std::size_t i = 0; i < kWheels; ++i) {
+      row.slip[i] = o.slip_ratio[i];
+      row.fz[i] = o.fz_n[i];
+      row.omega[i] = s[kOmega0 + i];
+      row.torque[i] = in.torque_nm[i];
+      row.fx[i] = o.fx_n[i];
+      row.fy[i] = o.fy_n[i];
+      row.mu_wheel[i] = in.mu_road[i];
+    }
+    row.x = s[kX];
+    row.y = s[kY];
+    row.psi = s[kPsi];
+    row.distance = s[kDist];
+    return row;
+  };
+
+  auto emit = [&](std::size_t f, std::uint64_t t_us, const SignalValues& truth_now) {
+    Sender& s = senders[f];
+    const double t = static_cast<double>(t_us) * 1e-6;
+    SensorMessage m;
+    m.time_us = t_us;
+    m.frame = static_cast<SensorFrame>(f);
+    std::array<Signal, 3> sigs{};
+    const std::size_t n = frame_signals(m.frame, sigs);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto si = static_cast<std::size_t>(sigs[k]);
+      const SensorChannel& ch = sc.sensors.channels[si];
+      double value = truth_now[si] + ch.bias + ch.noise_std * noise[si].normal();
+      for (const Fault& fl : sc.faults) {
+        if (fl.type == FaultType::Bias && t >= fl.start_s && t < fl.end_s &&
+            std::find(fl.signals.begin(), fl.signals.end(), sigs[k]) != fl.signals.end()) {
+          value += fl.value;
+        }
+      }
+      if (ch.resolution > 0.0) value = std::round(value / ch.resolution) * ch.resolution;
+      m.values[k] = value;
+      m.valid[k] = true;
+    }
+    bool drop = false;
+    bool hold = false;
+    bool stuck = false;
+    Corruption corruption = Corruption::None;
+    for (std::size_t fi = 0; fi < sc.faults.size(); ++fi) {
+      const Fault& fl = sc.faults[fi];
+      if (!(t >= fl.start_s && t < fl.end_s)) continue;
+      const bool hits_frame =
+          std::find(fl.frames.begin(), fl.frames.end(), m.frame) != fl.frames.end();
+      if (fl.type == FaultType::Invalid) {
+        for (std::size_t k = 0; k < n; ++k) {
+          if (hits_frame ||
+              std::find(fl.signals.begin(), fl.signals.end(), sigs[k]) != fl.signals.end())
+            m.valid[k] = false;
+        }
+        continue;
+      }
+      if (!hits_frame) continue;
+      const std::uint32_t count = s.fault_count[fi]++;
+      switch (fl.type) {
+        case FaultType::Dropout:
+          drop = true;
+          hold = hold || fl.hold_counter;
+          break;
+        case FaultType::StuckCounter:
+          stuck = true;
+          break;
+        case FaultType::BadCrc:
+          if (count % fl.every == 0) corruption = Corruption::BadCrc;
+          break;
+        case FaultType::BadDlc:
+          if (count % fl.every == 0 && corruption == Corruption::None) corruption = Corruption::BadDlc;
+          break;
+        case FaultType::Bias:
+        case FaultType::Invalid:
+          break;
+      }
+    }
+    if (drop) {
+      ++out.dropped[f];
+      if (!hold) s.next_counter = static_cast<std::uint8_t>((s.next_counter + 1u) & 0x0Fu);
+      return;
+    }
+    if (stuck && s.any_sent) {
+      m.counter = s.last_counter;
+      m.stuck_counter = true;
+    } else {
+      m.counter = s.next_counter;
+      s.last_counter = s.next_counter;
+      s.next_counter = static_cast<std::uint8_t>((s.next_counter + 1u) & 0x0Fu);
+    }
+    m.corruption = corruption;
+    if (corruption != Corruption::None || m.stuck_counter) ++out.rejected_on_purpose[f];
+    s.any_sent = true;
+    out.messages.push_back(m);
+  };
+
+  std::uint64_t t_us = 0;
+  double t = 0.0;
+  Inputs in = driver.inputs(t, x, dt, false);
+  Outputs o;
+  State dx;
+  derivatives(v, x, in, dx, &o);
+  SignalValues prev_signals = signals_of(t, x, in, o);
+  out.truth.reserve(duration_us / opt.step_us / std::max<std::uint32_t>(opt.truth_every, 1) + 2);
+  out.truth.push_back(truth_row(t_us, t, x, in, o));
+  std::uint64_t step = 0;
+  while (t_us < duration_us) {
+    in = driver.inputs(t, x, dt, true);
+    rk4_step(v, x, in, dt);
+    const std::uint64_t t_prev_us = t_us;
+    t_us += opt.step_us;
+    t = static_cast<double>(t_us) * 1e-6;
+    ++step;
+    in = driver.inputs(t, x, dt, false);
+    derivatives(v, x, in, dx, &o);
+    const SignalValues now_signals = signals_of(t, x, in, o);
+    for (std::size_t f = 0; f < kFrameCount; ++f) {
+      Sender& s = senders[f];
+      if (!s.enabled) continue;
+      while (s.next_time_us <= t_us) {
+        const double w = static_cast<double>(s.next_time_us - t_prev_us) /
+                         static_cast<double>(opt.step_us);
+        emit(f, s.next_time_us, lerp(prev_signals, now_signals, w));
+        ++s.index;
+        const std::int64_t j = s.jitter.uniform_int(-jitter_us, jitter_us);
+        s.next_time_us = static_cast<std::uint64_t>(static_cast<std::int64_t>(
+                             s.phase_us + s.index * kSendPeriodUs) + j);
+      }
+    }
+    prev_signals = now_signals;
+    if (opt.truth_every <= 1 || step % opt.truth_every == 0) {
+      out.truth.push_back(truth_row(t_us, t, x, in, o));
+    }
+    bool finite = true;
+    for (double e : x) finite = finite && std::isfinite(e);
+    if (!finite) {
+      error = sc.path + ": the simulation diverged at t = " + std::to_string(t) + " s";
+      return false;
+    }
+  }
+  std::stable_sort(out.messages.begin(), out.messages.end(),
+                   [](const SensorMessage& a, const SensorMessage& b) {
+                     if (a.time_us != b.time_us) return a.time_us < b.time_us;
+                     return a.frame < b.frame;
+                   });
+  return true;
+}
+
+}  // namespace betamu::sim
