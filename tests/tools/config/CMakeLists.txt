@@ -1,0 +1,14 @@
+betamu_add_cpputest(test_config_loader SOURCES test_config_loader.cpp
+  LIBS betamu_config betamu_build_params)
+# The generator's own command line: a bad file exits with status 2 and writes nothing.
+add_test(NAME config_gen_rejects_bad_file
+  COMMAND sh -c "printf '[vehicle]\\nname = 1\\n' > bad.toml; rm -f out.hpp; \
+$<TARGET_FILE:betamu-config-gen> bad.toml out.hpp 2> err.txt; rc=$?; cat err.txt; \
+test $rc -eq 2 && grep -q 'bad.toml: vehicle.name: expected a string' err.txt && test ! -e out.hpp"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+# docs/configuration.md's key table is the schema's (regenerate with
+# betamu-config-gen --markdown when a key changes).
+add_test(NAME config_doc_matches_schema
+  COMMAND sh -c "sed -n '/<!-- keys:begin -->/,/<!-- keys:end -->/p' docs/configuration.md | sed '1d;$d' > ${CMAKE_CURRENT_BINARY_DIR}/doc_keys.md && \
+$<TARGET_FILE:betamu-config-gen> --markdown | diff -u ${CMAKE_CURRENT_BINARY_DIR}/doc_keys.md - && echo same"
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
