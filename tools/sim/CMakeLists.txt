@@ -12,3 +12,11 @@ add_library(betamu_sim STATIC
 target_include_directories(betamu_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(betamu_sim PUBLIC betamu_params PRIVATE tomlplusplus::tomlplusplus betamu_host_flags)
 target_compile_definitions(betamu_sim PRIVATE BETAMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Sensor messages as CAN frames (shared codec) and candump logs.
+add_library(betamu_sim_can STATIC src/can_output.cpp)
+target_link_libraries(betamu_sim_can PUBLIC betamu_sim betamu_protocol betamu_hal
+                      PRIVATE betamu_host_flags)
+
+add_executable(betamu-sim src/main.cpp)
+target_link_libraries(betamu-sim PRIVATE betamu_sim_can betamu_config CLI11::CLI11 betamu_host_flags)

@@ -86,6 +86,8 @@ double Profile::value(double t_s) const {
 
 double Profile::rate(double t_s) const {
   constexpr double h = 0.0005;
+  // Profiles start at t = 0: one-sided there, so that a constant from 0 has rate 0.
+  if (t_s < h) return (value(t_s + h) - value(t_s)) / h;
   return (value(t_s + h) - value(t_s - h)) / (2.0 * h);
 }
 

@@ -127,6 +127,8 @@ struct Sender {
   std::uint8_t next_counter = 0;
   std::uint8_t last_counter = 0;
   bool any_sent = false;
+  bool any_accepted = false;        ///< a receiver has accepted a frame (mirror of the rule)
+  std::uint8_t accepted_counter = 0;  ///< counter of the last frame a receiver accepted
   Rng jitter;
   std::array<std::uint32_t, 16> fault_count{};  ///< per fault index: transmissions inside its interval
 };
@@ -323,7 +325,17 @@ bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, 
       s.next_counter = static_cast<std::uint8_t>((s.next_counter + 1u) & 0x0Fu);
     }
     m.corruption = corruption;
-    if (corruption != Corruption::None || m.stuck_counter) ++out.rejected_on_purpose[f];
+    // What a receiver does with it (can-matrix.md): a corrupted frame, or one whose
+    // counter repeats the last accepted one, is rejected. Besides stuck counters,
+    // the latter happens after a dropout of a multiple of 16 frames.
+    const bool rejected = corruption != Corruption::None ||
+                          (s.any_accepted && m.counter == s.accepted_counter);
+    if (rejected) {
+      ++out.rejected_on_purpose[f];
+    } else {
+      s.any_accepted = true;
+      s.accepted_counter = m.counter;
+    }
     s.any_sent = true;
     out.messages.push_back(m);
   };

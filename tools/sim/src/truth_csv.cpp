@@ -17,64 +17,57 @@ struct Column {
   std::size_t wheel;
 };
 
-const std::vector<Column>& columns() {
-  static const std::vector<Column> cols = [] {
-    std::vector<Column> c;
-    auto s = [&c](const char* n, double TruthRow::*m) { c.push_back({n, m, nullptr, 0}); };
-    auto w = [&c](const char* n0, const char* n1, const char* n2, const char* n3,
-                  std::array<double, kWheels> TruthRow::*m) {
-      c.push_back({n0, nullptr, m, 0});
-      c.push_back({n1, nullptr, m, 1});
-      c.push_back({n2, nullptr, m, 2});
-      c.push_back({n3, nullptr, m, 3});
-    };
-    c.push_back({"t", nullptr, nullptr, 0});
-    s("beta", &TruthRow::beta);
-    s("mu", &TruthRow::mu);
-    s("vx", &TruthRow::vx);
-    s("vy", &TruthRow::vy);
-    s("yaw_rate", &TruthRow::yaw_rate);
-    s("lat_accel", &TruthRow::lat_accel);
-    s("long_accel", &TruthRow::long_accel);
-    s("steering_wheel_angle", &TruthRow::steering_wheel_angle);
-    s("steering_wheel_rate", &TruthRow::steering_wheel_rate);
-    s("road_wheel_angle", &TruthRow::road_wheel_angle);
-    s("alpha_f", &TruthRow::alpha_f);
-    s("alpha_r", &TruthRow::alpha_r);
-    s("fy_f", &TruthRow::fy_f);
-    s("fy_r", &TruthRow::fy_r);
-    s("fx_f", &TruthRow::fx_f);
-    s("fx_r", &TruthRow::fx_r);
-    s("N", &TruthRow::n_yaw);
-    w("slip_fl", "slip_fr", "slip_rl", "slip_rr", &TruthRow::slip);
-    w("fz_fl", "fz_fr", "fz_rl", "fz_rr", &TruthRow::fz);
-    w("omega_fl", "omega_fr", "omega_rl", "omega_rr", &TruthRow::omega);
-    w("torque_fl", "torque_fr", "torque_rl", "torque_rr", &TruthRow::torque);
-    w("fx_fl", "fx_fr", "fx_rl", "fx_rr", &TruthRow::fx);
-    w("fy_fl", "fy_fr", "fy_rl", "fy_rr", &TruthRow::fy);
-    w("mu_fl", "mu_fr", "mu_rl", "mu_rr", &TruthRow::mu_wheel);
-    s("x", &TruthRow::x);
-    s("y", &TruthRow::y);
-    s("psi", &TruthRow::psi);
-    s("distance", &TruthRow::distance);
-    return c;
-  }();
-  return cols;
-}
+#define BETAMU_S(n, m) {n, &TruthRow::m, nullptr, 0}
+#define BETAMU_W(n0, n1, n2, n3, m) \
+  {n0, nullptr, &TruthRow::m, 0}, {n1, nullptr, &TruthRow::m, 1}, {n2, nullptr, &TruthRow::m, 2}, \
+      {n3, nullptr, &TruthRow::m, 3}
+
+// A constant table (no allocation): the CSV's columns in order.
+const Column kColumns[] = {
+    {"t", nullptr, nullptr, 0},
+    BETAMU_S("beta", beta),
+    BETAMU_S("mu", mu),
+    BETAMU_S("vx", vx),
+    BETAMU_S("vy", vy),
+    BETAMU_S("yaw_rate", yaw_rate),
+    BETAMU_S("lat_accel", lat_accel),
+    BETAMU_S("long_accel", long_accel),
+    BETAMU_S("steering_wheel_angle", steering_wheel_angle),
+    BETAMU_S("steering_wheel_rate", steering_wheel_rate),
+    BETAMU_S("road_wheel_angle", road_wheel_angle),
+    BETAMU_S("alpha_f", alpha_f),
+    BETAMU_S("alpha_r", alpha_r),
+    BETAMU_S("fy_f", fy_f),
+    BETAMU_S("fy_r", fy_r),
+    BETAMU_S("fx_f", fx_f),
+    BETAMU_S("fx_r", fx_r),
+    BETAMU_S("N", n_yaw),
+    BETAMU_W("slip_fl", "slip_fr", "slip_rl", "slip_rr", slip),
+    BETAMU_W("fz_fl", "fz_fr", "fz_rl", "fz_rr", fz),
+    BETAMU_W("omega_fl", "omega_fr", "omega_rl", "omega_rr", omega),
+    BETAMU_W("torque_fl", "torque_fr", "torque_rl", "torque_rr", torque),
+    BETAMU_W("fx_fl", "fx_fr", "fx_rl", "fx_rr", fx),
+    BETAMU_W("fy_fl", "fy_fr", "fy_rl", "fy_rr", fy),
+    BETAMU_W("mu_fl", "mu_fr", "mu_rl", "mu_rr", mu_wheel),
+    BETAMU_S("x", x),
+    BETAMU_S("y", y),
+    BETAMU_S("psi", psi),
+    BETAMU_S("distance", distance),
+};
+#undef BETAMU_S
+#undef BETAMU_W
+constexpr std::size_t kColumnCount = sizeof(kColumns) / sizeof(kColumns[0]);
 
 }  // namespace
 
-const std::vector<std::string>& truth_columns() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> n;
-    for (const auto& c : columns()) n.emplace_back(c.name);
-    return n;
-  }();
-  return names;
+std::vector<std::string> truth_columns() {
+  std::vector<std::string> n;
+  for (const auto& c : kColumns) n.emplace_back(c.name);
+  return n;
 }
 
 double truth_value(const TruthRow& row, std::size_t index) {
-  const Column& c = columns().at(index);
+  const Column& c = kColumns[index < kColumnCount ? index : 0];
   if (c.scalar != nullptr) return row.*(c.scalar);
   if (c.wheels != nullptr) return (row.*(c.wheels))[c.wheel];
   return static_cast<double>(row.t_us) * 1e-6;
@@ -88,11 +81,10 @@ std::string log_time(std::uint64_t t_us) {
 }
 
 void write_truth_csv(std::ostream& os, const std::vector<TruthRow>& rows) {
-  const auto& cols = columns();
   std::string line;
-  for (std::size_t i = 0; i < cols.size(); ++i) {
+  for (std::size_t i = 0; i < kColumnCount; ++i) {
     if (i) line += ',';
-    line += cols[i].name;
+    line += kColumns[i].name;
   }
   line += '\n';
   os << line;
@@ -101,7 +93,7 @@ void write_truth_csv(std::ostream& os, const std::vector<TruthRow>& rows) {
   char num[64];
   for (const TruthRow& r : rows) {
     buf += log_time(r.t_us);
-    for (std::size_t i = 1; i < cols.size(); ++i) {
+    for (std::size_t i = 1; i < kColumnCount; ++i) {
       buf += ',';
       double v = truth_value(r, i);
       if (v == 0.0) v = 0.0;  // no "-0"

@@ -33,7 +33,7 @@ class Profile {
 
   bool empty() const { return segments.empty(); }
   double value(double t_s) const;
-  /// Time derivative (central difference over 1 ms; exact enough for rates).
+  /// Time derivative (central difference over 1 ms, one-sided at t < 0.5 ms).
   double rate(double t_s) const;
 };
 

@@ -77,8 +77,9 @@ struct SimResult {
   TruthVehicle vehicle;                 ///< the truth vehicle the run used
   std::vector<SensorMessage> messages;  ///< sorted by time, then frame
   std::vector<TruthRow> truth;
-  /// Per frame: transmissions corrupted on purpose (bad CRC, bad DLC, repeated
-  /// counter): the ones a receiver must reject.
+  /// Per frame: transmissions a receiver must reject because of an injected
+  /// fault: bad CRC, bad DLC, a repeated counter (stuck sender, or the first
+  /// frame after a dropout of a multiple of 16 frames whose counter ran on).
   std::array<std::uint32_t, kFrameCount> rejected_on_purpose{};
   /// Per frame: transmissions suppressed by dropouts.
   std::array<std::uint32_t, kFrameCount> dropped{};

@@ -12,7 +12,7 @@
 namespace betamu::sim {
 
 /// Column names in CSV order.
-const std::vector<std::string>& truth_columns();
+std::vector<std::string> truth_columns();
 
 /// Value of column `index` (of truth_columns(), index >= 1: t is written separately).
 double truth_value(const TruthRow& row, std::size_t index);

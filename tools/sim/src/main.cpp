@@ -1,0 +1,108 @@
+// betamu-sim: simulates a scenario on a vehicle and writes the sensors' CAN
+// frames as a candump -L log and the true vehicle states as CSV
+// (../shared/spec/interfaces.md, docs/simulator.md).
+//
+//   betamu-sim --list
+//   betamu-sim [--vehicle FILE.toml] [--seed N] SCENARIO --log OUT.log --truth OUT.csv
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "betamu/config/loader.hpp"
+#include "betamu/sim/can_output.hpp"
+#include "betamu/sim/scenario.hpp"
+#include "betamu/sim/simulator.hpp"
+#include "betamu/sim/truth_csv.hpp"
+
+namespace {
+
+constexpr int kExitBad = betamu::config::kExitBadInput;
+
+int list() {
+  for (const auto& name : betamu::sim::list_scenarios()) {
+    betamu::sim::Scenario sc;
+    std::string error;
+    if (betamu::sim::load_scenario(name, sc, error)) {
+      std::printf("%-32s %5.1f s  %s\n", name.c_str(), sc.duration_s, sc.description.c_str());
+    } else {
+      std::printf("%-32s (invalid: %s)\n", name.c_str(), error.c_str());
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"betamu-sim: vehicle simulator writing CAN logs with ground truth"};
+  bool do_list = false;
+  std::string vehicle_path = betamu::config::default_vehicle_path();
+  std::uint64_t seed = 1;
+  std::string scenario;
+  std::string log_path;
+  std::string truth_path;
+  double duration = -1.0;
+  std::uint32_t truth_every = 1;
+  std::uint32_t step_us = 1000;
+  app.add_flag("--list", do_list, "list the shipped scenarios and exit");
+  app.add_option("--vehicle", vehicle_path, "vehicle file (default: the default vehicle)");
+  app.add_option("--seed", seed, "random seed of noise, phases and jitter (default 1)");
+  app.add_option("--log", log_path, "candump -L log to write (interface vcan0)");
+  app.add_option("--truth", truth_path, "truth CSV to write");
+  app.add_option("--duration", duration, "simulate at most this long, s (default: the scenario's)")
+      ->check(CLI::Range(0.0, 600.0));
+  app.add_option("--truth-every", truth_every, "a truth row every N integration steps (default 1)")
+      ->check(CLI::Range(1u, 1000u));
+  app.add_option("--step-us", step_us, "integration step, us (default 1000)")
+      ->check(CLI::Range(100u, 5000u));
+  app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml) or path");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "betamu-sim: " << e.what() << "\n" << "run betamu-sim --help for usage\n";
+    return kExitBad;
+  }
+  if (do_list) return list();
+  if (scenario.empty()) {
+    std::cerr << "betamu-sim: SCENARIO is required (betamu-sim --list shows them)\n";
+    return kExitBad;
+  }
+  if (log_path.empty() && truth_path.empty()) {
+    std::cerr << "betamu-sim: give --log OUT.log and/or --truth OUT.csv\n";
+    return kExitBad;
+  }
+  betamu::Params params;
+  std::string error;
+  if (!betamu::config::load_vehicle_file(vehicle_path, params, error)) {
+    std::cerr << error << "\n";
+    return kExitBad;
+  }
+  betamu::sim::Scenario sc;
+  if (!betamu::sim::load_scenario(scenario, sc, error)) {
+    std::cerr << error << "\n";
+    return kExitBad;
+  }
+  betamu::sim::SimOptions opt;
+  opt.seed = seed;
+  opt.duration_s = duration;
+  opt.truth_every = truth_every;
+  opt.step_us = step_us;
+  betamu::sim::SimResult result;
+  if (!betamu::sim::simulate(sc, params, opt, result, error)) {
+    std::cerr << error << "\n";
+    return kExitBad;
+  }
+  if (!log_path.empty() && !betamu::sim::write_candump_log(log_path, result.messages, error)) {
+    std::cerr << error << "\n";
+    return kExitBad;
+  }
+  if (!truth_path.empty() && !betamu::sim::write_truth_csv(truth_path, result.truth, error)) {
+    std::cerr << error << "\n";
+    return kExitBad;
+  }
+  return 0;
+}
