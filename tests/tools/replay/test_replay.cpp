@@ -1,0 +1,304 @@
+// Tests of betamu-replay (tools/replay): the virtual clock and delivery rule,
+// the published frames and the CSV, and the bad-input contract of
+// ../shared/spec/interfaces.md (exit 2, "FILE:LINE: reason", nothing written
+// that looks like a result). The program is run as a process.
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "betamu/canlog/candump_log.hpp"
+#include "betamu/protocol/can_matrix.hpp"
+#include "betamu/replay/decode.hpp"
+#include "betamu/replay/replay.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+namespace protocol = betamu::protocol;
+using betamu::canlog::LogRecord;
+
+namespace {
+
+const std::string kBin = std::string(BETAMU_BINARY_DIR) + "/bin/betamu-replay";
+const std::string kTmp = std::string(BETAMU_BINARY_DIR) + "/tests/replay-tmp";
+
+struct Run {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+bool exists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+Run run_replay_cli(const std::string& args) {
+  ::mkdir(kTmp.c_str(), 0755);
+  const std::string out = kTmp + "/stdout.txt";
+  const std::string err = kTmp + "/stderr.txt";
+  const std::string cmd = kBin + " " + args + " >" + out + " 2>" + err;
+  Run r;
+  const int s = std::system(cmd.c_str());
+  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  ::mkdir(kTmp.c_str(), 0755);
+  std::ofstream f(path);
+  f << text;
+}
+
+/// A good log: every input frame every 10 ms for `ms` ms from t0, 2 ms phase.
+std::vector<LogRecord> good_log(std::uint64_t t0, unsigned ms) {
+  std::vector<LogRecord> log;
+  std::uint8_t c = 0;
+  for (unsigned k = 0; k * 10 < ms; ++k) {
+    c = protocol::next_counter(c);
+    LogRecord r;
+    r.iface = "vcan7";
+    r.time_us = t0 + k * 10000u + 2000u;
+    protocol::ImuSignals imu;
+    imu.yaw_rate_radps = 0.1f;
+    imu.lat_accel_mps2 = 2.0f;
+    imu.yaw_rate_valid = imu.lat_accel_valid = imu.long_accel_valid = true;
+    protocol::pack_imu(imu, c, r.frame);
+    log.push_back(r);
+    protocol::pack_steering(protocol::SteeringSignals{0.3f, 0.0f, true}, c, r.frame);
+    log.push_back(r);
+    protocol::WheelSpeedSignals ws{71.4f, 71.4f, true, true};
+    protocol::pack_wheel_speed(protocol::kIdWheelSpeedFront, ws, c, r.frame);
+    log.push_back(r);
+    protocol::pack_wheel_speed(protocol::kIdWheelSpeedRear, ws, c, r.frame);
+    log.push_back(r);
+    protocol::MotorCurrentSignals mc{10.0f, 10.0f, true, true};
+    protocol::pack_motor_current(protocol::kIdMotorCurrentFront, mc, c, r.frame);
+    log.push_back(r);
+    protocol::pack_motor_current(protocol::kIdMotorCurrentRear, mc, c, r.frame);
+    log.push_back(r);
+  }
+  return log;
+}
+
+std::string log_text(const std::vector<LogRecord>& log) {
+  std::string s;
+  for (const auto& r : log) s += betamu::canlog::format_line(r) + "\n";
+  return s;
+}
+
+std::size_t count_lines(const std::string& s) {
+  std::size_t n = 0;
+  for (char ch : s) n += (ch == '\n');
+  return n;
+}
+
+}  // namespace
+
+TEST_GROUP(replay_lib){};
+
+TEST(replay_lib, ticks_on_the_virtual_clock_and_frames_before_each_tick) {
+  const std::uint64_t t0 = 1700000000000000ull;
+  std::vector<LogRecord> log = good_log(t0, 1000);  // frames at t0+2ms .. t0+992ms
+  betamu::replay::ReplayOptions opt;
+  betamu::replay::ReplayResult res;
+  std::string err;
+  CHECK_TRUE(betamu::replay::run_replay(log, opt, res, err));
+  // t0 = first frame (t0 + 2 ms); last frame t0 + 992 ms: ticks at t0+2ms+k*10ms
+  // while <= t0+992ms: k = 0..99.
+  UNSIGNED_LONGS_EQUAL(100, res.ticks.size());
+  UNSIGNED_LONGS_EQUAL(200, res.sent.size());
+  for (std::size_t k = 0; k < res.ticks.size(); ++k) {
+    const std::uint64_t t = t0 + 2000u + k * 10000u;
+    UNSIGNED_LONGS_EQUAL(t, res.ticks[k].time_us);
+    UNSIGNED_LONGS_EQUAL(t, res.sent[2 * k].time_us);
+    STRCMP_EQUAL("vcan7", res.sent[2 * k].iface.c_str());
+    UNSIGNED_LONGS_EQUAL(protocol::kIdBetaMu, res.sent[2 * k].frame.id);
+    UNSIGNED_LONGS_EQUAL(protocol::kIdObserverState, res.sent[2 * k + 1].frame.id);
+    // Frames stamped exactly at the tick's time are delivered before it: every
+    // tick sees its own slot's frames, age 0.
+    UNSIGNED_LONGS_EQUAL(0, res.ticks[k].report.frame_age_us[0]);
+  }
+  UNSIGNED_LONGS_EQUAL(600, res.delivered);
+  UNSIGNED_LONGS_EQUAL(100, res.stats.accepted[0]);
+  // Every input present from tick 0: no fault at any tick.
+  for (const auto& t : res.ticks) UNSIGNED_LONGS_EQUAL(0, t.report.observer_state.fault_code);
+  DOUBLES_EQUAL(0.02, res.ticks.back().report.inputs.road_wheel_angle_rad, 1e-6);
+}
+
+TEST(replay_lib, period_from_the_options_and_log_order_does_not_matter) {
+  const std::uint64_t t0 = 1000000;
+  std::vector<LogRecord> log = good_log(t0, 500);
+  betamu::replay::ReplayOptions opt;
+  opt.params.observer.period_ms = 20;
+  betamu::replay::ReplayResult a, b;
+  std::string err;
+  CHECK_TRUE(betamu::replay::run_replay(log, opt, a, err));
+  UNSIGNED_LONGS_EQUAL(25, a.ticks.size());  // 2..492 ms in 20 ms steps: k = 0..24
+  std::vector<LogRecord> rev(log.rbegin(), log.rend());
+  CHECK_TRUE(betamu::replay::run_replay(rev, opt, b, err));
+  UNSIGNED_LONGS_EQUAL(a.sent.size(), b.sent.size());
+  for (std::size_t i = 0; i < a.sent.size(); ++i) {
+    for (int j = 0; j < 8; ++j) UNSIGNED_LONGS_EQUAL(a.sent[i].frame.data[j], b.sent[i].frame.data[j]);
+  }
+}
+
+TEST(replay_lib, decoder_reads_back_the_published_ticks) {
+  std::vector<LogRecord> log = good_log(5000000, 300);
+  betamu::replay::ReplayOptions opt;
+  betamu::replay::ReplayResult res;
+  std::string err;
+  CHECK_TRUE(betamu::replay::run_replay(log, opt, res, err));
+  std::vector<betamu::replay::PublishedTick> ticks;
+  betamu::replay::DecodeStats st;
+  betamu::replay::decode_published(res.sent, ticks, st);
+  UNSIGNED_LONGS_EQUAL(res.ticks.size(), ticks.size());
+  UNSIGNED_LONGS_EQUAL(0, st.bad_crc);
+  UNSIGNED_LONGS_EQUAL(0, st.repeated_counters);
+  UNSIGNED_LONGS_EQUAL(0, st.skipped_counters);
+  for (std::size_t k = 0; k < ticks.size(); ++k) {
+    CHECK_TRUE(ticks[k].has_observer_state);
+    UNSIGNED_LONGS_EQUAL(k % 16, ticks[k].counter_beta_mu);
+    UNSIGNED_LONGS_EQUAL(res.ticks[k].report.observer_state.fault_code,
+                         ticks[k].observer_state.fault_code);
+  }
+  // Alignment: the played log's first frame found in a "recording" 3 s later.
+  std::vector<LogRecord> rec = log;
+  for (auto& r : rec) r.time_us += 3000000u;
+  std::int64_t off = 0;
+  CHECK_TRUE(betamu::replay::align_offset(log, rec, off));
+  LONGS_EQUAL(-3000000, off);
+}
+
+TEST(replay_lib, empty_log_is_refused) {
+  betamu::replay::ReplayOptions opt;
+  betamu::replay::ReplayResult res;
+  std::string err;
+  CHECK_FALSE(betamu::replay::run_replay({}, opt, res, err));
+  CHECK(!err.empty());
+}
+
+TEST_GROUP(replay_cli){};
+
+TEST(replay_cli, writes_candump_lines_and_the_csv) {
+  const std::string log = kTmp + "/good.log";
+  write_file(log, "# a comment\n\n" + log_text(good_log(1700000000000000ull, 200)));
+  const std::string csv = kTmp + "/good.csv";
+  std::remove(csv.c_str());
+  const Run r = run_replay_cli("--csv " + csv + " " + log);
+  LONGS_EQUAL(0, r.status);
+  UNSIGNED_LONGS_EQUAL(40, count_lines(r.out));  // 20 ticks, 2 frames each
+  CHECK(r.out.rfind("(1700000000.002000) vcan7 200#", 0) == 0);
+  const std::string c = slurp(csv);
+  UNSIGNED_LONGS_EQUAL(21, count_lines(c));
+  const std::string header = c.substr(0, c.find('\n'));
+  for (const char* col : {"t", "beta", "beta_linear", "mu", "v", "yaw_rate_est", "alpha_f",
+                          "alpha_r", "beta_valid", "mu_identified", "degraded",
+                          "tire_saturation", "fault_code"}) {
+    CHECK_TEXT((std::string(",") + header + ",").find(std::string(",") + col + ",") !=
+                   std::string::npos,
+               col);
+  }
+  CHECK(c.find("\n1700000000.002000,") != std::string::npos);
+}
+
+TEST(replay_cli, output_option_and_period_from_vehicle_file_and_command_line) {
+  const std::string log = kTmp + "/good2.log";
+  write_file(log, log_text(good_log(2000000, 400)));  // frames 2..392 ms
+  std::string veh = slurp(std::string(BETAMU_SOURCE_DIR) + "/config/vehicles/compact-4wm-ev.toml");
+  const std::size_t pos = veh.find("\n[observer]");
+  CHECK(pos != std::string::npos);
+  veh.insert(pos + 11, "\nperiod_ms = 20\n");
+  const std::string vpath = kTmp + "/period20.toml";
+  write_file(vpath, veh);
+  const std::string out = kTmp + "/out.log";
+  Run r = run_replay_cli("--vehicle " + vpath + " --output " + out + " " + log);
+  LONGS_EQUAL(0, r.status);
+  STRCMP_EQUAL("", r.out.c_str());
+  UNSIGNED_LONGS_EQUAL(2 * 20, count_lines(slurp(out)));  // 20 ms: ticks k = 0..19
+  r = run_replay_cli("--vehicle " + vpath + " --period-ms 5 " + log);
+  LONGS_EQUAL(0, r.status);
+  UNSIGNED_LONGS_EQUAL(2 * 79, count_lines(r.out));  // 5 ms: k = 0..78
+}
+
+TEST(replay_cli, fd_and_error_frames_are_skipped_and_counted) {
+  const std::string log = kTmp + "/fd.log";
+  write_file(log, log_text(good_log(1000000, 100)) +
+                      "(0000000001.095000) vcan7 123##1112233\n"
+                      "(0000000001.096000) vcan7 20000004#0000000000000000\n");
+  const Run r = run_replay_cli(log);
+  LONGS_EQUAL(0, r.status);
+  CHECK_TEXT(r.err.find("1 CAN FD") != std::string::npos, r.err.c_str());
+  CHECK_TEXT(r.err.find("1 error frame") != std::string::npos, r.err.c_str());
+}
+
+namespace {
+void check_refused(const Run& r, const std::string& where, const std::string& csv,
+                   const std::string& out) {
+  LONGS_EQUAL(2, r.status);
+  STRCMP_EQUAL("", r.out.c_str());
+  CHECK_TEXT(r.err.find(where) != std::string::npos, r.err.c_str());
+  CHECK_FALSE(exists(csv));
+  CHECK_FALSE(exists(out));
+}
+}  // namespace
+
+TEST(replay_cli, malformed_line_is_file_line_reason_exit_2_and_no_output) {
+  const std::string log = kTmp + "/bad.log";
+  std::string text = log_text(good_log(1000000, 100));  // 60 lines
+  text += "(0000000001.200000) vcan7 10G#0011\n";        // line 61
+  text += log_text(good_log(1300000, 100));
+  write_file(log, text);
+  const std::string csv = kTmp + "/bad.csv";
+  const std::string out = kTmp + "/bad-out.log";
+  std::remove(csv.c_str());
+  std::remove(out.c_str());
+  check_refused(run_replay_cli("--csv " + csv + " --output " + out + " " + log), log + ":61: ", csv, out);
+  check_refused(run_replay_cli("--csv " + csv + " " + log), log + ":61: ", csv, out);
+}
+
+TEST(replay_cli, missing_file_is_file_reason_exit_2) {
+  const std::string csv = kTmp + "/missing.csv";
+  const std::string out = kTmp + "/missing-out.log";
+  std::remove(csv.c_str());
+  std::remove(out.c_str());
+  const std::string log = kTmp + "/does-not-exist.log";
+  check_refused(run_replay_cli("--csv " + csv + " --output " + out + " " + log), log + ": ", csv, out);
+}
+
+TEST(replay_cli, invalid_vehicle_file_is_exit_2_and_no_output) {
+  const std::string log = kTmp + "/good3.log";
+  write_file(log, log_text(good_log(1000000, 100)));
+  std::string veh = slurp(std::string(BETAMU_SOURCE_DIR) + "/config/vehicles/compact-4wm-ev.toml");
+  const std::size_t pos = veh.find("mass = 1400.0");
+  CHECK(pos != std::string::npos);
+  veh.replace(pos, 13, "mass = -5.0");
+  const std::string vpath = kTmp + "/bad-vehicle.toml";
+  write_file(vpath, veh);
+  const std::string csv = kTmp + "/veh.csv";
+  const std::string out = kTmp + "/veh-out.log";
+  std::remove(csv.c_str());
+  std::remove(out.c_str());
+  Run r = run_replay_cli("--vehicle " + vpath + " --csv " + csv + " --output " + out + " " + log);
+  check_refused(r, vpath + ": ", csv, out);
+  CHECK_TEXT(r.err.find("mass") != std::string::npos, r.err.c_str());
+  // A missing vehicle file, and a bad --period-ms, likewise.
+  check_refused(run_replay_cli("--vehicle " + kTmp + "/nope.toml --csv " + csv + " " + log),
+                kTmp + "/nope.toml: ", csv, out);
+  check_refused(run_replay_cli("--period-ms 0 --csv " + csv + " " + log), "--period-ms", csv, out);
+}

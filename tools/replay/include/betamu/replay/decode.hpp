@@ -1,0 +1,50 @@
+// Decoding betamu's published frames (BETA_MU, OBSERVER_STATE) out of a
+// candump log, for the demo and the live-versus-replay comparison. Host code;
+// uses the firmware's codec (no second copy of the matrix).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "betamu/canlog/candump_log.hpp"
+#include "betamu/protocol/can_matrix.hpp"
+
+namespace betamu::replay {
+
+/// One published tick: a BETA_MU frame and the OBSERVER_STATE that followed it.
+struct PublishedTick {
+  std::uint64_t time_us = 0;  ///< the BETA_MU frame's timestamp, us
+  protocol::BetaMuSignals beta_mu;
+  protocol::ObserverStateSignals observer_state;
+  bool has_observer_state = false;
+  std::uint8_t counter_beta_mu = 0;
+  std::uint8_t counter_observer_state = 0;
+  bool crc_ok = true;  ///< both frames' CRCs right
+};
+
+struct DecodeStats {
+  std::uint64_t beta_mu_frames = 0;
+  std::uint64_t observer_state_frames = 0;
+  std::uint64_t bad_crc = 0;            ///< published frames whose CRC is wrong
+  std::uint64_t bad_dlc = 0;            ///< published frames whose DLC is not 8
+  std::uint64_t repeated_counters = 0;  ///< a counter equal to the previous one of that id
+  std::uint64_t skipped_counters = 0;   ///< counter steps other than +1 (lost frames)
+};
+
+/// Collects the published ticks of records in time order.
+void decode_published(const std::vector<canlog::LogRecord>& records,
+                      std::vector<PublishedTick>& out, DecodeStats& stats);
+
+/// The time offset (us, added to `live` times) that maps a live recording
+/// onto the clock of the log that was played into it: the first record of
+/// `played` is looked up in `live` by identifier and data. Returns false when
+/// it is not found.
+bool align_offset(const std::vector<canlog::LogRecord>& played,
+                  const std::vector<canlog::LogRecord>& live, std::int64_t& offset_us);
+
+/// CSV header and row for decoded ticks (the replay CSV's column names).
+std::string decoded_csv_header();
+std::string decoded_csv_row(const PublishedTick& t, std::int64_t offset_us);
+
+}  // namespace betamu::replay

@@ -1,0 +1,51 @@
+// Offline, deterministic replay of a candump log through the firmware's own
+// control task (firmware/task) on a virtual clock (../shared/spec/interfaces.md,
+// betamu-replay): tick k at t0 + k * period, t0 the first frame's timestamp;
+// every frame with a timestamp <= the tick's time is delivered before the
+// tick; ticks run while t0 + k * period <= the last frame's timestamp.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "betamu/canlog/candump_log.hpp"
+#include "betamu/params.hpp"
+#include "betamu/task/control_task.hpp"
+
+namespace betamu::replay {
+
+struct ReplayOptions {
+  Params params = default_params();  ///< the vehicle; observer.period_ms is the tick period
+  bool linear_baseline = true;       ///< run the shadow linear estimator (beta_linear)
+};
+
+/// One tick of the replay.
+struct ReplayTick {
+  std::uint64_t time_us = 0;  ///< tick time on the log's clock, us
+  task::TickReport report;    ///< what the control task computed and published
+};
+
+struct ReplayResult {
+  std::vector<ReplayTick> ticks;
+  std::vector<canlog::LogRecord> sent;  ///< every frame the firmware sent, stamped with its tick
+  std::uint64_t skipped_fd = 0;         ///< CAN FD frames skipped
+  std::uint64_t skipped_error = 0;      ///< error frames skipped
+  std::uint64_t delivered = 0;          ///< classic frames handed to the task
+  task::TaskStatistics stats;           ///< the task's statistics at the end
+};
+
+/// Replays records (any order; delivered in timestamp order, stable). Returns
+/// false with error set when there is nothing to replay.
+bool run_replay(const std::vector<canlog::LogRecord>& records, const ReplayOptions& options,
+                ReplayResult& out, std::string& error);
+
+/// The CSV header row of write_csv (no newline).
+std::string csv_header();
+/// One CSV row for a tick (no newline): SI units, angles in rad, t in s on the log's clock.
+std::string csv_row(const ReplayTick& tick);
+
+/// "1700000000.123456" from integer microseconds.
+std::string format_time_s(std::uint64_t time_us);
+
+}  // namespace betamu::replay

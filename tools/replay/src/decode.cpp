@@ -1,0 +1,105 @@
+#include "betamu/replay/decode.hpp"
+
+#include <cinttypes>
+#include <cstdio>
+#include <cstring>
+
+#include "betamu/replay/replay.hpp"
+
+namespace betamu::replay {
+
+void decode_published(const std::vector<canlog::LogRecord>& records,
+                      std::vector<PublishedTick>& out, DecodeStats& stats) {
+  out.clear();
+  stats = DecodeStats{};
+  bool have_prev[2] = {false, false};
+  std::uint8_t prev[2] = {0, 0};
+  bool pending = false;
+  PublishedTick cur;
+  auto check_frame = [&](const hal::CanFrame& f, int k) {
+    bool ok = true;
+    if (f.len != 8) {
+      ++stats.bad_dlc;
+      ok = false;
+    } else if (protocol::frame_crc(f.id, f.data) != f.data[7]) {
+      ++stats.bad_crc;
+      ok = false;
+    }
+    const std::uint8_t c = protocol::frame_counter(f);
+    if (have_prev[k]) {
+      if (c == prev[k]) {
+        ++stats.repeated_counters;
+      } else if (c != protocol::next_counter(prev[k])) {
+        ++stats.skipped_counters;
+      }
+    }
+    have_prev[k] = true;
+    prev[k] = c;
+    return ok;
+  };
+  for (const canlog::LogRecord& r : records) {
+    const hal::CanFrame& f = r.frame;
+    if (r.error_frame || f.extended || f.remote || f.fd) continue;
+    if (f.id == protocol::kIdBetaMu) {
+      ++stats.beta_mu_frames;
+      if (pending) out.push_back(cur);
+      cur = PublishedTick{};
+      cur.time_us = r.time_us;
+      cur.crc_ok = check_frame(f, 0);
+      cur.counter_beta_mu = protocol::frame_counter(f);
+      protocol::unpack_beta_mu(f, cur.beta_mu);
+      pending = true;
+    } else if (f.id == protocol::kIdObserverState) {
+      ++stats.observer_state_frames;
+      const bool ok = check_frame(f, 1);
+      if (pending) {
+        cur.crc_ok = cur.crc_ok && ok;
+        cur.counter_observer_state = protocol::frame_counter(f);
+        cur.has_observer_state = protocol::unpack_observer_state(f, cur.observer_state);
+        out.push_back(cur);
+        pending = false;
+      }
+    }
+  }
+  if (pending) out.push_back(cur);
+}
+
+bool align_offset(const std::vector<canlog::LogRecord>& played,
+                  const std::vector<canlog::LogRecord>& live, std::int64_t& offset_us) {
+  if (played.empty()) return false;
+  const hal::CanFrame& first = played.front().frame;
+  for (const canlog::LogRecord& r : live) {
+    if (r.frame.id == first.id && r.frame.len == first.len && r.frame.extended == first.extended &&
+        std::memcmp(r.frame.data, first.data, first.len) == 0) {
+      offset_us = static_cast<std::int64_t>(played.front().time_us) -
+                  static_cast<std::int64_t>(r.time_us);
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string decoded_csv_header() {
+  return "t,beta,mu,v,yaw_rate_est,alpha_f,alpha_r,beta_valid,mu_identified,degraded,"
+         "tire_saturation,fault_code,crc_ok";
+}
+
+std::string decoded_csv_row(const PublishedTick& t, std::int64_t offset_us) {
+  const std::int64_t ts = static_cast<std::int64_t>(t.time_us) + offset_us;
+  const std::uint64_t tu = ts < 0 ? 0u : static_cast<std::uint64_t>(ts);
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s,%.5g,%.4g,%.5g,%.5g,%.5g,%.5g,%d,%d,%d,%d,%d,%d",
+                format_time_s(tu).c_str(), static_cast<double>(t.beta_mu.body_slip_angle_rad),
+                static_cast<double>(t.beta_mu.road_friction),
+                static_cast<double>(t.beta_mu.vehicle_speed_mps),
+                static_cast<double>(t.observer_state.yaw_rate_estimate_radps),
+                static_cast<double>(t.observer_state.front_slip_angle_rad),
+                static_cast<double>(t.observer_state.rear_slip_angle_rad),
+                t.beta_mu.beta_valid ? 1 : 0, t.beta_mu.mu_identified ? 1 : 0,
+                t.beta_mu.degraded ? 1 : 0, t.beta_mu.tire_saturation ? 1 : 0,
+                t.has_observer_state ? static_cast<int>(t.observer_state.fault_code) : 15,
+                t.crc_ok ? 1 : 0);
+  return buf;
+}
+
+}  // namespace betamu::replay

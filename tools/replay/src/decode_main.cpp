@@ -1,0 +1,65 @@
+// betamu-decode: betamu's published frames (BETA_MU + OBSERVER_STATE) of a
+// candump log as CSV, one row per tick, in the replay CSV's column names.
+//
+//   betamu-decode LOG [--align-to PLAYED.log] [--csv OUT.csv]
+//
+// --align-to shifts the times onto the clock of the log that was played into
+// the bus the recording was made on (canplayer re-times frames to "now").
+#include <fstream>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "betamu/replay/decode.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"betamu-decode: betamu's published frames of a candump log as CSV"};
+  std::string log_path, align_path, csv_path;
+  app.add_option("LOG", log_path, "candump log")->required();
+  app.add_option("--align-to", align_path, "the log that was played into the recorded bus");
+  app.add_option("--csv", csv_path, "output CSV (default stdout)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  std::vector<betamu::canlog::LogRecord> live, played;
+  std::string error;
+  if (!betamu::canlog::read_log(log_path, live, error)) {
+    std::cerr << "betamu-decode: " << error << "\n";
+    return 2;
+  }
+  std::int64_t offset = 0;
+  if (!align_path.empty()) {
+    if (!betamu::canlog::read_log(align_path, played, error)) {
+      std::cerr << "betamu-decode: " << error << "\n";
+      return 2;
+    }
+    if (!betamu::replay::align_offset(played, live, offset)) {
+      std::cerr << "betamu-decode: " << log_path << ": the first frame of " << align_path
+                << " is not in it\n";
+      return 2;
+    }
+  }
+  std::vector<betamu::replay::PublishedTick> ticks;
+  betamu::replay::DecodeStats st;
+  betamu::replay::decode_published(live, ticks, st);
+  std::ofstream file;
+  if (!csv_path.empty()) {
+    file.open(csv_path);
+    if (!file) {
+      std::cerr << "betamu-decode: " << csv_path << ": cannot open for writing\n";
+      return 2;
+    }
+  }
+  std::ostream& out = csv_path.empty() ? std::cout : file;
+  out << betamu::replay::decoded_csv_header() << '\n';
+  for (const auto& t : ticks) out << betamu::replay::decoded_csv_row(t, offset) << '\n';
+  std::cerr << "betamu-decode: " << ticks.size() << " ticks, " << st.bad_crc << " bad CRC, "
+            << st.bad_dlc << " bad DLC, " << st.repeated_counters << " repeated and "
+            << st.skipped_counters << " skipped counters\n";
+  return out ? 0 : 2;
+}

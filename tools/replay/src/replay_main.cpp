@@ -1,0 +1,101 @@
+// betamu-replay: offline, deterministic replay of a candump log through the
+// firmware's control task (../shared/spec/interfaces.md).
+//
+//   betamu-replay [--vehicle FILE.toml] [--period-ms N] [--output OUT.log]
+//                 [--csv OUT.csv] LOG
+//
+// Everything is read and checked before the first tick: a bad log, an
+// unreadable file or a bad configuration gives "FILE:LINE: reason" (or
+// "FILE: reason") on stderr, exit status 2 and no output at all.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "betamu/canlog/candump_log.hpp"
+#include "betamu/config/loader.hpp"
+#include "betamu/replay/replay.hpp"
+
+namespace {
+
+constexpr int kExitBad = betamu::config::kExitBadInput;
+
+int fail(const std::string& message) {
+  std::cerr << "betamu-replay: " << message << "\n";
+  return kExitBad;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"betamu-replay: replays a candump log through the betamu control task"};
+  std::string vehicle = betamu::config::default_vehicle_path();
+  int period_ms = 0;
+  std::string output;
+  std::string csv;
+  std::string log_path;
+  bool no_linear = false;
+  app.add_option("--vehicle", vehicle, "vehicle file (TOML)");
+  app.add_option("--period-ms", period_ms, "control period, ms (default: the vehicle file's, else 10)");
+  app.add_option("--output", output, "write the published frames here (candump -L) instead of stdout");
+  app.add_option("--csv", csv, "write one row per tick here");
+  app.add_flag("--no-linear", no_linear, "do not run the linear baseline (beta_linear = 0)");
+  app.add_option("LOG", log_path, "candump log (-l or -L format)")->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBad;
+  }
+
+  betamu::replay::ReplayOptions opt;
+  std::string error;
+  if (!betamu::config::load_vehicle_file(vehicle, opt.params, error)) return fail(error);
+  if (app.count("--period-ms") > 0) {
+    if (period_ms < 1 || period_ms > 100) {
+      return fail("--period-ms: " + std::to_string(period_ms) + " is outside 1..100");
+    }
+    opt.params.observer.period_ms = static_cast<std::uint32_t>(period_ms);
+  }
+  opt.linear_baseline = !no_linear;
+
+  std::vector<betamu::canlog::LogRecord> records;
+  if (!betamu::canlog::read_log(log_path, records, error)) return fail(error);
+
+  betamu::replay::ReplayResult result;
+  if (!betamu::replay::run_replay(records, opt, result, error)) return fail(log_path + ": " + error);
+
+  // Open every output before writing any of them.
+  std::ofstream out_file;
+  std::ofstream csv_file;
+  if (!output.empty()) {
+    out_file.open(output, std::ios::out | std::ios::trunc);
+    if (!out_file) return fail(output + ": cannot open for writing");
+  }
+  if (!csv.empty()) {
+    csv_file.open(csv, std::ios::out | std::ios::trunc);
+    if (!csv_file) return fail(csv + ": cannot open for writing");
+  }
+  std::ostream& out = output.empty() ? std::cout : out_file;
+  for (const auto& r : result.sent) out << betamu::canlog::format_line(r) << '\n';
+  out.flush();
+  if (!out) return fail((output.empty() ? std::string("stdout") : output) + ": write error");
+  if (csv_file.is_open()) {
+    csv_file << betamu::replay::csv_header() << '\n';
+    for (const auto& t : result.ticks) csv_file << betamu::replay::csv_row(t) << '\n';
+    csv_file.flush();
+    if (!csv_file) return fail(csv + ": write error");
+  }
+  if (result.skipped_fd > 0 || result.skipped_error > 0) {
+    std::cerr << "betamu-replay: skipped " << result.skipped_fd << " CAN FD frame(s) and "
+              << result.skipped_error << " error frame(s)\n";
+  }
+  return 0;
+}
