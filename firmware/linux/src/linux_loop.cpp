@@ -1,0 +1,104 @@
+#include "betamu/linuxfw/linux_loop.hpp"
+
+#include <cinttypes>
+
+#include "betamu/protocol/rx_check.hpp"
+
+namespace betamu::linuxfw {
+
+namespace {
+/// The task's clock is the HAL clock.
+class ClockAdapter final : public task::ExecClock {
+ public:
+  explicit ClockAdapter(const hal::Clock& c) : c_(c) {}
+  std::uint64_t now_us() const override { return c_.now_us(); }
+
+ private:
+  const hal::Clock& c_;
+};
+}  // namespace
+
+int LinuxLoop::run(hal::CanBus& bus, hal::PeriodicTick& tick, const hal::Clock& clock,
+                   const volatile std::sig_atomic_t* stop, std::uint64_t duration_us) {
+  stats_ = LoopStatistics{};
+  const std::uint64_t period = period_us(task_.params());
+  if (tick.start(period) != hal::TickStatus::Ok) {
+    return 1;
+  }
+  BusSource src(bus);
+  BusSink sink(bus);
+  ClockAdapter exec_clock(clock);
+  const std::uint64_t start_us = clock.now_us();
+  std::uint64_t last_woke_us = 0;
+  bool have_last = false;
+  while (stop == nullptr || *stop == 0) {
+    hal::TickInfo info;
+    const hal::TickStatus st = tick.wait(info);
+    if (st == hal::TickStatus::Interrupted) {
+      continue;  // a signal: the loop condition decides
+    }
+    if (st != hal::TickStatus::Ok) {
+      ++stats_.tick_errors;
+      if (stats_.tick_errors > 100u) return 1;
+      continue;
+    }
+    if (info.missed > 0u) {
+      stats_.missed_deadlines += info.missed;
+      task_.note_missed_deadlines(info.missed, info.deadline_us);
+    }
+    stats_.latency.add(info.woke_us >= info.deadline_us ? info.woke_us - info.deadline_us : 0u);
+    if (have_last) {
+      const std::uint64_t dt = info.woke_us - last_woke_us;
+      const std::uint64_t expect = period * (1u + info.missed);
+      const std::uint64_t dev = dt > expect ? dt - expect : expect - dt;
+      if (dev > stats_.period_dev_max_us) stats_.period_dev_max_us = dev;
+    }
+    last_woke_us = info.woke_us;
+    have_last = true;
+
+    src.limit_us = info.deadline_us;
+    task_.tick(info.deadline_us, src, sink, &exec_clock);
+    ++stats_.cycles;
+    if (duration_us > 0u && info.deadline_us >= start_us + duration_us) {
+      break;
+    }
+  }
+  return 0;
+}
+
+void LinuxLoop::print_statistics(std::FILE* out, const hal::CanBus& bus) const {
+  const task::TaskStatistics& ts = task_.stats();
+  std::fprintf(out, "betamu-linux statistics\n");
+  std::fprintf(out, "  cycles: %" PRIu64 "\n", stats_.cycles);
+  std::fprintf(out, "  overruns: %" PRIu64 " (missed deadlines %" PRIu64 ")\n", ts.overruns,
+               stats_.missed_deadlines);
+  std::fprintf(out,
+               "  period jitter (wake-up after deadline): median %" PRIu64 " us, p99 %" PRIu64
+               " us, max %" PRIu64 " us; largest period deviation %" PRIu64 " us\n",
+               stats_.latency.quantile_us(500), stats_.latency.quantile_us(990),
+               stats_.latency.max_us(), stats_.period_dev_max_us);
+  std::fprintf(out, "  execution time: max %" PRIu64 " us, last %" PRIu64 " us (period %" PRIu64
+               " us)\n",
+               ts.exec_time_max_us, ts.exec_time_last_us, period_us(task_.params()));
+  std::fprintf(out, "  frames per ID: accepted rejected ignored\n");
+  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+    const auto m = static_cast<protocol::RxMsg>(i);
+    const protocol::RxCheckEntry& e = task_.rx_checks().entry(m);
+    std::fprintf(out,
+                 "    0x%03" PRIX32 ": %" PRIu32 " %" PRIu32 " %" PRIu32
+                 " (crc %" PRIu32 ", counter %" PRIu32 ", dlc %" PRIu32 ", lost %" PRIu32 ")\n",
+                 protocol::rx_id_of(m), ts.accepted[i], ts.rejected[i], ts.ignored[i],
+                 e.crc_failures, e.counter_failures, e.dlc_failures, e.lost_frames);
+  }
+  std::fprintf(out, "  unknown ids: %" PRIu32 "; frames sent %" PRIu32 ", transmit failures %" PRIu32
+               "\n",
+               ts.unknown_frames, ts.tx_frames, ts.tx_failures);
+  const hal::CanStats bs = bus.stats();
+  std::fprintf(out,
+               "  bus: state %s, rx %" PRIu32 ", rx overruns %" PRIu32 ", rx errors %" PRIu32
+               ", error frames %" PRIu32 ", bus-off events %" PRIu32 ", recoveries %" PRIu32 "\n",
+               hal::to_string(bus.state()), bs.rx_frames, bs.rx_overruns, bs.rx_errors,
+               bs.error_frames, bs.bus_off_events, bs.recoveries);
+}
+
+}  // namespace betamu::linuxfw
