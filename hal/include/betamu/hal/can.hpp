@@ -98,11 +98,13 @@ struct CanStats {
   std::uint32_t recoveries = 0;         ///< times the backend came back after Down (reopen)
 };
 
-/// One acceptance filter. A data frame matches when its `extended` flag equals
-/// the filter's and (frame.id & mask) == (id & mask); `invert` makes the
-/// filter match exactly the frames it would otherwise not match (SocketCAN's
-/// CAN_INV_FILTER). Remote frames (RTR) never match. A frame is delivered when
-/// any filter matches. Error reports are not frames and are never filtered.
+/// One acceptance filter. A frame matches when it is a data frame (not
+/// remote), its `extended` flag equals the filter's and
+/// (frame.id & mask) == (id & mask). `invert` makes the filter match exactly
+/// the frames the plain filter does not match, of any format, remote frames
+/// included (SocketCAN's CAN_INV_FILTER with the EFF and RTR flags in the
+/// mask). A frame is delivered when any filter matches. Error reports are not
+/// frames and are never filtered.
 struct CanFilter {
   std::uint32_t id = 0;
   std::uint32_t mask = 0x7FFu;   ///< 0x7FF: exact 11-bit match; 0: every id
@@ -110,8 +112,7 @@ struct CanFilter {
   bool invert = false;
 
   constexpr bool matches(const CanFrame& f) const {
-    if (f.remote || f.extended != extended) return false;
-    const bool hit = (f.id & mask) == (id & mask);
+    const bool hit = !f.remote && f.extended == extended && (f.id & mask) == (id & mask);
     return invert ? !hit : hit;
   }
 };

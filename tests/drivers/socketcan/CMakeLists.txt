@@ -1,0 +1,20 @@
+# ONE driver test binary, run on the vcan shim here (its own network
+# namespace, so parallel tests do not share a bus) and on a real kernel's vcan
+# by tools/qemu-vcan (test_qemu_vcan, LABELS slow).
+add_executable(test_socketcan test_socketcan.cpp ${PROJECT_SOURCE_DIR}/tests/support/cpputest_main.cpp)
+target_link_libraries(test_socketcan PRIVATE PkgConfig::CPPUTEST betamu_host_flags betamu_socketcan
+                      betamu_hal_linux)
+# The matrix identifiers (header-only constants; the driver itself takes an id list).
+target_include_directories(test_socketcan PRIVATE ${PROJECT_SOURCE_DIR}/firmware/protocol/include)
+set_target_properties(test_socketcan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+add_dependencies(test_socketcan vcanshim)
+
+add_test(NAME test_socketcan_shim
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-on-shim $<TARGET_FILE:test_socketcan> -c)
+set(_env "VCANSHIM_LIB=$<TARGET_FILE:vcanshim>")
+if(BETAMU_SANITIZE)
+  # The shim is preloaded before the sanitizer runtime the test links.
+  list(APPEND _env "ASAN_OPTIONS=detect_leaks=0:alloc_dealloc_mismatch=0:verify_asan_link_order=0")
+endif()
+set_tests_properties(test_socketcan_shim PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     ENVIRONMENT "${_env}" TIMEOUT 300)
