@@ -729,6 +729,7 @@ static int netlink_targets_vcan(const void *buf, size_t len) {
 /* ---- send -------------------------------------------------------------- */
 
 static ssize_t shim_send(struct vsock *v, int fd, const void *buf, size_t n, int ifn) {
+  unsigned char fdbuf[CANFD_MTU] __attribute__((aligned(8)));
   if (ifn < 0) {
     errno = ENXIO; /* as SocketCAN: no interface bound and none given */
     return -1;
@@ -744,6 +745,11 @@ static ssize_t shim_send(struct vsock *v, int fd, const void *buf, size_t n, int
     if (cf->len > CANFD_MAX_DLEN) {
       errno = EINVAL;
       return -1;
+    }
+    if (!(cf->flags & CANFD_FDF)) { /* as Linux >= 6.0: every FD frame carries CANFD_FDF */
+      memcpy(fdbuf, buf, CANFD_MTU);
+      ((struct canfd_frame *)fdbuf)->flags |= CANFD_FDF;
+      buf = fdbuf;
     }
   } else {
     errno = EINVAL;

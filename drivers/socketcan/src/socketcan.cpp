@@ -358,7 +358,7 @@ CanStatus SocketCan::send(const CanFrame& frame) {
     canfd_frame kf{};
     kf.can_id = frame.id | (frame.extended ? CAN_EFF_FLAG : 0u);
     kf.len = frame.len;
-    kf.flags = static_cast<std::uint8_t>(frame.flags & (CANFD_BRS | CANFD_ESI));
+    kf.flags = static_cast<std::uint8_t>((frame.flags & (CANFD_BRS | CANFD_ESI)) | CANFD_FDF);
     memcpy(kf.data, frame.data, frame.len);
     memcpy(tx_buf_, &kf, sizeof kf);
     len = CANFD_MTU;

@@ -18,3 +18,11 @@ if(BETAMU_SANITIZE)
 endif()
 set_tests_properties(test_socketcan_shim PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      ENVIRONMENT "${_env}" TIMEOUT 300)
+
+# The same binary on a real kernel's vcan (Debian kernel under QEMU, TCG,
+# about 30 s). Once per full check: only in the Debug, non-sanitizer build
+# (the host preset).
+if(NOT BETAMU_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_test(NAME test_qemu_vcan COMMAND ${PROJECT_SOURCE_DIR}/tools/qemu-vcan $<TARGET_FILE:test_socketcan> -c)
+  set_tests_properties(test_qemu_vcan PROPERTIES LABELS slow TIMEOUT 900 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

@@ -157,7 +157,8 @@ std::string candump_text(const char* ifname, const CanFrame& f) {
   std::string s = std::string(ifname) + " " + id;
   if (f.fd) {
     char flags[4];
-    std::snprintf(flags, sizeof flags, "%X", static_cast<unsigned>(f.flags));
+    // The driver (like Linux >= 6.0 itself) marks FD frames with CANFD_FDF.
+    std::snprintf(flags, sizeof flags, "%X", static_cast<unsigned>(f.flags | CANFD_FDF));
     return s + "##" + flags + hex(f.data, f.len);
   }
   if (f.remote) return s + "#R";
@@ -623,12 +624,14 @@ TEST(SocketCan, InterfaceDownAndBackRecoversWithoutRestart) {
   CHECK(ecu.receive(f) == CanStatus::NoFrame);  // reopened
   CHECK(ecu.state() == CanBusState::ErrorActive);
   UNSIGNED_LONGS_EQUAL(1, ecu.stats().recoveries);
-  // The peer saw the same outage; let it recover too, then traffic flows both ways.
-  pump_until(peer, nullptr, [&] { return peer.state() == CanBusState::ErrorActive; });
+  // The peer saw the same outage (a kernel socket reports ENETDOWN once, at
+  // its next call): its receive() notices and recovers; then traffic flows.
+  for (int i = 0; i < 5 && peer.receive(f) != CanStatus::NoFrame; ++i) {
+  }
+  CHECK(peer.state() == CanBusState::ErrorActive);
   CHECK(peer.send(frame(proto::kIdImu, 8)) == CanStatus::Ok);
   UNSIGNED_LONGS_EQUAL(1, collect(ecu, 1).size());
   CHECK(ecu.send(frame(proto::kIdBetaMu, 8)) == CanStatus::Ok);
-  LONGS_EQUAL(0, sh("true"));
   UNSIGNED_LONGS_EQUAL(1, collect(peer, 1).size());
 }
 
