@@ -2,10 +2,10 @@
 # namespace, so parallel tests do not share a bus) and on a real kernel's vcan
 # by tools/qemu-vcan (test_qemu_vcan, LABELS slow).
 add_executable(test_socketcan test_socketcan.cpp ${PROJECT_SOURCE_DIR}/tests/support/cpputest_main.cpp)
+# The matrix identifiers and receive checks come from the protocol library;
+# the driver itself takes an id list.
 target_link_libraries(test_socketcan PRIVATE PkgConfig::CPPUTEST betamu_host_flags betamu_socketcan
-                      betamu_hal_linux)
-# The matrix identifiers (header-only constants; the driver itself takes an id list).
-target_include_directories(test_socketcan PRIVATE ${PROJECT_SOURCE_DIR}/firmware/protocol/include)
+                      betamu_hal_linux betamu_protocol)
 set_target_properties(test_socketcan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 add_dependencies(test_socketcan vcanshim)
 

@@ -31,6 +31,7 @@
 #include "betamu/drivers/socketcan.hpp"
 #include "betamu/hal/linux/linux_clock.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/rx_check.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -494,23 +495,32 @@ TEST(SocketCan, FrameWithWrongDlcReachesTheCallerWhichRejectsAndCountsIt) {
   CanFilter filters[7];
   CHECK(betamu::hal::make_standard_id_filters(kMatrixInputIds, 7, filters));
   CHECK(ecu.set_filters(filters, 7) == CanStatus::Ok);
-  CHECK(sensors.send(frame(proto::kIdImu, 8)) == CanStatus::Ok);
-  CHECK(sensors.send(frame(proto::kIdImu, 2)) == CanStatus::Ok);   // DLC 2: not the matrix's
-  CHECK(sensors.send(frame(proto::kIdSteering, 8)) == CanStatus::Ok);
+  proto::ImuSignals imu;
+  imu.yaw_rate_radps = 0.1f;
+  imu.yaw_rate_valid = true;
+  CanFrame good_imu, short_imu, good_steer;
+  proto::pack_imu(imu, 1, good_imu);
+  proto::pack_imu(imu, 2, short_imu);
+  short_imu.len = 2;  // DLC 2: not the matrix's
+  proto::pack_steering(proto::SteeringSignals{}, 1, good_steer);
+  CHECK(sensors.send(good_imu) == CanStatus::Ok);
+  CHECK(sensors.send(short_imu) == CanStatus::Ok);
+  CHECK(sensors.send(good_steer) == CanStatus::Ok);
   LONGS_EQUAL(0, sh("cansend vcan0 101#00112233445566"));  // DLC 7, from can-utils
   const std::vector<TimedCanFrame> got = collect(ecu, 4);
   UNSIGNED_LONGS_EQUAL(4, got.size());
-  // The caller's receive check (the control task's, can-matrix.md): DLC must be 8.
-  std::uint32_t accepted = 0, rejected_dlc = 0;
+  // The caller's receive checks (the control task's, can-matrix.md).
+  proto::RxCheckTable checks;
+  std::uint32_t accepted = 0, bad_dlc = 0;
   for (const TimedCanFrame& f : got) {
-    if (f.frame.len == proto::kDlc) {
-      ++accepted;
-    } else {
-      ++rejected_dlc;
-    }
+    const proto::RxVerdict v = checks.check(f.frame, f.time_us);
+    accepted += v == proto::RxVerdict::Accepted ? 1u : 0u;
+    bad_dlc += v == proto::RxVerdict::BadDlc ? 1u : 0u;
   }
   UNSIGNED_LONGS_EQUAL(2, accepted);
-  UNSIGNED_LONGS_EQUAL(2, rejected_dlc);
+  UNSIGNED_LONGS_EQUAL(2, bad_dlc);
+  UNSIGNED_LONGS_EQUAL(1, checks.entry(proto::RxMsg::Imu).dlc_failures);
+  UNSIGNED_LONGS_EQUAL(1, checks.entry(proto::RxMsg::Steering).dlc_failures);
   if (got.size() == 4) {
     UNSIGNED_LONGS_EQUAL(2, got[1].frame.len);  // delivered as sent, not padded
     UNSIGNED_LONGS_EQUAL(7, got[3].frame.len);
