@@ -22,11 +22,6 @@
 #ifndef BETAMU_ECU_STEPS
 #define BETAMU_ECU_STEPS 2000
 #endif
-// The receive checks' implementation (firmware/protocol/src/rx_check.cpp) is
-// still an empty file on main; switch on when it lands.
-#ifndef BETAMU_ECU_HAVE_RX_CHECK
-#define BETAMU_ECU_HAVE_RX_CHECK 0
-#endif
 #ifndef BETAMU_ECU_DEFAULT_VEHICLE
 #define BETAMU_ECU_DEFAULT_VEHICLE 0
 #endif
@@ -144,7 +139,6 @@ void test_codec_round_trip(Context& ctx) {
   ECU_CHECK(ctx, proto::encode_uint16(-5.0f, 0.001f) == 0u);
 }
 
-#if BETAMU_ECU_HAVE_RX_CHECK
 void test_rx_checks(Context& ctx) {
   proto::RxCheckTable table;
   proto::ImuSignals s;
@@ -165,21 +159,6 @@ void test_rx_checks(Context& ctx) {
                      e.counter_failures == 1u && e.dlc_failures == 1u);
   ECU_CHECK(ctx, !table.stale(proto::RxMsg::Imu, 61000u) && table.stale(proto::RxMsg::Imu, 61001u));
   ECU_CHECK(ctx, table.missing(proto::RxMsg::Steering, 0u));
-}
-#endif
-
-// Bit of an input frame in CanChain's drop mask (the RxMsg order).
-std::uint32_t drop_bit(std::uint32_t id) {
-  switch (id) {
-    case proto::kIdImu: return 0u;
-    case proto::kIdSteering: return 1u;
-    case proto::kIdWheelSpeedFront: return 2u;
-    case proto::kIdWheelSpeedRear: return 3u;
-    case proto::kIdMotorCurrentFront: return 4u;
-    case proto::kIdMotorCurrentRear: return 5u;
-    case proto::kIdGroundSpeed: return 6u;
-    default: return 31u;
-  }
 }
 
 // The synthetic drive's sensor values through the CAN matrix and the receive
@@ -291,16 +270,11 @@ class CanChain {
  private:
   bool accept(const proto::CanFrame& f, std::uint64_t t) {
     // Frames the caller chose to lose on the bus never reach the checks.
-    const std::uint32_t bit = 1u << drop_bit(f.id);
+    const std::uint32_t bit = 1u << (static_cast<std::uint32_t>(proto::rx_msg_of(f.id)) & 31u);
     if ((drop_mask_ & bit) != 0u) {
       return false;
     }
-#if BETAMU_ECU_HAVE_RX_CHECK
     const bool ok = rx_.check(f, t) == proto::RxVerdict::Accepted;
-#else
-    (void)t;
-    const bool ok = f.len == proto::kDlc && f.data[7] == proto::frame_crc(f.id, f.data);
-#endif
     if (!ok) {
       ++rejected_;
     }
@@ -493,9 +467,7 @@ const betamu::ecu::TestCase kTests[] = {
     {"build_params_default_vehicle", test_build_params_default_vehicle},
     {"crc_check_value", test_crc_check_value},
     {"codec_round_trip", test_codec_round_trip},
-#if BETAMU_ECU_HAVE_RX_CHECK
     {"rx_checks", test_rx_checks},
-#endif
     {"estimator_drive", test_estimator_drive},
     {"estimator_hostile_inputs", test_estimator_hostile_inputs},
 };
