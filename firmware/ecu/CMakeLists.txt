@@ -54,7 +54,7 @@ target_compile_definitions(betamu-ecu PRIVATE
   BETAMU_ECU_STEPS=${BETAMU_ECU_STEPS}
   BETAMU_ECU_DEFAULT_VEHICLE=${_is_default_vehicle})
 target_link_libraries(betamu-ecu PRIVATE betamu_firmware_flags betamu_core betamu_params
-  betamu_protocol)
+  betamu_protocol betamu_task)
 # Short __FILE__ strings in the image (check messages), independent of the checkout path.
 target_compile_options(betamu-ecu PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 target_link_options(betamu-ecu PRIVATE -T${_ld} -Wl,-Map=$<TARGET_FILE:betamu-ecu>.map

@@ -13,6 +13,7 @@
 #include "betamu/params.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/protocol/rx_check.hpp"
+#include "betamu/task/control_task.hpp"
 #include "cycle_counter.hpp"
 #include "ecu_test.hpp"
 #include "semihosting.hpp"
@@ -161,8 +162,62 @@ void test_rx_checks(Context& ctx) {
   ECU_CHECK(ctx, table.missing(proto::RxMsg::Steering, 0u));
 }
 
+// The sensor frames of one period, as the vehicle sends them: each signal of
+// `s` packed with its Valid flag, frames of inputs the vehicle lacks left
+// out. Returns the number of frames written to out (at most kMaxInputFrames).
+constexpr std::uint32_t kMaxInputFrames = 7u;
+std::uint32_t pack_input_frames(const betamu::core::EstimatorInputs& s, const betamu::Params& p,
+                                std::uint8_t counter, proto::CanFrame* out) {
+  std::uint32_t n = 0;
+  proto::ImuSignals imu;
+  imu.yaw_rate_radps = s.yaw_rate_radps;
+  imu.lat_accel_mps2 = s.lat_accel_mps2;
+  imu.long_accel_mps2 = s.long_accel_mps2;
+  imu.yaw_rate_valid = s.yaw_rate_valid;
+  imu.lat_accel_valid = s.lat_accel_valid;
+  imu.long_accel_valid = s.long_accel_valid;
+  proto::pack_imu(imu, counter, out[n++]);
+
+  proto::SteeringSignals st;
+  st.angle_rad = s.road_wheel_angle_rad * p.vehicle.steering_ratio;
+  st.angle_valid = s.steering_valid;
+  proto::pack_steering(st, counter, out[n++]);
+
+  if (p.inputs.wheel_speeds) {
+    for (int axle = 0; axle < 2; ++axle) {
+      proto::WheelSpeedSignals ws;
+      ws.left_radps = s.wheel_speed_radps[2 * axle];
+      ws.right_radps = s.wheel_speed_radps[2 * axle + 1];
+      ws.left_valid = s.wheel_speed_valid[2 * axle];
+      ws.right_valid = s.wheel_speed_valid[2 * axle + 1];
+      proto::pack_wheel_speed(axle == 0 ? proto::kIdWheelSpeedFront : proto::kIdWheelSpeedRear,
+                              ws, counter, out[n++]);
+    }
+  }
+  if (p.inputs.motor_currents) {
+    for (int axle = 0; axle < 2; ++axle) {
+      proto::MotorCurrentSignals mc;
+      mc.left_a = s.motor_current_a[2 * axle];
+      mc.right_a = s.motor_current_a[2 * axle + 1];
+      mc.left_valid = s.motor_current_valid[2 * axle];
+      mc.right_valid = s.motor_current_valid[2 * axle + 1];
+      proto::pack_motor_current(
+          axle == 0 ? proto::kIdMotorCurrentFront : proto::kIdMotorCurrentRear, mc, counter,
+          out[n++]);
+    }
+  }
+  if (p.inputs.ground_speed) {
+    proto::GroundSpeedSignals gs;
+    gs.long_speed_mps = s.ground_speed_mps;
+    gs.valid = s.ground_speed_valid;
+    proto::pack_ground_speed(gs, counter, out[n++]);
+  }
+  return n;
+}
+
 // The synthetic drive's sensor values through the CAN matrix and the receive
-// checks, as the control task would see them.
+// checks into the estimator's inputs (a minimal stand-in for the control
+// task, so that the estimator's own cost can be measured apart).
 class CanChain {
  public:
   void to_estimator(const betamu::core::EstimatorInputs& truth_in, const betamu::Params& p,
@@ -170,79 +225,71 @@ class CanChain {
     const std::uint64_t t = truth_in.time_us;
     in = betamu::core::EstimatorInputs{};
     in.time_us = t;
-    proto::CanFrame f;
-
-    proto::ImuSignals imu;
-    imu.yaw_rate_radps = truth_in.yaw_rate_radps;
-    imu.lat_accel_mps2 = truth_in.lat_accel_mps2;
-    imu.long_accel_mps2 = truth_in.long_accel_mps2;
-    imu.yaw_rate_valid = truth_in.yaw_rate_valid;
-    imu.lat_accel_valid = truth_in.lat_accel_valid;
-    imu.long_accel_valid = truth_in.long_accel_valid;
-    proto::pack_imu(imu, counter_, f);
-    if (accept(f, t) && proto::unpack_imu(f, imu)) {
-      in.yaw_rate_radps = imu.yaw_rate_radps;
-      in.yaw_rate_valid = imu.yaw_rate_valid;
-      in.lat_accel_mps2 = imu.lat_accel_mps2;
-      in.lat_accel_valid = imu.lat_accel_valid;
-      in.long_accel_mps2 = imu.long_accel_mps2;
-      in.long_accel_valid = imu.long_accel_valid;
-    }
-
-    proto::SteeringSignals st;
-    st.angle_rad = truth_in.road_wheel_angle_rad * p.vehicle.steering_ratio;
-    st.angle_valid = truth_in.steering_valid;
-    proto::pack_steering(st, counter_, f);
-    if (accept(f, t) && proto::unpack_steering(f, st)) {
-      in.road_wheel_angle_rad = st.angle_rad / p.vehicle.steering_ratio;
-      in.steering_valid = st.angle_valid;
-    }
-
-    if (p.inputs.wheel_speeds) {
-      for (int axle = 0; axle < 2; ++axle) {
-        proto::WheelSpeedSignals ws;
-        ws.left_radps = truth_in.wheel_speed_radps[2 * axle];
-        ws.right_radps = truth_in.wheel_speed_radps[2 * axle + 1];
-        ws.left_valid = truth_in.wheel_speed_valid[2 * axle];
-        ws.right_valid = truth_in.wheel_speed_valid[2 * axle + 1];
-        proto::pack_wheel_speed(axle == 0 ? proto::kIdWheelSpeedFront : proto::kIdWheelSpeedRear,
-                                ws, counter_, f);
-        if (accept(f, t) && proto::unpack_wheel_speed(f, ws)) {
-          in.wheel_speed_radps[2 * axle] = ws.left_radps;
-          in.wheel_speed_radps[2 * axle + 1] = ws.right_radps;
-          in.wheel_speed_valid[2 * axle] = ws.left_valid;
-          in.wheel_speed_valid[2 * axle + 1] = ws.right_valid;
-        }
-      }
-    }
-    if (p.inputs.motor_currents) {
-      for (int axle = 0; axle < 2; ++axle) {
-        proto::MotorCurrentSignals mc;
-        mc.left_a = truth_in.motor_current_a[2 * axle];
-        mc.right_a = truth_in.motor_current_a[2 * axle + 1];
-        mc.left_valid = truth_in.motor_current_valid[2 * axle];
-        mc.right_valid = truth_in.motor_current_valid[2 * axle + 1];
-        proto::pack_motor_current(
-            axle == 0 ? proto::kIdMotorCurrentFront : proto::kIdMotorCurrentRear, mc, counter_, f);
-        if (accept(f, t) && proto::unpack_motor_current(f, mc)) {
-          in.motor_current_a[2 * axle] = mc.left_a;
-          in.motor_current_a[2 * axle + 1] = mc.right_a;
-          in.motor_current_valid[2 * axle] = mc.left_valid;
-          in.motor_current_valid[2 * axle + 1] = mc.right_valid;
-        }
-      }
-    }
-    if (p.inputs.ground_speed) {
-      proto::GroundSpeedSignals gs;
-      gs.long_speed_mps = truth_in.ground_speed_mps;
-      gs.valid = truth_in.ground_speed_valid;
-      proto::pack_ground_speed(gs, counter_, f);
-      if (accept(f, t) && proto::unpack_ground_speed(f, gs)) {
-        in.ground_speed_mps = gs.long_speed_mps;
-        in.ground_speed_valid = gs.valid;
-      }
-    }
+    proto::CanFrame frames[kMaxInputFrames];
+    const std::uint32_t n = pack_input_frames(truth_in, p, counter_, frames);
     counter_ = proto::next_counter(counter_);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const proto::CanFrame& f = frames[i];
+      if (!accept(f, t)) {
+        continue;
+      }
+      switch (f.id) {
+        case proto::kIdImu: {
+          proto::ImuSignals imu;
+          if (proto::unpack_imu(f, imu)) {
+            in.yaw_rate_radps = imu.yaw_rate_radps;
+            in.yaw_rate_valid = imu.yaw_rate_valid;
+            in.lat_accel_mps2 = imu.lat_accel_mps2;
+            in.lat_accel_valid = imu.lat_accel_valid;
+            in.long_accel_mps2 = imu.long_accel_mps2;
+            in.long_accel_valid = imu.long_accel_valid;
+          }
+          break;
+        }
+        case proto::kIdSteering: {
+          proto::SteeringSignals st;
+          if (proto::unpack_steering(f, st)) {
+            in.road_wheel_angle_rad = st.angle_rad / p.vehicle.steering_ratio;
+            in.steering_valid = st.angle_valid;
+          }
+          break;
+        }
+        case proto::kIdWheelSpeedFront:
+        case proto::kIdWheelSpeedRear: {
+          proto::WheelSpeedSignals ws;
+          const int w = f.id == proto::kIdWheelSpeedFront ? 0 : 2;
+          if (proto::unpack_wheel_speed(f, ws)) {
+            in.wheel_speed_radps[w] = ws.left_radps;
+            in.wheel_speed_radps[w + 1] = ws.right_radps;
+            in.wheel_speed_valid[w] = ws.left_valid;
+            in.wheel_speed_valid[w + 1] = ws.right_valid;
+          }
+          break;
+        }
+        case proto::kIdMotorCurrentFront:
+        case proto::kIdMotorCurrentRear: {
+          proto::MotorCurrentSignals mc;
+          const int w = f.id == proto::kIdMotorCurrentFront ? 0 : 2;
+          if (proto::unpack_motor_current(f, mc)) {
+            in.motor_current_a[w] = mc.left_a;
+            in.motor_current_a[w + 1] = mc.right_a;
+            in.motor_current_valid[w] = mc.left_valid;
+            in.motor_current_valid[w + 1] = mc.right_valid;
+          }
+          break;
+        }
+        case proto::kIdGroundSpeed: {
+          proto::GroundSpeedSignals gs;
+          if (proto::unpack_ground_speed(f, gs)) {
+            in.ground_speed_mps = gs.long_speed_mps;
+            in.ground_speed_valid = gs.valid;
+          }
+          break;
+        }
+        default:
+          break;
+      }
+    }
   }
 
   void publish(const betamu::core::EstimatorOutputs& out) {
@@ -462,6 +509,150 @@ void test_estimator_hostile_inputs(Context& ctx) {
   ECU_CHECK(ctx, chain.rejected() == 0u);
 }
 
+// --- the control task, as the ECU runs it -------------------------------------
+
+/// This tick's received frames.
+class ArrayFrameSource final : public betamu::task::FrameSource {
+ public:
+  void load(const proto::CanFrame* frames, std::uint32_t n, std::uint64_t rx_time_us) {
+    n_ = n < kMaxInputFrames ? n : kMaxInputFrames;
+    for (std::uint32_t i = 0; i < n_; ++i) {
+      frames_[i].frame = frames[i];
+      frames_[i].time_us = rx_time_us + i * 50u;  // 50 us apart on the bus
+    }
+    next_ = 0;
+  }
+  bool next(betamu::hal::TimedCanFrame& out) override {
+    if (next_ >= n_) {
+      return false;
+    }
+    out = frames_[next_++];
+    return true;
+  }
+
+ private:
+  betamu::hal::TimedCanFrame frames_[kMaxInputFrames];
+  std::uint32_t n_ = 0;
+  std::uint32_t next_ = 0;
+};
+
+/// Checks every published frame: CRC, alive counter, finite contents.
+class CheckingFrameSink final : public betamu::task::FrameSink {
+ public:
+  bool send(const proto::CanFrame& f) override {
+    ++sent_;
+    if (f.len != proto::kDlc || f.data[7] != proto::frame_crc(f.id, f.data)) {
+      ++bad_;
+    }
+    if (f.id == proto::kIdBetaMu) {
+      const std::uint8_t c = proto::frame_counter(f);
+      if (have_beta_mu_ && c != proto::next_counter(last_counter_)) {
+        ++bad_counter_;
+      }
+      have_beta_mu_ = true;
+      last_counter_ = c;
+      ++beta_mu_;
+      if (!proto::unpack_beta_mu(f, last_)) {
+        ++bad_;
+      }
+    } else if (f.id == proto::kIdObserverState) {
+      ++observer_state_;
+    } else {
+      ++other_;
+    }
+    return true;
+  }
+  std::uint32_t sent_ = 0;
+  std::uint32_t bad_ = 0;
+  std::uint32_t bad_counter_ = 0;
+  std::uint32_t beta_mu_ = 0;
+  std::uint32_t observer_state_ = 0;
+  std::uint32_t other_ = 0;
+  bool have_beta_mu_ = false;
+  std::uint8_t last_counter_ = 0;
+  proto::BetaMuSignals last_;
+};
+
+/// Microseconds from SysTick (25 MHz: 25 ticks per us), extended past the
+/// 24-bit wrap; read at least twice per tick, far more often than it wraps.
+class SysTickClock final : public betamu::task::ExecClock {
+ public:
+  std::uint64_t now_us() const override {
+    const std::uint32_t t = CycleCounter::now();
+    total_ticks_ += CycleCounter::elapsed(last_, t);
+    last_ = t;
+    return total_ticks_ / 25u;
+  }
+
+ private:
+  mutable std::uint32_t last_ = CycleCounter::now();
+  mutable std::uint64_t total_ticks_ = 0;
+};
+
+struct TaskCost {
+  std::uint64_t ticks = 0;
+  std::uint32_t max_ticks = 0;
+  std::uint32_t n = 0;
+};
+TaskCost g_task_cost;
+betamu::task::ControlTask g_task;
+
+void test_control_task_drive(Context& ctx) {
+  const betamu::Params& p = kBuildParams;
+  betamu::ecu::SyntheticDrive drive(p, 8.0f, 0.06f, 4.0f);
+  g_task.init(p, nullptr);
+  ArrayFrameSource rx;
+  CheckingFrameSink tx;
+  SysTickClock clock;
+  betamu::core::EstimatorInputs raw;
+  proto::CanFrame frames[kMaxInputFrames];
+  std::uint8_t counter = 0;
+  std::uint32_t frames_sent = 0;
+  std::uint32_t beta_valid_late = 0;
+  std::uint32_t late_ticks = 0;
+  float max_beta_error = 0.0f;
+  for (std::uint32_t k = 0; k < kSteps; ++k) {
+    drive.next(raw);
+    const std::uint32_t n = pack_input_frames(raw, p, counter, frames);
+    counter = proto::next_counter(counter);
+    frames_sent += n;
+    rx.load(frames, n, raw.time_us - 2000u);  // received 2 ms before the tick
+    const std::uint32_t t0 = CycleCounter::now();
+    g_task.tick(raw.time_us, rx, tx, &clock);
+    const std::uint32_t t1 = CycleCounter::now();
+    const std::uint32_t ticks = CycleCounter::elapsed(t0, t1);
+    g_task_cost.ticks += ticks;
+    g_task_cost.max_ticks = ticks > g_task_cost.max_ticks ? ticks : g_task_cost.max_ticks;
+    ++g_task_cost.n;
+    if (raw.time_us > 3000000u) {
+      ++late_ticks;
+      if (tx.last_.beta_valid) {
+        ++beta_valid_late;
+        const float e = std::fabs(tx.last_.body_slip_angle_rad - drive.truth().beta_rad);
+        max_beta_error = e > max_beta_error ? e : max_beta_error;
+      }
+    }
+  }
+  const betamu::task::TaskStatistics& st = g_task.stats();
+  ECU_CHECK(ctx, st.cycles == kSteps);
+  ECU_CHECK(ctx, st.overruns == 0u);
+  std::uint32_t accepted = 0;
+  std::uint32_t rejected = 0;
+  for (std::uint32_t i = 0; i < proto::kRxMsgCount; ++i) {
+    accepted += st.accepted[i];
+    rejected += st.rejected[i];
+  }
+  ECU_CHECK(ctx, accepted == frames_sent);
+  ECU_CHECK(ctx, rejected == 0u && st.unknown_frames == 0u);
+  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.observer_state_ == kSteps && tx.other_ == 0u);
+  ECU_CHECK(ctx, tx.bad_ == 0u && tx.bad_counter_ == 0u);
+  ECU_CHECK(ctx, st.tx_failures == 0u);
+  Line().str("RESULT control task: ").u64(st.cycles).str(" ticks, ").u64(accepted)
+      .str(" frames accepted, ").u64(tx.sent_).str(" sent; BetaValid in ").u64(beta_valid_late)
+      .str(" of ").u64(late_ticks).str(" ticks after 3 s, max |beta - beta_true| ")
+      .fixed(max_beta_error, 5).str(" rad (as published, 0.0001 rad resolution)").flush();
+}
+
 const betamu::ecu::TestCase kTests[] = {
     {"build_params_in_schema", test_build_params_in_schema},
     {"build_params_default_vehicle", test_build_params_default_vehicle},
@@ -470,6 +661,7 @@ const betamu::ecu::TestCase kTests[] = {
     {"rx_checks", test_rx_checks},
     {"estimator_drive", test_estimator_drive},
     {"estimator_hostile_inputs", test_estimator_hostile_inputs},
+    {"control_task_drive", test_control_task_drive},
 };
 
 void print_cost(std::uint32_t milli_insns_per_tick) {
@@ -485,6 +677,10 @@ void print_cost(std::uint32_t milli_insns_per_tick) {
       .str(" SysTick ticks)").flush();
   Line().str("COST full step (CAN rx checks + unpack + estimator + pack): mean ")
       .u64(insns(g_cost.chain_ticks) / n).str(" insns, max ").u64(insns(g_cost.chain_max_ticks))
+      .str(" insns").flush();
+  const std::uint64_t nt = g_task_cost.n == 0u ? 1u : g_task_cost.n;
+  Line().str("COST control task tick (betamu::task::ControlTask::tick, what the ECU runs): mean ")
+      .u64(insns(g_task_cost.ticks) / nt).str(" insns, max ").u64(insns(g_task_cost.max_ticks))
       .str(" insns").flush();
   Line().str("COST estimator step, hostile inputs: max ").u64(insns(g_hostile_max_ticks))
       .str(" insns").flush();
