@@ -9,9 +9,6 @@ add_library(betamu_linux_loop STATIC src/linux_loop.cpp)
 target_include_directories(betamu_linux_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(betamu_linux_loop PUBLIC betamu_task betamu_hal PRIVATE betamu_firmware_flags)
 
-# TEMPORARY guard until drivers/socketcan lands on main.
-if(EXISTS ${PROJECT_SOURCE_DIR}/drivers/socketcan/CMakeLists.txt)
-  add_executable(betamu-linux src/main.cpp)
-  target_link_libraries(betamu-linux PRIVATE betamu_linux_loop betamu_socketcan betamu_hal_linux
-                        betamu_config CLI11::CLI11 betamu_host_flags)
-endif()
+add_executable(betamu-linux src/main.cpp)
+target_link_libraries(betamu-linux PRIVATE betamu_linux_loop betamu_socketcan betamu_hal_linux
+                      betamu_config CLI11::CLI11 betamu_host_flags)

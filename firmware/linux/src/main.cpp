@@ -23,7 +23,7 @@
 #include "betamu/hal/linux/linux_tick.hpp"
 #include "betamu/linuxfw/linux_loop.hpp"
 #include "betamu/protocol/can_matrix.hpp"
-#include "BETAMU_SOCKETCAN_HEADER"
+#include "betamu/drivers/socketcan.hpp"
 
 namespace {
 
@@ -104,7 +104,33 @@ int main(int argc, char** argv) {
   install_signals();
   if (rt) request_realtime();
 
-  BETAMU_SOCKETCAN_SETUP
+  betamu::drivers::SocketCanConfig can_config;
+  if (!betamu::drivers::set_ifname(can_config, iface.c_str())) {
+    std::fprintf(stderr, "betamu-linux: --can: '%s' is not an interface name (1..15 characters)\n",
+                 iface.c_str());
+    return betamu::config::kExitBadInput;
+  }
+  betamu::drivers::SocketCan bus(can_config);
+  const betamu::hal::CanStatus open_status = bus.open();
+  if (open_status == betamu::hal::CanStatus::Down) {
+    std::fprintf(stderr, "betamu-linux: %s is down or missing; waiting for it\n", iface.c_str());
+  } else if (open_status != betamu::hal::CanStatus::Ok) {
+    std::fprintf(stderr, "betamu-linux: cannot open %s: %s (%s)\n", iface.c_str(),
+                 betamu::hal::to_string(open_status), std::strerror(bus.last_errno()));
+    return 1;
+  }
+  // The matrix's input frames only (kernel CAN_RAW_FILTER).
+  const std::uint32_t input_ids[] = {
+      betamu::protocol::kIdImu,           betamu::protocol::kIdSteering,
+      betamu::protocol::kIdWheelSpeedFront, betamu::protocol::kIdWheelSpeedRear,
+      betamu::protocol::kIdMotorCurrentFront, betamu::protocol::kIdMotorCurrentRear,
+      betamu::protocol::kIdGroundSpeed};
+  betamu::hal::CanFilter filters[sizeof input_ids / sizeof input_ids[0]];
+  if (!betamu::hal::make_standard_id_filters(input_ids, sizeof input_ids / sizeof input_ids[0], filters) ||
+      bus.set_filters(filters, sizeof input_ids / sizeof input_ids[0]) != betamu::hal::CanStatus::Ok) {
+    std::fprintf(stderr, "betamu-linux: cannot set the receive filters on %s\n", iface.c_str());
+    return 1;
+  }
 
   auto loop = std::make_unique<betamu::linuxfw::LinuxLoop>();
   loop->init(params);
