@@ -42,6 +42,14 @@ TEST(eval_metrics, csv_parser_reports_file_and_line) {
   STRCMP_EQUAL("x.csv:2: not a number: 'zz'", error.c_str());
 }
 
+TEST(eval_metrics, empty_cell_is_no_value) {
+  Table t;
+  std::string error;
+  CHECK_TRUE(betamu::eval::parse_csv("a,b\n1,\n", "x.csv", t, error));
+  DOUBLES_EQUAL(1.0, t.rows.at(0).at(0), 0.0);
+  CHECK_TRUE(std::isnan(t.rows.at(0).at(1)));
+}
+
 TEST(eval_metrics, interpolation_is_linear_and_clamped) {
   const Table t = make("t,v\n0,0\n1,10\n2,30\n");
   DOUBLES_EQUAL(5.0, betamu::eval::interpolate(t, 0, 1, 0.5), 1e-12);

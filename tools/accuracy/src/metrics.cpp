@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace betamu::eval {
@@ -57,6 +58,10 @@ bool parse_csv(const std::string& text, const std::string& file, Table& out, std
     std::vector<double> row;
     row.reserve(cells.size());
     for (const auto& c : cells) {
+      if (c.empty()) {  // no value (e.g. the age of a frame never received)
+        row.push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
       char* end = nullptr;
       const double v = std::strtod(c.c_str(), &end);
       if (c.empty() || end == nullptr || *end != '\0') {

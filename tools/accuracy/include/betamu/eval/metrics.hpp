@@ -18,7 +18,8 @@ struct Table {
   int column(const std::string& name) const;
 };
 
-/// Reads a numeric CSV file with a header row. On failure returns false with
+/// Reads a numeric CSV file with a header row; an empty cell is NaN (no
+/// value). On failure returns false with
 /// error "FILE:LINE: reason" (or "FILE: reason").
 bool read_csv(const std::string& path, Table& out, std::string& error);
 bool parse_csv(const std::string& text, const std::string& file, Table& out, std::string& error);
