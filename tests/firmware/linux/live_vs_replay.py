@@ -1,0 +1,125 @@
+#!/usr/bin/env python3
+"""Checks one live run of the chain canplayer -> vcan shim -> betamu-linux ->
+candump -L against betamu-replay of the same log (issue 6). Standard library
+only (runs on Debian's python3 without numpy).
+
+    live_vs_replay.py --live LIVE.csv --replay REPLAY.csv --played N
+                      --stats LINUX-STATS.txt [--period-ms 10]
+
+LIVE.csv is betamu-decode's CSV of the recording (times moved onto the played
+log's clock with --align-to), REPLAY.csv betamu-replay --csv of the played log.
+Checks, each printed with its numbers, exit 1 when one fails:
+  - every live BETA_MU had its OBSERVER_STATE and right CRCs (crc_ok column);
+  - live ticks cover the played log (at least 95 % of its periods);
+  - no frame lost: betamu-linux accepted every played frame, rejected none;
+  - beta of each live frame within 0.05 deg of the replay frame nearest in
+    time, or within the replay's change over one period, whichever is larger
+    (+ half a CAN step, 0.5e-4 rad), for at least 99 % of the frames;
+  - the same BetaValid decision except within 20 ms of a replay transition.
+The live ticks fall at another phase than the replay's: each live frame is
+compared with the replay tick nearest in time."""
+import argparse
+import bisect
+import csv
+import math
+import re
+import sys
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if len(rows) < 2:
+        sys.exit(f"{path}: no rows")
+    header = rows[0]
+    out = {name: [] for name in header}
+    for row in rows[1:]:
+        for name, cell in zip(header, row):
+            out[name].append(float(cell) if cell != "" else math.nan)
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--live", required=True)
+    ap.add_argument("--replay", required=True)
+    ap.add_argument("--played", type=int, required=True, help="frames in the played log")
+    ap.add_argument("--stats", required=True, help="betamu-linux's statistics (stdout)")
+    ap.add_argument("--period-ms", type=float, default=10.0)
+    a = ap.parse_args()
+    period = a.period_ms / 1000.0
+    live = read_csv(a.live)
+    rep = read_csv(a.replay)
+    failures = []
+
+    def check(ok, text):
+        print(("ok   " if ok else "FAIL ") + text)
+        if not ok:
+            failures.append(text)
+
+    # Frames betamu-linux published: CRC and OBSERVER_STATE with every BETA_MU.
+    n_live = len(live["t"])
+    bad = sum(1 for c in live["crc_ok"] if c != 1.0)
+    check(bad == 0, f"{n_live} live ticks, {bad} with a bad CRC or without OBSERVER_STATE")
+
+    rt = rep["t"]
+    t_first, t_last = rt[0], rt[-1]
+    inside = [i for i, t in enumerate(live["t"]) if t_first <= t <= t_last]
+    expect = (t_last - t_first) / period
+    check(len(inside) >= 0.95 * expect,
+          f"{len(inside)} live ticks inside the played log, {expect:.0f} periods")
+
+    # Frames lost on the way in: betamu-linux's per-ID table.
+    text = open(a.stats).read()
+    accepted = rejected = lost = 0
+    for m in re.finditer(r"0x[0-9A-F]{3}: (\d+) (\d+) (\d+) \(crc \d+, counter \d+, dlc \d+, lost (\d+)\)", text):
+        accepted += int(m.group(1))
+        rejected += int(m.group(2))
+        lost += int(m.group(4))
+    check(accepted == a.played and rejected == 0 and lost == 0,
+          f"frames played {a.played}, accepted by betamu-linux {accepted}, rejected {rejected}, "
+          f"lost {lost}")
+    m = re.search(r"median (\d+) us, p99 (\d+) us, max (\d+) us", text)
+    if m:
+        print(f"info wake-up latency median {m.group(1)} us, p99 {m.group(2)} us, max {m.group(3)} us")
+    m = re.search(r"overruns: (\d+)", text)
+    if m:
+        print(f"info overruns {m.group(1)}")
+
+    # Beta: each live frame against the replay tick nearest in time.
+    agree = 0
+    worst = 0.0
+    transitions = [rt[k] for k in range(1, len(rt)) if rep["beta_valid"][k] != rep["beta_valid"][k - 1]]
+    valid_total = valid_same = 0
+    for i in inside:
+        t = live["t"][i]
+        k = min(max(bisect.bisect_left(rt, t), 1), len(rt) - 1)
+        near = k - 1 if abs(t - rt[k - 1]) <= abs(rt[k] - t) else k
+        d = abs(live["beta"][i] - rep["beta"][near])
+        step = abs(rep["beta"][k] - rep["beta"][k - 1])
+        tol = max(math.radians(0.05), step) + 0.5e-4
+        if d <= tol:
+            agree += 1
+        worst = max(worst, d)
+        j = bisect.bisect_left(transitions, t)
+        close = any(abs(transitions[q] - t) <= 0.020 for q in (j - 1, j) if 0 <= q < len(transitions))
+        if not close:
+            valid_total += 1
+            valid_same += live["beta_valid"][i] == rep["beta_valid"][near]
+    share = 100.0 * agree / max(1, len(inside))
+    check(share >= 99.0,
+          f"beta agrees with the nearest replay tick for {share:.2f} % of {len(inside)} live frames "
+          f"(need 99 %); largest difference {math.degrees(worst):.4f} deg")
+    vshare = 100.0 * valid_same / max(1, valid_total)
+    check(valid_same == valid_total,
+          f"BetaValid the same for {valid_same} of {valid_total} frames outside 20 ms of its "
+          f"{len(transitions)} transitions ({vshare:.2f} %)")
+    if failures:
+        print(f"live_vs_replay: {len(failures)} check(s) failed")
+        return 1
+    print("live_vs_replay: all checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
