@@ -389,6 +389,42 @@ TEST(control_task, inputs_that_return_clear_the_faults_within_200_ms_after_a_rei
   UNSIGNED_LONGS_EQUAL(1, h.task.stats().estimator_resets);
 }
 
+// can-matrix.md: "estimates return to valid within 200 ms after their inputs
+// return" -- the published BetaValid, for each input the beta depends on (IMU,
+// steering, every speed source), after an outage shorter than the observer's
+// re-initialisation threshold (150 ms, missing for about 50 ms) and after a
+// long one (1 s, re-initialised); the published beta is finite and back near
+// its value before the outage (straight driving: 0) by then.
+TEST(control_task, published_beta_is_valid_again_within_200_ms_after_each_input_returns) {
+  enum Input { Imu, Steering, Speed };
+  for (int input = Imu; input <= Speed; ++input) {
+    for (unsigned outage_ticks : {15u, 100u}) {
+      Harness h(betamu::default_params());
+      settle(h);
+      h.run(70);  // 1 s of healthy driving: the estimator's own validity is settled
+      CHECK_TRUE(h.beta_valid());
+      auto set = [&h, input](bool on) {
+        if (input == Imu) h.feed.imu = on;
+        if (input == Steering) h.feed.steering = on;
+        if (input == Speed) h.feed.wheels_front = h.feed.wheels_rear = on;
+      };
+      set(false);
+      h.run(outage_ticks);
+      CHECK_FALSE(h.beta_valid());  // missing for > 100 ms: BetaValid 0
+      UNSIGNED_LONGS_EQUAL(input == Imu ? 1u : input == Steering ? 2u : 3u, h.code());
+      set(true);
+      const std::uint64_t back_us = h.next_tick_us();
+      while (!h.beta_valid() && h.next_tick_us() - back_us < 400000) h.step();
+      CHECK_TRUE(h.beta_valid());
+      CHECK(h.last_tick_us() - back_us <= 200000);
+      const float beta = h.task.last().beta_mu.body_slip_angle_rad;
+      CHECK_TRUE(std::isfinite(beta));
+      DOUBLES_EQUAL(0.0, beta, 0.01);
+      UNSIGNED_LONGS_EQUAL(outage_ticks >= 50u ? 1u : 0u, h.task.stats().estimator_resets);
+    }
+  }
+}
+
 TEST(control_task, a_short_outage_does_not_reinitialise) {
   Harness h(betamu::default_params());
   settle(h);
