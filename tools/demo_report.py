@@ -4,13 +4,17 @@ decoded with betamu-decode) and of the replay's linear baseline
 (betamu-replay --csv) against the simulator's truth.
 
     demo_report.py --truth T.csv --live L.csv --replay R.csv --out DIR [--title S]
+                   [--stats LINUX-STATS.txt --played N]
 
-Prints beta RMS / max error (deg, over the ticks with BetaValid), mu RMS and
-final error, the live-versus-replay agreement, and writes DIR/beta.png and
-DIR/mu.png. Needs Debian's python3-matplotlib (and numpy)."""
+Prints beta RMS / max error (deg, over the ticks with BetaValid) of the live
+run and of the replay (nonlinear and linear baseline), mu RMS and final error,
+the live-versus-replay agreement, frames lost and betamu-linux's wake-up
+latency, and writes DIR/beta.png and DIR/mu.png. Needs Debian's
+python3-matplotlib (and numpy)."""
 import argparse
 import csv
 import math
+import re
 import sys
 
 import numpy as np
@@ -56,6 +60,8 @@ def main():
     ap.add_argument("--replay", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--title", default="")
+    ap.add_argument("--stats", help="betamu-linux's statistics (its stdout)")
+    ap.add_argument("--played", type=int, help="frames canplayer played")
     a = ap.parse_args()
 
     truth = read_csv(a.truth)
@@ -69,27 +75,57 @@ def main():
 
     t0 = rep["t"][0]
     print(f"demo: {len(live['t'])} ticks published live, {len(rep['t'])} in replay")
-    n, rms, mx = beta_stats(live["t"], live["beta"], live["beta_valid"], truth)
-    print(f"demo: beta error (live, nonlinear observer): RMS {rms:.3f} deg, max {mx:.3f} deg "
-          f"over {n} ticks with BetaValid ({100.0 * n / len(live['t']):.0f} %)")
+    # The live run starts before and ends after the played log: its error over
+    # the log's time span, as the replay's.
+    span = (live["t"] >= rep["t"][0]) & (live["t"] <= rep["t"][-1])
+    n, rms, mx = beta_stats(live["t"][span], live["beta"][span], live["beta_valid"][span], truth)
+    print(f"demo: beta error (live, nonlinear observer):   RMS {rms:.3f} deg, max {mx:.3f} deg "
+          f"over {n} ticks with BetaValid ({100.0 * n / max(1, int(span.sum())):.0f} % of the log's)")
+    n, rms_r, mx_r = beta_stats(rep["t"], rep["beta"], rep["beta_valid"], truth)
+    print(f"demo: beta error (replay, nonlinear observer): RMS {rms_r:.3f} deg, max {mx_r:.3f} deg "
+          f"over {n} ticks with BetaValid")
     n, rms_l, mx_l = beta_stats(rep["t"], rep["beta_linear"], rep["beta_linear_valid"], truth)
-    print(f"demo: beta error (replay, linear baseline):   RMS {rms_l:.3f} deg, max {mx_l:.3f} deg")
+    print(f"demo: beta error (replay, linear baseline):    RMS {rms_l:.3f} deg, max {mx_l:.3f} deg")
     mu_truth = np.interp(live["t"], truth["t"], truth["mu"])
     mu_err = live["mu"] - mu_truth
     print(f"demo: mu error (live): RMS {np.sqrt(np.mean(mu_err ** 2)):.3f}, final {mu_err[-1]:+.3f}, "
           f"MuIdentified {100.0 * np.mean(live['mu_identified'] > 0.5):.0f} % of ticks")
 
-    # Live versus replay: each live frame against the replay tick nearest in time.
-    idx = np.clip(np.searchsorted(rep["t"], live["t"]), 1, len(rep["t"]) - 1)
+    # Live versus replay: each live frame inside the played log's time span
+    # against the replay tick nearest in time.
+    inside = (live["t"] >= rep["t"][0]) & (live["t"] <= rep["t"][-1])
+    lt = live["t"][inside]
+    idx = np.clip(np.searchsorted(rep["t"], lt), 1, len(rep["t"]) - 1)
     left = rep["t"][idx - 1]
     right = rep["t"][idx]
-    nearest = np.where(np.abs(live["t"] - left) <= np.abs(right - live["t"]), idx - 1, idx)
-    d = np.abs(live["beta"] - rep["beta"][nearest])
+    nearest = np.where(np.abs(lt - left) <= np.abs(right - lt), idx - 1, idx)
+    d = np.abs(live["beta"][inside] - rep["beta"][nearest])
     step = np.abs(rep["beta"][idx] - rep["beta"][idx - 1])
     tol = np.maximum(np.radians(0.05), step) + 0.5e-4  # + half a CAN bit (1e-4 rad)
-    agree = float(np.mean(d <= tol)) * 100.0
+    agree = float(np.mean(d <= tol)) * 100.0 if len(d) else math.nan
+    phase = float(np.median(((lt - rep["t"][0]) * 1000.0) % (1000.0 * (rep["t"][1] - rep["t"][0])))) if len(lt) else math.nan
     print(f"demo: live and replay beta agree within 0.05 deg (or one period's change) "
-          f"for {agree:.1f} % of the live frames")
+          f"for {agree:.1f} % of the {len(d)} live frames inside the log; largest difference "
+          f"{np.degrees(np.max(d)) if len(d) else math.nan:.3f} deg, RMS "
+          f"{np.degrees(np.sqrt(np.mean(d ** 2))) if len(d) else math.nan:.3f} deg "
+          f"(live ticks {phase:.1f} ms after the replay's)")
+    if a.stats:
+        text = open(a.stats).read()
+        rows = re.findall(r"0x[0-9A-F]{3}: (\d+) (\d+) \d+ \(crc \d+, counter \d+, dlc \d+, lost (\d+)\)", text)
+        accepted = sum(int(r[0]) for r in rows)
+        rejected = sum(int(r[1]) for r in rows)
+        lost = sum(int(r[2]) for r in rows)
+        played = f"{a.played} frames played, " if a.played is not None else ""
+        missing = f", {a.played - accepted - rejected} never reached it" if a.played is not None else ""
+        print(f"demo: frames: {played}{accepted} accepted by betamu-linux, {rejected} rejected, "
+              f"{lost} lost by the counters{missing}")
+        m = re.search(r"median (\d+) us, p99 (\d+) us, max (\d+) us", text)
+        o = re.search(r"overruns: (\d+) \(missed deadlines (\d+)\)", text)
+        e = re.search(r"execution time: max (\d+) us", text)
+        if m and o and e:
+            print(f"demo: betamu-linux wake-up latency median {m.group(1)} us, p99 {m.group(2)} us, "
+                  f"max {m.group(3)} us; execution max {e.group(1)} us; overruns {o.group(1)} "
+                  f"(missed deadlines {o.group(2)})")
 
     import matplotlib
     matplotlib.use("Agg")
