@@ -4,7 +4,9 @@ betamu_add_cpputest(test_linux_loop SOURCES test_linux_loop.cpp
 # betamu-linux as a program (interfaces.md): bad options and files exit 2 with a
 # message (and no statistics); SIGINT / SIGTERM stop it with exit 0 after its
 # statistics; the live chain canplayer -> shim -> betamu-linux -> candump -L
-# agrees with betamu-replay (live_chain.sh). Not in the sanitizer build: the
+# agrees with betamu-replay (live_chain.sh). Each runs in a network namespace of
+# its own where unshare -n works; RESOURCE_LOCK keeps them apart where it does
+# not (the shim's vcan0 is then the host's one bus). Not in the sanitizer build: the
 # programs run as processes there too, and the live chain is timing-bound.
 if(NOT BETAMU_SANITIZE)
   set(_linux $<TARGET_FILE:betamu-linux>)
@@ -39,12 +41,14 @@ if(NOT BETAMU_SANITIZE)
     add_test(NAME linux_stops_on_sig${_sig}
              COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/socketcan/run-on-shim
                      ${CMAKE_CURRENT_SOURCE_DIR}/linux_stop.sh ${PROJECT_BINARY_DIR}/bin ${_sig} ${_out})
-    set_tests_properties(linux_stops_on_sig${_sig} PROPERTIES ENVIRONMENT "${_shim_env}" TIMEOUT 60)
+    set_tests_properties(linux_stops_on_sig${_sig} PROPERTIES ENVIRONMENT "${_shim_env}" TIMEOUT 60
+                         RESOURCE_LOCK betamu_shim_vcan0)
   endforeach()
 
   # The live chain over the shim, 5 s of fig5_const_steer_accel (about 8 s).
   add_test(NAME linux_live_chain_vs_replay
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_chain.sh ${PROJECT_SOURCE_DIR}
                    ${PROJECT_BINARY_DIR}/bin ${_out}/live-chain 5)
-  set_tests_properties(linux_live_chain_vs_replay PROPERTIES ENVIRONMENT "${_shim_env}" TIMEOUT 120)
+  set_tests_properties(linux_live_chain_vs_replay PROPERTIES ENVIRONMENT "${_shim_env}" TIMEOUT 120
+                       RESOURCE_LOCK betamu_shim_vcan0)
 endif()

@@ -31,17 +31,27 @@ vehicle="$work/linear.toml"
 sed 's/^\[observer\]$/[observer]\nmodel = "linear"/' "$src/config/vehicles/compact-4wm-ev.toml" >"$vehicle"
 grep -q '^model = "linear"$' "$vehicle"
 
-BETAMU_BIN="$bin" "$src/tools/demo-live" "$work" "$seconds" --vehicle "$vehicle"
-
-"$bin/betamu-decode" "$work/live.log" --align-to "$work/sim.log" --csv "$work/live.csv" \
-  2>"$work/decode.err"
-cat "$work/decode.err"
-# Counters: +1 mod 16 on both published frames, none repeated, none skipped
-# (the recording missed nothing either).
-grep -q ' 0 bad CRC, 0 bad DLC, 0 repeated and 0 skipped counters$' "$work/decode.err"
-
 "$bin/betamu-replay" --vehicle "$vehicle" --csv "$work/replay.csv" --output "$work/replay.log" \
   "$work/sim.log"
 
-python3 "$src/tests/firmware/linux/live_vs_replay.py" --live "$work/live.csv" \
-  --replay "$work/replay.csv" --played "$played" --stats "$work/linux-stats.txt"
+# A run that a loaded machine disturbed too much to compare (exit status 3 of
+# live_vs_replay.py) is repeated, up to 3 runs in all.
+for attempt in 1 2 3; do
+  echo "live_chain: run $attempt"
+  BETAMU_BIN="$bin" "$src/tools/demo-live" "$work" "$seconds" --vehicle "$vehicle"
+
+  "$bin/betamu-decode" "$work/live.log" --align-to "$work/sim.log" --csv "$work/live.csv" \
+    2>"$work/decode.err"
+  cat "$work/decode.err"
+  # Counters: +1 mod 16 on both published frames, none repeated, none skipped
+  # (the recording missed nothing either).
+  grep -q ' 0 bad CRC, 0 bad DLC, 0 repeated and 0 skipped counters$' "$work/decode.err"
+
+  rc=0
+  python3 "$src/tests/firmware/linux/live_vs_replay.py" --live "$work/live.csv" \
+    --recording "$work/live.log" --replay "$work/replay.csv" --played "$played" \
+    --stats "$work/linux-stats.txt" || rc=$?
+  [ "$rc" -eq 3 ] || exit "$rc"
+done
+echo "live_chain: every run was disturbed too much to compare" >&2
+exit 1

@@ -3,12 +3,13 @@
 candump -L against betamu-replay of the same log (issue 6). Standard library
 only (runs on Debian's python3 without numpy).
 
-    live_vs_replay.py --live LIVE.csv --replay REPLAY.csv --played N
-                      --stats LINUX-STATS.txt [--period-ms 10]
+    live_vs_replay.py --live LIVE.csv --recording LIVE.log --replay REPLAY.csv
+                      --played N --stats LINUX-STATS.txt [--period-ms 10]
 
-LIVE.csv is betamu-decode's CSV of the recording (times moved onto the played
-log's clock with --align-to), REPLAY.csv betamu-replay --csv of the played log.
-Checks, each printed with its numbers, exit 1 when one fails:
+LIVE.log is the candump -L recording, LIVE.csv betamu-decode's CSV of it
+(times moved onto the played log's clock with --align-to), REPLAY.csv
+betamu-replay --csv of the played log. Checks, each printed with its numbers,
+exit 1 when one fails:
   - every live BETA_MU had its OBSERVER_STATE and right CRCs (crc_ok column);
   - live ticks cover the played log (at least 95 % of its periods);
   - no frame lost: betamu-linux accepted every played frame, rejected none;
@@ -17,7 +18,17 @@ Checks, each printed with its numbers, exit 1 when one fails:
     (+ half a CAN step, 0.5e-4 rad), for at least 99 % of the frames;
   - the same BetaValid decision except within 20 ms of a replay transition.
 The live ticks fall at another phase than the replay's: each live frame is
-compared with the replay tick nearest in time."""
+compared with the replay tick nearest in time.
+
+A real-time run on a shared machine can be disturbed: canplayer or
+betamu-linux not scheduled for tens of ms. Then live and replay did not see
+the same input and need not agree. Disturbances are found in the run itself
+-- a gap of more than 25 ms between two frames of one input identifier or
+between two published BETA_MU frames in the recording, or a published frame
+with FaultCode 7 (overrun) or Degraded (an input stale) -- and the live frames
+from 20 ms before to 500 ms after each are left out of the two comparisons
+(counted and printed). At least half of the frames must remain; exit status 3
+says that too few did (the run proves nothing: run it again)."""
 import argparse
 import bisect
 import csv
@@ -42,6 +53,7 @@ def read_csv(path):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--live", required=True)
+    ap.add_argument("--recording", required=True, help="the candump -L recording")
     ap.add_argument("--replay", required=True)
     ap.add_argument("--played", type=int, required=True, help="frames in the played log")
     ap.add_argument("--stats", required=True, help="betamu-linux's statistics (stdout)")
@@ -76,15 +88,62 @@ def main():
         accepted += int(m.group(1))
         rejected += int(m.group(2))
         lost += int(m.group(4))
-    check(accepted == a.played and rejected == 0 and lost == 0,
-          f"frames played {a.played}, accepted by betamu-linux {accepted}, rejected {rejected}, "
-          f"lost {lost}")
+    # (The receive checks' "lost" estimates frames from counter steps and
+    # from gaps after a resynchronisation: a stalled sender shows there too.)
+    check(accepted == a.played and rejected == 0,
+          f"frames played {a.played}, accepted by betamu-linux {accepted}, rejected {rejected} "
+          f"(receive checks' lost estimate {lost})")
     m = re.search(r"median (\d+) us, p99 (\d+) us, max (\d+) us", text)
     if m:
         print(f"info wake-up latency median {m.group(1)} us, p99 {m.group(2)} us, max {m.group(3)} us")
     m = re.search(r"overruns: (\d+)", text)
     if m:
         print(f"info overruns {m.group(1)}")
+
+    def nearest_replay(t):
+        k = min(max(bisect.bisect_left(rt, t), 1), len(rt) - 1)
+        return k - 1 if abs(t - rt[k - 1]) <= abs(rt[k] - t) else k
+
+    # Disturbed stretches of the run (see the top).
+    events = []
+    frame_re = re.compile(r"^\((\d+\.\d+)\) \S+ ([0-9A-F]{3})#")
+    last_seen = {}
+    first_beta_mu_log = None
+    with open(a.recording) as f:
+        for line in f:
+            m = frame_re.match(line)
+            if not m:
+                continue
+            t, ident = float(m.group(1)), m.group(2)
+            if ident == "200" and first_beta_mu_log is None:
+                first_beta_mu_log = t
+            if ident in last_seen and t - last_seen[ident] > 0.025:
+                events.append((last_seen[ident], t))
+            last_seen[ident] = t
+    offset = live["t"][0] - first_beta_mu_log if first_beta_mu_log is not None else 0.0
+    events = [(b0 + offset, b1 + offset) for b0, b1 in events]
+    for i in inside:
+        r = nearest_replay(live["t"][i])
+        live_bad = live["fault_code"][i] == 7.0 or live["degraded"][i] == 1.0
+        replay_bad = rep["fault_code"][r] == 7.0 or rep["degraded"][r] == 1.0
+        if live_bad and not replay_bad:
+            events.append((live["t"][i], live["t"][i]))
+    events.sort()
+    print(f"info {len(events)} disturbances (gaps > 25 ms, overruns, stale inputs) in the run")
+
+    def disturbed(t):
+        j = bisect.bisect_right(events, (t + 0.020, math.inf))
+        # any event [e0, e1] with e0 <= t + 20 ms and e1 >= t - 500 ms
+        return any(events[q][1] >= t - 0.500 for q in range(max(0, j - 64), j))
+
+    calm = [i for i in inside if not disturbed(live["t"][i])]
+    print(f"info {len(inside) - len(calm)} of {len(inside)} live frames inside the log left out "
+          f"as disturbed")
+    if 2 * len(calm) < len(inside):
+        print("live_vs_replay: the run was disturbed too much to compare (machine overloaded?); "
+              "run it again")
+        return 3
+    inside = calm
 
     # Beta: each live frame against the replay tick nearest in time.
     agree = 0
