@@ -19,10 +19,13 @@ endif()
 set_tests_properties(test_socketcan_shim PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      ENVIRONMENT "${_env}" TIMEOUT 300)
 
-# The same binary on a real kernel's vcan (Debian kernel under QEMU, TCG,
-# about 30 s). Once per full check: only in the Debug, non-sanitizer build
-# (the host preset).
+# The same binaries (this one and the shim's semantics test, tests/drivers/
+# vcanshim) on a real kernel's vcan: Debian kernel under QEMU, TCG, about 30 s
+# with the kernel cached in build/qemu-vcan, about 50 s on a fresh machine (it
+# downloads the kernel package). Once per full check: only in the Debug,
+# non-sanitizer build (the host preset); LABELS slow keeps it out of --quick.
 if(NOT BETAMU_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Debug")
-  add_test(NAME test_qemu_vcan COMMAND ${PROJECT_SOURCE_DIR}/tools/qemu-vcan $<TARGET_FILE:test_socketcan> -c)
+  add_test(NAME test_qemu_vcan COMMAND ${PROJECT_SOURCE_DIR}/tools/qemu-vcan $<TARGET_FILE:test_socketcan>
+                                       $<TARGET_FILE:test_can_raw> -- -c)
   set_tests_properties(test_qemu_vcan PROPERTIES LABELS slow TIMEOUT 900 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
