@@ -5,7 +5,8 @@
 // can-utils (cansend, candump, canplayer, cangen) on PATH, and root for
 // taking vcan0 down and up.
 //
-// BETAMU_CAN_TMP: directory for logs (default /tmp).
+// BETAMU_CAN_TMP: directory for logs (default /tmp). BETAMU_TC: iproute2's tc
+// (default: tc on PATH), for a real full transmit queue on a kernel vcan.
 #include <errno.h>
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -684,6 +685,70 @@ TEST(SocketCan, FullTransmitQueueDropsAndCountsWithoutBlocking) {
   const std::vector<TimedCanFrame> got = collect(peer, 1);
   UNSIGNED_LONGS_EQUAL(1, got.size());
   if (!got.empty()) UNSIGNED_LONGS_EQUAL(4, got[0].frame.data[0]);
+}
+
+namespace {
+struct TxErrno {
+  int enobufs = 0;
+  int eagain = 0;
+  int other = 0;
+};
+ssize_t recording_write(int fd, const void* buf, std::size_t len, void* ctx) {
+  const ssize_t n = write(fd, buf, len);
+  if (n < 0) {
+    TxErrno* t = static_cast<TxErrno*>(ctx);
+    const int e = errno;
+    if (e == ENOBUFS) ++t->enobufs;
+    else if (e == EAGAIN || e == EWOULDBLOCK) ++t->eagain;
+    else ++t->other;
+    errno = e;
+  }
+  return n;
+}
+}  // namespace
+
+// The kernel's own ENOBUFS: a token-bucket qdisc (10 kbit/s, 100 frames of
+// burst, 100 queued) on vcan1 makes the transmit queue overflow, as a real
+// controller's queue does. Only where iproute2's tc can attach it (a kernel
+// vcan, as under tools/qemu-vcan; BETAMU_TC names tc there); on the shim the
+// fault-injection test above covers the logic.
+TEST(SocketCan, KernelFullTransmitQueueGivesEnobufsDroppedAndCounted) {
+  const char* tc_env = std::getenv("BETAMU_TC");  // iproute2's tc (a busybox shell prefers its own applet)
+  const std::string tc = tc_env != nullptr ? tc_env : "tc";
+  const std::string err = tmp_path("tc.err");
+  if (sh(tc + " qdisc add dev vcan1 root tbf rate 10kbit burst 1600 limit 1600 2>" + err) != 0) {
+    const std::vector<std::string> why = read_lines(err);
+    std::printf("\n[skip] no tc qdisc on vcan1 (not a kernel vcan? tc: %s): real ENOBUFS not exercised\n",
+                why.empty() ? "-" : why.front().c_str());
+    std::remove(err.c_str());
+    return;
+  }
+  std::remove(err.c_str());
+  TxErrno seen;
+  SocketCanConfig c = config("vcan1");
+  c.write_fn = recording_write;
+  c.write_ctx = &seen;
+  SocketCan ecu(c);
+  CHECK(ecu.open() == CanStatus::Ok);
+  constexpr std::uint32_t kSends = 1000;
+  std::uint32_t ok = 0, full = 0;
+  for (std::uint32_t i = 0; i < kSends; ++i) {
+    const CanStatus st = ecu.send(frame(0x200, 8, static_cast<std::uint8_t>(i)));
+    if (st == CanStatus::Ok) ++ok;
+    if (st == CanStatus::TxFull) ++full;
+  }
+  LONGS_EQUAL(0, sh(tc + " qdisc del dev vcan1 root"));
+  UNSIGNED_LONGS_EQUAL(kSends, ok + full);  // nothing else: never blocked, never failed otherwise
+  CHECK(seen.enobufs > 0);                   // the kernel's full queue, not a fault injection
+  LONGS_EQUAL(0, seen.other);
+  UNSIGNED_LONGS_EQUAL(full, ecu.stats().tx_dropped_full);
+  UNSIGNED_LONGS_EQUAL(ok, ecu.stats().tx_frames);
+  CHECK(ok >= 100);  // the burst went out
+  CHECK(ecu.state() == CanBusState::ErrorActive);
+  std::printf("\n[enobufs] kernel tbf queue: %u of %u sends dropped (ENOBUFS %d, EAGAIN %d), counted\n", full,
+              kSends, seen.enobufs, seen.eagain);
+  // The queue is gone: sending works again at once.
+  CHECK(ecu.send(frame(0x200, 8)) == CanStatus::Ok);
 }
 
 TEST(SocketCan, InvalidFramesAreRefusedWithoutCounting) {
