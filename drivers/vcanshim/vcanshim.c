@@ -5,7 +5,7 @@
  * socket(PF_CAN, SOCK_RAW, CAN_RAW) into a UDP socket on a loopback multicast
  * group, so that betamu and the unmodified Debian can-utils (candump, cansend,
  * canplayer, cangen) share virtual buses vcan0 .. vcan199. Design and limits:
- * docs/can-hal.md.
+ * docs/can.md.
  *
  * Wire format: one datagram per CAN frame, whose payload is exactly the
  * struct can_frame (16 bytes) or struct canfd_frame (72 bytes) the sender
