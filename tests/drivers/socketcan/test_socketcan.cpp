@@ -710,17 +710,21 @@ ssize_t recording_write(int fd, const void* buf, std::size_t len, void* ctx) {
 // The kernel's own ENOBUFS: a token-bucket qdisc (10 kbit/s, 100 frames of
 // burst, 100 queued) on vcan1 makes the transmit queue overflow, as a real
 // controller's queue does. Only where iproute2's tc can attach it (a kernel
-// vcan, as under tools/qemu-vcan; BETAMU_TC names tc there); on the shim the
-// fault-injection test above covers the logic.
+// vcan, as under tools/qemu-vcan, which names tc in BETAMU_TC: then it must
+// work); elsewhere (the shim) it is skipped and the fault-injection test above
+// covers the logic.
 TEST(SocketCan, KernelFullTransmitQueueGivesEnobufsDroppedAndCounted) {
   const char* tc_env = std::getenv("BETAMU_TC");  // iproute2's tc (a busybox shell prefers its own applet)
   const std::string tc = tc_env != nullptr ? tc_env : "tc";
   const std::string err = tmp_path("tc.err");
   if (sh(tc + " qdisc add dev vcan1 root tbf rate 10kbit burst 1600 limit 1600 2>" + err) != 0) {
-    const std::vector<std::string> why = read_lines(err);
-    std::printf("\n[skip] no tc qdisc on vcan1 (not a kernel vcan? tc: %s): real ENOBUFS not exercised\n",
-                why.empty() ? "-" : why.front().c_str());
+    const std::vector<std::string> lines = read_lines(err);
+    const std::string why = lines.empty() ? "-" : lines.front();
     std::remove(err.c_str());
+    // Named explicitly (tools/qemu-vcan does): it must work, not skip.
+    if (tc_env != nullptr) FAIL(("BETAMU_TC is set but tc failed: " + why).c_str());
+    std::printf("\n[skip] no tc qdisc on vcan1 (not a kernel vcan? tc: %s): real ENOBUFS not exercised\n",
+                why.c_str());
     return;
   }
   std::remove(err.c_str());
