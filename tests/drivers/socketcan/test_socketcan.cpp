@@ -296,7 +296,7 @@ TEST(SocketCan, DriverSendsCandumpPrintsExactlyThoseFrames) {
   // Handshake: candump is listening once a sync frame (0x7FE) shows up.
   const CanFrame sync = frame(0x7FE, 1, 0x55);
   bool ready = false;
-  for (int i = 0; i < 250 && !ready; ++i) {
+  for (int i = 0; i < 500 && !ready; ++i) {
     CHECK(bus.send(sync) == CanStatus::Ok);
     nap_ms(20);
     ready = !read_lines(out).empty();

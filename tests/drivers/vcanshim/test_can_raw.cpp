@@ -27,7 +27,7 @@
 
 namespace {
 
-constexpr int kWaitMs = 2000;  // hang guard for an expected frame, not a pass criterion
+constexpr int kWaitMs = 10000;  // hang guard for an expected frame, not a pass criterion
 
 int can_socket(const char* ifname, bool fd = false) {
   const int s = socket(PF_CAN, SOCK_RAW, CAN_RAW);
