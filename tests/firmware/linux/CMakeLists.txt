@@ -52,3 +52,13 @@ if(NOT BETAMU_SANITIZE)
   set_tests_properties(linux_live_chain_vs_replay PROPERTIES ENVIRONMENT "${_shim_env}" TIMEOUT 120
                        RESOURCE_LOCK betamu_shim_vcan0)
 endif()
+
+# The whole Figure 5 maneuver (28 s real time): in the full check only.
+if(NOT BETAMU_SANITIZE)
+  add_test(NAME linux_live_chain_vs_replay_fig5_full
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_chain.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/live-chain-full 28)
+  set_tests_properties(linux_live_chain_vs_replay_fig5_full PROPERTIES
+                       ENVIRONMENT "VCANSHIM_LIB=$<TARGET_FILE:vcanshim>" TIMEOUT 300
+                       LABELS slow RESOURCE_LOCK betamu_shim_vcan0)
+endif()
