@@ -1,5 +1,17 @@
 betamu_add_cpputest(test_replay SOURCES test_replay.cpp LIBS betamu_replay betamu_canlog)
 add_dependencies(test_replay betamu-replay)
-# Every shipped scenario through the simulator and the replay, in-process.
-betamu_add_cpputest(test_replay_scenarios SOURCES test_replay_scenarios.cpp
-                    LIBS betamu_replay betamu_sim_can betamu_config)
+# Every shipped scenario through the simulator and the replay, in-process
+# (about 10 s of CPU in the Debug build): one executable, two ctest entries
+# (its two test groups, half of the scenarios each) so that each stays short.
+# (As betamu_add_cpputest does, but with two add_test.)
+add_executable(test_replay_scenarios test_replay_scenarios.cpp
+               ${PROJECT_SOURCE_DIR}/tests/support/cpputest_main.cpp)
+target_link_libraries(test_replay_scenarios PRIVATE PkgConfig::CPPUTEST betamu_host_flags
+                      betamu_replay betamu_sim_can betamu_config)
+target_compile_definitions(test_replay_scenarios PRIVATE
+  BETAMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BETAMU_BINARY_DIR="${PROJECT_BINARY_DIR}")
+set_target_properties(test_replay_scenarios PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+foreach(_g a b)
+  add_test(NAME test_replay_scenarios_${_g} COMMAND test_replay_scenarios -c -sg replay_scenarios_${_g})
+  set_tests_properties(test_replay_scenarios_${_g} PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endforeach()

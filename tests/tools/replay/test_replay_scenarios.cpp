@@ -381,10 +381,10 @@ void replay_scenario(const std::string& name) {
 
 }  // namespace
 
-TEST_GROUP(replay_scenarios){};
+TEST_GROUP(replay_scenarios_a){};
 TEST_GROUP(replay_scenarios_b){};
 
-TEST(replay_scenarios, every_shipped_scenario_has_thresholds) {
+TEST(replay_scenarios_a, every_shipped_scenario_has_thresholds) {
   const std::vector<std::string> names = sim::list_scenarios();
   CHECK_TRUE(names.size() >= 30u);
   for (const auto& n : names) {
@@ -400,22 +400,22 @@ TEST(replay_scenarios, every_shipped_scenario_has_thresholds) {
 #define BETAMU_SCENARIO_TEST(group, name) \
   TEST(group, name) { replay_scenario(#name); }
 
-BETAMU_SCENARIO_TEST(replay_scenarios, fault_bad_crc)
-BETAMU_SCENARIO_TEST(replay_scenarios, fault_bad_dlc)
-BETAMU_SCENARIO_TEST(replay_scenarios, fault_dropout)
-BETAMU_SCENARIO_TEST(replay_scenarios, fault_gyro_bias)
-BETAMU_SCENARIO_TEST(replay_scenarios, fault_stuck_counter)
-BETAMU_SCENARIO_TEST(replay_scenarios, fault_valid_cleared)
-BETAMU_SCENARIO_TEST(replay_scenarios, fig4_lane_change)
-BETAMU_SCENARIO_TEST(replay_scenarios, fig4_lane_change_ground_speed)
-BETAMU_SCENARIO_TEST(replay_scenarios, fig4_lane_change_mf)
-BETAMU_SCENARIO_TEST(replay_scenarios, fig5_const_steer_accel)
-BETAMU_SCENARIO_TEST(replay_scenarios, fig5_const_steer_accel_mf)
-BETAMU_SCENARIO_TEST(replay_scenarios, fig5_const_steer_accel_mu05)
-BETAMU_SCENARIO_TEST(replay_scenarios, fig5_const_steer_accel_mu05_mf)
-BETAMU_SCENARIO_TEST(replay_scenarios, fig6_cstiff_minus30)
-BETAMU_SCENARIO_TEST(replay_scenarios, fig6_cstiff_plus30)
-BETAMU_SCENARIO_TEST(replay_scenarios, fig7_mu_mismatch)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fault_bad_crc)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fault_bad_dlc)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fault_dropout)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fault_gyro_bias)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fault_stuck_counter)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fault_valid_cleared)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig4_lane_change)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig4_lane_change_ground_speed)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig4_lane_change_mf)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig5_const_steer_accel)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig5_const_steer_accel_mf)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig5_const_steer_accel_mu05)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig5_const_steer_accel_mu05_mf)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig6_cstiff_minus30)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig6_cstiff_plus30)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig7_mu_mismatch)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, fig8_steer90_40kmh)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, fig8_steer90_40kmh_mf)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, fig9_steer90_60kmh)
