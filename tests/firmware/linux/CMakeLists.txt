@@ -62,3 +62,4 @@ if(NOT BETAMU_SANITIZE)
                        ENVIRONMENT "VCANSHIM_LIB=$<TARGET_FILE:vcanshim>" TIMEOUT 300
                        LABELS slow RESOURCE_LOCK betamu_shim_vcan0)
 endif()
+

@@ -1,35 +1,45 @@
 #!/usr/bin/env bash
-# live_chain.sh SOURCE_DIR BIN_DIR WORK_DIR [SECONDS] — the live chain of
-# issue 6 on the vcan shim, briefly: betamu-sim writes the first SECONDS
-# (default 5) of fig5_const_steer_accel, tools/demo-live plays them with
-# Debian's canplayer in real time onto vcan0 while betamu-linux runs there and
-# candump -L records (in a private network namespace when unshare -n works),
-# betamu-decode checks the published CRCs and counters, betamu-replay runs the
-# same log, and live_vs_replay.py compares the two (see there).
+# live_chain.sh SOURCE_DIR BIN_DIR WORK_DIR [SECONDS [SCENARIO [MODEL]]] — the
+# live chain of issue 6 on the vcan shim, briefly: betamu-sim writes the first
+# SECONDS (default 5) of SCENARIO (default fig5_const_steer_accel),
+# tools/demo-live plays them with Debian's canplayer in real time onto vcan0
+# while betamu-linux runs there and candump -L records (in a private network
+# namespace when unshare -n works), betamu-decode checks the published CRCs and
+# counters, betamu-replay runs the same log, and live_vs_replay.py compares the
+# two (see there).
 #
-# betamu-linux runs the LINEAR observer here (observer.model = "linear" in a
-# copy of the default vehicle): the chain (timing, frames per tick, codec) is
-# what this test is about, and on main the nonlinear observer's beta still
-# depends strongly on which frames fall into a tick (a tick phase shifted by 3 ms
-# in betamu-replay alone moves it by up to 2.5 deg), which is the core's to fix.
-# Integrator: drop the --vehicle below once that is fixed, so that the
-# published nonlinear beta is compared (tools/demo prints the same agreement
-# for it on every run).
+# MODEL "linear" (the default) runs betamu-linux and the replay with
+# observer.model = "linear" in a copy of the default vehicle, "default" with the
+# default vehicle (the nonlinear observer). On fig5 the LINEAR one is used: the
+# chain (timing, frames per tick, codec) is what this test is about, and on main
+# the nonlinear observer's beta there depends strongly on which frames fall into
+# a tick (a tick phase shifted by 3 ms in betamu-replay alone moves it by up to
+# 2.5 deg; on fig4_lane_change phases of 5..7 ms move it by up to 1.8 deg, via
+# mu: 0.98 against 0.81 at 3 s), which is the core's to fix. Integrator: switch
+# the fig5 tests to "default" once that is fixed (tools/demo prints the same
+# agreement for the nonlinear observer on every run).
 set -eu -o pipefail
 src=$1
 bin=$2
 work=$3
 seconds=${4:-5}
+scenario=${5:-fig5_const_steer_accel}
+model=${6:-linear}
 rm -rf "$work"
 mkdir -p "$work"
 
-"$bin/betamu-sim" fig5_const_steer_accel --duration "$seconds" \
+"$bin/betamu-sim" "$scenario" --duration "$seconds" \
   --log "$work/sim.log" --truth "$work/truth.csv"
 played=$(grep -c '^(' "$work/sim.log")
 
-vehicle="$work/linear.toml"
-sed 's/^\[observer\]$/[observer]\nmodel = "linear"/' "$src/config/vehicles/compact-4wm-ev.toml" >"$vehicle"
-grep -q '^model = "linear"$' "$vehicle"
+case "$model" in
+  linear)
+    vehicle="$work/linear.toml"
+    sed 's/^\[observer\]$/[observer]\nmodel = "linear"/' "$src/config/vehicles/compact-4wm-ev.toml" >"$vehicle"
+    grep -q '^model = "linear"$' "$vehicle" ;;
+  default) vehicle="$src/config/vehicles/compact-4wm-ev.toml" ;;
+  *) echo "live_chain.sh: MODEL is linear or default" >&2; exit 2 ;;
+esac
 
 "$bin/betamu-replay" --vehicle "$vehicle" --csv "$work/replay.csv" --output "$work/replay.log" \
   "$work/sim.log"
