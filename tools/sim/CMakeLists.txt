@@ -16,7 +16,7 @@ target_compile_definitions(betamu_sim PRIVATE BETAMU_SOURCE_DIR="${PROJECT_SOURC
 # Sensor messages as CAN frames (shared codec) and candump logs.
 add_library(betamu_sim_can STATIC src/can_output.cpp)
 target_link_libraries(betamu_sim_can PUBLIC betamu_sim betamu_protocol betamu_hal
-                      PRIVATE betamu_host_flags)
+                      PRIVATE betamu_canlog betamu_host_flags)
 
 add_executable(betamu-sim src/main.cpp)
 target_link_libraries(betamu-sim PRIVATE betamu_sim_can betamu_config CLI11::CLI11 betamu_host_flags)

@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "betamu/params.hpp"
+#include "betamu/canlog/candump_log.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/rx_check.hpp"
 #include "betamu/sim/can_output.hpp"
 #include "betamu/sim/scenario.hpp"
 #include "betamu/sim/simulator.hpp"
@@ -31,71 +33,24 @@ struct Decoded {
   betamu::hal::CanFrame frame;
 };
 
-/// Parses candump -L lines "(sec.usec) iface ID#HEX" (test-side reader).
+/// Parses the log text with the shared candump reader.
 std::vector<Decoded> parse_log(const std::string& text, std::string& iface) {
   std::vector<Decoded> out;
   std::istringstream is(text);
   std::string line;
   while (std::getline(is, line)) {
-    unsigned long long sec = 0, usec = 0;
-    char ifname[32] = {};
-    char rest[64] = {};
-    if (std::sscanf(line.c_str(), "(%llu.%6llu) %31s %63s", &sec, &usec, ifname, rest) != 4) {
-      FAIL(("unparsable log line: " + line).c_str());
+    betamu::canlog::LogRecord rec;
+    bool is_record = false;
+    std::string reason;
+    if (!betamu::canlog::parse_line(line, rec, is_record, reason)) {
+      FAIL(("unparsable log line: " + line + ": " + reason).c_str());
     }
-    iface = ifname;
-    Decoded d;
-    d.time_us = sec * 1000000ull + usec;
-    const std::string r = rest;
-    const auto hash = r.find('#');
-    CHECK(hash != std::string::npos);
-    d.frame.id = static_cast<std::uint32_t>(std::strtoul(r.substr(0, hash).c_str(), nullptr, 16));
-    const std::string hex = r.substr(hash + 1);
-    CHECK(hex.size() % 2 == 0);
-    d.frame.len = static_cast<std::uint8_t>(hex.size() / 2);
-    for (std::size_t i = 0; i < d.frame.len; ++i) {
-      d.frame.data[i] =
-          static_cast<std::uint8_t>(std::strtoul(hex.substr(2 * i, 2).c_str(), nullptr, 16));
-    }
-    out.push_back(d);
+    CHECK(is_record);
+    iface = rec.iface;
+    out.push_back({rec.time_us, rec.frame});
   }
   return out;
 }
-
-/// The matrix's receive rules (can-matrix.md), as a reference on the test side.
-struct RxRef {
-  struct Entry {
-    bool seen = false;
-    std::uint8_t last = 0;
-    std::uint64_t last_us = 0;
-    std::uint32_t accepted = 0;
-    std::uint32_t rejected = 0;
-    std::uint32_t lost = 0;
-  };
-  std::map<std::uint32_t, Entry> e;
-  void check(const Decoded& d) {
-    Entry& en = e[d.frame.id];
-    const bool ok_len = d.frame.len == 8;
-    const bool ok_crc = ok_len && proto::frame_crc(d.frame.id, d.frame.data) == d.frame.data[7];
-    const std::uint8_t c = static_cast<std::uint8_t>(d.frame.data[6] & 0x0F);
-    if (!ok_len || !ok_crc || (en.seen && c == en.last)) {
-      ++en.rejected;
-      return;
-    }
-    if (en.seen) {
-      const std::uint64_t gap = d.time_us - en.last_us;
-      if (gap > 100000) {
-        en.lost += static_cast<std::uint32_t>(std::llround(gap / 10000.0)) - 1u;
-      } else {
-        en.lost += static_cast<std::uint32_t>((c - en.last) & 0x0F) - 1u;
-      }
-    }
-    en.seen = true;
-    en.last = c;
-    en.last_us = d.time_us;
-    ++en.accepted;
-  }
-};
 
 const std::uint32_t kIds[kFrameCount] = {proto::kIdImu,
                                          proto::kIdSteering,
@@ -232,14 +187,44 @@ TEST(sim_scenarios, every_scenario_runs_and_its_log_decodes_cleanly) {
     const std::vector<Decoded> frames = parse_log(log_text(r), iface);
     STRCMP_EQUAL("vcan0", iface.c_str());
     LONGS_EQUAL(r.messages.size(), frames.size());
-    RxRef rx;
+    proto::RxCheckTable rx;
+    std::array<std::uint32_t, kFrameCount> rejected{};
+    // Stuck (repeated-counter) frames are counter failures, not lost frames
+    // (can-matrix.md): they count as lost only through a resynchronisation,
+    // when the next accepted frame comes more than 100 ms after the last one.
+    std::array<std::uint32_t, kFrameCount> stuck{};
+    std::array<std::uint32_t, kFrameCount> stuck_pending{};
+    std::array<std::uint32_t, kFrameCount> stuck_lost{};
+    std::array<std::uint64_t, kFrameCount> last_accept_us{};
+    std::array<bool, kFrameCount> any_accept{};
     std::uint64_t last_us = 0;
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const Decoded& d = frames[i];
       CHECK_TEXT(d.time_us >= last_us, name.c_str());  // time-ordered log
       last_us = d.time_us;
       CHECK(d.time_us - kEpochUs == r.messages[i].time_us);
-      rx.check(d);
+      const proto::RxVerdict verdict = rx.check(d.frame, d.time_us);
+      CHECK(verdict != proto::RxVerdict::UnknownId);
+      const auto fi = static_cast<std::size_t>(r.messages[i].frame);
+      if (verdict == proto::RxVerdict::Accepted) {
+        if (any_accept[fi] && d.time_us - last_accept_us[fi] > proto::kResyncAfterUs) {
+          stuck_lost[fi] += stuck_pending[fi];
+        }
+        stuck_pending[fi] = 0;
+        any_accept[fi] = true;
+        last_accept_us[fi] = d.time_us;
+      } else if (r.messages[i].stuck_counter && r.messages[i].corruption == Corruption::None) {
+        CHECK_TEXT(verdict == proto::RxVerdict::RepeatedCounter, name.c_str());
+        ++stuck[fi];
+        ++stuck_pending[fi];
+      }
+      if (verdict != proto::RxVerdict::Accepted) {
+        ++rejected[fi];
+        // Rejected exactly when the simulator corrupted it or repeated its counter.
+        CHECK_TEXT(r.messages[i].corruption != Corruption::None || r.messages[i].stuck_counter ||
+                       verdict == proto::RxVerdict::RepeatedCounter,
+                   name.c_str());
+      }
       // Decoded values equal the simulated sensor values to within the encoding.
       if (r.messages[i].corruption == Corruption::None) {
         std::array<double, 3> v{};
@@ -253,28 +238,53 @@ TEST(sim_scenarios, every_scenario_runs_and_its_log_decodes_cleanly) {
       }
     }
     for (std::size_t f = 0; f < kFrameCount; ++f) {
-      const auto it = rx.e.find(kIds[f]);
+      const proto::RxCheckEntry& e = rx.entry(static_cast<proto::RxMsg>(f));
+      LONGS_EQUAL(kIds[f], proto::rx_id_of(static_cast<proto::RxMsg>(f)));
       if (!r.sent[f]) {
-        CHECK_TEXT(it == rx.e.end(), name.c_str());
+        CHECK_TEXT(!e.seen, name.c_str());
         continue;
       }
-      CHECK_TEXT(it != rx.e.end(), name.c_str());
       const std::string what = name + " " + frame_name(static_cast<SensorFrame>(f));
-      LONGS_EQUAL_TEXT(r.rejected_on_purpose[f], it->second.rejected, what.c_str());
+      CHECK_TEXT(e.seen, what.c_str());
+      LONGS_EQUAL_TEXT(r.rejected_on_purpose[f], rejected[f], what.c_str());
+      LONGS_EQUAL_TEXT(r.rejected_on_purpose[f],
+                       e.crc_failures + e.counter_failures + e.dlc_failures, what.c_str());
       if (!has_fault(sc, FaultType::Dropout) && !has_fault(sc, FaultType::BadCrc) &&
           !has_fault(sc, FaultType::BadDlc) && !has_fault(sc, FaultType::StuckCounter)) {
-        LONGS_EQUAL_TEXT(0, it->second.lost, what.c_str());
+        LONGS_EQUAL_TEXT(0, e.lost_frames, what.c_str());
+      } else {
+        // Frames lost = the ones dropped or corrupted (the counter jumps over
+        // them, or a resynchronisation counts the gap), plus stuck frames only
+        // inside a gap of more than 100 ms; a stuck frame itself is a counter
+        // failure.
+        const double expect_lost =
+            r.dropped[f] + (r.rejected_on_purpose[f] - stuck[f]) + stuck_lost[f];
+        CHECK_TEXT(std::fabs(expect_lost - e.lost_frames) <= 1.0,
+                   (what + ": lost " + std::to_string(e.lost_frames) + ", expected " +
+                    std::to_string(expect_lost)).c_str());
+      }
+      CHECK_TEXT(e.counter_failures >= stuck[f], what.c_str());
+      if (name == "fault_stuck_counter" && f == static_cast<std::size_t>(SensorFrame::Steering)) {
+        // 50 ms stuck: five counter failures, the counter resumes by +1, nothing lost.
+        LONGS_EQUAL_TEXT(5, e.counter_failures, what.c_str());
+        LONGS_EQUAL_TEXT(0, e.lost_frames, what.c_str());
+      }
+      if (name == "fault_stuck_counter" && f == static_cast<std::size_t>(SensorFrame::Imu)) {
+        // 300 ms stuck: about 30 counter failures, and the 300 ms gap resynchronises
+        // (lost = round(gap / 10 ms) - 1, the stuck frames).
+        CHECK_TEXT(e.counter_failures >= 29 && e.counter_failures <= 31, what.c_str());
+        CHECK_TEXT(e.lost_frames >= 29 && e.lost_frames <= 31, what.c_str());
       }
       const double expected_frames = sc.duration_s * 100.0 - r.dropped[f];
-      DOUBLES_EQUAL(expected_frames, it->second.accepted + it->second.rejected, 1.0);
+      DOUBLES_EQUAL(expected_frames, e.accepted + rejected[f], 1.0);
     }
     // Fault scenarios inject what their names say, clean ones nothing.
-    std::uint32_t rejected = 0;
-    for (auto n : r.rejected_on_purpose) rejected += n;
+    std::uint32_t injected = 0;
+    for (auto n : r.rejected_on_purpose) injected += n;
     if (name.rfind("fault_bad", 0) == 0 || name == "fault_stuck_counter") {
-      CHECK_TEXT(rejected > 0, name.c_str());
+      CHECK_TEXT(injected > 0, name.c_str());
     } else {
-      LONGS_EQUAL_TEXT(0, rejected, name.c_str());
+      LONGS_EQUAL_TEXT(0, injected, name.c_str());
     }
   }
 }

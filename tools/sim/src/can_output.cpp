@@ -1,10 +1,9 @@
 // Sensor messages to CAN frames (shared codec) and to a candump -L log.
 #include "betamu/sim/can_output.hpp"
 
-#include <cinttypes>
-#include <cstdio>
 #include <fstream>
 
+#include "betamu/canlog/candump_log.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 
 namespace betamu::sim {
@@ -90,32 +89,18 @@ std::vector<hal::TimedCanFrame> to_timed_frames(const std::vector<SensorMessage>
   return out;
 }
 
-namespace {
-
-// Thin adapter until betamu_canlog lands: one candump -L line.
-void append_line(std::string& buf, const hal::TimedCanFrame& t, const std::string& iface) {
-  char tmp[64];
-  std::snprintf(tmp, sizeof tmp, "(%" PRIu64 ".%06" PRIu64 ") ", t.time_us / 1000000u,
-                t.time_us % 1000000u);
-  buf += tmp;
-  buf += iface;
-  std::snprintf(tmp, sizeof tmp, " %03" PRIX32 "#", t.frame.id);
-  buf += tmp;
-  static const char* hex = "0123456789ABCDEF";
-  for (std::uint8_t i = 0; i < t.frame.len && i < 8; ++i) {
-    buf += hex[t.frame.data[i] >> 4];
-    buf += hex[t.frame.data[i] & 0x0F];
-  }
-  buf += '\n';
-}
-
-}  // namespace
-
 void write_candump_log(std::ostream& os, const std::vector<SensorMessage>& messages,
                        const std::string& iface) {
   std::string buf;
   buf.reserve(messages.size() * 48);
-  for (const auto& t : to_timed_frames(messages)) append_line(buf, t, iface);
+  canlog::LogRecord rec;
+  rec.iface = iface;
+  for (const auto& t : to_timed_frames(messages)) {
+    rec.time_us = t.time_us;
+    rec.frame = t.frame;
+    buf += canlog::format_line(rec);
+    buf += '\n';
+  }
   os << buf;
 }
 
