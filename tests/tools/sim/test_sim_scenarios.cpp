@@ -145,6 +145,28 @@ double lsb_of(std::uint32_t id, std::size_t k) {
   }
 }
 
+/// Share of the available friction an axle uses: sum |F| / sum mu(F_z) F_z of its tires.
+double axle_utilisation(const SimResult& r, const TruthRow& row, bool front) {
+  TireCorner corner;
+  corner.nominal_load_n = r.vehicle.static_load_n(front);
+  double used = 0.0, avail = 0.0;
+  for (std::size_t i = front ? 0 : 2; i < (front ? 2u : 4u); ++i) {
+    used += std::hypot(row.fx[i], row.fy[i]);
+    avail += peak_mu(r.vehicle.tire, corner, row.fz[i], row.mu_wheel[i]) * row.fz[i];
+  }
+  return avail > 0.0 ? used / avail : 0.0;
+}
+
+double seconds(const TruthRow& row) { return static_cast<double>(row.t_us) * 1e-6; }
+
+/// The first truth row at or after t_s.
+const TruthRow& row_at(const std::vector<TruthRow>& rows, double t_s) {
+  for (const auto& r : rows) {
+    if (seconds(r) >= t_s) return r;
+  }
+  return rows.back();
+}
+
 bool has_fault(const Scenario& sc, FaultType t) {
   return std::any_of(sc.faults.begin(), sc.faults.end(),
                      [t](const Fault& f) { return f.type == t; });
@@ -286,6 +308,91 @@ TEST(sim_scenarios, every_scenario_runs_and_its_log_decodes_cleanly) {
     } else {
       LONGS_EQUAL_TEXT(0, injected, name.c_str());
     }
+  }
+}
+
+// The key scenarios put the vehicle where the evaluation (issue 7) needs it;
+// the numbers are the truth's (docs/simulator.md, "Scenarios").
+TEST(sim_scenarios, key_scenarios_reach_the_operating_points_the_evaluation_needs) {
+  constexpr double kG = 9.80665;
+  {  // Lane change at 80 km/h: peak a_y about 7 m/s^2, into the nonlinear region.
+    const SimResult r = simulate_ok(load("fig4_lane_change"));
+    double ay = 0.0;
+    for (const auto& row : r.truth) {
+      ay = std::max(ay, std::fabs(row.lat_accel));
+      DOUBLES_EQUAL(80.0 / 3.6, row.vx, 1.0 / 3.6);
+    }
+    CHECK(ay > 6.5 && ay < 7.5);
+  }
+  {  // Constant 3 deg road-wheel angle, 40 -> 130 km/h on mu 1.0. The understeering
+     // default vehicle approaches the a_y limit of that angle: a_y/(mu g) passes
+     // 0.4 (nonlinear region) near 60 km/h, is about 0.57 at 100 km/h (front axle
+     // at about 64 % of its friction) and ends near 0.61, still rising by < 5 %
+     // over the last 4 s. It does not saturate the tires: with a 3 deg steer the
+     // front slip angle stays below 6 deg, the brush tire's peak is far beyond.
+    const SimResult r = simulate_ok(load("fig5_const_steer_accel"));
+    double t_nonlinear = -1.0;
+    double ay_100 = 0.0, uf_100 = 0.0;
+    for (const auto& row : r.truth) {
+      if (t_nonlinear < 0.0 && row.lat_accel >= 0.4 * row.mu * kG) t_nonlinear = seconds(row);
+      if (ay_100 == 0.0 && row.vx >= 100.0 / 3.6) {
+        ay_100 = row.lat_accel / (row.mu * kG);
+        uf_100 = axle_utilisation(r, row, true);
+        CHECK(uf_100 > axle_utilisation(r, row, false));  // understeer: the front works harder
+      }
+    }
+    const TruthRow& end = r.truth.back();
+    const TruthRow& before = row_at(r.truth, seconds(end) - 4.0);
+    CHECK(end.vx > 125.0 / 3.6);
+    CHECK(t_nonlinear > 7.0 && t_nonlinear < 11.0);
+    CHECK(ay_100 > 0.54 && ay_100 < 0.60);
+    CHECK(uf_100 > 0.60 && uf_100 < 0.68);
+    CHECK(end.lat_accel > before.lat_accel && end.lat_accel < 1.05 * before.lat_accel);
+    CHECK(std::fabs(end.alpha_f) < 6.0 * M_PI / 180.0);
+  }
+  {  // The same on mu 0.5 (after a traction phase): the front axle near saturation.
+    const SimResult r = simulate_ok(load("fig5_const_steer_accel_mu05"));
+    double uf = 0.0;
+    for (const auto& row : r.truth) uf = std::max(uf, axle_utilisation(r, row, true));
+    CHECK(uf > 0.85);
+  }
+  {  // Sine with dwell at 80 km/h: beta of several degrees.
+    const SimResult r = simulate_ok(load("sine_dwell_80kmh"));
+    double beta = 0.0;
+    for (const auto& row : r.truth) beta = std::max(beta, std::fabs(row.beta));
+    CHECK(beta > 4.0 * M_PI / 180.0);
+  }
+  for (const char* name : {"fig8_steer90_40kmh", "fig9_steer90_60kmh"}) {
+    // 90 deg at the steering wheel at 40 and 60 km/h.
+    const SimResult r = simulate_ok(load(name));
+    const double kmh = std::string(name).find("40kmh") != std::string::npos ? 40.0 : 60.0;
+    double swa = 0.0;
+    for (const auto& row : r.truth) {
+      swa = std::max(swa, std::fabs(row.steering_wheel_angle));
+      DOUBLES_EQUAL_TEXT(kmh / 3.6, row.vx, 1.5 / 3.6, name);
+    }
+    DOUBLES_EQUAL_TEXT(M_PI / 2.0, swa, 1e-6, name);
+  }
+  for (const char* name : {"mu_traction_03", "mu_traction_05", "mu_traction_08"}) {
+    // A straight traction phase using at least 50 % of the available friction
+    // (a_x >= 0.5 mu g, each axle >= 50 % utilised) for at least 2.5 s.
+    const SimResult r = simulate_ok(load(name), 1, 1);
+    double t_on = -1.0, t_off = -1.0;
+    double uf = 0.0, ur = 0.0;
+    std::size_t n = 0;
+    for (const auto& row : r.truth) {
+      if (row.long_accel < 0.5 * row.mu * kG) continue;
+      if (t_on < 0.0) t_on = seconds(row);
+      t_off = seconds(row);
+      uf += axle_utilisation(r, row, true);
+      ur += axle_utilisation(r, row, false);
+      ++n;
+      CHECK_TEXT(std::fabs(row.lat_accel) < 0.05, name);
+    }
+    CHECK_TEXT(n > 0, name);
+    DOUBLES_EQUAL_TEXT(2.0, t_on, 0.05, name);
+    CHECK_TEXT(t_off - t_on > 2.5, name);
+    CHECK_TEXT(uf / static_cast<double>(n) > 0.5 && ur / static_cast<double>(n) > 0.5, name);
   }
 }
 
