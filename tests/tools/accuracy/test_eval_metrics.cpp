@@ -121,3 +121,75 @@ TEST(eval_metrics, missing_column_is_an_error) {
   CHECK_FALSE(betamu::eval::evaluate(make("t,beta\n0,0\n"), truth(), {}, m, error));
   STRCMP_EQUAL("replay CSV has no column 'mu'", error.c_str());
 }
+
+namespace {
+/// Replay rows for the kinematic integration: every 10 ms for 1 s at speed v,
+/// yaw rate r, a_y, a_x = 0, and the flags the evaluation needs.
+std::string kinematic_replay(double v, double r, double ay) {
+  std::string csv =
+      "t,beta,mu,v,beta_valid,mu_identified,degraded,tire_saturation,yaw_rate_meas,"
+      "lat_accel_meas,long_accel_meas\n";
+  for (int k = 0; k <= 100; ++k) {
+    csv += std::to_string(k * 0.01) + ",0,1," + std::to_string(v) + ",1,0,0,0," +
+           std::to_string(r) + "," + std::to_string(ay) + ",0\n";
+  }
+  return csv;
+}
+}  // namespace
+
+TEST(eval_metrics, kinematic_beta_integrates_the_measured_signals) {
+  betamu::eval::EvalOptions opt;
+  std::string error;
+  // Steady turn: a_y = v r, beta stays 0.
+  Table steady = make(kinematic_replay(20.0, 0.1, 2.0));
+  CHECK_TEXT(betamu::eval::add_kinematic_beta(steady, opt, error), error.c_str());
+  const int cb = steady.column("beta_kinematic");
+  CHECK(cb >= 0);
+  DOUBLES_EQUAL(0.0, steady.rows.back()[static_cast<std::size_t>(cb)], 1e-12);
+  // a_y / v - r = 3/20 - 0.1 = 0.05 rad/s: 0.05 rad after 1 s (cos beta ~ 0.9988).
+  Table drift = make(kinematic_replay(20.0, 0.1, 3.0));
+  CHECK(betamu::eval::add_kinematic_beta(drift, opt, error));
+  const double b = drift.rows.back()[static_cast<std::size_t>(cb)];
+  DOUBLES_EQUAL(0.05, b, 1e-4);
+  CHECK(b < 0.05);  // the cos beta term
+  // Its score: beta truth 0, so the error is the drift itself.
+  Metrics m;
+  opt.beta_column = "beta_kinematic";
+  CHECK_TEXT(betamu::eval::evaluate(drift, truth(), opt, m, error), error.c_str());
+  DOUBLES_EQUAL(b / kDeg, m.beta_all.max_deg, 1e-6);
+  // Below the minimum speed the integration is held at 0.
+  Table slow = make(kinematic_replay(2.0, 0.0, 1.0));
+  CHECK(betamu::eval::add_kinematic_beta(slow, betamu::eval::EvalOptions{}, error));
+  DOUBLES_EQUAL(0.0, slow.rows.back()[static_cast<std::size_t>(cb)], 0.0);
+  // A missing input column is an error.
+  Table bare = make("t,beta,mu\n0,0,1\n");
+  CHECK_FALSE(betamu::eval::add_kinematic_beta(bare, betamu::eval::EvalOptions{}, error));
+  STRCMP_EQUAL("replay CSV has no column 'v'", error.c_str());
+}
+
+TEST(eval_metrics, mu_identification_is_timed_from_the_start_of_traction) {
+  // Truth: mu 0.5, a_x = 0 until 0.2 s, then 0.3 g = 0.6 mu g (>= 0.5: traction).
+  std::string tcsv = "t,beta,mu,lat_accel,vx,long_accel\n";
+  for (int i = 0; i <= 3000; ++i) {
+    const double t = i * 0.001;
+    tcsv += std::to_string(t) + ",0,0.5,0,20," + (t < 0.2 ? "0" : "2.94") + "\n";
+  }
+  // Estimate: 0.9 (the default) until 0.8 s, then 0.55.
+  std::string csv = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation\n";
+  for (int k = 0; k < 300; ++k) {
+    const double t = k * 0.01;
+    csv += std::to_string(t) + ",0," + (t < 0.8 - 1e-9 ? "0.9" : "0.55") + ",1,1,0,0\n";
+  }
+  Metrics m;
+  std::string error;
+  CHECK_TEXT(betamu::eval::evaluate(make(csv), make(tcsv), {}, m, error), error.c_str());
+  DOUBLES_EQUAL(0.20, m.excitation_start_s, 1e-9);
+  DOUBLES_EQUAL(0.79 - 0.20, m.time_to_identify_after_excitation_s, 1e-9);
+  DOUBLES_EQUAL(0.79, m.time_to_identify_s, 1e-9);
+  DOUBLES_EQUAL(0.05, m.mu_abs_error_1p5s, 1e-9);
+  // No long_accel in the truth (or no traction phase): -1.
+  CHECK_TEXT(betamu::eval::evaluate(make(csv), truth(), {}, m, error), error.c_str());
+  DOUBLES_EQUAL(-1.0, m.excitation_start_s, 0.0);
+  DOUBLES_EQUAL(-1.0, m.time_to_identify_after_excitation_s, 0.0);
+  DOUBLES_EQUAL(-1.0, m.mu_abs_error_1p5s, 0.0);
+}

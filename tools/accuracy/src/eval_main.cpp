@@ -1,7 +1,9 @@
 // betamu-eval --truth TRUTH.csv --replay REPLAY.csv [--beta-column NAME] [--label L] [--header]
 //
 // Prints one CSV row of accuracy metrics (see metrics.hpp); --header prints the
-// header row first. Exit 2 with "FILE:LINE: reason" on bad input.
+// header row first. --beta-column beta_kinematic scores the pure kinematic
+// integration of the replay's measured signals (computed here when the replay
+// CSV has no such column). Exit 2 with "FILE:LINE: reason" on bad input.
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -19,6 +21,8 @@ int main(int argc, char** argv) {
   app.add_option("--replay", replay_path, "CSV written by betamu-replay --csv")->required();
   app.add_option("--beta-column", opt.beta_column, "estimate column (beta, beta_linear, ...)");
   app.add_option("--min-speed", opt.min_speed_mps, "coverage counts ticks above this speed, m/s");
+  app.add_option("--excitation-share", opt.excitation_share,
+                 "a traction phase starts where the truth a_x >= this share of mu g");
   app.add_option("--label", label, "first cell of the row");
   app.add_flag("--header", header, "print the header row first");
   try {
@@ -34,6 +38,10 @@ int main(int argc, char** argv) {
     std::cerr << error << "\n";
     return 2;
   }
+  if (opt.beta_column == "beta_kinematic" && !betamu::eval::add_kinematic_beta(replay, opt, error)) {
+    std::cerr << replay_path << ": " << error << "\n";
+    return 2;
+  }
   betamu::eval::Metrics m;
   if (!betamu::eval::evaluate(replay, truth, opt, m, error)) {
     std::cerr << error << "\n";
@@ -43,13 +51,16 @@ int main(int argc, char** argv) {
     std::printf(
         "label,column,ticks,beta_rms_deg,beta_max_deg,lin_rms_deg,lin_max_deg,lin_n,nonlin_rms_deg,"
         "nonlin_max_deg,nonlin_n,coverage,mu_rms,mu_final_error,time_to_identify_s,"
-        "share_beta_valid,share_mu_identified,share_degraded,share_tire_saturation\n");
+        "share_beta_valid,share_mu_identified,share_degraded,share_tire_saturation,"
+        "excitation_start_s,time_to_identify_after_excitation_s,mu_abs_error_1p5s\n");
   }
-  std::printf("%s,%s,%zu,%.4f,%.4f,%.4f,%.4f,%zu,%.4f,%.4f,%zu,%.4f,%.4f,%.4f,%.3f,%.4f,%.4f,%.4f,%.4f\n",
+  std::printf("%s,%s,%zu,%.4f,%.4f,%.4f,%.4f,%zu,%.4f,%.4f,%zu,%.4f,%.4f,%.4f,%.3f,%.4f,%.4f,%.4f,%.4f,"
+              "%.3f,%.3f,%.4f\n",
               label.c_str(), opt.beta_column.c_str(), m.ticks, m.beta_all.rms_deg,
               m.beta_all.max_deg, m.beta_linear.rms_deg, m.beta_linear.max_deg, m.beta_linear.n,
               m.beta_nonlinear.rms_deg, m.beta_nonlinear.max_deg, m.beta_nonlinear.n, m.coverage,
               m.mu_rms, m.mu_final_error, m.time_to_identify_s, m.share_beta_valid,
-              m.share_mu_identified, m.share_degraded, m.share_tire_saturation);
+              m.share_mu_identified, m.share_degraded, m.share_tire_saturation, m.excitation_start_s,
+              m.time_to_identify_after_excitation_s, m.mu_abs_error_1p5s);
   return 0;
 }

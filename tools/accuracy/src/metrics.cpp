@@ -108,6 +108,43 @@ double interpolate(const Table& t, int tcol, int col, double time_s) {
   return a[cc] + w * (b[cc] - a[cc]);
 }
 
+bool add_kinematic_beta(Table& replay, const EvalOptions& opt, std::string& error) {
+  const int ct = replay.column("t"), cv = replay.column("v"), cr = replay.column("yaw_rate_meas");
+  const int cay = replay.column("lat_accel_meas"), cax = replay.column("long_accel_meas");
+  const struct { int idx; const char* name; } need[] = {
+      {ct, "t"}, {cv, "v"}, {cr, "yaw_rate_meas"}, {cay, "lat_accel_meas"}, {cax, "long_accel_meas"}};
+  for (const auto& n : need) {
+    if (n.idx < 0) {
+      error = std::string("replay CSV has no column '") + n.name + "'";
+      return false;
+    }
+  }
+  if (replay.column("beta_kinematic") >= 0) return true;
+  replay.columns.push_back("beta_kinematic");
+  double beta = 0.0;
+  double last_t = 0.0;
+  bool first = true;
+  for (auto& row : replay.rows) {
+    const double t = row[static_cast<std::size_t>(ct)];
+    const double v = row[static_cast<std::size_t>(cv)];
+    const double r = row[static_cast<std::size_t>(cr)];
+    const double ay = row[static_cast<std::size_t>(cay)];
+    const double ax = row[static_cast<std::size_t>(cax)];
+    const double dt = first ? 0.0 : t - last_t;
+    first = false;
+    last_t = t;
+    if (!std::isfinite(v) || !std::isfinite(r) || !std::isfinite(ay) || !std::isfinite(ax)) {
+      // Missing measurement: hold.
+    } else if (std::fabs(v) < opt.min_speed_mps) {
+      beta = 0.0;
+    } else if (dt > 0.0) {
+      beta += dt * ((ay * std::cos(beta) - ax * std::sin(beta)) / v - r);
+    }
+    row.push_back(beta);
+  }
+  return true;
+}
+
 bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, Metrics& out,
               std::string& error) {
   const int rt = replay.column("t"), rb = replay.column(opt.beta_column), rmu = replay.column("mu");
@@ -115,6 +152,7 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
   const int rdg = replay.column("degraded"), rts = replay.column("tire_saturation");
   const int tt = truth.column("t"), tb = truth.column("beta"), tmu = truth.column("mu");
   const int tay = truth.column("lat_accel"), tvx = truth.column("vx");
+  const int tax = truth.column("long_accel");  // optional: the traction phase
   const struct { int idx; const char* name; const char* which; } need[] = {
       {rt, "t", "replay"}, {rb, opt.beta_column.c_str(), "replay"}, {rmu, "mu", "replay"},
       {rv, "beta_valid", "replay"}, {rmi, "mu_identified", "replay"}, {rdg, "degraded", "replay"},
@@ -133,6 +171,8 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
   double t_start = 0.0, last_bad_t = -1.0;
   bool first = true, any_bad = false;
   double last_mu_err = 0.0;
+  double t_exc = -1.0;           // start of the first traction phase, absolute s
+  double last_bad_after_exc = -1.0;  // last tick at or after t_exc with |mu error| > tolerance
   for (const auto& row : replay.rows) {
     const double t = row[static_cast<std::size_t>(rt)];
     if (first) {
@@ -160,6 +200,17 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
       last_bad_t = t;
       any_bad = true;
     }
+    if (tax >= 0) {
+      if (t_exc < 0.0 && interpolate(truth, tt, tax, t) >= opt.excitation_share * mu_true * kG) {
+        t_exc = t;
+      }
+      if (t_exc >= 0.0) {
+        if (std::fabs(mu_err) > opt.mu_tolerance) last_bad_after_exc = t;
+        if (m.mu_abs_error_1p5s < 0.0 && t >= t_exc + 1.5 - 1e-9) {
+          m.mu_abs_error_1p5s = std::fabs(mu_err);
+        }
+      }
+    }
     if (!valid) continue;
     const double err = row[static_cast<std::size_t>(rb)] - beta_true;
     add(m.beta_all, err, sq_all);
@@ -181,6 +232,14 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
       m.time_to_identify_s = 0.0;
     } else if (std::fabs(last_mu_err) <= opt.mu_tolerance) {
       m.time_to_identify_s = last_bad_t - t_start;
+    }
+  }
+  if (t_exc >= 0.0) {
+    m.excitation_start_s = t_exc - t_start;
+    if (last_bad_after_exc < 0.0) {
+      m.time_to_identify_after_excitation_s = 0.0;
+    } else if (std::fabs(last_mu_err) <= opt.mu_tolerance) {
+      m.time_to_identify_after_excitation_s = last_bad_after_exc - t_exc;
     }
   }
   m.share_beta_valid = static_cast<double>(n_valid) / n;

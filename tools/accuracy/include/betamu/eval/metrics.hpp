@@ -47,6 +47,14 @@ struct Metrics {
   double share_degraded = 0.0;
   double share_tire_saturation = 0.0;
   std::size_t ticks = 0;
+  /// Start of the first traction phase: the first tick whose truth a_x >= excitation_share * mu g,
+  /// s from start (-1: none, or the truth has no long_accel column).
+  double excitation_start_s = -1.0;
+  /// Time from excitation_start_s after which |mu error| <= mu_tolerance holds to the end, s
+  /// (0: already within when the phase starts; -1: no phase, or never).
+  double time_to_identify_after_excitation_s = -1.0;
+  /// |mu estimate - truth| 1.5 s after excitation_start_s (-1: no phase, or the run ends before).
+  double mu_abs_error_1p5s = -1.0;
 };
 
 struct EvalOptions {
@@ -54,7 +62,17 @@ struct EvalOptions {
   double min_speed_mps = 3.0;         ///< coverage counts only ticks with |truth vx| >= this
   double linear_region_g = 0.4;       ///< |a_y| < this * mu * g is the linear region
   double mu_tolerance = 0.1;          ///< for time_to_identify
+  double excitation_share = 0.5;      ///< a traction phase uses at least this share of mu g, 1
 };
+
+/// Appends the column beta_kinematic to a replay CSV: the pure kinematic
+/// integration of the measured signals, d beta/dt = (a_y cos beta - a_x sin beta) / v - r,
+/// from beta = 0 at the first tick, held at 0 while |v| < min_speed_mps (the
+/// integration restarts from 0 there), one explicit Euler step per tick with
+/// the tick's measurements; a tick with a missing measurement (empty cell)
+/// holds beta. Needs the columns t, v, yaw_rate_meas, lat_accel_meas,
+/// long_accel_meas; returns false with error when one is missing.
+bool add_kinematic_beta(Table& replay, const EvalOptions& opt, std::string& error);
 
 /// Compares a replay CSV (t, <beta column>, mu, beta_valid, ...) with the
 /// truth CSV (t, beta, mu, lat_accel, vx). Returns false with error when a
