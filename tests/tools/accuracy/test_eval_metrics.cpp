@@ -193,3 +193,24 @@ TEST(eval_metrics, mu_identification_is_timed_from_the_start_of_traction) {
   DOUBLES_EQUAL(-1.0, m.time_to_identify_after_excitation_s, 0.0);
   DOUBLES_EQUAL(-1.0, m.mu_abs_error_1p5s, 0.0);
 }
+
+TEST(eval_metrics, aligned_series_puts_the_truth_beside_each_tick) {
+  const Table replay = make("t,beta,mu\n10.005,0.1,0.9\n10.015,0.2,0.9\n");
+  const Table tr = make("t,beta,mu,vx\n10.0,0,1,20\n10.01,0.01,1,21\n10.02,0.03,1,22\n");
+  Table out;
+  std::string error;
+  CHECK_TEXT(betamu::eval::aligned_series(replay, tr, {"beta", "vx", "nope"}, {"beta"}, out, error),
+             error.c_str());
+  LONGS_EQUAL(4, out.columns.size());
+  STRCMP_EQUAL("true_beta", out.columns[1].c_str());
+  STRCMP_EQUAL("true_vx", out.columns[2].c_str());
+  STRCMP_EQUAL("beta", out.columns[3].c_str());
+  LONGS_EQUAL(2, out.rows.size());
+  DOUBLES_EQUAL(0.0, out.rows[0][0], 1e-12);
+  DOUBLES_EQUAL(0.01, out.rows[1][0], 1e-9);
+  DOUBLES_EQUAL(0.005, out.rows[0][1], 1e-9);  // halfway between 0 and 0.01
+  DOUBLES_EQUAL(21.5, out.rows[1][2], 1e-9);
+  DOUBLES_EQUAL(0.2, out.rows[1][3], 1e-12);
+  CHECK_FALSE(betamu::eval::aligned_series(replay, tr, {}, {"missing"}, out, error));
+  STRCMP_EQUAL("replay CSV has no column 'missing'", error.c_str());
+}

@@ -1,12 +1,17 @@
-// betamu-eval --truth TRUTH.csv --replay REPLAY.csv [--beta-column NAME] [--label L] [--header]
+// betamu-eval --truth TRUTH.csv --replay REPLAY.csv [--beta-column NAME[,NAME...]]
+//             [--label L[,L...]] [--header] [--series OUT.csv]
 //
-// Prints one CSV row of accuracy metrics (see metrics.hpp); --header prints the
-// header row first. --beta-column beta_kinematic scores the pure kinematic
-// integration of the replay's measured signals (computed here when the replay
-// CSV has no such column). Exit 2 with "FILE:LINE: reason" on bad input.
+// Prints one CSV row of accuracy metrics (see metrics.hpp) per estimate
+// column; --header prints the header row first. Labels: one per column, or a
+// single label (then "L:column" when there are several columns). The column
+// beta_kinematic scores the pure kinematic integration of the replay's
+// measured signals (computed here when the replay CSV has no such column).
+// --series writes the replay's ticks with the truth beside them (for plots).
+// Exit 2 with "FILE:LINE: reason" on bad input.
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -14,22 +19,29 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"betamu-eval: beta and mu accuracy of a betamu-replay CSV against betamu-sim truth"};
-  std::string truth_path, replay_path, label = "run";
+  std::string truth_path, replay_path, series_path;
+  std::vector<std::string> columns{"beta"}, labels{"run"};
   betamu::eval::EvalOptions opt;
   bool header = false;
   app.add_option("--truth", truth_path, "truth CSV written by betamu-sim")->required();
   app.add_option("--replay", replay_path, "CSV written by betamu-replay --csv")->required();
-  app.add_option("--beta-column", opt.beta_column, "estimate column (beta, beta_linear, ...)");
+  app.add_option("--beta-column", columns, "estimate column(s): beta, beta_linear, beta_kinematic, ...")
+      ->delimiter(',');
   app.add_option("--min-speed", opt.min_speed_mps, "coverage counts ticks above this speed, m/s");
   app.add_option("--excitation-share", opt.excitation_share,
                  "a traction phase starts where the truth a_x >= this share of mu g");
-  app.add_option("--label", label, "first cell of the row");
+  app.add_option("--label", labels, "first cell of each row")->delimiter(',');
   app.add_flag("--header", header, "print the header row first");
+  app.add_option("--series", series_path, "write the ticks with the truth beside them to this CSV");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
+  }
+  if (labels.size() != 1 && labels.size() != columns.size()) {
+    std::cerr << "--label: give one label, or one per --beta-column\n";
+    return 2;
   }
   betamu::eval::Table truth, replay;
   std::string error;
@@ -38,14 +50,11 @@ int main(int argc, char** argv) {
     std::cerr << error << "\n";
     return 2;
   }
-  if (opt.beta_column == "beta_kinematic" && !betamu::eval::add_kinematic_beta(replay, opt, error)) {
-    std::cerr << replay_path << ": " << error << "\n";
-    return 2;
-  }
-  betamu::eval::Metrics m;
-  if (!betamu::eval::evaluate(replay, truth, opt, m, error)) {
-    std::cerr << error << "\n";
-    return 2;
+  for (const auto& c : columns) {
+    if (c == "beta_kinematic" && !betamu::eval::add_kinematic_beta(replay, opt, error)) {
+      std::cerr << replay_path << ": " << error << "\n";
+      return 2;
+    }
   }
   if (header) {
     std::printf(
@@ -54,13 +63,42 @@ int main(int argc, char** argv) {
         "share_beta_valid,share_mu_identified,share_degraded,share_tire_saturation,"
         "excitation_start_s,time_to_identify_after_excitation_s,mu_abs_error_1p5s\n");
   }
-  std::printf("%s,%s,%zu,%.4f,%.4f,%.4f,%.4f,%zu,%.4f,%.4f,%zu,%.4f,%.4f,%.4f,%.3f,%.4f,%.4f,%.4f,%.4f,"
-              "%.3f,%.3f,%.4f\n",
-              label.c_str(), opt.beta_column.c_str(), m.ticks, m.beta_all.rms_deg,
-              m.beta_all.max_deg, m.beta_linear.rms_deg, m.beta_linear.max_deg, m.beta_linear.n,
-              m.beta_nonlinear.rms_deg, m.beta_nonlinear.max_deg, m.beta_nonlinear.n, m.coverage,
-              m.mu_rms, m.mu_final_error, m.time_to_identify_s, m.share_beta_valid,
-              m.share_mu_identified, m.share_degraded, m.share_tire_saturation, m.excitation_start_s,
-              m.time_to_identify_after_excitation_s, m.mu_abs_error_1p5s);
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    opt.beta_column = columns[k];
+    const std::string label = labels.size() == columns.size() ? labels[k]
+                              : columns.size() == 1          ? labels[0]
+                                                             : labels[0] + ":" + columns[k];
+    betamu::eval::Metrics m;
+    if (!betamu::eval::evaluate(replay, truth, opt, m, error)) {
+      std::cerr << error << "\n";
+      return 2;
+    }
+    std::printf(
+        "%s,%s,%zu,%.4f,%.4f,%.4f,%.4f,%zu,%.4f,%.4f,%zu,%.4f,%.4f,%.4f,%.3f,%.4f,%.4f,%.4f,%.4f,"
+        "%.3f,%.3f,%.4f\n",
+        label.c_str(), opt.beta_column.c_str(), m.ticks, m.beta_all.rms_deg, m.beta_all.max_deg,
+        m.beta_linear.rms_deg, m.beta_linear.max_deg, m.beta_linear.n, m.beta_nonlinear.rms_deg,
+        m.beta_nonlinear.max_deg, m.beta_nonlinear.n, m.coverage, m.mu_rms, m.mu_final_error,
+        m.time_to_identify_s, m.share_beta_valid, m.share_mu_identified, m.share_degraded,
+        m.share_tire_saturation, m.excitation_start_s, m.time_to_identify_after_excitation_s,
+        m.mu_abs_error_1p5s);
+  }
+  if (!series_path.empty()) {
+    std::vector<std::string> rcols;
+    for (const char* c : {"beta_valid", "mu", "mu_identified", "tire_saturation", "degraded", "v"}) {
+      if (replay.column(c) >= 0) rcols.emplace_back(c);
+    }
+    for (const auto& c : columns) rcols.push_back(c);
+    betamu::eval::Table series;
+    if (!betamu::eval::aligned_series(
+            replay, truth,
+            {"beta", "mu", "vx", "lat_accel", "long_accel", "yaw_rate", "alpha_f", "alpha_r",
+             "steering_wheel_angle"},
+            rcols, series, error) ||
+        !betamu::eval::write_csv(series, series_path, error)) {
+      std::cerr << error << "\n";
+      return 2;
+    }
+  }
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
@@ -141,6 +142,74 @@ bool add_kinematic_beta(Table& replay, const EvalOptions& opt, std::string& erro
       beta += dt * ((ay * std::cos(beta) - ax * std::sin(beta)) / v - r);
     }
     row.push_back(beta);
+  }
+  return true;
+}
+
+bool aligned_series(const Table& replay, const Table& truth,
+                    const std::vector<std::string>& truth_columns,
+                    const std::vector<std::string>& replay_columns, Table& out,
+                    std::string& error) {
+  const int rt = replay.column("t"), tt = truth.column("t");
+  if (rt < 0 || tt < 0) {
+    error = std::string(rt < 0 ? "replay" : "truth") + " CSV has no column 't'";
+    return false;
+  }
+  std::vector<int> tcols, rcols;
+  Table t;
+  t.columns.push_back("t");
+  for (const auto& c : truth_columns) {
+    const int i = truth.column(c);
+    if (i < 0) continue;
+    tcols.push_back(i);
+    t.columns.push_back("true_" + c);
+  }
+  for (const auto& c : replay_columns) {
+    const int i = replay.column(c);
+    if (i < 0) {
+      error = "replay CSV has no column '" + c + "'";
+      return false;
+    }
+    rcols.push_back(i);
+    t.columns.push_back(c);
+  }
+  const double t0 = replay.rows.empty() ? 0.0 : replay.rows.front()[static_cast<std::size_t>(rt)];
+  t.rows.reserve(replay.rows.size());
+  for (const auto& row : replay.rows) {
+    const double time = row[static_cast<std::size_t>(rt)];
+    std::vector<double> r;
+    r.reserve(t.columns.size());
+    r.push_back(time - t0);
+    for (int i : tcols) r.push_back(interpolate(truth, tt, i, time));
+    for (int i : rcols) r.push_back(row[static_cast<std::size_t>(i)]);
+    t.rows.push_back(std::move(r));
+  }
+  out = std::move(t);
+  return true;
+}
+
+bool write_csv(const Table& t, const std::string& path, std::string& error) {
+  std::ofstream f(path);
+  if (!f) {
+    error = path + ": cannot write file";
+    return false;
+  }
+  for (std::size_t i = 0; i < t.columns.size(); ++i) f << (i ? "," : "") << t.columns[i];
+  f << "\n";
+  char buf[32];
+  for (const auto& row : t.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) f << ',';
+      if (std::isfinite(row[i])) {
+        std::snprintf(buf, sizeof buf, "%.6g", row[i]);
+        f << buf;
+      }
+    }
+    f << "\n";
+  }
+  if (!f) {
+    error = path + ": write failed";
+    return false;
   }
   return true;
 }

@@ -74,6 +74,18 @@ struct EvalOptions {
 /// long_accel_meas; returns false with error when one is missing.
 bool add_kinematic_beta(Table& replay, const EvalOptions& opt, std::string& error);
 
+/// The replay's ticks with the truth beside them, for plots: columns t (s from
+/// the first tick), then true_<c> for each truth column c (interpolated at the
+/// tick), then the replay columns asked for. A truth column the truth lacks is
+/// left out; a missing replay column is an error.
+bool aligned_series(const Table& replay, const Table& truth,
+                    const std::vector<std::string>& truth_columns,
+                    const std::vector<std::string>& replay_columns, Table& out,
+                    std::string& error);
+
+/// Writes a table as CSV (%.6g per cell, an empty cell for NaN).
+bool write_csv(const Table& t, const std::string& path, std::string& error);
+
 /// Compares a replay CSV (t, <beta column>, mu, beta_valid, ...) with the
 /// truth CSV (t, beta, mu, lat_accel, vx). Returns false with error when a
 /// needed column is missing.
