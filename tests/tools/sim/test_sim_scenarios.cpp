@@ -185,7 +185,8 @@ TEST(sim_scenarios, the_scenario_library_has_what_the_issues_ask_for) {
         "fig9_steer90_60kmh", "fig9_steer90_60kmh_mf", "traction_low_mu_then_corner",
         "mu_step_dry_wet", "sine_dwell_80kmh", "sine_dwell_80kmh_mf", "low_speed_reverse",
         "fault_dropout", "fault_bad_crc", "fault_stuck_counter", "fault_gyro_bias",
-        "fault_valid_cleared", "mu_traction_03", "mu_traction_05", "mu_traction_08"}) {
+        "fault_valid_cleared", "mu_traction_03", "mu_traction_05", "mu_traction_08",
+        "mu_traction_08_mf", "fig7_mu_mismatch_mf"}) {
     CHECK_TEXT(std::find(names.begin(), names.end(), required) != names.end(), required);
   }
 }
@@ -373,7 +374,7 @@ TEST(sim_scenarios, key_scenarios_reach_the_operating_points_the_evaluation_need
     }
     DOUBLES_EQUAL_TEXT(M_PI / 2.0, swa, 1e-6, name);
   }
-  for (const char* name : {"mu_traction_03", "mu_traction_05", "mu_traction_08"}) {
+  for (const char* name : {"mu_traction_03", "mu_traction_05", "mu_traction_08", "mu_traction_08_mf"}) {
     // A straight traction phase using at least 50 % of the available friction
     // (a_x >= 0.5 mu g, each axle >= 50 % utilised) for at least 2.5 s.
     const SimResult r = simulate_ok(load(name), 1, 1);
