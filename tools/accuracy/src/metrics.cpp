@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -34,44 +35,60 @@ int Table::column(const std::string& name) const {
 }
 
 bool parse_csv(const std::string& text, const std::string& file, Table& out, std::string& error) {
+  // One pass over the text with pointers (the truth CSVs have millions of cells).
   Table t;
-  std::istringstream in(text);
-  std::string line;
+  const char* p = text.c_str();
+  const char* const end = p + text.size();
   std::size_t lineno = 0;
-  while (std::getline(in, line)) {
+  std::vector<double> row;
+  while (p < end) {
     ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::string cell;
-    std::istringstream ls(line);
-    while (std::getline(ls, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+    if (eol == nullptr) eol = end;
+    const char* line_end = eol;
+    if (line_end > p && line_end[-1] == '\r') --line_end;
+    const char* q = p;
+    p = eol < end ? eol + 1 : end;
+    if (line_end == q) continue;  // empty line
     if (t.columns.empty()) {
-      t.columns = cells;
+      std::string cell;
+      for (const char* c = q;; ++c) {
+        if (c == line_end || *c == ',') {
+          t.columns.push_back(cell);
+          cell.clear();
+          if (c == line_end) break;
+        } else {
+          cell.push_back(*c);
+        }
+      }
       continue;
     }
-    if (cells.size() != t.columns.size()) {
-      error = file + ":" + std::to_string(lineno) + ": expected " +
-              std::to_string(t.columns.size()) + " cells, got " + std::to_string(cells.size());
+    row.clear();
+    row.reserve(t.columns.size());
+    bool done = false;
+    while (!done) {
+      const char* comma = q;
+      while (comma < line_end && *comma != ',') ++comma;
+      done = comma == line_end;
+      if (comma == q) {  // no value (e.g. the age of a frame never received)
+        row.push_back(std::numeric_limits<double>::quiet_NaN());
+      } else {
+        char* stop = nullptr;
+        const double v = std::strtod(q, &stop);
+        if (stop != comma) {
+          error = file + ":" + std::to_string(lineno) + ": not a number: '" + std::string(q, comma) + "'";
+          return false;
+        }
+        row.push_back(v);
+      }
+      q = comma + 1;
+    }
+    if (row.size() != t.columns.size()) {
+      error = file + ":" + std::to_string(lineno) + ": expected " + std::to_string(t.columns.size()) +
+              " cells, got " + std::to_string(row.size());
       return false;
     }
-    std::vector<double> row;
-    row.reserve(cells.size());
-    for (const auto& c : cells) {
-      if (c.empty()) {  // no value (e.g. the age of a frame never received)
-        row.push_back(std::numeric_limits<double>::quiet_NaN());
-        continue;
-      }
-      char* end = nullptr;
-      const double v = std::strtod(c.c_str(), &end);
-      if (c.empty() || end == nullptr || *end != '\0') {
-        error = file + ":" + std::to_string(lineno) + ": not a number: '" + c + "'";
-        return false;
-      }
-      row.push_back(v);
-    }
-    t.rows.push_back(std::move(row));
+    t.rows.push_back(row);
   }
   if (t.columns.empty()) {
     error = file + ": no header row";
