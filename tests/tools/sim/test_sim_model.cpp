@@ -306,3 +306,45 @@ TEST(sim_model, slow_steering_ramp_traces_the_static_axle_curve) {
   }
   CHECK(checked > 50);
 }
+
+// Road friction as a function of time or distance: steps, patches, blends.
+TEST(sim_model, road_friction_follows_steps_and_patches_in_time_or_distance) {
+  RoadConfig road;
+  road.mu = 1.0;
+  road.steps = {{20.0, 0.3}, {10.0, 0.5}};  // given out of order on purpose
+  road.patches = {{{4.0, 6.0, 0.2}}};
+  DOUBLES_EQUAL(1.0, road.mu_at(0.0), 1e-12);
+  DOUBLES_EQUAL(0.2, road.mu_at(5.0), 1e-12);   // inside the patch
+  DOUBLES_EQUAL(1.0, road.mu_at(6.0), 1e-12);   // [from, to): back after it
+  DOUBLES_EQUAL(0.5, road.mu_at(10.0), 1e-12);  // the first step
+  DOUBLES_EQUAL(0.5, road.mu_at(19.9), 1e-12);
+  DOUBLES_EQUAL(0.3, road.mu_at(25.0), 1e-12);  // the second step
+  road.transition = 2.0;  // linear blends over 2 units
+  DOUBLES_EQUAL(0.75, road.mu_at(11.0), 1e-12);  // halfway from 1.0 to 0.5
+  DOUBLES_EQUAL(0.8, road.mu_at(4.5), 1e-12);    // a quarter of the way to the patch's 0.2
+  DOUBLES_EQUAL(0.6, road.mu_at(5.0), 1e-12);    // a 2-wide patch never reaches its value
+
+  // In distance, each wheel meets the step at its own place: the front axle
+  // (l_f ahead of the CG) first, the rear (l_r behind) later.
+  Scenario sc = cruise(20.0, 4.0);
+  sc.road.distance_basis = true;
+  sc.road.steps = {{40.0, 0.5}};
+  const SimResult r = sim_run(sc);
+  double d_front = -1.0, d_rear = -1.0, d_cg = -1.0;
+  for (const auto& row : r.truth) {
+    if (d_front < 0.0 && row.mu_wheel[FL] < 0.75) d_front = row.distance;
+    if (d_rear < 0.0 && row.mu_wheel[RR] < 0.75) d_rear = row.distance;
+    if (d_cg < 0.0 && row.mu < 0.75) d_cg = row.distance;
+  }
+  const double step_m = 20.0 * 0.001;  // distance per truth row
+  DOUBLES_EQUAL(40.0 - r.vehicle.lf_m, d_front, step_m);
+  DOUBLES_EQUAL(40.0 + r.vehicle.lr_m, d_rear, step_m);
+  DOUBLES_EQUAL(40.0, d_cg, step_m);
+  // In time, every wheel at once.
+  Scenario st = cruise(20.0, 3.0);
+  st.road.steps = {{2.0, 0.5}};
+  const SimResult rt = sim_run(st);
+  DOUBLES_EQUAL(1.0, row_at(rt.truth, 1.999).mu_wheel[RL], 1e-12);
+  DOUBLES_EQUAL(0.5, row_at(rt.truth, 2.0).mu_wheel[FL], 1e-12);
+  DOUBLES_EQUAL(0.5, row_at(rt.truth, 2.0).mu_wheel[RR], 1e-12);
+}
