@@ -348,3 +348,59 @@ TEST(sim_model, road_friction_follows_steps_and_patches_in_time_or_distance) {
   DOUBLES_EQUAL(0.5, row_at(rt.truth, 2.0).mu_wheel[FL], 1e-12);
   DOUBLES_EQUAL(0.5, row_at(rt.truth, 2.0).mu_wheel[RR], 1e-12);
 }
+
+// A direct yaw moment from a left/right torque difference: the tires' longitudinal
+// forces make the commanded moment, and the car turns left without steering.
+TEST(sim_model, direct_yaw_moment_comes_from_the_torque_difference) {
+  Scenario sc = cruise(16.7, 6.0);
+  Segment n = step(1200.0, 1.0, 0.3);
+  n.end_s = 4.0;
+  sc.yaw_moment_nm.segments.push_back(n);
+  const SimResult r = sim_run(sc);
+  const TruthRow& mid = row_at(r.truth, 3.5);
+  DOUBLES_EQUAL(1200.0, mid.n_yaw, 0.02 * 1200.0);
+  CHECK(mid.torque[FR] > mid.torque[FL] && mid.torque[RR] > mid.torque[RL]);
+  CHECK(mid.yaw_rate > 0.01);          // counter-clockwise (ISO 8855)
+  CHECK(mid.road_wheel_angle == 0.0);  // no steering
+  DOUBLES_EQUAL(0.0, row_at(r.truth, 5.5).n_yaw, 20.0);
+  DOUBLES_EQUAL(0.0, row_at(r.truth, 0.9).yaw_rate, 1e-9);
+}
+
+// Sensors: truth + bias + white noise, then the sensor's own resolution; the
+// steering rate is the angle's derivative; a_y is the accelerometer at the CG.
+TEST(sim_model, sensors_add_bias_noise_and_resolution_to_the_truth) {
+  Scenario sc = cruise(20.0, 6.0);
+  sc.steering_rad.segments.push_back(ramp(0.5, 1.0, 2.0));  // 0.5 rad/s for 1 s at the wheel
+  auto& yaw = sc.sensors.channels[static_cast<std::size_t>(Signal::YawRate)];
+  yaw.noise_std = 0.002;
+  yaw.bias = 0.003;
+  sc.sensors.channels[static_cast<std::size_t>(Signal::LatAccel)].resolution = 0.05;
+  const SimResult r = sim_run(sc);
+  double sum = 0.0, sum_sq = 0.0;
+  int n = 0, n_rate = 0, n_ay = 0;
+  for (const auto& m : r.messages) {
+    const TruthRow& row = row_at(r.truth, static_cast<double>(m.time_us) * 1e-6);
+    const double t = static_cast<double>(m.time_us) * 1e-6;
+    if (m.frame == SensorFrame::Imu) {
+      const double e = m.values[0] - row.yaw_rate;  // within one 1 ms step of the truth row
+      sum += e;
+      sum_sq += e * e;
+      ++n;
+      // Resolution 0.05 m/s^2: a multiple of it, within half of it of the truth.
+      const double q = m.values[1] / 0.05;
+      DOUBLES_EQUAL(std::round(q), q, 1e-9);
+      if (t > 3.0) {
+        DOUBLES_EQUAL(row.lat_accel, m.values[1], 0.025 + 0.05);
+        ++n_ay;
+      }
+    } else if (m.frame == SensorFrame::Steering && t > 1.2 && t < 1.8) {
+      DOUBLES_EQUAL(0.5, m.values[1], 1e-6);  // rate, rad/s (noise off)
+      ++n_rate;
+    }
+  }
+  CHECK(n > 500 && n_rate > 50 && n_ay > 200);
+  const double mean = sum / n;
+  const double sd = std::sqrt(sum_sq / n - mean * mean);
+  DOUBLES_EQUAL(0.003, mean, 4.0 * 0.002 / std::sqrt(static_cast<double>(n)) + 2e-5);
+  DOUBLES_EQUAL(0.002, sd, 0.1 * 0.002);
+}
