@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "betamu/params.hpp"
+#include "betamu/canlog/candump_log.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/rx_check.hpp"
 #include "betamu/sim/can_output.hpp"
 #include "betamu/sim/scenario.hpp"
 #include "betamu/sim/simulator.hpp"
@@ -31,71 +33,24 @@ struct Decoded {
   betamu::hal::CanFrame frame;
 };
 
-/// Parses candump -L lines "(sec.usec) iface ID#HEX" (test-side reader).
+/// Parses the log text with the shared candump reader.
 std::vector<Decoded> parse_log(const std::string& text, std::string& iface) {
   std::vector<Decoded> out;
   std::istringstream is(text);
   std::string line;
   while (std::getline(is, line)) {
-    unsigned long long sec = 0, usec = 0;
-    char ifname[32] = {};
-    char rest[64] = {};
-    if (std::sscanf(line.c_str(), "(%llu.%6llu) %31s %63s", &sec, &usec, ifname, rest) != 4) {
-      FAIL(("unparsable log line: " + line).c_str());
+    betamu::canlog::LogRecord rec;
+    bool is_record = false;
+    std::string reason;
+    if (!betamu::canlog::parse_line(line, rec, is_record, reason)) {
+      FAIL(("unparsable log line: " + line + ": " + reason).c_str());
     }
-    iface = ifname;
-    Decoded d;
-    d.time_us = sec * 1000000ull + usec;
-    const std::string r = rest;
-    const auto hash = r.find('#');
-    CHECK(hash != std::string::npos);
-    d.frame.id = static_cast<std::uint32_t>(std::strtoul(r.substr(0, hash).c_str(), nullptr, 16));
-    const std::string hex = r.substr(hash + 1);
-    CHECK(hex.size() % 2 == 0);
-    d.frame.len = static_cast<std::uint8_t>(hex.size() / 2);
-    for (std::size_t i = 0; i < d.frame.len; ++i) {
-      d.frame.data[i] =
-          static_cast<std::uint8_t>(std::strtoul(hex.substr(2 * i, 2).c_str(), nullptr, 16));
-    }
-    out.push_back(d);
+    CHECK(is_record);
+    iface = rec.iface;
+    out.push_back({rec.time_us, rec.frame});
   }
   return out;
 }
-
-/// The matrix's receive rules (can-matrix.md), as a reference on the test side.
-struct RxRef {
-  struct Entry {
-    bool seen = false;
-    std::uint8_t last = 0;
-    std::uint64_t last_us = 0;
-    std::uint32_t accepted = 0;
-    std::uint32_t rejected = 0;
-    std::uint32_t lost = 0;
-  };
-  std::map<std::uint32_t, Entry> e;
-  void check(const Decoded& d) {
-    Entry& en = e[d.frame.id];
-    const bool ok_len = d.frame.len == 8;
-    const bool ok_crc = ok_len && proto::frame_crc(d.frame.id, d.frame.data) == d.frame.data[7];
-    const std::uint8_t c = static_cast<std::uint8_t>(d.frame.data[6] & 0x0F);
-    if (!ok_len || !ok_crc || (en.seen && c == en.last)) {
-      ++en.rejected;
-      return;
-    }
-    if (en.seen) {
-      const std::uint64_t gap = d.time_us - en.last_us;
-      if (gap > 100000) {
-        en.lost += static_cast<std::uint32_t>(std::llround(gap / 10000.0)) - 1u;
-      } else {
-        en.lost += static_cast<std::uint32_t>((c - en.last) & 0x0F) - 1u;
-      }
-    }
-    en.seen = true;
-    en.last = c;
-    en.last_us = d.time_us;
-    ++en.accepted;
-  }
-};
 
 const std::uint32_t kIds[kFrameCount] = {proto::kIdImu,
                                          proto::kIdSteering,
@@ -190,6 +145,28 @@ double lsb_of(std::uint32_t id, std::size_t k) {
   }
 }
 
+/// Share of the available friction an axle uses: sum |F| / sum mu(F_z) F_z of its tires.
+double axle_utilisation(const SimResult& r, const TruthRow& row, bool front) {
+  TireCorner corner;
+  corner.nominal_load_n = r.vehicle.static_load_n(front);
+  double used = 0.0, avail = 0.0;
+  for (std::size_t i = front ? 0 : 2; i < (front ? 2u : 4u); ++i) {
+    used += std::hypot(row.fx[i], row.fy[i]);
+    avail += peak_mu(r.vehicle.tire, corner, row.fz[i], row.mu_wheel[i]) * row.fz[i];
+  }
+  return avail > 0.0 ? used / avail : 0.0;
+}
+
+double seconds(const TruthRow& row) { return static_cast<double>(row.t_us) * 1e-6; }
+
+/// The first truth row at or after t_s.
+const TruthRow& row_at(const std::vector<TruthRow>& rows, double t_s) {
+  for (const auto& r : rows) {
+    if (seconds(r) >= t_s) return r;
+  }
+  return rows.back();
+}
+
 bool has_fault(const Scenario& sc, FaultType t) {
   return std::any_of(sc.faults.begin(), sc.faults.end(),
                      [t](const Fault& f) { return f.type == t; });
@@ -208,7 +185,8 @@ TEST(sim_scenarios, the_scenario_library_has_what_the_issues_ask_for) {
         "fig9_steer90_60kmh", "fig9_steer90_60kmh_mf", "traction_low_mu_then_corner",
         "mu_step_dry_wet", "sine_dwell_80kmh", "sine_dwell_80kmh_mf", "low_speed_reverse",
         "fault_dropout", "fault_bad_crc", "fault_stuck_counter", "fault_gyro_bias",
-        "fault_valid_cleared", "mu_traction_03", "mu_traction_05", "mu_traction_08"}) {
+        "fault_valid_cleared", "mu_traction_03", "mu_traction_05", "mu_traction_08",
+        "mu_traction_08_mf", "fig7_mu_mismatch_mf"}) {
     CHECK_TEXT(std::find(names.begin(), names.end(), required) != names.end(), required);
   }
 }
@@ -232,14 +210,44 @@ TEST(sim_scenarios, every_scenario_runs_and_its_log_decodes_cleanly) {
     const std::vector<Decoded> frames = parse_log(log_text(r), iface);
     STRCMP_EQUAL("vcan0", iface.c_str());
     LONGS_EQUAL(r.messages.size(), frames.size());
-    RxRef rx;
+    proto::RxCheckTable rx;
+    std::array<std::uint32_t, kFrameCount> rejected{};
+    // Stuck (repeated-counter) frames are counter failures, not lost frames
+    // (can-matrix.md): they count as lost only through a resynchronisation,
+    // when the next accepted frame comes more than 100 ms after the last one.
+    std::array<std::uint32_t, kFrameCount> stuck{};
+    std::array<std::uint32_t, kFrameCount> stuck_pending{};
+    std::array<std::uint32_t, kFrameCount> stuck_lost{};
+    std::array<std::uint64_t, kFrameCount> last_accept_us{};
+    std::array<bool, kFrameCount> any_accept{};
     std::uint64_t last_us = 0;
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const Decoded& d = frames[i];
       CHECK_TEXT(d.time_us >= last_us, name.c_str());  // time-ordered log
       last_us = d.time_us;
       CHECK(d.time_us - kEpochUs == r.messages[i].time_us);
-      rx.check(d);
+      const proto::RxVerdict verdict = rx.check(d.frame, d.time_us);
+      CHECK(verdict != proto::RxVerdict::UnknownId);
+      const auto fi = static_cast<std::size_t>(r.messages[i].frame);
+      if (verdict == proto::RxVerdict::Accepted) {
+        if (any_accept[fi] && d.time_us - last_accept_us[fi] > proto::kResyncAfterUs) {
+          stuck_lost[fi] += stuck_pending[fi];
+        }
+        stuck_pending[fi] = 0;
+        any_accept[fi] = true;
+        last_accept_us[fi] = d.time_us;
+      } else if (r.messages[i].stuck_counter && r.messages[i].corruption == Corruption::None) {
+        CHECK_TEXT(verdict == proto::RxVerdict::RepeatedCounter, name.c_str());
+        ++stuck[fi];
+        ++stuck_pending[fi];
+      }
+      if (verdict != proto::RxVerdict::Accepted) {
+        ++rejected[fi];
+        // Rejected exactly when the simulator corrupted it or repeated its counter.
+        CHECK_TEXT(r.messages[i].corruption != Corruption::None || r.messages[i].stuck_counter ||
+                       verdict == proto::RxVerdict::RepeatedCounter,
+                   name.c_str());
+      }
       // Decoded values equal the simulated sensor values to within the encoding.
       if (r.messages[i].corruption == Corruption::None) {
         std::array<double, 3> v{};
@@ -253,29 +261,139 @@ TEST(sim_scenarios, every_scenario_runs_and_its_log_decodes_cleanly) {
       }
     }
     for (std::size_t f = 0; f < kFrameCount; ++f) {
-      const auto it = rx.e.find(kIds[f]);
+      const proto::RxCheckEntry& e = rx.entry(static_cast<proto::RxMsg>(f));
+      LONGS_EQUAL(kIds[f], proto::rx_id_of(static_cast<proto::RxMsg>(f)));
       if (!r.sent[f]) {
-        CHECK_TEXT(it == rx.e.end(), name.c_str());
+        CHECK_TEXT(!e.seen, name.c_str());
         continue;
       }
-      CHECK_TEXT(it != rx.e.end(), name.c_str());
       const std::string what = name + " " + frame_name(static_cast<SensorFrame>(f));
-      LONGS_EQUAL_TEXT(r.rejected_on_purpose[f], it->second.rejected, what.c_str());
+      CHECK_TEXT(e.seen, what.c_str());
+      LONGS_EQUAL_TEXT(r.rejected_on_purpose[f], rejected[f], what.c_str());
+      LONGS_EQUAL_TEXT(r.rejected_on_purpose[f],
+                       e.crc_failures + e.counter_failures + e.dlc_failures, what.c_str());
       if (!has_fault(sc, FaultType::Dropout) && !has_fault(sc, FaultType::BadCrc) &&
           !has_fault(sc, FaultType::BadDlc) && !has_fault(sc, FaultType::StuckCounter)) {
-        LONGS_EQUAL_TEXT(0, it->second.lost, what.c_str());
+        LONGS_EQUAL_TEXT(0, e.lost_frames, what.c_str());
+      } else {
+        // Frames lost = the ones dropped or corrupted (the counter jumps over
+        // them, or a resynchronisation counts the gap), plus stuck frames only
+        // inside a gap of more than 100 ms; a stuck frame itself is a counter
+        // failure.
+        const double expect_lost =
+            r.dropped[f] + (r.rejected_on_purpose[f] - stuck[f]) + stuck_lost[f];
+        CHECK_TEXT(std::fabs(expect_lost - e.lost_frames) <= 1.0,
+                   (what + ": lost " + std::to_string(e.lost_frames) + ", expected " +
+                    std::to_string(expect_lost)).c_str());
+      }
+      CHECK_TEXT(e.counter_failures >= stuck[f], what.c_str());
+      if (name == "fault_stuck_counter" && f == static_cast<std::size_t>(SensorFrame::Steering)) {
+        // 50 ms stuck: five counter failures, the counter resumes by +1, nothing lost.
+        LONGS_EQUAL_TEXT(5, e.counter_failures, what.c_str());
+        LONGS_EQUAL_TEXT(0, e.lost_frames, what.c_str());
+      }
+      if (name == "fault_stuck_counter" && f == static_cast<std::size_t>(SensorFrame::Imu)) {
+        // 300 ms stuck: about 30 counter failures, and the 300 ms gap resynchronises
+        // (lost = round(gap / 10 ms) - 1, the stuck frames).
+        CHECK_TEXT(e.counter_failures >= 29 && e.counter_failures <= 31, what.c_str());
+        CHECK_TEXT(e.lost_frames >= 29 && e.lost_frames <= 31, what.c_str());
       }
       const double expected_frames = sc.duration_s * 100.0 - r.dropped[f];
-      DOUBLES_EQUAL(expected_frames, it->second.accepted + it->second.rejected, 1.0);
+      DOUBLES_EQUAL(expected_frames, e.accepted + rejected[f], 1.0);
     }
     // Fault scenarios inject what their names say, clean ones nothing.
-    std::uint32_t rejected = 0;
-    for (auto n : r.rejected_on_purpose) rejected += n;
+    std::uint32_t injected = 0;
+    for (auto n : r.rejected_on_purpose) injected += n;
     if (name.rfind("fault_bad", 0) == 0 || name == "fault_stuck_counter") {
-      CHECK_TEXT(rejected > 0, name.c_str());
+      CHECK_TEXT(injected > 0, name.c_str());
     } else {
-      LONGS_EQUAL_TEXT(0, rejected, name.c_str());
+      LONGS_EQUAL_TEXT(0, injected, name.c_str());
     }
+  }
+}
+
+// The key scenarios put the vehicle where the evaluation (issue 7) needs it;
+// the numbers are the truth's (docs/simulator.md, "Scenarios").
+TEST(sim_scenarios, key_scenarios_reach_the_operating_points_the_evaluation_needs) {
+  constexpr double kG = 9.80665;
+  {  // Lane change at 80 km/h: peak a_y about 7 m/s^2, into the nonlinear region.
+    const SimResult r = simulate_ok(load("fig4_lane_change"));
+    double ay = 0.0;
+    for (const auto& row : r.truth) {
+      ay = std::max(ay, std::fabs(row.lat_accel));
+      DOUBLES_EQUAL(80.0 / 3.6, row.vx, 1.0 / 3.6);
+    }
+    CHECK(ay > 6.5 && ay < 7.5);
+  }
+  {  // Constant 3 deg road-wheel angle, 40 -> 130 km/h on mu 1.0. The understeering
+     // default vehicle approaches the a_y limit of that angle: a_y/(mu g) passes
+     // 0.4 (nonlinear region) near 60 km/h, is about 0.57 at 100 km/h (front axle
+     // at about 64 % of its friction) and ends near 0.61, still rising by < 5 %
+     // over the last 4 s. It does not saturate the tires: with a 3 deg steer the
+     // front slip angle stays below 6 deg, the brush tire's peak is far beyond.
+    const SimResult r = simulate_ok(load("fig5_const_steer_accel"));
+    double t_nonlinear = -1.0;
+    double ay_100 = 0.0, uf_100 = 0.0;
+    for (const auto& row : r.truth) {
+      if (t_nonlinear < 0.0 && row.lat_accel >= 0.4 * row.mu * kG) t_nonlinear = seconds(row);
+      if (ay_100 == 0.0 && row.vx >= 100.0 / 3.6) {
+        ay_100 = row.lat_accel / (row.mu * kG);
+        uf_100 = axle_utilisation(r, row, true);
+        CHECK(uf_100 > axle_utilisation(r, row, false));  // understeer: the front works harder
+      }
+    }
+    const TruthRow& end = r.truth.back();
+    const TruthRow& before = row_at(r.truth, seconds(end) - 4.0);
+    CHECK(end.vx > 125.0 / 3.6);
+    CHECK(t_nonlinear > 7.0 && t_nonlinear < 11.0);
+    CHECK(ay_100 > 0.54 && ay_100 < 0.60);
+    CHECK(uf_100 > 0.60 && uf_100 < 0.68);
+    CHECK(end.lat_accel > before.lat_accel && end.lat_accel < 1.05 * before.lat_accel);
+    CHECK(std::fabs(end.alpha_f) < 6.0 * M_PI / 180.0);
+  }
+  {  // The same on mu 0.5 (after a traction phase): the front axle near saturation.
+    const SimResult r = simulate_ok(load("fig5_const_steer_accel_mu05"));
+    double uf = 0.0;
+    for (const auto& row : r.truth) uf = std::max(uf, axle_utilisation(r, row, true));
+    CHECK(uf > 0.85);
+  }
+  {  // Sine with dwell at 80 km/h: beta of several degrees.
+    const SimResult r = simulate_ok(load("sine_dwell_80kmh"));
+    double beta = 0.0;
+    for (const auto& row : r.truth) beta = std::max(beta, std::fabs(row.beta));
+    CHECK(beta > 4.0 * M_PI / 180.0);
+  }
+  for (const char* name : {"fig8_steer90_40kmh", "fig9_steer90_60kmh"}) {
+    // 90 deg at the steering wheel at 40 and 60 km/h.
+    const SimResult r = simulate_ok(load(name));
+    const double kmh = std::string(name).find("40kmh") != std::string::npos ? 40.0 : 60.0;
+    double swa = 0.0;
+    for (const auto& row : r.truth) {
+      swa = std::max(swa, std::fabs(row.steering_wheel_angle));
+      DOUBLES_EQUAL_TEXT(kmh / 3.6, row.vx, 1.5 / 3.6, name);
+    }
+    DOUBLES_EQUAL_TEXT(M_PI / 2.0, swa, 1e-6, name);
+  }
+  for (const char* name : {"mu_traction_03", "mu_traction_05", "mu_traction_08", "mu_traction_08_mf"}) {
+    // A straight traction phase using at least 50 % of the available friction
+    // (a_x >= 0.5 mu g, each axle >= 50 % utilised) for at least 2.5 s.
+    const SimResult r = simulate_ok(load(name), 1, 1);
+    double t_on = -1.0, t_off = -1.0;
+    double uf = 0.0, ur = 0.0;
+    std::size_t n = 0;
+    for (const auto& row : r.truth) {
+      if (row.long_accel < 0.5 * row.mu * kG) continue;
+      if (t_on < 0.0) t_on = seconds(row);
+      t_off = seconds(row);
+      uf += axle_utilisation(r, row, true);
+      ur += axle_utilisation(r, row, false);
+      ++n;
+      CHECK_TEXT(std::fabs(row.lat_accel) < 0.05, name);
+    }
+    CHECK_TEXT(n > 0, name);
+    DOUBLES_EQUAL_TEXT(2.0, t_on, 0.05, name);
+    CHECK_TEXT(t_off - t_on > 2.5, name);
+    CHECK_TEXT(uf / static_cast<double>(n) > 0.5 && ur / static_cast<double>(n) > 0.5, name);
   }
 }
 

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -33,44 +35,60 @@ int Table::column(const std::string& name) const {
 }
 
 bool parse_csv(const std::string& text, const std::string& file, Table& out, std::string& error) {
+  // One pass over the text with pointers (the truth CSVs have millions of cells).
   Table t;
-  std::istringstream in(text);
-  std::string line;
+  const char* p = text.c_str();
+  const char* const end = p + text.size();
   std::size_t lineno = 0;
-  while (std::getline(in, line)) {
+  std::vector<double> row;
+  while (p < end) {
     ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::string cell;
-    std::istringstream ls(line);
-    while (std::getline(ls, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+    if (eol == nullptr) eol = end;
+    const char* line_end = eol;
+    if (line_end > p && line_end[-1] == '\r') --line_end;
+    const char* q = p;
+    p = eol < end ? eol + 1 : end;
+    if (line_end == q) continue;  // empty line
     if (t.columns.empty()) {
-      t.columns = cells;
+      std::string cell;
+      for (const char* c = q;; ++c) {
+        if (c == line_end || *c == ',') {
+          t.columns.push_back(cell);
+          cell.clear();
+          if (c == line_end) break;
+        } else {
+          cell.push_back(*c);
+        }
+      }
       continue;
     }
-    if (cells.size() != t.columns.size()) {
-      error = file + ":" + std::to_string(lineno) + ": expected " +
-              std::to_string(t.columns.size()) + " cells, got " + std::to_string(cells.size());
+    row.clear();
+    row.reserve(t.columns.size());
+    bool done = false;
+    while (!done) {
+      const char* comma = q;
+      while (comma < line_end && *comma != ',') ++comma;
+      done = comma == line_end;
+      if (comma == q) {  // no value (e.g. the age of a frame never received)
+        row.push_back(std::numeric_limits<double>::quiet_NaN());
+      } else {
+        char* stop = nullptr;
+        const double v = std::strtod(q, &stop);
+        if (stop != comma) {
+          error = file + ":" + std::to_string(lineno) + ": not a number: '" + std::string(q, comma) + "'";
+          return false;
+        }
+        row.push_back(v);
+      }
+      q = comma + 1;
+    }
+    if (row.size() != t.columns.size()) {
+      error = file + ":" + std::to_string(lineno) + ": expected " + std::to_string(t.columns.size()) +
+              " cells, got " + std::to_string(row.size());
       return false;
     }
-    std::vector<double> row;
-    row.reserve(cells.size());
-    for (const auto& c : cells) {
-      if (c.empty()) {  // no value (e.g. the age of a frame never received)
-        row.push_back(std::numeric_limits<double>::quiet_NaN());
-        continue;
-      }
-      char* end = nullptr;
-      const double v = std::strtod(c.c_str(), &end);
-      if (c.empty() || end == nullptr || *end != '\0') {
-        error = file + ":" + std::to_string(lineno) + ": not a number: '" + c + "'";
-        return false;
-      }
-      row.push_back(v);
-    }
-    t.rows.push_back(std::move(row));
+    t.rows.push_back(row);
   }
   if (t.columns.empty()) {
     error = file + ": no header row";
@@ -108,6 +126,111 @@ double interpolate(const Table& t, int tcol, int col, double time_s) {
   return a[cc] + w * (b[cc] - a[cc]);
 }
 
+bool add_kinematic_beta(Table& replay, const EvalOptions& opt, std::string& error) {
+  const int ct = replay.column("t"), cv = replay.column("v"), cr = replay.column("yaw_rate_meas");
+  const int cay = replay.column("lat_accel_meas"), cax = replay.column("long_accel_meas");
+  const struct { int idx; const char* name; } need[] = {
+      {ct, "t"}, {cv, "v"}, {cr, "yaw_rate_meas"}, {cay, "lat_accel_meas"}, {cax, "long_accel_meas"}};
+  for (const auto& n : need) {
+    if (n.idx < 0) {
+      error = std::string("replay CSV has no column '") + n.name + "'";
+      return false;
+    }
+  }
+  if (replay.column("beta_kinematic") >= 0) return true;
+  replay.columns.push_back("beta_kinematic");
+  double beta = 0.0;
+  double last_t = 0.0;
+  bool first = true;
+  for (auto& row : replay.rows) {
+    const double t = row[static_cast<std::size_t>(ct)];
+    const double v = row[static_cast<std::size_t>(cv)];
+    const double r = row[static_cast<std::size_t>(cr)];
+    const double ay = row[static_cast<std::size_t>(cay)];
+    const double ax = row[static_cast<std::size_t>(cax)];
+    const double dt = first ? 0.0 : t - last_t;
+    first = false;
+    last_t = t;
+    if (!std::isfinite(v) || !std::isfinite(r) || !std::isfinite(ay) || !std::isfinite(ax)) {
+      // Missing measurement: hold.
+    } else if (std::fabs(v) < opt.min_speed_mps) {
+      beta = 0.0;
+    } else if (dt > 0.0) {
+      beta += dt * ((ay * std::cos(beta) - ax * std::sin(beta)) / v - r);
+    }
+    row.push_back(beta);
+  }
+  return true;
+}
+
+bool aligned_series(const Table& replay, const Table& truth,
+                    const std::vector<std::string>& truth_columns,
+                    const std::vector<std::string>& replay_columns, Table& out,
+                    std::string& error) {
+  const int rt = replay.column("t"), tt = truth.column("t");
+  if (rt < 0 || tt < 0) {
+    error = std::string(rt < 0 ? "replay" : "truth") + " CSV has no column 't'";
+    return false;
+  }
+  std::vector<int> tcols, rcols;
+  Table t;
+  t.columns.push_back("t");
+  for (const auto& c : truth_columns) {
+    const int i = truth.column(c);
+    if (i < 0) continue;
+    tcols.push_back(i);
+    t.columns.push_back("true_" + c);
+  }
+  for (const auto& c : replay_columns) {
+    const int i = replay.column(c);
+    if (i < 0) {
+      error = "replay CSV has no column '" + c + "'";
+      return false;
+    }
+    rcols.push_back(i);
+    t.columns.push_back(c);
+  }
+  const double t0 = replay.rows.empty() ? 0.0 : replay.rows.front()[static_cast<std::size_t>(rt)];
+  t.rows.reserve(replay.rows.size());
+  for (const auto& row : replay.rows) {
+    const double time = row[static_cast<std::size_t>(rt)];
+    std::vector<double> r;
+    r.reserve(t.columns.size());
+    r.push_back(time - t0);
+    for (int i : tcols) r.push_back(interpolate(truth, tt, i, time));
+    for (int i : rcols) r.push_back(row[static_cast<std::size_t>(i)]);
+    t.rows.push_back(std::move(r));
+  }
+  out = std::move(t);
+  return true;
+}
+
+bool write_csv(const Table& t, const std::string& path, std::string& error) {
+  std::ofstream f(path);
+  if (!f) {
+    error = path + ": cannot write file";
+    return false;
+  }
+  for (std::size_t i = 0; i < t.columns.size(); ++i) f << (i ? "," : "") << t.columns[i];
+  f << "\n";
+  char buf[32];
+  for (const auto& row : t.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) f << ',';
+      if (std::isfinite(row[i])) {
+        std::snprintf(buf, sizeof buf, "%.6g", row[i]);
+        f << buf;
+      }
+    }
+    f << "\n";
+  }
+  if (!f) {
+    error = path + ": write failed";
+    return false;
+  }
+  return true;
+}
+
 bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, Metrics& out,
               std::string& error) {
   const int rt = replay.column("t"), rb = replay.column(opt.beta_column), rmu = replay.column("mu");
@@ -115,6 +238,7 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
   const int rdg = replay.column("degraded"), rts = replay.column("tire_saturation");
   const int tt = truth.column("t"), tb = truth.column("beta"), tmu = truth.column("mu");
   const int tay = truth.column("lat_accel"), tvx = truth.column("vx");
+  const int tax = truth.column("long_accel");  // optional: the traction phase
   const struct { int idx; const char* name; const char* which; } need[] = {
       {rt, "t", "replay"}, {rb, opt.beta_column.c_str(), "replay"}, {rmu, "mu", "replay"},
       {rv, "beta_valid", "replay"}, {rmi, "mu_identified", "replay"}, {rdg, "degraded", "replay"},
@@ -133,6 +257,8 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
   double t_start = 0.0, last_bad_t = -1.0;
   bool first = true, any_bad = false;
   double last_mu_err = 0.0;
+  double t_exc = -1.0;           // start of the first traction phase, absolute s
+  double last_bad_after_exc = -1.0;  // last tick at or after t_exc with |mu error| > tolerance
   for (const auto& row : replay.rows) {
     const double t = row[static_cast<std::size_t>(rt)];
     if (first) {
@@ -160,6 +286,17 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
       last_bad_t = t;
       any_bad = true;
     }
+    if (tax >= 0) {
+      if (t_exc < 0.0 && interpolate(truth, tt, tax, t) >= opt.excitation_share * mu_true * kG) {
+        t_exc = t;
+      }
+      if (t_exc >= 0.0) {
+        if (std::fabs(mu_err) > opt.mu_tolerance) last_bad_after_exc = t;
+        if (m.mu_abs_error_1p5s < 0.0 && t >= t_exc + 1.5 - 1e-9) {
+          m.mu_abs_error_1p5s = std::fabs(mu_err);
+        }
+      }
+    }
     if (!valid) continue;
     const double err = row[static_cast<std::size_t>(rb)] - beta_true;
     add(m.beta_all, err, sq_all);
@@ -181,6 +318,14 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
       m.time_to_identify_s = 0.0;
     } else if (std::fabs(last_mu_err) <= opt.mu_tolerance) {
       m.time_to_identify_s = last_bad_t - t_start;
+    }
+  }
+  if (t_exc >= 0.0) {
+    m.excitation_start_s = t_exc - t_start;
+    if (last_bad_after_exc < 0.0) {
+      m.time_to_identify_after_excitation_s = 0.0;
+    } else if (std::fabs(last_mu_err) <= opt.mu_tolerance) {
+      m.time_to_identify_after_excitation_s = last_bad_after_exc - t_exc;
     }
   }
   m.share_beta_valid = static_cast<double>(n_valid) / n;
