@@ -30,13 +30,15 @@ set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 set(BETAMU_ARM_CPU_FLAGS "-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard")
 set(CMAKE_C_FLAGS_INIT "${BETAMU_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections")
 set(CMAKE_CXX_FLAGS_INIT
-    "${BETAMU_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit")
+    "${BETAMU_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit -fstack-usage")
 set(CMAKE_ASM_FLAGS_INIT "${BETAMU_ARM_CPU_FLAGS}")
-# newlib-nano; rdimon provides the semihosting system calls (exit, abort,
-# write) to anything in newlib that needs them. The startup code is the
-# project's own (firmware/ecu), hence -nostartfiles.
+# newlib-nano. The startup code is the project's own (firmware/ecu), hence
+# -nostartfiles. No system-call layer here: the QEMU images add
+# --specs=rdimon.specs (semihosting exit, abort, write) themselves; the
+# production image links none, so any system call newlib would need is a
+# link error.
 set(CMAKE_EXE_LINKER_FLAGS_INIT
-    "${BETAMU_ARM_CPU_FLAGS} -nostartfiles --specs=nano.specs --specs=rdimon.specs -Wl,--gc-sections")
+    "${BETAMU_ARM_CPU_FLAGS} -nostartfiles --specs=nano.specs -Wl,--gc-sections")
 set(CMAKE_C_STANDARD_LIBRARIES_INIT "-lm")
 set(CMAKE_CXX_STANDARD_LIBRARIES_INIT "-lm")
 # Link C++ executables with the C driver (no -lstdc++, see above).

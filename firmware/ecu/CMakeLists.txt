@@ -58,14 +58,30 @@ target_link_libraries(betamu-ecu PRIVATE betamu_firmware_flags betamu_core betam
 # Short __FILE__ strings in the image (check messages), independent of the checkout path.
 target_compile_options(betamu-ecu PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 target_link_options(betamu-ecu PRIVATE -T${_ld} -Wl,-Map=$<TARGET_FILE:betamu-ecu>.map
-  -Wl,--print-memory-usage)
+  -Wl,--print-memory-usage --specs=rdimon.specs)
 
 # A deliberately double-precision program linked the same way: proves that the
 # double-helper check can fail (test ecu_no_double_helpers_detects).
 add_executable(betamu-ecu-double-canary startup.cpp semihosting.cpp double_canary.cpp)
 set_target_properties(betamu-ecu-double-canary PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
 target_include_directories(betamu-ecu-double-canary PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_options(betamu-ecu-double-canary PRIVATE -T${_ld})
+target_link_options(betamu-ecu-double-canary PRIVATE -T${_ld} --specs=rdimon.specs)
+
+# --- the PRODUCTION image: STM32F407, 168 MHz, bxCAN ---------------------------
+# Not runnable here (no STM32 emulation with RCC and bxCAN): verified by link,
+# size and symbol checks (ecu_stm32f4_*) and by tools/report-ecu.
+set(_ld_f4 ${CMAKE_CURRENT_SOURCE_DIR}/stm32f4/stm32f407.ld)
+add_executable(betamu-ecu-stm32f4 stm32f4/startup.cpp stm32f4/main.cpp ${_params_hpp})
+set_target_properties(betamu-ecu-stm32f4 PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld_f4})
+add_dependencies(betamu-ecu-stm32f4 betamu_build_params_hpp)
+target_include_directories(betamu-ecu-stm32f4 PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR}/stm32f4
+  # header-only HAL-to-task adapters shared with betamu-linux
+  ${PROJECT_SOURCE_DIR}/firmware/linux/include)
+target_link_libraries(betamu-ecu-stm32f4 PRIVATE betamu_firmware_flags betamu_core betamu_params
+  betamu_protocol betamu_task betamu_bxcan betamu_hal_cortexm betamu_hal_stm32f4)
+target_compile_options(betamu-ecu-stm32f4 PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
+target_link_options(betamu-ecu-stm32f4 PRIVATE -T${_ld_f4}
+  -Wl,-Map=$<TARGET_FILE:betamu-ecu-stm32f4>.map -Wl,--print-memory-usage)
 
 # --- on-target tests (ctest --preset ecu) -------------------------------------
 find_program(BETAMU_QEMU_ARM qemu-system-arm)
@@ -107,3 +123,18 @@ set_tests_properties(ecu_no_double_helpers_detects PROPERTIES
   PASS_REGULAR_EXPRESSION "__aeabi_dmul  called from:[^\n]*betamu_canary_double_math")
 set_tests_properties(ecu_no_double_helpers ecu_no_heap_no_stdio ecu_image_size
   ecu_no_double_helpers_detects PROPERTIES LABELS ecu)
+
+# --- checks of the PRODUCTION image (the one that is flashed) ------------------
+set(BETAMU_ECU_STM32F4_FLASH_BUDGET 262144 CACHE STRING "Largest allowed text + data of the STM32F4 image, bytes")
+set(BETAMU_ECU_STM32F4_RAM_BUDGET 65536 CACHE STRING "Largest allowed data + bss + stack of the STM32F4 image, bytes")
+add_test(NAME ecu_stm32f4_no_double_helpers
+  COMMAND sh ${_check} doubles $<TARGET_FILE:betamu-ecu-stm32f4> ${CMAKE_NM} ${CMAKE_OBJDUMP})
+add_test(NAME ecu_stm32f4_no_heap_no_stdio
+  COMMAND sh ${_check} runtime $<TARGET_FILE:betamu-ecu-stm32f4> ${CMAKE_NM} ${CMAKE_OBJDUMP})
+add_test(NAME ecu_stm32f4_image_size
+  COMMAND sh ${_check} size $<TARGET_FILE:betamu-ecu-stm32f4> ${BETAMU_ARM_SIZE}
+          ${BETAMU_ECU_STM32F4_FLASH_BUDGET} ${BETAMU_ECU_STM32F4_RAM_BUDGET} ${CMAKE_NM})
+add_test(NAME ecu_stm32f4_vectors
+  COMMAND sh ${_check} vectors $<TARGET_FILE:betamu-ecu-stm32f4> ${CMAKE_NM} ${CMAKE_OBJDUMP})
+set_tests_properties(ecu_stm32f4_no_double_helpers ecu_stm32f4_no_heap_no_stdio
+  ecu_stm32f4_image_size ecu_stm32f4_vectors PROPERTIES LABELS ecu)

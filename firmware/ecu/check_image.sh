@@ -12,6 +12,11 @@
 #       fails when the image contains the heap (malloc, free, _sbrk, operator
 #       new/delete), stdio formatting, getenv, text-to-number parsing or
 #       assert's handler (which formats with fiprintf), with their callers.
+#   check_image.sh vectors ELF NM OBJDUMP
+#       the production (STM32F407) image's vector table: at 0x08000000 with
+#       16 + 82 entries, initial SP = __stack_top__ (top of the 128 KB SRAM),
+#       reset = Reset_Handler, SysTick and CAN1 RX0/RX1/SCE at their
+#       handlers, the fault record in the NOLOAD .noinit section in CCM.
 #   check_image.sh size ELF SIZE FLASH_BUDGET RAM_BUDGET NM
 #       prints text/data/bss (arm-none-eabi-size) and the reserved stack, and
 #       fails when text + data > FLASH_BUDGET or data + bss + stack > RAM_BUDGET.
@@ -72,6 +77,40 @@ runtime)
   echo "ecu_no_heap_no_stdio: FAILED, the image links run-time code the ECU must not have:"
   callers "$objdump" "$elf" "$found"
   exit 1
+  ;;
+vectors)
+  nm=$3; objdump=$4
+  sym() { "$nm" "$elf" | awk -v s="$1" '$3 == s { print $1 }'; }
+  # The table's words, little-endian, in order.
+  words=$("$objdump" -s -j .isr_vector "$elf" | awk '/^ [0-9a-f]+ / {
+      for (i = 2; i <= 5 && i <= NF; i++) if (length($i) == 8 && $i ~ /^[0-9a-f]+$/)
+        print substr($i,7,2) substr($i,5,2) substr($i,3,2) substr($i,1,2) }')
+  n=$(printf '%s\n' "$words" | grep -c .)
+  word() { printf '%s\n' "$words" | sed -n "$(( $1 + 1 ))p"; }
+  status=0
+  expect() {  # expect INDEX VALUE WHAT
+    if [ "$(word "$1")" = "$2" ]; then echo "  vector $1 = 0x$2 ($3)";
+    else echo "ecu_stm32f4_vectors: FAILED, vector $1 is 0x$(word "$1"), want 0x$2 ($3)"; status=1; fi
+  }
+  thumb() { printf '%08x' $(( 0x$(sym "$1") | 1 )); }
+  table=$(sym kVectorTable)
+  [ "$table" = "08000000" ] || { echo "ecu_stm32f4_vectors: FAILED, vector table at 0x$table, not 0x08000000"; status=1; }
+  [ "$n" -eq 98 ] || { echo "ecu_stm32f4_vectors: FAILED, $n vectors, want 98 (16 + 82)"; status=1; }
+  expect 0 "$(sym __stack_top__)" "initial SP = __stack_top__"
+  [ "$(sym __stack_top__)" = "20020000" ] || { echo "ecu_stm32f4_vectors: FAILED, stack top not at the end of SRAM"; status=1; }
+  expect 1 "$(thumb Reset_Handler)" Reset_Handler
+  expect 3 "$(thumb Fault_Handler)" "HardFault -> Fault_Handler"
+  expect 15 "$(thumb SysTick_Handler)" SysTick_Handler
+  expect 36 "$(thumb CAN1_RX0_IRQHandler)" "IRQ 20 CAN1_RX0"
+  expect 37 "$(thumb CAN1_RX1_IRQHandler)" "IRQ 21 CAN1_RX1"
+  expect 38 "$(thumb CAN1_SCE_IRQHandler)" "IRQ 22 CAN1_SCE"
+  rec=$(sym betamu_fault_record)
+  case "$rec" in
+    100*) echo "  betamu_fault_record at 0x$rec (CCM, .noinit)" ;;
+    *) echo "ecu_stm32f4_vectors: FAILED, betamu_fault_record at 0x$rec, not in CCM"; status=1 ;;
+  esac
+  [ $status -eq 0 ] && echo "ecu_stm32f4_vectors: OK, $n vectors"
+  exit $status
   ;;
 size)
   size=$3; flash_budget=$4; ram_budget=$5; nm=$6

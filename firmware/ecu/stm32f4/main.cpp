@@ -1,0 +1,105 @@
+// betamu PRODUCTION firmware for the STM32F407 ECU.
+//
+// Start: reset cause and fault record kept; clock tree to 168 MHz (PLL from
+// the 8 MHz crystal, 5 flash wait states); CAN1 (bxCAN, 500 kbit/s, filters
+// for the matrix's input identifiers) opened; the control task initialised
+// with the vehicle parameters compiled in at configure time; the independent
+// watchdog started; SysTick started at the control period.
+// Loop: wait for the SysTick period (WFI), run one control-task tick on the
+// frames the CAN receive interrupts queued before the tick's deadline,
+// publish through the bxCAN mailboxes, kick the watchdog. A step that never
+// completes (hang, endless fault) lets the watchdog reset the chip.
+// If the clock tree cannot be brought up the firmware stays silent (no CAN
+// output: the consumers' timeouts take over) with the cause in the record.
+#include <cstdint>
+
+#include "betamu/build_params.hpp"
+#include "betamu/drivers/bxcan.hpp"
+#include "betamu/hal/cortexm/systick_timebase.hpp"
+#include "betamu/hal/stm32f4/board.hpp"
+#include "betamu/hal/stm32f4/iwdg.hpp"
+#include "betamu/hal/stm32f4/rcc.hpp"
+#include "betamu/linuxfw/bus_adapters.hpp"
+#include "betamu/protocol/can_matrix.hpp"
+#include "betamu/task/control_task.hpp"
+#include "fault_record.hpp"
+
+namespace {
+
+namespace bx = betamu::drivers::bxcan;
+namespace f4 = betamu::hal::stm32f4;
+using betamu::kBuildParams;
+
+constexpr std::uint64_t kPeriodUs = static_cast<std::uint64_t>(kBuildParams.observer.period_ms) * 1000u;
+static_assert(kPeriodUs * (f4::kSysclkHz / 1000000u) <= 0x01000000u,
+              "the control period does not fit SysTick's 24-bit reload at 168 MHz");
+/// Watchdog timeout: five control periods, at least 20 ms.
+constexpr std::uint32_t kWatchdogMs =
+    kBuildParams.observer.period_ms * 5u > 20u ? kBuildParams.observer.period_ms * 5u : 20u;
+
+/// The control task's execution clock on the timebase.
+class TimebaseExecClock final : public betamu::task::ExecClock {
+ public:
+  explicit TimebaseExecClock(const betamu::hal::Clock& c) : c_(c) {}
+  std::uint64_t now_us() const override { return c_.now_us(); }
+
+ private:
+  const betamu::hal::Clock& c_;
+};
+
+betamu::hal::cortexm::SysTickTimebase g_timebase(f4::kSysclkHz);
+bx::BxCan g_can(reinterpret_cast<bx::Registers*>(bx::kCan1Base), g_timebase);
+betamu::task::ControlTask g_task;
+
+const std::uint32_t kInputIds[] = {
+    betamu::protocol::kIdImu,           betamu::protocol::kIdSteering,
+    betamu::protocol::kIdWheelSpeedFront, betamu::protocol::kIdWheelSpeedRear,
+    betamu::protocol::kIdMotorCurrentFront, betamu::protocol::kIdMotorCurrentRear,
+    betamu::protocol::kIdGroundSpeed};
+constexpr std::uint32_t kInputCount = sizeof(kInputIds) / sizeof(kInputIds[0]);
+
+[[noreturn]] void stay_silent() {
+  for (;;) {
+    __asm__ volatile("wfi" ::: "memory");
+  }
+}
+
+}  // namespace
+
+extern "C" void SysTick_Handler() { g_timebase.on_irq(); }
+extern "C" void CAN1_RX0_IRQHandler() { g_can.on_rx_irq(0); }
+extern "C" void CAN1_RX1_IRQHandler() { g_can.on_rx_irq(1); }
+extern "C" void CAN1_SCE_IRQHandler() { g_can.on_sce_irq(); }
+extern "C" void CAN1_TX_IRQHandler() {}  // not enabled: completions are reaped by send()
+
+int main() {
+  (void)betamu::ecu::fault_record_start(f4::take_reset_flags());
+  const f4::ClockStatus clock = f4::clock_init();
+  betamu::ecu::betamu_fault_record.clock_status = static_cast<std::uint32_t>(clock);
+  if (clock != f4::ClockStatus::Ok) stay_silent();
+
+  f4::can1_pins_and_clock();
+  betamu::hal::CanFilter filters[kInputCount];
+  (void)betamu::hal::make_standard_id_filters(kInputIds, kInputCount, filters);
+  (void)g_can.set_filters(filters, kInputCount);
+  // A failed open (no bus, transceiver off) leaves the task running: it
+  // reports the missing inputs and the transmit failures (FaultCode 9).
+  (void)g_can.open();
+  f4::can1_enable_interrupts();
+
+  g_task.init(kBuildParams, nullptr);
+  betamu::linuxfw::BusSource source(g_can);
+  betamu::linuxfw::BusSink sink(g_can);
+  TimebaseExecClock exec_clock(g_timebase);
+
+  (void)f4::iwdg_start(kWatchdogMs);
+  (void)g_timebase.start(kPeriodUs);
+  for (;;) {
+    betamu::hal::TickInfo info;
+    if (g_timebase.wait(info) != betamu::hal::TickStatus::Ok) continue;
+    if (info.missed > 0u) g_task.note_missed_deadlines(info.missed, info.woke_us);
+    source.limit_us = info.deadline_us;
+    g_task.tick(info.deadline_us, source, sink, &exec_clock);
+    f4::iwdg_kick();
+  }
+}

@@ -1,0 +1,64 @@
+// The SysTick timer of a Cortex-M core as the ECU's monotonic clock and
+// periodic tick (hal/clock.hpp, hal/tick.hpp): SysTick interrupts once per
+// control period (reload = core_hz / 1e6 * period_us - 1, at most 2^24 - 1:
+// 99.8 ms at 168 MHz); the interrupt counts periods; now_us() adds the
+// counter's progress within the current period. wait() sleeps (WFI) until
+// the interrupt has counted a period the caller has not seen yet; periods
+// that passed meanwhile are missed ticks, as the interface specifies.
+//
+// Time 0 is start(). Before start(), now_us() is 0 and wait() NotStarted.
+// Interrupt-safe: now_us() may be called from any interrupt (the CAN receive
+// interrupt stamps frames with it), including while the SysTick interrupt is
+// pending and not yet served (SCB ICSR.PENDSTSET is taken into account).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include "betamu/hal/clock.hpp"
+#include "betamu/hal/tick.hpp"
+
+namespace betamu::hal::cortexm {
+
+/// SysTick registers (ARMv7-M ARM B3.3), at 0xE000E010.
+struct SysTickRegisters {
+  volatile std::uint32_t CSR;    ///< control and status: ENABLE 0, TICKINT 1, CLKSOURCE 2, COUNTFLAG 16
+  volatile std::uint32_t RVR;    ///< reload value (24 bits)
+  volatile std::uint32_t CVR;    ///< current value (counts down)
+  volatile std::uint32_t CALIB;  ///< calibration
+};
+inline constexpr std::uintptr_t kSysTickBase = 0xE000E010u;
+inline constexpr std::uintptr_t kScbIcsr = 0xE000ED04u;   ///< PENDSTSET is bit 26
+inline constexpr std::uintptr_t kScbShpr3 = 0xE000ED20u;  ///< SysTick priority in bits 31:24
+
+class SysTickTimebase final : public Clock, public PeriodicTick {
+ public:
+  /// core_hz: the processor clock SysTick counts (a whole number of MHz).
+  explicit SysTickTimebase(std::uint32_t core_hz) : counts_per_us_(core_hz / 1000000u) {}
+
+  /// Starts SysTick with its interrupt at period_us. Invalid when the period
+  /// does not fit the 24-bit reload, is 0, or the clock is below 1 MHz.
+  TickStatus start(std::uint64_t period_us) override;
+  TickStatus wait(TickInfo& info) override;
+  std::uint64_t period_us() const override { return period_us_; }
+  std::uint64_t now_us() const override;
+
+  /// SysTick_Handler calls this.
+  void on_irq() { periods_.fetch_add(1u, std::memory_order_release); }
+
+  /// Periods counted by the interrupt since start().
+  std::uint32_t periods() const { return periods_.load(std::memory_order_acquire); }
+  /// SysTick counts per us (the core clock in MHz).
+  std::uint32_t counts_per_us() const { return counts_per_us_; }
+  /// Processor clock counts since start() (for cost measurement).
+  std::uint64_t now_counts() const;
+
+ private:
+  std::uint32_t counts_per_us_;
+  std::uint32_t reload_ = 0;
+  std::uint64_t period_us_ = 0;
+  std::uint64_t last_index_ = 0;
+  std::atomic<std::uint32_t> periods_{0u};
+};
+
+}  // namespace betamu::hal::cortexm

@@ -1,0 +1,40 @@
+#include "betamu/hal/stm32f4/iwdg.hpp"
+
+namespace betamu::hal::stm32f4 {
+
+namespace {
+
+volatile std::uint32_t& reg(std::uintptr_t address) {
+  return *reinterpret_cast<volatile std::uint32_t*>(address);
+}
+
+// RM0090 21.4 IWDG registers.
+constexpr std::uintptr_t kIwdg = 0x40003000u;
+constexpr std::uintptr_t kKr = kIwdg + 0x00u;
+constexpr std::uintptr_t kPr = kIwdg + 0x04u;
+constexpr std::uintptr_t kRlr = kIwdg + 0x08u;
+constexpr std::uintptr_t kSr = kIwdg + 0x0Cu;
+constexpr std::uint32_t kKeyUnlock = 0x5555u;
+constexpr std::uint32_t kKeyReload = 0xAAAAu;
+constexpr std::uint32_t kKeyStart = 0xCCCCu;
+constexpr std::uint32_t kSrPvuRvu = 3u;
+
+}  // namespace
+
+bool iwdg_start(std::uint32_t timeout_ms, std::uint32_t polls) {
+  const IwdgSetting s = iwdg_setting(timeout_ms);
+  // Start first (this also starts the LSI), then unlock PR/RLR, write them,
+  // wait until both updates reached the LSI domain, reload.
+  reg(kKr) = kKeyStart;
+  reg(kKr) = kKeyUnlock;
+  reg(kPr) = s.pr;
+  reg(kRlr) = s.rlr;
+  bool done = false;
+  for (std::uint32_t i = 0; i < polls && !done; ++i) done = (reg(kSr) & kSrPvuRvu) == 0u;
+  reg(kKr) = kKeyReload;
+  return done;
+}
+
+void iwdg_kick() { reg(kKr) = kKeyReload; }
+
+}  // namespace betamu::hal::stm32f4
