@@ -28,9 +28,16 @@ set(CMAKE_ASM_COMPILER ${BETAMU_ARM_GCC})
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 
 set(BETAMU_ARM_CPU_FLAGS "-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard")
-set(CMAKE_C_FLAGS_INIT "${BETAMU_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections")
+# -ffp-contract=off: no fused multiply-add (VFMA) where the source has a
+# multiplication and an addition. GCC fuses by default in C++ (the FPv4-SP
+# has VFMA; x86-64 without -mfma has none), which rounds differently from the
+# host build: the on-target replay then drifts from the host replay at the
+# observer's discrete decisions (measured: 82 % of frames within one raw step
+# on sine_dwell_80kmh with fusion, see docs/ecu.md). The ECU computes what the
+# host tests and replay verified.
+set(CMAKE_C_FLAGS_INIT "${BETAMU_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -ffp-contract=off")
 set(CMAKE_CXX_FLAGS_INIT
-    "${BETAMU_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit -fstack-usage")
+    "${BETAMU_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-use-cxa-atexit -fstack-usage -ffp-contract=off")
 set(CMAKE_ASM_FLAGS_INIT "${BETAMU_ARM_CPU_FLAGS}")
 # newlib-nano. The startup code is the project's own (firmware/ecu), hence
 # -nostartfiles. No system-call layer here: the QEMU images add

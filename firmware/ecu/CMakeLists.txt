@@ -138,3 +138,32 @@ add_test(NAME ecu_stm32f4_vectors
   COMMAND sh ${_check} vectors $<TARGET_FILE:betamu-ecu-stm32f4> ${CMAKE_NM} ${CMAKE_OBJDUMP})
 set_tests_properties(ecu_stm32f4_no_double_helpers ecu_stm32f4_no_heap_no_stdio
   ecu_stm32f4_image_size ecu_stm32f4_vectors PROPERTIES LABELS ecu)
+
+# --- on-target replay (QEMU mps2-an386, SysTick-driven control task) ------------
+set(BETAMU_ECU_REPLAY_SCENARIOS "fig4_lane_change:4;sine_dwell_80kmh:8" CACHE STRING
+    "Scenarios (config/scenarios) and seconds of log of the on-target replay tests")
+add_executable(betamu-ecu-replay
+  startup.cpp semihosting.cpp cycle_counter.cpp mps2/candump_reader.cpp mps2/replay_main.cpp
+  ${_params_hpp})
+set_target_properties(betamu-ecu-replay PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
+add_dependencies(betamu-ecu-replay betamu_build_params_hpp)
+target_include_directories(betamu-ecu-replay PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR}
+  ${CMAKE_CURRENT_SOURCE_DIR}/mps2)
+target_link_libraries(betamu-ecu-replay PRIVATE betamu_firmware_flags betamu_core betamu_params
+  betamu_protocol betamu_task betamu_hal_cortexm)
+target_compile_options(betamu-ecu-replay PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
+target_link_options(betamu-ecu-replay PRIVATE -T${_ld} --specs=rdimon.specs)
+
+# Each scenario: a linear-region manoeuvre and one that saturates the tyres
+# (the arctan model and mu identification on the target's libm).
+foreach(_item IN LISTS BETAMU_ECU_REPLAY_SCENARIOS)
+  string(REPLACE ":" ";" _pair ${_item})
+  list(GET _pair 0 _scenario)
+  list(GET _pair 1 _seconds)
+  add_test(NAME ecu_replay_qemu_${_scenario}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mps2/replay_test.sh ${BETAMU_HOST_TOOLS_DIR}
+            ${BETAMU_QEMU_ARM} $<TARGET_FILE:betamu-ecu-replay> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/replay-${_scenario} ${_scenario} ${_seconds})
+  set_tests_properties(ecu_replay_qemu_${_scenario} PROPERTIES TIMEOUT 300 LABELS "ecu;slow"
+    FAIL_REGULAR_EXPRESSION "FAULT|REPLAY FAILED|compare_replay: FAILED")
+endforeach()

@@ -5,6 +5,11 @@
 namespace betamu::ecu {
 namespace {
 
+constexpr std::uint32_t kSysOpen = 0x01u;
+constexpr std::uint32_t kSysClose = 0x02u;
+constexpr std::uint32_t kSysWrite = 0x05u;
+constexpr std::uint32_t kSysRead = 0x06u;
+constexpr std::uint32_t kSysGetCmdline = 0x15u;
 constexpr std::uint32_t kSysWrite0 = 0x04u;
 constexpr std::uint32_t kSysExit = 0x18u;
 constexpr std::uint32_t kAdpStoppedApplicationExit = 0x20026u;  // exit status 0
@@ -20,6 +25,39 @@ std::uint32_t semihost_call(std::uint32_t op, const void* arg) {
 }  // namespace
 
 void semihost_write(const char* text) { (void)semihost_call(kSysWrite0, text); }
+
+int semihost_open(const char* path, FileMode mode) {
+  std::uint32_t n = 0;
+  while (path[n] != '\0' && n < 4096u) ++n;
+  const std::uint32_t block[3] = {reinterpret_cast<std::uint32_t>(path),
+                                  static_cast<std::uint32_t>(mode), n};
+  return static_cast<int>(semihost_call(kSysOpen, block));
+}
+
+int semihost_read(int handle, char* buf, std::uint32_t len) {
+  const std::uint32_t block[3] = {static_cast<std::uint32_t>(handle),
+                                  reinterpret_cast<std::uint32_t>(buf), len};
+  // SYS_READ returns the number of bytes NOT read.
+  const std::uint32_t left = semihost_call(kSysRead, block);
+  if (left > len) return -1;
+  return static_cast<int>(len - left);
+}
+
+bool semihost_write_file(int handle, const char* buf, std::uint32_t len) {
+  const std::uint32_t block[3] = {static_cast<std::uint32_t>(handle),
+                                  reinterpret_cast<std::uint32_t>(buf), len};
+  return semihost_call(kSysWrite, block) == 0u;  // bytes NOT written
+}
+
+void semihost_close(int handle) {
+  const std::uint32_t block[1] = {static_cast<std::uint32_t>(handle)};
+  (void)semihost_call(kSysClose, block);
+}
+
+bool semihost_cmdline(char* buf, std::uint32_t len) {
+  std::uint32_t block[2] = {reinterpret_cast<std::uint32_t>(buf), len};
+  return semihost_call(kSysGetCmdline, block) == 0u;
+}
 
 void semihost_exit(bool ok) {
   // On A32/T32 the SYS_EXIT argument is the reason code itself, not a block.

@@ -14,6 +14,20 @@ void semihost_write(const char* text);
 /// Ends the program (SYS_EXIT); QEMU exits with 0 when ok, 1 otherwise.
 [[noreturn]] void semihost_exit(bool ok);
 
+/// Host file access (SYS_OPEN, SYS_READ, SYS_WRITE, SYS_CLOSE, SYS_FLEN),
+/// paths relative to QEMU's working directory. Handles are >= 0; -1 is an
+/// error.
+enum class FileMode : std::uint32_t { ReadBinary = 1, WriteBinaryTruncate = 5 };
+int semihost_open(const char* path, FileMode mode);
+/// Bytes read (0 at end of file), or -1.
+int semihost_read(int handle, char* buf, std::uint32_t len);
+/// True when all len bytes were written.
+bool semihost_write_file(int handle, const char* buf, std::uint32_t len);
+void semihost_close(int handle);
+/// The command line QEMU passes (-semihosting-config arg=...), args joined by
+/// spaces, NUL-terminated; false when there is none or it does not fit.
+bool semihost_cmdline(char* buf, std::uint32_t len);
+
 /// Line builder with a fixed buffer; flush() writes it out.
 class Line {
  public:

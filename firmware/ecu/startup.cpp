@@ -23,6 +23,7 @@ extern InitFn __init_array_end[];
 int main();
 [[noreturn]] void Reset_Handler();
 void Default_Handler();
+void SysTick_Handler();
 void HardFault_Handler();
 }
 
@@ -44,6 +45,9 @@ volatile std::uint32_t& reg(std::uint32_t address) {
 }  // namespace
 
 extern "C" void Default_Handler() { fault("unexpected exception"); }
+// Images that run SysTick as an interrupt (the on-target replay) define their
+// own; elsewhere it is polled and its interrupt is unexpected.
+extern "C" __attribute__((weak)) void SysTick_Handler() { fault("unexpected SysTick interrupt"); }
 extern "C" void HardFault_Handler() { fault("HardFault"); }
 extern "C" void MemManage_Handler() { fault("MemManage"); }
 extern "C" void BusFault_Handler() { fault("BusFault"); }
@@ -94,6 +98,15 @@ std::uint32_t stack_size_bytes() {
                                     reinterpret_cast<std::uintptr_t>(&__stack_bottom__));
 }
 
+void stack_repaint() {
+  std::uint32_t sp = 0;
+  __asm__ volatile("mov %0, sp" : "=r"(sp));
+  for (volatile std::uint32_t* p = &__stack_bottom__;
+       reinterpret_cast<std::uint32_t>(p) < sp - 64u;) {
+    *p++ = kStackPaint;
+  }
+}
+
 std::uint32_t stack_peak_bytes() {
   const volatile std::uint32_t* p = &__stack_bottom__;
   while (p < &__stack_top__ && *p == kStackPaint) {
@@ -121,7 +134,7 @@ extern "C" __attribute__((section(".isr_vector"), used)) const Handler kVectorTa
     Default_Handler,     // DebugMonitor
     nullptr,
     Default_Handler,     // PendSV
-    Default_Handler,     // SysTick (polled, never enabled as an interrupt)
+    SysTick_Handler,     // SysTick (weak: polled and never enabled, except in the replay image)
     Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
     Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
     Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,

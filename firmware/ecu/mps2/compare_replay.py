@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+"""Compares the on-target replay's frames with the host betamu-replay's.
+
+  compare_replay.py DBC HOST.log TARGET.log [--min-share 0.999]
+
+Both logs are candump -L files of betamu's published frames. They must have
+the same frames in the same order (time stamp and identifier). A frame counts
+as equal when every signal of it that the DBC defines, except the CRC (a
+function of the others), differs by at most one raw step. Prints the share
+and the largest differences per signal; exit status 1 when the share is
+below --min-share or the frame lists differ.
+"""
+import argparse
+import re
+import sys
+
+SG = re.compile(r'^\s*SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@([01])([+-])\s*\(([^,]+),([^)]+)\)')
+BO = re.compile(r'^BO_\s+(\d+)\s+(\w+)\s*:')
+LINE = re.compile(r'^\((\d+)\.(\d{6})\)\s+(\S+)\s+([0-9A-Fa-f]+)#([0-9A-Fa-f]*)\s*$')
+
+
+def read_dbc(path):
+    msgs, cur = {}, None
+    for line in open(path, encoding='utf-8', errors='replace'):
+        m = BO.match(line)
+        if m:
+            cur = int(m.group(1)) & 0x1FFFFFFF
+            msgs[cur] = (m.group(2), [])
+            continue
+        m = SG.match(line)
+        if m and cur is not None:
+            name, start, length, order, sign, scale, _ = m.groups()
+            if order != '1':
+                sys.exit(f'{path}: {name}: only little-endian signals are supported')
+            msgs[cur][1].append((name, int(start), int(length), sign == '-', float(scale)))
+    return msgs
+
+
+def read_log(path):
+    out = []
+    for n, line in enumerate(open(path, encoding='ascii', errors='replace'), 1):
+        if not line.strip():
+            continue
+        m = LINE.match(line)
+        if not m:
+            sys.exit(f'{path}:{n}: not a candump frame line: {line.rstrip()}')
+        t = int(m.group(1)) * 1000000 + int(m.group(2))
+        out.append((t, int(m.group(4), 16), bytes.fromhex(m.group(5))))
+    return out
+
+
+def raw(data, start, length, signed):
+    v = (int.from_bytes(data.ljust(8, b'\0'), 'little') >> start) & ((1 << length) - 1)
+    if signed and v >> (length - 1):
+        v -= 1 << length
+    return v
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('dbc')
+    ap.add_argument('host')
+    ap.add_argument('target')
+    ap.add_argument('--min-share', type=float, default=0.999)
+    a = ap.parse_args()
+    msgs = read_dbc(a.dbc)
+    host, target = read_log(a.host), read_log(a.target)
+    print(f'compare_replay: {len(host)} host frames, {len(target)} target frames')
+    if len(host) != len(target) or not host:
+        print('compare_replay: FAILED, the frame counts differ (or no frames)')
+        return 1
+    exact = within = 0
+    worst = {}
+    mismatched = []
+    for i, ((th, ih, dh), (tt, it, dt)) in enumerate(zip(host, target)):
+        if th != tt or ih != it or len(dh) != len(dt):
+            print(f'compare_replay: FAILED, frame {i}: host ({th} {ih:03X} len {len(dh)}) '
+                  f'target ({tt} {it:03X} len {len(dt)})')
+            return 1
+        if dh == dt:
+            exact += 1
+            within += 1
+            continue
+        ok = True
+        for name, start, length, signed, scale in msgs.get(ih, ('?', []))[1]:
+            if name.endswith('_CRC'):
+                continue
+            d = abs(raw(dh, start, length, signed) - raw(dt, start, length, signed))
+            if d:
+                worst[name] = max(worst.get(name, 0), d)
+            if d > 1:
+                ok = False
+        if ok:
+            within += 1
+        elif len(mismatched) < 5:
+            mismatched.append(i)
+    share = within / len(host)
+    print(f'compare_replay: {exact} frames identical, {within} of {len(host)} within one raw step '
+          f'per signal: {100.0 * share:.3f} % (required {100.0 * a.min_share:.1f} %)')
+    for name in sorted(worst):
+        print(f'  largest difference of {name}: {worst[name]} raw steps')
+    for i in mismatched:
+        print(f'  frame {i}: host {host[i][2].hex().upper()} target {target[i][2].hex().upper()}')
+    if share < a.min_share:
+        print('compare_replay: FAILED')
+        return 1
+    print('compare_replay: OK')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
