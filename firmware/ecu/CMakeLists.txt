@@ -167,3 +167,11 @@ foreach(_item IN LISTS BETAMU_ECU_REPLAY_SCENARIOS)
   set_tests_properties(ecu_replay_qemu_${_scenario} PROPERTIES TIMEOUT 300 LABELS "ecu;slow"
     FAIL_REGULAR_EXPRESSION "FAULT|REPLAY FAILED|compare_replay: FAILED")
 endforeach()
+# Worst-case stack of the production image from its code (frames checked
+# against -fstack-usage); fails on recursion or dynamic frames, or when the
+# worst case exceeds half of the reserved stack.
+add_test(NAME ecu_stm32f4_stack
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/stack_usage.py ${CMAKE_OBJDUMP} ${CMAKE_NM}
+          $<TARGET_FILE:betamu-ecu-stm32f4> --su-dir ${CMAKE_BINARY_DIR} --max-bytes 8192)
+set_tests_properties(ecu_stm32f4_stack PROPERTIES LABELS ecu
+  FAIL_REGULAR_EXPRESSION "UNBOUNDED|[1-9][0-9]* differ")
