@@ -143,7 +143,7 @@ set_tests_properties(ecu_stm32f4_no_double_helpers ecu_stm32f4_no_heap_no_stdio
 set(BETAMU_ECU_REPLAY_SCENARIOS "fig4_lane_change:4;sine_dwell_80kmh:8" CACHE STRING
     "Scenarios (config/scenarios) and seconds of log of the on-target replay tests")
 add_executable(betamu-ecu-replay
-  startup.cpp semihosting.cpp cycle_counter.cpp mps2/candump_reader.cpp mps2/replay_main.cpp
+  startup.cpp semihosting.cpp cycle_counter.cpp mps2/candump_line.cpp mps2/candump_reader.cpp mps2/replay_main.cpp
   ${_params_hpp})
 set_target_properties(betamu-ecu-replay PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
 add_dependencies(betamu-ecu-replay betamu_build_params_hpp)

@@ -1,32 +1,13 @@
 // Reading and writing candump logs on the target, through semihosting, with
-// fixed buffers (no heap, no stdio): the on-target replay's I/O. The line
-// grammar is can-utils' (candump -l / -L, as tools/canlog writes it):
-//   (SECONDS.MICROS) IFACE ID#DATA      classic data frame, ID 3 or 8 hex digits
-//   (SECONDS.MICROS) IFACE ID#R[LEN]    remote frame
-//   (SECONDS.MICROS) IFACE ID##F DATA   CAN FD frame (skipped by the replay)
-// Error frames (ID with the 0x20000000 flag) are recognised and skipped.
+// fixed buffers (no heap, no stdio): the on-target replay's I/O. Lines are
+// parsed and formatted by candump_line.hpp.
 #pragma once
 
 #include <cstdint>
 
-#include "betamu/hal/can_frame.hpp"
+#include "candump_line.hpp"
 
 namespace betamu::ecu {
-
-struct LogLine {
-  std::uint64_t time_us = 0;
-  char iface[16] = {};
-  hal::CanFrame frame;
-  bool error_frame = false;
-};
-
-/// Parses one line (without its newline). False when it is not a frame line.
-bool parse_candump_line(const char* s, std::uint32_t n, LogLine& out);
-
-/// Formats a frame line as tools/canlog's format_line does; returns its
-/// length (without NUL), 0 when it does not fit.
-std::uint32_t format_candump_line(std::uint64_t time_us, const char* iface,
-                                  const hal::CanFrame& f, char* out, std::uint32_t cap);
 
 /// Buffered line reader on a semihosting file handle.
 class SemihostLineReader {
