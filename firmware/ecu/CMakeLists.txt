@@ -46,7 +46,7 @@ endif()
 set(_ld ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
 add_executable(betamu-ecu
   startup.cpp semihosting.cpp cycle_counter.cpp ecu_test.cpp synthetic_drive.cpp main.cpp
-  ${_params_hpp})
+  driver_tests.cpp mps2/candump_line.cpp ${_params_hpp})
 set_target_properties(betamu-ecu PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
 add_dependencies(betamu-ecu betamu_build_params_hpp)
 target_include_directories(betamu-ecu PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR})
@@ -54,7 +54,7 @@ target_compile_definitions(betamu-ecu PRIVATE
   BETAMU_ECU_STEPS=${BETAMU_ECU_STEPS}
   BETAMU_ECU_DEFAULT_VEHICLE=${_is_default_vehicle})
 target_link_libraries(betamu-ecu PRIVATE betamu_firmware_flags betamu_core betamu_params
-  betamu_protocol betamu_task)
+  betamu_protocol betamu_task betamu_bxcan)
 # Short __FILE__ strings in the image (check messages), independent of the checkout path.
 target_compile_options(betamu-ecu PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 target_link_options(betamu-ecu PRIVATE -T${_ld} -Wl,-Map=$<TARGET_FILE:betamu-ecu>.map

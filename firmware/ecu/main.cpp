@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "betamu/build_params.hpp"
+#include "driver_tests.hpp"
 #include "betamu/core/estimator.hpp"
 #include "betamu/params.hpp"
 #include "betamu/protocol/can_matrix.hpp"
@@ -662,6 +663,9 @@ const betamu::ecu::TestCase kTests[] = {
     {"estimator_drive", test_estimator_drive},
     {"estimator_hostile_inputs", test_estimator_hostile_inputs},
     {"control_task_drive", test_control_task_drive},
+    {"bxcan_timing", betamu::ecu::test_bxcan_timing},
+    {"spsc_ring", betamu::ecu::test_spsc_ring},
+    {"candump_line", betamu::ecu::test_candump_line},
 };
 
 void print_cost(std::uint32_t milli_insns_per_tick) {
