@@ -4,8 +4,6 @@ namespace betamu::hal::cortexm {
 
 namespace {
 
-SysTickRegisters& systick() { return *reinterpret_cast<SysTickRegisters*>(kSysTickBase); }
-volatile std::uint32_t& icsr() { return *reinterpret_cast<volatile std::uint32_t*>(kScbIcsr); }
 constexpr std::uint32_t kIcsrPendstset = 1u << 26;
 constexpr std::uint32_t kCsrEnable = 1u << 0;
 constexpr std::uint32_t kCsrTickint = 1u << 1;
@@ -17,7 +15,7 @@ TickStatus SysTickTimebase::start(std::uint64_t period_us) {
   if (period_us == 0u || counts_per_us_ == 0u) return TickStatus::Invalid;
   const std::uint64_t counts = period_us * counts_per_us_;
   if (counts > 0x01000000u) return TickStatus::Invalid;
-  SysTickRegisters& st = systick();
+  SysTickRegisters& st = *st_;
   st.CSR = 0u;
   reload_ = static_cast<std::uint32_t>(counts - 1u);
   period_us_ = period_us;
@@ -25,14 +23,14 @@ TickStatus SysTickTimebase::start(std::uint64_t period_us) {
   periods_.store(0u, std::memory_order_relaxed);
   st.RVR = reload_;
   st.CVR = 0u;  // any write clears the counter; it reloads on the next clock
-  icsr() = 1u << 25;  // PENDSTCLR: no stale SysTick request
+  *icsr_ = 1u << 25;  // PENDSTCLR: no stale SysTick request
   st.CSR = kCsrEnable | kCsrTickint | kCsrClksource;
   return TickStatus::Ok;
 }
 
 std::uint64_t SysTickTimebase::now_counts() const {
   if (period_us_ == 0u) return 0u;
-  const SysTickRegisters& st = systick();
+  const SysTickRegisters& st = *st_;
   // Bounded retry: the interrupt can run between the reads at most once per
   // period, and these reads take far less than a period.
   std::uint32_t p = 0;
@@ -42,7 +40,7 @@ std::uint64_t SysTickTimebase::now_counts() const {
   for (int attempt = 0; attempt < 4; ++attempt) {
     p = periods_.load(std::memory_order_acquire);
     v1 = st.CVR;
-    pending = (icsr() & kIcsrPendstset) != 0u;
+    pending = (*icsr_ & kIcsrPendstset) != 0u;
     v2 = st.CVR;
     if (periods_.load(std::memory_order_acquire) == p) break;
   }

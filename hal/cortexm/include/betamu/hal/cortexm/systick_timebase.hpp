@@ -34,7 +34,12 @@ inline constexpr std::uintptr_t kScbShpr3 = 0xE000ED20u;  ///< SysTick priority 
 class SysTickTimebase final : public Clock, public PeriodicTick {
  public:
   /// core_hz: the processor clock SysTick counts (a whole number of MHz).
-  explicit SysTickTimebase(std::uint32_t core_hz) : counts_per_us_(core_hz / 1000000u) {}
+  /// regs/icsr: the SysTick block and SCB ICSR (injectable for host tests).
+  explicit SysTickTimebase(std::uint32_t core_hz,
+                           SysTickRegisters* regs = reinterpret_cast<SysTickRegisters*>(kSysTickBase),
+                           volatile std::uint32_t* icsr =
+                               reinterpret_cast<volatile std::uint32_t*>(kScbIcsr))
+      : counts_per_us_(core_hz / 1000000u), st_(regs), icsr_(icsr) {}
 
   /// Starts SysTick with its interrupt at period_us. Invalid when the period
   /// does not fit the 24-bit reload, is 0, or the clock is below 1 MHz.
@@ -55,6 +60,8 @@ class SysTickTimebase final : public Clock, public PeriodicTick {
 
  private:
   std::uint32_t counts_per_us_;
+  SysTickRegisters* st_;
+  volatile std::uint32_t* icsr_;
   std::uint32_t reload_ = 0;
   std::uint64_t period_us_ = 0;
   std::uint64_t last_index_ = 0;

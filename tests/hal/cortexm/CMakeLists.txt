@@ -1,0 +1,1 @@
+betamu_add_cpputest(test_systick_timebase SOURCES test_systick_timebase.cpp LIBS betamu_hal_cortexm)
