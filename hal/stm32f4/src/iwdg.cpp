@@ -19,6 +19,10 @@ constexpr std::uint32_t kKeyReload = 0xAAAAu;
 constexpr std::uint32_t kKeyStart = 0xCCCCu;
 constexpr std::uint32_t kSrPvuRvu = 3u;
 
+// 50 ms: divider 4 (8 kHz), 400 counts; 1 s: divider 8, 4000 counts.
+static_assert(iwdg_setting(50).pr == 0u && iwdg_setting(50).rlr == 399u);
+static_assert(iwdg_setting(1000).pr == 1u && iwdg_setting(1000).rlr == 3999u);
+
 }  // namespace
 
 bool iwdg_start(std::uint32_t timeout_ms, std::uint32_t polls) {
