@@ -18,6 +18,8 @@ constexpr std::uint32_t kKeyUnlock = 0x5555u;
 constexpr std::uint32_t kKeyReload = 0xAAAAu;
 constexpr std::uint32_t kKeyStart = 0xCCCCu;
 constexpr std::uint32_t kSrPvuRvu = 3u;
+constexpr std::uintptr_t kDbgmcuApb1Fz = 0xE0042008u;  // RM0090 38.16.4
+constexpr std::uint32_t kDbgIwdgStop = 1u << 12;
 
 // 50 ms: divider 4 (8 kHz), 400 counts; 1 s: divider 8, 4000 counts.
 static_assert(iwdg_setting(50).pr == 0u && iwdg_setting(50).rlr == 399u);
@@ -27,6 +29,8 @@ static_assert(iwdg_setting(1000).pr == 1u && iwdg_setting(1000).rlr == 3999u);
 
 bool iwdg_start(std::uint32_t timeout_ms, std::uint32_t polls) {
   const IwdgSetting s = iwdg_setting(timeout_ms);
+  // Frozen while a debugger halts the core (no effect without one).
+  reg(kDbgmcuApb1Fz) |= kDbgIwdgStop;
   // Start first (this also starts the LSI), then unlock PR/RLR, write them,
   // wait until both updates reached the LSI domain, reload.
   reg(kKr) = kKeyStart;
