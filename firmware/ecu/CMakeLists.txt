@@ -175,3 +175,10 @@ add_test(NAME ecu_stm32f4_stack
           $<TARGET_FILE:betamu-ecu-stm32f4> --su-dir ${CMAKE_BINARY_DIR} --max-bytes 8192)
 set_tests_properties(ecu_stm32f4_stack PROPERTIES LABELS ecu
   FAIL_REGULAR_EXPRESSION "UNBOUNDED|[1-9][0-9]* differ")
+# The production image boots on QEMU's STM32F405 model (netduinoplus2: no RCC,
+# no bxCAN) to main and through the clock tree's failure path.
+add_test(NAME ecu_stm32f4_boot_qemu
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/stm32f4/boot_test.py ${BETAMU_QEMU_ARM} ${CMAKE_NM}
+          $<TARGET_FILE:betamu-ecu-stm32f4>)
+set_tests_properties(ecu_stm32f4_boot_qemu PROPERTIES LABELS ecu TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "boot_test: OK")

@@ -16,7 +16,7 @@
 #       the production (STM32F407) image's vector table: at 0x08000000 with
 #       16 + 82 entries, initial SP = __stack_top__ (top of the 128 KB SRAM),
 #       reset = Reset_Handler, SysTick and CAN1 RX0/RX1/SCE at their
-#       handlers, the fault record in the NOLOAD .noinit section in CCM.
+#       handlers, the fault record in the NOLOAD .noinit section.
 #   check_image.sh size ELF SIZE FLASH_BUDGET RAM_BUDGET NM
 #       prints text/data/bss (arm-none-eabi-size) and the reserved stack, and
 #       fails when text + data > FLASH_BUDGET or data + bss + stack > RAM_BUDGET.
@@ -105,10 +105,13 @@ vectors)
   expect 37 "$(thumb CAN1_RX1_IRQHandler)" "IRQ 21 CAN1_RX1"
   expect 38 "$(thumb CAN1_SCE_IRQHandler)" "IRQ 22 CAN1_SCE"
   rec=$(sym betamu_fault_record)
-  case "$rec" in
-    100*) echo "  betamu_fault_record at 0x$rec (CCM, .noinit)" ;;
-    *) echo "ecu_stm32f4_vectors: FAILED, betamu_fault_record at 0x$rec, not in CCM"; status=1 ;;
-  esac
+  nstart=$(sym __noinit_start__); nend=$(sym __noinit_end__); bend=$(sym __bss_end__)
+  if [ -n "$rec" ] && [ $((0x$rec)) -ge $((0x$nstart)) ] && [ $((0x$rec)) -lt $((0x$nend)) ] &&
+     [ $((0x$nstart)) -ge $((0x$bend)) ]; then
+    echo "  betamu_fault_record at 0x$rec (.noinit, after .bss: not zeroed at reset)"
+  else
+    echo "ecu_stm32f4_vectors: FAILED, betamu_fault_record at 0x$rec is not in .noinit"; status=1
+  fi
   [ $status -eq 0 ] && echo "ecu_stm32f4_vectors: OK, $n vectors"
   exit $status
   ;;

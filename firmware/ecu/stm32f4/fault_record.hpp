@@ -1,6 +1,6 @@
 // The fault record of the production image: written by the fault handlers
 // (HardFault, MemManage, BusFault, UsageFault, unexpected interrupts) into a
-// NOLOAD section in CCM RAM that the start-up code does not clear, followed
+// NOLOAD section in SRAM that the start-up code does not clear, followed
 // by a system reset. After the reset the record is still there: a debugger
 // reads the symbol betamu_fault_record, and the firmware keeps it (count
 // grows with each fault) until power is lost.

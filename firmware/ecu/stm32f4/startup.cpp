@@ -81,7 +81,7 @@ extern "C" void betamu_fault_entry(const std::uint32_t* frame, std::uint32_t exc
   r.count = r.count + 1u;
   r.ipsr = ipsr & 0x1FFu;
   // The frame may be unreadable (stacking fault): only read it when it lies
-  // in RAM or CCM.
+  // in SRAM or CCM.
   const auto a = reinterpret_cast<std::uintptr_t>(frame);
   const bool readable = (a >= 0x20000000u && a + 32u <= 0x20020000u) ||
                         (a >= 0x10000000u && a + 32u <= 0x10010000u);

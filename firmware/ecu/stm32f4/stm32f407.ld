@@ -2,9 +2,11 @@
  *   0x08000000  1 MB   flash (vector table at its start: the boot address)
  *   0x20000000  128 KB SRAM (SRAM1 112 KB + SRAM2 16 KB, contiguous)
  *   0x10000000  64 KB  CCM data RAM (core only, no DMA)
- * .data/.bss in SRAM, the stack at the top of SRAM (BETAMU_STACK_SIZE,
- * painted at reset), the fault record in CCM in a NOLOAD section the
- * start-up code never touches, so it survives a reset. No heap.
+ * .data/.bss in SRAM, then the fault record in a NOLOAD section the start-up
+ * code never touches (SRAM keeps its contents over a reset), the stack at the
+ * top of SRAM (BETAMU_STACK_SIZE, painted at reset). CCM is unused (and QEMU's
+ * STM32F405 model has none, so keeping the record out of it lets the image
+ * boot there). No heap.
  */
 ENTRY(Reset_Handler)
 
@@ -61,11 +63,13 @@ SECTIONS
 
   .noinit (NOLOAD) : ALIGN(4)
   {
+    __noinit_start__ = .;
     KEEP(*(.noinit .noinit.*))
-  } > CCM
+    __noinit_end__ = .;
+  } > RAM
 
   __stack_top__ = ORIGIN(RAM) + LENGTH(RAM);
   __stack_bottom__ = __stack_top__ - BETAMU_STACK_SIZE;
-  ASSERT(__bss_end__ <= __stack_bottom__, "RAM overflow: .data + .bss collide with the stack")
+  ASSERT(__noinit_end__ <= __stack_bottom__, "RAM overflow: .data + .bss + .noinit collide with the stack")
   ASSERT(__data_load__ + (__data_end__ - __data_start__) <= ORIGIN(FLASH) + LENGTH(FLASH), "flash overflow")
 }
