@@ -24,7 +24,12 @@
  *   kernel keeps poll() truthful.
  * - recvmsg/recvfrom return a struct sockaddr_can (can_ifindex of the bus)
  *   and MSG_DONTROUTE (local origin), plus MSG_CONFIRM for own frames.
- *   Ancillary data (SO_TIMESTAMP, SO_RXQ_OVFL) pass through from UDP.
+ *   SO_TIMESTAMP passes through from UDP. SO_RXQ_OVFL does not: the UDP
+ *   socket counts the frames its socket filter rejects (other buses, own
+ *   frames, CAN_RAW_FILTER) as drops too, where SocketCAN counts only frames
+ *   the full receive queue had no room for. The shim splits the UDP counter
+ *   (see count_drops) and reports the overruns alone, cumulative, in place
+ *   of the UDP value.
  * - Interface indices: vcanN is ifindex 7000 + N (SIOCGIFINDEX,
  *   if_nametoindex, SIOCGIFNAME, if_indextoname, SIOCGIFMTU = 72, SIOCGIFFLAGS).
  * - SIOCSIFFLAGS on vcanN takes the interface down or up FOR THIS PROCESS
@@ -53,6 +58,7 @@
 #include <linux/filter.h>
 #include <linux/netlink.h>
 #include <linux/rtnetlink.h>
+#include <linux/sock_diag.h>
 #include <net/if.h>
 #include <netinet/in.h>
 #include <pthread.h>
@@ -83,6 +89,7 @@
 #define MAX_SEND_IFS 8
 #define BPF_MAX_INSNS 4096
 #define ACCEPT 0xFFFFFFFFu
+#define FRAME_TRUESIZE_MAX 2048 /* bytes a queued frame takes at most (count_drops) */
 
 /* Offsets from the IP header (loopback UDP: 20-byte IP header, no options). */
 #define OFF_SRC_IP (SKF_NET_OFF + 12)
@@ -109,6 +116,9 @@ struct vsock {
   int nfilters;
   struct send_sock send[MAX_SEND_IFS];
   int nsend;
+  int rxq_ovfl;          /* SO_RXQ_OVFL on */
+  uint32_t udp_drops;    /* the UDP socket's drop counter, last seen */
+  uint32_t overruns;     /* of those, the receive-queue overruns: SO_RXQ_OVFL */
 };
 
 static struct vsock *g_socks[MAX_FDS];
@@ -483,6 +493,23 @@ int bind(int fd, const struct sockaddr *addr, socklen_t len) {
 int setsockopt(int fd, int level, int name, const void *val, socklen_t len) {
   init();
   struct vsock *v = lookup(fd);
+  if (v != NULL && level == SOL_SOCKET && name == SO_RXQ_OVFL) {
+    int rc = real_setsockopt(fd, level, name, val, len);
+    if (rc == 0) {
+      int on = 0;
+      memcpy(&on, val, len < sizeof on ? len : sizeof on);
+      pthread_mutex_lock(&g_lock);
+      if (on && !v->rxq_ovfl) {  /* count from here on: what came before was filtered */
+        uint32_t mem[SK_MEMINFO_VARS];
+        socklen_t ml = sizeof mem;
+        if (real_getsockopt(fd, SOL_SOCKET, SO_MEMINFO, mem, &ml) == 0 && ml > SK_MEMINFO_DROPS * sizeof(uint32_t))
+          v->udp_drops = mem[SK_MEMINFO_DROPS];
+      }
+      v->rxq_ovfl = on != 0;
+      pthread_mutex_unlock(&g_lock);
+    }
+    return rc;
+  }
   if (v == NULL || level != SOL_CAN_RAW) return real_setsockopt(fd, level, name, val, len);
   pthread_mutex_lock(&g_lock);
   int rc = 0, ival = 0;
@@ -868,6 +895,56 @@ static int down_check(struct vsock *v, int fd) {
   return 1;
 }
 
+/* The UDP socket's drop counter (SK_MEMINFO_DROPS, what UDP reports as
+ * SO_RXQ_OVFL) counts two kinds of drops alike: frames the socket filter
+ * rejects (a real CAN socket never sees those) and frames the full receive
+ * queue has no room for (SocketCAN's SO_RXQ_OVFL). The kernel drops a frame
+ * for room only when the queue's memory (SK_MEMINFO_RMEM_ALLOC) plus the
+ * frame's (its truesize, 832 bytes for a shim frame on Linux 6) exceeds
+ * SK_MEMINFO_RCVBUF, and only reading frees memory, so between two reads the
+ * queue's memory never shrinks:
+ *   - drops since the last read, sampled just BEFORE this read: overruns
+ *     when the queue is within a frame (FRAME_TRUESIZE_MAX) of full now;
+ *   - drops during the read itself (a few microseconds): overruns when the
+ *     queue was, before or after, within a quarter of the buffer (UDP defers
+ *     freeing up to a quarter) and a frame of being full.
+ * While a queue is full, the frames its filters reject in that time count
+ * as overruns too (they cannot be told apart); otherwise the count is exact.
+ * Returns the queue's memory (bytes), or -1 when SO_MEMINFO fails (then the
+ * UDP value passes through, as before). Called with SO_RXQ_OVFL on only. */
+static long count_drops(struct vsock *v, int fd, long rmem_before) {
+  uint32_t mem[SK_MEMINFO_VARS];
+  socklen_t ml = sizeof mem;
+  if (real_getsockopt(fd, SOL_SOCKET, SO_MEMINFO, mem, &ml) < 0 || ml <= SK_MEMINFO_DROPS * sizeof(uint32_t))
+    return -1;
+  const long rmem = (long)mem[SK_MEMINFO_RMEM_ALLOC];
+  const long rcvbuf = (long)mem[SK_MEMINFO_RCVBUF];
+  pthread_mutex_lock(&g_lock);
+  const uint32_t delta = mem[SK_MEMINFO_DROPS] - v->udp_drops; /* cumulative, wraps */
+  v->udp_drops = mem[SK_MEMINFO_DROPS];
+  int full;
+  if (rmem_before < 0) {
+    full = rmem + FRAME_TRUESIZE_MAX > rcvbuf;
+  } else {
+    const long most = rmem_before > rmem ? rmem_before : rmem;
+    full = most + rcvbuf / 4 + FRAME_TRUESIZE_MAX > rcvbuf;
+  }
+  if (full) v->overruns += delta;
+  pthread_mutex_unlock(&g_lock);
+  return rmem;
+}
+
+/* Puts the shim's overrun count into the SO_RXQ_OVFL message UDP attached. */
+static void rewrite_rxq_ovfl(const struct vsock *v, struct msghdr *msg) {
+  if (msg->msg_control == NULL || (msg->msg_flags & MSG_CTRUNC)) return;
+  for (struct cmsghdr *c = CMSG_FIRSTHDR(msg); c != NULL; c = CMSG_NXTHDR(msg, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(uint32_t))) {
+      const uint32_t n = __atomic_load_n(&v->overruns, __ATOMIC_RELAXED);
+      memcpy(CMSG_DATA(c), &n, sizeof n);
+    }
+  }
+}
+
 /* Fills a sockaddr_can for a frame from source sin; returns the MSG_ flags to add. */
 static int source_info(const struct vsock *v, const struct sockaddr_in *sin, struct sockaddr_can *ca) {
   uint32_t ip = ntohl(sin->sin_addr.s_addr);
@@ -891,7 +968,12 @@ ssize_t recvmsg(int fd, struct msghdr *msg, int flags) {
   socklen_t user_len = msg->msg_namelen;
   msg->msg_name = &sin;
   msg->msg_namelen = sizeof sin;
+  const int ovfl = v->rxq_ovfl;
+  const long before = ovfl ? count_drops(v, fd, -1) : -1;
   ssize_t n = real_recvmsg(fd, msg, flags);
+  const int e = errno;
+  if (ovfl && before >= 0 && count_drops(v, fd, before) >= 0 && n >= 0) rewrite_rxq_ovfl(v, msg);
+  errno = e;
   msg->msg_name = user_name;
   msg->msg_namelen = user_len;
   if (n < 0) return n;
@@ -911,7 +993,12 @@ ssize_t recvfrom(int fd, void *buf, size_t len, int flags, struct sockaddr *addr
   if (down_check(v, fd)) return -1;
   struct sockaddr_in sin;
   socklen_t sl = sizeof sin;
+  const int ovfl = v->rxq_ovfl; /* no ancillary data here, but the count goes on */
+  const long before = ovfl ? count_drops(v, fd, -1) : -1;
   ssize_t n = real_recvfrom(fd, buf, len, flags, (struct sockaddr *)&sin, &sl);
+  const int e = errno;
+  if (ovfl && before >= 0) (void)count_drops(v, fd, before);
+  errno = e;
   if (n < 0) return n;
   if (addr != NULL && alen != NULL) {
     struct sockaddr_can ca;

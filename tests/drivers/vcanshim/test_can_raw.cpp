@@ -321,6 +321,126 @@ TEST(CanRaw, TwoInterfacesDoNotMix) {
   for (int s : {a0, a1, b1}) close(s);
 }
 
+namespace {
+
+/// Reads every frame queued on s (recvmsg, no waiting) and the receive-queue
+/// drop counter SO_RXQ_OVFL that comes with them (the kernel attaches it only
+/// once it is not 0; cumulative). Returns the number of frames read.
+int drain_with_drops(int s, std::uint32_t& drops) {
+  int frames = 0;
+  for (int i = 0; i < 100000; ++i) {
+    canfd_frame f{};
+    iovec iov{&f, sizeof f};
+    alignas(cmsghdr) unsigned char ctrl[CMSG_SPACE(sizeof(std::uint32_t)) + CMSG_SPACE(64)];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = ctrl;
+    msg.msg_controllen = sizeof ctrl;
+    if (recvmsg(s, &msg, MSG_DONTWAIT) < 0) break;
+    ++frames;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) std::memcpy(&drops, CMSG_DATA(c), sizeof drops);
+    }
+  }
+  return frames;
+}
+
+void enable_rxq_ovfl(int s) {
+  const int on = 1;
+  CHECK(setsockopt(s, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) == 0);
+}
+
+}  // namespace
+
+// SO_RXQ_OVFL counts frames the receive queue had no room for, nothing else:
+// frames that the socket's filters, the own-message rule or another interface
+// keep away never reach the queue (on the shim: its socket filter drops them,
+// and the UDP socket counts those as drops too; the shim must not pass them on).
+TEST(CanRaw, RxqOvflIgnoresFilteredFramesOwnFramesAndOtherBuses) {
+  const int tx = can_socket("vcan0"), other = can_socket("vcan1");
+  const int rx = can_socket("vcan0");
+  Sync sync("vcan0");
+  enable_rxq_ovfl(rx);
+  const can_filter f[] = {{0x123, CAN_SFF_MASK}};
+  CHECK(setsockopt(rx, SOL_CAN_RAW, CAN_RAW_FILTER, f, sizeof f) == 0);
+  std::uint32_t drops = 0;
+  for (int round = 0; round < 10; ++round) {
+    for (int i = 0; i < 200; ++i) {
+      send_classic(tx, static_cast<canid_t>(0x200 + (i % 16)));  // filtered out
+      send_classic(other, 0x123);                                 // another bus
+    }
+    for (int i = 0; i < 20; ++i) send_classic(rx, 0x123);  // its own: not received
+    send_classic(tx, 0x123);
+    for (int i = 0; i < 200; ++i) sync.expect(static_cast<canid_t>(0x200 + (i % 16)));
+    for (int i = 0; i < 20; ++i) sync.expect(0x123);
+    sync.expect(0x123);
+    CHECK(readable(rx, 0));
+    LONGS_EQUAL(1, drain_with_drops(rx, drops));
+    UNSIGNED_LONGS_EQUAL(0, drops);
+  }
+  for (int s : {tx, other, rx}) close(s);
+}
+
+// ... and a real overflow is counted: a small queue, a burst nobody reads,
+// every frame either read or counted; then filtered frames with the queue
+// empty: not one counted. (While a queue is full, the shim cannot tell a
+// filtered frame from a lost one: docs/can.md.) The
+// count comes with the frames read (the kernel attaches it to each frame as it
+// was when that frame was queued, and only once it is not 0).
+TEST(CanRaw, RxqOvflCountsEveryFrameTheQueueHadNoRoomFor) {
+  const int tx = can_socket("vcan0");
+  const int rx = can_socket("vcan0");
+  Sync sync("vcan0");
+  const int big = 4 * 1024 * 1024;
+  (void)setsockopt(sync.s, SOL_SOCKET, SO_RCVBUFFORCE, &big, sizeof big);  // where permitted
+  (void)setsockopt(sync.s, SOL_SOCKET, SO_RCVBUF, &big, sizeof big);
+  enable_rxq_ovfl(rx);
+  const int small = 4096;  // the kernel doubles it: a few frames
+  CHECK(setsockopt(rx, SOL_SOCKET, SO_RCVBUF, &small, sizeof small) == 0);
+  const can_filter f[] = {{0x300, 0x700}};
+  CHECK(setsockopt(rx, SOL_CAN_RAW, CAN_RAW_FILTER, f, sizeof f) == 0);
+  constexpr int kBurst = 300;
+  int matching = 0;
+  std::uint32_t drops = 0;
+  int read_frames = 0;
+  for (int round = 0; round < 2; ++round) {
+    for (int i = 0; i < kBurst; ++i) {
+      send_classic(tx, static_cast<canid_t>(0x300 + (i % 256)));
+      ++matching;
+      if (i % 50 == 49) {  // let the bus deliver (the sync queue holds it all)
+        for (int k = 0; k < 50; ++k) sync.expect(static_cast<canid_t>(0x300 + ((i - 49 + k) % 256)));
+      }
+    }
+    read_frames += drain_with_drops(rx, drops);
+    CHECK(read_frames > 0);
+    CHECK(read_frames < matching);
+    // A frame carries the count as it was when the frame was queued: one more
+    // frame, queued after the burst, brings the whole count.
+    send_classic(tx, 0x3FF);
+    sync.expect(0x3FF);
+    ++matching;
+    LONGS_EQUAL(1, drain_with_drops(rx, drops));
+    ++read_frames;
+    LONGS_EQUAL(matching, read_frames + static_cast<int>(drops));
+  }
+  // Then an unhurried reader: no new drops, however many frames are filtered.
+  for (int i = 0; i < 400; ++i) {
+    send_classic(tx, 0x100);
+    if (i % 100 == 99) {
+      send_classic(tx, 0x301);
+      for (int k = 0; k < 100; ++k) sync.expect(0x100);
+      sync.expect(0x301);
+      LONGS_EQUAL(1, drain_with_drops(rx, drops));
+      ++matching;
+      ++read_frames;
+    }
+  }
+  LONGS_EQUAL(matching, read_frames + static_cast<int>(drops));
+  close(tx);
+  close(rx);
+}
+
 TEST_GROUP(ShimClearErrors){};
 
 TEST(ShimClearErrors, UnsupportedProtocolsAndNetlinkSayWhy) {
