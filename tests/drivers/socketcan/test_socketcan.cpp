@@ -547,6 +547,54 @@ TEST(SocketCan, OwnMessageRule) {
   UNSIGNED_LONGS_EQUAL(2, at_c.size());  // CAN_RAW_RECV_OWN_MSGS: its own 0x124 too
 }
 
+// rx_overruns counts frames lost for room in the receive queue, nothing else:
+// not the frames the kernel filters keep away, not its own frames, not another
+// bus's (once ~5,600 per demo run on the vcan shim, which passed the UDP
+// socket's drop counter through).
+TEST(SocketCan, FilteredOwnAndOtherBusFramesAreNoOverruns) {
+  SocketCan ecu(config("vcan0")), sensors(config("vcan0")), other(config("vcan1"));
+  CHECK(ecu.open() == CanStatus::Ok);
+  CHECK(sensors.open() == CanStatus::Ok);
+  CHECK(other.open() == CanStatus::Ok);
+  CanFilter filters[7];
+  CHECK(betamu::hal::make_standard_id_filters(kMatrixInputIds, 7, filters));
+  CHECK(ecu.set_filters(filters, 7) == CanStatus::Ok);
+  for (int i = 0; i < 1000; ++i) {
+    CHECK(sensors.send(frame(static_cast<std::uint32_t>(0x600 + (i % 64)), 8)) == CanStatus::Ok);
+    CHECK(other.send(frame(proto::kIdImu, 8)) == CanStatus::Ok);
+    if (i % 10 == 0) CHECK(ecu.send(frame(proto::kIdImu, 8)) == CanStatus::Ok);  // its own
+  }
+  CHECK(sensors.send(frame(proto::kIdSteering, 8)) == CanStatus::Ok);
+  const std::vector<TimedCanFrame> got = collect(ecu, 1);
+  UNSIGNED_LONGS_EQUAL(1, got.size());
+  UNSIGNED_LONGS_EQUAL(1, ecu.stats().rx_frames);
+  UNSIGNED_LONGS_EQUAL(0, ecu.stats().rx_overruns);
+}
+
+// ... and a queue too small for a burst loses frames, every one counted.
+TEST(SocketCan, AReceiveQueueOverflowIsCountedFrameForFrame) {
+  SocketCanConfig small = config("vcan0");
+  small.rcvbuf_bytes = 4096;  // a few frames (the kernel doubles it)
+  SocketCanConfig big = config("vcan0");
+  big.rcvbuf_bytes = 4 * 1024 * 1024;
+  SocketCan ecu(small), witness(big), sensors(config("vcan0"));
+  CHECK(ecu.open() == CanStatus::Ok);
+  CHECK(witness.open() == CanStatus::Ok);
+  CHECK(sensors.open() == CanStatus::Ok);
+  constexpr std::uint32_t kBurst = 200;
+  for (std::uint32_t i = 0; i < kBurst; ++i) CHECK(sensors.send(frame(proto::kIdImu, 8)) == CanStatus::Ok);
+  UNSIGNED_LONGS_EQUAL(kBurst, collect(witness, kBurst).size());  // the bus delivered all of it
+  std::size_t kept = 0;  // what the queue held: all there now, read without waiting
+  TimedCanFrame f;
+  while (kept <= kBurst && ecu.receive(f) == CanStatus::Ok) ++kept;
+  CHECK(kept > 0 && kept < kBurst);
+  // The count comes with the next frame queued (the kernel attaches it then).
+  CHECK(sensors.send(frame(proto::kIdSteering, 8)) == CanStatus::Ok);
+  UNSIGNED_LONGS_EQUAL(1, collect(ecu, 1).size());
+  UNSIGNED_LONGS_EQUAL(kept + 1, ecu.stats().rx_frames);
+  UNSIGNED_LONGS_EQUAL(kBurst - kept, ecu.stats().rx_overruns);
+}
+
 TEST(SocketCan, TwoInterfacesAreSeparateBuses) {
   SocketCan on0(config("vcan0")), on1(config("vcan1")), peer0(config("vcan0"));
   CHECK(on0.open() == CanStatus::Ok);
