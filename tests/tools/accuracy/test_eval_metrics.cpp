@@ -214,3 +214,102 @@ TEST(eval_metrics, aligned_series_puts_the_truth_beside_each_tick) {
   CHECK_FALSE(betamu::eval::aligned_series(replay, tr, {}, {"missing"}, out, error));
   STRCMP_EQUAL("replay CSV has no column 'missing'", error.c_str());
 }
+
+namespace {
+/// 100 ticks of 10 ms. The nonlinear observer: beta exact, valid throughout.
+/// The linear one: 5 deg off and NOT valid (beta_linear_valid 0) for the
+/// first 30 ticks, then 1 deg off and valid: its own flag must gate it.
+std::string two_observers_replay() {
+  std::string csv =
+      "t,beta,beta_linear,mu,beta_valid,beta_linear_valid,mu_identified,degraded,tire_saturation\n";
+  for (int k = 0; k < 100; ++k) {
+    const bool early = k < 30;
+    csv += std::to_string(k * 0.01) + ",0," + std::to_string((early ? 5.0 : 1.0) * kDeg) + ",1,1," +
+           (early ? "0" : "1") + ",0,0,0\n";
+  }
+  return csv;
+}
+}  // namespace
+
+TEST(eval_metrics, valid_column_follows_the_estimate_column) {
+  STRCMP_EQUAL("beta_valid", betamu::eval::valid_column_for("beta").c_str());
+  STRCMP_EQUAL("beta_linear_valid", betamu::eval::valid_column_for("beta_linear").c_str());
+  STRCMP_EQUAL("beta_kinematic_valid", betamu::eval::valid_column_for("beta_kinematic").c_str());
+  STRCMP_EQUAL("beta_other_valid", betamu::eval::valid_column_for("beta_other").c_str());
+}
+
+TEST(eval_metrics, linear_column_is_scored_with_beta_linear_valid) {
+  const Table replay = make(two_observers_replay());
+  std::string error;
+  betamu::eval::EvalOptions opt;
+  Metrics nl, lin;
+  CHECK_TEXT(betamu::eval::evaluate(replay, truth(), opt, nl, error), error.c_str());
+  DOUBLES_EQUAL(1.0, nl.coverage, 1e-12);
+  DOUBLES_EQUAL(1.0, nl.share_beta_valid, 1e-12);
+  LONGS_EQUAL(100, nl.beta_all.n);
+  opt.beta_column = "beta_linear";
+  CHECK_TEXT(betamu::eval::evaluate(replay, truth(), opt, lin, error), error.c_str());
+  // Scored with BetaValid of the nonlinear observer this was coverage 1.0 and
+  // a 5 deg maximum over 100 ticks.
+  DOUBLES_EQUAL(0.70, lin.coverage, 1e-12);
+  DOUBLES_EQUAL(0.70, lin.share_beta_valid, 1e-12);
+  LONGS_EQUAL(70, lin.beta_all.n);
+  DOUBLES_EQUAL(1.0, lin.beta_all.max_deg, 1e-4);  // 6 digits in the CSV
+  DOUBLES_EQUAL(1.0, lin.beta_all.rms_deg, 1e-4);
+  // An explicit validity column overrides the rule.
+  opt.valid_column = "beta_valid";
+  CHECK_TEXT(betamu::eval::evaluate(replay, truth(), opt, lin, error), error.c_str());
+  DOUBLES_EQUAL(1.0, lin.coverage, 1e-12);
+  DOUBLES_EQUAL(5.0, lin.beta_all.max_deg, 1e-4);
+  // No validity column for the estimate: an error naming it, never a fallback.
+  opt.valid_column.clear();
+  const Table old = make("t,beta,beta_linear,mu,beta_valid,mu_identified,degraded,tire_saturation\n0,0,0,1,1,0,0,0\n");
+  CHECK_FALSE(betamu::eval::evaluate(old, truth(), opt, lin, error));
+  STRCMP_EQUAL("replay CSV has no column 'beta_linear_valid'", error.c_str());
+}
+
+TEST(eval_metrics, empty_validity_cell_is_not_valid) {
+  const Table replay =
+      make("t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation\n0,0,1,,0,0,0\n0.01,0,1,1,0,0,0\n");
+  Metrics m;
+  std::string error;
+  CHECK_TEXT(betamu::eval::evaluate(replay, truth(), {}, m, error), error.c_str());
+  DOUBLES_EQUAL(0.5, m.coverage, 1e-12);
+  LONGS_EQUAL(1, m.beta_all.n);
+}
+
+TEST(eval_metrics, kinematic_column_is_valid_where_the_integration_runs) {
+  // 100 ticks: 2 m/s (below the 3 m/s minimum: held at 0) for 20 ticks, then
+  // 20 m/s, with the yaw rate missing at 10 ticks. The truth (20 m/s
+  // throughout) counts every tick for coverage; the kinematic estimate is
+  // valid at the 70 ticks where it integrated, whatever beta_valid says
+  // (0 throughout here).
+  std::string csv =
+      "t,beta,mu,v,beta_valid,mu_identified,degraded,tire_saturation,yaw_rate_meas,"
+      "lat_accel_meas,long_accel_meas\n";
+  for (int k = 0; k < 100; ++k) {
+    const bool slow = k < 20;
+    const bool gap = k >= 50 && k < 60;
+    csv += std::to_string(k * 0.01) + ",0,1," + (slow ? "2" : "20") + ",0,0,0,0," + (gap ? "" : "0.1") +
+           ",2,0\n";
+  }
+  Table replay = make(csv);
+  std::string error;
+  betamu::eval::EvalOptions opt;
+  CHECK_TEXT(betamu::eval::add_kinematic_beta(replay, opt, error), error.c_str());
+  const int cv = replay.column("beta_kinematic_valid");
+  CHECK(cv >= 0);
+  DOUBLES_EQUAL(0.0, replay.rows[19][static_cast<std::size_t>(cv)], 0.0);
+  DOUBLES_EQUAL(1.0, replay.rows[20][static_cast<std::size_t>(cv)], 0.0);
+  DOUBLES_EQUAL(0.0, replay.rows[55][static_cast<std::size_t>(cv)], 0.0);
+  opt.beta_column = "beta_kinematic";
+  Metrics m;
+  CHECK_TEXT(betamu::eval::evaluate(replay, truth(), opt, m, error), error.c_str());
+  DOUBLES_EQUAL(0.70, m.coverage, 1e-12);
+  DOUBLES_EQUAL(0.70, m.share_beta_valid, 1e-12);
+  LONGS_EQUAL(70, m.beta_all.n);
+  // A CSV that brings beta_kinematic must bring its validity too.
+  Table half = make("t,v,yaw_rate_meas,lat_accel_meas,long_accel_meas,beta_kinematic\n0,20,0,0,0,0\n");
+  CHECK_FALSE(betamu::eval::add_kinematic_beta(half, opt, error));
+  STRCMP_EQUAL("replay CSV has a column 'beta_kinematic' but no 'beta_kinematic_valid'", error.c_str());
+}

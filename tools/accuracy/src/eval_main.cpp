@@ -1,11 +1,15 @@
 // betamu-eval --truth TRUTH.csv --replay REPLAY.csv [--beta-column NAME[,NAME...]]
-//             [--label L[,L...]] [--header] [--series OUT.csv]
+//             [--valid-column NAME[,NAME...]] [--label L[,L...]] [--header] [--series OUT.csv]
 //
 // Prints one CSV row of accuracy metrics (see metrics.hpp) per estimate
 // column; --header prints the header row first. Labels: one per column, or a
 // single label (then "L:column" when there are several columns). The column
 // beta_kinematic scores the pure kinematic integration of the replay's
 // measured signals (computed here when the replay CSV has no such column).
+// Each column is scored (errors, coverage, share_beta_valid) on the ticks its
+// own validity column marks: beta_valid for beta, beta_linear_valid for
+// beta_linear, beta_kinematic_valid (speed >= --min-speed, inputs measured)
+// for beta_kinematic, X_valid for X; --valid-column names others, one per column.
 // --series writes the replay's ticks with the truth beside them (for plots).
 // Exit 2 with "FILE:LINE: reason" on bad input.
 #include <cstdio>
@@ -20,12 +24,15 @@
 int main(int argc, char** argv) {
   CLI::App app{"betamu-eval: beta and mu accuracy of a betamu-replay CSV against betamu-sim truth"};
   std::string truth_path, replay_path, series_path;
-  std::vector<std::string> columns{"beta"}, labels{"run"};
+  std::vector<std::string> columns{"beta"}, labels{"run"}, valid_columns;
   betamu::eval::EvalOptions opt;
   bool header = false;
   app.add_option("--truth", truth_path, "truth CSV written by betamu-sim")->required();
   app.add_option("--replay", replay_path, "CSV written by betamu-replay --csv")->required();
   app.add_option("--beta-column", columns, "estimate column(s): beta, beta_linear, beta_kinematic, ...")
+      ->delimiter(',');
+  app.add_option("--valid-column", valid_columns,
+                 "validity column(s), one per --beta-column (default: beta_valid for beta, X_valid for X)")
       ->delimiter(',');
   app.add_option("--min-speed", opt.min_speed_mps, "coverage counts ticks above this speed, m/s");
   app.add_option("--excitation-share", opt.excitation_share,
@@ -41,6 +48,10 @@ int main(int argc, char** argv) {
   }
   if (labels.size() != 1 && labels.size() != columns.size()) {
     std::cerr << "--label: give one label, or one per --beta-column\n";
+    return 2;
+  }
+  if (!valid_columns.empty() && valid_columns.size() != columns.size()) {
+    std::cerr << "--valid-column: give one per --beta-column\n";
     return 2;
   }
   betamu::eval::Table truth, replay;
@@ -65,6 +76,7 @@ int main(int argc, char** argv) {
   }
   for (std::size_t k = 0; k < columns.size(); ++k) {
     opt.beta_column = columns[k];
+    opt.valid_column = valid_columns.empty() ? std::string() : valid_columns[k];
     const std::string label = labels.size() == columns.size() ? labels[k]
                               : columns.size() == 1          ? labels[0]
                                                              : labels[0] + ":" + columns[k];
@@ -88,7 +100,13 @@ int main(int argc, char** argv) {
     for (const char* c : {"beta_valid", "mu", "mu_identified", "tire_saturation", "degraded", "v"}) {
       if (replay.column(c) >= 0) rcols.emplace_back(c);
     }
-    for (const auto& c : columns) rcols.push_back(c);
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      rcols.push_back(columns[k]);
+      const std::string vc = valid_columns.empty() ? betamu::eval::valid_column_for(columns[k]) : valid_columns[k];
+      bool have = false;
+      for (const auto& c : rcols) have = have || c == vc;
+      if (!have) rcols.push_back(vc);
+    }
     betamu::eval::Table series;
     if (!betamu::eval::aligned_series(
             replay, truth,

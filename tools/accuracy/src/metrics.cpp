@@ -126,6 +126,11 @@ double interpolate(const Table& t, int tcol, int col, double time_s) {
   return a[cc] + w * (b[cc] - a[cc]);
 }
 
+std::string valid_column_for(const std::string& beta_column) {
+  if (beta_column == "beta") return "beta_valid";
+  return beta_column + "_valid";
+}
+
 bool add_kinematic_beta(Table& replay, const EvalOptions& opt, std::string& error) {
   const int ct = replay.column("t"), cv = replay.column("v"), cr = replay.column("yaw_rate_meas");
   const int cay = replay.column("lat_accel_meas"), cax = replay.column("long_accel_meas");
@@ -137,8 +142,13 @@ bool add_kinematic_beta(Table& replay, const EvalOptions& opt, std::string& erro
       return false;
     }
   }
-  if (replay.column("beta_kinematic") >= 0) return true;
+  if (replay.column("beta_kinematic") >= 0) {
+    if (replay.column("beta_kinematic_valid") >= 0) return true;
+    error = "replay CSV has a column 'beta_kinematic' but no 'beta_kinematic_valid'";
+    return false;
+  }
   replay.columns.push_back("beta_kinematic");
+  replay.columns.push_back("beta_kinematic_valid");
   double beta = 0.0;
   double last_t = 0.0;
   bool first = true;
@@ -151,14 +161,17 @@ bool add_kinematic_beta(Table& replay, const EvalOptions& opt, std::string& erro
     const double dt = first ? 0.0 : t - last_t;
     first = false;
     last_t = t;
+    bool running = false;
     if (!std::isfinite(v) || !std::isfinite(r) || !std::isfinite(ay) || !std::isfinite(ax)) {
       // Missing measurement: hold.
     } else if (std::fabs(v) < opt.min_speed_mps) {
       beta = 0.0;
-    } else if (dt > 0.0) {
-      beta += dt * ((ay * std::cos(beta) - ax * std::sin(beta)) / v - r);
+    } else {
+      running = true;
+      if (dt > 0.0) beta += dt * ((ay * std::cos(beta) - ax * std::sin(beta)) / v - r);
     }
     row.push_back(beta);
+    row.push_back(running ? 1.0 : 0.0);
   }
   return true;
 }
@@ -234,14 +247,15 @@ bool write_csv(const Table& t, const std::string& path, std::string& error) {
 bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, Metrics& out,
               std::string& error) {
   const int rt = replay.column("t"), rb = replay.column(opt.beta_column), rmu = replay.column("mu");
-  const int rv = replay.column("beta_valid"), rmi = replay.column("mu_identified");
+  const std::string valid_name = opt.valid_column.empty() ? valid_column_for(opt.beta_column) : opt.valid_column;
+  const int rv = replay.column(valid_name), rmi = replay.column("mu_identified");
   const int rdg = replay.column("degraded"), rts = replay.column("tire_saturation");
   const int tt = truth.column("t"), tb = truth.column("beta"), tmu = truth.column("mu");
   const int tay = truth.column("lat_accel"), tvx = truth.column("vx");
   const int tax = truth.column("long_accel");  // optional: the traction phase
   const struct { int idx; const char* name; const char* which; } need[] = {
       {rt, "t", "replay"}, {rb, opt.beta_column.c_str(), "replay"}, {rmu, "mu", "replay"},
-      {rv, "beta_valid", "replay"}, {rmi, "mu_identified", "replay"}, {rdg, "degraded", "replay"},
+      {rv, valid_name.c_str(), "replay"}, {rmi, "mu_identified", "replay"}, {rdg, "degraded", "replay"},
       {rts, "tire_saturation", "replay"}, {tt, "t", "truth"}, {tb, "beta", "truth"},
       {tmu, "mu", "truth"}, {tay, "lat_accel", "truth"}, {tvx, "vx", "truth"}};
   for (const auto& n : need) {
@@ -265,7 +279,8 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
       t_start = t;
       first = false;
     }
-    const bool valid = row[static_cast<std::size_t>(rv)] != 0.0;
+    const double flag = row[static_cast<std::size_t>(rv)];
+    const bool valid = std::isfinite(flag) && flag != 0.0;  // an empty cell is not valid
     const double beta_true = interpolate(truth, tt, tb, t);
     const double mu_true = interpolate(truth, tt, tmu, t);
     const double ay = interpolate(truth, tt, tay, t);

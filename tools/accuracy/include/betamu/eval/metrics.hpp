@@ -1,7 +1,15 @@
 // Accuracy metrics of an estimate against the simulator's truth (issue 7):
 // beta RMS and max error split into the linear (|a_y| < 0.4 mu g) and the
-// nonlinear region, coverage (share of ticks with BetaValid), mu error and
-// time to identify, and the share of ticks each flag was set. Host code.
+// nonlinear region, coverage (share of ticks where the estimate is valid), mu
+// error and time to identify, and the share of ticks each flag was set.
+// Each estimate column is scored with its OWN validity column (valid_column_for):
+//   beta            the nonlinear observer   beta_valid (BetaValid)
+//   beta_linear     the linear observer      beta_linear_valid (its BetaValid, same input gating)
+//   beta_kinematic  kinematic integration    beta_kinematic_valid (add_kinematic_beta: 1 where
+//                                            the integration ran: speed >= min and every input
+//                                            measured; it has no plausibility check of its own)
+//   X (any other)   X_valid
+// Host code.
 #pragma once
 
 #include <cstddef>
@@ -35,14 +43,14 @@ struct ErrorStats {
 };
 
 struct Metrics {
-  ErrorStats beta_all;         ///< every tick with BetaValid
+  ErrorStats beta_all;         ///< every tick where the estimate is valid (its validity column)
   ErrorStats beta_linear;      ///< ... and |a_y| < 0.4 mu g (truth)
   ErrorStats beta_nonlinear;   ///< ... and |a_y| >= 0.4 mu g (truth)
-  double coverage = 0.0;       ///< share of ticks with BetaValid where the truth speed >= min speed
+  double coverage = 0.0;       ///< share of ticks with the estimate valid where the truth speed >= min speed
   double mu_rms = 0.0;         ///< RMS of mu estimate - truth over all ticks, 1
   double mu_final_error = 0.0; ///< mu estimate - truth at the last tick, 1
   double time_to_identify_s = -1.0;  ///< first time after which |mu error| <= 0.1 holds to the end, s from start (-1: never)
-  double share_beta_valid = 0.0;
+  double share_beta_valid = 0.0;     ///< share of ticks with the estimate valid (its validity column)
   double share_mu_identified = 0.0;
   double share_degraded = 0.0;
   double share_tire_saturation = 0.0;
@@ -59,18 +67,26 @@ struct Metrics {
 
 struct EvalOptions {
   std::string beta_column = "beta";   ///< estimate column of the replay CSV (beta, beta_linear, ...)
+  std::string valid_column;           ///< its validity column; empty: valid_column_for(beta_column)
   double min_speed_mps = 3.0;         ///< coverage counts only ticks with |truth vx| >= this
   double linear_region_g = 0.4;       ///< |a_y| < this * mu * g is the linear region
   double mu_tolerance = 0.1;          ///< for time_to_identify
   double excitation_share = 0.5;      ///< a traction phase uses at least this share of mu g, 1
 };
 
+/// The validity column that gates an estimate column (table in the header
+/// comment): beta -> beta_valid, beta_linear -> beta_linear_valid,
+/// beta_kinematic -> beta_kinematic_valid, X -> X_valid.
+std::string valid_column_for(const std::string& beta_column);
+
 /// Appends the column beta_kinematic to a replay CSV: the pure kinematic
 /// integration of the measured signals, d beta/dt = (a_y cos beta - a_x sin beta) / v - r,
 /// from beta = 0 at the first tick, held at 0 while |v| < min_speed_mps (the
 /// integration restarts from 0 there), one explicit Euler step per tick with
 /// the tick's measurements; a tick with a missing measurement (empty cell)
-/// holds beta. Needs the columns t, v, yaw_rate_meas, lat_accel_meas,
+/// holds beta. Also appends beta_kinematic_valid: 1 at a tick where the
+/// integration ran (|v| >= min_speed_mps and every input measured), else 0.
+/// Needs the columns t, v, yaw_rate_meas, lat_accel_meas,
 /// long_accel_meas; returns false with error when one is missing.
 bool add_kinematic_beta(Table& replay, const EvalOptions& opt, std::string& error);
 
@@ -86,7 +102,7 @@ bool aligned_series(const Table& replay, const Table& truth,
 /// Writes a table as CSV (%.6g per cell, an empty cell for NaN).
 bool write_csv(const Table& t, const std::string& path, std::string& error);
 
-/// Compares a replay CSV (t, <beta column>, mu, beta_valid, ...) with the
+/// Compares a replay CSV (t, <beta column>, <its validity column>, mu, ...) with the
 /// truth CSV (t, beta, mu, lat_accel, vx). Returns false with error when a
 /// needed column is missing.
 bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, Metrics& out,
