@@ -70,6 +70,7 @@ const Bound kBounds[] = {
     {"fig6_cstiff_minus30",            0.9, 45.0},  // measured: linear 0.384, nonlinear 29.379
     {"fig6_cstiff_plus30",             3.0, 42.7},  // measured: linear 1.774, nonlinear 27.774
     {"fig7_mu_mismatch",               1.5, 21.9},  // measured: linear 0.795, nonlinear 13.929
+    {"fig7_mu_mismatch_mf",            1.2, 22.5},  // measured: linear 0.596, nonlinear 14.363
     {"fig8_steer90_40kmh",             1.0, 15.2},  // measured: linear 0.460, nonlinear 9.447
     {"fig8_steer90_40kmh_mf",          0.7, 16.0},  // measured: linear 0.238, nonlinear 9.989
     {"fig9_steer90_60kmh",             2.8, 8.5},  // measured: linear 1.695, nonlinear 5.009
@@ -80,6 +81,7 @@ const Bound kBounds[] = {
     {"mu_traction_03",                 0.3, 3.0},  // measured: linear 0.004, nonlinear 0.004
     {"mu_traction_05",                 0.3, 3.0},  // measured: linear 0.004, nonlinear 0.003
     {"mu_traction_08",                 0.3, 3.0},  // measured: linear 0.003, nonlinear 0.003
+    {"mu_traction_08_mf",              0.3, 3.0},  // measured: linear 0.003, nonlinear 0.003
     {"sine_dwell_80kmh",               1.5, 3.0},  // measured: linear 0.770, nonlinear 0.129
     {"sine_dwell_80kmh_mf",            1.3, 3.0},  // measured: linear 0.661, nonlinear 0.274
     {"traction_low_mu_then_corner",    0.9, 5.1},  // measured: linear 0.416, nonlinear 2.744
@@ -416,6 +418,7 @@ BETAMU_SCENARIO_TEST(replay_scenarios_a, fig5_const_steer_accel_mu05_mf)
 BETAMU_SCENARIO_TEST(replay_scenarios_a, fig6_cstiff_minus30)
 BETAMU_SCENARIO_TEST(replay_scenarios_a, fig6_cstiff_plus30)
 BETAMU_SCENARIO_TEST(replay_scenarios_a, fig7_mu_mismatch)
+BETAMU_SCENARIO_TEST(replay_scenarios_a, fig7_mu_mismatch_mf)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, fig8_steer90_40kmh)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, fig8_steer90_40kmh_mf)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, fig9_steer90_60kmh)
@@ -426,6 +429,7 @@ BETAMU_SCENARIO_TEST(replay_scenarios_b, mu_step_dry_wet_mf)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, mu_traction_03)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, mu_traction_05)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, mu_traction_08)
+BETAMU_SCENARIO_TEST(replay_scenarios_b, mu_traction_08_mf)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, sine_dwell_80kmh)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, sine_dwell_80kmh_mf)
 BETAMU_SCENARIO_TEST(replay_scenarios_b, traction_low_mu_then_corner)
