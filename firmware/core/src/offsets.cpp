@@ -13,6 +13,7 @@ constexpr float kStraightDelta_rad = 0.01f;
 constexpr float kStraightYaw_radps = 0.03f;  // beyond the offset bound: corrected value
 constexpr float kStraightAy_mps2 = 0.5f;
 constexpr float kStraightSpeed_mps = 5.0f;
+constexpr int kStandMeanMax = 1000000;  // bound of the sample count
 }  // namespace
 
 void OffsetEstimator::init(const Params& p, float dt_s) {
@@ -28,6 +29,7 @@ void OffsetEstimator::reset() {
   b_gamma_ = b_ay_ = b_ax_ = 0.0f;
   still_s_ = straight_s_ = 0.0f;
   standstill_ = false;
+  n_stand_ = 0;
 }
 
 void OffsetEstimator::step(const OffsetInputs& in) {
@@ -56,9 +58,14 @@ void OffsetEstimator::step(const OffsetInputs& in) {
   still_s_ = still_now ? minf(still_s_ + dt_, 100.0f) : 0.0f;
   standstill_ = still_s_ >= kStillTime_s;
   if (standstill_) {
-    if (g_ok) b_gamma_ += k_stand_ * (in.yaw_rate_radps - b_gamma_);
-    if (ay_ok) b_ay_ += k_stand_ * (in.lat_accel_mps2 - b_ay_);
-    if (ax_ok) b_ax_ += k_stand_ * (in.long_accel_mps2 - b_ax_);
+    // Running mean of the standstill samples until they span one time
+    // constant, then the first-order filter: the first standstill gives the
+    // mean of its samples instead of 1 - exp(-t/tau) of the offset.
+    if (n_stand_ < kStandMeanMax) ++n_stand_;
+    const float k = maxf(k_stand_, 1.0f / static_cast<float>(n_stand_));
+    if (g_ok) b_gamma_ += k * (in.yaw_rate_radps - b_gamma_);
+    if (ay_ok) b_ay_ += k * (in.lat_accel_mps2 - b_ay_);
+    if (ax_ok) b_ax_ += k * (in.long_accel_mps2 - b_ax_);
   } else {
     const float v = in.speed_mps;
     const bool straight_now =

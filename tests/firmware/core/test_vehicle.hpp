@@ -20,7 +20,8 @@ struct Vehicle {
   double mu = 0.9;
   double rw = 0.28, kt = 2.0, kslip = 20.0;
   double load_exp = 1.0;   // C_i = C (F_z / F_z,static)^load_exp
-  bool hold_speed = true;  // v_x held constant by a virtual longitudinal force
+  bool hold_speed = true;  // v_x follows `accel` by a virtual longitudinal force
+  double accel = 0.0;      // dv_x/dt while hold_speed, m/s^2
   // States.
   double vx = 20, vy = 0, r = 0;
   // Inputs.
@@ -100,9 +101,9 @@ struct Vehicle {
     }
     oay = sfy / m;
     oax = hold_speed ? 0.0 : sfx / m;
-    dvx = hold_speed ? 0.0 : sfx / m + x_vy * x_r;
+    dvx = hold_speed ? accel : sfx / m + x_vy * x_r;
     if (hold_speed) {
-      oax = -x_vy * x_r;  // a_x = dv_x/dt - v_y r with dv_x/dt = 0
+      oax = accel - x_vy * x_r;  // a_x = dv_x/dt - v_y r
     }
     dvy = sfy / m - x_vx * x_r;
     dr = mz / iz;

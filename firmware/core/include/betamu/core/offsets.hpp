@@ -2,7 +2,9 @@
 //
 // At standstill (every valid wheel and, if fitted, GROUND_SPEED at rest for
 // 0.5 s) the true yaw rate and accelerations are 0 on a flat road: the
-// offsets follow the measurements with observer.offset_standstill_tau.
+// offsets follow the measurements: a running mean over the first
+// offset_standstill_tau seconds of standstill, then a first-order filter
+// with that time constant.
 // While driving straight (small steering angle, small measured yaw rate and
 // lateral acceleration, v > 5 m/s, for 1 s) the true yaw rate is the
 // kinematic v delta / L and a_y is v times it: the yaw-rate and lateral
@@ -49,6 +51,7 @@ class OffsetEstimator {
   float b_gamma_ = 0.0f, b_ay_ = 0.0f, b_ax_ = 0.0f;
   float still_s_ = 0.0f, straight_s_ = 0.0f;
   bool standstill_ = false;
+  int n_stand_ = 0;  ///< standstill samples since reset (running-mean start)
 };
 
 }  // namespace betamu::core
