@@ -1,0 +1,706 @@
+// betamu ECU self-test and benchmark, run under QEMU (mps2-an386, Cortex-M4F)
+// with semihosting: checks the compiled-in parameters, the CAN codec and the
+// estimator on the target's own compiler and FPU, steps the estimator over a
+// deterministic synthetic drive through the full CAN chain, prints the cost
+// per step (SysTick under -icount shift=0: instructions) and the peak stack
+// use, and exits 0 when everything passed, 1 otherwise.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "betamu/build_params.hpp"
+#include "betamu/core/estimator.hpp"
+#include "betamu/params.hpp"
+#include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/rx_check.hpp"
+#include "betamu/task/control_task.hpp"
+#include "cycle_counter.hpp"
+#include "ecu_test.hpp"
+#include "semihosting.hpp"
+#include "startup.hpp"
+#include "synthetic_drive.hpp"
+
+#ifndef BETAMU_ECU_STEPS
+#define BETAMU_ECU_STEPS 2000
+#endif
+#ifndef BETAMU_ECU_DEFAULT_VEHICLE
+#define BETAMU_ECU_DEFAULT_VEHICLE 0
+#endif
+
+namespace {
+
+using betamu::kBuildParams;
+using betamu::ecu::Context;
+using betamu::ecu::CycleCounter;
+using betamu::ecu::Line;
+
+// The parameters are constant data fixed at build time: usable in constant
+// expressions, nothing parsed at run time.
+static_assert(kBuildParams.vehicle.mass_kg > 0.0f, "kBuildParams must be a constant expression");
+static_assert(kBuildParams.observer.period_ms >= 1u, "period_ms out of range");
+
+constexpr std::uint32_t kSteps = BETAMU_ECU_STEPS;
+
+struct Cost {
+  std::uint64_t estimator_ticks = 0;
+  std::uint32_t estimator_max_ticks = 0;
+  std::uint64_t chain_ticks = 0;
+  std::uint32_t chain_max_ticks = 0;
+  std::uint32_t steps = 0;
+};
+Cost g_cost;
+
+betamu::core::Estimator g_estimator;
+
+bool all_finite(const betamu::core::EstimatorOutputs& o) {
+  bool ok = std::isfinite(o.beta_rad) && std::isfinite(o.yaw_rate_est_radps) &&
+            std::isfinite(o.alpha_front_rad) && std::isfinite(o.alpha_rear_rad) &&
+            std::isfinite(o.mu) && std::isfinite(o.mu_confidence) && std::isfinite(o.speed_mps) &&
+            std::isfinite(o.yaw_moment_nm);
+  for (int w = 0; w < 4; ++w) {
+    ok = ok && std::isfinite(o.fx_n[w]) && std::isfinite(o.fz_n[w]);
+  }
+  return ok;
+}
+
+// --- compiled-in parameters -------------------------------------------------
+
+void test_build_params_in_schema(Context& ctx) {
+  const betamu::Params& p = kBuildParams;
+  ECU_CHECK(ctx, p.name[0] != '\0');
+  ECU_CHECK(ctx, std::memchr(p.name, '\0', sizeof(p.name)) != nullptr);
+  // Every float finite and inside its schema range, every integer in range.
+#define BETAMU_ECU_CHECK_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc)      \
+  ECU_CHECK(ctx, std::isfinite(p.m) && ((lox) ? p.m > (lo) : p.m >= (lo)) && \
+                     ((hix) ? p.m < (hi) : p.m <= (hi)));
+#define BETAMU_ECU_CHECK_U(s, k, m, req, def, lo, hi, unit, doc) \
+  ECU_CHECK(ctx, p.m >= (lo) && p.m <= (hi));
+  BETAMU_FLOAT_PARAMS(BETAMU_ECU_CHECK_F)
+  BETAMU_UINT_PARAMS(BETAMU_ECU_CHECK_U)
+#undef BETAMU_ECU_CHECK_F
+#undef BETAMU_ECU_CHECK_U
+  ECU_CHECK(ctx, p.inputs.ground_speed || p.inputs.wheel_speeds);
+}
+
+void test_build_params_default_vehicle(Context& ctx) {
+#if BETAMU_ECU_DEFAULT_VEHICLE
+  // Built from config/vehicles/compact-4wm-ev.toml: every required key has
+  // the value ../shared/spec/vehicle-config.md fixes, bit for bit.
+  const betamu::Params& p = kBuildParams;
+  const betamu::Params d = betamu::default_params();
+  ECU_CHECK(ctx, std::strcmp(p.name, "compact-4wm-ev") == 0);
+#define BETAMU_ECU_SAME_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) \
+  if (req) {                                                           \
+    ECU_CHECK(ctx, p.m == d.m);                                        \
+  }
+  BETAMU_FLOAT_PARAMS(BETAMU_ECU_SAME_F)
+#undef BETAMU_ECU_SAME_F
+  ECU_CHECK(ctx, p.vehicle.mass_kg == 1400.0f);
+  ECU_CHECK(ctx, p.tire.cornering_stiffness_rear_n_per_rad == 42000.0f);
+#else
+  // Another vehicle file: only its consistency can be checked here.
+  ECU_CHECK(ctx, kBuildParams.vehicle.cg_to_front_axle_m + kBuildParams.vehicle.cg_to_rear_axle_m >
+                     0.0f);
+#endif
+}
+
+// --- CAN codec on the target ------------------------------------------------
+namespace proto = betamu::protocol;
+
+void test_crc_check_value(Context& ctx) {
+  const std::uint8_t text[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  ECU_CHECK(ctx, proto::crc8_sae_j1850(text, 9u) == 0x4Bu);
+}
+
+void test_codec_round_trip(Context& ctx) {
+  proto::ImuSignals s;
+  s.yaw_rate_radps = -0.12346f;
+  s.lat_accel_mps2 = 3.2104f;
+  s.long_accel_mps2 = -1.0f;
+  s.yaw_rate_valid = true;
+  s.lat_accel_valid = true;
+  s.long_accel_valid = false;
+  proto::CanFrame f;
+  proto::pack_imu(s, 17u, f);
+  ECU_CHECK(ctx, f.id == proto::kIdImu && f.len == 8u);
+  ECU_CHECK(ctx, proto::frame_counter(f) == 1u);  // 17 mod 16
+  ECU_CHECK(ctx, f.data[7] == proto::frame_crc(f.id, f.data));
+  // -0.12346 / 0.0001 = -1234.6 rounds to -1235 = 0xFB2D (little endian).
+  ECU_CHECK(ctx, f.data[0] == 0x2Du && f.data[1] == 0xFBu);
+  proto::ImuSignals u;
+  ECU_CHECK(ctx, proto::unpack_imu(f, u));
+  ECU_NEAR(ctx, u.yaw_rate_radps, -0.1235f, 1.0e-6f);
+  ECU_NEAR(ctx, u.lat_accel_mps2, 3.210f, 1.0e-5f);
+  ECU_NEAR(ctx, u.long_accel_mps2, -1.0f, 1.0e-5f);
+  ECU_CHECK(ctx, u.yaw_rate_valid && u.lat_accel_valid && !u.long_accel_valid);
+  // Saturation at the raw limits and the NaN rule (raw 0).
+  ECU_CHECK(ctx, proto::encode_int16(1.0e9f, 0.001f) == 32767);
+  ECU_CHECK(ctx, proto::encode_int16(-INFINITY, 0.001f) == -32768);
+  ECU_CHECK(ctx, proto::encode_int16(NAN, 0.001f) == 0);
+  ECU_CHECK(ctx, proto::encode_uint16(-5.0f, 0.001f) == 0u);
+}
+
+void test_rx_checks(Context& ctx) {
+  proto::RxCheckTable table;
+  proto::ImuSignals s;
+  proto::CanFrame f;
+  proto::pack_imu(s, 3u, f);
+  ECU_CHECK(ctx, table.check(f, 1000u) == proto::RxVerdict::Accepted);
+  ECU_CHECK(ctx, table.check(f, 11000u) == proto::RxVerdict::RepeatedCounter);
+  proto::pack_imu(s, 4u, f);
+  f.data[7] = static_cast<std::uint8_t>(f.data[7] ^ 0x01u);
+  ECU_CHECK(ctx, table.check(f, 21000u) == proto::RxVerdict::BadCrc);
+  proto::pack_imu(s, 6u, f);
+  f.len = 7u;
+  ECU_CHECK(ctx, table.check(f, 31000u) == proto::RxVerdict::BadDlc);
+  f.len = 8u;
+  ECU_CHECK(ctx, table.check(f, 31000u) == proto::RxVerdict::Accepted);
+  const proto::RxCheckEntry& e = table.entry(proto::RxMsg::Imu);
+  ECU_CHECK(ctx, e.accepted == 2u && e.lost_frames == 2u && e.crc_failures == 1u &&
+                     e.counter_failures == 1u && e.dlc_failures == 1u);
+  ECU_CHECK(ctx, !table.stale(proto::RxMsg::Imu, 61000u) && table.stale(proto::RxMsg::Imu, 61001u));
+  ECU_CHECK(ctx, table.missing(proto::RxMsg::Steering, 0u));
+}
+
+// The sensor frames of one period, as the vehicle sends them: each signal of
+// `s` packed with its Valid flag, frames of inputs the vehicle lacks left
+// out. Returns the number of frames written to out (at most kMaxInputFrames).
+constexpr std::uint32_t kMaxInputFrames = 7u;
+std::uint32_t pack_input_frames(const betamu::core::EstimatorInputs& s, const betamu::Params& p,
+                                std::uint8_t counter, proto::CanFrame* out) {
+  std::uint32_t n = 0;
+  proto::ImuSignals imu;
+  imu.yaw_rate_radps = s.yaw_rate_radps;
+  imu.lat_accel_mps2 = s.lat_accel_mps2;
+  imu.long_accel_mps2 = s.long_accel_mps2;
+  imu.yaw_rate_valid = s.yaw_rate_valid;
+  imu.lat_accel_valid = s.lat_accel_valid;
+  imu.long_accel_valid = s.long_accel_valid;
+  proto::pack_imu(imu, counter, out[n++]);
+
+  proto::SteeringSignals st;
+  st.angle_rad = s.road_wheel_angle_rad * p.vehicle.steering_ratio;
+  st.angle_valid = s.steering_valid;
+  proto::pack_steering(st, counter, out[n++]);
+
+  if (p.inputs.wheel_speeds) {
+    for (int axle = 0; axle < 2; ++axle) {
+      proto::WheelSpeedSignals ws;
+      ws.left_radps = s.wheel_speed_radps[2 * axle];
+      ws.right_radps = s.wheel_speed_radps[2 * axle + 1];
+      ws.left_valid = s.wheel_speed_valid[2 * axle];
+      ws.right_valid = s.wheel_speed_valid[2 * axle + 1];
+      proto::pack_wheel_speed(axle == 0 ? proto::kIdWheelSpeedFront : proto::kIdWheelSpeedRear,
+                              ws, counter, out[n++]);
+    }
+  }
+  if (p.inputs.motor_currents) {
+    for (int axle = 0; axle < 2; ++axle) {
+      proto::MotorCurrentSignals mc;
+      mc.left_a = s.motor_current_a[2 * axle];
+      mc.right_a = s.motor_current_a[2 * axle + 1];
+      mc.left_valid = s.motor_current_valid[2 * axle];
+      mc.right_valid = s.motor_current_valid[2 * axle + 1];
+      proto::pack_motor_current(
+          axle == 0 ? proto::kIdMotorCurrentFront : proto::kIdMotorCurrentRear, mc, counter,
+          out[n++]);
+    }
+  }
+  if (p.inputs.ground_speed) {
+    proto::GroundSpeedSignals gs;
+    gs.long_speed_mps = s.ground_speed_mps;
+    gs.valid = s.ground_speed_valid;
+    proto::pack_ground_speed(gs, counter, out[n++]);
+  }
+  return n;
+}
+
+// The synthetic drive's sensor values through the CAN matrix and the receive
+// checks into the estimator's inputs (a minimal stand-in for the control
+// task, so that the estimator's own cost can be measured apart).
+class CanChain {
+ public:
+  void to_estimator(const betamu::core::EstimatorInputs& truth_in, const betamu::Params& p,
+                    betamu::core::EstimatorInputs& in) {
+    const std::uint64_t t = truth_in.time_us;
+    in = betamu::core::EstimatorInputs{};
+    in.time_us = t;
+    proto::CanFrame frames[kMaxInputFrames];
+    const std::uint32_t n = pack_input_frames(truth_in, p, counter_, frames);
+    counter_ = proto::next_counter(counter_);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const proto::CanFrame& f = frames[i];
+      if (!accept(f, t)) {
+        continue;
+      }
+      switch (f.id) {
+        case proto::kIdImu: {
+          proto::ImuSignals imu;
+          if (proto::unpack_imu(f, imu)) {
+            in.yaw_rate_radps = imu.yaw_rate_radps;
+            in.yaw_rate_valid = imu.yaw_rate_valid;
+            in.lat_accel_mps2 = imu.lat_accel_mps2;
+            in.lat_accel_valid = imu.lat_accel_valid;
+            in.long_accel_mps2 = imu.long_accel_mps2;
+            in.long_accel_valid = imu.long_accel_valid;
+          }
+          break;
+        }
+        case proto::kIdSteering: {
+          proto::SteeringSignals st;
+          if (proto::unpack_steering(f, st)) {
+            in.road_wheel_angle_rad = st.angle_rad / p.vehicle.steering_ratio;
+            in.steering_valid = st.angle_valid;
+          }
+          break;
+        }
+        case proto::kIdWheelSpeedFront:
+        case proto::kIdWheelSpeedRear: {
+          proto::WheelSpeedSignals ws;
+          const int w = f.id == proto::kIdWheelSpeedFront ? 0 : 2;
+          if (proto::unpack_wheel_speed(f, ws)) {
+            in.wheel_speed_radps[w] = ws.left_radps;
+            in.wheel_speed_radps[w + 1] = ws.right_radps;
+            in.wheel_speed_valid[w] = ws.left_valid;
+            in.wheel_speed_valid[w + 1] = ws.right_valid;
+          }
+          break;
+        }
+        case proto::kIdMotorCurrentFront:
+        case proto::kIdMotorCurrentRear: {
+          proto::MotorCurrentSignals mc;
+          const int w = f.id == proto::kIdMotorCurrentFront ? 0 : 2;
+          if (proto::unpack_motor_current(f, mc)) {
+            in.motor_current_a[w] = mc.left_a;
+            in.motor_current_a[w + 1] = mc.right_a;
+            in.motor_current_valid[w] = mc.left_valid;
+            in.motor_current_valid[w + 1] = mc.right_valid;
+          }
+          break;
+        }
+        case proto::kIdGroundSpeed: {
+          proto::GroundSpeedSignals gs;
+          if (proto::unpack_ground_speed(f, gs)) {
+            in.ground_speed_mps = gs.long_speed_mps;
+            in.ground_speed_valid = gs.valid;
+          }
+          break;
+        }
+        default:
+          break;
+      }
+    }
+  }
+
+  void publish(const betamu::core::EstimatorOutputs& out) {
+    proto::BetaMuSignals bm;
+    bm.body_slip_angle_rad = out.beta_rad;
+    bm.road_friction = out.mu;
+    bm.vehicle_speed_mps = out.speed_mps;
+    bm.beta_valid = out.beta_valid;
+    bm.mu_identified = out.mu_identified;
+    bm.tire_saturation = out.tire_saturation;
+    proto::pack_beta_mu(bm, out_counter_, last_beta_mu_);
+    proto::ObserverStateSignals os;
+    os.yaw_rate_estimate_radps = out.yaw_rate_est_radps;
+    os.front_slip_angle_rad = out.alpha_front_rad;
+    os.rear_slip_angle_rad = out.alpha_rear_rad;
+    proto::pack_observer_state(os, out_counter_, last_observer_state_);
+    out_counter_ = proto::next_counter(out_counter_);
+  }
+
+  /// Bit i set: the frame of RxMsg i is lost on the bus in the next to_estimator().
+  void set_drop_mask(std::uint32_t mask) { drop_mask_ = mask; }
+  std::uint32_t rejected() const { return rejected_; }
+  const proto::CanFrame& last_beta_mu() const { return last_beta_mu_; }
+
+ private:
+  bool accept(const proto::CanFrame& f, std::uint64_t t) {
+    // Frames the caller chose to lose on the bus never reach the checks.
+    const std::uint32_t bit = 1u << (static_cast<std::uint32_t>(proto::rx_msg_of(f.id)) & 31u);
+    if ((drop_mask_ & bit) != 0u) {
+      return false;
+    }
+    const bool ok = rx_.check(f, t) == proto::RxVerdict::Accepted;
+    if (!ok) {
+      ++rejected_;
+    }
+    return ok;
+  }
+  proto::RxCheckTable rx_;
+  std::uint8_t counter_ = 0;
+  std::uint8_t out_counter_ = 0;
+  std::uint32_t rejected_ = 0;
+  std::uint32_t drop_mask_ = 0;
+  proto::CanFrame last_beta_mu_;
+  proto::CanFrame last_observer_state_;
+};
+CanChain g_chain;
+
+// --- the estimator over the synthetic drive -----------------------------------
+
+void test_estimator_drive(Context& ctx) {
+  const betamu::Params& p = kBuildParams;
+  // 8 m/s, 0.06 rad road-wheel amplitude, 4 s period: about 1.5 m/s^2 peak
+  // lateral acceleration (the tires' linear range) and 0.02 rad peak beta.
+  betamu::ecu::SyntheticDrive drive(p, 8.0f, 0.06f, 4.0f);
+  g_estimator.init(p);
+  betamu::core::EstimatorInputs raw;
+  betamu::core::EstimatorInputs in;
+  betamu::core::EstimatorOutputs out;
+  std::uint32_t non_finite = 0;
+  std::uint32_t mu_out_of_range = 0;
+  float max_abs_beta = 0.0f;
+  float max_abs_beta_true = 0.0f;
+  std::uint32_t settled_steps = 0;
+  std::uint32_t valid_steps = 0;
+  float max_beta_error = 0.0f;  // rad
+  float sum_beta_error = 0.0f;  // rad
+  for (std::uint32_t k = 0; k < kSteps; ++k) {
+    drive.next(raw);
+    const std::uint32_t t0 = CycleCounter::now();
+    g_chain.to_estimator(raw, p, in);
+    const std::uint32_t t1 = CycleCounter::now();
+    g_estimator.step(in, out);
+    const std::uint32_t t2 = CycleCounter::now();
+    g_chain.publish(out);
+    const std::uint32_t t3 = CycleCounter::now();
+    const std::uint32_t est = CycleCounter::elapsed(t1, t2);
+    const std::uint32_t chain = CycleCounter::elapsed(t0, t3);
+    g_cost.estimator_ticks += est;
+    g_cost.chain_ticks += chain;
+    g_cost.estimator_max_ticks = est > g_cost.estimator_max_ticks ? est : g_cost.estimator_max_ticks;
+    g_cost.chain_max_ticks = chain > g_cost.chain_max_ticks ? chain : g_cost.chain_max_ticks;
+    ++g_cost.steps;
+
+    if (!all_finite(out)) {
+      ++non_finite;
+    }
+    if (!(out.mu >= 0.05f && out.mu <= 2.0f)) {
+      ++mu_out_of_range;
+    }
+    const float b = std::fabs(out.beta_rad);
+    max_abs_beta = b > max_abs_beta ? b : max_abs_beta;
+    // Against the single-track truth once the observer has settled (3 s).
+    if (in.time_us > 3000000u) {
+      ++settled_steps;
+      const float bt = std::fabs(drive.truth().beta_rad);
+      max_abs_beta_true = bt > max_abs_beta_true ? bt : max_abs_beta_true;
+      if (out.beta_valid) {
+        ++valid_steps;
+        const float e = std::fabs(out.beta_rad - drive.truth().beta_rad);
+        max_beta_error = e > max_beta_error ? e : max_beta_error;
+        sum_beta_error += e;
+      }
+    }
+  }
+  ECU_CHECK(ctx, g_cost.steps == kSteps);
+  ECU_CHECK(ctx, non_finite == 0u);
+  ECU_CHECK(ctx, mu_out_of_range == 0u);
+  ECU_CHECK(ctx, max_abs_beta < 1.6f);
+  ECU_CHECK(ctx, g_chain.rejected() == 0u);
+  ECU_CHECK(ctx, g_chain.last_beta_mu().id == betamu::protocol::kIdBetaMu);
+  Line().str("RESULT steps=").u64(kSteps).str(" beta_rad=").fixed(out.beta_rad, 5)
+      .str(" beta_true_rad=").fixed(drive.truth().beta_rad, 5).str(" mu=").fixed(out.mu, 3)
+      .str(" beta_valid=").u64(out.beta_valid ? 1u : 0u).str(" max_abs_beta_rad=")
+      .fixed(max_abs_beta, 5).flush();
+  const float mean_beta_error =
+      valid_steps > 0u ? sum_beta_error / static_cast<float>(valid_steps) : 0.0f;
+  Line().str("RESULT after 3 s: beta_valid in ").u64(valid_steps).str(" of ").u64(settled_steps)
+      .str(" steps, |beta - beta_true| mean ").fixed(mean_beta_error, 5).str(" rad, max ")
+      .fixed(max_beta_error, 5).str(" rad; max |beta_true| ").fixed(max_abs_beta_true, 5)
+      .str(" rad").flush();
+}
+
+// Untrusted inputs: every signal drawn at random over its whole raw range
+// (saturated extremes included), Valid bits and whole frames dropped at
+// random, NaN in every signal whose Valid bit is 0 (the estimator must not
+// read it), time gaps up to 1 s. Outputs must stay finite; the worst step's
+// cost is the cost figure that matters for the deadline.
+class Hostile {
+ public:
+  std::uint32_t next_u32() {
+    // xorshift32, fixed seed
+    state_ ^= state_ << 13;
+    state_ ^= state_ >> 17;
+    state_ ^= state_ << 5;
+    return state_;
+  }
+  /// Uniform in [-limit, limit]; one draw in eight is exactly +-limit.
+  float value(float limit) {
+    const std::uint32_t r = next_u32();
+    if ((r & 7u) == 0u) {
+      return (r & 8u) != 0u ? limit : -limit;
+    }
+    const float u = static_cast<float>(r >> 8) * (1.0f / 16777216.0f);
+    return limit * (2.0f * u - 1.0f);
+  }
+  bool chance(std::uint32_t one_in) { return next_u32() % one_in == 0u; }
+
+ private:
+  std::uint32_t state_ = 0x1234567u;
+};
+
+std::uint32_t g_hostile_max_ticks = 0;
+
+void test_estimator_hostile_inputs(Context& ctx) {
+  const betamu::Params& p = kBuildParams;
+  Hostile h;
+  CanChain chain;
+  betamu::core::Estimator est;
+  est.init(p);
+  betamu::core::EstimatorInputs raw;
+  betamu::core::EstimatorInputs in;
+  betamu::core::EstimatorOutputs out;
+  std::uint64_t t_us = 0;
+  std::uint32_t non_finite = 0;
+  std::uint32_t bad_mu = 0;
+  const float kNan = NAN;
+  for (std::uint32_t k = 0; k < kSteps; ++k) {
+    t_us += h.chance(50u) ? 1000000u : p.observer.period_ms * 1000u;
+    raw = betamu::core::EstimatorInputs{};
+    raw.time_us = t_us;
+    // Raw limits of the matrix: int16 * scale.
+    raw.yaw_rate_radps = h.value(3.2767f);
+    raw.lat_accel_mps2 = h.value(32.767f);
+    raw.long_accel_mps2 = h.value(32.767f);
+    raw.road_wheel_angle_rad = h.value(32.767f) / p.vehicle.steering_ratio;
+    raw.ground_speed_mps = h.value(327.67f);
+    raw.yaw_rate_valid = !h.chance(8u);
+    raw.lat_accel_valid = !h.chance(8u);
+    raw.long_accel_valid = !h.chance(8u);
+    raw.steering_valid = !h.chance(8u);
+    raw.ground_speed_valid = !h.chance(8u);
+    // Mostly a plausible common wheel speed, sometimes each wheel anywhere.
+    const float common = h.value(327.67f);
+    for (int w = 0; w < 4; ++w) {
+      raw.wheel_speed_radps[w] = h.chance(4u) ? h.value(327.67f) : common;
+      raw.wheel_speed_valid[w] = !h.chance(8u);
+      raw.motor_current_a[w] = h.value(655.34f);
+      raw.motor_current_valid[w] = !h.chance(8u);
+    }
+    chain.set_drop_mask(h.chance(4u) ? (h.next_u32() & 0x7Fu) : 0u);
+    chain.to_estimator(raw, p, in);
+    // Whatever is not valid carries NaN: the estimator must not look at it.
+    if (!in.yaw_rate_valid) in.yaw_rate_radps = kNan;
+    if (!in.lat_accel_valid) in.lat_accel_mps2 = kNan;
+    if (!in.long_accel_valid) in.long_accel_mps2 = kNan;
+    if (!in.steering_valid) in.road_wheel_angle_rad = kNan;
+    if (!in.ground_speed_valid) in.ground_speed_mps = kNan;
+    for (int w = 0; w < 4; ++w) {
+      if (!in.wheel_speed_valid[w]) in.wheel_speed_radps[w] = kNan;
+      if (!in.motor_current_valid[w]) in.motor_current_a[w] = kNan;
+    }
+    const std::uint32_t t0 = CycleCounter::now();
+    est.step(in, out);
+    const std::uint32_t t1 = CycleCounter::now();
+    const std::uint32_t ticks = CycleCounter::elapsed(t0, t1);
+    g_hostile_max_ticks = ticks > g_hostile_max_ticks ? ticks : g_hostile_max_ticks;
+    chain.publish(out);
+    if (!all_finite(out)) {
+      ++non_finite;
+    }
+    if (!(out.mu > 0.0f)) {
+      ++bad_mu;
+    }
+  }
+  ECU_CHECK(ctx, non_finite == 0u);
+  ECU_CHECK(ctx, bad_mu == 0u);
+  ECU_CHECK(ctx, chain.rejected() == 0u);
+}
+
+// --- the control task, as the ECU runs it -------------------------------------
+
+/// This tick's received frames.
+class ArrayFrameSource final : public betamu::task::FrameSource {
+ public:
+  void load(const proto::CanFrame* frames, std::uint32_t n, std::uint64_t rx_time_us) {
+    n_ = n < kMaxInputFrames ? n : kMaxInputFrames;
+    for (std::uint32_t i = 0; i < n_; ++i) {
+      frames_[i].frame = frames[i];
+      frames_[i].time_us = rx_time_us + i * 50u;  // 50 us apart on the bus
+    }
+    next_ = 0;
+  }
+  bool next(betamu::hal::TimedCanFrame& out) override {
+    if (next_ >= n_) {
+      return false;
+    }
+    out = frames_[next_++];
+    return true;
+  }
+
+ private:
+  betamu::hal::TimedCanFrame frames_[kMaxInputFrames];
+  std::uint32_t n_ = 0;
+  std::uint32_t next_ = 0;
+};
+
+/// Checks every published frame: CRC, alive counter, finite contents.
+class CheckingFrameSink final : public betamu::task::FrameSink {
+ public:
+  bool send(const proto::CanFrame& f) override {
+    ++sent_;
+    if (f.len != proto::kDlc || f.data[7] != proto::frame_crc(f.id, f.data)) {
+      ++bad_;
+    }
+    if (f.id == proto::kIdBetaMu) {
+      const std::uint8_t c = proto::frame_counter(f);
+      if (have_beta_mu_ && c != proto::next_counter(last_counter_)) {
+        ++bad_counter_;
+      }
+      have_beta_mu_ = true;
+      last_counter_ = c;
+      ++beta_mu_;
+      if (!proto::unpack_beta_mu(f, last_)) {
+        ++bad_;
+      }
+    } else if (f.id == proto::kIdObserverState) {
+      ++observer_state_;
+    } else {
+      ++other_;
+    }
+    return true;
+  }
+  std::uint32_t sent_ = 0;
+  std::uint32_t bad_ = 0;
+  std::uint32_t bad_counter_ = 0;
+  std::uint32_t beta_mu_ = 0;
+  std::uint32_t observer_state_ = 0;
+  std::uint32_t other_ = 0;
+  bool have_beta_mu_ = false;
+  std::uint8_t last_counter_ = 0;
+  proto::BetaMuSignals last_;
+};
+
+/// Microseconds from SysTick (25 MHz: 25 ticks per us), extended past the
+/// 24-bit wrap; read at least twice per tick, far more often than it wraps.
+class SysTickClock final : public betamu::task::ExecClock {
+ public:
+  std::uint64_t now_us() const override {
+    const std::uint32_t t = CycleCounter::now();
+    total_ticks_ += CycleCounter::elapsed(last_, t);
+    last_ = t;
+    return total_ticks_ / 25u;
+  }
+
+ private:
+  mutable std::uint32_t last_ = CycleCounter::now();
+  mutable std::uint64_t total_ticks_ = 0;
+};
+
+struct TaskCost {
+  std::uint64_t ticks = 0;
+  std::uint32_t max_ticks = 0;
+  std::uint32_t n = 0;
+};
+TaskCost g_task_cost;
+betamu::task::ControlTask g_task;
+
+void test_control_task_drive(Context& ctx) {
+  const betamu::Params& p = kBuildParams;
+  betamu::ecu::SyntheticDrive drive(p, 8.0f, 0.06f, 4.0f);
+  g_task.init(p, nullptr);
+  ArrayFrameSource rx;
+  CheckingFrameSink tx;
+  SysTickClock clock;
+  betamu::core::EstimatorInputs raw;
+  proto::CanFrame frames[kMaxInputFrames];
+  std::uint8_t counter = 0;
+  std::uint32_t frames_sent = 0;
+  std::uint32_t beta_valid_late = 0;
+  std::uint32_t late_ticks = 0;
+  float max_beta_error = 0.0f;
+  for (std::uint32_t k = 0; k < kSteps; ++k) {
+    drive.next(raw);
+    const std::uint32_t n = pack_input_frames(raw, p, counter, frames);
+    counter = proto::next_counter(counter);
+    frames_sent += n;
+    rx.load(frames, n, raw.time_us - 2000u);  // received 2 ms before the tick
+    const std::uint32_t t0 = CycleCounter::now();
+    g_task.tick(raw.time_us, rx, tx, &clock);
+    const std::uint32_t t1 = CycleCounter::now();
+    const std::uint32_t ticks = CycleCounter::elapsed(t0, t1);
+    g_task_cost.ticks += ticks;
+    g_task_cost.max_ticks = ticks > g_task_cost.max_ticks ? ticks : g_task_cost.max_ticks;
+    ++g_task_cost.n;
+    if (raw.time_us > 3000000u) {
+      ++late_ticks;
+      if (tx.last_.beta_valid) {
+        ++beta_valid_late;
+        const float e = std::fabs(tx.last_.body_slip_angle_rad - drive.truth().beta_rad);
+        max_beta_error = e > max_beta_error ? e : max_beta_error;
+      }
+    }
+  }
+  const betamu::task::TaskStatistics& st = g_task.stats();
+  ECU_CHECK(ctx, st.cycles == kSteps);
+  ECU_CHECK(ctx, st.overruns == 0u);
+  std::uint32_t accepted = 0;
+  std::uint32_t rejected = 0;
+  for (std::uint32_t i = 0; i < proto::kRxMsgCount; ++i) {
+    accepted += st.accepted[i];
+    rejected += st.rejected[i];
+  }
+  ECU_CHECK(ctx, accepted == frames_sent);
+  ECU_CHECK(ctx, rejected == 0u && st.unknown_frames == 0u);
+  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.observer_state_ == kSteps && tx.other_ == 0u);
+  ECU_CHECK(ctx, tx.bad_ == 0u && tx.bad_counter_ == 0u);
+  ECU_CHECK(ctx, st.tx_failures == 0u);
+  Line().str("RESULT control task: ").u64(st.cycles).str(" ticks, ").u64(accepted)
+      .str(" frames accepted, ").u64(tx.sent_).str(" sent; BetaValid in ").u64(beta_valid_late)
+      .str(" of ").u64(late_ticks).str(" ticks after 3 s, max |beta - beta_true| ")
+      .fixed(max_beta_error, 5).str(" rad (as published, 0.0001 rad resolution)").flush();
+}
+
+const betamu::ecu::TestCase kTests[] = {
+    {"build_params_in_schema", test_build_params_in_schema},
+    {"build_params_default_vehicle", test_build_params_default_vehicle},
+    {"crc_check_value", test_crc_check_value},
+    {"codec_round_trip", test_codec_round_trip},
+    {"rx_checks", test_rx_checks},
+    {"estimator_drive", test_estimator_drive},
+    {"estimator_hostile_inputs", test_estimator_hostile_inputs},
+    {"control_task_drive", test_control_task_drive},
+};
+
+void print_cost(std::uint32_t milli_insns_per_tick) {
+  const std::uint64_t n = g_cost.steps == 0u ? 1u : g_cost.steps;
+  const auto insns = [milli_insns_per_tick](std::uint64_t ticks) {
+    return (ticks * milli_insns_per_tick + 500u) / 1000u;
+  };
+  Line().str("COST calibration: ").u64(milli_insns_per_tick).str(" milli-instructions per SysTick tick")
+      .flush();
+  Line().str("COST estimator step: mean ").u64(insns(g_cost.estimator_ticks) / n)
+      .str(" insns, max ").u64(insns(g_cost.estimator_max_ticks)).str(" insns (")
+      .u64(g_cost.estimator_ticks / n).str(" / ").u64(g_cost.estimator_max_ticks)
+      .str(" SysTick ticks)").flush();
+  Line().str("COST full step (CAN rx checks + unpack + estimator + pack): mean ")
+      .u64(insns(g_cost.chain_ticks) / n).str(" insns, max ").u64(insns(g_cost.chain_max_ticks))
+      .str(" insns").flush();
+  const std::uint64_t nt = g_task_cost.n == 0u ? 1u : g_task_cost.n;
+  Line().str("COST control task tick (betamu::task::ControlTask::tick, what the ECU runs): mean ")
+      .u64(insns(g_task_cost.ticks) / nt).str(" insns, max ").u64(insns(g_task_cost.max_ticks))
+      .str(" insns").flush();
+  Line().str("COST estimator step, hostile inputs: max ").u64(insns(g_hostile_max_ticks))
+      .str(" insns").flush();
+  Line().str("STACK peak ").u64(betamu::ecu::stack_peak_bytes()).str(" of ")
+      .u64(betamu::ecu::stack_size_bytes()).str(" bytes").flush();
+}
+
+}  // namespace
+
+int main() {
+  CycleCounter::start();
+  const std::uint32_t milli_insns_per_tick = CycleCounter::calibrate_milli_insns_per_tick();
+  Line().str("betamu ECU self-test: vehicle ").str(kBuildParams.name).str(", ").u64(kSteps)
+      .str(" steps of ").u64(kBuildParams.observer.period_ms).str(" ms").flush();
+  const bool ok = betamu::ecu::run_tests(kTests, sizeof(kTests) / sizeof(kTests[0]));
+  print_cost(milli_insns_per_tick);
+  // The stack must keep a margin: less than half of the reserved stack used.
+  const bool stack_ok = betamu::ecu::stack_peak_bytes() < betamu::ecu::stack_size_bytes() / 2u;
+  if (!stack_ok) {
+    Line().str("FAILED: stack use above half of the reserved stack").flush();
+  }
+  return ok && stack_ok && milli_insns_per_tick != 0u ? 0 : 1;
+}

@@ -1,0 +1,2 @@
+betamu_add_cpputest(test_task_status SOURCES test_status.cpp LIBS betamu_task_status)
+betamu_add_cpputest(test_control_task SOURCES test_control_task.cpp LIBS betamu_task)
