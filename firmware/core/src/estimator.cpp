@@ -149,6 +149,22 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
       samples[i].rho = fx[i] / fz[i];
     }
   }
+  // Left/right torque difference (direct yaw moment): some wheels drive and
+  // others brake, no wheel rolls free, and the speed reference lies between
+  // slipping wheels. A slip bias of a few 0.001 then looks like a peak at
+  // rho ~ 0.1: no longitudinal identification from such a period.
+  {
+    bool pos = false, neg = false;
+    for (int i = 0; i < 4; ++i) {
+      if (samples[i].valid) {
+        pos = pos || samples[i].rho >= p.observer.mu_id_min_rho;
+        neg = neg || samples[i].rho <= -p.observer.mu_id_min_rho;
+      }
+    }
+    if (pos && neg) {
+      for (int i = 0; i < 4; ++i) samples[i].valid = false;
+    }
+  }
   // Yaw acceleration: filtered derivative of the measured yaw rate.
   if (g_ok && yaw_prev_ok_) {
     const float raw_dot = clampf((gamma - yaw_prev_radps_) / dt_s_, -50.0f, 50.0f);
@@ -176,6 +192,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   const bool warm = lat_prev_.mu > 0.0f;  // the solver ran last period
   li.alpha_rear_rad = warm ? lat_prev_.alpha_rear_rad : observer_.diagnostics().alpha_rear_rad;
   li.mu = warm ? lat_prev_.mu : mu_.mu();
+  li.mu_current = mu_.mu();
   const LateralMuResult lat = solve_lateral_mu(p, li);
   lat_prev_ = lat;
   mu_.step(raw.time_us, samples, ax, ay, ax_ok && ay_ok, lat);

@@ -17,6 +17,9 @@ constexpr std::uint64_t kLongBlocksLateralUs = 500000u;
 constexpr float kLatForceNoise = 0.01f;  ///< nominal axle-force error, fraction of m g
 constexpr int kLatIterations = 4;     ///< Gauss-Newton steps per period
 constexpr float kLatMinAy = 1.0f;     ///< no lateral adaptation below this |a_y|, m/s^2
+constexpr float kLatRejectS = 0.15f;  ///< the mu in use rejected this long before it is lowered, s
+constexpr float kLatRejectLeak = 0.25f;
+constexpr float kLatLowerBand = 0.05f; ///< a lateral solution this far below the mu in use lowers it, 1
 }  // namespace
 
 float slip_ratio(float wheel_mps, float ground_mps) {
@@ -111,6 +114,39 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
   const float y_meas = m * in.lat_accel_mps2 - fxf * sd;
   const float mz_meas = iz * in.yaw_accel_radps2 - in.yaw_moment_nm;
   const float dalpha = wb * in.yaw_rate_radps / v - d;  // alpha_f - alpha_r
+  const float kf = cd, km = lf * cd;
+  const float kd = hf * sd;  // on (F_FL - F_FR)
+  const float sigma_f = kLatForceNoise * m * kGravity_mps2;
+  // Hypothesis test first: can the mu in use reproduce both forces with some
+  // alpha_r? (1-D Gauss-Newton in alpha_r.) The two-unknown system has two
+  // solution branches in a corner well below the limit (the true one, and a
+  // saturated one with mu near the utilised friction): the data only justify
+  // moving mu when they reject the current value.
+  {
+    const float mu_c = clampf(finite(in.mu_current) ? in.mu_current : in.mu, kMuMin, kMuMax);
+    float arc = clampf(in.alpha_rear_rad, -0.5f, 0.5f);
+    float rc0 = 0.0f, rc1 = 0.0f;
+    for (int it = 0; it <= kLatIterations; ++it) {
+      const float afc = arc + dalpha;
+      float f[4], t[4];
+      for (int i = 0; i < 4; ++i) {
+        const float a = i < 2 ? afc : arc;
+        const float c = tire_stiffness_at_load(p, i, in.fz_n[i]);
+        const float kx = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
+        f[i] = -tire_lateral_force(a, c, mu_c, in.fz_n[i], kx);
+        t[i] = -tire_tangent_stiffness(a, c, mu_c, in.fz_n[i], kx);
+      }
+      rc0 = kf * (f[0] + f[1]) + f[2] + f[3] - y_meas;
+      rc1 = (km * (f[0] + f[1]) + kd * (f[0] - f[1]) - lr * (f[2] + f[3]) - mz_meas) / wb;
+      if (it == kLatIterations) break;
+      const float jc0 = kf * (t[0] + t[1]) + t[2] + t[3];
+      const float jc1 = (km * (t[0] + t[1]) + kd * (t[0] - t[1]) - lr * (t[2] + t[3])) / wb;
+      const float h = jc0 * jc0 + jc1 * jc1 + 1.0f;
+      arc = clampf(arc - clampf((jc0 * rc0 + jc1 * rc1) / h, -0.05f, 0.05f), -0.5f, 0.5f);
+    }
+    res.current_fits = absf(rc0) < 3.0f * sigma_f && absf(rc1) < 3.0f * sigma_f;
+    res.current_residual_n = maxf(absf(rc0), absf(rc1));
+  }
   float ar = clampf(in.alpha_rear_rad, -0.5f, 0.5f);
   float mu = clampf(in.mu, kMuMin, kMuMax);
   float j00 = 0.0f, j01 = 0.0f, j10 = 0.0f, j11 = 0.0f, r0 = 0.0f, r1 = 0.0f;
@@ -127,8 +163,6 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
       s[i] = -tire_mu_sensitivity(a, c, mu, in.fz_n[i], kx) * signf(a);
     }
     // Residuals: lateral force (N) and yaw moment / L (N).
-    const float kf = cd, km = lf * cd;
-    const float kd = hf * sd;  // on (F_FL - F_FR)
     r0 = kf * (f[0] + f[1]) + f[2] + f[3] - y_meas;
     r1 = (km * (f[0] + f[1]) + kd * (f[0] - f[1]) - lr * (f[2] + f[3]) - mz_meas) / wb;
     j00 = kf * (t[0] + t[1]) + t[2] + t[3];
@@ -160,7 +194,6 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
   const float h01 = j00 * j01 + j10 * j11;
   const float h11 = j01 * j01 + j11 * j11;
   const float info = h00 > 0.0f ? h11 - h01 * h01 / h00 : 0.0f;
-  const float sigma_f = kLatForceNoise * m * kGravity_mps2;
   res.mu = mu;
   res.alpha_rear_rad = ar;
   res.sigma_mu = info > 0.0f ? minf(sigma_f / std::sqrt(info), 1.0e3f) : 1.0e3f;
@@ -194,6 +227,7 @@ void MuEstimator::reset() {
   identified_ = false;
   long_active_ = false;
   lat_active_ = false;
+  reject_s_ = 0.0f;
 }
 
 void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, float ay,
@@ -245,8 +279,23 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
 
   // 3. Lateral: follow the axle-force solution while it is informative and
   //    the longitudinal identification is not excited.
-  if (p_.observer.mu_lateral && lat.valid && !long_recent && accel_valid &&
-      absf(ay) >= kLatMinAy && finite(lat.mu) && finite(lat.sigma_mu)) {
+  //    Raising mu is always allowed (a higher mu only makes the model more
+  //    linear); lowering it only once the data have rejected the mu in use
+  //    for kLatRejectS: in a corner well below the limit the axle forces also
+  //    fit a saturated solution with mu near the utilised friction, and a
+  //    short transient (steering, yaw acceleration) must not select it.
+  const bool lat_usable = p_.observer.mu_lateral && lat.valid && accel_valid &&
+                          absf(ay) >= kLatMinAy && finite(lat.mu) && finite(lat.sigma_mu);
+  // A leaky count: a fitting period takes back kLatRejectLeak of a rejecting one.
+  if (!lat_usable) {
+    reject_s_ = 0.0f;
+  } else if (!lat.current_fits) {
+    reject_s_ = minf(reject_s_ + dt_, 1.0f);
+  } else {
+    reject_s_ = maxf(reject_s_ - kLatRejectLeak * dt_, 0.0f);
+  }
+  const bool lowering = lat_usable && lat.mu < state_ - kLatLowerBand;
+  if (lat_usable && !long_recent && (!lowering || reject_s_ >= kLatRejectS)) {
     const float gate = p_.observer.mu_lateral_max_sigma;
     const float w = clampf(2.0f * (1.0f - lat.sigma_mu / gate), 0.0f, 1.0f);
     if (w > 0.0f) {

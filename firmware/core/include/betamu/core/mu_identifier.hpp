@@ -67,7 +67,8 @@ struct LateralMuInput {
   float fx_n[4] = {};
   float fz_n[4] = {};
   float alpha_rear_rad = 0.0f;       ///< linearisation point: the observer's rear slip angle
-  float mu = 0.9f;                   ///< linearisation point: the mu in use
+  float mu = 0.9f;                   ///< linearisation point (warm start)
+  float mu_current = 0.9f;           ///< the mu the observer uses now (the hypothesis to test)
   bool valid = false;                ///< inputs valid and the observer running
 };
 
@@ -76,6 +77,9 @@ struct LateralMuResult {
   float sigma_mu = 1.0e3f;     ///< its standard deviation for the nominal force noise, 1
   float alpha_rear_rad = 0.0f; ///< the rear slip angle of that solution
   bool fits = false;           ///< the solution reproduces both measured forces
+  bool current_fits = false;   ///< some alpha_r reproduces both forces with mu_current:
+                               ///< the data do not reject the mu in use
+  float current_residual_n = 0.0f;  ///< the larger residual of that fit, N
   bool valid = false;          ///< solved, fits, and informative (sigma below the gate)
 };
 
@@ -119,6 +123,7 @@ class MuEstimator {
   bool identified_ = false;
   bool long_active_ = false;
   bool lat_active_ = false;
+  float reject_s_ = 0.0f;  ///< how long the lateral data have rejected the mu in use, s
 };
 
 }  // namespace betamu::core
