@@ -1,0 +1,58 @@
+#include "scenario_run.hpp"
+
+#include <sstream>
+
+#include "betamu/config/loader.hpp"
+#include "betamu/sim/can_output.hpp"
+#include "betamu/sim/scenario.hpp"
+#include "betamu/sim/truth_csv.hpp"
+
+namespace betamu::accuracy {
+
+bool default_vehicle(Params& out, std::string& error) {
+  return config::load_vehicle_file(std::string(BETAMU_SOURCE_DIR) +
+                                       "/config/vehicles/compact-4wm-ev.toml",
+                                   out, error);
+}
+
+bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, std::string& error) {
+  sim::Scenario sc;
+  if (!sim::load_scenario(name, sc, error)) return false;
+  sim::SimOptions so;
+  so.seed = 1;
+  if (!sim::simulate(sc, p, so, out.sim, error)) return false;
+  std::vector<canlog::LogRecord> log;
+  for (const hal::TimedCanFrame& f : sim::to_timed_frames(out.sim.messages)) {
+    canlog::LogRecord r;
+    r.time_us = f.time_us;
+    r.iface = "vcan0";
+    r.frame = f.frame;
+    log.push_back(r);
+  }
+  replay::ReplayOptions ro;
+  ro.params = p;
+  ro.linear_baseline = true;
+  if (!replay::run_replay(log, ro, out.replay, error)) return false;
+  std::string est = replay::csv_header() + "\n";
+  for (const replay::ReplayTick& t : out.replay.ticks) est += replay::csv_row(t) + "\n";
+  if (!eval::parse_csv(est, name + ".replay.csv", out.estimate, error)) return false;
+  std::ostringstream truth;
+  sim::write_truth_csv(truth, out.sim.truth);
+  if (!eval::parse_csv(truth.str(), name + ".truth.csv", out.truth, error)) return false;
+  eval::EvalOptions eo;
+  eo.min_speed_mps = p.observer.min_speed_mps;
+  if (!eval::evaluate(out.estimate, out.truth, eo, out.nonlinear, error)) return false;
+  eo.beta_column = "beta_linear";
+  return eval::evaluate(out.estimate, out.truth, eo, out.linear, error);
+}
+
+std::size_t truth_row_at(const ScenarioRun& r, double t_s) {
+  const std::uint64_t t_us = static_cast<std::uint64_t>(t_s * 1e6 + 0.5);
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < r.sim.truth.size(); ++i) {
+    if (r.sim.truth[i].t_us <= t_us) best = i;
+  }
+  return best;
+}
+
+}  // namespace betamu::accuracy

@@ -1,0 +1,34 @@
+// Runs a shipped simulator scenario through the firmware's own control task
+// in-process (betamu_sim_can -> betamu_replay -> betamu_eval), the same chain
+// as tools/eval, for the accuracy-target tests of issue 7. Host code.
+#pragma once
+
+#include <string>
+
+#include "betamu/eval/metrics.hpp"
+#include "betamu/params.hpp"
+#include "betamu/replay/replay.hpp"
+#include "betamu/sim/simulator.hpp"
+
+namespace betamu::accuracy {
+
+struct ScenarioRun {
+  sim::SimResult sim;
+  replay::ReplayResult replay;
+  eval::Table truth;        ///< the truth CSV as a table
+  eval::Table estimate;     ///< the replay CSV as a table
+  eval::Metrics nonlinear;  ///< metrics of the configured observer (column beta)
+  eval::Metrics linear;     ///< metrics of the shadow linear observer (beta_linear)
+};
+
+/// The default vehicle file (config/vehicles/compact-4wm-ev.toml).
+bool default_vehicle(Params& out, std::string& error);
+
+/// Simulates scenario `name` (config/scenarios) with seed 1 on vehicle p,
+/// replays the CAN log through the control task and evaluates both observers.
+bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, std::string& error);
+
+/// Time of the truth row closest to simulation time t_s, as a row index.
+std::size_t truth_row_at(const ScenarioRun& r, double t_s);
+
+}  // namespace betamu::accuracy
