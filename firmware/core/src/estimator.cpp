@@ -13,6 +13,7 @@ constexpr float kWheelSpeedMax_radps = 600.0f;
 constexpr float kCurrentMax_a = 2000.0f;
 constexpr float kGroundSpeedMax_mps = 150.0f;
 constexpr float kBetaHoldTau_s = 0.5f;
+constexpr float kMuIdMaxLateral_g = 0.1f;  ///< longitudinal mu identification only below this |a_y|, g
 
 float pub(float x, float lim, bool& guard) {
   if (!finite(x)) {
@@ -161,7 +162,12 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
         neg = neg || samples[i].rho <= -p.observer.mu_id_min_rho;
       }
     }
-    if (pos && neg) {
+    // In a corner the tire's longitudinal force at a given slip falls with
+    // its lateral utilisation (combined slip), which the pure-longitudinal
+    // mu-slip curve would read as a low peak: the longitudinal
+    // identification runs only while |a_y| < kMuIdMaxLateral_g g.
+    const bool cornering = !ay_ok || absf(ay) > kMuIdMaxLateral_g * kGravity_mps2;
+    if ((pos && neg) || cornering) {
       for (int i = 0; i < 4; ++i) samples[i].valid = false;
     }
   }

@@ -75,7 +75,17 @@ void observer_gain(const Params& p, const PlantModel& pm, float cf, float cr,
       out.neutral_regularised = true;
     }
     out.coupling = c;
-    out.M << 0.0f, -c, l1 * l2 / c, l1 + l2;
+    // residual_share kappa: M(1,1) = kappa A(1,1) keeps kappa of the a_y
+    // residual in the beta row, K(1,2) = (1 - kappa)/v, and d is chosen so
+    // that trace and determinant (the poles) stay exact. kappa = 0 is the
+    // paper's gain. The paper's K(1,2) = 1/v cancels the tire forces from the
+    // beta row; with saturated model tires (beta_hat far off) the yaw-rate
+    // error then hardly depends on beta and beta_hat does not return; the
+    // residual (monotone tires: its sign is that of -e_beta) brings it back.
+    const float kappa = clampf(p.observer.residual_share, 0.0f, 0.9f);
+    const float m11 = maxf(kappa * pm.A(0, 0), 0.5f * (l1 + l2));
+    const float m22 = l1 + l2 - m11;
+    out.M << m11, -c, (l1 * l2 - m11 * m22) / c, m22;
   }
   // K = (A - M) C^{-1}; det C = -v a11 = (Cf + Cr)/m > 0.
   const Eigen::Matrix2f& C = pm.C;

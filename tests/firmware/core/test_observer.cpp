@@ -52,8 +52,11 @@ double kmax(const ObserverGain& g) {
 TEST_GROUP(observer_gain){};
 
 TEST(observer_gain, poles_exact_at_many_operating_points) {
-  for (GainStructure gs : {GainStructure::Paper, GainStructure::Decoupled}) {
+  for (int variant = 0; variant < 3; ++variant) {
+    // 0: paper gain, 1: decoupled, 2: paper structure with residual_share 0.5.
+    const GainStructure gs = variant == 1 ? GainStructure::Decoupled : GainStructure::Paper;
     Params p = default_params();
+    p.observer.residual_share = variant == 2 ? 0.5f : 0.0f;
     const double l1 = p.observer.pole1_per_s, l2 = p.observer.pole2_per_s;
     float fz[4];
     const float fx[4] = {0, 0, 0, 0};
@@ -93,7 +96,8 @@ TEST(observer_gain, poles_exact_at_many_operating_points) {
       }
     }
     std::printf("\n  %s gain: %d points, %d unregularised, %d regularised, worst pole error %.2e, max |K| %.1f\n",
-                gs == GainStructure::Paper ? "paper" : "decoupled", total, exact, regularised, worst, kworst);
+                variant == 0 ? "paper" : (variant == 1 ? "decoupled" : "paper, residual_share 0.5"),
+                total, exact, regularised, worst, kworst);
     CHECK(total >= 2000);
     CHECK(exact >= 1000 || gs == GainStructure::Decoupled);
   }
@@ -363,6 +367,43 @@ TEST(observer_convergence, linear_matches_in_the_linear_region_and_errs_beyond) 
     CHECK(std::fabs(e.final_err_deg) > 3.0 * std::fabs(c.final_err_deg));
     CHECK(std::fabs(e.final_err_deg) > 0.5);
     CHECK(std::fabs(c.final_err_deg) < 0.2);
+  }
+  std::printf("\n");
+}
+
+// From any state: beta_hat started 0.2 rad (11.5 deg) off, on a straight road
+// and in a steady 4 m/s^2 corner (mu 0.9, mu_default = the road's). The
+// model's tires start deep in their saturated region (tangent stiffness about
+// 1/100 of C), where the tire forces hardly depend on beta. The decoupled
+// gain, and the paper's structure with residual_share 0.5, converge within
+// 1.5 s; the paper's gain itself (residual_share 0: K(1,2) = 1/v removes the
+// a_y residual from the beta row) is still more than 1 deg off after 3 s.
+TEST(observer_convergence, from_two_tenths_of_a_radian_straight_and_cornering) {
+  struct Case {
+    GainStructure gs;
+    float kappa;
+    const char* name;
+  };
+  const Case cases[] = {{GainStructure::Decoupled, 0.0f, "decoupled"},
+                        {GainStructure::Paper, 0.5f, "paper, residual_share 0.5"},
+                        {GainStructure::Paper, 0.0f, "paper, residual_share 0"}};
+  for (const Case& c : cases) {
+    Params p = default_params();
+    p.observer.gain = c.gs;
+    p.observer.residual_share = c.kappa;
+    for (double ay : {0.0, 4.0}) {
+      for (double sign : {1.0, -1.0}) {
+        const ConvResult r = converge(p, 0.9, 20.0, ay, 0.2 * kDeg * sign, 3.0);
+        std::printf("\n  from %+.1f rad (%s, a_y %.0f m/s^2): within 0.05 deg after %.2f s, "
+                    "error at 3 s %.4f deg",
+                    0.2 * sign, c.name, ay, r.t_settle, r.final_err_deg);
+        if (c.kappa > 0.0f || c.gs == GainStructure::Decoupled) {
+          CHECK(r.t_settle > 0.0 && r.t_settle <= 1.5);
+        } else if (ay == 0.0) {
+          CHECK(std::fabs(r.final_err_deg) > 1.0);
+        }
+      }
+    }
   }
   std::printf("\n");
 }

@@ -87,6 +87,7 @@ struct ObserverParams {
   float offset_driving_tau_s;  ///< offset estimate time constant driving straight, s
   float speed_wheel_tau_s;     ///< speed blend time constant towards the wheels, s
   float speed_slip_tau_s;      ///< the same while the wheels slip, s
+  float residual_share;        ///< share kappa of the a_y residual kept in the beta row (0: paper gain), 1
 };
 
 struct Params {
@@ -188,7 +189,9 @@ struct Params {
   X(observer, speed_wheel_tau, observer.speed_wheel_tau_s, false, 0.1f, 0.001f, false, 100.0f,    \
     false, "s", "time constant pulling the speed estimate to the reference wheel speed")          \
   X(observer, speed_slip_tau, observer.speed_slip_tau_s, false, 10.0f, 0.001f, false, 1000.0f,     \
-    false, "s", "the same while the wheels slip (speed then follows integrated LongAccel)")
+    false, "s", "the same while the wheels slip (speed then follows integrated LongAccel)")      \
+  X(observer, residual_share, observer.residual_share, false, 0.0f, 0.0f, false, 0.9f, false, "1", \
+    "share of the a_y residual kept in the beta row, K(1,2) = (1 - this)/v (0: the paper's gain)")
 
 #define BETAMU_UINT_PARAMS(X)                                                                  \
   X(observer, period_ms, observer.period_ms, false, 10u, 1u, 100u, "ms", "control period")     \
@@ -214,8 +217,9 @@ inline constexpr const char* kGainStructureNames[] = {"paper", "decoupled"};
 #define BETAMU_ENUM_PARAMS(X)                                                              \
   X(observer, model, observer.model, ::betamu::ObserverModel::Nonlinear,                   \
     ::betamu::kObserverModelNames, "tire model of the observer: nonlinear or linear")      \
-  X(observer, gain, observer.gain, ::betamu::GainStructure::Paper,                         \
-    ::betamu::kGainStructureNames, "structure of the gain K: paper or decoupled")
+  X(observer, gain, observer.gain, ::betamu::GainStructure::Decoupled,                     \
+    ::betamu::kGainStructureNames,                                                         \
+    "structure of the gain K: decoupled (A - K C diagonal) or paper (docs/observer.md)")
 
 /// The default vehicle (config/vehicles/compact-4wm-ev.toml) with every
 /// optional key at its documented default.
