@@ -10,6 +10,8 @@ constexpr float kWheelSpeedMax_radps = 600.0f;
 constexpr float kGroundSpeedMax_mps = 150.0f;
 constexpr float kAccelMax_mps2 = 50.0f;
 
+constexpr float kSlipForceShare = 0.08f;  ///< drive force / weight above which the wheels are not a speed reference
+
 float wheel_y(const Params& p, int i) {
   const float t = i < 2 ? p.vehicle.track_front_m : p.vehicle.track_rear_m;
   return (i == 0 || i == 2) ? 0.5f * t : -0.5f * t;
@@ -129,6 +131,15 @@ void SpeedEstimator::step(const SpeedInputs& in) {
       k = k_slow_;
       slipping_ = true;
     }
+  }
+  // Strong traction or braking on every driven wheel: even the least
+  // slipping wheel slips by the percent that the mu identification has to
+  // measure, and a reference inside the tolerance would carry it into the
+  // speed. Above kSlipForceShare of the weight the speed follows the
+  // integrated LongAccel and the wheels pull only with speed_slip_tau.
+  if (ax_ok && mode != 0 && absf(drive_n) > kSlipForceShare * p_.vehicle.mass_kg * kGravity_mps2) {
+    k = k_slow_;
+    slipping_ = true;
   }
   if (!ax_ok) {
     k = maxf(k_fast_, 0.5f);
