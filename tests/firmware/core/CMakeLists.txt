@@ -4,3 +4,12 @@ betamu_add_cpputest(test_core_observer SOURCES test_observer.cpp LIBS betamu_cor
 betamu_add_cpputest(test_core_speed SOURCES test_speed.cpp LIBS betamu_core)
 betamu_add_cpputest(test_core_mu SOURCES test_mu.cpp LIBS betamu_core)
 betamu_add_cpputest(test_core_offsets SOURCES test_offsets.cpp LIBS betamu_core)
+# No allocation in a step: the core's sources compiled with Eigen's runtime
+# malloc guard, a counting operator new and malloc, no CppUTest, no sanitizer.
+get_target_property(_core_sources betamu_core SOURCES)
+list(TRANSFORM _core_sources PREPEND ${PROJECT_SOURCE_DIR}/firmware/core/)
+betamu_add_cpputest(test_core_alloc SOURCES test_alloc.cpp ${_core_sources} NO_MAIN NO_SANITIZER
+                    LIBS betamu_params Eigen3::Eigen)
+target_include_directories(test_core_alloc PRIVATE ${PROJECT_SOURCE_DIR}/firmware/core/include)
+target_compile_definitions(test_core_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC
+                           EIGEN_NO_MALLOC_IN_FIXED_SIZE=1)
