@@ -13,3 +13,7 @@ betamu_add_cpputest(test_core_alloc SOURCES test_alloc.cpp ${_core_sources} NO_M
 target_include_directories(test_core_alloc PRIVATE ${PROJECT_SOURCE_DIR}/firmware/core/include)
 target_compile_definitions(test_core_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC
                            EIGEN_NO_MALLOC_IN_FIXED_SIZE=1)
+# Instruction-count benchmark of Estimator::step (callgrind; docs/observer.md).
+add_executable(core-step-bench step_bench.cpp)
+target_link_libraries(core-step-bench PRIVATE betamu_core betamu_host_flags)
+set_target_properties(core-step-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

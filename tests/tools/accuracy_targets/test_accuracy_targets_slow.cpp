@@ -9,8 +9,8 @@ TEST_GROUP(accuracy_targets_slow){};
 // utilised-friction bound reaches only 0.69, so the observer models the road
 // with tire.mu_default = 0.9, and at 0.6 g the arctan model at mu 0.9 needs
 // larger slip angles than the truth (beta too large by up to 1.2 deg at the
-// end). Asserted: the best achievable bound with the default (0.65; 0.593
-// measured with the decoupled gain, 0.783 with the paper's), and the
+// end). Asserted: the best achievable bound with the default (0.65; 0.57
+// measured with the decoupled gain, 0.73 with the paper's), and the
 // target itself when the observer's mu is the road's (mu_default = 1.0), which
 // shows the error is the unobservable mu, not the observer.
 TEST(accuracy_targets_slow, const_steer_accelerating_mu1_bound) {

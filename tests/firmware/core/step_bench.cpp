@@ -1,0 +1,39 @@
+// core-step-bench [paper|decoupled|linear] [N]: N estimation steps in a
+// steady 4 m/s^2 corner with traction, for callgrind instruction counts of
+// Estimator::step (docs/observer.md). Not a test; deterministic.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "betamu/core/estimator.hpp"
+
+int main(int argc, char** argv) {
+  betamu::Params p = betamu::default_params();
+  const char* which = argc > 1 ? argv[1] : "decoupled";
+  if (std::strcmp(which, "paper") == 0) p.observer.gain = betamu::GainStructure::Paper;
+  if (std::strcmp(which, "linear") == 0) p.observer.model = betamu::ObserverModel::Linear;
+  const int n = argc > 2 ? std::atoi(argv[2]) : 1000;
+  static betamu::core::Estimator est;
+  est.init(p);
+  betamu::core::EstimatorOutputs out;
+  double sum = 0.0;
+  for (int k = 0; k < n; ++k) {
+    betamu::core::EstimatorInputs in;
+    in.time_us = 10000ull * static_cast<unsigned>(k + 1);
+    in.road_wheel_angle_rad = 0.03f + 0.001f * std::sin(0.01f * static_cast<float>(k));
+    in.yaw_rate_radps = 0.2f;
+    in.lat_accel_mps2 = 4.0f;
+    in.long_accel_mps2 = 1.0f;
+    for (int i = 0; i < 4; ++i) {
+      in.wheel_speed_radps[i] = 20.0f / 0.28f * (1.0f + 0.002f * static_cast<float>(i));
+      in.motor_current_a[i] = 60.0f;
+      in.wheel_speed_valid[i] = in.motor_current_valid[i] = true;
+    }
+    in.yaw_rate_valid = in.lat_accel_valid = in.long_accel_valid = in.steering_valid = true;
+    est.step(in, out);
+    sum += static_cast<double>(out.beta_rad);
+  }
+  std::printf("%s: %d steps, mean beta %.6f rad\n", which, n, sum / n);
+  return 0;
+}
