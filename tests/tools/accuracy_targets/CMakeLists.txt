@@ -10,7 +10,7 @@ add_executable(accuracy-trace trace_main.cpp)
 target_link_libraries(accuracy-trace PRIVATE betamu_scenario_run betamu_host_flags)
 set_target_properties(accuracy-trace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
-betamu_add_cpputest(test_accuracy_targets SOURCES test_accuracy_targets.cpp
+betamu_add_cpputest(test_core_accuracy_targets SOURCES test_accuracy_targets.cpp
                     LIBS betamu_scenario_run)
-betamu_add_cpputest(test_accuracy_targets_slow SOURCES test_accuracy_targets_slow.cpp
+betamu_add_cpputest(test_core_accuracy_targets_slow SOURCES test_accuracy_targets_slow.cpp
                     LIBS betamu_scenario_run LABELS slow)
