@@ -9,8 +9,11 @@
 // Lateral (beyond the paper): the utilised friction sqrt(a_x^2 + a_y^2)/g
 // times observer.mu_bound_margin is a lower bound on mu; near saturation mu
 // follows the value that makes the arctan model reproduce both measured axle
-// lateral forces (solve_lateral_mu), while that value is well determined.
-// See docs/observer.md for the rules.
+// lateral forces (solve_lateral_mu), while that value is well determined. That
+// solution may raise mu at any time but lower it only after the axle forces
+// have rejected the mu in use (LateralMuResult::current_fits false) for
+// 0.15 s: below the limit the forces also fit a saturated solution with mu
+// near the utilised friction. See docs/observer.md for the rules.
 #pragma once
 
 #include <cstdint>
