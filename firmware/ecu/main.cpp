@@ -3,7 +3,9 @@
 // estimator on the target's own compiler and FPU, steps the estimator over a
 // deterministic synthetic drive through the full CAN chain, prints the cost
 // per step (SysTick under -icount shift=0: instructions) and the peak stack
-// use, and exits 0 when everything passed, 1 otherwise.
+// use, and exits 0 when everything passed, 1 otherwise. The frames go through
+// the control task the ECU runs (betamu::task::ControlTask); the estimator's
+// own cost is measured on a second estimator fed the inputs the task derived.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -45,8 +47,6 @@ constexpr std::uint32_t kSteps = BETAMU_ECU_STEPS;
 struct Cost {
   std::uint64_t estimator_ticks = 0;
   std::uint32_t estimator_max_ticks = 0;
-  std::uint64_t chain_ticks = 0;
-  std::uint32_t chain_max_ticks = 0;
   std::uint32_t steps = 0;
 };
 Cost g_cost;
@@ -216,301 +216,7 @@ std::uint32_t pack_input_frames(const betamu::core::EstimatorInputs& s, const be
   return n;
 }
 
-// The synthetic drive's sensor values through the CAN matrix and the receive
-// checks into the estimator's inputs (a minimal stand-in for the control
-// task, so that the estimator's own cost can be measured apart).
-class CanChain {
- public:
-  void to_estimator(const betamu::core::EstimatorInputs& truth_in, const betamu::Params& p,
-                    betamu::core::EstimatorInputs& in) {
-    const std::uint64_t t = truth_in.time_us;
-    in = betamu::core::EstimatorInputs{};
-    in.time_us = t;
-    proto::CanFrame frames[kMaxInputFrames];
-    const std::uint32_t n = pack_input_frames(truth_in, p, counter_, frames);
-    counter_ = proto::next_counter(counter_);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const proto::CanFrame& f = frames[i];
-      if (!accept(f, t)) {
-        continue;
-      }
-      switch (f.id) {
-        case proto::kIdImu: {
-          proto::ImuSignals imu;
-          if (proto::unpack_imu(f, imu)) {
-            in.yaw_rate_radps = imu.yaw_rate_radps;
-            in.yaw_rate_valid = imu.yaw_rate_valid;
-            in.lat_accel_mps2 = imu.lat_accel_mps2;
-            in.lat_accel_valid = imu.lat_accel_valid;
-            in.long_accel_mps2 = imu.long_accel_mps2;
-            in.long_accel_valid = imu.long_accel_valid;
-          }
-          break;
-        }
-        case proto::kIdSteering: {
-          proto::SteeringSignals st;
-          if (proto::unpack_steering(f, st)) {
-            in.road_wheel_angle_rad = st.angle_rad / p.vehicle.steering_ratio;
-            in.steering_valid = st.angle_valid;
-          }
-          break;
-        }
-        case proto::kIdWheelSpeedFront:
-        case proto::kIdWheelSpeedRear: {
-          proto::WheelSpeedSignals ws;
-          const int w = f.id == proto::kIdWheelSpeedFront ? 0 : 2;
-          if (proto::unpack_wheel_speed(f, ws)) {
-            in.wheel_speed_radps[w] = ws.left_radps;
-            in.wheel_speed_radps[w + 1] = ws.right_radps;
-            in.wheel_speed_valid[w] = ws.left_valid;
-            in.wheel_speed_valid[w + 1] = ws.right_valid;
-          }
-          break;
-        }
-        case proto::kIdMotorCurrentFront:
-        case proto::kIdMotorCurrentRear: {
-          proto::MotorCurrentSignals mc;
-          const int w = f.id == proto::kIdMotorCurrentFront ? 0 : 2;
-          if (proto::unpack_motor_current(f, mc)) {
-            in.motor_current_a[w] = mc.left_a;
-            in.motor_current_a[w + 1] = mc.right_a;
-            in.motor_current_valid[w] = mc.left_valid;
-            in.motor_current_valid[w + 1] = mc.right_valid;
-          }
-          break;
-        }
-        case proto::kIdGroundSpeed: {
-          proto::GroundSpeedSignals gs;
-          if (proto::unpack_ground_speed(f, gs)) {
-            in.ground_speed_mps = gs.long_speed_mps;
-            in.ground_speed_valid = gs.valid;
-          }
-          break;
-        }
-        default:
-          break;
-      }
-    }
-  }
-
-  void publish(const betamu::core::EstimatorOutputs& out) {
-    proto::BetaMuSignals bm;
-    bm.body_slip_angle_rad = out.beta_rad;
-    bm.road_friction = out.mu;
-    bm.vehicle_speed_mps = out.speed_mps;
-    bm.beta_valid = out.beta_valid;
-    bm.mu_identified = out.mu_identified;
-    bm.tire_saturation = out.tire_saturation;
-    proto::pack_beta_mu(bm, out_counter_, last_beta_mu_);
-    proto::ObserverStateSignals os;
-    os.yaw_rate_estimate_radps = out.yaw_rate_est_radps;
-    os.front_slip_angle_rad = out.alpha_front_rad;
-    os.rear_slip_angle_rad = out.alpha_rear_rad;
-    proto::pack_observer_state(os, out_counter_, last_observer_state_);
-    out_counter_ = proto::next_counter(out_counter_);
-  }
-
-  /// Bit i set: the frame of RxMsg i is lost on the bus in the next to_estimator().
-  void set_drop_mask(std::uint32_t mask) { drop_mask_ = mask; }
-  std::uint32_t rejected() const { return rejected_; }
-  const proto::CanFrame& last_beta_mu() const { return last_beta_mu_; }
-
- private:
-  bool accept(const proto::CanFrame& f, std::uint64_t t) {
-    // Frames the caller chose to lose on the bus never reach the checks.
-    const std::uint32_t bit = 1u << (static_cast<std::uint32_t>(proto::rx_msg_of(f.id)) & 31u);
-    if ((drop_mask_ & bit) != 0u) {
-      return false;
-    }
-    const bool ok = rx_.check(f, t) == proto::RxVerdict::Accepted;
-    if (!ok) {
-      ++rejected_;
-    }
-    return ok;
-  }
-  proto::RxCheckTable rx_;
-  std::uint8_t counter_ = 0;
-  std::uint8_t out_counter_ = 0;
-  std::uint32_t rejected_ = 0;
-  std::uint32_t drop_mask_ = 0;
-  proto::CanFrame last_beta_mu_;
-  proto::CanFrame last_observer_state_;
-};
-CanChain g_chain;
-
-// --- the estimator over the synthetic drive -----------------------------------
-
-void test_estimator_drive(Context& ctx) {
-  const betamu::Params& p = kBuildParams;
-  // 8 m/s, 0.06 rad road-wheel amplitude, 4 s period: about 1.5 m/s^2 peak
-  // lateral acceleration (the tires' linear range) and 0.02 rad peak beta.
-  betamu::ecu::SyntheticDrive drive(p, 8.0f, 0.06f, 4.0f);
-  g_estimator.init(p);
-  betamu::core::EstimatorInputs raw;
-  betamu::core::EstimatorInputs in;
-  betamu::core::EstimatorOutputs out;
-  std::uint32_t non_finite = 0;
-  std::uint32_t mu_out_of_range = 0;
-  float max_abs_beta = 0.0f;
-  float max_abs_beta_true = 0.0f;
-  std::uint32_t settled_steps = 0;
-  std::uint32_t valid_steps = 0;
-  float max_beta_error = 0.0f;  // rad
-  float sum_beta_error = 0.0f;  // rad
-  for (std::uint32_t k = 0; k < kSteps; ++k) {
-    drive.next(raw);
-    const std::uint32_t t0 = CycleCounter::now();
-    g_chain.to_estimator(raw, p, in);
-    const std::uint32_t t1 = CycleCounter::now();
-    g_estimator.step(in, out);
-    const std::uint32_t t2 = CycleCounter::now();
-    g_chain.publish(out);
-    const std::uint32_t t3 = CycleCounter::now();
-    const std::uint32_t est = CycleCounter::elapsed(t1, t2);
-    const std::uint32_t chain = CycleCounter::elapsed(t0, t3);
-    g_cost.estimator_ticks += est;
-    g_cost.chain_ticks += chain;
-    g_cost.estimator_max_ticks = est > g_cost.estimator_max_ticks ? est : g_cost.estimator_max_ticks;
-    g_cost.chain_max_ticks = chain > g_cost.chain_max_ticks ? chain : g_cost.chain_max_ticks;
-    ++g_cost.steps;
-
-    if (!all_finite(out)) {
-      ++non_finite;
-    }
-    if (!(out.mu >= 0.05f && out.mu <= 2.0f)) {
-      ++mu_out_of_range;
-    }
-    const float b = std::fabs(out.beta_rad);
-    max_abs_beta = b > max_abs_beta ? b : max_abs_beta;
-    // Against the single-track truth once the observer has settled (3 s).
-    if (in.time_us > 3000000u) {
-      ++settled_steps;
-      const float bt = std::fabs(drive.truth().beta_rad);
-      max_abs_beta_true = bt > max_abs_beta_true ? bt : max_abs_beta_true;
-      if (out.beta_valid) {
-        ++valid_steps;
-        const float e = std::fabs(out.beta_rad - drive.truth().beta_rad);
-        max_beta_error = e > max_beta_error ? e : max_beta_error;
-        sum_beta_error += e;
-      }
-    }
-  }
-  ECU_CHECK(ctx, g_cost.steps == kSteps);
-  ECU_CHECK(ctx, non_finite == 0u);
-  ECU_CHECK(ctx, mu_out_of_range == 0u);
-  ECU_CHECK(ctx, max_abs_beta < 1.6f);
-  ECU_CHECK(ctx, g_chain.rejected() == 0u);
-  ECU_CHECK(ctx, g_chain.last_beta_mu().id == betamu::protocol::kIdBetaMu);
-  Line().str("RESULT steps=").u64(kSteps).str(" beta_rad=").fixed(out.beta_rad, 5)
-      .str(" beta_true_rad=").fixed(drive.truth().beta_rad, 5).str(" mu=").fixed(out.mu, 3)
-      .str(" beta_valid=").u64(out.beta_valid ? 1u : 0u).str(" max_abs_beta_rad=")
-      .fixed(max_abs_beta, 5).flush();
-  const float mean_beta_error =
-      valid_steps > 0u ? sum_beta_error / static_cast<float>(valid_steps) : 0.0f;
-  Line().str("RESULT after 3 s: beta_valid in ").u64(valid_steps).str(" of ").u64(settled_steps)
-      .str(" steps, |beta - beta_true| mean ").fixed(mean_beta_error, 5).str(" rad, max ")
-      .fixed(max_beta_error, 5).str(" rad; max |beta_true| ").fixed(max_abs_beta_true, 5)
-      .str(" rad").flush();
-}
-
-// Untrusted inputs: every signal drawn at random over its whole raw range
-// (saturated extremes included), Valid bits and whole frames dropped at
-// random, NaN in every signal whose Valid bit is 0 (the estimator must not
-// read it), time gaps up to 1 s. Outputs must stay finite; the worst step's
-// cost is the cost figure that matters for the deadline.
-class Hostile {
- public:
-  std::uint32_t next_u32() {
-    // xorshift32, fixed seed
-    state_ ^= state_ << 13;
-    state_ ^= state_ >> 17;
-    state_ ^= state_ << 5;
-    return state_;
-  }
-  /// Uniform in [-limit, limit]; one draw in eight is exactly +-limit.
-  float value(float limit) {
-    const std::uint32_t r = next_u32();
-    if ((r & 7u) == 0u) {
-      return (r & 8u) != 0u ? limit : -limit;
-    }
-    const float u = static_cast<float>(r >> 8) * (1.0f / 16777216.0f);
-    return limit * (2.0f * u - 1.0f);
-  }
-  bool chance(std::uint32_t one_in) { return next_u32() % one_in == 0u; }
-
- private:
-  std::uint32_t state_ = 0x1234567u;
-};
-
-std::uint32_t g_hostile_max_ticks = 0;
-
-void test_estimator_hostile_inputs(Context& ctx) {
-  const betamu::Params& p = kBuildParams;
-  Hostile h;
-  CanChain chain;
-  betamu::core::Estimator est;
-  est.init(p);
-  betamu::core::EstimatorInputs raw;
-  betamu::core::EstimatorInputs in;
-  betamu::core::EstimatorOutputs out;
-  std::uint64_t t_us = 0;
-  std::uint32_t non_finite = 0;
-  std::uint32_t bad_mu = 0;
-  const float kNan = NAN;
-  for (std::uint32_t k = 0; k < kSteps; ++k) {
-    t_us += h.chance(50u) ? 1000000u : p.observer.period_ms * 1000u;
-    raw = betamu::core::EstimatorInputs{};
-    raw.time_us = t_us;
-    // Raw limits of the matrix: int16 * scale.
-    raw.yaw_rate_radps = h.value(3.2767f);
-    raw.lat_accel_mps2 = h.value(32.767f);
-    raw.long_accel_mps2 = h.value(32.767f);
-    raw.road_wheel_angle_rad = h.value(32.767f) / p.vehicle.steering_ratio;
-    raw.ground_speed_mps = h.value(327.67f);
-    raw.yaw_rate_valid = !h.chance(8u);
-    raw.lat_accel_valid = !h.chance(8u);
-    raw.long_accel_valid = !h.chance(8u);
-    raw.steering_valid = !h.chance(8u);
-    raw.ground_speed_valid = !h.chance(8u);
-    // Mostly a plausible common wheel speed, sometimes each wheel anywhere.
-    const float common = h.value(327.67f);
-    for (int w = 0; w < 4; ++w) {
-      raw.wheel_speed_radps[w] = h.chance(4u) ? h.value(327.67f) : common;
-      raw.wheel_speed_valid[w] = !h.chance(8u);
-      raw.motor_current_a[w] = h.value(655.34f);
-      raw.motor_current_valid[w] = !h.chance(8u);
-    }
-    chain.set_drop_mask(h.chance(4u) ? (h.next_u32() & 0x7Fu) : 0u);
-    chain.to_estimator(raw, p, in);
-    // Whatever is not valid carries NaN: the estimator must not look at it.
-    if (!in.yaw_rate_valid) in.yaw_rate_radps = kNan;
-    if (!in.lat_accel_valid) in.lat_accel_mps2 = kNan;
-    if (!in.long_accel_valid) in.long_accel_mps2 = kNan;
-    if (!in.steering_valid) in.road_wheel_angle_rad = kNan;
-    if (!in.ground_speed_valid) in.ground_speed_mps = kNan;
-    for (int w = 0; w < 4; ++w) {
-      if (!in.wheel_speed_valid[w]) in.wheel_speed_radps[w] = kNan;
-      if (!in.motor_current_valid[w]) in.motor_current_a[w] = kNan;
-    }
-    const std::uint32_t t0 = CycleCounter::now();
-    est.step(in, out);
-    const std::uint32_t t1 = CycleCounter::now();
-    const std::uint32_t ticks = CycleCounter::elapsed(t0, t1);
-    g_hostile_max_ticks = ticks > g_hostile_max_ticks ? ticks : g_hostile_max_ticks;
-    chain.publish(out);
-    if (!all_finite(out)) {
-      ++non_finite;
-    }
-    if (!(out.mu > 0.0f)) {
-      ++bad_mu;
-    }
-  }
-  ECU_CHECK(ctx, non_finite == 0u);
-  ECU_CHECK(ctx, bad_mu == 0u);
-  ECU_CHECK(ctx, chain.rejected() == 0u);
-}
-
-// --- the control task, as the ECU runs it -------------------------------------
+// --- the vehicle's side of the bus, and the control task's sinks -------------
 
 /// This tick's received frames.
 class ArrayFrameSource final : public betamu::task::FrameSource {
@@ -574,6 +280,239 @@ class CheckingFrameSink final : public betamu::task::FrameSink {
   proto::BetaMuSignals last_;
 };
 
+/// The vehicle's sensor frames of one period (pack_input_frames), with an
+/// alive counter stepping by one, received 2 ms before the tick; the frames of
+/// the RxMsg bits set in drop_mask are lost on the bus.
+class VehicleBus {
+ public:
+  /// Loads this period's frames into rx(); returns how many reach the task.
+  std::uint32_t deliver(const betamu::core::EstimatorInputs& raw, const betamu::Params& p,
+                        std::uint32_t drop_mask) {
+    proto::CanFrame all[kMaxInputFrames];
+    proto::CanFrame kept[kMaxInputFrames];
+    const std::uint32_t n = pack_input_frames(raw, p, counter_, all);
+    counter_ = proto::next_counter(counter_);
+    std::uint32_t m = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::uint32_t bit =
+          1u << (static_cast<std::uint32_t>(proto::rx_msg_of(all[i].id)) & 31u);
+      if ((drop_mask & bit) == 0u) {
+        kept[m++] = all[i];
+      }
+    }
+    rx_.load(kept, m, raw.time_us - 2000u);
+    return m;
+  }
+  ArrayFrameSource& rx() { return rx_; }
+
+ private:
+  ArrayFrameSource rx_;
+  std::uint8_t counter_ = 0;
+};
+
+/// Frames the task rejected (CRC, counter, DLC) or did not know, since init.
+std::uint32_t task_rejected(const betamu::task::ControlTask& task) {
+  const betamu::task::TaskStatistics& st = task.stats();
+  std::uint32_t rejected = st.unknown_frames;
+  for (std::uint32_t i = 0; i < proto::kRxMsgCount; ++i) {
+    rejected += st.rejected[i];
+  }
+  return rejected;
+}
+
+// The control task the ECU runs (static storage: it holds an estimator). The
+// estimator tests use it as the CAN front end (receive checks, unpacking,
+// input derivation) and step a second estimator on the inputs it derived, so
+// that the estimator's own cost is measured apart.
+betamu::task::ControlTask g_task;
+
+// --- the estimator over the synthetic drive -----------------------------------
+
+void test_estimator_drive(Context& ctx) {
+  const betamu::Params& p = kBuildParams;
+  // 8 m/s, 0.06 rad road-wheel amplitude, 4 s period: about 1.5 m/s^2 peak
+  // lateral acceleration (the tires' linear range) and 0.02 rad peak beta.
+  betamu::ecu::SyntheticDrive drive(p, 8.0f, 0.06f, 4.0f);
+  g_task.init(p, nullptr);
+  g_estimator.init(p);
+  VehicleBus bus;
+  CheckingFrameSink tx;
+  betamu::core::EstimatorInputs raw;
+  betamu::core::EstimatorOutputs out;
+  std::uint32_t non_finite = 0;
+  std::uint32_t mu_out_of_range = 0;
+  std::uint32_t differ_from_task = 0;
+  float max_abs_beta = 0.0f;
+  float max_abs_beta_true = 0.0f;
+  std::uint32_t settled_steps = 0;
+  std::uint32_t valid_steps = 0;
+  float max_beta_error = 0.0f;  // rad
+  float sum_beta_error = 0.0f;  // rad
+  for (std::uint32_t k = 0; k < kSteps; ++k) {
+    drive.next(raw);
+    bus.deliver(raw, p, 0u);
+    g_task.tick(raw.time_us, bus.rx(), tx, nullptr);
+    const betamu::core::EstimatorInputs& in = g_task.last().inputs;
+    const std::uint32_t t0 = CycleCounter::now();
+    g_estimator.step(in, out);
+    const std::uint32_t t1 = CycleCounter::now();
+    const std::uint32_t est = CycleCounter::elapsed(t0, t1);
+    g_cost.estimator_ticks += est;
+    g_cost.estimator_max_ticks = est > g_cost.estimator_max_ticks ? est : g_cost.estimator_max_ticks;
+    ++g_cost.steps;
+
+    // The same estimator on the same inputs: the task's own, bit for bit.
+    const betamu::core::EstimatorOutputs& task_out = g_task.last().outputs;
+    if (!(out.beta_rad == task_out.beta_rad && out.mu == task_out.mu &&
+          out.beta_valid == task_out.beta_valid)) {
+      ++differ_from_task;
+    }
+    if (!all_finite(out)) {
+      ++non_finite;
+    }
+    if (!(out.mu >= 0.05f && out.mu <= 2.0f)) {
+      ++mu_out_of_range;
+    }
+    const float b = std::fabs(out.beta_rad);
+    max_abs_beta = b > max_abs_beta ? b : max_abs_beta;
+    // Against the single-track truth once the observer has settled (3 s).
+    if (in.time_us > 3000000u) {
+      ++settled_steps;
+      const float bt = std::fabs(drive.truth().beta_rad);
+      max_abs_beta_true = bt > max_abs_beta_true ? bt : max_abs_beta_true;
+      if (out.beta_valid) {
+        ++valid_steps;
+        const float e = std::fabs(out.beta_rad - drive.truth().beta_rad);
+        max_beta_error = e > max_beta_error ? e : max_beta_error;
+        sum_beta_error += e;
+      }
+    }
+  }
+  ECU_CHECK(ctx, g_cost.steps == kSteps);
+  ECU_CHECK(ctx, non_finite == 0u);
+  ECU_CHECK(ctx, mu_out_of_range == 0u);
+  ECU_CHECK(ctx, max_abs_beta < 1.6f);
+  ECU_CHECK(ctx, differ_from_task == 0u);
+  ECU_CHECK(ctx, task_rejected(g_task) == 0u);
+  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.bad_ == 0u);
+  Line().str("RESULT steps=").u64(kSteps).str(" beta_rad=").fixed(out.beta_rad, 5)
+      .str(" beta_true_rad=").fixed(drive.truth().beta_rad, 5).str(" mu=").fixed(out.mu, 3)
+      .str(" beta_valid=").u64(out.beta_valid ? 1u : 0u).str(" max_abs_beta_rad=")
+      .fixed(max_abs_beta, 5).flush();
+  const float mean_beta_error =
+      valid_steps > 0u ? sum_beta_error / static_cast<float>(valid_steps) : 0.0f;
+  Line().str("RESULT after 3 s: beta_valid in ").u64(valid_steps).str(" of ").u64(settled_steps)
+      .str(" steps, |beta - beta_true| mean ").fixed(mean_beta_error, 5).str(" rad, max ")
+      .fixed(max_beta_error, 5).str(" rad; max |beta_true| ").fixed(max_abs_beta_true, 5)
+      .str(" rad").flush();
+}
+
+// Untrusted inputs: every signal drawn at random over its whole raw range
+// (saturated extremes included), Valid bits and whole frames dropped at
+// random, NaN in every signal whose Valid bit is 0 (the estimator must not
+// read it), time gaps up to 1 s. Outputs must stay finite; the worst step's
+// cost is the cost figure that matters for the deadline.
+class Hostile {
+ public:
+  std::uint32_t next_u32() {
+    // xorshift32, fixed seed
+    state_ ^= state_ << 13;
+    state_ ^= state_ >> 17;
+    state_ ^= state_ << 5;
+    return state_;
+  }
+  /// Uniform in [-limit, limit]; one draw in eight is exactly +-limit.
+  float value(float limit) {
+    const std::uint32_t r = next_u32();
+    if ((r & 7u) == 0u) {
+      return (r & 8u) != 0u ? limit : -limit;
+    }
+    const float u = static_cast<float>(r >> 8) * (1.0f / 16777216.0f);
+    return limit * (2.0f * u - 1.0f);
+  }
+  bool chance(std::uint32_t one_in) { return next_u32() % one_in == 0u; }
+
+ private:
+  std::uint32_t state_ = 0x1234567u;
+};
+
+std::uint32_t g_hostile_max_ticks = 0;
+
+void test_estimator_hostile_inputs(Context& ctx) {
+  const betamu::Params& p = kBuildParams;
+  Hostile h;
+  VehicleBus bus;
+  CheckingFrameSink tx;
+  g_task.init(p, nullptr);
+  g_estimator.init(p);
+  betamu::core::EstimatorInputs raw;
+  betamu::core::EstimatorInputs in;
+  betamu::core::EstimatorOutputs out;
+  std::uint64_t t_us = 0;
+  std::uint32_t non_finite = 0;
+  std::uint32_t task_non_finite = 0;
+  std::uint32_t bad_mu = 0;
+  const float kNan = NAN;
+  for (std::uint32_t k = 0; k < kSteps; ++k) {
+    t_us += h.chance(50u) ? 1000000u : p.observer.period_ms * 1000u;
+    raw = betamu::core::EstimatorInputs{};
+    raw.time_us = t_us;
+    // Raw limits of the matrix: int16 * scale.
+    raw.yaw_rate_radps = h.value(3.2767f);
+    raw.lat_accel_mps2 = h.value(32.767f);
+    raw.long_accel_mps2 = h.value(32.767f);
+    raw.road_wheel_angle_rad = h.value(32.767f) / p.vehicle.steering_ratio;
+    raw.ground_speed_mps = h.value(327.67f);
+    raw.yaw_rate_valid = !h.chance(8u);
+    raw.lat_accel_valid = !h.chance(8u);
+    raw.long_accel_valid = !h.chance(8u);
+    raw.steering_valid = !h.chance(8u);
+    raw.ground_speed_valid = !h.chance(8u);
+    // Mostly a plausible common wheel speed, sometimes each wheel anywhere.
+    const float common = h.value(327.67f);
+    for (int w = 0; w < 4; ++w) {
+      raw.wheel_speed_radps[w] = h.chance(4u) ? h.value(327.67f) : common;
+      raw.wheel_speed_valid[w] = !h.chance(8u);
+      raw.motor_current_a[w] = h.value(655.34f);
+      raw.motor_current_valid[w] = !h.chance(8u);
+    }
+    bus.deliver(raw, p, h.chance(4u) ? (h.next_u32() & 0x7Fu) : 0u);
+    g_task.tick(t_us, bus.rx(), tx, nullptr);
+    if (!all_finite(g_task.last().outputs)) {
+      ++task_non_finite;
+    }
+    in = g_task.last().inputs;
+    // Whatever is not valid carries NaN: the estimator must not look at it.
+    if (!in.yaw_rate_valid) in.yaw_rate_radps = kNan;
+    if (!in.lat_accel_valid) in.lat_accel_mps2 = kNan;
+    if (!in.long_accel_valid) in.long_accel_mps2 = kNan;
+    if (!in.steering_valid) in.road_wheel_angle_rad = kNan;
+    if (!in.ground_speed_valid) in.ground_speed_mps = kNan;
+    for (int w = 0; w < 4; ++w) {
+      if (!in.wheel_speed_valid[w]) in.wheel_speed_radps[w] = kNan;
+      if (!in.motor_current_valid[w]) in.motor_current_a[w] = kNan;
+    }
+    const std::uint32_t t0 = CycleCounter::now();
+    g_estimator.step(in, out);
+    const std::uint32_t t1 = CycleCounter::now();
+    const std::uint32_t ticks = CycleCounter::elapsed(t0, t1);
+    g_hostile_max_ticks = ticks > g_hostile_max_ticks ? ticks : g_hostile_max_ticks;
+    if (!all_finite(out)) {
+      ++non_finite;
+    }
+    if (!(out.mu > 0.0f)) {
+      ++bad_mu;
+    }
+  }
+  ECU_CHECK(ctx, non_finite == 0u);
+  ECU_CHECK(ctx, task_non_finite == 0u);
+  ECU_CHECK(ctx, bad_mu == 0u);
+  ECU_CHECK(ctx, task_rejected(g_task) == 0u);
+  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.bad_ == 0u && tx.bad_counter_ == 0u);
+}
+
+// --- the control task, as the ECU runs it -------------------------------------
+
 /// Microseconds from SysTick (25 MHz: 25 ticks per us), extended past the
 /// 24-bit wrap; read at least twice per tick, far more often than it wraps.
 class SysTickClock final : public betamu::task::ExecClock {
@@ -596,30 +535,24 @@ struct TaskCost {
   std::uint32_t n = 0;
 };
 TaskCost g_task_cost;
-betamu::task::ControlTask g_task;
 
 void test_control_task_drive(Context& ctx) {
   const betamu::Params& p = kBuildParams;
   betamu::ecu::SyntheticDrive drive(p, 8.0f, 0.06f, 4.0f);
   g_task.init(p, nullptr);
-  ArrayFrameSource rx;
+  VehicleBus bus;
   CheckingFrameSink tx;
   SysTickClock clock;
   betamu::core::EstimatorInputs raw;
-  proto::CanFrame frames[kMaxInputFrames];
-  std::uint8_t counter = 0;
   std::uint32_t frames_sent = 0;
   std::uint32_t beta_valid_late = 0;
   std::uint32_t late_ticks = 0;
   float max_beta_error = 0.0f;
   for (std::uint32_t k = 0; k < kSteps; ++k) {
     drive.next(raw);
-    const std::uint32_t n = pack_input_frames(raw, p, counter, frames);
-    counter = proto::next_counter(counter);
-    frames_sent += n;
-    rx.load(frames, n, raw.time_us - 2000u);  // received 2 ms before the tick
+    frames_sent += bus.deliver(raw, p, 0u);
     const std::uint32_t t0 = CycleCounter::now();
-    g_task.tick(raw.time_us, rx, tx, &clock);
+    g_task.tick(raw.time_us, bus.rx(), tx, &clock);
     const std::uint32_t t1 = CycleCounter::now();
     const std::uint32_t ticks = CycleCounter::elapsed(t0, t1);
     g_task_cost.ticks += ticks;
@@ -679,9 +612,6 @@ void print_cost(std::uint32_t milli_insns_per_tick) {
       .str(" insns, max ").u64(insns(g_cost.estimator_max_ticks)).str(" insns (")
       .u64(g_cost.estimator_ticks / n).str(" / ").u64(g_cost.estimator_max_ticks)
       .str(" SysTick ticks)").flush();
-  Line().str("COST full step (CAN rx checks + unpack + estimator + pack): mean ")
-      .u64(insns(g_cost.chain_ticks) / n).str(" insns, max ").u64(insns(g_cost.chain_max_ticks))
-      .str(" insns").flush();
   const std::uint64_t nt = g_task_cost.n == 0u ? 1u : g_task_cost.n;
   Line().str("COST control task tick (betamu::task::ControlTask::tick, what the ECU runs): mean ")
       .u64(insns(g_task_cost.ticks) / nt).str(" insns, max ").u64(insns(g_task_cost.max_ticks))
