@@ -74,9 +74,7 @@ set(_ld_f4 ${CMAKE_CURRENT_SOURCE_DIR}/stm32f4/stm32f407.ld)
 add_executable(betamu-ecu-stm32f4 stm32f4/startup.cpp stm32f4/main.cpp ${_params_hpp})
 set_target_properties(betamu-ecu-stm32f4 PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld_f4})
 add_dependencies(betamu-ecu-stm32f4 betamu_build_params_hpp)
-target_include_directories(betamu-ecu-stm32f4 PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR}/stm32f4
-  # header-only HAL-to-task adapters shared with betamu-linux
-  ${PROJECT_SOURCE_DIR}/firmware/linux/include)
+target_include_directories(betamu-ecu-stm32f4 PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR}/stm32f4)
 target_link_libraries(betamu-ecu-stm32f4 PRIVATE betamu_firmware_flags betamu_core betamu_params
   betamu_protocol betamu_task betamu_bxcan betamu_hal_cortexm betamu_hal_stm32f4)
 target_compile_options(betamu-ecu-stm32f4 PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)

@@ -19,8 +19,8 @@
 #include "betamu/hal/stm32f4/board.hpp"
 #include "betamu/hal/stm32f4/iwdg.hpp"
 #include "betamu/hal/stm32f4/rcc.hpp"
-#include "betamu/linuxfw/bus_adapters.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/task/bus_adapters.hpp"
 #include "betamu/task/control_task.hpp"
 #include "fault_record.hpp"
 
@@ -36,16 +36,6 @@ static_assert(kPeriodUs * (f4::kSysclkHz / 1000000u) <= 0x01000000u,
 /// Watchdog timeout: five control periods, at least 20 ms.
 constexpr std::uint32_t kWatchdogMs =
     kBuildParams.observer.period_ms * 5u > 20u ? kBuildParams.observer.period_ms * 5u : 20u;
-
-/// The control task's execution clock on the timebase.
-class TimebaseExecClock final : public betamu::task::ExecClock {
- public:
-  explicit TimebaseExecClock(const betamu::hal::Clock& c) : c_(c) {}
-  std::uint64_t now_us() const override { return c_.now_us(); }
-
- private:
-  const betamu::hal::Clock& c_;
-};
 
 betamu::hal::cortexm::SysTickTimebase g_timebase(f4::kSysclkHz);
 bx::BxCan g_can(reinterpret_cast<bx::Registers*>(bx::kCan1Base), g_timebase);
@@ -88,9 +78,9 @@ int main() {
   f4::can1_enable_interrupts();
 
   g_task.init(kBuildParams, nullptr);
-  betamu::linuxfw::BusSource source(g_can);
-  betamu::linuxfw::BusSink sink(g_can);
-  TimebaseExecClock exec_clock(g_timebase);
+  betamu::task::BusSource source(g_can);
+  betamu::task::BusSink sink(g_can);
+  betamu::task::HalExecClock exec_clock(g_timebase);
 
   (void)f4::iwdg_start(kWatchdogMs);
   (void)g_timebase.start(kPeriodUs);

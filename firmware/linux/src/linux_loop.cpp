@@ -3,20 +3,9 @@
 #include <cinttypes>
 
 #include "betamu/protocol/rx_check.hpp"
+#include "betamu/task/bus_adapters.hpp"
 
 namespace betamu::linuxfw {
-
-namespace {
-/// The task's clock is the HAL clock.
-class ClockAdapter final : public task::ExecClock {
- public:
-  explicit ClockAdapter(const hal::Clock& c) : c_(c) {}
-  std::uint64_t now_us() const override { return c_.now_us(); }
-
- private:
-  const hal::Clock& c_;
-};
-}  // namespace
 
 int LinuxLoop::run(hal::CanBus& bus, hal::PeriodicTick& tick, const hal::Clock& clock,
                    const volatile std::sig_atomic_t* stop, std::uint64_t duration_us) {
@@ -25,9 +14,9 @@ int LinuxLoop::run(hal::CanBus& bus, hal::PeriodicTick& tick, const hal::Clock& 
   if (tick.start(period) != hal::TickStatus::Ok) {
     return 1;
   }
-  BusSource src(bus);
-  BusSink sink(bus);
-  ClockAdapter exec_clock(clock);
+  task::BusSource src(bus);
+  task::BusSink sink(bus);
+  task::HalExecClock exec_clock(clock);
   const std::uint64_t start_us = clock.now_us();
   std::uint64_t last_woke_us = 0;
   bool have_last = false;

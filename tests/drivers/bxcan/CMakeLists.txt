@@ -8,5 +8,4 @@ target_include_directories(test_bxcan PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 betamu_add_cpputest(test_bxcan_task
   SOURCES test_bxcan_task.cpp bxcan_model.cpp
   LIBS betamu_bxcan betamu_task betamu_protocol betamu_params)
-target_include_directories(test_bxcan_task PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/firmware/linux/include)
+target_include_directories(test_bxcan_task PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

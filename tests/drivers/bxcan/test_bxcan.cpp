@@ -8,6 +8,7 @@
 #include "betamu/drivers/bxcan.hpp"
 #include "betamu/drivers/spsc_ring.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "bxcan_fixture.hpp"
 #include "bxcan_model.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -16,23 +17,14 @@ namespace bx = betamu::drivers::bxcan;
 namespace hal = betamu::hal;
 namespace proto = betamu::protocol;
 using betamu::test::BxCanModel;
+using betamu::test::FakeClock;
+using betamu::test::kMatrixCount;
+using betamu::test::kMatrixIds;
 using betamu::test::ModelIo;
 
 namespace {
 
-class FakeClock final : public hal::Clock {
- public:
-  std::uint64_t now = 1000;
-  std::uint64_t now_us() const override { return now; }
-};
-
 using ModelDriver = bx::Driver<ModelIo>;
-
-const std::uint32_t kMatrixIds[] = {proto::kIdImu,           proto::kIdSteering,
-                                    proto::kIdWheelSpeedFront, proto::kIdWheelSpeedRear,
-                                    proto::kIdMotorCurrentFront, proto::kIdMotorCurrentRear,
-                                    proto::kIdGroundSpeed};
-constexpr std::size_t kMatrixCount = sizeof(kMatrixIds) / sizeof(kMatrixIds[0]);
 
 hal::CanFrame frame(std::uint32_t id, std::uint8_t len, std::uint8_t seed, bool ext = false) {
   hal::CanFrame f;
@@ -195,7 +187,7 @@ TEST(BxCanModelRules, without_abom_bus_off_lasts_until_software_toggles_inrq) {
 
 TEST_GROUP(BxCan) {
   BxCanModel m;
-  FakeClock clock;
+  FakeClock clock{1000};
   ModelDriver driver{m.regs(), clock, bx::Config{}, ModelIo{&m}};
   ModelDriver* d = &driver;
   void matrix_filters() {

@@ -1,17 +1,18 @@
 // The production loop's composition on the host: the control task fed by the
 // bxCAN driver (frames delivered to the register model, taken by the receive
-// interrupt into the ring, read through linuxfw::BusSource) and publishing
-// through it (linuxfw::BusSink, mailboxes, transmitted by the model): what
+// interrupt into the ring, read through task::BusSource) and publishing
+// through it (task::BusSink, mailboxes, transmitted by the model): what
 // firmware/ecu/stm32f4/main.cpp runs each SysTick period, minus the clock
 // tree. Straight driving at 10 m/s on the default vehicle, then a bus-off.
 #include <cstdint>
 #include <vector>
 
 #include "betamu/drivers/bxcan.hpp"
-#include "betamu/linuxfw/bus_adapters.hpp"
 #include "betamu/params.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/task/bus_adapters.hpp"
 #include "betamu/task/control_task.hpp"
+#include "bxcan_fixture.hpp"
 #include "bxcan_model.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -20,30 +21,14 @@ namespace bx = betamu::drivers::bxcan;
 namespace hal = betamu::hal;
 namespace proto = betamu::protocol;
 using betamu::test::BxCanModel;
+using betamu::test::FakeClock;
+using betamu::test::kMatrixCount;
+using betamu::test::kMatrixIds;
 using betamu::test::ModelIo;
-
-namespace {
-
-class FakeClock final : public hal::Clock {
- public:
-  std::uint64_t now = 0;
-  std::uint64_t now_us() const override { return now; }
-};
-
-class Exec final : public betamu::task::ExecClock {
- public:
-  explicit Exec(const FakeClock& c) : c_(c) {}
-  std::uint64_t now_us() const override { return c_.now; }
-
- private:
-  const FakeClock& c_;
-};
-
-}  // namespace
 
 TEST_GROUP(BxCanTask) {
   BxCanModel m;
-  FakeClock clock;
+  FakeClock clock{0};
   bx::Driver<ModelIo> can{m.regs(), clock, bx::Config{}, ModelIo{&m}};
   betamu::task::ControlTask task;  // large: a member, not on the stack
   betamu::Params p = betamu::default_params();
@@ -81,9 +66,9 @@ TEST_GROUP(BxCanTask) {
     }
     if (m.sce_irq()) can.on_sce_irq();
     clock.now = deadline_us;
-    betamu::linuxfw::BusSource source(can);
-    betamu::linuxfw::BusSink sink(can);
-    Exec exec(clock);
+    betamu::task::BusSource source(can);
+    betamu::task::BusSink sink(can);
+    betamu::task::HalExecClock exec(clock);
     source.limit_us = deadline_us;
     task.tick(deadline_us, source, sink, &exec);
     return m.transmit_pending();
@@ -91,13 +76,9 @@ TEST_GROUP(BxCanTask) {
 };
 
 TEST(BxCanTask, control_task_over_the_bxcan_driver_and_a_bus_off) {
-  const std::uint32_t ids[] = {proto::kIdImu,           proto::kIdSteering,
-                               proto::kIdWheelSpeedFront, proto::kIdWheelSpeedRear,
-                               proto::kIdMotorCurrentFront, proto::kIdMotorCurrentRear,
-                               proto::kIdGroundSpeed};
-  hal::CanFilter filters[7];
-  CHECK(hal::make_standard_id_filters(ids, 7, filters));
-  CHECK(can.set_filters(filters, 7) == hal::CanStatus::Ok);
+  hal::CanFilter filters[kMatrixCount];
+  CHECK(hal::make_standard_id_filters(kMatrixIds, kMatrixCount, filters));
+  CHECK(can.set_filters(filters, kMatrixCount) == hal::CanStatus::Ok);
   CHECK(can.open() == hal::CanStatus::Ok);
   task.init(p, nullptr);
 

@@ -9,7 +9,7 @@
 #include "betamu/hal/loopback/loopback_can.hpp"
 #include "betamu/hal/loopback/manual_clock.hpp"
 #include "betamu/hal/loopback/manual_tick.hpp"
-#include "betamu/linuxfw/bus_adapters.hpp"
+#include "betamu/linuxfw/latency_histogram.hpp"
 #include "betamu/linuxfw/linux_loop.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 

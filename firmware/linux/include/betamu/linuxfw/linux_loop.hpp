@@ -12,7 +12,7 @@
 #include "betamu/hal/can.hpp"
 #include "betamu/hal/clock.hpp"
 #include "betamu/hal/tick.hpp"
-#include "betamu/linuxfw/bus_adapters.hpp"
+#include "betamu/linuxfw/latency_histogram.hpp"
 #include "betamu/params.hpp"
 #include "betamu/task/control_task.hpp"
 
