@@ -54,7 +54,7 @@ target_compile_definitions(betamu-ecu PRIVATE
   BETAMU_ECU_STEPS=${BETAMU_ECU_STEPS}
   BETAMU_ECU_DEFAULT_VEHICLE=${_is_default_vehicle})
 target_link_libraries(betamu-ecu PRIVATE betamu_firmware_flags betamu_core betamu_params
-  betamu_protocol betamu_task betamu_bxcan)
+  betamu_protocol betamu_task betamu_bxcan betamu_hal_cortexm)
 # Short __FILE__ strings in the image (check messages), independent of the checkout path.
 target_compile_options(betamu-ecu PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 target_link_options(betamu-ecu PRIVATE -T${_ld} -Wl,-Map=$<TARGET_FILE:betamu-ecu>.map
@@ -65,6 +65,7 @@ target_link_options(betamu-ecu PRIVATE -T${_ld} -Wl,-Map=$<TARGET_FILE:betamu-ec
 add_executable(betamu-ecu-double-canary startup.cpp semihosting.cpp double_canary.cpp)
 set_target_properties(betamu-ecu-double-canary PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
 target_include_directories(betamu-ecu-double-canary PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(betamu-ecu-double-canary PRIVATE betamu_hal_cortexm)  # start-up headers
 target_link_options(betamu-ecu-double-canary PRIVATE -T${_ld} --specs=rdimon.specs)
 
 # --- the PRODUCTION image: STM32F407, 168 MHz, bxCAN ---------------------------

@@ -1,11 +1,11 @@
 #include "cycle_counter.hpp"
 
+#include "betamu/hal/cortexm/mmio.hpp"
+
 namespace betamu::ecu {
 namespace {
 
-volatile std::uint32_t& reg(std::uint32_t address) {
-  return *reinterpret_cast<volatile std::uint32_t*>(address);
-}
+using hal::cortexm::reg32;
 constexpr std::uint32_t kSystCsr = 0xE000E010u;
 constexpr std::uint32_t kSystRvr = 0xE000E014u;
 constexpr std::uint32_t kSystCvr = 0xE000E018u;
@@ -13,13 +13,13 @@ constexpr std::uint32_t kSystCvr = 0xE000E018u;
 }  // namespace
 
 void CycleCounter::start() {
-  reg(kSystCsr) = 0u;
-  reg(kSystRvr) = 0x00FFFFFFu;
-  reg(kSystCvr) = 0u;          // any write clears it; reloads on the next tick
-  reg(kSystCsr) = (1u << 2) | 1u;  // CLKSOURCE = processor clock, ENABLE, no TICKINT
+  reg32(kSystCsr) = 0u;
+  reg32(kSystRvr) = 0x00FFFFFFu;
+  reg32(kSystCvr) = 0u;          // any write clears it; reloads on the next tick
+  reg32(kSystCsr) = (1u << 2) | 1u;  // CLKSOURCE = processor clock, ENABLE, no TICKINT
 }
 
-std::uint32_t CycleCounter::now() { return reg(kSystCvr) & 0x00FFFFFFu; }
+std::uint32_t CycleCounter::now() { return reg32(kSystCvr) & 0x00FFFFFFu; }
 
 std::uint32_t CycleCounter::calibrate_milli_insns_per_tick() {
   constexpr std::uint32_t kIterations = 100000u;

@@ -4,22 +4,11 @@
 // semihosting and end the run with a failure instead of hanging.
 #include <cstdint>
 
+#include "betamu/hal/cortexm/reset.hpp"
 #include "semihosting.hpp"
 #include "startup.hpp"
 
 extern "C" {
-// Linker script symbols (mps2_an386.ld).
-extern std::uint32_t __data_load__;
-extern std::uint32_t __data_start__;
-extern std::uint32_t __data_end__;
-extern std::uint32_t __bss_start__;
-extern std::uint32_t __bss_end__;
-extern std::uint32_t __stack_bottom__;
-extern std::uint32_t __stack_top__;
-using InitFn = void (*)();
-extern InitFn __init_array_start[];
-extern InitFn __init_array_end[];
-
 int main();
 [[noreturn]] void Reset_Handler();
 void Default_Handler();
@@ -29,11 +18,7 @@ void HardFault_Handler();
 
 namespace {
 
-constexpr std::uint32_t kStackPaint = 0xDEADBEEFu;
-
-volatile std::uint32_t& reg(std::uint32_t address) {
-  return *reinterpret_cast<volatile std::uint32_t*>(address);
-}
+namespace cm = betamu::hal::cortexm;
 
 [[noreturn]] void fault(const char* what) {
   betamu::ecu::semihost_write("FAULT: ");
@@ -57,35 +42,13 @@ extern "C" void UsageFault_Handler() { fault("UsageFault"); }
 extern "C" void __cxa_pure_virtual() { fault("pure virtual call"); }
 
 extern "C" [[noreturn]] void Reset_Handler() {
-  // CPACR: CP10 and CP11 full access, then barriers, before any VFP instruction.
-  reg(0xE000ED88u) |= (0xFu << 20);
-  __asm__ volatile("dsb\n\tisb" ::: "memory");
-
-  // Volatile accesses keep the compiler from turning these loops into library
-  // calls that might run before the FPU is on or before .data exists.
-  volatile std::uint32_t* src = &__data_load__;
-  for (volatile std::uint32_t* dst = &__data_start__; dst < &__data_end__;) {
-    *dst++ = *src++;
-  }
-  for (volatile std::uint32_t* dst = &__bss_start__; dst < &__bss_end__;) {
-    *dst++ = 0u;
-  }
-
+  cm::enable_fpu();
+  cm::init_data_and_bss();
   // Paint the unused stack below the current frame (a 256-byte margin) so
   // the peak depth can be measured later.
-  std::uint32_t sp = 0;
-  __asm__ volatile("mov %0, sp" : "=r"(sp));
-  for (volatile std::uint32_t* p = &__stack_bottom__;
-       reinterpret_cast<std::uint32_t>(p) < sp - 256u;) {
-    *p++ = kStackPaint;
-  }
-
-  // Bus, memory-management and usage faults get their own handlers.
-  reg(0xE000ED24u) |= (1u << 16) | (1u << 17) | (1u << 18);  // SHCSR
-
-  for (InitFn* f = __init_array_start; f < __init_array_end; ++f) {
-    (*f)();
-  }
+  cm::paint_stack(256u);
+  cm::enable_fault_exceptions();
+  cm::run_static_constructors();
 
   const int rc = main();
   betamu::ecu::semihost_exit(rc == 0);
@@ -98,18 +61,11 @@ std::uint32_t stack_size_bytes() {
                                     reinterpret_cast<std::uintptr_t>(&__stack_bottom__));
 }
 
-void stack_repaint() {
-  std::uint32_t sp = 0;
-  __asm__ volatile("mov %0, sp" : "=r"(sp));
-  for (volatile std::uint32_t* p = &__stack_bottom__;
-       reinterpret_cast<std::uint32_t>(p) < sp - 64u;) {
-    *p++ = kStackPaint;
-  }
-}
+void stack_repaint() { cm::paint_stack(64u); }
 
 std::uint32_t stack_peak_bytes() {
   const volatile std::uint32_t* p = &__stack_bottom__;
-  while (p < &__stack_top__ && *p == kStackPaint) {
+  while (p < &__stack_top__ && *p == cm::kStackPaint) {
     ++p;
   }
   return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top__) -

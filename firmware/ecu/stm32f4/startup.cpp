@@ -5,21 +5,11 @@
 // that leave a record (fault_record.hpp) and reset the chip. No semihosting.
 #include <cstdint>
 
+#include "betamu/hal/cortexm/reset.hpp"
 #include "betamu/hal/stm32f4/board.hpp"
 #include "fault_record.hpp"
 
 extern "C" {
-extern std::uint32_t __data_load__;
-extern std::uint32_t __data_start__;
-extern std::uint32_t __data_end__;
-extern std::uint32_t __bss_start__;
-extern std::uint32_t __bss_end__;
-extern std::uint32_t __stack_bottom__;
-extern std::uint32_t __stack_top__;
-using InitFn = void (*)();
-extern InitFn __init_array_start[];
-extern InitFn __init_array_end[];
-
 int main();
 [[noreturn]] void Reset_Handler();
 void betamu_fault_entry(const std::uint32_t* frame, std::uint32_t exc_return);
@@ -33,11 +23,8 @@ void CAN1_SCE_IRQHandler();
 
 namespace {
 
-constexpr std::uint32_t kStackPaint = 0xDEADBEEFu;
-
-volatile std::uint32_t& reg(std::uint32_t address) {
-  return *reinterpret_cast<volatile std::uint32_t*>(address);
-}
+namespace cm = betamu::hal::cortexm;
+using cm::reg32;
 
 }  // namespace
 
@@ -88,10 +75,10 @@ extern "C" void betamu_fault_entry(const std::uint32_t* frame, std::uint32_t exc
   r.lr = readable ? frame[5] : 0u;
   r.pc = readable ? frame[6] : 0u;
   r.xpsr = readable ? frame[7] : 0u;
-  r.cfsr = reg(0xE000ED28u);
-  r.hfsr = reg(0xE000ED2Cu);
-  r.mmfar = reg(0xE000ED34u);
-  r.bfar = reg(0xE000ED38u);
+  r.cfsr = reg32(0xE000ED28u);
+  r.hfsr = reg32(0xE000ED2Cu);
+  r.mmfar = reg32(0xE000ED34u);
+  r.bfar = reg32(0xE000ED38u);
   r.exc_return = exc_return;
   betamu::hal::stm32f4::system_reset();
 }
@@ -100,33 +87,16 @@ extern "C" void betamu_fault_entry(const std::uint32_t* frame, std::uint32_t exc
 extern "C" void __cxa_pure_virtual() { Fault_Handler(); }
 
 extern "C" [[noreturn]] void Reset_Handler() {
-  // CPACR: CP10 and CP11 full access, then barriers, before any VFP instruction.
-  reg(0xE000ED88u) |= (0xFu << 20);
-  __asm__ volatile("dsb\n\tisb" ::: "memory");
-
-  volatile std::uint32_t* src = &__data_load__;
-  for (volatile std::uint32_t* dst = &__data_start__; dst < &__data_end__;) {
-    *dst++ = *src++;
-  }
-  for (volatile std::uint32_t* dst = &__bss_start__; dst < &__bss_end__;) {
-    *dst++ = 0u;
-  }
+  cm::enable_fpu();
+  cm::init_data_and_bss();
   // Stack paint below the current frame (256-byte margin), for a debugger's
   // or a test's high-water mark.
-  std::uint32_t sp = 0;
-  __asm__ volatile("mov %0, sp" : "=r"(sp));
-  for (volatile std::uint32_t* p = &__stack_bottom__;
-       reinterpret_cast<std::uint32_t>(p) < sp - 256u;) {
-    *p++ = kStackPaint;
-  }
+  cm::paint_stack(256u);
   // MemManage, BusFault, UsageFault get their own exception (recorded with
   // their number); divide by zero traps (CCR.DIV_0_TRP).
-  reg(0xE000ED24u) |= (1u << 16) | (1u << 17) | (1u << 18);  // SHCSR
-  reg(0xE000ED14u) |= (1u << 4);                             // CCR.DIV_0_TRP
-
-  for (InitFn* f = __init_array_start; f < __init_array_end; ++f) {
-    (*f)();
-  }
+  cm::enable_fault_exceptions();
+  reg32(0xE000ED14u) |= (1u << 4);  // CCR.DIV_0_TRP
+  cm::run_static_constructors();
   (void)main();
   betamu::hal::stm32f4::system_reset();  // main never returns
 }

@@ -1,12 +1,12 @@
 #include "betamu/hal/stm32f4/iwdg.hpp"
 
+#include "betamu/hal/cortexm/mmio.hpp"
+
 namespace betamu::hal::stm32f4 {
 
 namespace {
 
-volatile std::uint32_t& reg(std::uintptr_t address) {
-  return *reinterpret_cast<volatile std::uint32_t*>(address);
-}
+using cortexm::reg32;
 
 // RM0090 21.4 IWDG registers.
 constexpr std::uintptr_t kIwdg = 0x40003000u;
@@ -30,19 +30,19 @@ static_assert(iwdg_setting(1000).pr == 1u && iwdg_setting(1000).rlr == 3999u);
 bool iwdg_start(std::uint32_t timeout_ms, std::uint32_t polls) {
   const IwdgSetting s = iwdg_setting(timeout_ms);
   // Frozen while a debugger halts the core (no effect without one).
-  reg(kDbgmcuApb1Fz) |= kDbgIwdgStop;
+  reg32(kDbgmcuApb1Fz) |= kDbgIwdgStop;
   // Start first (this also starts the LSI), then unlock PR/RLR, write them,
   // wait until both updates reached the LSI domain, reload.
-  reg(kKr) = kKeyStart;
-  reg(kKr) = kKeyUnlock;
-  reg(kPr) = s.pr;
-  reg(kRlr) = s.rlr;
+  reg32(kKr) = kKeyStart;
+  reg32(kKr) = kKeyUnlock;
+  reg32(kPr) = s.pr;
+  reg32(kRlr) = s.rlr;
   bool done = false;
-  for (std::uint32_t i = 0; i < polls && !done; ++i) done = (reg(kSr) & kSrPvuRvu) == 0u;
-  reg(kKr) = kKeyReload;
+  for (std::uint32_t i = 0; i < polls && !done; ++i) done = (reg32(kSr) & kSrPvuRvu) == 0u;
+  reg32(kKr) = kKeyReload;
   return done;
 }
 
-void iwdg_kick() { reg(kKr) = kKeyReload; }
+void iwdg_kick() { reg32(kKr) = kKeyReload; }
 
 }  // namespace betamu::hal::stm32f4

@@ -1,20 +1,16 @@
 #include "betamu/hal/stm32f4/rcc.hpp"
 
+#include "betamu/hal/cortexm/mmio.hpp"
+#include "rcc_regs.hpp"
+
 namespace betamu::hal::stm32f4 {
 
 namespace {
 
-volatile std::uint32_t& reg(std::uintptr_t address) {
-  return *reinterpret_cast<volatile std::uint32_t*>(address);
-}
+using cortexm::reg32;
+using namespace rcc_regs;
 
-// RM0090 7.3 (RCC), 5.4 (PWR), 3.9 (FLASH) register addresses.
-constexpr std::uintptr_t kRcc = 0x40023800u;
-constexpr std::uintptr_t kRccCr = kRcc + 0x00u;
-constexpr std::uintptr_t kRccPllcfgr = kRcc + 0x04u;
-constexpr std::uintptr_t kRccCfgr = kRcc + 0x08u;
-constexpr std::uintptr_t kRccApb1enr = kRcc + 0x40u;
-constexpr std::uintptr_t kRccCsr = kRcc + 0x74u;
+// RM0090 5.4 (PWR), 3.9 (FLASH) register addresses (RCC: rcc_regs.hpp).
 constexpr std::uintptr_t kPwrCr = 0x40007000u;
 constexpr std::uintptr_t kFlashAcr = 0x40023C00u;
 
@@ -50,7 +46,7 @@ static_assert(kPllM >= 2u && kPllM <= 63u && kPllN >= 50u && kPllN <= 432u && kP
 
 bool wait_set(std::uintptr_t address, std::uint32_t mask, std::uint32_t want, std::uint32_t polls) {
   for (std::uint32_t i = 0; i < polls; ++i) {
-    if ((reg(address) & mask) == want) return true;
+    if ((reg32(address) & mask) == want) return true;
   }
   return false;
 }
@@ -59,30 +55,30 @@ bool wait_set(std::uintptr_t address, std::uint32_t mask, std::uint32_t want, st
 
 ClockStatus clock_init(std::uint32_t polls) {
   // 1. Start the crystal oscillator (no bypass: a crystal, not a clock input).
-  reg(kRccCr) = (reg(kRccCr) & ~kCrHsebyp) | kCrHseon;
+  reg32(kRccCr) = (reg32(kRccCr) & ~kCrHsebyp) | kCrHseon;
   if (!wait_set(kRccCr, kCrHserdy, kCrHserdy, polls)) return ClockStatus::HseTimeout;
   // 2. Voltage regulator scale 1, needed above 144 MHz (PWR clock on first).
-  reg(kRccApb1enr) |= kApb1enrPwren;
-  const std::uint32_t settle = reg(kRccApb1enr);  // the enable takes effect before the PWR access
+  reg32(kRccApb1enr) |= kApb1enrPwren;
+  const std::uint32_t settle = reg32(kRccApb1enr);  // the enable takes effect before the PWR access
   (void)settle;
-  reg(kPwrCr) |= kPwrCrVos;
+  reg32(kPwrCr) |= kPwrCrVos;
   // 3. Flash wait states before raising the clock; read back (RM0090 3.5.1).
-  reg(kFlashAcr) = kFlashWaitStates | kAcrPrften | kAcrIcen | kAcrDcen;
-  if ((reg(kFlashAcr) & kAcrLatencyMask) != kFlashWaitStates) return ClockStatus::FlashLatency;
+  reg32(kFlashAcr) = kFlashWaitStates | kAcrPrften | kAcrIcen | kAcrDcen;
+  if ((reg32(kFlashAcr) & kAcrLatencyMask) != kFlashWaitStates) return ClockStatus::FlashLatency;
   // 4. Bus prescalers: AHB /1, APB1 /4 (42 MHz), APB2 /2 (84 MHz).
-  std::uint32_t cfgr = reg(kRccCfgr);
+  std::uint32_t cfgr = reg32(kRccCfgr);
   cfgr &= ~((0xFu << kCfgrHpreShift) | (7u << kCfgrPpre1Shift) | (7u << kCfgrPpre2Shift));
   cfgr |= (0u << kCfgrHpreShift) | (ppre_bits(kApb1Div) << kCfgrPpre1Shift) |
           (ppre_bits(kApb2Div) << kCfgrPpre2Shift);
-  reg(kRccCfgr) = cfgr;
+  reg32(kRccCfgr) = cfgr;
   // 5. Main PLL from HSE (written while the PLL is off), then lock.
-  reg(kRccCr) &= ~kCrPllon;
+  reg32(kRccCr) &= ~kCrPllon;
   if (!wait_set(kRccCr, kCrPllrdy, 0u, polls)) return ClockStatus::PllTimeout;
-  reg(kRccPllcfgr) = kPllcfgr;
-  reg(kRccCr) |= kCrPllon;
+  reg32(kRccPllcfgr) = kPllcfgr;
+  reg32(kRccCr) |= kCrPllon;
   if (!wait_set(kRccCr, kCrPllrdy, kCrPllrdy, polls)) return ClockStatus::PllTimeout;
   // 6. Switch SYSCLK to the PLL and wait for the switch status.
-  reg(kRccCfgr) = (reg(kRccCfgr) & ~kCfgrSwMask) | kCfgrSwPll;
+  reg32(kRccCfgr) = (reg32(kRccCfgr) & ~kCfgrSwMask) | kCfgrSwPll;
   if (!wait_set(kRccCfgr, kCfgrSwMask << kCfgrSwsShift, kCfgrSwPll << kCfgrSwsShift, polls)) {
     return ClockStatus::SwitchTimeout;
   }
@@ -90,8 +86,8 @@ ClockStatus clock_init(std::uint32_t polls) {
 }
 
 std::uint32_t take_reset_flags() {
-  const std::uint32_t csr = reg(kRccCsr);
-  reg(kRccCsr) = csr | kCsrRmvf;
+  const std::uint32_t csr = reg32(kRccCsr);
+  reg32(kRccCsr) = csr | kCsrRmvf;
   return csr & 0xFE000000u;
 }
 
