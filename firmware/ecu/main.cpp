@@ -19,6 +19,7 @@
 #include "betamu/task/control_task.hpp"
 #include "cycle_counter.hpp"
 #include "ecu_test.hpp"
+#include "frame_buffer.hpp"
 #include "semihosting.hpp"
 #include "startup.hpp"
 #include "synthetic_drive.hpp"
@@ -218,31 +219,6 @@ std::uint32_t pack_input_frames(const betamu::core::EstimatorInputs& s, const be
 
 // --- the vehicle's side of the bus, and the control task's sinks -------------
 
-/// This tick's received frames.
-class ArrayFrameSource final : public betamu::task::FrameSource {
- public:
-  void load(const proto::CanFrame* frames, std::uint32_t n, std::uint64_t rx_time_us) {
-    n_ = n < kMaxInputFrames ? n : kMaxInputFrames;
-    for (std::uint32_t i = 0; i < n_; ++i) {
-      frames_[i].frame = frames[i];
-      frames_[i].time_us = rx_time_us + i * 50u;  // 50 us apart on the bus
-    }
-    next_ = 0;
-  }
-  bool next(betamu::hal::TimedCanFrame& out) override {
-    if (next_ >= n_) {
-      return false;
-    }
-    out = frames_[next_++];
-    return true;
-  }
-
- private:
-  betamu::hal::TimedCanFrame frames_[kMaxInputFrames];
-  std::uint32_t n_ = 0;
-  std::uint32_t next_ = 0;
-};
-
 /// Checks every published frame: CRC, alive counter, finite contents.
 class CheckingFrameSink final : public betamu::task::FrameSink {
  public:
@@ -289,24 +265,27 @@ class VehicleBus {
   std::uint32_t deliver(const betamu::core::EstimatorInputs& raw, const betamu::Params& p,
                         std::uint32_t drop_mask) {
     proto::CanFrame all[kMaxInputFrames];
-    proto::CanFrame kept[kMaxInputFrames];
     const std::uint32_t n = pack_input_frames(raw, p, counter_, all);
     counter_ = proto::next_counter(counter_);
+    rx_.clear();
     std::uint32_t m = 0;
     for (std::uint32_t i = 0; i < n; ++i) {
       const std::uint32_t bit =
           1u << (static_cast<std::uint32_t>(proto::rx_msg_of(all[i].id)) & 31u);
       if ((drop_mask & bit) == 0u) {
-        kept[m++] = all[i];
+        betamu::hal::TimedCanFrame f;
+        f.frame = all[i];
+        f.time_us = raw.time_us - 2000u + m * 50u;  // 50 us apart on the bus
+        (void)rx_.push(f);
+        ++m;
       }
     }
-    rx_.load(kept, m, raw.time_us - 2000u);
     return m;
   }
-  ArrayFrameSource& rx() { return rx_; }
+  betamu::ecu::FrameBuffer<kMaxInputFrames>& rx() { return rx_; }
 
  private:
-  ArrayFrameSource rx_;
+  betamu::ecu::FrameBuffer<kMaxInputFrames> rx_;
   std::uint8_t counter_ = 0;
 };
 

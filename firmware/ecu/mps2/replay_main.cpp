@@ -20,9 +20,11 @@
 
 #include "betamu/build_params.hpp"
 #include "betamu/hal/cortexm/systick_timebase.hpp"
+#include "betamu/task/bus_adapters.hpp"
 #include "betamu/task/control_task.hpp"
 #include "candump_reader.hpp"
 #include "cycle_counter.hpp"
+#include "frame_buffer.hpp"
 #include "semihosting.hpp"
 #include "startup.hpp"
 
@@ -124,34 +126,18 @@ class LogSink final : public betamu::task::FrameSink {
 /// This tick's frames, read from the log before the tick so that the cost
 /// measured around ControlTask::tick excludes the semihosting I/O and the
 /// log parsing.
-class TickFrames final : public betamu::task::FrameSource {
- public:
-  /// Takes the log's frames with time <= limit_us (at most the task's drain
-  /// bound; the rest stays in the log for the next tick, as the task would
-  /// leave it in the bus queue).
-  void load(LogSource& log, std::uint64_t limit_us) {
-    log.limit_us = limit_us;
-    n_ = 0;
-    next_ = 0;
-    while (n_ < betamu::task::kMaxFramesPerTick && log.next(frames_[n_])) ++n_;
-  }
-  bool next(betamu::hal::TimedCanFrame& out) override {
-    if (next_ >= n_) return false;
-    out = frames_[next_++];
-    return true;
-  }
+using TickFrames = betamu::ecu::FrameBuffer<betamu::task::kMaxFramesPerTick>;
 
- private:
-  betamu::hal::TimedCanFrame frames_[betamu::task::kMaxFramesPerTick];
-  std::uint32_t n_ = 0;
-  std::uint32_t next_ = 0;
-};
-
-/// The task's execution clock: the timebase (emulated time).
-class TimebaseExecClock final : public betamu::task::ExecClock {
- public:
-  std::uint64_t now_us() const override { return g_timebase.now_us(); }
-};
+/// Takes the log's frames with time <= limit_us (at most the task's drain
+/// bound; the rest stays in the log for the next tick, as the task would
+/// leave it in the bus queue). Not inlined: its frame and the log parser's
+/// stay out of main's frame, under which the control task runs.
+[[gnu::noinline]] void load_tick_frames(LogSource& log, std::uint64_t limit_us, TickFrames& out) {
+  log.limit_us = limit_us;
+  out.clear();
+  betamu::hal::TimedCanFrame f;
+  while (!out.full() && log.next(f)) (void)out.push(f);
+}
 
 /// Splits "replay IN OUT" (semihosting command line) in place.
 bool split_args(char* cmd, const char*& in, const char*& out) {
@@ -215,7 +201,7 @@ int main() {
   static LogSource source(reader);
   if (!source.peek()) return fail("no CAN frame in the log");
   static LogSink sink(writer, source.iface);
-  TimebaseExecClock exec_clock;
+  betamu::task::HalExecClock exec_clock(g_timebase);
   static TickFrames tick_frames;
   const std::uint64_t t0 = source.first_time_us;
 
@@ -235,7 +221,7 @@ int main() {
     betamu::hal::TickInfo info;
     if (g_timebase.wait(info) != betamu::hal::TickStatus::Ok) return fail("SysTick not running");
     missed += info.missed;
-    tick_frames.load(source, t);
+    load_tick_frames(source, t, tick_frames);
     sink.time_us = t;
     const std::uint64_t c0 = g_timebase.now_counts();
     g_task.tick(t, tick_frames, sink, &exec_clock);
