@@ -54,7 +54,7 @@ target_compile_definitions(betamu-ecu PRIVATE
   BETAMU_ECU_STEPS=${BETAMU_ECU_STEPS}
   BETAMU_ECU_DEFAULT_VEHICLE=${_is_default_vehicle})
 target_link_libraries(betamu-ecu PRIVATE betamu_firmware_flags betamu_core betamu_params
-  betamu_protocol betamu_task betamu_bxcan)
+  betamu_protocol betamu_task betamu_bxcan betamu_hal_cortexm)
 # Short __FILE__ strings in the image (check messages), independent of the checkout path.
 target_compile_options(betamu-ecu PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 target_link_options(betamu-ecu PRIVATE -T${_ld} -Wl,-Map=$<TARGET_FILE:betamu-ecu>.map
@@ -65,6 +65,7 @@ target_link_options(betamu-ecu PRIVATE -T${_ld} -Wl,-Map=$<TARGET_FILE:betamu-ec
 add_executable(betamu-ecu-double-canary startup.cpp semihosting.cpp double_canary.cpp)
 set_target_properties(betamu-ecu-double-canary PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
 target_include_directories(betamu-ecu-double-canary PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(betamu-ecu-double-canary PRIVATE betamu_hal_cortexm)  # start-up headers
 target_link_options(betamu-ecu-double-canary PRIVATE -T${_ld} --specs=rdimon.specs)
 
 # --- the PRODUCTION image: STM32F407, 168 MHz, bxCAN ---------------------------
@@ -74,9 +75,7 @@ set(_ld_f4 ${CMAKE_CURRENT_SOURCE_DIR}/stm32f4/stm32f407.ld)
 add_executable(betamu-ecu-stm32f4 stm32f4/startup.cpp stm32f4/main.cpp ${_params_hpp})
 set_target_properties(betamu-ecu-stm32f4 PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld_f4})
 add_dependencies(betamu-ecu-stm32f4 betamu_build_params_hpp)
-target_include_directories(betamu-ecu-stm32f4 PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR}/stm32f4
-  # header-only HAL-to-task adapters shared with betamu-linux
-  ${PROJECT_SOURCE_DIR}/firmware/linux/include)
+target_include_directories(betamu-ecu-stm32f4 PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR}/stm32f4)
 target_link_libraries(betamu-ecu-stm32f4 PRIVATE betamu_firmware_flags betamu_core betamu_params
   betamu_protocol betamu_task betamu_bxcan betamu_hal_cortexm betamu_hal_stm32f4)
 target_compile_options(betamu-ecu-stm32f4 PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)

@@ -3,7 +3,9 @@
 // estimator on the target's own compiler and FPU, steps the estimator over a
 // deterministic synthetic drive through the full CAN chain, prints the cost
 // per step (SysTick under -icount shift=0: instructions) and the peak stack
-// use, and exits 0 when everything passed, 1 otherwise.
+// use, and exits 0 when everything passed, 1 otherwise. The frames go through
+// the control task the ECU runs (betamu::task::ControlTask); the estimator's
+// own cost is measured on a second estimator fed the inputs the task derived.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -17,6 +19,7 @@
 #include "betamu/task/control_task.hpp"
 #include "cycle_counter.hpp"
 #include "ecu_test.hpp"
+#include "frame_buffer.hpp"
 #include "semihosting.hpp"
 #include "startup.hpp"
 #include "synthetic_drive.hpp"
@@ -45,8 +48,6 @@ constexpr std::uint32_t kSteps = BETAMU_ECU_STEPS;
 struct Cost {
   std::uint64_t estimator_ticks = 0;
   std::uint32_t estimator_max_ticks = 0;
-  std::uint64_t chain_ticks = 0;
-  std::uint32_t chain_max_ticks = 0;
   std::uint32_t steps = 0;
 };
 Cost g_cost;
@@ -216,127 +217,93 @@ std::uint32_t pack_input_frames(const betamu::core::EstimatorInputs& s, const be
   return n;
 }
 
-// The synthetic drive's sensor values through the CAN matrix and the receive
-// checks into the estimator's inputs (a minimal stand-in for the control
-// task, so that the estimator's own cost can be measured apart).
-class CanChain {
+// --- the vehicle's side of the bus, and the control task's sinks -------------
+
+/// Checks every published frame: CRC, alive counter, finite contents.
+class CheckingFrameSink final : public betamu::task::FrameSink {
  public:
-  void to_estimator(const betamu::core::EstimatorInputs& truth_in, const betamu::Params& p,
-                    betamu::core::EstimatorInputs& in) {
-    const std::uint64_t t = truth_in.time_us;
-    in = betamu::core::EstimatorInputs{};
-    in.time_us = t;
-    proto::CanFrame frames[kMaxInputFrames];
-    const std::uint32_t n = pack_input_frames(truth_in, p, counter_, frames);
-    counter_ = proto::next_counter(counter_);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const proto::CanFrame& f = frames[i];
-      if (!accept(f, t)) {
-        continue;
+  bool send(const proto::CanFrame& f) override {
+    ++sent_;
+    if (f.len != proto::kDlc || f.data[7] != proto::frame_crc(f.id, f.data)) {
+      ++bad_;
+    }
+    if (f.id == proto::kIdBetaMu) {
+      const std::uint8_t c = proto::frame_counter(f);
+      if (have_beta_mu_ && c != proto::next_counter(last_counter_)) {
+        ++bad_counter_;
       }
-      switch (f.id) {
-        case proto::kIdImu: {
-          proto::ImuSignals imu;
-          if (proto::unpack_imu(f, imu)) {
-            in.yaw_rate_radps = imu.yaw_rate_radps;
-            in.yaw_rate_valid = imu.yaw_rate_valid;
-            in.lat_accel_mps2 = imu.lat_accel_mps2;
-            in.lat_accel_valid = imu.lat_accel_valid;
-            in.long_accel_mps2 = imu.long_accel_mps2;
-            in.long_accel_valid = imu.long_accel_valid;
-          }
-          break;
-        }
-        case proto::kIdSteering: {
-          proto::SteeringSignals st;
-          if (proto::unpack_steering(f, st)) {
-            in.road_wheel_angle_rad = st.angle_rad / p.vehicle.steering_ratio;
-            in.steering_valid = st.angle_valid;
-          }
-          break;
-        }
-        case proto::kIdWheelSpeedFront:
-        case proto::kIdWheelSpeedRear: {
-          proto::WheelSpeedSignals ws;
-          const int w = f.id == proto::kIdWheelSpeedFront ? 0 : 2;
-          if (proto::unpack_wheel_speed(f, ws)) {
-            in.wheel_speed_radps[w] = ws.left_radps;
-            in.wheel_speed_radps[w + 1] = ws.right_radps;
-            in.wheel_speed_valid[w] = ws.left_valid;
-            in.wheel_speed_valid[w + 1] = ws.right_valid;
-          }
-          break;
-        }
-        case proto::kIdMotorCurrentFront:
-        case proto::kIdMotorCurrentRear: {
-          proto::MotorCurrentSignals mc;
-          const int w = f.id == proto::kIdMotorCurrentFront ? 0 : 2;
-          if (proto::unpack_motor_current(f, mc)) {
-            in.motor_current_a[w] = mc.left_a;
-            in.motor_current_a[w + 1] = mc.right_a;
-            in.motor_current_valid[w] = mc.left_valid;
-            in.motor_current_valid[w + 1] = mc.right_valid;
-          }
-          break;
-        }
-        case proto::kIdGroundSpeed: {
-          proto::GroundSpeedSignals gs;
-          if (proto::unpack_ground_speed(f, gs)) {
-            in.ground_speed_mps = gs.long_speed_mps;
-            in.ground_speed_valid = gs.valid;
-          }
-          break;
-        }
-        default:
-          break;
+      have_beta_mu_ = true;
+      last_counter_ = c;
+      ++beta_mu_;
+      if (!proto::unpack_beta_mu(f, last_)) {
+        ++bad_;
+      }
+    } else if (f.id == proto::kIdObserverState) {
+      ++observer_state_;
+    } else {
+      ++other_;
+    }
+    return true;
+  }
+  std::uint32_t sent_ = 0;
+  std::uint32_t bad_ = 0;
+  std::uint32_t bad_counter_ = 0;
+  std::uint32_t beta_mu_ = 0;
+  std::uint32_t observer_state_ = 0;
+  std::uint32_t other_ = 0;
+  bool have_beta_mu_ = false;
+  std::uint8_t last_counter_ = 0;
+  proto::BetaMuSignals last_;
+};
+
+/// The vehicle's sensor frames of one period (pack_input_frames), with an
+/// alive counter stepping by one, received 2 ms before the tick; the frames of
+/// the RxMsg bits set in drop_mask are lost on the bus.
+class VehicleBus {
+ public:
+  /// Loads this period's frames into rx(); returns how many reach the task.
+  std::uint32_t deliver(const betamu::core::EstimatorInputs& raw, const betamu::Params& p,
+                        std::uint32_t drop_mask) {
+    proto::CanFrame all[kMaxInputFrames];
+    const std::uint32_t n = pack_input_frames(raw, p, counter_, all);
+    counter_ = proto::next_counter(counter_);
+    rx_.clear();
+    std::uint32_t m = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::uint32_t bit =
+          1u << (static_cast<std::uint32_t>(proto::rx_msg_of(all[i].id)) & 31u);
+      if ((drop_mask & bit) == 0u) {
+        betamu::hal::TimedCanFrame f;
+        f.frame = all[i];
+        f.time_us = raw.time_us - 2000u + m * 50u;  // 50 us apart on the bus
+        (void)rx_.push(f);
+        ++m;
       }
     }
+    return m;
   }
-
-  void publish(const betamu::core::EstimatorOutputs& out) {
-    proto::BetaMuSignals bm;
-    bm.body_slip_angle_rad = out.beta_rad;
-    bm.road_friction = out.mu;
-    bm.vehicle_speed_mps = out.speed_mps;
-    bm.beta_valid = out.beta_valid;
-    bm.mu_identified = out.mu_identified;
-    bm.tire_saturation = out.tire_saturation;
-    proto::pack_beta_mu(bm, out_counter_, last_beta_mu_);
-    proto::ObserverStateSignals os;
-    os.yaw_rate_estimate_radps = out.yaw_rate_est_radps;
-    os.front_slip_angle_rad = out.alpha_front_rad;
-    os.rear_slip_angle_rad = out.alpha_rear_rad;
-    proto::pack_observer_state(os, out_counter_, last_observer_state_);
-    out_counter_ = proto::next_counter(out_counter_);
-  }
-
-  /// Bit i set: the frame of RxMsg i is lost on the bus in the next to_estimator().
-  void set_drop_mask(std::uint32_t mask) { drop_mask_ = mask; }
-  std::uint32_t rejected() const { return rejected_; }
-  const proto::CanFrame& last_beta_mu() const { return last_beta_mu_; }
+  betamu::ecu::FrameBuffer<kMaxInputFrames>& rx() { return rx_; }
 
  private:
-  bool accept(const proto::CanFrame& f, std::uint64_t t) {
-    // Frames the caller chose to lose on the bus never reach the checks.
-    const std::uint32_t bit = 1u << (static_cast<std::uint32_t>(proto::rx_msg_of(f.id)) & 31u);
-    if ((drop_mask_ & bit) != 0u) {
-      return false;
-    }
-    const bool ok = rx_.check(f, t) == proto::RxVerdict::Accepted;
-    if (!ok) {
-      ++rejected_;
-    }
-    return ok;
-  }
-  proto::RxCheckTable rx_;
+  betamu::ecu::FrameBuffer<kMaxInputFrames> rx_;
   std::uint8_t counter_ = 0;
-  std::uint8_t out_counter_ = 0;
-  std::uint32_t rejected_ = 0;
-  std::uint32_t drop_mask_ = 0;
-  proto::CanFrame last_beta_mu_;
-  proto::CanFrame last_observer_state_;
 };
-CanChain g_chain;
+
+/// Frames the task rejected (CRC, counter, DLC) or did not know, since init.
+std::uint32_t task_rejected(const betamu::task::ControlTask& task) {
+  const betamu::task::TaskStatistics& st = task.stats();
+  std::uint32_t rejected = st.unknown_frames;
+  for (std::uint32_t i = 0; i < proto::kRxMsgCount; ++i) {
+    rejected += st.rejected[i];
+  }
+  return rejected;
+}
+
+// The control task the ECU runs (static storage: it holds an estimator). The
+// estimator tests use it as the CAN front end (receive checks, unpacking,
+// input derivation) and step a second estimator on the inputs it derived, so
+// that the estimator's own cost is measured apart.
+betamu::task::ControlTask g_task;
 
 // --- the estimator over the synthetic drive -----------------------------------
 
@@ -345,12 +312,15 @@ void test_estimator_drive(Context& ctx) {
   // 8 m/s, 0.06 rad road-wheel amplitude, 4 s period: about 1.5 m/s^2 peak
   // lateral acceleration (the tires' linear range) and 0.02 rad peak beta.
   betamu::ecu::SyntheticDrive drive(p, 8.0f, 0.06f, 4.0f);
+  g_task.init(p, nullptr);
   g_estimator.init(p);
+  VehicleBus bus;
+  CheckingFrameSink tx;
   betamu::core::EstimatorInputs raw;
-  betamu::core::EstimatorInputs in;
   betamu::core::EstimatorOutputs out;
   std::uint32_t non_finite = 0;
   std::uint32_t mu_out_of_range = 0;
+  std::uint32_t differ_from_task = 0;
   float max_abs_beta = 0.0f;
   float max_abs_beta_true = 0.0f;
   std::uint32_t settled_steps = 0;
@@ -359,21 +329,23 @@ void test_estimator_drive(Context& ctx) {
   float sum_beta_error = 0.0f;  // rad
   for (std::uint32_t k = 0; k < kSteps; ++k) {
     drive.next(raw);
+    bus.deliver(raw, p, 0u);
+    g_task.tick(raw.time_us, bus.rx(), tx, nullptr);
+    const betamu::core::EstimatorInputs& in = g_task.last().inputs;
     const std::uint32_t t0 = CycleCounter::now();
-    g_chain.to_estimator(raw, p, in);
-    const std::uint32_t t1 = CycleCounter::now();
     g_estimator.step(in, out);
-    const std::uint32_t t2 = CycleCounter::now();
-    g_chain.publish(out);
-    const std::uint32_t t3 = CycleCounter::now();
-    const std::uint32_t est = CycleCounter::elapsed(t1, t2);
-    const std::uint32_t chain = CycleCounter::elapsed(t0, t3);
+    const std::uint32_t t1 = CycleCounter::now();
+    const std::uint32_t est = CycleCounter::elapsed(t0, t1);
     g_cost.estimator_ticks += est;
-    g_cost.chain_ticks += chain;
     g_cost.estimator_max_ticks = est > g_cost.estimator_max_ticks ? est : g_cost.estimator_max_ticks;
-    g_cost.chain_max_ticks = chain > g_cost.chain_max_ticks ? chain : g_cost.chain_max_ticks;
     ++g_cost.steps;
 
+    // The same estimator on the same inputs: the task's own, bit for bit.
+    const betamu::core::EstimatorOutputs& task_out = g_task.last().outputs;
+    if (!(out.beta_rad == task_out.beta_rad && out.mu == task_out.mu &&
+          out.beta_valid == task_out.beta_valid)) {
+      ++differ_from_task;
+    }
     if (!all_finite(out)) {
       ++non_finite;
     }
@@ -399,8 +371,9 @@ void test_estimator_drive(Context& ctx) {
   ECU_CHECK(ctx, non_finite == 0u);
   ECU_CHECK(ctx, mu_out_of_range == 0u);
   ECU_CHECK(ctx, max_abs_beta < 1.6f);
-  ECU_CHECK(ctx, g_chain.rejected() == 0u);
-  ECU_CHECK(ctx, g_chain.last_beta_mu().id == betamu::protocol::kIdBetaMu);
+  ECU_CHECK(ctx, differ_from_task == 0u);
+  ECU_CHECK(ctx, task_rejected(g_task) == 0u);
+  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.bad_ == 0u);
   Line().str("RESULT steps=").u64(kSteps).str(" beta_rad=").fixed(out.beta_rad, 5)
       .str(" beta_true_rad=").fixed(drive.truth().beta_rad, 5).str(" mu=").fixed(out.mu, 3)
       .str(" beta_valid=").u64(out.beta_valid ? 1u : 0u).str(" max_abs_beta_rad=")
@@ -447,14 +420,16 @@ std::uint32_t g_hostile_max_ticks = 0;
 void test_estimator_hostile_inputs(Context& ctx) {
   const betamu::Params& p = kBuildParams;
   Hostile h;
-  CanChain chain;
-  betamu::core::Estimator est;
-  est.init(p);
+  VehicleBus bus;
+  CheckingFrameSink tx;
+  g_task.init(p, nullptr);
+  g_estimator.init(p);
   betamu::core::EstimatorInputs raw;
   betamu::core::EstimatorInputs in;
   betamu::core::EstimatorOutputs out;
   std::uint64_t t_us = 0;
   std::uint32_t non_finite = 0;
+  std::uint32_t task_non_finite = 0;
   std::uint32_t bad_mu = 0;
   const float kNan = NAN;
   for (std::uint32_t k = 0; k < kSteps; ++k) {
@@ -480,8 +455,12 @@ void test_estimator_hostile_inputs(Context& ctx) {
       raw.motor_current_a[w] = h.value(655.34f);
       raw.motor_current_valid[w] = !h.chance(8u);
     }
-    chain.set_drop_mask(h.chance(4u) ? (h.next_u32() & 0x7Fu) : 0u);
-    chain.to_estimator(raw, p, in);
+    bus.deliver(raw, p, h.chance(4u) ? (h.next_u32() & 0x7Fu) : 0u);
+    g_task.tick(t_us, bus.rx(), tx, nullptr);
+    if (!all_finite(g_task.last().outputs)) {
+      ++task_non_finite;
+    }
+    in = g_task.last().inputs;
     // Whatever is not valid carries NaN: the estimator must not look at it.
     if (!in.yaw_rate_valid) in.yaw_rate_radps = kNan;
     if (!in.lat_accel_valid) in.lat_accel_mps2 = kNan;
@@ -493,11 +472,10 @@ void test_estimator_hostile_inputs(Context& ctx) {
       if (!in.motor_current_valid[w]) in.motor_current_a[w] = kNan;
     }
     const std::uint32_t t0 = CycleCounter::now();
-    est.step(in, out);
+    g_estimator.step(in, out);
     const std::uint32_t t1 = CycleCounter::now();
     const std::uint32_t ticks = CycleCounter::elapsed(t0, t1);
     g_hostile_max_ticks = ticks > g_hostile_max_ticks ? ticks : g_hostile_max_ticks;
-    chain.publish(out);
     if (!all_finite(out)) {
       ++non_finite;
     }
@@ -506,73 +484,13 @@ void test_estimator_hostile_inputs(Context& ctx) {
     }
   }
   ECU_CHECK(ctx, non_finite == 0u);
+  ECU_CHECK(ctx, task_non_finite == 0u);
   ECU_CHECK(ctx, bad_mu == 0u);
-  ECU_CHECK(ctx, chain.rejected() == 0u);
+  ECU_CHECK(ctx, task_rejected(g_task) == 0u);
+  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.bad_ == 0u && tx.bad_counter_ == 0u);
 }
 
 // --- the control task, as the ECU runs it -------------------------------------
-
-/// This tick's received frames.
-class ArrayFrameSource final : public betamu::task::FrameSource {
- public:
-  void load(const proto::CanFrame* frames, std::uint32_t n, std::uint64_t rx_time_us) {
-    n_ = n < kMaxInputFrames ? n : kMaxInputFrames;
-    for (std::uint32_t i = 0; i < n_; ++i) {
-      frames_[i].frame = frames[i];
-      frames_[i].time_us = rx_time_us + i * 50u;  // 50 us apart on the bus
-    }
-    next_ = 0;
-  }
-  bool next(betamu::hal::TimedCanFrame& out) override {
-    if (next_ >= n_) {
-      return false;
-    }
-    out = frames_[next_++];
-    return true;
-  }
-
- private:
-  betamu::hal::TimedCanFrame frames_[kMaxInputFrames];
-  std::uint32_t n_ = 0;
-  std::uint32_t next_ = 0;
-};
-
-/// Checks every published frame: CRC, alive counter, finite contents.
-class CheckingFrameSink final : public betamu::task::FrameSink {
- public:
-  bool send(const proto::CanFrame& f) override {
-    ++sent_;
-    if (f.len != proto::kDlc || f.data[7] != proto::frame_crc(f.id, f.data)) {
-      ++bad_;
-    }
-    if (f.id == proto::kIdBetaMu) {
-      const std::uint8_t c = proto::frame_counter(f);
-      if (have_beta_mu_ && c != proto::next_counter(last_counter_)) {
-        ++bad_counter_;
-      }
-      have_beta_mu_ = true;
-      last_counter_ = c;
-      ++beta_mu_;
-      if (!proto::unpack_beta_mu(f, last_)) {
-        ++bad_;
-      }
-    } else if (f.id == proto::kIdObserverState) {
-      ++observer_state_;
-    } else {
-      ++other_;
-    }
-    return true;
-  }
-  std::uint32_t sent_ = 0;
-  std::uint32_t bad_ = 0;
-  std::uint32_t bad_counter_ = 0;
-  std::uint32_t beta_mu_ = 0;
-  std::uint32_t observer_state_ = 0;
-  std::uint32_t other_ = 0;
-  bool have_beta_mu_ = false;
-  std::uint8_t last_counter_ = 0;
-  proto::BetaMuSignals last_;
-};
 
 /// Microseconds from SysTick (25 MHz: 25 ticks per us), extended past the
 /// 24-bit wrap; read at least twice per tick, far more often than it wraps.
@@ -596,30 +514,24 @@ struct TaskCost {
   std::uint32_t n = 0;
 };
 TaskCost g_task_cost;
-betamu::task::ControlTask g_task;
 
 void test_control_task_drive(Context& ctx) {
   const betamu::Params& p = kBuildParams;
   betamu::ecu::SyntheticDrive drive(p, 8.0f, 0.06f, 4.0f);
   g_task.init(p, nullptr);
-  ArrayFrameSource rx;
+  VehicleBus bus;
   CheckingFrameSink tx;
   SysTickClock clock;
   betamu::core::EstimatorInputs raw;
-  proto::CanFrame frames[kMaxInputFrames];
-  std::uint8_t counter = 0;
   std::uint32_t frames_sent = 0;
   std::uint32_t beta_valid_late = 0;
   std::uint32_t late_ticks = 0;
   float max_beta_error = 0.0f;
   for (std::uint32_t k = 0; k < kSteps; ++k) {
     drive.next(raw);
-    const std::uint32_t n = pack_input_frames(raw, p, counter, frames);
-    counter = proto::next_counter(counter);
-    frames_sent += n;
-    rx.load(frames, n, raw.time_us - 2000u);  // received 2 ms before the tick
+    frames_sent += bus.deliver(raw, p, 0u);
     const std::uint32_t t0 = CycleCounter::now();
-    g_task.tick(raw.time_us, rx, tx, &clock);
+    g_task.tick(raw.time_us, bus.rx(), tx, &clock);
     const std::uint32_t t1 = CycleCounter::now();
     const std::uint32_t ticks = CycleCounter::elapsed(t0, t1);
     g_task_cost.ticks += ticks;
@@ -679,9 +591,6 @@ void print_cost(std::uint32_t milli_insns_per_tick) {
       .str(" insns, max ").u64(insns(g_cost.estimator_max_ticks)).str(" insns (")
       .u64(g_cost.estimator_ticks / n).str(" / ").u64(g_cost.estimator_max_ticks)
       .str(" SysTick ticks)").flush();
-  Line().str("COST full step (CAN rx checks + unpack + estimator + pack): mean ")
-      .u64(insns(g_cost.chain_ticks) / n).str(" insns, max ").u64(insns(g_cost.chain_max_ticks))
-      .str(" insns").flush();
   const std::uint64_t nt = g_task_cost.n == 0u ? 1u : g_task_cost.n;
   Line().str("COST control task tick (betamu::task::ControlTask::tick, what the ECU runs): mean ")
       .u64(insns(g_task_cost.ticks) / nt).str(" insns, max ").u64(insns(g_task_cost.max_ticks))
