@@ -11,9 +11,11 @@ get_target_property(_core_sources betamu_core SOURCES)
 list(TRANSFORM _core_sources PREPEND ${PROJECT_SOURCE_DIR}/firmware/core/)
 betamu_add_cpputest(test_core_alloc SOURCES test_alloc.cpp ${_core_sources} NO_MAIN NO_SANITIZER
                     LIBS betamu_params Eigen3::Eigen)
-target_include_directories(test_core_alloc PRIVATE ${PROJECT_SOURCE_DIR}/firmware/core/include)
-target_compile_definitions(test_core_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC
-                           EIGEN_NO_MALLOC_IN_FIXED_SIZE=1)
+if(TARGET test_core_alloc)  # not in the sanitizer build (NO_SANITIZER)
+  target_include_directories(test_core_alloc PRIVATE ${PROJECT_SOURCE_DIR}/firmware/core/include)
+  target_compile_definitions(test_core_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC
+                             EIGEN_NO_MALLOC_IN_FIXED_SIZE=1)
+endif()
 # Instruction-count benchmark of Estimator::step (callgrind; docs/observer.md).
 add_executable(core-step-bench step_bench.cpp)
 target_link_libraries(core-step-bench PRIVATE betamu_core betamu_host_flags)
