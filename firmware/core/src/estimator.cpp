@@ -195,7 +195,13 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   }
   // Warm start from the last period's solution (continuation), else from the
   // observer's rear slip angle and the mu in use.
-  const bool warm = lat_prev_.mu > 0.0f;  // the solver ran last period
+  // A solution below the mu in use is continued only while the data reject
+  // the mu in use (the lowering rule of MuEstimator); otherwise the solver
+  // restarts from the mu in use. The two-branch system otherwise keeps a
+  // saturated low-mu branch once found, and whether it is found depended on
+  // which period a frame fell into (tick phase, issue 6).
+  const bool warm = lat_prev_.mu > 0.0f &&  // the solver ran last period
+                    (lat_prev_.mu >= mu_.mu() - 0.05f || !lat_prev_.current_fits);
   li.alpha_rear_rad = warm ? lat_prev_.alpha_rear_rad : observer_.diagnostics().alpha_rear_rad;
   li.mu = warm ? lat_prev_.mu : mu_.mu();
   li.mu_current = mu_.mu();

@@ -48,7 +48,7 @@ if(NOT BETAMU_SANITIZE)
   # The live chain over the shim, 5 s of fig5_const_steer_accel (about 8 s).
   add_test(NAME linux_live_chain_vs_replay
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_chain.sh ${PROJECT_SOURCE_DIR}
-                   ${PROJECT_BINARY_DIR}/bin ${_out}/live-chain 5)
+                   ${PROJECT_BINARY_DIR}/bin ${_out}/live-chain 5 fig5_const_steer_accel default)
   set_tests_properties(linux_live_chain_vs_replay PROPERTIES ENVIRONMENT "${_shim_env}" TIMEOUT 120
                        RESOURCE_LOCK betamu_shim_vcan0)
 endif()
@@ -57,7 +57,8 @@ endif()
 if(NOT BETAMU_SANITIZE)
   add_test(NAME linux_live_chain_vs_replay_fig5_full
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_chain.sh ${PROJECT_SOURCE_DIR}
-                   ${PROJECT_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/live-chain-full 28)
+                   ${PROJECT_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/live-chain-full 28
+                   fig5_const_steer_accel default)
   set_tests_properties(linux_live_chain_vs_replay_fig5_full PROPERTIES
                        ENVIRONMENT "VCANSHIM_LIB=$<TARGET_FILE:vcanshim>" TIMEOUT 300
                        LABELS slow RESOURCE_LOCK betamu_shim_vcan0)

@@ -8,16 +8,12 @@
 # counters, betamu-replay runs the same log, and live_vs_replay.py compares the
 # two (see there).
 #
-# MODEL "linear" (the default) runs betamu-linux and the replay with
-# observer.model = "linear" in a copy of the default vehicle, "default" with the
-# default vehicle (the nonlinear observer). On fig5 the LINEAR one is used: the
-# chain (timing, frames per tick, codec) is what this test is about, and on main
-# the nonlinear observer's beta there depends strongly on which frames fall into
-# a tick (a tick phase shifted by 3 ms in betamu-replay alone moves it by up to
-# 2.5 deg; on fig4_lane_change phases of 5..7 ms move it by up to 1.8 deg, via
-# mu: 0.98 against 0.81 at 3 s), which is the core's to fix. Integrator: switch
-# the fig5 tests to "default" once that is fixed (tools/demo prints the same
-# agreement for the nonlinear observer on every run).
+# MODEL "linear" (the default of this script) runs betamu-linux and the replay
+# with observer.model = "linear" in a copy of the default vehicle, "default"
+# with the default vehicle (the nonlinear observer). The Figure 5 tests
+# (CMakeLists.txt) use "default": the core's beta no longer depends on which
+# frames fall into a tick (issue 6; test
+# accuracy_targets.lane_change_beta_independent_of_tick_phase).
 set -eu -o pipefail
 src=$1
 bin=$2

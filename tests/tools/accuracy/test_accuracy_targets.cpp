@@ -34,8 +34,8 @@ TEST(accuracy_targets, sine_with_dwell_80kmh_beta_rms_1_0_max_2_5_deg) {
 }
 
 // Constant 3 deg steer accelerating to the limit on mu 1.0: beta RMS <= 0.5 deg.
-// Today: 28.4 deg (linear 1.12).
-IGNORE_TEST(accuracy_targets, const_steer_accelerating_mu_1_beta_rms_0_5_deg) {
+// Met: 0.25 deg (linear 0.80).
+TEST(accuracy_targets, const_steer_accelerating_mu_1_beta_rms_0_5_deg) {
   const Run r = simulate_and_score("fig5_const_steer_accel");
   CHECK(r.nonlinear.beta_all.rms_deg <= 0.5);
 }

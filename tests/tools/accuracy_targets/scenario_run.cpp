@@ -15,7 +15,8 @@ bool default_vehicle(Params& out, std::string& error) {
                                    out, error);
 }
 
-bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, std::string& error) {
+bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, std::string& error,
+                  long tick_shift_us) {
   sim::Scenario sc;
   if (!sim::load_scenario(name, sc, error)) return false;
   sim::SimOptions so;
@@ -28,6 +29,18 @@ bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, st
     r.iface = "vcan0";
     r.frame = f.frame;
     log.push_back(r);
+  }
+  // Tick phase: a frame no one decodes (ID 0x7F0), placed so that the
+  // replay's ticks (t0 + k period, t0 the first frame) fall tick_shift_us
+  // later relative to the simulator's frames.
+  {
+    const long shift = tick_shift_us % 10000;
+    if (shift > 0 && !log.empty() && log.front().time_us > 10000u) {
+      canlog::LogRecord r = log.front();
+      r.time_us -= static_cast<std::uint64_t>(10000 - shift);
+      r.frame.id = 0x7F0;
+      log.insert(log.begin(), r);
+    }
   }
   replay::ReplayOptions ro;
   ro.params = p;

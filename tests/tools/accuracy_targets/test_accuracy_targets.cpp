@@ -1,6 +1,7 @@
 // Issue 7's accuracy targets: shipped simulator scenarios (seed 1, default
 // vehicle file, brush-like truth tire) run through the firmware's own control
 // task, measured with betamu_eval (tools/accuracy). Numbers in degrees.
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -38,3 +39,53 @@ TEST(accuracy_targets, const_steer_accelerating_mu05_with_traction_phase) {
   beats_linear(r);
 }
 
+
+namespace {
+// Largest |difference| of the published beta (deg) and mu of run b against
+// run a, b's ticks compared with a's linearly interpolated at the same time.
+void phase_difference(const ScenarioRun& a, const ScenarioRun& b, double& dbeta_deg, double& dmu) {
+  dbeta_deg = 0.0;
+  dmu = 0.0;
+  std::size_t j = 1;
+  for (const auto& tb : b.replay.ticks) {
+    while (j < a.replay.ticks.size() && a.replay.ticks[j].time_us < tb.time_us) ++j;
+    if (j >= a.replay.ticks.size()) break;
+    const auto& t0 = a.replay.ticks[j - 1];
+    const auto& t1 = a.replay.ticks[j];
+    if (t0.time_us > tb.time_us) continue;
+    const double w = double(tb.time_us - t0.time_us) / double(t1.time_us - t0.time_us);
+    const auto& o0 = t0.report.outputs;
+    const auto& o1 = t1.report.outputs;
+    const auto& ob = tb.report.outputs;
+    if (!o0.beta_valid || !o1.beta_valid || !ob.beta_valid) continue;
+    const double beta = double(o0.beta_rad) + w * double(o1.beta_rad - o0.beta_rad);
+    const double mu = double(o0.mu) + w * double(o1.mu - o0.mu);
+    dbeta_deg = std::fmax(dbeta_deg, std::fabs(double(ob.beta_rad) - beta) * 57.29578);
+    dmu = std::fmax(dmu, std::fabs(double(ob.mu) - mu));
+  }
+}
+}  // namespace
+
+// Issue 6: the published nonlinear beta must not depend on the tick phase,
+// i.e. on which period a frame falls into (the live chain ticks at another
+// phase than the replay). Before the fix a 5 ms shift on fig4 moved beta by
+// 2.2 deg through mu (the lateral mu solver kept a saturated low-mu branch
+// found at one phase and not at another). Measured now: 0.09 deg / 0.03 at
+// 3 ms, 0.05 deg / 0.03 at 5 ms, 0.002 deg / 0.01 at 7 ms.
+TEST(accuracy_targets, lane_change_beta_independent_of_tick_phase) {
+  betamu::Params p;
+  std::string err;
+  if (!betamu::accuracy::default_vehicle(p, err)) FAIL(err.c_str());
+  ScenarioRun base;
+  if (!betamu::accuracy::run_scenario("fig4_lane_change", p, base, err)) FAIL(err.c_str());
+  for (long shift_us : {3000L, 5000L, 7000L}) {
+    ScenarioRun r;
+    if (!betamu::accuracy::run_scenario("fig4_lane_change", p, r, err, shift_us)) FAIL(err.c_str());
+    double dbeta = 0.0, dmu = 0.0;
+    phase_difference(base, r, dbeta, dmu);
+    std::printf("\n  tick phase +%ld us: beta differs by at most %.3f deg, mu by %.3f", shift_us, dbeta,
+                dmu);
+    CHECK(dbeta <= 0.2);
+    CHECK(dmu <= 0.06);
+  }
+}

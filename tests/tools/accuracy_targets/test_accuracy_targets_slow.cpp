@@ -1,21 +1,16 @@
 // Issue 7: the accuracy targets that take longer (LABELS slow): the mu 1.0
-// constant-steer bound and nonlinear-versus-linear on eight scenarios.
+// constant-steer target and nonlinear-versus-linear on eight scenarios.
 #include "target_helpers.hpp"
 
 TEST_GROUP(accuracy_targets_slow){};
 
-// Target RMS <= 0.5 deg is NOT met on mu 1.0: the scenario has no traction
-// phase that reveals the peak (about 0.13 utilisation per wheel) and the
-// utilised-friction bound reaches only 0.69, so the observer models the road
-// with tire.mu_default = 0.9, and at 0.6 g the arctan model at mu 0.9 needs
-// larger slip angles than the truth (beta too large by up to 1.2 deg at the
-// end). Asserted: the best achievable bound with the default (0.65; 0.57
-// measured with the decoupled gain, 0.73 with the paper's), and the
-// target itself when the observer's mu is the road's (mu_default = 1.0), which
-// shows the error is the unobservable mu, not the observer.
-TEST(accuracy_targets_slow, const_steer_accelerating_mu1_bound) {
+// Target RMS <= 0.5 deg on mu 1.0 (fig5_const_steer_accel). Met since the
+// lateral mu solver restarts from the mu in use unless the data reject it
+// (0.25 deg; before: 0.57, because a saturated low-mu branch, once found, was
+// kept and held mu at mu_default 0.9). Also with the road's mu as default.
+TEST(accuracy_targets_slow, const_steer_accelerating_mu1) {
   const ScenarioRun r = run_named("fig5_const_steer_accel");
-  CHECK(r.nonlinear.beta_all.rms_deg <= 0.65);
+  CHECK(r.nonlinear.beta_all.rms_deg <= 0.5);
   beats_linear(r);
   const ScenarioRun known = run_named("fig5_const_steer_accel", 1.0f);
   CHECK(known.nonlinear.beta_all.rms_deg <= 0.5);

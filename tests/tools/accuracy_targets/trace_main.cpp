@@ -1,5 +1,7 @@
-// accuracy-trace SCENARIO [section.key=value ...]: the estimator's internals
-// against the truth, one row per 0.1 s (a debugging aid for the core).
+// accuracy-trace SCENARIO: the estimator's internals against the truth, one
+// row per 0.1 s (a debugging aid for the core). Environment: SLIPTAU (the
+// observer.speed_slip_tau), TRACE_EVERY (rows every N ticks), TICK_SHIFT_US
+// (the tick phase).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,7 +23,8 @@ int main(int argc, char** argv) {
   }
   if (std::getenv("SLIPTAU")) p.observer.speed_slip_tau_s = float(std::atof(std::getenv("SLIPTAU")));
   betamu::accuracy::ScenarioRun r;
-  if (!betamu::accuracy::run_scenario(argv[1], p, r, err)) {
+  const long shift = std::getenv("TICK_SHIFT_US") ? std::atol(std::getenv("TICK_SHIFT_US")) : 0;
+  if (!betamu::accuracy::run_scenario(argv[1], p, r, err, shift)) {
     std::fprintf(stderr, "%s\n", err.c_str());
     return 1;
   }
