@@ -11,6 +11,7 @@ namespace {
 constexpr float kRlsP0 = 0.25f;       ///< initial variance of mu, 1
 constexpr float kRlsPMax = 1.0f;      ///< bound on the variance, 1
 constexpr float kRlsMaxStep = 0.1f;   ///< largest change of mu per sample, 1
+constexpr int kInvertIterations = 16;  ///< bisection steps of a sample's mu (2^-16 of the range)
 constexpr std::uint32_t kRlsMinAccepted = 10u;  ///< samples before the value is used
 constexpr std::uint64_t kReseedUs = 1000000u;   ///< re-seed the RLS after 1 s without samples
 constexpr std::uint64_t kLongBlocksLateralUs = 500000u;
@@ -79,14 +80,31 @@ bool MuRls::update(float slip, float rho) {
   }
   const float s = absf(slip);
   const float r = absf(rho);
-  const float z = kPi * k_ * s / (2.0f * mu_);
-  const float model = kTwoOverPi * mu_ * std::atan(z);
+  // The sample's own peak mu: rho = (2/pi) mu atan(pi k s / (2 mu)) rises
+  // monotonically in mu at a fixed slip (towards k s), so bisection on
+  // [max(rho, mu_min), mu_max] finds it (the gate keeps rho < k s). A single
+  // linearised step from the current mu instead crept: d rho/d mu is small
+  // below the peak, so a phase started at mu_default 0.9 on a 0.5 road was
+  // still at 0.72 after 1.5 s.
+  float lo = maxf(r, kMuMin);
+  float hi = kMuMax;
+  for (int it = 0; it < kInvertIterations; ++it) {
+    const float mid = 0.5f * (lo + hi);
+    if (mu_slip_curve(s, mid, k_) < r) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  const float mu_s = 0.5f * (lo + hi);
+  // Its information is that of the linearised regressor at mu_s.
+  const float z = kPi * k_ * s / (2.0f * mu_s);
   const float h = kTwoOverPi * (std::atan(z) - z / (1.0f + z * z));  // d rho / d mu
-  const float den = forget_ + h * h * p_;
-  const float g = p_ * h / den;
-  const float dmu = clampf(g * (r - model), -kRlsMaxStep, kRlsMaxStep);
+  const float w = h * h;
+  const float g = p_ * w / (forget_ + p_ * w);
+  const float dmu = clampf(g * (mu_s - mu_), -kRlsMaxStep, kRlsMaxStep);
   mu_ = clampf(mu_ + dmu, kMuMin, kMuMax);
-  p_ = minf((p_ - g * h * p_) / forget_, kRlsPMax);
+  p_ = minf((p_ - g * p_) / forget_, kRlsPMax);
   if (accepted_ < 0xFFFFFFFFu) {
     ++accepted_;
   }

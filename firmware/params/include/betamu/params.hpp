@@ -188,7 +188,7 @@ struct Params {
     10000.0f, false, "s", "time constant of the sensor-offset estimate while driving straight")   \
   X(observer, speed_wheel_tau, observer.speed_wheel_tau_s, false, 0.1f, 0.001f, false, 100.0f,    \
     false, "s", "time constant pulling the speed estimate to the reference wheel speed")          \
-  X(observer, speed_slip_tau, observer.speed_slip_tau_s, false, 10.0f, 0.001f, false, 1000.0f,     \
+  X(observer, speed_slip_tau, observer.speed_slip_tau_s, false, 100.0f, 0.001f, false, 1000.0f,     \
     false, "s", "the same while the wheels slip (speed then follows integrated LongAccel)")      \
   X(observer, residual_share, observer.residual_share, false, 0.0f, 0.0f, false, 0.9f, false, "1", \
     "share of the a_y residual kept in the beta row, K(1,2) = (1 - this)/v (0: the paper's gain)")
