@@ -1,5 +1,7 @@
-// core-step-bench [paper|decoupled|linear] [N]: N estimation steps in a
-// steady 4 m/s^2 corner with traction, for callgrind instruction counts of
+// core-step-bench [paper|decoupled|linear|traction] [N]: N estimation steps in
+// a steady 4 m/s^2 corner with traction (or, "traction", straight-line
+// traction at 2.8 m/s^2 with 2 % slip and rho ~0.3, where the longitudinal mu
+// identification runs on every wheel), for callgrind instruction counts of
 // Estimator::step (docs/observer.md). Not a test; deterministic.
 #include <cmath>
 #include <cstdio>
@@ -13,7 +15,10 @@ int main(int argc, char** argv) {
   const char* which = argc > 1 ? argv[1] : "decoupled";
   if (std::strcmp(which, "paper") == 0) p.observer.gain = betamu::GainStructure::Paper;
   if (std::strcmp(which, "linear") == 0) p.observer.model = betamu::ObserverModel::Linear;
+  const bool traction = std::strcmp(which, "traction") == 0;
   const int n = argc > 2 ? std::atoi(argv[2]) : 1000;
+  const float fz_n = p.vehicle.mass_kg * 9.81f / 4.0f;
+  const float i_traction_a = 0.3f * fz_n * p.wheel.radius_m / p.wheel.motor_torque_constant_nm_per_a;
   static betamu::core::Estimator est;
   est.init(p);
   betamu::core::EstimatorOutputs out;
@@ -31,9 +36,22 @@ int main(int argc, char** argv) {
       in.wheel_speed_valid[i] = in.motor_current_valid[i] = true;
     }
     in.yaw_rate_valid = in.lat_accel_valid = in.long_accel_valid = in.steering_valid = true;
+    if (traction) {
+      const float v_mps = 10.0f + 2.8f * 0.01f * static_cast<float>(k);
+      in.road_wheel_angle_rad = 0.0f;
+      in.yaw_rate_radps = 0.0f;
+      in.lat_accel_mps2 = 0.0f;
+      in.long_accel_mps2 = 2.8f;
+      const bool driving = k >= 50;  // rolling freely first: the speed starts right
+      for (int i = 0; i < 4; ++i) {
+        in.wheel_speed_radps[i] = v_mps * (driving ? 1.02f : 1.0f) / p.wheel.radius_m;
+        in.motor_current_a[i] = driving ? i_traction_a : 0.0f;
+      }
+    }
     est.step(in, out);
     sum += static_cast<double>(out.beta_rad);
   }
-  std::printf("%s: %d steps, mean beta %.6f rad\n", which, n, sum / n);
+  std::printf("%s: %d steps, mean beta %.6f rad, mu %.3f, longitudinal id %d\n", which, n, sum / n,
+              static_cast<double>(out.mu), out.mu_longitudinal_active ? 1 : 0);
   return 0;
 }
