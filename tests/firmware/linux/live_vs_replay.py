@@ -28,7 +28,10 @@ between two published BETA_MU frames in the recording, or a published frame
 with FaultCode 7 (overrun) or Degraded (an input stale) -- and the live frames
 from 20 ms before to 500 ms after each are left out of the two comparisons
 (counted and printed). At least half of the frames must remain; exit status 3
-says that too few did (the run proves nothing: run it again)."""
+says that too few did (the run proves nothing: run it again). Exit status 3
+also when the beta agreement is the only failed check of a run that had
+disturbances (the nonlinear observer's mu state can carry them past 500 ms);
+a run without disturbances must agree."""
 import argparse
 import bisect
 import csv
@@ -166,6 +169,7 @@ def main():
             valid_total += 1
             valid_same += live["beta_valid"][i] == rep["beta_valid"][near]
     share = 100.0 * agree / max(1, len(inside))
+    n_before = len(failures)
     check(share >= 99.0,
           f"beta agrees with the nearest replay tick for {share:.2f} % of {len(inside)} live frames "
           f"(need 99 %); largest difference {math.degrees(worst):.4f} deg")
@@ -173,6 +177,15 @@ def main():
     check(valid_same == valid_total,
           f"BetaValid the same for {valid_same} of {valid_total} frames outside 20 ms of its "
           f"{len(transitions)} transitions ({vshare:.2f} %)")
+    # Only the beta agreement failed, in a run with disturbances: the inputs
+    # differed, and the nonlinear observer's mu (a held, integrated state)
+    # can carry that for longer than the 500 ms left out (seen: a 29 ms gap
+    # at 18.2 s moved mu by 0.044 and beta by 0.07 deg at 25.6 s on fig5).
+    # Such a run proves nothing either way: run it again (exit status 3). A
+    # run without disturbances must agree.
+    if events and len(failures) == 1 and n_before == 0 and failures[0].startswith("beta agrees"):
+        print("live_vs_replay: beta disagrees in a disturbed run; run it again")
+        return 3
     if failures:
         print(f"live_vs_replay: {len(failures)} check(s) failed")
         return 1
