@@ -36,16 +36,11 @@ using betamu::replay::ReplayResult;
 
 namespace {
 
-/// Beta RMS error bounds, deg, over the ticks with BetaValid (seed 1).
-///
-/// linear_max: the linear baseline (beta_linear, fixed cornering stiffness):
-/// 1.5 x its value measured on main when this was written + 0.3 deg.
-/// nonlinear_max: the published (nonlinear observer) beta. The core helper is
-/// fixing its accuracy while this is written (on main it drifts off by tens of
-/// degrees in the fig5/fig6/fig7/fig8 maneuvers), so these are GENEROUS bounds
-/// for now: max(3 deg, 1.5 x measured + 1 deg), capped at 45 deg.
-/// Integrator: tighten them once the core's fix has landed (the test prints
-/// the measured values of every scenario with -v).
+/// Beta RMS error bounds, deg, over the ticks with BetaValid (seed 1): 1.5 x
+/// the value measured when the bounds were last set, + 0.3 deg, rounded up to
+/// 0.1 deg, for the published (nonlinear) beta and for the linear baseline
+/// (beta_linear). `test_replay_scenarios -v` prints the measured values; a
+/// change that makes a scenario worse than its bound must say why.
 struct Bound {
   const char* scenario;
   double linear_max_deg;
@@ -54,38 +49,38 @@ struct Bound {
 
 // clang-format off
 const Bound kBounds[] = {
-    {"fault_bad_crc",                  1.3, 3.0},  // measured: linear 0.649, nonlinear 0.121
-    {"fault_bad_dlc",                  1.4, 3.0},  // measured: linear 0.730, nonlinear 0.427
-    {"fault_dropout",                  1.4, 3.0},  // measured: linear 0.756, nonlinear 0.469
-    {"fault_gyro_bias",                1.0, 3.0},  // measured: linear 0.446, nonlinear 0.106
-    {"fault_stuck_counter",            1.3, 3.0},  // measured: linear 0.690, nonlinear 0.353
-    {"fault_valid_cleared",            1.4, 3.0},  // measured: linear 0.714, nonlinear 0.428
-    {"fig4_lane_change",               1.3, 3.0},  // measured: linear 0.653, nonlinear 0.106
-    {"fig4_lane_change_ground_speed",  1.3, 3.0},  // measured: linear 0.653, nonlinear 0.106
-    {"fig4_lane_change_mf",            1.1, 3.0},  // measured: linear 0.514, nonlinear 0.053
-    {"fig5_const_steer_accel",         2.0, 43.6},  // measured: linear 1.122, nonlinear 28.414
-    {"fig5_const_steer_accel_mf",      1.6, 44.1},  // measured: linear 0.847, nonlinear 28.722
-    {"fig5_const_steer_accel_mu05",    1.8, 21.1},  // measured: linear 0.972, nonlinear 13.424
-    {"fig5_const_steer_accel_mu05_mf", 1.5, 21.6},  // measured: linear 0.794, nonlinear 13.736
-    {"fig6_cstiff_minus30",            0.9, 45.0},  // measured: linear 0.384, nonlinear 29.379
-    {"fig6_cstiff_plus30",             3.0, 42.7},  // measured: linear 1.774, nonlinear 27.774
-    {"fig7_mu_mismatch",               1.5, 21.9},  // measured: linear 0.795, nonlinear 13.929
-    {"fig7_mu_mismatch_mf",            1.2, 22.5},  // measured: linear 0.596, nonlinear 14.363
-    {"fig8_steer90_40kmh",             1.0, 15.2},  // measured: linear 0.460, nonlinear 9.447
-    {"fig8_steer90_40kmh_mf",          0.7, 16.0},  // measured: linear 0.238, nonlinear 9.989
-    {"fig9_steer90_60kmh",             2.8, 8.5},  // measured: linear 1.695, nonlinear 5.009
-    {"fig9_steer90_60kmh_mf",          2.4, 3.0},  // measured: linear 1.376, nonlinear 0.048
-    {"low_speed_reverse",              0.3, 3.0},  // measured: linear 0.000, nonlinear 0.000
-    {"mu_step_dry_wet",                1.3, 12.6},  // measured: linear 0.699, nonlinear 7.709
-    {"mu_step_dry_wet_mf",             1.1, 14.1},  // measured: linear 0.500, nonlinear 8.704
-    {"mu_traction_03",                 0.3, 3.0},  // measured: linear 0.004, nonlinear 0.004
-    {"mu_traction_05",                 0.3, 3.0},  // measured: linear 0.004, nonlinear 0.003
-    {"mu_traction_08",                 0.3, 3.0},  // measured: linear 0.003, nonlinear 0.003
-    {"mu_traction_08_mf",              0.3, 3.0},  // measured: linear 0.003, nonlinear 0.003
-    {"sine_dwell_80kmh",               1.5, 3.0},  // measured: linear 0.770, nonlinear 0.129
-    {"sine_dwell_80kmh_mf",            1.3, 3.0},  // measured: linear 0.661, nonlinear 0.274
-    {"traction_low_mu_then_corner",    0.9, 5.1},  // measured: linear 0.416, nonlinear 2.744
-    {"yaw_moment_step",                0.3, 6.2},  // measured: linear 0.021, nonlinear 3.443
+    {"fault_bad_crc",                1.3, 0.6},  // measured: linear 0.605, nonlinear 0.183
+    {"fault_bad_dlc",                1.3, 0.9},  // measured: linear 0.641, nonlinear 0.347
+    {"fault_dropout",                1.3, 0.9},  // measured: linear 0.663, nonlinear 0.379
+    {"fault_gyro_bias",              1.0, 0.5},  // measured: linear 0.405, nonlinear 0.126
+    {"fault_stuck_counter",          1.3, 0.8},  // measured: linear 0.614, nonlinear 0.291
+    {"fault_valid_cleared",          1.3, 0.9},  // measured: linear 0.625, nonlinear 0.347
+    {"fig4_lane_change",             1.3, 0.6},  // measured: linear 0.607, nonlinear 0.193
+    {"fig4_lane_change_ground_speed", 1.3, 0.6},  // measured: linear 0.607, nonlinear 0.193
+    {"fig4_lane_change_mf",          1.1, 0.5},  // measured: linear 0.480, nonlinear 0.110
+    {"fig5_const_steer_accel",       1.5, 0.7},  // measured: linear 0.798, nonlinear 0.253
+    {"fig5_const_steer_accel_mf",    1.2, 0.7},  // measured: linear 0.561, nonlinear 0.260
+    {"fig5_const_steer_accel_mu05",  1.5, 0.7},  // measured: linear 0.759, nonlinear 0.210
+    {"fig5_const_steer_accel_mu05_mf", 1.2, 0.6},  // measured: linear 0.599, nonlinear 0.196
+    {"fig6_cstiff_minus30",          0.7, 3.4},  // measured: linear 0.234, nonlinear 2.019
+    {"fig6_cstiff_plus30",           2.4, 1.2},  // measured: linear 1.362, nonlinear 0.557
+    {"fig7_mu_mismatch",             1.3, 0.7},  // measured: linear 0.615, nonlinear 0.203
+    {"fig7_mu_mismatch_mf",          1.0, 0.5},  // measured: linear 0.444, nonlinear 0.084
+    {"fig8_steer90_40kmh",           0.9, 0.5},  // measured: linear 0.384, nonlinear 0.071
+    {"fig8_steer90_40kmh_mf",        0.6, 0.6},  // measured: linear 0.194, nonlinear 0.200
+    {"fig9_steer90_60kmh",           2.3, 0.8},  // measured: linear 1.303, nonlinear 0.328
+    {"fig9_steer90_60kmh_mf",        1.9, 0.7},  // measured: linear 1.027, nonlinear 0.248
+    {"low_speed_reverse",            0.3, 0.3},  // measured: linear 0.000, nonlinear 0.000
+    {"mu_step_dry_wet",              1.2, 0.9},  // measured: linear 0.591, nonlinear 0.361
+    {"mu_step_dry_wet_mf",           1.0, 0.7},  // measured: linear 0.417, nonlinear 0.240
+    {"mu_traction_03",               0.4, 0.4},  // measured: linear 0.001, nonlinear 0.001
+    {"mu_traction_05",               0.4, 0.4},  // measured: linear 0.001, nonlinear 0.001
+    {"mu_traction_08",               0.4, 0.4},  // measured: linear 0.002, nonlinear 0.001
+    {"mu_traction_08_mf",            0.4, 0.4},  // measured: linear 0.002, nonlinear 0.002
+    {"sine_dwell_80kmh",             1.5, 0.6},  // measured: linear 0.794, nonlinear 0.178
+    {"sine_dwell_80kmh_mf",          1.4, 0.6},  // measured: linear 0.708, nonlinear 0.170
+    {"traction_low_mu_then_corner",  0.9, 0.6},  // measured: linear 0.356, nonlinear 0.142
+    {"yaw_moment_step",              0.4, 0.4},  // measured: linear 0.035, nonlinear 0.016
 };
 // clang-format on
 
