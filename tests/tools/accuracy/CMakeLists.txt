@@ -14,8 +14,4 @@ if(Python3_Interpreter_FOUND)
      grep -q '^fig4_lane_change,nonlinear,beta,' ${CMAKE_CURRENT_BINARY_DIR}/eval/metrics.csv")
 endif()
 
-# Issue 7's accuracy targets on the simulator's scenarios (sim -> control task -> metrics).
-set(_accuracy_libs betamu_eval betamu_sim_can betamu_replay betamu_canlog betamu_params)
-betamu_add_cpputest(test_accuracy_targets SOURCES test_accuracy_targets.cpp LIBS ${_accuracy_libs})
-betamu_add_cpputest(test_accuracy_all_scenarios SOURCES test_accuracy_all_scenarios.cpp
-                    LIBS ${_accuracy_libs} LABELS slow)
+# The accuracy targets of issue 7 are in tests/tools/accuracy_targets.

@@ -16,7 +16,7 @@ bool default_vehicle(Params& out, std::string& error) {
 }
 
 bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, std::string& error,
-                  long tick_shift_us) {
+                  long tick_shift_us, const Params* observer) {
   sim::Scenario sc;
   if (!sim::load_scenario(name, sc, error)) return false;
   sim::SimOptions so;
@@ -43,7 +43,7 @@ bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, st
     }
   }
   replay::ReplayOptions ro;
-  ro.params = p;
+  ro.params = observer != nullptr ? *observer : p;
   ro.linear_baseline = true;
   if (!replay::run_replay(log, ro, out.replay, error)) return false;
   std::string est = replay::csv_header() + "\n";
@@ -53,7 +53,7 @@ bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, st
   sim::write_truth_csv(truth, out.sim.truth);
   if (!eval::parse_csv(truth.str(), name + ".truth.csv", out.truth, error)) return false;
   eval::EvalOptions eo;
-  eo.min_speed_mps = p.observer.min_speed_mps;
+  eo.min_speed_mps = ro.params.observer.min_speed_mps;
   if (!eval::evaluate(out.estimate, out.truth, eo, out.nonlinear, error)) return false;
   eo.beta_column = "beta_linear";
   return eval::evaluate(out.estimate, out.truth, eo, out.linear, error);

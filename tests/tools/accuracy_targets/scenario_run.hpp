@@ -27,9 +27,11 @@ bool default_vehicle(Params& out, std::string& error);
 /// Simulates scenario `name` (config/scenarios) with seed 1 on vehicle p,
 /// replays the CAN log through the control task and evaluates both observers.
 /// tick_shift_us (0..9999) moves the replay's ticks that much later relative
-/// to the frames (the tick phase; the 10 ms period is assumed).
+/// to the frames (the tick phase; the 10 ms period is assumed). observer,
+/// when given, is the vehicle file the firmware runs with (p stays the
+/// simulated vehicle): a mistuned observer on the true vehicle.
 bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, std::string& error,
-                  long tick_shift_us = 0);
+                  long tick_shift_us = 0, const Params* observer = nullptr);
 
 /// Time of the truth row closest to simulation time t_s, as a row index.
 std::size_t truth_row_at(const ScenarioRun& r, double t_s);

@@ -27,18 +27,39 @@ TEST(accuracy_targets, sine_with_dwell_80kmh) {
   beats_linear(r);
 }
 
-// Beta RMS <= 0.7 deg is met; "mu identified" only as the MuIdentified flag:
-// the traction phase identifies mu 0.75 on this mu 0.5 road (the traction
-// identification's bias, docs/observer.md "Not met"), so tests/tools/accuracy's
-// stricter form of this target (mu within 0.1 within 1.5 s) stays ignored.
+// Constant steer accelerating on mu 0.5 after a traction phase: "mu
+// identified, beta RMS <= 0.7 deg". Met as beta RMS and as the MuIdentified
+// flag; mu itself is identified biased high (0.61 on this 0.5 road: the
+// simulator's rolling resistance, which the vehicle file has no parameter
+// for, and the brush truth tire read through the arctan shape;
+// docs/observer.md), so the strict form below stays ignored.
 TEST(accuracy_targets, const_steer_accelerating_mu05_with_traction_phase) {
   const ScenarioRun r = run_named("fig5_const_steer_accel_mu05");
   CHECK(r.nonlinear.share_mu_identified > 0.5);
-  CHECK(r.nonlinear.time_to_identify_s < 0.0);  // not within 0.1 of the truth: see above
   CHECK(r.nonlinear.beta_all.rms_deg <= 0.7);
   beats_linear(r);
 }
 
+// The strict form: mu within 0.1 of the truth within 1.5 s of the traction
+// phase. Not met (mu 0.61 on the 0.5 road).
+IGNORE_TEST(accuracy_targets, const_steer_accelerating_mu05_mu_within_0_1_within_1_5_s) {
+  const ScenarioRun r = run_named("fig5_const_steer_accel_mu05");
+  CHECK(r.nonlinear.time_to_identify_after_excitation_s >= 0.0);
+  CHECK(r.nonlinear.time_to_identify_after_excitation_s <= 1.5);
+}
+
+// mu within 0.1 of the truth within 1.5 s of the start of a traction phase
+// using >= 50 % of the friction (the scenarios hold a_x >= 0.5 mu g for 3 s
+// from t = 2 s), on mu 0.3, 0.5 and 0.8. Not met: 1.5 s into the phase mu
+// reads 0.48, 0.66 and 0.98 (docs/observer.md, "Not met").
+IGNORE_TEST(accuracy_targets, mu_within_0_1_within_1_5_s_of_traction_on_0_3_0_5_0_8) {
+  for (const char* sc : {"mu_traction_03", "mu_traction_05", "mu_traction_08"}) {
+    const ScenarioRun r = run_named(sc);
+    DOUBLES_EQUAL_TEXT(2.0, r.nonlinear.excitation_start_s, 0.05, sc);
+    CHECK_TEXT(r.nonlinear.time_to_identify_after_excitation_s >= 0.0, sc);
+    CHECK_TEXT(r.nonlinear.time_to_identify_after_excitation_s <= 1.5, sc);
+  }
+}
 
 namespace {
 // Largest |difference| of the published beta (deg) and mu of run b against

@@ -1,5 +1,9 @@
 // Issue 7: the accuracy targets that take longer (LABELS slow): the mu 1.0
-// constant-steer target and nonlinear-versus-linear on eight scenarios.
+// constant-steer target, nonlinear versus linear, and the observer's
+// cornering stiffness off by -30 % and +30 %.
+#include <string>
+
+#include "betamu/sim/scenario.hpp"
 #include "target_helpers.hpp"
 
 TEST_GROUP(accuracy_targets_slow){};
@@ -31,4 +35,41 @@ TEST(accuracy_targets_slow, nonlinear_beats_linear_in_the_nonlinear_region) {
   const ScenarioRun mf = run_named("fig8_steer90_40kmh_mf");
   CHECK(mf.nonlinear.beta_all.rms_deg < 1.05 * mf.linear.beta_all.rms_deg);
   CHECK(mf.nonlinear.beta_all.rms_deg < 0.25);
+}
+
+// Every shipped scenario that reaches the nonlinear region (>= 0.5 s with
+// |a_y| >= 0.4 mu g), both tires: the nonlinear observer's beta RMS below the
+// linear one's. Not met in two: fig6_cstiff_minus30 (2.02 vs 0.23 deg: see
+// below) and fig8_steer90_40kmh_mf (0.200 vs 0.194, the tie asserted above).
+IGNORE_TEST(accuracy_targets_slow, nonlinear_beats_linear_wherever_the_nonlinear_region_is_reached) {
+  int reached = 0;
+  for (const auto& sc : betamu::sim::list_scenarios()) {
+    const ScenarioRun r = run_named(sc);
+    if (r.nonlinear.beta_nonlinear.n < 50) continue;
+    ++reached;
+    CHECK_TEXT(r.nonlinear.beta_all.rms_deg < r.linear.beta_all.rms_deg, sc.c_str());
+  }
+  CHECK(reached >= 20);
+}
+
+// The paper's Figure 6 claim: the nonlinear observer is insensitive to an
+// error of the cornering stiffness in the nonlinear region. On Figure 5's
+// maneuver with the observer's C off by -30 % and +30 % (the simulated vehicle
+// unchanged), its nonlinear-region beta RMS grows by at most 30 %. Not met for
+// -30 %: the arctan model's slip angle for a given force scales with 1/C at
+// every utilisation (docs/observer.md).
+IGNORE_TEST(accuracy_targets_slow, cornering_stiffness_off_30_percent_grows_nonlinear_rms_at_most_30_percent) {
+  betamu::Params truth;
+  std::string err;
+  if (!betamu::accuracy::default_vehicle(truth, err)) FAIL(err.c_str());
+  ScenarioRun nominal;
+  if (!betamu::accuracy::run_scenario("fig5_const_steer_accel", truth, nominal, err)) FAIL(err.c_str());
+  for (float f : {0.7f, 1.3f}) {
+    betamu::Params obs = truth;
+    obs.tire.cornering_stiffness_front_n_per_rad *= f;
+    obs.tire.cornering_stiffness_rear_n_per_rad *= f;
+    ScenarioRun off;
+    if (!betamu::accuracy::run_scenario("fig5_const_steer_accel", truth, off, err, 0, &obs)) FAIL(err.c_str());
+    CHECK(off.nonlinear.beta_nonlinear.rms_deg <= 1.3 * nominal.nonlinear.beta_nonlinear.rms_deg);
+  }
 }
