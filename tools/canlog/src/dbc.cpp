@@ -141,8 +141,12 @@ class Parser {
     return true;
   }
 
-  bool uint(std::uint64_t& v) {
+  /// One number at the cursor (after white space; a leading '+' when
+  /// allow_plus), parsed with std::from_chars; the cursor moves past it.
+  template <typename T>
+  bool from_chars_here(T& v, bool allow_plus) {
     skip_ws();
+    if (allow_plus && peek() == '+') ++i_;
     const char* b = t_.data() + i_;
     const char* e = t_.data() + t_.size();
     const auto r = std::from_chars(b, e, v);
@@ -151,27 +155,9 @@ class Parser {
     return true;
   }
 
-  bool integer(std::int64_t& v) {
-    skip_ws();
-    if (peek() == '+') ++i_;
-    const char* b = t_.data() + i_;
-    const char* e = t_.data() + t_.size();
-    const auto r = std::from_chars(b, e, v);
-    if (r.ec != std::errc{} || r.ptr == b) return false;
-    i_ += static_cast<std::size_t>(r.ptr - b);
-    return true;
-  }
-
-  bool number(double& v) {
-    skip_ws();
-    if (peek() == '+') ++i_;
-    const char* b = t_.data() + i_;
-    const char* e = t_.data() + t_.size();
-    const auto r = std::from_chars(b, e, v);
-    if (r.ec != std::errc{} || r.ptr == b) return false;
-    i_ += static_cast<std::size_t>(r.ptr - b);
-    return true;
-  }
+  bool uint(std::uint64_t& v) { return from_chars_here(v, false); }
+  bool integer(std::int64_t& v) { return from_chars_here(v, true); }
+  bool number(double& v) { return from_chars_here(v, true); }
 
   bool string(std::string& s) {
     skip_ws();
