@@ -36,6 +36,7 @@ void Estimator::init(const Params& p) {
   speed_.init(p, dt_s_);
   mu_.init(p, dt_s_);
   observer_.init(p);
+  lat_filter_a_ = lowpass_coeff(p.observer.mu_lateral_filter_hz, dt_s_);
   reset();
 }
 
@@ -49,9 +50,9 @@ void Estimator::reset() {
   beta_hold_rad_ = 0.0f;
   beta_kin_rad_ = 0.0f;
   yaw_prev_radps_ = 0.0f;
-  yaw_accel_radps2_ = 0.0f;
   yaw_prev_ok_ = false;
   lat_prev_ = LateralMuResult{};
+  lat_filter_ = LateralFilter{};
 }
 
 void Estimator::set_observer_state(float beta_rad, float yaw_rate_radps) {
@@ -171,27 +172,55 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
       for (int i = 0; i < 4; ++i) samples[i].valid = false;
     }
   }
-  // Yaw acceleration: filtered derivative of the measured yaw rate.
+  // Yaw acceleration: derivative of the measured yaw rate (filtered below).
+  float yaw_accel_raw = 0.0f;
   if (g_ok && yaw_prev_ok_) {
-    const float raw_dot = clampf((gamma - yaw_prev_radps_) / dt_s_, -50.0f, 50.0f);
-    yaw_accel_radps2_ += lowpass_coeff(p.observer.force_filter_hz, dt_s_) * (raw_dot - yaw_accel_radps2_);
-  } else {
-    yaw_accel_radps2_ = 0.0f;
+    yaw_accel_raw = clampf((gamma - yaw_prev_radps_) / dt_s_, -50.0f, 50.0f);
   }
   yaw_prev_ok_ = g_ok;
   yaw_prev_radps_ = gamma;
   LateralMuInput li;
   li.valid = beta_valid && running_ && p.observer.mu_lateral &&
              p.observer.model == ObserverModel::Nonlinear;
-  li.speed_mps = v;
-  li.yaw_rate_radps = gamma;
-  li.yaw_accel_radps2 = yaw_accel_radps2_;
-  li.delta_rad = delta;
-  li.lat_accel_mps2 = ay;
-  li.yaw_moment_nm = yaw_moment;
-  for (int i = 0; i < 4; ++i) {
-    li.fx_n[i] = fx[i];
-    li.fz_n[i] = fz[i];
+  {
+    // The common low-pass of the solution's inputs (see LateralFilter); it
+    // restarts from the present values whenever the solution cannot run.
+    LateralFilter& f = lat_filter_;
+    if (!li.valid || !f.primed) {
+      f.primed = li.valid;
+      f.speed_mps = v;
+      f.yaw_rate_radps = gamma;
+      f.yaw_accel_radps2 = 0.0f;
+      f.delta_rad = delta;
+      f.lat_accel_mps2 = ay;
+      f.yaw_moment_nm = yaw_moment;
+      for (int i = 0; i < 4; ++i) {
+        f.fx_n[i] = fx[i];
+        f.fz_n[i] = fz[i];
+      }
+    } else {
+      const float a = lat_filter_a_;
+      f.speed_mps += a * (v - f.speed_mps);
+      f.yaw_rate_radps += a * (gamma - f.yaw_rate_radps);
+      f.yaw_accel_radps2 += a * (yaw_accel_raw - f.yaw_accel_radps2);
+      f.delta_rad += a * (delta - f.delta_rad);
+      f.lat_accel_mps2 += a * (ay - f.lat_accel_mps2);
+      f.yaw_moment_nm += a * (yaw_moment - f.yaw_moment_nm);
+      for (int i = 0; i < 4; ++i) {
+        f.fx_n[i] += a * (fx[i] - f.fx_n[i]);
+        f.fz_n[i] += a * (fz[i] - f.fz_n[i]);
+      }
+    }
+    li.speed_mps = f.speed_mps;
+    li.yaw_rate_radps = f.yaw_rate_radps;
+    li.yaw_accel_radps2 = f.yaw_accel_radps2;
+    li.delta_rad = f.delta_rad;
+    li.lat_accel_mps2 = f.lat_accel_mps2;
+    li.yaw_moment_nm = f.yaw_moment_nm;
+    for (int i = 0; i < 4; ++i) {
+      li.fx_n[i] = f.fx_n[i];
+      li.fz_n[i] = f.fz_n[i];
+    }
   }
   // Warm start from the last period's solution (continuation), else from the
   // observer's rear slip angle and the mu in use.

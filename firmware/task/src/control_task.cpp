@@ -42,6 +42,35 @@ bool guard_outputs(core::EstimatorOutputs& o, float mu_default) {
 
 void clear_sample(Sample& s) { s = Sample{}; }
 
+/// A newly accepted sample: the last one becomes the previous one (kept for
+/// interpolation only while its Valid bit was 1).
+void set_sample(Sample& s, float value, bool valid_bit, std::uint64_t rx_us) {
+  s.have_prev = s.valid_bit && s.rx_us != 0u;
+  s.prev_value = s.value;
+  s.prev_rx_us = s.rx_us;
+  s.value = value;
+  s.valid_bit = valid_bit;
+  s.rx_us = rx_us;
+}
+
+/// The sample's value at tick - kAlignDelayUs, interpolated between the last
+/// two samples (never extrapolated: held at either end).
+float aligned_value(const Sample& s, std::uint64_t tick_us) {
+  if (!s.have_prev || s.rx_us <= s.prev_rx_us || s.rx_us - s.prev_rx_us > kAlignMaxGapUs ||
+      !finite(s.prev_value) || !finite(s.value)) {
+    return s.value;
+  }
+  const std::uint64_t t_ref = tick_us > kAlignDelayUs ? tick_us - kAlignDelayUs : 0u;
+  if (t_ref >= s.rx_us) {
+    return s.value;
+  }
+  if (t_ref <= s.prev_rx_us) {
+    return s.prev_value;
+  }
+  const float w = static_cast<float>(t_ref - s.prev_rx_us) / static_cast<float>(s.rx_us - s.prev_rx_us);
+  return s.prev_value + w * (s.value - s.prev_value);
+}
+
 }  // namespace
 
 bool ControlTask::expected(RxMsg msg) const {
@@ -115,12 +144,9 @@ void ControlTask::accept(const hal::CanFrame& frame, RxMsg msg, std::uint64_t rx
       protocol::ImuSignals s;
       ok = protocol::unpack_imu(frame, s);
       if (ok) {
-        yaw_rate_.value = s.yaw_rate_radps;
-        yaw_rate_.valid_bit = s.yaw_rate_valid;
-        lat_accel_.value = s.lat_accel_mps2;
-        lat_accel_.valid_bit = s.lat_accel_valid;
-        long_accel_.value = s.long_accel_mps2;
-        long_accel_.valid_bit = s.long_accel_valid;
+        set_sample(yaw_rate_, s.yaw_rate_radps, s.yaw_rate_valid, rx_time_us);
+        set_sample(lat_accel_, s.lat_accel_mps2, s.lat_accel_valid, rx_time_us);
+        set_sample(long_accel_, s.long_accel_mps2, s.long_accel_valid, rx_time_us);
       }
       break;
     }
@@ -128,8 +154,7 @@ void ControlTask::accept(const hal::CanFrame& frame, RxMsg msg, std::uint64_t rx
       protocol::SteeringSignals s;
       ok = protocol::unpack_steering(frame, s);
       if (ok) {
-        steer_angle_.value = s.angle_rad;
-        steer_angle_.valid_bit = s.angle_valid;
+        set_sample(steer_angle_, s.angle_rad, s.angle_valid, rx_time_us);
       }
       break;
     }
@@ -139,10 +164,8 @@ void ControlTask::accept(const hal::CanFrame& frame, RxMsg msg, std::uint64_t rx
       ok = protocol::unpack_wheel_speed(frame, s);
       if (ok) {
         const int base = (msg == RxMsg::WheelSpeedFront) ? core::kFL : core::kRL;
-        wheel_speed_[base].value = s.left_radps;
-        wheel_speed_[base].valid_bit = s.left_valid;
-        wheel_speed_[base + 1].value = s.right_radps;
-        wheel_speed_[base + 1].valid_bit = s.right_valid;
+        set_sample(wheel_speed_[base], s.left_radps, s.left_valid, rx_time_us);
+        set_sample(wheel_speed_[base + 1], s.right_radps, s.right_valid, rx_time_us);
       }
       break;
     }
@@ -152,10 +175,8 @@ void ControlTask::accept(const hal::CanFrame& frame, RxMsg msg, std::uint64_t rx
       ok = protocol::unpack_motor_current(frame, s);
       if (ok) {
         const int base = (msg == RxMsg::MotorCurrentFront) ? core::kFL : core::kRL;
-        motor_current_[base].value = s.left_a;
-        motor_current_[base].valid_bit = s.left_valid;
-        motor_current_[base + 1].value = s.right_a;
-        motor_current_[base + 1].valid_bit = s.right_valid;
+        set_sample(motor_current_[base], s.left_a, s.left_valid, rx_time_us);
+        set_sample(motor_current_[base + 1], s.right_a, s.right_valid, rx_time_us);
       }
       break;
     }
@@ -163,8 +184,7 @@ void ControlTask::accept(const hal::CanFrame& frame, RxMsg msg, std::uint64_t rx
       protocol::GroundSpeedSignals s;
       ok = protocol::unpack_ground_speed(frame, s);
       if (ok) {
-        ground_speed_.value = s.long_speed_mps;
-        ground_speed_.valid_bit = s.valid;
+        set_sample(ground_speed_, s.long_speed_mps, s.valid, rx_time_us);
       }
       break;
     }
@@ -222,6 +242,7 @@ void ControlTask::refresh_samples(std::uint64_t tick_time_us) {
     s.age_us = (frame_seen_[i] && tick_time_us >= frame_rx_us_[i]) ? tick_time_us - frame_rx_us_[i]
                                                                    : 0u;
     s.usable = expected(msg) && frame_seen_[i] && !rx_.missing(msg, tick_time_us) && s.valid_bit;
+    s.aligned = aligned_value(s, tick_time_us);
   };
   refresh(yaw_rate_, RxMsg::Imu);
   refresh(lat_accel_, RxMsg::Imu);
@@ -303,23 +324,23 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   core::EstimatorInputs& in = report_.inputs;
   in = core::EstimatorInputs{};
   in.time_us = t;
-  in.yaw_rate_radps = yaw_rate_.value;
+  in.yaw_rate_radps = yaw_rate_.aligned;
   in.yaw_rate_valid = yaw_rate_.usable;
-  in.lat_accel_mps2 = lat_accel_.value;
+  in.lat_accel_mps2 = lat_accel_.aligned;
   in.lat_accel_valid = lat_accel_.usable;
-  in.long_accel_mps2 = long_accel_.value;
+  in.long_accel_mps2 = long_accel_.aligned;
   in.long_accel_valid = long_accel_.usable;
   float ratio = params_.vehicle.steering_ratio;
   if (!finite(ratio) || ratio < 1.0f) ratio = 1.0f;
-  in.road_wheel_angle_rad = steer_angle_.value / ratio;
+  in.road_wheel_angle_rad = steer_angle_.aligned / ratio;
   in.steering_valid = steer_angle_.usable;
   for (int i = 0; i < 4; ++i) {
-    in.wheel_speed_radps[i] = wheel_speed_[i].value;
+    in.wheel_speed_radps[i] = wheel_speed_[i].aligned;
     in.wheel_speed_valid[i] = wheel_speed_[i].usable;
-    in.motor_current_a[i] = motor_current_[i].value;
+    in.motor_current_a[i] = motor_current_[i].aligned;
     in.motor_current_valid[i] = motor_current_[i].usable;
   }
-  in.ground_speed_mps = ground_speed_.value;
+  in.ground_speed_mps = ground_speed_.aligned;
   in.ground_speed_valid = ground_speed_.usable;
 
   // Re-initialise the observer when its inputs return after a long outage:

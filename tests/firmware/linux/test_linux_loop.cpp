@@ -147,9 +147,11 @@ TEST(linux_loop, frames_after_the_deadline_wait_for_the_next_tick) {
   UNSIGNED_LONGS_EQUAL(20, r.loop->stats().cycles);
   UNSIGNED_LONGS_EQUAL(1500, r.loop->stats().latency.quantile_us(500));
   UNSIGNED_LONGS_EQUAL(1500, r.loop->stats().latency.max_us());
-  // The last tick used the frame sent 8 ms before its deadline (yaw 0), not
-  // the one sent 1.5 ms after it (yaw 1.0), and that IMU frame was 8 ms old.
-  DOUBLES_EQUAL(0.0, r.loop->task().last().inputs.yaw_rate_radps, 1e-9);
+  // The last tick's newest sample is the frame sent 8 ms before its deadline
+  // (yaw 0), not the one sent 1.5 ms after it (yaw 1.0), and that IMU frame
+  // was 8 ms old. (The estimator's input is the value interpolated at the
+  // deadline - 10 ms, between the late frame and this one: control_task.hpp.)
+  DOUBLES_EQUAL(0.0, r.loop->task().yaw_rate().value, 1e-9);
   UNSIGNED_LONGS_EQUAL(8000, r.loop->task().yaw_rate().age_us);
 }
 

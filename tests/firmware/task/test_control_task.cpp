@@ -466,3 +466,79 @@ TEST(control_task, shadow_linear_estimator_runs_on_the_same_inputs) {
     for (int b = 0; b < 8; ++b) UNSIGNED_LONGS_EQUAL(h2.sink.sent[i].data[b], h.sink.sent[i].data[b]);
   }
 }
+
+namespace {
+/// IMU frames whose yaw rate is a ramp in the send time (slope_radps2 rad/s
+/// per s), sent every 10 ms at phase_us after each 10 ms boundary (with
+/// late_us added to every third frame), ticks on the boundaries. Returns the
+/// estimator's yaw-rate input at each tick from the 5th on, minus the ramp's
+/// value one period before that tick.
+std::vector<double> ramp_input_errors(std::uint64_t phase_us, std::uint64_t late_us,
+                                      double slope_radps2) {
+  betamu::task::ControlTask task;
+  task.init(betamu::default_params());
+  Source src;
+  Sink sink;
+  std::uint8_t counter = 0;
+  std::vector<double> err;
+  for (std::uint64_t n = 0; n < 40; ++n) {
+    const std::uint64_t tick = 100000 + n * kPeriodUs;
+    // The frame of the slot before this tick (sent at its phase, maybe late).
+    const std::uint64_t send = tick - kPeriodUs + phase_us + ((n % 3u) == 0u ? late_us : 0u);
+    protocol::ImuSignals s;
+    s.yaw_rate_radps = static_cast<float>(slope_radps2 * static_cast<double>(send) * 1e-6);
+    s.yaw_rate_valid = s.lat_accel_valid = s.long_accel_valid = true;
+    TimedCanFrame f;
+    f.time_us = send;
+    counter = protocol::next_counter(counter);
+    protocol::pack_imu(s, counter, f.frame);
+    src.push(f);
+    src.limit_us = tick;
+    task.tick(tick, src, sink, nullptr);
+    if (n >= 5) {
+      const double want = slope_radps2 * static_cast<double>(tick - kPeriodUs) * 1e-6;
+      err.push_back(double(task.last().inputs.yaw_rate_radps) - want);
+    }
+  }
+  return err;
+}
+}  // namespace
+
+// Issue 6: the estimator's inputs must not depend on where the 10 ms sender
+// phases fall relative to the ticks. Every signal is taken at tick - 10 ms,
+// interpolated between its last two samples: a ramp reads the same whatever
+// the phase, to within the signal's resolution (0.0001 rad/s).
+TEST(control_task, inputs_are_interpolated_one_period_before_the_tick_whatever_the_phase) {
+  for (std::uint64_t phase : {300u, 2000u, 5000u, 9700u}) {
+    for (double e : ramp_input_errors(phase, 0, 0.5)) DOUBLES_EQUAL(0.0, e, 1.5e-4);
+  }
+}
+
+// A frame that misses its tick (sent 0.3 ms before the boundary, 0.5 ms late)
+// leaves the input held at that frame's value: off by the lateness's share of
+// one period's change (0.5 rad/s^2 * 0.2 ms = 1e-4 rad/s), not by a whole
+// period's change (5e-3 rad/s) as a last-sample-hold would be.
+TEST(control_task, a_frame_that_misses_its_tick_moves_the_input_by_its_lateness_only) {
+  const std::vector<double> err = ramp_input_errors(9700, 500, 0.5);
+  double worst = 0.0;
+  for (double e : err) worst = std::fmax(worst, std::fabs(e));
+  CHECK(worst <= 0.25e-3);
+  CHECK(worst >= 0.5e-4);  // the late frames are seen (the case is exercised)
+}
+
+// After a gap of more than 30 ms the newest sample is used as it is (no
+// interpolation towards a sample from before the outage).
+TEST(control_task, after_a_gap_the_newest_sample_is_used_as_it_is) {
+  Harness h(betamu::default_params());
+  h.feed.yaw_rate_radps = 0.1f;
+  settle(h);
+  h.feed.imu = false;
+  h.run(5);
+  h.feed.imu = true;
+  h.feed.yaw_rate_radps = 0.3f;
+  h.step();  // the tick that first sees the new frame, 60 ms after the last one
+  DOUBLES_EQUAL(0.3, h.task.last().inputs.yaw_rate_radps, 1e-4);
+  h.feed.yaw_rate_radps = 0.5f;
+  h.step();  // 10 ms later: the value at tick - 10 ms, 8 ms after the 0.3 frame
+  DOUBLES_EQUAL(0.3 + 0.8 * 0.2, h.task.last().inputs.yaw_rate_radps, 1e-4);
+}

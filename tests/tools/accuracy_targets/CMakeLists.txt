@@ -14,3 +14,8 @@ betamu_add_cpputest(test_core_accuracy_targets SOURCES test_accuracy_targets.cpp
                     LIBS betamu_scenario_run)
 betamu_add_cpputest(test_core_accuracy_targets_slow SOURCES test_accuracy_targets_slow.cpp
                     LIBS betamu_scenario_run LABELS slow)
+
+# A debugging aid for issue 6: the outputs' dependence on the tick phase.
+add_executable(accuracy-phase-sweep phase_sweep_main.cpp)
+target_link_libraries(accuracy-phase-sweep PRIVATE betamu_scenario_run betamu_host_flags)
+set_target_properties(accuracy-phase-sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -80,6 +80,7 @@ struct ObserverParams {
   float mu_id_max_linearity;   ///< excitation gate: rho/(k slip) at most this, 1
   float mu_lateral_gain_per_s; ///< mu adaptation rate from the a_y residual, 1/s
   float mu_lateral_max_sigma;  ///< gate on the lateral mu's standard deviation, 1
+  float mu_lateral_filter_hz;  ///< low-pass cut-off on the lateral mu solution's inputs, Hz
   float gain_coupling_max;     ///< bound on |c| of the paper gain, 1
   float gain_coupling_min;     ///< floor on |c| of the paper gain, 1
   float cornering_load_exponent;  ///< C_i = C (F_z,i / F_z,static)^this, 1
@@ -176,6 +177,8 @@ struct Params {
     false, "1/s", "rate at which mu follows the lateral (axle-force) solution when it is informative")              \
   X(observer, mu_lateral_max_sigma, observer.mu_lateral_max_sigma, false, 0.5f, 0.0f, true, 10.0f, \
     false, "1", "lateral mu is used only while its standard deviation is below this")            \
+  X(observer, mu_lateral_filter_hz, observer.mu_lateral_filter_hz, false, 2.0f, 0.1f, false,       \
+    100.0f, false, "Hz", "cut-off of the common low-pass on the lateral mu solution's inputs")     \
   X(observer, gain_coupling_max, observer.gain_coupling_max, false, 20.0f, 0.0f, true, 1000.0f,    \
     false, "1", "bound on |c|, the beta-row coupling of the paper gain (K(1,1) = c - 1)")         \
   X(observer, cornering_load_exponent, observer.cornering_load_exponent, false, 1.0f, 0.0f, false, \

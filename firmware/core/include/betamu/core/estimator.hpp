@@ -111,9 +111,28 @@ class Estimator {
   float beta_hold_rad_ = 0.0f;
   float beta_kin_rad_ = 0.0f;
   float yaw_prev_radps_ = 0.0f;
-  float yaw_accel_radps2_ = 0.0f;
   bool yaw_prev_ok_ = false;
   LateralMuResult lat_prev_{};  ///< warm start of the lateral mu solution
+  /// The lateral mu solution's inputs, each through the same first-order
+  /// low-pass at observer.mu_lateral_filter_hz (equal delay for all of them).
+  /// Per period the raw measured axle forces carry the accelerometer's noise
+  /// and the differentiated gyro's; and a frame that falls into the next
+  /// period makes the yaw acceleration 0 and then twice its value. Unfiltered,
+  /// the solution jumped by +-0.5 from period to period, and the asymmetric
+  /// raise/lower rules turned that noise into a mu biased high and dependent
+  /// on the tick phase (issue 6).
+  struct LateralFilter {
+    bool primed = false;
+    float speed_mps = 0.0f;
+    float yaw_rate_radps = 0.0f;
+    float yaw_accel_radps2 = 0.0f;
+    float delta_rad = 0.0f;
+    float lat_accel_mps2 = 0.0f;
+    float yaw_moment_nm = 0.0f;
+    float fx_n[4] = {};
+    float fz_n[4] = {};
+  } lat_filter_;
+  float lat_filter_a_ = 1.0f;  ///< coefficient of that low-pass per period, 1
 };
 
 }  // namespace betamu::core

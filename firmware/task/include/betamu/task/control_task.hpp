@@ -67,12 +67,30 @@ inline constexpr std::uint64_t kConditionHoldUs = 100000;  ///< codes 5, 7, 9 st
 /// after IMU, steering or speed were missing for at least this long, us.
 inline constexpr std::uint64_t kReinitAfterMissingUs = 500000;
 
+/// The estimator sees every signal as it was kAlignDelayUs before the tick,
+/// linearly interpolated between its last two accepted samples: all signals
+/// then refer to the same instant whichever 10 ms sender phase they have, and
+/// a frame that arrives just after a tick instead of just before it changes
+/// the input by the jitter's share of one sample step, not by a whole step
+/// (issue 6: the live chain ticks at another phase than the replay). One
+/// period of delay is the least that interpolates (rather than extrapolates)
+/// every signal sent each period.
+inline constexpr std::uint64_t kAlignDelayUs = 10000;
+/// Two samples further apart than this are not interpolated (a gap): the
+/// latest one is used as it is, us.
+inline constexpr std::uint64_t kAlignMaxGapUs = 30000;
+
 /// Last accepted sample of one input signal.
 struct Sample {
-  float value = 0.0f;        ///< physical value, SI units
+  float value = 0.0f;        ///< physical value of the last accepted frame, SI units
   bool valid_bit = false;    ///< the signal's Valid bit in its last accepted frame
   bool usable = false;       ///< this tick: frame <= 100 ms old and Valid bit 1
   std::uint64_t age_us = 0;  ///< this tick's time minus the frame's receive time, us (0 if never)
+  std::uint64_t rx_us = 0;   ///< receive time of the last accepted frame, us
+  float prev_value = 0.0f;   ///< the accepted sample before it, SI units
+  std::uint64_t prev_rx_us = 0;  ///< its receive time, us
+  bool have_prev = false;    ///< prev_value holds a sample with Valid bit 1
+  float aligned = 0.0f;      ///< this tick: the value at tick - kAlignDelayUs (see above), SI units
 };
 
 /// Statistics since init(). Counters wrap at their type's limit.
