@@ -11,9 +11,10 @@
 # MODEL "linear" (the default of this script) runs betamu-linux and the replay
 # with observer.model = "linear" in a copy of the default vehicle, "default"
 # with the default vehicle (the nonlinear observer). The Figure 5 tests
-# (CMakeLists.txt) use "default": the core's beta no longer depends on which
-# frames fall into a tick (issue 6; test
-# accuracy_targets.lane_change_beta_independent_of_tick_phase).
+# (CMakeLists.txt) use "default": the estimates do not depend on which frames
+# fall into a tick, because the control task interpolates every input at
+# tick - 10 ms (issue 6; tests control_task.inputs_are_interpolated_* and
+# accuracy_targets.beta_and_mu_independent_of_tick_phase).
 set -eu -o pipefail
 src=$1
 bin=$2
@@ -58,16 +59,6 @@ for attempt in 1 2 3; do
     --recording "$work/live.log" --replay "$work/replay.csv" --played "$played" \
     --stats "$work/linux-stats.txt" >"$work/compare.txt" || rc=$?
   cat "$work/compare.txt"
-  # An undisturbed run whose only failed check is the beta agreement is also
-  # repeated: the nonlinear observer keeps a small sensitivity to which frames
-  # fall into a tick (up to ~0.1 deg), and about one full fig5 run in seven
-  # misses 99 % within 0.05 deg (measured 98.79 %). Three such runs in a row
-  # still fail the test. (Open in issue 6.)
-  if [ "$rc" -eq 1 ] && [ "$(grep -c '^FAIL' "$work/compare.txt")" -eq 1 ] &&
-     grep -q '^FAIL beta agrees' "$work/compare.txt"; then
-    echo "live_chain: only the beta agreement failed; running again"
-    rc=3
-  fi
   [ "$rc" -eq 3 ] || exit "$rc"
 done
 echo "live_chain: every run was disturbed too much to compare" >&2

@@ -28,11 +28,11 @@ TEST(accuracy_targets, sine_with_dwell_80kmh) {
 }
 
 // Constant steer accelerating on mu 0.5 after a traction phase: "mu
-// identified, beta RMS <= 0.7 deg". Met as beta RMS and as the MuIdentified
-// flag; mu itself is identified biased high (0.61 on this 0.5 road: the
-// simulator's rolling resistance, which the vehicle file has no parameter
-// for, and the brush truth tire read through the arctan shape;
-// docs/observer.md), so the strict form below stays ignored.
+// identified, beta RMS <= 0.7 deg". Met as beta RMS (0.04 deg) and as the
+// MuIdentified flag; mu is within 0.1 at +1.5 s (error 0.04) but does not
+// stay there: the lateral adaptation later lifts it to 0.63 on this 0.5 road
+// (the brush truth tire read through the arctan shape; docs/observer.md), so
+// the strict form below stays ignored.
 TEST(accuracy_targets, const_steer_accelerating_mu05_with_traction_phase) {
   const ScenarioRun r = run_named("fig5_const_steer_accel_mu05");
   CHECK(r.nonlinear.share_mu_identified > 0.5);
@@ -41,7 +41,7 @@ TEST(accuracy_targets, const_steer_accelerating_mu05_with_traction_phase) {
 }
 
 // The strict form: mu within 0.1 of the truth within 1.5 s of the traction
-// phase. Not met (mu 0.61 on the 0.5 road).
+// phase and staying there. Not met (mu ends at 0.63 on the 0.5 road).
 IGNORE_TEST(accuracy_targets, const_steer_accelerating_mu05_mu_within_0_1_within_1_5_s) {
   const ScenarioRun r = run_named("fig5_const_steer_accel_mu05");
   CHECK(r.nonlinear.time_to_identify_after_excitation_s >= 0.0);
@@ -51,7 +51,7 @@ IGNORE_TEST(accuracy_targets, const_steer_accelerating_mu05_mu_within_0_1_within
 // mu within 0.1 of the truth within 1.5 s of the start of a traction phase
 // using >= 50 % of the friction (the scenarios hold a_x >= 0.5 mu g for 3 s
 // from t = 2 s), on mu 0.3, 0.5 and 0.8. Not met: 1.5 s into the phase mu
-// reads 0.48, 0.66 and 0.98 (docs/observer.md, "Not met").
+// reads 0.52, 0.72 and 1.05 (docs/observer.md, "Not met").
 IGNORE_TEST(accuracy_targets, mu_within_0_1_within_1_5_s_of_traction_on_0_3_0_5_0_8) {
   for (const char* sc : {"mu_traction_03", "mu_traction_05", "mu_traction_08"}) {
     const ScenarioRun r = run_named(sc);
@@ -89,24 +89,31 @@ void phase_difference(const ScenarioRun& a, const ScenarioRun& b, double& dbeta_
 
 // Issue 6: the published nonlinear beta must not depend on the tick phase,
 // i.e. on which period a frame falls into (the live chain ticks at another
-// phase than the replay). Before the fix a 5 ms shift on fig4 moved beta by
-// 2.2 deg through mu (the lateral mu solver kept a saturated low-mu branch
-// found at one phase and not at another). Measured now: 0.09 deg / 0.03 at
-// 3 ms, 0.05 deg / 0.03 at 5 ms, 0.002 deg / 0.01 at 7 ms.
-TEST(accuracy_targets, lane_change_beta_independent_of_tick_phase) {
+// phase than the replay). History: a 5 ms shift on fig4 once moved beta by
+// 2.2 deg through mu (a saturated low-mu branch of the lateral solver found
+// at one phase and not at another); after that fix 0.09 deg remained, and
+// the live chain missed its 99 % criterion in about 1 of 7 runs. Since every
+// input is interpolated at tick - 10 ms and the lateral solution's inputs
+// are low-passed: at most 0.015 deg and 0.010 in mu (fig4), 0.012 deg and
+// 0.018 (fig5) over shifts of 3, 4, 4.5, 5 and 7 ms; 4 ms puts the IMU frames
+// of these seeds on the tick boundary (with the low-pass alone, 15 % of
+// fig4's ticks there differed by more than 0.05 deg, up to 0.14 deg).
+TEST(accuracy_targets, beta_and_mu_independent_of_tick_phase) {
   betamu::Params p;
   std::string err;
   if (!betamu::accuracy::default_vehicle(p, err)) FAIL(err.c_str());
-  ScenarioRun base;
-  if (!betamu::accuracy::run_scenario("fig4_lane_change", p, base, err)) FAIL(err.c_str());
-  for (long shift_us : {3000L, 5000L, 7000L}) {
-    ScenarioRun r;
-    if (!betamu::accuracy::run_scenario("fig4_lane_change", p, r, err, shift_us)) FAIL(err.c_str());
-    double dbeta = 0.0, dmu = 0.0;
-    phase_difference(base, r, dbeta, dmu);
-    std::printf("\n  tick phase +%ld us: beta differs by at most %.3f deg, mu by %.3f", shift_us, dbeta,
-                dmu);
-    CHECK(dbeta <= 0.2);
-    CHECK(dmu <= 0.06);
+  for (const char* name : {"fig4_lane_change", "fig5_const_steer_accel"}) {
+    ScenarioRun base;
+    if (!betamu::accuracy::run_scenario(name, p, base, err)) FAIL(err.c_str());
+    for (long shift_us : {4000L, 7000L}) {
+      ScenarioRun r;
+      if (!betamu::accuracy::run_scenario(name, p, r, err, shift_us)) FAIL(err.c_str());
+      double dbeta = 0.0, dmu = 0.0;
+      phase_difference(base, r, dbeta, dmu);
+      std::printf("\n  %s tick phase +%ld us: beta differs by at most %.4f deg, mu by %.4f", name,
+                  shift_us, dbeta, dmu);
+      CHECK(dbeta <= 0.03);
+      CHECK(dmu <= 0.03);
+    }
   }
 }

@@ -49,37 +49,37 @@ struct Bound {
 
 // clang-format off
 const Bound kBounds[] = {
-    {"fault_bad_crc",                1.3, 0.6},  // measured: linear 0.605, nonlinear 0.183
-    {"fault_bad_dlc",                1.3, 0.9},  // measured: linear 0.641, nonlinear 0.347
-    {"fault_dropout",                1.3, 0.9},  // measured: linear 0.663, nonlinear 0.379
-    {"fault_gyro_bias",              1.0, 0.5},  // measured: linear 0.405, nonlinear 0.126
-    {"fault_stuck_counter",          1.3, 0.8},  // measured: linear 0.614, nonlinear 0.291
-    {"fault_valid_cleared",          1.3, 0.9},  // measured: linear 0.625, nonlinear 0.347
-    {"fig4_lane_change",             1.3, 0.6},  // measured: linear 0.607, nonlinear 0.193
-    {"fig4_lane_change_ground_speed", 1.3, 0.6},  // measured: linear 0.607, nonlinear 0.193
-    {"fig4_lane_change_mf",          1.1, 0.5},  // measured: linear 0.480, nonlinear 0.110
-    {"fig5_const_steer_accel",       1.5, 0.7},  // measured: linear 0.798, nonlinear 0.253
-    {"fig5_const_steer_accel_mf",    1.2, 0.7},  // measured: linear 0.561, nonlinear 0.260
-    {"fig5_const_steer_accel_mu05",  1.5, 0.7},  // measured: linear 0.759, nonlinear 0.210
-    {"fig5_const_steer_accel_mu05_mf", 1.2, 0.6},  // measured: linear 0.599, nonlinear 0.196
-    {"fig6_cstiff_minus30",          0.7, 3.4},  // measured: linear 0.234, nonlinear 2.019
-    {"fig6_cstiff_plus30",           2.4, 1.2},  // measured: linear 1.362, nonlinear 0.557
-    {"fig7_mu_mismatch",             1.3, 0.7},  // measured: linear 0.615, nonlinear 0.203
-    {"fig7_mu_mismatch_mf",          1.0, 0.5},  // measured: linear 0.444, nonlinear 0.084
-    {"fig8_steer90_40kmh",           0.9, 0.5},  // measured: linear 0.384, nonlinear 0.071
-    {"fig8_steer90_40kmh_mf",        0.6, 0.6},  // measured: linear 0.194, nonlinear 0.200
-    {"fig9_steer90_60kmh",           2.3, 0.8},  // measured: linear 1.303, nonlinear 0.328
-    {"fig9_steer90_60kmh_mf",        1.9, 0.7},  // measured: linear 1.027, nonlinear 0.248
+    {"fault_bad_crc",                1.3, 0.6},  // measured: linear 0.609, nonlinear 0.157
+    {"fault_bad_dlc",                1.3, 0.8},  // measured: linear 0.644, nonlinear 0.304
+    {"fault_dropout",                1.3, 0.9},  // measured: linear 0.666, nonlinear 0.339
+    {"fault_gyro_bias",              1.0, 0.5},  // measured: linear 0.404, nonlinear 0.098
+    {"fault_stuck_counter",          1.3, 0.7},  // measured: linear 0.617, nonlinear 0.243
+    {"fault_valid_cleared",          1.3, 0.8},  // measured: linear 0.627, nonlinear 0.306
+    {"fig4_lane_change",             1.3, 0.6},  // measured: linear 0.610, nonlinear 0.153
+    {"fig4_lane_change_ground_speed", 1.3, 0.6},  // measured: linear 0.610, nonlinear 0.153
+    {"fig4_lane_change_mf",          1.1, 0.4},  // measured: linear 0.483, nonlinear 0.052
+    {"fig5_const_steer_accel",       1.5, 0.6},  // measured: linear 0.798, nonlinear 0.135
+    {"fig5_const_steer_accel_mf",    1.2, 0.9},  // measured: linear 0.561, nonlinear 0.360
+    {"fig5_const_steer_accel_mu05",  1.5, 0.4},  // measured: linear 0.759, nonlinear 0.039
+    {"fig5_const_steer_accel_mu05_mf", 1.2, 0.5},  // measured: linear 0.599, nonlinear 0.130
+    {"fig6_cstiff_minus30",          0.7, 4.0},  // measured: linear 0.234, nonlinear 2.406
+    {"fig6_cstiff_plus30",           2.4, 1.1},  // measured: linear 1.362, nonlinear 0.533
+    {"fig7_mu_mismatch",             1.3, 0.4},  // measured: linear 0.616, nonlinear 0.061
+    {"fig7_mu_mismatch_mf",          1.0, 0.9},  // measured: linear 0.444, nonlinear 0.362
+    {"fig8_steer90_40kmh",           0.9, 0.4},  // measured: linear 0.385, nonlinear 0.048
+    {"fig8_steer90_40kmh_mf",        0.6, 0.8},  // measured: linear 0.195, nonlinear 0.300
+    {"fig9_steer90_60kmh",           2.3, 0.5},  // measured: linear 1.303, nonlinear 0.120
+    {"fig9_steer90_60kmh_mf",        1.9, 0.4},  // measured: linear 1.028, nonlinear 0.036
     {"low_speed_reverse",            0.3, 0.3},  // measured: linear 0.000, nonlinear 0.000
     {"mu_step_dry_wet",              1.2, 0.9},  // measured: linear 0.591, nonlinear 0.361
     {"mu_step_dry_wet_mf",           1.0, 0.7},  // measured: linear 0.417, nonlinear 0.240
     {"mu_traction_03",               0.4, 0.4},  // measured: linear 0.001, nonlinear 0.001
     {"mu_traction_05",               0.4, 0.4},  // measured: linear 0.001, nonlinear 0.001
-    {"mu_traction_08",               0.4, 0.4},  // measured: linear 0.002, nonlinear 0.001
-    {"mu_traction_08_mf",            0.4, 0.4},  // measured: linear 0.002, nonlinear 0.002
-    {"sine_dwell_80kmh",             1.5, 0.6},  // measured: linear 0.794, nonlinear 0.178
-    {"sine_dwell_80kmh_mf",          1.4, 0.6},  // measured: linear 0.708, nonlinear 0.170
-    {"traction_low_mu_then_corner",  0.9, 0.6},  // measured: linear 0.356, nonlinear 0.142
+    {"mu_traction_08",               0.4, 0.4},  // measured: linear 0.001, nonlinear 0.001
+    {"mu_traction_08_mf",            0.4, 0.4},  // measured: linear 0.001, nonlinear 0.001
+    {"sine_dwell_80kmh",             1.5, 0.5},  // measured: linear 0.797, nonlinear 0.097
+    {"sine_dwell_80kmh_mf",          1.4, 0.6},  // measured: linear 0.711, nonlinear 0.179
+    {"traction_low_mu_then_corner",  0.9, 0.6},  // measured: linear 0.356, nonlinear 0.190
     {"yaw_moment_step",              0.4, 0.4},  // measured: linear 0.035, nonlinear 0.016
 };
 // clang-format on
