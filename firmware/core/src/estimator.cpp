@@ -125,6 +125,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
     si.wheel_speed_radps[i] = omega[i];
     si.wheel_speed_valid[i] = omega_ok[i];
     si.wheel_torque_nm[i] = current_ok[i] ? p.wheel.motor_torque_constant_nm_per_a * current[i] : 0.0f;
+    si.wheel_load_n[i] = fz[i];
   }
   si.ground_speed_mps = gs_ok ? raw.ground_speed_mps : 0.0f;
   si.ground_speed_valid = gs_ok;
@@ -148,7 +149,12 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
     if (samples[i].valid) {
       const float vw = wheel_ground_speed(p, i, v, vy, gamma, delta);
       samples[i].slip = slip_ratio(omega[i] * p.wheel.radius_m, vw);
-      samples[i].rho = fx[i] / fz[i];
+      // The tire's own force: the driving-force observer's (K_t i - J w')/r
+      // still contains the rolling-resistance moment's share f_r F_z, which
+      // makes no slip (observer.rolling_resistance; opposing the rotation).
+      const float roll = omega[i] >= 0.0f ? p.observer.rolling_resistance
+                                           : -p.observer.rolling_resistance;
+      samples[i].rho = fx[i] / fz[i] - roll;
     }
   }
   // Left/right torque difference (direct yaw moment): some wheels drive and

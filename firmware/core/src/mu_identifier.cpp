@@ -31,13 +31,30 @@ float slip_ratio(float wheel_mps, float ground_mps) {
   return clampf((wheel_mps - ground_mps) / den, -1.0f, 1.0f);
 }
 
-float mu_slip_curve(float slip, float mu, float k) {
+float mu_slip_curve(float slip, float mu, float k, MuSlipCurve curve) {
   const float m = clampf(mu, kMuMin, kMuMax);
+  if (curve == MuSlipCurve::Brush) {
+    // Brush model with a parabolic pressure distribution and one friction
+    // coefficient: full sliding (rho = mu) from t = 1, i.e. slip 3 mu / k.
+    const float t = minf(k * absf(slip) / (3.0f * m), 1.0f);
+    return signf(slip) * m * t * (3.0f - 3.0f * t + t * t);
+  }
   return kTwoOverPi * m * std::atan(kPi * k * slip / (2.0f * m));
+}
+
+float mu_slip_sensitivity(float slip, float mu, float k, MuSlipCurve curve) {
+  const float m = clampf(mu, kMuMin, kMuMax);
+  if (curve == MuSlipCurve::Brush) {
+    const float t = minf(k * absf(slip) / (3.0f * m), 1.0f);
+    return t * t * (3.0f - 2.0f * t);  // d/dmu [mu f(a/mu)] = f - t f'
+  }
+  const float z = kPi * k * absf(slip) / (2.0f * m);
+  return kTwoOverPi * (std::atan(z) - z / (1.0f + z * z));
 }
 
 void MuRls::init(const Params& p) {
   k_ = p.tire.longitudinal_stiffness;
+  curve_ = p.observer.mu_id_curve;
   forget_ = p.observer.mu_id_forgetting;
   min_rho_ = p.observer.mu_id_min_rho;
   min_slip_ = p.observer.mu_id_min_slip;
@@ -80,8 +97,9 @@ bool MuRls::update(float slip, float rho) {
   }
   const float s = absf(slip);
   const float r = absf(rho);
-  // The sample's own peak mu: rho = (2/pi) mu atan(pi k s / (2 mu)) rises
-  // monotonically in mu at a fixed slip (towards k s), so bisection on
+  // The sample's own peak mu: rho = (2/pi) mu atan(pi k s / (2 mu)), and the
+  // brush curve, rise monotonically in mu at a fixed slip (towards k s;
+  // d rho / d mu = mu_slip_sensitivity > 0), so bisection on
   // [max(rho, mu_min), mu_max] finds it (the gate keeps rho < k s). A single
   // linearised step from the current mu instead crept: d rho/d mu is small
   // below the peak, so a phase started at mu_default 0.9 on a 0.5 road was
@@ -90,7 +108,7 @@ bool MuRls::update(float slip, float rho) {
   float hi = kMuMax;
   for (int it = 0; it < kInvertIterations; ++it) {
     const float mid = 0.5f * (lo + hi);
-    if (mu_slip_curve(s, mid, k_) < r) {
+    if (mu_slip_curve(s, mid, k_, curve_) < r) {
       lo = mid;
     } else {
       hi = mid;
@@ -98,8 +116,7 @@ bool MuRls::update(float slip, float rho) {
   }
   const float mu_s = 0.5f * (lo + hi);
   // Its information is that of the linearised regressor at mu_s.
-  const float z = kPi * k_ * s / (2.0f * mu_s);
-  const float h = kTwoOverPi * (std::atan(z) - z / (1.0f + z * z));  // d rho / d mu
+  const float h = mu_slip_sensitivity(s, mu_s, k_, curve_);  // d rho / d mu
   const float w = h * h;
   const float g = p_ * w / (forget_ + p_ * w);
   const float dmu = clampf(g * (mu_s - mu_), -kRlsMaxStep, kRlsMaxStep);

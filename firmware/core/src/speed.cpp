@@ -10,6 +10,7 @@ constexpr float kWheelSpeedMax_radps = 600.0f;
 constexpr float kGroundSpeedMax_mps = 150.0f;
 constexpr float kAccelMax_mps2 = 50.0f;
 
+constexpr float kSlopeSlipMax = 0.05f;   ///< bound on the slope-slip correction of a wheel speed, 1
 constexpr float kSlipForceShare = 0.08f;  ///< drive force / weight above which the wheels are not a speed reference
 
 float wheel_y(const Params& p, int i) {
@@ -42,6 +43,8 @@ void SpeedEstimator::reset() {
   valid_ = false;
   from_ground_ = false;
   slipping_ = false;
+  acc_prev_ = 0.0f;
+  acc_ok_ = false;
 }
 
 void SpeedEstimator::step(const SpeedInputs& in) {
@@ -52,6 +55,10 @@ void SpeedEstimator::step(const SpeedInputs& in) {
   const float delta = d_ok ? in.delta_rad : 0.0f;
   const float vy = usable(in.lateral_speed_mps, 100.0f) ? in.lateral_speed_mps : 0.0f;
   slipping_ = false;
+  const float acc = ax_ok ? in.long_accel_mps2 + vy * r : 0.0f;  // dv_x/dt, m/s^2
+  const float acc_before = acc_ok_ ? acc_prev_ : acc;
+  acc_prev_ = acc;
+  acc_ok_ = ax_ok;
 
   if (p_.inputs.ground_speed && in.ground_speed_valid &&
       usable(in.ground_speed_mps, kGroundSpeedMax_mps)) {
@@ -72,7 +79,19 @@ void SpeedEstimator::step(const SpeedInputs& in) {
         !usable(in.wheel_speed_radps[i], kWheelSpeedMax_radps)) {
       continue;
     }
-    const float vw = in.wheel_speed_radps[i] * p_.wheel.radius_m;
+    float vw = in.wheel_speed_radps[i] * p_.wheel.radius_m;
+    // The slip of the tire's linear slope for this wheel's torque: the
+    // wheel's ground speed is r omega (1 - s) driving, r omega / (1 + |s|)
+    // braking (the slip ratio's definition), s = rho / k.
+    if (usable(in.wheel_torque_nm[i], 1.0e5f) && in.wheel_load_n[i] > 1.0f &&
+        p_.tire.longitudinal_stiffness > 0.0f) {
+      const float roll = in.wheel_speed_radps[i] >= 0.0f ? p_.observer.rolling_resistance
+                                                          : -p_.observer.rolling_resistance;
+      const float rho = in.wheel_torque_nm[i] / (p_.wheel.radius_m * in.wheel_load_n[i]) - roll;
+      const float s = clampf(rho / p_.tire.longitudinal_stiffness, -kSlopeSlipMax, kSlopeSlipMax);
+      const float drive = in.wheel_speed_radps[i] >= 0.0f ? s : -s;  // > 0: driving
+      vw = drive >= 0.0f ? vw * (1.0f - drive) : vw / (1.0f - drive);
+    }
     const float y = wheel_y(p_, i);
     float v_i;
     if (i < 2) {
@@ -120,7 +139,11 @@ void SpeedEstimator::step(const SpeedInputs& in) {
     valid_ = true;
     return;
   }
-  const float pred = ax_ok ? v_ + (in.long_accel_mps2 + vy * r) * dt_ : v_;
+  // Trapezoidal: every input is the value at the same instant (the control
+  // task's alignment), so the integral over the period is the mean of its
+  // two ends. Forward Euler led the wheels by half a period (0.014 m/s at
+  // 2.85 m/s^2, 7 % of a 0.02 traction slip).
+  const float pred = ax_ok ? v_ + 0.5f * (acc + acc_before) * dt_ : v_;
   const float e = ref - pred;
   const float tol = 0.3f + 0.03f * absf(pred);
   float k = k_fast_;

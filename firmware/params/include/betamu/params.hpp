@@ -25,6 +25,12 @@ enum class GainStructure : std::uint8_t {
   Decoupled = 1,  ///< A - K C diagonal: beta error decoupled from yaw-rate error
 };
 
+/// The mu-slip curve the longitudinal mu identification fits.
+enum class MuSlipCurve : std::uint8_t {
+  Arctan = 0,  ///< rho = (2/pi) mu atan(pi k s / (2 mu)): the lateral model's family (the paper's [9])
+  Brush = 1,   ///< brush model, parabolic pressure: rho = mu (3 t - 3 t^2 + t^3), t = k s / (3 mu)
+};
+
 struct VehicleBody {
   float mass_kg;             ///< total mass m, kg
   float yaw_inertia_kgm2;    ///< yaw moment of inertia I_z, kg m^2
@@ -89,6 +95,8 @@ struct ObserverParams {
   float speed_wheel_tau_s;     ///< speed blend time constant towards the wheels, s
   float speed_slip_tau_s;      ///< the same while the wheels slip, s
   float residual_share;        ///< share kappa of the a_y residual kept in the beta row (0: paper gain), 1
+  MuSlipCurve mu_id_curve;     ///< mu-slip curve of the longitudinal identification
+  float rolling_resistance;    ///< rolling-resistance coefficient f_r the identification removes from F_x/F_z, 1
 };
 
 struct Params {
@@ -194,7 +202,9 @@ struct Params {
   X(observer, speed_slip_tau, observer.speed_slip_tau_s, false, 100.0f, 0.001f, false, 1000.0f,     \
     false, "s", "the same while the wheels slip (speed then follows integrated LongAccel)")      \
   X(observer, residual_share, observer.residual_share, false, 0.0f, 0.0f, false, 0.9f, false, "1", \
-    "share of the a_y residual kept in the beta row, K(1,2) = (1 - this)/v (0: the paper's gain)")
+    "share of the a_y residual kept in the beta row, K(1,2) = (1 - this)/v (0: the paper's gain)") \
+  X(observer, rolling_resistance, observer.rolling_resistance, false, 0.012f, 0.0f, false, 0.1f,    \
+    false, "1", "rolling-resistance coefficient f_r: the identification's tire force is F_x - f_r F_z")
 
 #define BETAMU_UINT_PARAMS(X)                                                                  \
   X(observer, period_ms, observer.period_ms, false, 10u, 1u, 100u, "ms", "control period")     \
@@ -216,13 +226,17 @@ struct Params {
 
 inline constexpr const char* kObserverModelNames[] = {"nonlinear", "linear"};
 inline constexpr const char* kGainStructureNames[] = {"paper", "decoupled"};
+inline constexpr const char* kMuSlipCurveNames[] = {"arctan", "brush"};
 
 #define BETAMU_ENUM_PARAMS(X)                                                              \
   X(observer, model, observer.model, ::betamu::ObserverModel::Nonlinear,                   \
     ::betamu::kObserverModelNames, "tire model of the observer: nonlinear or linear")      \
   X(observer, gain, observer.gain, ::betamu::GainStructure::Decoupled,                     \
     ::betamu::kGainStructureNames,                                                         \
-    "structure of the gain K: decoupled (A - K C diagonal) or paper (docs/observer.md)")
+    "structure of the gain K: decoupled (A - K C diagonal) or paper (docs/observer.md)")  \
+  X(observer, mu_id_curve, observer.mu_id_curve, ::betamu::MuSlipCurve::Brush,              \
+    ::betamu::kMuSlipCurveNames,                                                           \
+    "mu-slip curve of the longitudinal mu identification: arctan (the lateral model's) or brush")
 
 /// The default vehicle (config/vehicles/compact-4wm-ev.toml) with every
 /// optional key at its documented default.

@@ -28,8 +28,11 @@ inline constexpr float kMuMax = 2.0f;
 /// Slip ratio (r omega - V) / max(|r omega|, |V|, 1 m/s), 1, bounded to +-1.
 float slip_ratio(float wheel_speed_mps, float ground_speed_mps);
 
-/// The identifier's mu-slip curve: rho(lambda) for peak mu and slope k.
-float mu_slip_curve(float slip, float mu, float k);
+/// The identifier's mu-slip curve: rho(lambda) for peak mu and slope k
+/// (odd in slip).
+float mu_slip_curve(float slip, float mu, float k, MuSlipCurve curve = MuSlipCurve::Arctan);
+/// d rho / d mu of that curve at |slip| (its sensitivity to the peak), 1.
+float mu_slip_sensitivity(float slip, float mu, float k, MuSlipCurve curve);
 
 /// Recursive estimate of the peak mu from (slip, rho) samples.
 class MuRls {
@@ -46,6 +49,7 @@ class MuRls {
 
  private:
   float k_ = 20.0f;
+  MuSlipCurve curve_ = MuSlipCurve::Arctan;
   float forget_ = 0.995f;
   float min_rho_ = 0.1f, min_slip_ = 0.01f, max_lin_ = 0.9f;
   float mu_ = 0.9f;

@@ -5,7 +5,11 @@
 // under braking the fastest (a locked wheel is slow), when coasting the median.
 // While the reference disagrees with integrated acceleration in the direction
 // slip would cause (all wheels slipping) the speed follows the acceleration
-// and the wheels pull only slowly (observer.speed_slip_tau).
+// and the wheels pull only slowly (observer.speed_slip_tau). Each wheel's
+// speed is first corrected by the slip its torque makes on the linear slope
+// of the tire (rho / tire.longitudinal_stiffness, at most 5 %): without it the
+// reference wheel's few 0.001 of slip under moderate traction went into the
+// speed, and the mu identification read the slip that much low.
 #pragma once
 
 #include "betamu/params.hpp"
@@ -16,6 +20,7 @@ struct SpeedInputs {
   float wheel_speed_radps[4] = {};
   bool wheel_speed_valid[4] = {};
   float wheel_torque_nm[4] = {};  ///< K_t i per wheel, 0 when unknown
+  float wheel_load_n[4] = {};     ///< vertical load per wheel, N (0: no slip correction)
   float ground_speed_mps = 0.0f;
   bool ground_speed_valid = false;
   float long_accel_mps2 = 0.0f;   ///< measured (offset removed)
@@ -47,6 +52,8 @@ class SpeedEstimator {
   bool valid_ = false;
   bool from_ground_ = false;
   bool slipping_ = false;
+  float acc_prev_ = 0.0f;  ///< last period's a_x + v_y r, m/s^2
+  bool acc_ok_ = false;    ///< it was valid
 };
 
 /// Ground speed of wheel i's centre along its heading, m/s, for the CG speed
