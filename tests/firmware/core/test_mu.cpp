@@ -18,10 +18,22 @@ using namespace betamu::core;
 using testveh::kDeg;
 
 namespace {
-// Slip of the arctan mu-slip curve at utilised friction rho (inverse).
-double slip_for(double rho, double mu, double k) {
-  return std::tan(rho * M_PI / (2.0 * mu)) * 2.0 * mu / (M_PI * k);
+// Slip at utilised friction rho below the peak mu (the inverse of the
+// identifier's curve, written independently): arctan in closed form; brush
+// rho = mu (3 t - 3 t^2 + t^3), t = k s / (3 mu), by bisection on t in [0, 1].
+double slip_for(double rho, double mu, double k, MuSlipCurve curve = MuSlipCurve::Arctan) {
+  if (curve == MuSlipCurve::Arctan) {
+    return std::tan(rho * M_PI / (2.0 * mu)) * 2.0 * mu / (M_PI * k);
+  }
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 60; ++i) {
+    const double t = 0.5 * (lo + hi);
+    (mu * (3.0 * t - 3.0 * t * t + t * t * t) < rho ? lo : hi) = t;
+  }
+  return 3.0 * mu * 0.5 * (lo + hi) / k;
 }
+const MuSlipCurve kCurves[] = {MuSlipCurve::Arctan, MuSlipCurve::Brush};
+const char* curve_name(MuSlipCurve c) { return c == MuSlipCurve::Brush ? "brush" : "arctan"; }
 }  // namespace
 
 TEST_GROUP(mu_rls){};
@@ -30,7 +42,10 @@ TEST(mu_rls, identifies_peak_mu_from_noisy_samples) {
   // Excitation: a 1 s traction phase per road, the utilised friction of the
   // four wheels ramping from 0.3 to 0.9 of the peak (slip 0.5 % .. 8 %),
   // rho noise 0.01 (1 sigma), 4 samples per 10 ms.
-  const Params p = default_params();
+  // Both curves, each identifying data of its own shape.
+  for (MuSlipCurve curve : kCurves) {
+  Params p = default_params();
+  p.observer.mu_id_curve = curve;
   const double k = p.tire.longitudinal_stiffness;
   std::mt19937 rng(1);
   std::normal_distribution<double> noise(0.0, 0.01);
@@ -41,17 +56,38 @@ TEST(mu_rls, identifies_peak_mu_from_noisy_samples) {
     for (int s = 0; s < 100; ++s) {
       for (int w = 0; w < 4; ++w) {
         const double u = 0.3 + 0.6 * (s + 0.25 * w) / 100.0;
-        const double lam = slip_for(u * mu, mu, k);
-        const double rho = mu_slip_curve(float(lam), float(mu), float(k)) + noise(rng);
+        const double lam = slip_for(u * mu, mu, k, curve);
+        const double rho = u * mu + noise(rng);
         rls.update(float(lam), float(rho));
       }
     }
-    std::printf("\n  mu %.1f: identified %.4f after %u accepted samples, confidence %.2f", mu, rls.mu(),
-                rls.accepted(), rls.confidence());
+    std::printf("\n  %s mu %.1f: identified %.4f after %u accepted samples, confidence %.2f",
+                curve_name(curve), mu, rls.mu(), rls.accepted(), rls.confidence());
     DOUBLES_EQUAL(mu, rls.mu(), 0.05);
     CHECK(rls.accepted() > 50u);
   }
+  }
   std::printf("\n");
+}
+
+// The brush curve's known points: slope k at zero slip, full sliding
+// (rho = mu, d rho/d mu = 1) from slip 3 mu / k on, odd in slip; and its
+// sensitivity d rho / d mu against a central difference.
+TEST(mu_rls, brush_curve_known_points) {
+  const float k = 20.0f;
+  DOUBLES_EQUAL(k * 1e-4, mu_slip_curve(1e-4f, 0.5f, k, MuSlipCurve::Brush), 5e-6);  // 1 - t
+  DOUBLES_EQUAL(0.5, mu_slip_curve(3.0f * 0.5f / k, 0.5f, k, MuSlipCurve::Brush), 1e-6);
+  DOUBLES_EQUAL(0.5, mu_slip_curve(0.3f, 0.5f, k, MuSlipCurve::Brush), 1e-6);
+  DOUBLES_EQUAL(-0.5, mu_slip_curve(-0.3f, 0.5f, k, MuSlipCurve::Brush), 1e-6);
+  DOUBLES_EQUAL(1.0, mu_slip_sensitivity(0.3f, 0.5f, k, MuSlipCurve::Brush), 1e-6);
+  for (MuSlipCurve c : kCurves) {
+    for (float sl : {0.005f, 0.02f, 0.05f}) {
+      const float h = 1e-3f;
+      const double num = (double(mu_slip_curve(sl, 0.6f + h, k, c)) - mu_slip_curve(sl, 0.6f - h, k, c)) /
+                         (2.0 * double(h));
+      DOUBLES_EQUAL(num, mu_slip_sensitivity(sl, 0.6f, k, c), 2e-3);
+    }
+  }
 }
 
 TEST(mu_rls, gate_rejects_unexcited_samples) {
@@ -101,7 +137,7 @@ TEST(mu_estimator, no_change_without_excitation_then_hold_then_fallback) {
     t += 10000;
     for (int w = 0; w < 4; ++w) {
       const double uu = 0.4 + 0.5 * i / 100.0;
-      ex[w].slip = float(slip_for(uu * 0.5, 0.5, 20.0));
+      ex[w].slip = float(slip_for(uu * 0.5, 0.5, 20.0, p.observer.mu_id_curve));
       ex[w].rho = float(uu * 0.5);
       ex[w].valid = true;
     }
@@ -153,10 +189,12 @@ TEST_GROUP(mu_longitudinal_estimator){};
 
 TEST(mu_longitudinal_estimator, traction_phase_through_the_estimator) {
   // Straight-line traction at 70 % of the road's friction with GROUND_SPEED:
-  // per wheel F = rho F_z, slip from the arctan curve, currents from the
-  // torque balance K_t i = F r + J omega_dot.
+  // per wheel F = rho F_z, slip from the identifier's curve (both), currents
+  // from the torque balance K_t i = (F + f_r F_z) r + J omega_dot.
+  for (MuSlipCurve curve : kCurves)
   for (double mu : {0.3, 0.5, 0.8}) {
     Params p = default_params();
+    p.observer.mu_id_curve = curve;
     p.inputs.ground_speed = true;
     Estimator est;
     est.init(p);
@@ -182,11 +220,12 @@ TEST(mu_longitudinal_estimator, traction_phase_through_the_estimator) {
       for (int i = 0; i < 4; ++i) {
         const double f = 1400.0 * acc / 4.0;
         const double rho = f / fz[i];
-        const double lam = traction ? slip_for(rho, mu, 20.0) : 0.0;
-        const double w = v * (1.0 + lam) / 0.28;
+        const double lam = traction ? slip_for(rho, mu, 20.0, curve) : 0.0;
+        const double w = v / (1.0 - lam) / 0.28;  // slip ratio (r w - v) / (r w) = lam
         in.wheel_speed_radps[i] = float(w);
         in.wheel_speed_valid[i] = true;
-        in.motor_current_a[i] = float((f * 0.28 + 1.0 * (w - w_prev[i]) / 0.01) / 2.0);
+        const double roll = double(p.observer.rolling_resistance) * fz[i];
+        in.motor_current_a[i] = float(((f + roll) * 0.28 + 1.0 * (w - w_prev[i]) / 0.01) / 2.0);
         in.motor_current_valid[i] = true;
         w_prev[i] = w;
       }
@@ -194,9 +233,9 @@ TEST(mu_longitudinal_estimator, traction_phase_through_the_estimator) {
       if (t_id < 0.0 && out.mu_identified && std::fabs(out.mu - mu) < 0.1) t_id = (k - 50) * 0.01;
       if (!traction) CHECK_FALSE(out.mu_identified);
     }
-    std::printf("\n  mu %.1f through the estimator: mu %.3f, within 0.1 after %.2f s, confidence %.2f", mu, out.mu,
-                t_id, out.mu_confidence);
-    DOUBLES_EQUAL(mu, out.mu, 0.05);
+    std::printf("\n  %s mu %.1f through the estimator: mu %.3f, within 0.1 after %.2f s, confidence %.2f",
+                curve_name(curve), mu, out.mu, t_id, out.mu_confidence);
+    DOUBLES_EQUAL(mu, out.mu, 0.01);
     CHECK(out.mu_identified);
     CHECK(t_id >= 0.0 && t_id < 1.5);
   }
