@@ -28,11 +28,12 @@ TEST(accuracy_targets, sine_with_dwell_80kmh) {
 }
 
 // Constant steer accelerating on mu 0.5 after a traction phase: "mu
-// identified, beta RMS <= 0.7 deg". Met as beta RMS (0.04 deg) and as the
-// MuIdentified flag; mu is within 0.1 at +1.5 s (error 0.04) but does not
-// stay there: the lateral adaptation later lifts it to 0.63 on this 0.5 road
-// (the brush truth tire read through the arctan shape; docs/observer.md), so
-// the strict form below stays ignored.
+// identified, beta RMS <= 0.7 deg". Met: beta RMS 0.03 deg, MuIdentified
+// 96 % of the time; the traction phase identifies 0.52. In the corner that
+// follows, the lateral adaptation lifts mu to 0.63: the arctan model needs
+// that peak to reproduce the brush tire's forces near the limit (RoadFriction
+// is "the mu the observer uses", can-matrix.md), so the strict form below,
+// mu within 0.1 and staying there to the end, stays ignored.
 TEST(accuracy_targets, const_steer_accelerating_mu05_with_traction_phase) {
   const ScenarioRun r = run_named("fig5_const_steer_accel_mu05");
   CHECK(r.nonlinear.share_mu_identified > 0.5);
@@ -41,7 +42,8 @@ TEST(accuracy_targets, const_steer_accelerating_mu05_with_traction_phase) {
 }
 
 // The strict form: mu within 0.1 of the truth within 1.5 s of the traction
-// phase and staying there. Not met (mu ends at 0.63 on the 0.5 road).
+// phase and staying there. Not met (0.52 after the traction phase, 0.63 at
+// the end of the corner on the 0.5 road).
 IGNORE_TEST(accuracy_targets, const_steer_accelerating_mu05_mu_within_0_1_within_1_5_s) {
   const ScenarioRun r = run_named("fig5_const_steer_accel_mu05");
   CHECK(r.nonlinear.time_to_identify_after_excitation_s >= 0.0);
@@ -50,14 +52,19 @@ IGNORE_TEST(accuracy_targets, const_steer_accelerating_mu05_mu_within_0_1_within
 
 // mu within 0.1 of the truth within 1.5 s of the start of a traction phase
 // using >= 50 % of the friction (the scenarios hold a_x >= 0.5 mu g for 3 s
-// from t = 2 s), on mu 0.3, 0.5 and 0.8. Not met: 1.5 s into the phase mu
-// reads 0.52, 0.72 and 1.05 (docs/observer.md, "Not met").
-IGNORE_TEST(accuracy_targets, mu_within_0_1_within_1_5_s_of_traction_on_0_3_0_5_0_8) {
+// from t = 2 s), on mu 0.3, 0.5 and 0.8, and staying within 0.1 from then on.
+// Met: within 0.1 from 0.35 / 0.02 / 0.70 s after the start, error at
+// +1.5 s 0.001 / 0.009 / 0.031 (before the brush curve, the rolling
+// resistance and the speed reference's fixes: 0.175 / 0.163 / 0.185).
+TEST(accuracy_targets, mu_within_0_1_within_1_5_s_of_traction_on_0_3_0_5_0_8) {
   for (const char* sc : {"mu_traction_03", "mu_traction_05", "mu_traction_08"}) {
     const ScenarioRun r = run_named(sc);
     DOUBLES_EQUAL_TEXT(2.0, r.nonlinear.excitation_start_s, 0.05, sc);
     CHECK_TEXT(r.nonlinear.time_to_identify_after_excitation_s >= 0.0, sc);
     CHECK_TEXT(r.nonlinear.time_to_identify_after_excitation_s <= 1.5, sc);
+    // Not only inside the band: identified (on mu 0.8 the default 0.9 starts
+    // at its edge).
+    CHECK_TEXT(r.nonlinear.mu_abs_error_1p5s >= 0.0 && r.nonlinear.mu_abs_error_1p5s <= 0.05, sc);
   }
 }
 

@@ -32,10 +32,12 @@ TEST(accuracy_targets_slow, nonlinear_beats_linear_in_the_nonlinear_region) {
   // the nonlinear region by the 0.4 mu g rule, where the MF curve is still
   // nearly linear (F_y / (C alpha) about 0.9) while the arctan curve at mu
   // 0.9 is already softer (0.8): the linear observer's fixed C fits this tire
-  // better (0.194 deg) than the nonlinear one (0.300). It was a tie (0.200)
+  // better (0.196 deg) than the nonlinear one (0.255). It was a tie (0.200)
   // while the unfiltered lateral mu solution's noise, passing its sigma gate
-  // now and then, lifted mu (a bias that the filter of issue 6 removed).
-  // Asserted: the recorded value, not the target.
+  // now and then, lifted mu (a bias that the filter of issue 6 removed; with
+  // a nominal axle-force error of 0.005 m g instead of 0.007 it wins, 0.013,
+  // but mu then depends on the tick phase again). Asserted: the recorded
+  // value, not the target.
   const ScenarioRun mf = run_named("fig8_steer90_40kmh_mf");
   CHECK(mf.nonlinear.beta_all.rms_deg < 0.35);
   CHECK(mf.nonlinear.beta_all.rms_deg < 2.0 * mf.linear.beta_all.rms_deg);
@@ -43,8 +45,8 @@ TEST(accuracy_targets_slow, nonlinear_beats_linear_in_the_nonlinear_region) {
 
 // Every shipped scenario that reaches the nonlinear region (>= 0.5 s with
 // |a_y| >= 0.4 mu g), both tires: the nonlinear observer's beta RMS below the
-// linear one's. Not met in two: fig6_cstiff_minus30 (2.41 vs 0.23 deg: see
-// below) and fig8_steer90_40kmh_mf (0.300 vs 0.194, asserted above).
+// linear one's. Not met in two: fig6_cstiff_minus30 (1.99 vs 0.23 deg: see
+// below) and fig8_steer90_40kmh_mf (0.255 vs 0.196, asserted above).
 IGNORE_TEST(accuracy_targets_slow, nonlinear_beats_linear_wherever_the_nonlinear_region_is_reached) {
   int reached = 0;
   for (const auto& sc : betamu::sim::list_scenarios()) {
@@ -59,9 +61,13 @@ IGNORE_TEST(accuracy_targets_slow, nonlinear_beats_linear_wherever_the_nonlinear
 // The paper's Figure 6 claim: the nonlinear observer is insensitive to an
 // error of the cornering stiffness in the nonlinear region. On Figure 5's
 // maneuver with the observer's C off by -30 % and +30 % (the simulated vehicle
-// unchanged), its nonlinear-region beta RMS grows by at most 30 %. Not met for
-// -30 %: the arctan model's slip angle for a given force scales with 1/C at
-// every utilisation (docs/observer.md).
+// unchanged), its nonlinear-region beta RMS grows by at most 30 %. Not met:
+// 0.165 -> 2.34 deg (+1318 %) with C 30 % low, 0.47 (+186 %) 30 % high. Below
+// the peak the slip angle a tire model needs for a given force scales with
+// 1/C at every utilisation (arctan and brush alike); only at the peak is the
+// force independent of the slip angle, and this maneuver loads the default
+// vehicle's front axle to 64 % of its friction (docs/results.md, "Cornering
+// stiffness"). The recorded values are asserted below.
 IGNORE_TEST(accuracy_targets_slow, cornering_stiffness_off_30_percent_grows_nonlinear_rms_at_most_30_percent) {
   betamu::Params truth;
   std::string err;
@@ -75,5 +81,29 @@ IGNORE_TEST(accuracy_targets_slow, cornering_stiffness_off_30_percent_grows_nonl
     ScenarioRun off;
     if (!betamu::accuracy::run_scenario("fig5_const_steer_accel", truth, off, err, 0, &obs)) FAIL(err.c_str());
     CHECK(off.nonlinear.beta_nonlinear.rms_deg <= 1.3 * nominal.nonlinear.beta_nonlinear.rms_deg);
+  }
+}
+
+// The measured Figure 6 values (not the target above; a regression guard):
+// nonlinear-region beta RMS on fig5 with the observer's C 30 % low 2.34 deg,
+// 30 % high 0.47 deg, nominal 0.165; the linear observer 0.25 / 1.56 / 0.95.
+TEST(accuracy_targets_slow, cornering_stiffness_off_30_percent_recorded_values) {
+  betamu::Params truth;
+  std::string err;
+  if (!betamu::accuracy::default_vehicle(truth, err)) FAIL(err.c_str());
+  ScenarioRun nominal;
+  if (!betamu::accuracy::run_scenario("fig5_const_steer_accel", truth, nominal, err)) FAIL(err.c_str());
+  CHECK(nominal.nonlinear.beta_nonlinear.rms_deg <= 0.2);
+  const double limit_deg[] = {2.6, 0.55};
+  int i = 0;
+  for (float f : {0.7f, 1.3f}) {
+    betamu::Params obs = truth;
+    obs.tire.cornering_stiffness_front_n_per_rad *= f;
+    obs.tire.cornering_stiffness_rear_n_per_rad *= f;
+    ScenarioRun off;
+    if (!betamu::accuracy::run_scenario("fig5_const_steer_accel", truth, off, err, 0, &obs)) FAIL(err.c_str());
+    std::printf("\n  C x%.1f: nonlinear-region RMS nonlinear %.3f deg, linear %.3f deg", double(f),
+                off.nonlinear.beta_nonlinear.rms_deg, off.linear.beta_nonlinear.rms_deg);
+    CHECK(off.nonlinear.beta_nonlinear.rms_deg <= limit_deg[i++]);
   }
 }
