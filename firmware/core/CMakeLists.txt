@@ -7,6 +7,7 @@ add_library(betamu_core STATIC
   src/drive_force.cpp
   src/speed.cpp
   src/mu_identifier.cpp
+  src/cornering_adaptation.cpp
   src/offsets.cpp
   src/observer.cpp
   src/estimator.cpp)

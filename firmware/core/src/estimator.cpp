@@ -36,6 +36,7 @@ void Estimator::init(const Params& p) {
   speed_.init(p, dt_s_);
   mu_.init(p, dt_s_);
   observer_.init(p);
+  cornering_.init(p, dt_s_);
   lat_filter_a_ = lowpass_coeff(p.observer.mu_lateral_filter_hz, dt_s_);
   reset();
 }
@@ -46,6 +47,10 @@ void Estimator::reset() {
   speed_.reset();
   mu_.reset();
   observer_.reset(0.0f, 0.0f);
+  cornering_.reset();
+  model_p_ = params_;
+  observer_.set_cornering_stiffness(params_.tire.cornering_stiffness_front_n_per_rad,
+                                    params_.tire.cornering_stiffness_rear_n_per_rad);
   running_ = false;
   beta_hold_rad_ = 0.0f;
   beta_kin_rad_ = 0.0f;
@@ -228,6 +233,31 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
       li.fz_n[i] = f.fz_n[i];
     }
   }
+  // Cornering stiffness: the same filtered inputs identify a scale on C in
+  // quasi-steady corners (cornering_adaptation.hpp); the model (observer and
+  // lateral mu solution) uses the scaled stiffnesses from this period on.
+  {
+    CorneringInput ci;
+    ci.valid = li.valid;
+    ci.speed_mps = li.speed_mps;
+    ci.yaw_rate_radps = li.yaw_rate_radps;
+    ci.yaw_accel_radps2 = li.yaw_accel_radps2;
+    ci.delta_rad = li.delta_rad;
+    ci.lat_accel_mps2 = li.lat_accel_mps2;
+    ci.yaw_moment_nm = li.yaw_moment_nm;
+    for (int i = 0; i < 4; ++i) {
+      ci.fx_n[i] = li.fx_n[i];
+      ci.fz_n[i] = li.fz_n[i];
+    }
+    ci.mu = mu_.mu();
+    if (cornering_.step(ci)) {
+      const float s = cornering_.scale();
+      model_p_.tire.cornering_stiffness_front_n_per_rad = s * p.tire.cornering_stiffness_front_n_per_rad;
+      model_p_.tire.cornering_stiffness_rear_n_per_rad = s * p.tire.cornering_stiffness_rear_n_per_rad;
+      observer_.set_cornering_stiffness(model_p_.tire.cornering_stiffness_front_n_per_rad,
+                                        model_p_.tire.cornering_stiffness_rear_n_per_rad);
+    }
+  }
   // Warm start from the last period's solution (continuation), else from the
   // observer's rear slip angle and the mu in use.
   // A solution below the mu in use is continued only while the data reject
@@ -240,7 +270,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   li.alpha_rear_rad = warm ? lat_prev_.alpha_rear_rad : observer_.diagnostics().alpha_rear_rad;
   li.mu = warm ? lat_prev_.mu : mu_.mu();
   li.mu_current = mu_.mu();
-  const LateralMuResult lat = solve_lateral_mu(p, li);
+  const LateralMuResult lat = solve_lateral_mu(model_p_, li);
   lat_prev_ = lat;
   mu_.step(raw.time_us, samples, ax, ay, ax_ok && ay_ok, lat);
   out.mu_lateral = finite(lat.mu) ? lat.mu : 0.0f;
@@ -283,8 +313,8 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
     out.gain_coupling = dg.coupling;
     out.ay_residual_mps2 = dg.ay_residual_mps2;
     out.yaw_rate_est_radps = observer_.yaw_rate_radps();
-    const float cf_nom = 2.0f * p.tire.cornering_stiffness_front_n_per_rad;
-    const float cr_nom = 2.0f * p.tire.cornering_stiffness_rear_n_per_rad;
+    const float cf_nom = 2.0f * model_p_.tire.cornering_stiffness_front_n_per_rad;
+    const float cr_nom = 2.0f * model_p_.tire.cornering_stiffness_rear_n_per_rad;
     out.tire_saturation = dg.cf_arctan < 0.7f * cf_nom || dg.cr_arctan < 0.7f * cr_nom;
   } else {
     // Not observable (slow, reversing, inputs missing): beta decays to 0,
@@ -330,6 +360,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   out.mu_identified = mu_.identified();
   out.speed_valid = v_ok;
   out.speed_from_ground = speed_.from_ground();
+  out.cornering_scale = cornering_.scale();
   out.numeric_guard = guard;
 }
 

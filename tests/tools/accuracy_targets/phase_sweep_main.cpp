@@ -30,6 +30,7 @@ const Probe kProbes[] = {
     {"yawmom", 30.0, [](const betamu::core::EstimatorOutputs& o) { return double(o.yaw_moment_nm); }},
     {"identified", 0.5, [](const betamu::core::EstimatorOutputs& o) { return o.mu_identified ? 1.0 : 0.0; }},
     {"lon_active", 0.5, [](const betamu::core::EstimatorOutputs& o) { return o.mu_longitudinal_active ? 1.0 : 0.0; }},
+    {"c_scale", 0.005, [](const betamu::core::EstimatorOutputs& o) { return double(o.cornering_scale); }},
     {"lat_active", 0.5, [](const betamu::core::EstimatorOutputs& o) { return o.mu_lateral_active ? 1.0 : 0.0; }},
 };
 }  // namespace

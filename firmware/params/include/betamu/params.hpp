@@ -96,6 +96,7 @@ struct ObserverParams {
   float speed_slip_tau_s;      ///< the same while the wheels slip, s
   float residual_share;        ///< share kappa of the a_y residual kept in the beta row (0: paper gain), 1
   MuSlipCurve mu_id_curve;     ///< mu-slip curve of the longitudinal identification
+  bool cornering_adaptation;   ///< identify a scale on the cornering stiffnesses online
   float rolling_resistance;    ///< rolling-resistance coefficient f_r the identification removes from F_x/F_z, 1
 };
 
@@ -222,7 +223,9 @@ struct Params {
   X(observer, mu_lateral, observer.mu_lateral, false, true,                                  \
     "lateral mu information: utilised-friction bound and a_y-residual adaptation")           \
   X(observer, offset_estimation, observer.offset_estimation, false, true,                    \
-    "estimate and remove yaw-rate and accelerometer offsets")
+    "estimate and remove yaw-rate and accelerometer offsets")                                \
+  X(observer, cornering_adaptation, observer.cornering_adaptation, false, true,              \
+    "identify a scale on both cornering stiffnesses in quasi-steady corners (nonlinear model)")
 
 inline constexpr const char* kObserverModelNames[] = {"nonlinear", "linear"};
 inline constexpr const char* kGainStructureNames[] = {"paper", "decoupled"};

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 
+#include "betamu/core/cornering_adaptation.hpp"
 #include "betamu/core/drive_force.hpp"
 #include "betamu/core/mu_identifier.hpp"
 #include "betamu/core/observer.hpp"
@@ -81,6 +82,7 @@ struct EstimatorOutputs {
   bool wheels_slipping = false;       ///< speed follows integrated LongAccel (all wheels slip)
   float mu_lateral = 0.0f;            ///< the lateral (axle-force) mu solution, 1
   float mu_lateral_sigma = 0.0f;      ///< its standard deviation, 1
+  float cornering_scale = 1.0f;       ///< identified scale on the configured cornering stiffnesses, 1
 };
 
 /// The estimation core: offsets, loads, driving forces, speed, mu and the
@@ -107,6 +109,8 @@ class Estimator {
   SpeedEstimator speed_;
   MuEstimator mu_;
   Observer observer_;
+  CorneringAdaptation cornering_;
+  Params model_p_ = default_params();  ///< params_ with the identified cornering stiffnesses
   bool running_ = false;
   float beta_hold_rad_ = 0.0f;
   float beta_kin_rad_ = 0.0f;

@@ -102,6 +102,12 @@ class Observer {
   const ObserverDiagnostics& diagnostics() const { return diag_; }
   void set_model(ObserverModel m) { model_ = m; }
   void set_gain_structure(GainStructure g) { gain_ = g; }
+  /// The cornering stiffnesses of one tire at static load the model uses
+  /// from now on, N/rad (the identified ones, cornering_adaptation.hpp).
+  void set_cornering_stiffness(float front_n_per_rad, float rear_n_per_rad) {
+    p_.tire.cornering_stiffness_front_n_per_rad = front_n_per_rad;
+    p_.tire.cornering_stiffness_rear_n_per_rad = rear_n_per_rad;
+  }
 
  private:
   void substep(const ObserverInput& in, bool last);

@@ -1,0 +1,67 @@
+// Online identification of the cornering stiffness (beyond the paper): one
+// scale factor s on both axles' configured C, from quasi-steady corners in the
+// tires' near-linear range.
+//
+// The kinematics give the slip-angle difference the vehicle has,
+//   alpha_f - alpha_r = L gamma / v - delta              (known, "dalpha"),
+// and the measured axle lateral forces (m a_y and I_z gamma_dot - N split over
+// the axles) give, through the observer's own tire model with C scaled by s,
+//   alpha_f - alpha_r = X / s,   X = the model's slip-angle difference at s = 1
+// (for the arctan model the slip angle for a given force scales exactly with
+// 1/C). So X = s dalpha: a scalar least-squares problem in s, solved
+// recursively with forgetting. Below the peak every tire model's slip angle
+// for a given force scales with 1/C, which is why a wrong C is the one error
+// the nonlinear observer cannot otherwise absorb (issue 7, paper Fig. 6).
+//
+// Updates only while the data inform s and the linear-range assumption holds:
+// the observer running, |a_y| between kMinAy and kMaxUtilisation mu g, the
+// yaw acceleration and the driving forces small, |dalpha| above a floor.
+// No heap, single precision.
+#pragma once
+
+#include "betamu/params.hpp"
+
+namespace betamu::core {
+
+/// One period's inputs, all through the same low-pass (the lateral mu
+/// solution's filter, estimator.hpp).
+struct CorneringInput {
+  bool valid = false;            ///< the observer runs on valid inputs
+  float speed_mps = 0.0f;
+  float yaw_rate_radps = 0.0f;
+  float yaw_accel_radps2 = 0.0f;
+  float delta_rad = 0.0f;
+  float lat_accel_mps2 = 0.0f;
+  float yaw_moment_nm = 0.0f;    ///< direct yaw moment N of the driving forces
+  float fx_n[4] = {};
+  float fz_n[4] = {};
+  float mu = 0.9f;               ///< the mu in use
+};
+
+class CorneringAdaptation {
+ public:
+  void init(const Params& p, float dt_s);
+  void reset();
+  /// One period; returns true when s was updated.
+  bool step(const CorneringInput& in);
+  /// The scale on the configured cornering stiffnesses, 1 (1 until informed).
+  float scale() const { return scale_; }
+  /// Accumulated information sum(dalpha^2), rad^2 (forgetting applied).
+  float information() const { return info_; }
+
+ private:
+  Params p_ = default_params();
+  float dt_ = 0.01f;
+  float forget_ = 1.0f;
+  float sxy_ = 0.0f;   ///< sum of X dalpha, rad^2
+  float info_ = 0.0f;  ///< sum of dalpha^2, rad^2
+  float scale_ = 1.0f;
+};
+
+/// The slip angle (rad, ISO sign: the force opposes it) an axle of the
+/// arctan model needs for lateral force f_n, inverted in closed form with the
+/// axle's summed stiffness c and peak mu kx fz: alpha = -(2 P / (pi c))
+/// tan(pi f / (2 P)), |f| held below 0.95 P.
+float axle_slip_for_force(float f_n, float c_n_per_rad, float mu, float fz_n, float kx);
+
+}  // namespace betamu::core
