@@ -23,9 +23,10 @@ float ramp(float x, float lo, float hi) { return clampf((x - lo) / (hi - lo), 0.
 }  // namespace
 
 float axle_slip_for_force(float f_n, float c_n_per_rad, float mu, float fz_n, float kx) {
-  const float peak = maxf(kx, kTireKxMin) * clampf(mu, kTireMuMin, kTireMuMax) * maxf(fz_n, kTireFzMin_n);
+  // F = kx (2/pi) mu F_z atan(pi C alpha / (2 mu F_z)), F opposing alpha.
+  const float peak = clampf(mu, kTireMuMin, kTireMuMax) * maxf(fz_n, kTireFzMin_n);
   const float c = maxf(c_n_per_rad, 1.0f);
-  const float u = clampf(f_n / peak, -0.95f, 0.95f);
+  const float u = clampf(f_n / (clampf(kx, kTireKxMin, 1.0f) * peak), -0.95f, 0.95f);
   return -(2.0f * peak / (kPi * c)) * std::tan(0.5f * kPi * u);
 }
 
@@ -78,7 +79,19 @@ bool CorneringAdaptation::step(const CorneringInput& in) {
   // Measured axle lateral forces (ISO 8855), as in solve_lateral_mu.
   const float y_meas = m * in.lat_accel_mps2 - (in.fx_n[0] + in.fx_n[1]) * std::sin(d);
   const float mz_meas = p_.vehicle.yaw_inertia_kgm2 * in.yaw_accel_radps2 - in.yaw_moment_nm;
-  const float f_front = (mz_meas + lr * y_meas) / (wb * cd);
+  // Split over the axles, with the front track's moment of the steered
+  // wheels' forces (h_f sin(delta) (F_FL - F_FR)): the model shares an
+  // axle's force in proportion to the loads (C and the peak both scale with
+  // F_z). Without that term the split was 0.2 % off at 0.3 g, which the
+  // difference alpha_f - alpha_r (a third of alpha_f) amplifies to 1.5 % in s.
+  const float fzf = maxf(in.fz_n[0] + in.fz_n[1], kTireFzMin_n);
+  const float share = (in.fz_n[0] - in.fz_n[1]) / fzf;  // (F_FL - F_FR) / (F_FL + F_FR)
+  const float kd = 0.5f * p_.vehicle.track_front_m * std::sin(d);
+  const float den = (lf + lr) * cd + kd * share;
+  if (!(absf(den) > 0.1f)) {
+    return false;
+  }
+  const float f_front = (mz_meas + lr * y_meas) / den;
   const float f_rear = y_meas - cd * f_front;
   // The model's axle slip angles for those forces at the configured C (s = 1).
   float c_ax[2] = {0.0f, 0.0f}, fz_ax[2] = {0.0f, 0.0f}, kx_ax[2] = {0.0f, 0.0f};

@@ -10,7 +10,7 @@
 using betamu::accuracy::ScenarioRun;
 
 namespace {
-ScenarioRun run_named(const std::string& name, float mu_default = -1.0f) {
+ScenarioRun run_named(const std::string& name, float mu_default = -1.0f, bool check_coverage = true) {
   betamu::Params p;
   std::string err;
   if (!betamu::accuracy::default_vehicle(p, err)) FAIL(err.c_str());
@@ -25,7 +25,7 @@ ScenarioRun run_named(const std::string& name, float mu_default = -1.0f) {
               r.linear.beta_nonlinear.rms_deg,
               r.nonlinear.beta_all.rms_deg / r.linear.beta_all.rms_deg,
               r.nonlinear.share_mu_identified);
-  CHECK(r.nonlinear.coverage > 0.95);
+  if (check_coverage) CHECK(r.nonlinear.coverage > 0.95);
   return r;
 }
 

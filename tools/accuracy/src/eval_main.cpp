@@ -97,7 +97,8 @@ int main(int argc, char** argv) {
   }
   if (!series_path.empty()) {
     std::vector<std::string> rcols;
-    for (const char* c : {"beta_valid", "mu", "mu_identified", "tire_saturation", "degraded", "v"}) {
+    for (const char* c : {"beta_valid", "mu", "mu_identified", "tire_saturation", "degraded", "v",
+                          "cornering_scale"}) {
       if (replay.column(c) >= 0) rcols.emplace_back(c);
     }
     for (std::size_t k = 0; k < columns.size(); ++k) {

@@ -142,7 +142,7 @@ std::string csv_header() {
   return "t,beta,beta_linear,mu,v,yaw_rate_est,alpha_f,alpha_r,beta_valid,mu_identified,degraded,"
          "tire_saturation,fault_code,beta_linear_valid,mu_confidence,numeric_guard,"
          "yaw_rate_meas,lat_accel_meas,long_accel_meas,road_wheel_angle,yaw_moment,"
-         "imu_age,steering_age";
+         "imu_age,steering_age,cornering_scale";
 }
 
 std::string csv_row(const ReplayTick& tick) {
@@ -170,6 +170,9 @@ std::string csv_row(const ReplayTick& tick) {
     s += ',';
     if (r.frame_seen[i]) s += format_time_s(r.frame_age_us[i]);
   }
+  char tail[32];
+  std::snprintf(tail, sizeof tail, ",%.5g", static_cast<double>(o.cornering_scale));
+  s += tail;
   return s;
 }
 

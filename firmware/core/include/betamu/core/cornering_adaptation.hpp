@@ -60,8 +60,9 @@ class CorneringAdaptation {
 
 /// The slip angle (rad, ISO sign: the force opposes it) an axle of the
 /// arctan model needs for lateral force f_n, inverted in closed form with the
-/// axle's summed stiffness c and peak mu kx fz: alpha = -(2 P / (pi c))
-/// tan(pi f / (2 P)), |f| held below 0.95 P.
+/// axle's summed stiffness c, load fz and friction-ellipse factor kx:
+/// alpha = -(2 mu fz / (pi c)) tan(pi f / (2 kx mu fz)), |f| held below
+/// 0.95 kx mu fz.
 float axle_slip_for_force(float f_n, float c_n_per_rad, float mu, float fz_n, float kx);
 
 }  // namespace betamu::core
