@@ -5,6 +5,7 @@
 // constant data, so the ECU never parses text. Floats are written as
 // hexadecimal literals (exact), with the decimal value in a comment.
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -20,9 +21,18 @@ std::string hexf(float v) {
   return buf;
 }
 
+/// The shortest decimal that reads back as the same float (0.012, not
+/// 0.0120000001), for the documentation.
 std::string decf(float v) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(v));
+  if (v == static_cast<float>(static_cast<long>(v)) && v > -1.0e7f && v < 1.0e7f) {
+    std::snprintf(buf, sizeof buf, "%ld", static_cast<long>(v));  // 1000, not 1e+03
+    return buf;
+  }
+  for (int digits = 1; digits <= 9; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, static_cast<double>(v));
+    if (std::strtof(buf, nullptr) == v) break;
+  }
   return buf;
 }
 
