@@ -43,7 +43,7 @@ void CorneringAdaptation::reset() {
   scale_ = 1.0f;
 }
 
-bool CorneringAdaptation::step(const CorneringInput& in) {
+bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
   if (!in.valid || !p_.observer.cornering_adaptation || p_.observer.model != ObserverModel::Nonlinear) {
     return false;
   }
@@ -56,7 +56,7 @@ bool CorneringAdaptation::step(const CorneringInput& in) {
       !finite(in.delta_rad) || !finite(in.yaw_accel_radps2) || !finite(in.yaw_moment_nm)) {
     return false;
   }
-  const float mu = clampf(finite(in.mu) ? in.mu : p_.tire.mu_default, kTireMuMin, kTireMuMax);
+  const float mu = clampf(finite(mu_in_use) ? mu_in_use : p_.tire.mu_default, kTireMuMin, kTireMuMax);
   const float ay = absf(in.lat_accel_mps2);
   float fx_sum = 0.0f;
   for (int i = 0; i < 4; ++i) fx_sum += finite(in.fx_n[i]) ? in.fx_n[i] : 1.0e9f;

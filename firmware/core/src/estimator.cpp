@@ -57,7 +57,8 @@ void Estimator::reset() {
   yaw_prev_radps_ = 0.0f;
   yaw_prev_ok_ = false;
   lat_prev_ = LateralMuResult{};
-  lat_filter_ = LateralFilter{};
+  lat_filter_ = LateralMuInput{};
+  lat_filter_primed_ = false;
 }
 
 void Estimator::set_observer_state(float beta_rad, float yaw_rate_radps) {
@@ -190,73 +191,52 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   }
   yaw_prev_ok_ = g_ok;
   yaw_prev_radps_ = gamma;
-  LateralMuInput li;
-  li.valid = beta_valid && running_ && p.observer.mu_lateral &&
-             p.observer.model == ObserverModel::Nonlinear;
-  {
-    // The common low-pass of the solution's inputs (see LateralFilter); it
-    // restarts from the present values whenever the solution cannot run.
-    LateralFilter& f = lat_filter_;
-    if (!li.valid || !f.primed) {
-      f.primed = li.valid;
-      f.speed_mps = v;
-      f.yaw_rate_radps = gamma;
-      f.yaw_accel_radps2 = 0.0f;
-      f.delta_rad = delta;
-      f.lat_accel_mps2 = ay;
-      f.yaw_moment_nm = yaw_moment;
-      for (int i = 0; i < 4; ++i) {
-        f.fx_n[i] = fx[i];
-        f.fz_n[i] = fz[i];
-      }
-    } else {
-      const float a = lat_filter_a_;
-      f.speed_mps += a * (v - f.speed_mps);
-      f.yaw_rate_radps += a * (gamma - f.yaw_rate_radps);
-      f.yaw_accel_radps2 += a * (yaw_accel_raw - f.yaw_accel_radps2);
-      f.delta_rad += a * (delta - f.delta_rad);
-      f.lat_accel_mps2 += a * (ay - f.lat_accel_mps2);
-      f.yaw_moment_nm += a * (yaw_moment - f.yaw_moment_nm);
-      for (int i = 0; i < 4; ++i) {
-        f.fx_n[i] += a * (fx[i] - f.fx_n[i]);
-        f.fz_n[i] += a * (fz[i] - f.fz_n[i]);
-      }
-    }
-    li.speed_mps = f.speed_mps;
-    li.yaw_rate_radps = f.yaw_rate_radps;
-    li.yaw_accel_radps2 = f.yaw_accel_radps2;
-    li.delta_rad = f.delta_rad;
-    li.lat_accel_mps2 = f.lat_accel_mps2;
-    li.yaw_moment_nm = f.yaw_moment_nm;
-    for (int i = 0; i < 4; ++i) {
-      li.fx_n[i] = f.fx_n[i];
-      li.fz_n[i] = f.fz_n[i];
-    }
+  // The lateral mu solution's inputs, all through one first-order low-pass
+  // (observer.mu_lateral_filter_hz; estimator.hpp), restarted from the
+  // present values whenever the solution cannot run.
+  LateralMuInput now;
+  now.valid = beta_valid && running_ && p.observer.mu_lateral &&
+              p.observer.model == ObserverModel::Nonlinear;
+  now.speed_mps = v;
+  now.yaw_rate_radps = gamma;
+  now.yaw_accel_radps2 = yaw_accel_raw;
+  now.delta_rad = delta;
+  now.lat_accel_mps2 = ay;
+  now.yaw_moment_nm = yaw_moment;
+  for (int i = 0; i < 4; ++i) {
+    now.fx_n[i] = fx[i];
+    now.fz_n[i] = fz[i];
   }
+  LateralMuInput& f = lat_filter_;
+  if (!now.valid || !lat_filter_primed_) {
+    f = now;
+    f.yaw_accel_radps2 = 0.0f;  // no derivative from a restart
+    lat_filter_primed_ = now.valid;
+  } else {
+    const float a = lat_filter_a_;
+    auto lp = [a](float& y, float x) { y += a * (x - y); };
+    lp(f.speed_mps, now.speed_mps);
+    lp(f.yaw_rate_radps, now.yaw_rate_radps);
+    lp(f.yaw_accel_radps2, now.yaw_accel_radps2);
+    lp(f.delta_rad, now.delta_rad);
+    lp(f.lat_accel_mps2, now.lat_accel_mps2);
+    lp(f.yaw_moment_nm, now.yaw_moment_nm);
+    for (int i = 0; i < 4; ++i) {
+      lp(f.fx_n[i], now.fx_n[i]);
+      lp(f.fz_n[i], now.fz_n[i]);
+    }
+    f.valid = now.valid;
+  }
+  LateralMuInput li = f;
   // Cornering stiffness: the same filtered inputs identify a scale on C in
   // quasi-steady corners (cornering_adaptation.hpp); the model (observer and
   // lateral mu solution) uses the scaled stiffnesses from this period on.
-  {
-    CorneringInput ci;
-    ci.valid = li.valid;
-    ci.speed_mps = li.speed_mps;
-    ci.yaw_rate_radps = li.yaw_rate_radps;
-    ci.yaw_accel_radps2 = li.yaw_accel_radps2;
-    ci.delta_rad = li.delta_rad;
-    ci.lat_accel_mps2 = li.lat_accel_mps2;
-    ci.yaw_moment_nm = li.yaw_moment_nm;
-    for (int i = 0; i < 4; ++i) {
-      ci.fx_n[i] = li.fx_n[i];
-      ci.fz_n[i] = li.fz_n[i];
-    }
-    ci.mu = mu_.mu();
-    if (cornering_.step(ci)) {
-      const float s = cornering_.scale();
-      model_p_.tire.cornering_stiffness_front_n_per_rad = s * p.tire.cornering_stiffness_front_n_per_rad;
-      model_p_.tire.cornering_stiffness_rear_n_per_rad = s * p.tire.cornering_stiffness_rear_n_per_rad;
-      observer_.set_cornering_stiffness(model_p_.tire.cornering_stiffness_front_n_per_rad,
-                                        model_p_.tire.cornering_stiffness_rear_n_per_rad);
-    }
+  if (cornering_.step(li, mu_.mu())) {
+    const float s = cornering_.scale();
+    model_p_.tire.cornering_stiffness_front_n_per_rad = s * p.tire.cornering_stiffness_front_n_per_rad;
+    model_p_.tire.cornering_stiffness_rear_n_per_rad = s * p.tire.cornering_stiffness_rear_n_per_rad;
+    observer_.set_cornering_stiffness(model_p_.tire.cornering_stiffness_front_n_per_rad,
+                                      model_p_.tire.cornering_stiffness_rear_n_per_rad);
   }
   // Warm start from the last period's solution (continuation), else from the
   // observer's rear slip angle and the mu in use.

@@ -81,17 +81,17 @@ TEST(cornering_adaptation, holds_the_configured_stiffness_without_information) {
   Params p = default_params();
   p.observer.model = ObserverModel::Linear;
   ca.init(p, 0.01f);
-  CorneringInput in;
+  LateralMuInput in;
   in.valid = true;
   in.speed_mps = 20.0f;
   in.yaw_rate_radps = 0.15f;
   in.lat_accel_mps2 = 3.0f;
   in.delta_rad = 0.0f;
   for (int i = 0; i < 4; ++i) in.fz_n[i] = 3400.0f;
-  for (int k = 0; k < 1000; ++k) CHECK_FALSE(ca.step(in));
+  for (int k = 0; k < 1000; ++k) CHECK_FALSE(ca.step(in, 0.9f));
   DOUBLES_EQUAL(1.0, ca.scale(), 0.0);
   p.observer.model = ObserverModel::Nonlinear;
   ca.init(p, 0.01f);
-  for (int k = 0; k < 1000; ++k) CHECK_TRUE(ca.step(in));  // the same data inform the nonlinear model
+  for (int k = 0; k < 1000; ++k) CHECK_TRUE(ca.step(in, 0.9f));  // the same data inform the nonlinear model
   CHECK(ca.information() > 0.0f);
 }

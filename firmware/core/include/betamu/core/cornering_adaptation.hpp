@@ -19,31 +19,19 @@
 // No heap, single precision.
 #pragma once
 
+#include "betamu/core/mu_identifier.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
-
-/// One period's inputs, all through the same low-pass (the lateral mu
-/// solution's filter, estimator.hpp).
-struct CorneringInput {
-  bool valid = false;            ///< the observer runs on valid inputs
-  float speed_mps = 0.0f;
-  float yaw_rate_radps = 0.0f;
-  float yaw_accel_radps2 = 0.0f;
-  float delta_rad = 0.0f;
-  float lat_accel_mps2 = 0.0f;
-  float yaw_moment_nm = 0.0f;    ///< direct yaw moment N of the driving forces
-  float fx_n[4] = {};
-  float fz_n[4] = {};
-  float mu = 0.9f;               ///< the mu in use
-};
 
 class CorneringAdaptation {
  public:
   void init(const Params& p, float dt_s);
   void reset();
-  /// One period; returns true when s was updated.
-  bool step(const CorneringInput& in);
+  /// One period on the lateral mu solution's (low-passed) inputs, with the
+  /// mu in use; returns true when s was updated. in.valid: the observer runs
+  /// on valid inputs (the other LateralMuInput fields are not used).
+  bool step(const LateralMuInput& in, float mu_in_use);
   /// The scale on the configured cornering stiffnesses, 1 (1 until informed).
   float scale() const { return scale_; }
   /// Accumulated information sum(dalpha^2), rad^2 (forgetting applied).

@@ -125,17 +125,8 @@ class Estimator {
   /// the solution jumped by +-0.5 from period to period, and the asymmetric
   /// raise/lower rules turned that noise into a mu biased high and dependent
   /// on the tick phase (issue 6).
-  struct LateralFilter {
-    bool primed = false;
-    float speed_mps = 0.0f;
-    float yaw_rate_radps = 0.0f;
-    float yaw_accel_radps2 = 0.0f;
-    float delta_rad = 0.0f;
-    float lat_accel_mps2 = 0.0f;
-    float yaw_moment_nm = 0.0f;
-    float fx_n[4] = {};
-    float fz_n[4] = {};
-  } lat_filter_;
+  LateralMuInput lat_filter_{};  ///< its state (alpha_rear_rad, mu: unused)
+  bool lat_filter_primed_ = false;
   float lat_filter_a_ = 1.0f;  ///< coefficient of that low-pass per period, 1
 };
 
