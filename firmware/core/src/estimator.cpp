@@ -131,7 +131,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
     si.wheel_speed_radps[i] = omega[i];
     si.wheel_speed_valid[i] = omega_ok[i];
     si.wheel_torque_nm[i] = current_ok[i] ? p.wheel.motor_torque_constant_nm_per_a * current[i] : 0.0f;
-    si.wheel_load_n[i] = fz[i];
+    si.wheel_load_n[i] = current_ok[i] ? fz[i] : 0.0f;  // no slope-slip correction without torque
   }
   si.ground_speed_mps = gs_ok ? raw.ground_speed_mps : 0.0f;
   si.ground_speed_valid = gs_ok;
@@ -195,8 +195,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   // (observer.mu_lateral_filter_hz; estimator.hpp), restarted from the
   // present values whenever the solution cannot run.
   LateralMuInput now;
-  now.valid = beta_valid && running_ && p.observer.mu_lateral &&
-              p.observer.model == ObserverModel::Nonlinear;
+  now.valid = beta_valid && running_ && p.observer.model == ObserverModel::Nonlinear;
   now.speed_mps = v;
   now.yaw_rate_radps = gamma;
   now.yaw_accel_radps2 = yaw_accel_raw;
@@ -209,8 +208,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   }
   LateralMuInput& f = lat_filter_;
   if (!now.valid || !lat_filter_primed_) {
-    f = now;
-    f.yaw_accel_radps2 = 0.0f;  // no derivative from a restart
+    f = now;  // the yaw acceleration starts from the last raw derivative (0 without one)
     lat_filter_primed_ = now.valid;
   } else {
     const float a = lat_filter_a_;
@@ -228,10 +226,11 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
     f.valid = now.valid;
   }
   LateralMuInput li = f;
+  li.valid = f.valid && p.observer.mu_lateral;  // the lateral mu solution runs only if enabled
   // Cornering stiffness: the same filtered inputs identify a scale on C in
   // quasi-steady corners (cornering_adaptation.hpp); the model (observer and
   // lateral mu solution) uses the scaled stiffnesses from this period on.
-  if (cornering_.step(li, mu_.mu())) {
+  if (cornering_.step(f, mu_.mu())) {
     const float s = cornering_.scale();
     model_p_.tire.cornering_stiffness_front_n_per_rad = s * p.tire.cornering_stiffness_front_n_per_rad;
     model_p_.tire.cornering_stiffness_rear_n_per_rad = s * p.tire.cornering_stiffness_rear_n_per_rad;

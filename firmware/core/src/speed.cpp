@@ -81,8 +81,9 @@ void SpeedEstimator::step(const SpeedInputs& in) {
     }
     float vw = in.wheel_speed_radps[i] * p_.wheel.radius_m;
     // The slip of the tire's linear slope for this wheel's torque: the
-    // wheel's ground speed is r omega (1 - s) driving, r omega / (1 + |s|)
-    // braking (the slip ratio's definition), s = rho / k.
+    // wheel's ground speed is r omega (1 - s) driving, r omega / (1 - |s|)
+    // braking (the slip ratio's definition: (r omega - V) / max(r omega, V)),
+    // s = rho / k. A wheel whose torque is unknown gets no correction (load 0).
     if (usable(in.wheel_torque_nm[i], 1.0e5f) && in.wheel_load_n[i] > 1.0f &&
         p_.tire.longitudinal_stiffness > 0.0f) {
       const float roll = in.wheel_speed_radps[i] >= 0.0f ? p_.observer.rolling_resistance
@@ -90,7 +91,7 @@ void SpeedEstimator::step(const SpeedInputs& in) {
       const float rho = in.wheel_torque_nm[i] / (p_.wheel.radius_m * in.wheel_load_n[i]) - roll;
       const float s = clampf(rho / p_.tire.longitudinal_stiffness, -kSlopeSlipMax, kSlopeSlipMax);
       const float drive = in.wheel_speed_radps[i] >= 0.0f ? s : -s;  // > 0: driving
-      vw = drive >= 0.0f ? vw * (1.0f - drive) : vw / (1.0f - drive);
+      vw = drive >= 0.0f ? vw * (1.0f - drive) : vw / (1.0f + drive);
     }
     const float y = wheel_y(p_, i);
     float v_i;

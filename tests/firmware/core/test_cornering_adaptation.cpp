@@ -24,9 +24,10 @@ struct Run {
 
 /// A steady corner at ay (m/s^2), 20 m/s, mu 0.9, on a vehicle whose tires
 /// are `truth_scale` times stiffer than the vehicle file says; T seconds.
-Run corner(double truth_scale, double ay, bool adapt, double T = 12.0) {
+Run corner(double truth_scale, double ay, bool adapt, double T = 12.0, bool mu_lateral = true) {
   Params p = default_params();
   p.observer.cornering_adaptation = adapt;
+  p.observer.mu_lateral = mu_lateral;
   p.tire.mu_default = 0.9f;
   const double d = testveh::steady_corner_delta(p, 0.9, 20.0, ay, truth_scale);
   testveh::Vehicle car(p, 0.9);
@@ -70,6 +71,8 @@ TEST(cornering_adaptation, identifies_the_stiffness_scale_and_removes_the_beta_e
     CHECK(on.beta_err_deg < 0.01);
     if (f != 1.0) CHECK(off.beta_err_deg > 0.1);  // the case is one the adaptation has to fix
   }
+  // It does not depend on the lateral mu information being on.
+  DOUBLES_EQUAL(1.3, corner(1.3, 3.0, true, 12.0, false).scale, 0.005 * 1.3);
 }
 
 // No information, no change: driving straight, or cornering beyond the

@@ -85,7 +85,7 @@ TEST(mu_rls, brush_curve_known_points) {
       const float h = 1e-3f;
       const double num = (double(mu_slip_curve(sl, 0.6f + h, k, c)) - mu_slip_curve(sl, 0.6f - h, k, c)) /
                          (2.0 * double(h));
-      DOUBLES_EQUAL(num, mu_slip_sensitivity(sl, 0.6f, k, c), 2e-3);
+      DOUBLES_EQUAL(num, mu_slip_sensitivity(sl, 0.6f, k, c), 2e-4);
     }
   }
 }

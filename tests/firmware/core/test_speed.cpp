@@ -168,3 +168,28 @@ TEST(speed, slip_reference_speed_of_a_wheel) {
   DOUBLES_EQUAL(10.0 * std::cos(0.2) + (1.0 + 0.5 * 1.05) * std::sin(0.2) - 0.5 * 0.7 * std::cos(0.2),
                 wheel_ground_speed(p, kFL, 10.0f, 1.0f, 0.5f, 0.2f), 1e-4);
 }
+
+// Each wheel's speed is corrected by the slip its torque makes on the tire's
+// linear slope before it serves as the reference (speed.hpp): in the slip
+// ratio's terms r omega = V / (1 - s) driving and r omega = V (1 + s)
+// braking (s < 0). Wheels made that way from
+// V = 20 m/s at rho = +-0.05 (below the 8 % share that switches to the
+// integrated acceleration) must read 20 m/s, not 20 (1 +- 0.0025).
+TEST(speed, slope_slip_of_the_wheel_torque_is_removed_driving_and_braking) {
+  for (double rho : {0.05, -0.05}) {
+    se.init(p, kDt);
+    const double fz = 1400.0 * 9.80665 / 4.0;
+    const double rho_tire = rho - double(p.observer.rolling_resistance);  // the tire's own force
+    const double s = rho_tire / double(p.tire.longitudinal_stiffness);
+    const double v = 20.0;
+    const double rw = s >= 0.0 ? v / (1.0 - s) : v * (1.0 + s);
+    SpeedInputs in = rolling(float(v), float(rho * fz * kR));
+    for (int i = 0; i < 4; ++i) {
+      in.wheel_speed_radps[i] = float(rw / kR);
+      in.wheel_load_n[i] = float(fz);
+    }
+    for (int k = 0; k < 200; ++k) se.step(in);
+    DOUBLES_EQUAL(v, se.speed_mps(), 2e-4 * v);
+    CHECK(std::fabs(rw - v) > 0.0015 * v);  // the case needs the correction (10 x the tolerance)
+  }
+}

@@ -50,37 +50,37 @@ struct Bound {
 // clang-format off
 const Bound kBounds[] = {
     {"fault_bad_crc",                1.3, 0.6},  // measured: linear 0.610, nonlinear 0.174
-    {"fault_bad_dlc",                1.3, 0.8},  // measured: linear 0.645, nonlinear 0.306
-    {"fault_dropout",                1.4, 0.9},  // measured: linear 0.667, nonlinear 0.341
+    {"fault_bad_dlc",                1.3, 0.8},  // measured: linear 0.645, nonlinear 0.305
+    {"fault_dropout",                1.4, 0.9},  // measured: linear 0.667, nonlinear 0.342
     {"fault_gyro_bias",              1.0, 0.5},  // measured: linear 0.405, nonlinear 0.103
     {"fault_stuck_counter",          1.3, 0.7},  // measured: linear 0.618, nonlinear 0.245
-    {"fault_valid_cleared",          1.3, 0.8},  // measured: linear 0.628, nonlinear 0.309
+    {"fault_valid_cleared",          1.3, 0.8},  // measured: linear 0.628, nonlinear 0.307
     {"fig4_lane_change",             1.3, 0.6},  // measured: linear 0.611, nonlinear 0.164
     {"fig4_lane_change_ground_speed", 1.3, 0.6},  // measured: linear 0.611, nonlinear 0.164
     {"fig4_lane_change_mf",          1.1, 0.4},  // measured: linear 0.484, nonlinear 0.048
-    {"fig5_const_steer_accel",       1.5, 0.6},  // measured: linear 0.799, nonlinear 0.138
-    {"fig5_const_steer_accel_mf",    1.2, 0.7},  // measured: linear 0.562, nonlinear 0.209
-    {"fig5_const_steer_accel_mu05",  1.5, 0.4},  // measured: linear 0.761, nonlinear 0.030
-    {"fig5_const_steer_accel_mu05_mf", 1.3, 0.5},  // measured: linear 0.601, nonlinear 0.116
-    {"fig6_cstiff_minus30",          0.7, 3.3},  // measured: linear 0.233, nonlinear 1.990
-    {"fig6_cstiff_plus30",           2.4, 1.2},  // measured: linear 1.363, nonlinear 0.535
-    {"fig7_mu_mismatch",             1.3, 0.4},  // measured: linear 0.618, nonlinear 0.037
-    {"fig7_mu_mismatch_mf",          1.0, 0.9},  // measured: linear 0.446, nonlinear 0.355
-    {"fig8_steer90_40kmh",           0.9, 0.4},  // measured: linear 0.386, nonlinear 0.025
-    {"fig8_steer90_40kmh_mf",        0.6, 0.7},  // measured: linear 0.196, nonlinear 0.255
+    {"fig5_const_steer_accel",       1.5, 0.5},  // measured: linear 0.799, nonlinear 0.107
+    {"fig5_const_steer_accel_mf",    1.2, 0.5},  // measured: linear 0.562, nonlinear 0.129
+    {"fig5_const_steer_accel_mu05",  1.5, 0.4},  // measured: linear 0.761, nonlinear 0.035
+    {"fig5_const_steer_accel_mu05_mf", 1.3, 0.4},  // measured: linear 0.601, nonlinear 0.023
+    {"fig6_cstiff_minus30",          0.7, 0.5},  // measured: linear 0.233, nonlinear 0.114
+    {"fig6_cstiff_plus30",           2.4, 0.5},  // measured: linear 1.363, nonlinear 0.130
+    {"fig7_mu_mismatch",             1.3, 0.4},  // measured: linear 0.618, nonlinear 0.040
+    {"fig7_mu_mismatch_mf",          1.0, 0.4},  // measured: linear 0.446, nonlinear 0.058
+    {"fig8_steer90_40kmh",           0.9, 0.4},  // measured: linear 0.386, nonlinear 0.018
+    {"fig8_steer90_40kmh_mf",        0.6, 0.4},  // measured: linear 0.196, nonlinear 0.038
     {"fig9_steer90_60kmh",           2.3, 0.5},  // measured: linear 1.306, nonlinear 0.129
     {"fig9_steer90_60kmh_mf",        1.9, 0.4},  // measured: linear 1.030, nonlinear 0.028
     {"low_speed_reverse",            0.3, 0.3},  // measured: linear 0.000, nonlinear 0.000
-    {"mu_step_dry_wet",              1.2, 0.9},  // measured: linear 0.592, nonlinear 0.362
-    {"mu_step_dry_wet_mf",           1.0, 0.7},  // measured: linear 0.418, nonlinear 0.240
+    {"mu_step_dry_wet",              1.2, 0.6},  // measured: linear 0.592, nonlinear 0.156
+    {"mu_step_dry_wet_mf",           1.0, 0.6},  // measured: linear 0.418, nonlinear 0.147
     {"mu_traction_03",               0.4, 0.4},  // measured: linear 0.001, nonlinear 0.001
     {"mu_traction_05",               0.4, 0.4},  // measured: linear 0.001, nonlinear 0.001
     {"mu_traction_08",               0.4, 0.4},  // measured: linear 0.001, nonlinear 0.001
     {"mu_traction_08_mf",            0.4, 0.4},  // measured: linear 0.001, nonlinear 0.002
-    {"sine_dwell_80kmh",             1.5, 0.5},  // measured: linear 0.797, nonlinear 0.107
-    {"sine_dwell_80kmh_mf",          1.4, 0.6},  // measured: linear 0.712, nonlinear 0.165
+    {"sine_dwell_80kmh",             1.5, 0.5},  // measured: linear 0.797, nonlinear 0.108
+    {"sine_dwell_80kmh_mf",          1.4, 0.5},  // measured: linear 0.711, nonlinear 0.132
     {"traction_low_mu_then_corner",  0.9, 0.4},  // measured: linear 0.357, nonlinear 0.039
-    {"yaw_moment_step",              0.4, 0.4},  // measured: linear 0.037, nonlinear 0.018
+    {"yaw_moment_step",              0.4, 0.4},  // measured: linear 0.033, nonlinear 0.007
 };
 // clang-format on
 

@@ -185,7 +185,6 @@ class ControlTask {
   bool have_tx_failure_ = false;
   std::uint64_t last_tx_failure_us_ = 0;
 
-  bool beta_inputs_were_ok_ = false;
   bool beta_inputs_missing_ = true;
   std::uint64_t beta_inputs_missing_since_us_ = 0;
   bool started_ = false;
