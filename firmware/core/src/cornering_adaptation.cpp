@@ -22,17 +22,8 @@ constexpr float kScaleMax = 2.0f;
 float ramp(float x, float lo, float hi) { return clampf((x - lo) / (hi - lo), 0.0f, 1.0f); }
 }  // namespace
 
-float axle_slip_for_force(float f_n, float c_n_per_rad, float mu, float fz_n, float kx) {
-  // F = kx (2/pi) mu F_z atan(pi C alpha / (2 mu F_z)), F opposing alpha.
-  const float peak = clampf(mu, kTireMuMin, kTireMuMax) * maxf(fz_n, kTireFzMin_n);
-  const float c = maxf(c_n_per_rad, 1.0f);
-  const float u = clampf(f_n / (clampf(kx, kTireKxMin, 1.0f) * peak), -0.95f, 0.95f);
-  return -(2.0f * peak / (kPi * c)) * std::tan(0.5f * kPi * u);
-}
-
 void CorneringAdaptation::init(const Params& p, float dt_s) {
   p_ = p;
-  dt_ = dt_s;
   forget_ = 1.0f - tau_coeff(kMemory_s, dt_s);
   reset();
 }
@@ -101,8 +92,8 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
     fz_ax[a] += in.fz_n[i];
     kx_ax[a] += 0.5f * friction_ellipse_factor(in.fx_n[i], mu, in.fz_n[i]);
   }
-  const float af = axle_slip_for_force(f_front, c_ax[0], mu, fz_ax[0], kx_ax[0]);
-  const float ar = axle_slip_for_force(f_rear, c_ax[1], mu, fz_ax[1], kx_ax[1]);
+  const float af = tire_slip_for_force(f_front, c_ax[0], mu, fz_ax[0], kx_ax[0]);
+  const float ar = tire_slip_for_force(f_rear, c_ax[1], mu, fz_ax[1], kx_ax[1]);
   const float x = af - ar;
   if (!finite(x)) {
     return false;

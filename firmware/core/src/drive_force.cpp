@@ -58,6 +58,10 @@ void DriveForceObserver::step(const float current_a[4], const bool current_valid
   }
 }
 
+float rolling_resistance_share(const Params& p, float wheel_speed_radps) {
+  return wheel_speed_radps >= 0.0f ? p.observer.rolling_resistance : -p.observer.rolling_resistance;
+}
+
 float direct_yaw_moment(const Params& p, const float fx_n[4], float delta_rad) {
   const float d = finite(delta_rad) ? clampf(delta_rad, -1.0f, 1.0f) : 0.0f;
   const float c = std::cos(d);

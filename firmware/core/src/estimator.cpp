@@ -49,8 +49,7 @@ void Estimator::reset() {
   observer_.reset(0.0f, 0.0f);
   cornering_.reset();
   model_p_ = params_;
-  observer_.set_cornering_stiffness(params_.tire.cornering_stiffness_front_n_per_rad,
-                                    params_.tire.cornering_stiffness_rear_n_per_rad);
+  use_cornering_scale(cornering_.scale());
   running_ = false;
   beta_hold_rad_ = 0.0f;
   beta_kin_rad_ = 0.0f;
@@ -58,7 +57,13 @@ void Estimator::reset() {
   yaw_prev_ok_ = false;
   lat_prev_ = LateralMuResult{};
   lat_filter_ = LateralMuInput{};
-  lat_filter_primed_ = false;
+}
+
+void Estimator::use_cornering_scale(float scale) {
+  model_p_.tire.cornering_stiffness_front_n_per_rad = scale * params_.tire.cornering_stiffness_front_n_per_rad;
+  model_p_.tire.cornering_stiffness_rear_n_per_rad = scale * params_.tire.cornering_stiffness_rear_n_per_rad;
+  observer_.set_cornering_stiffness(model_p_.tire.cornering_stiffness_front_n_per_rad,
+                                    model_p_.tire.cornering_stiffness_rear_n_per_rad);
 }
 
 void Estimator::set_observer_state(float beta_rad, float yaw_rate_radps) {
@@ -158,9 +163,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
       // The tire's own force: the driving-force observer's (K_t i - J w')/r
       // still contains the rolling-resistance moment's share f_r F_z, which
       // makes no slip (observer.rolling_resistance; opposing the rotation).
-      const float roll = omega[i] >= 0.0f ? p.observer.rolling_resistance
-                                           : -p.observer.rolling_resistance;
-      samples[i].rho = fx[i] / fz[i] - roll;
+      samples[i].rho = fx[i] / fz[i] - rolling_resistance_share(p, omega[i]);
     }
   }
   // Left/right torque difference (direct yaw moment): some wheels drive and
@@ -207,9 +210,8 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
     now.fz_n[i] = fz[i];
   }
   LateralMuInput& f = lat_filter_;
-  if (!now.valid || !lat_filter_primed_) {
-    f = now;  // the yaw acceleration starts from the last raw derivative (0 without one)
-    lat_filter_primed_ = now.valid;
+  if (!now.valid || !f.valid) {
+    f = now;  // (re)primed; the yaw acceleration starts from the last raw derivative (0 without one)
   } else {
     const float a = lat_filter_a_;
     auto lp = [a](float& y, float x) { y += a * (x - y); };
@@ -223,7 +225,6 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
       lp(f.fx_n[i], now.fx_n[i]);
       lp(f.fz_n[i], now.fz_n[i]);
     }
-    f.valid = now.valid;
   }
   LateralMuInput li = f;
   li.valid = f.valid && p.observer.mu_lateral;  // the lateral mu solution runs only if enabled
@@ -231,11 +232,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   // quasi-steady corners (cornering_adaptation.hpp); the model (observer and
   // lateral mu solution) uses the scaled stiffnesses from this period on.
   if (cornering_.step(f, mu_.mu())) {
-    const float s = cornering_.scale();
-    model_p_.tire.cornering_stiffness_front_n_per_rad = s * p.tire.cornering_stiffness_front_n_per_rad;
-    model_p_.tire.cornering_stiffness_rear_n_per_rad = s * p.tire.cornering_stiffness_rear_n_per_rad;
-    observer_.set_cornering_stiffness(model_p_.tire.cornering_stiffness_front_n_per_rad,
-                                      model_p_.tire.cornering_stiffness_rear_n_per_rad);
+    use_cornering_scale(cornering_.scale());
   }
   // Warm start from the last period's solution (continuation), else from the
   // observer's rear slip angle and the mu in use.

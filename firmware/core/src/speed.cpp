@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "betamu/core/drive_force.hpp"
 #include "betamu/core/math.hpp"
 
 namespace betamu::core {
@@ -86,9 +87,8 @@ void SpeedEstimator::step(const SpeedInputs& in) {
     // s = rho / k. A wheel whose torque is unknown gets no correction (load 0).
     if (usable(in.wheel_torque_nm[i], 1.0e5f) && in.wheel_load_n[i] > 1.0f &&
         p_.tire.longitudinal_stiffness > 0.0f) {
-      const float roll = in.wheel_speed_radps[i] >= 0.0f ? p_.observer.rolling_resistance
-                                                          : -p_.observer.rolling_resistance;
-      const float rho = in.wheel_torque_nm[i] / (p_.wheel.radius_m * in.wheel_load_n[i]) - roll;
+      const float rho = in.wheel_torque_nm[i] / (p_.wheel.radius_m * in.wheel_load_n[i]) -
+                        rolling_resistance_share(p_, in.wheel_speed_radps[i]);
       const float s = clampf(rho / p_.tire.longitudinal_stiffness, -kSlopeSlipMax, kSlopeSlipMax);
       const float drive = in.wheel_speed_radps[i] >= 0.0f ? s : -s;  // > 0: driving
       vw = drive >= 0.0f ? vw * (1.0f - drive) : vw / (1.0f + drive);

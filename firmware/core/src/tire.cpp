@@ -64,4 +64,11 @@ float tire_mu_sensitivity(float alpha_rad, float c_n_per_rad, float mu, float fz
   return k.kx * kTwoOverPi * k.fz * maxf(g, 0.0f);
 }
 
+float tire_slip_for_force(float f_n, float c_n_per_rad, float mu, float fz_n, float kx) {
+  const Clean k = clean(c_n_per_rad, mu, fz_n, kx);
+  const float peak = k.mu * k.fz;
+  const float u = clampf(f_n / (k.kx * peak), -0.95f, 0.95f);
+  return -(2.0f * peak / (kPi * k.c)) * std::tan(0.5f * kPi * u);
+}
+
 }  // namespace betamu::core

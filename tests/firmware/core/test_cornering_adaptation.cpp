@@ -50,15 +50,6 @@ Run corner(double truth_scale, double ay, bool adapt, double T = 12.0, bool mu_l
 
 TEST_GROUP(cornering_adaptation){};
 
-// The inverse used for the axle's slip angle is the arctan model's own.
-TEST(cornering_adaptation, axle_slip_inverts_the_tire_model) {
-  for (double a_deg : {-6.0, -2.0, -0.3, 0.5, 3.0, 7.0}) {
-    const float a = float(a_deg / kDeg);
-    const float f = -tire_lateral_force(a, 70000.0f, 0.9f, 7000.0f, 0.98f);  // ISO: opposes alpha
-    DOUBLES_EQUAL(a, axle_slip_for_force(f, 70000.0f, 0.9f, 7000.0f, 0.98f), 1e-5);
-  }
-}
-
 // In a steady corner at 0.3 g the scale converges to the truth's ratio
 // (the test vehicle's tires are of the model's family), and beta with it.
 TEST(cornering_adaptation, identifies_the_stiffness_scale_and_removes_the_beta_error) {

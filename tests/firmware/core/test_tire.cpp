@@ -206,3 +206,13 @@ TEST(drive_force, yaw_moment_known_answers) {
   const float d[4] = {1000.0f, 0.0f, 0.0f, 0.0f};
   DOUBLES_EQUAL(-700.0 * std::cos(0.2) + 1000.0 * 1.05 * std::sin(0.2), direct_yaw_moment(p, d, 0.2f), 1e-2);
 }
+
+// The inverse reproduces the slip angle the law was evaluated at (an axle's
+// slip angle in the cornering-stiffness adaptation).
+TEST(tire, slip_for_force_inverts_the_law) {
+  for (double a_deg : {-6.0, -2.0, -0.3, 0.5, 3.0, 7.0}) {
+    const float a = float(a_deg * M_PI / 180.0);
+    const float f = -tire_lateral_force(a, 70000.0f, 0.9f, 7000.0f, 0.98f);  // ISO: opposes alpha
+    DOUBLES_EQUAL(a, tire_slip_for_force(f, 70000.0f, 0.9f, 7000.0f, 0.98f), 1e-5);
+  }
+}

@@ -39,18 +39,10 @@ class CorneringAdaptation {
 
  private:
   Params p_ = default_params();
-  float dt_ = 0.01f;
   float forget_ = 1.0f;
   float sxy_ = 0.0f;   ///< sum of X dalpha, rad^2
   float info_ = 0.0f;  ///< sum of dalpha^2, rad^2
   float scale_ = 1.0f;
 };
-
-/// The slip angle (rad, ISO sign: the force opposes it) an axle of the
-/// arctan model needs for lateral force f_n, inverted in closed form with the
-/// axle's summed stiffness c, load fz and friction-ellipse factor kx:
-/// alpha = -(2 mu fz / (pi c)) tan(pi f / (2 kx mu fz)), |f| held below
-/// 0.95 kx mu fz.
-float axle_slip_for_force(float f_n, float c_n_per_rad, float mu, float fz_n, float kx);
 
 }  // namespace betamu::core

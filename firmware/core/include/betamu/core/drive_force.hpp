@@ -33,6 +33,12 @@ class DriveForceObserver {
   int settle_[4] = {};
 };
 
+/// The rolling-resistance share of a wheel's driving force per load, f_r
+/// signed with the rotation (observer.rolling_resistance): the motor supplies
+/// it but it makes no slip, so the tire's own F_x / F_z is the driving-force
+/// share minus this, 1.
+float rolling_resistance_share(const Params& p, float wheel_speed_radps);
+
 /// Direct yaw moment N about z (ISO 8855, N m) of the four longitudinal
 /// forces (N); the front forces are turned by delta_f (rad).
 float direct_yaw_moment(const Params& p, const float fx_n[4], float delta_rad);

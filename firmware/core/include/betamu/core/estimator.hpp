@@ -102,6 +102,10 @@ class Estimator {
   void set_observer_state(float beta_rad, float yaw_rate_radps);
 
  private:
+  /// The model (observer, lateral mu solution) uses scale x the configured
+  /// cornering stiffnesses from now on.
+  void use_cornering_scale(float scale);
+
   Params params_ = default_params();
   float dt_s_ = 0.01f;
   OffsetEstimator offsets_;
@@ -125,8 +129,7 @@ class Estimator {
   /// the solution jumped by +-0.5 from period to period, and the asymmetric
   /// raise/lower rules turned that noise into a mu biased high and dependent
   /// on the tick phase (issue 6).
-  LateralMuInput lat_filter_{};  ///< its state (alpha_rear_rad, mu: unused)
-  bool lat_filter_primed_ = false;
+  LateralMuInput lat_filter_{};  ///< its state (valid: primed; alpha_rear_rad, mu: unused)
   float lat_filter_a_ = 1.0f;  ///< coefficient of that low-pass per period, 1
 };
 

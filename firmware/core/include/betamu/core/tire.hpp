@@ -28,4 +28,11 @@ float tire_tangent_stiffness(float alpha_rad, float c_n_per_rad, float mu, float
 /// d|F_y|/d mu at fixed alpha, F_z, k_x: N per unit mu (>= 0).
 float tire_mu_sensitivity(float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx);
 
+/// The inverse: the slip angle (rad, ISO sign: the force on the car opposes
+/// it) at which the law gives the force f_n on the car,
+/// alpha = -(2 mu F_z / (pi C)) tan(pi f / (2 k_x mu F_z)), |f| held below
+/// 0.95 k_x mu F_z. Also an axle's (summed C and F_z, equal slip angles): C
+/// and the peak both scale with F_z in the model.
+float tire_slip_for_force(float f_n, float c_n_per_rad, float mu, float fz_n, float kx);
+
 }  // namespace betamu::core
