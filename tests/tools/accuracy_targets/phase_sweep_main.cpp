@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
       if (j + 1 >= bt.size()) break;
       const auto& ob = bt[j].report.outputs;
       const auto& o = tk.report.outputs;
-      const double ts = double(tk.time_us - t0) * 1e-6;
+      const double ts = double(static_cast<long long>(tk.time_us) - static_cast<long long>(t0)) * 1e-6;  // the shifted run may start before t0
       for (std::size_t q = 0; q < sizeof(kProbes) / sizeof(kProbes[0]); ++q) {
         if (first[q] < 0.0 && std::fabs(kProbes[q].get(o) - kProbes[q].get(ob)) > kProbes[q].tol)
           first[q] = ts;
