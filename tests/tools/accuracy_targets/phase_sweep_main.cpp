@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
     std::size_t n = 0, ok = 0, j = 0;
     double dbeta = 0.0, dmu = 0.0, t_dbeta = 0.0;
     double first[sizeof(kProbes) / sizeof(kProbes[0])];
-    for (double& f : first) f = -1.0;
+    for (double& f : first) f = std::nan("");  // not yet off (a time may be negative)
     for (const auto& tk : r.replay.ticks) {
       while (j + 1 < bt.size() &&
              std::llabs(static_cast<long long>(bt[j + 1].time_us) - static_cast<long long>(tk.time_us)) <
@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
       const auto& o = tk.report.outputs;
       const double ts = double(static_cast<long long>(tk.time_us) - static_cast<long long>(t0)) * 1e-6;  // the shifted run may start before t0
       for (std::size_t q = 0; q < sizeof(kProbes) / sizeof(kProbes[0]); ++q) {
-        if (first[q] < 0.0 && std::fabs(kProbes[q].get(o) - kProbes[q].get(ob)) > kProbes[q].tol)
+        if (std::isnan(first[q]) && std::fabs(kProbes[q].get(o) - kProbes[q].get(ob)) > kProbes[q].tol)
           first[q] = ts;
       }
       if (!ob.beta_valid || !o.beta_valid) continue;
@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
     std::printf("shift %5ld us: %6.2f %% agree, max dbeta %.3f deg at %.2f s, max dmu %.3f; first off:",
                 shift, 100.0 * share, dbeta, t_dbeta, dmu);
     for (std::size_t q = 0; q < sizeof(kProbes) / sizeof(kProbes[0]); ++q)
-      if (first[q] >= 0.0) std::printf(" %s@%.2f", kProbes[q].name, first[q]);
+      if (!std::isnan(first[q])) std::printf(" %s@%.2f", kProbes[q].name, first[q]);
     std::printf("\n");
   }
   std::printf("worst share %.2f %%\n", 100.0 * worst_share);
