@@ -337,6 +337,15 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   out.speed_valid = v_ok;
   out.speed_from_ground = speed_.from_ground();
   out.cornering_scale = cornering_.scale();
+  // Friction detail (FRICTION_DETAIL, docs/can-protocol.md). Provisional
+  // semantics until the physical-mu rules land: the model parameter is the
+  // published mu; the uncertainty is 0.05 while identified, 2 otherwise.
+  out.mu_model = out.mu;
+  out.mu_uncertainty = out.mu_identified ? 0.05f : 2.0f;
+  out.lower_bound_valid = v_ok && (running_ || out.mu_lower_bound > 0.0f);
+  out.mu_from_longitudinal = out.mu_longitudinal_active;
+  out.mu_from_lateral = out.mu_lateral_active;
+  out.mu_held = out.mu_identified && !out.mu_from_longitudinal && !out.mu_from_lateral;
   out.numeric_guard = guard;
 }
 

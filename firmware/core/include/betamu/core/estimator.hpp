@@ -53,7 +53,14 @@ struct EstimatorOutputs {
   float yaw_rate_est_radps = 0.0f;    ///< observer's yaw rate, rad/s
   float alpha_front_rad = 0.0f;       ///< front axle slip angle, rad
   float alpha_rear_rad = 0.0f;        ///< rear axle slip angle, rad
-  float mu = 0.0f;                    ///< peak friction the observer uses, 1
+  float mu = 0.0f;                    ///< RoadFriction: the road's physical peak |F|/F_z, 1
+  float mu_model = 0.0f;              ///< the observer tire law's own mu parameter (equal to mu
+                                      ///< for a law that peaks at mu F_z), 1
+  float mu_uncertainty = 2.0f;        ///< MuUncertainty: one standard deviation of mu's error, 1
+  bool lower_bound_valid = false;     ///< LowerBoundValid: the vehicle has moved
+  bool mu_from_longitudinal = false;  ///< MuFromLongitudinal: slip evidence contributed this period
+  bool mu_from_lateral = false;       ///< MuFromLateral: axle-force evidence contributed this period
+  bool mu_held = false;               ///< MuHeld: identified, but no source contributed this period
   float mu_confidence = 0.0f;         ///< 0..1
   float speed_mps = 0.0f;             ///< longitudinal speed used, m/s (negative reversing)
   float yaw_moment_nm = 0.0f;         ///< direct yaw moment N from the wheel forces, N m
@@ -73,7 +80,7 @@ struct EstimatorOutputs {
   float gain_coupling = 0.0f;         ///< c of the paper gain (K(1,1) = c - 1)
   float ay_residual_mps2 = 0.0f;      ///< observer a_y_hat - measured a_y, m/s^2
   float mu_longitudinal = 0.0f;       ///< the longitudinal (RLS) estimate, 1
-  float mu_lower_bound = 0.0f;        ///< utilised-friction lower bound, 1
+  float mu_lower_bound = 0.0f;        ///< MuLowerBound: demonstrated friction, 1
   float yaw_rate_offset_radps = 0.0f; ///< estimated gyro offset, rad/s
   float lat_accel_offset_mps2 = 0.0f; ///< estimated lateral accelerometer offset, m/s^2
   float long_accel_offset_mps2 = 0.0f;///< estimated longitudinal accelerometer offset, m/s^2
