@@ -34,6 +34,7 @@ if(NOT BETAMU_ECU)
   find_package(PkgConfig REQUIRED)
   find_package(tomlplusplus REQUIRED)
   find_package(CLI11 REQUIRED)
+  find_package(ZLIB REQUIRED)  # gzip-compressed logs (tools/canlog)
   if(BETAMU_TESTS)
     # Debian 12's CppUTestConfig.cmake is broken; pkg-config works.
     pkg_check_modules(CPPUTEST REQUIRED IMPORTED_TARGET cpputest)

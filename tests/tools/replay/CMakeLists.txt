@@ -15,3 +15,6 @@ foreach(_g a b)
   add_test(NAME test_replay_scenarios_${_g} COMMAND test_replay_scenarios -c -sg replay_scenarios_${_g})
   set_tests_properties(test_replay_scenarios_${_g} PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endforeach()
+# Logs written by python-can, asc2log and log2asc, gzip and stdin replay as
+# betamu's own format does (needs can-utils and python3-can: tools/debian-packages.txt).
+add_test(NAME replay_foreign_logs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/foreign_logs.sh ${PROJECT_BINARY_DIR}/bin)

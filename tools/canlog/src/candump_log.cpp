@@ -276,7 +276,13 @@ bool parse_line(std::string_view line, LogRecord& out, bool& is_record, std::str
       return false;
     }
   }
-  const std::string_view junk = next_token(s, had_space);
+  // Optional direction, as python-can's log writer and can-utils' asc2log
+  // write it: " R" (received) or " T" (transmitted).
+  std::string_view junk = next_token(s, had_space);
+  if (junk == "R" || junk == "T") {
+    r.direction = junk.front();
+    junk = next_token(s, had_space);
+  }
   if (!junk.empty()) {
     reason = "trailing junk after the frame";
     return false;

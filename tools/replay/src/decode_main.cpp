@@ -10,12 +10,17 @@
 
 #include <CLI/CLI.hpp>
 
+#include "betamu/canlog/log_reader.hpp"
 #include "betamu/replay/decode.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"betamu-decode: betamu's published frames of a candump log as CSV"};
   std::string log_path, align_path, csv_path;
-  app.add_option("LOG", log_path, "candump log")->required();
+  std::string interface;
+  app.add_option("LOG", log_path,
+                 "CAN log: candump -l/-L or Vector ASC, optionally gzip-compressed; - reads "
+                 "standard input")->required();
+  app.add_option("--interface", interface, "decode only this interface's frames");
   app.add_option("--align-to", align_path, "the log that was played into the recorded bus");
   app.add_option("--csv", csv_path, "output CSV (default stdout)");
   try {
@@ -28,13 +33,18 @@ int main(int argc, char** argv) {
   }
   std::vector<betamu::canlog::LogRecord> live, played;
   std::string error;
-  if (!betamu::canlog::read_log(log_path, live, error)) {
+  betamu::canlog::LogReadOptions read_opt;
+  read_opt.interface = interface;
+  betamu::canlog::LogReadInfo info;
+  if (!betamu::canlog::read_any_log(log_path, read_opt, live, info, error)) {
     std::cerr << "betamu-decode: " << error << "\n";
     return 2;
   }
   std::int64_t offset = 0;
   if (!align_path.empty()) {
-    if (!betamu::canlog::read_log(align_path, played, error)) {
+    betamu::canlog::LogReadInfo played_info;
+    if (!betamu::canlog::read_any_log(align_path, betamu::canlog::LogReadOptions{}, played,
+                                      played_info, error)) {
       std::cerr << "betamu-decode: " << error << "\n";
       return 2;
     }

@@ -2,7 +2,10 @@
 // firmware's control task (../shared/spec/interfaces.md).
 //
 //   betamu-replay [--vehicle FILE.toml] [--period-ms N] [--output OUT.log]
-//                 [--csv OUT.csv] LOG
+//                 [--csv OUT.csv] [--interface NAME] LOG
+//
+// LOG: candump -l/-L, Vector ASC, either gzip-compressed, or "-" for standard
+// input (betamu/canlog/log_reader.hpp).
 //
 // Everything is read and checked before the first tick: a bad log, an
 // unreadable file or a bad configuration gives "FILE:LINE: reason" (or
@@ -16,6 +19,7 @@
 #include <CLI/CLI.hpp>
 
 #include "betamu/canlog/candump_log.hpp"
+#include "betamu/canlog/log_reader.hpp"
 #include "betamu/config/loader.hpp"
 #include "betamu/replay/replay.hpp"
 
@@ -43,7 +47,13 @@ int main(int argc, char** argv) {
   app.add_option("--output", output, "write the published frames here (candump -L) instead of stdout");
   app.add_option("--csv", csv, "write one row per tick here");
   app.add_flag("--no-linear", no_linear, "do not run the linear baseline (beta_linear = 0)");
-  app.add_option("LOG", log_path, "candump log (-l or -L format)")->required();
+  std::string interface;
+  app.add_option("--interface", interface,
+                 "replay only this interface's frames (required when the log has several; "
+                 "an ASC channel N is chN)");
+  app.add_option("LOG", log_path,
+                 "CAN log: candump -l/-L or Vector ASC, optionally gzip-compressed; - reads "
+                 "standard input")->required();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -67,10 +77,15 @@ int main(int argc, char** argv) {
   opt.linear_baseline = !no_linear;
 
   std::vector<betamu::canlog::LogRecord> records;
-  if (!betamu::canlog::read_log(log_path, records, error)) return fail(error);
+  betamu::canlog::LogReadOptions read_opt;
+  read_opt.interface = interface;
+  betamu::canlog::LogReadInfo read_info;
+  if (!betamu::canlog::read_any_log(log_path, read_opt, records, read_info, error)) return fail(error);
 
   betamu::replay::ReplayResult result;
-  if (!betamu::replay::run_replay(records, opt, result, error)) return fail(log_path + ": " + error);
+  if (!betamu::replay::run_replay(records, opt, result, error)) {
+    return fail((log_path == "-" ? std::string("<stdin>") : log_path) + ": " + error);
+  }
 
   // Open every output before writing any of them.
   std::ofstream out_file;
@@ -92,6 +107,10 @@ int main(int argc, char** argv) {
     for (const auto& t : result.ticks) csv_file << betamu::replay::csv_row(t) << '\n';
     csv_file.flush();
     if (!csv_file) return fail(csv + ": write error");
+  }
+  if (read_info.other_events > 0) {
+    std::cerr << "betamu-replay: skipped " << read_info.other_events
+              << " ASC event line(s) that are not frames\n";
   }
   if (result.skipped_fd > 0 || result.skipped_error > 0) {
     std::cerr << "betamu-replay: skipped " << result.skipped_fd << " CAN FD frame(s) and "

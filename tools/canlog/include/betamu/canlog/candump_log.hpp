@@ -5,7 +5,8 @@
 //
 // Grammar accepted (docs/can-protocol.md has the full list):
 //   line      := ws* ( record | '#' any* )? ws*          (blank and comment lines)
-//   record    := '(' SEC '.' USEC ')' ws+ IFACE ws+ FRAME
+//   record    := '(' SEC '.' USEC ')' ws+ IFACE ws+ FRAME ( ws+ DIR )?
+//   DIR       := 'R' | 'T'   (direction, as python-can and asc2log write it)
 //   SEC       := 1..13 decimal digits; USEC := exactly 6 decimal digits
 //   IFACE     := 1..15 printable ASCII characters other than '#', '(' and ')'
 //   FRAME     := ID '#' ( DATA | 'R' LEN? | '#' FLAGS DATA )
@@ -31,6 +32,7 @@ struct LogRecord {
   std::uint64_t time_us = 0;   ///< "(1700000000.123456)" -> 1700000000123456 us
   std::string iface;           ///< "vcan0"
   hal::CanFrame frame;         ///< id without flag bits; extended/remote/fd/flags set
+  char direction = '\0';        ///< 'R' received, 'T' transmitted, '\0' not stated
   bool error_frame = false;    ///< CAN_ERR_FLAG (0x20000000) set in an 8-digit id;
                                ///< frame.id is then the error class (low 29 bits),
                                ///< frame.extended is false
