@@ -2,7 +2,8 @@
 # Logs as other tools write them replay to the same output frames as the same
 # frames in betamu's own candump format: python-can's CanutilsLogWriter (with
 # its " R"/" T" direction field), can-utils' asc2log, an ASC file from
-# log2asc, a gzip-compressed log and standard input. Frames are compared by
+# log2asc, a gzip-compressed log and standard input; a BLF file is refused with
+# a conversion command that works. Frames are compared by
 # identifier and data bytes (an ASC clock starts at 0, so times are not).
 # Also: a log with two interfaces is refused without --interface and replays
 # as the one-interface log with it.
@@ -54,6 +55,21 @@ check "gzip" out_gz.log
 
 "$bin/betamu-replay" - --output out_stdin.log <ref.log
 check "stdin" out_stdin.log
+
+# BLF: refused with a conversion command, and that command's output replays.
+"$py" - ref.log ref.blf <<'PY'
+import sys, can
+with can.BLFWriter(sys.argv[2]) as w:
+    for m in can.CanutilsLogReader(sys.argv[1]):
+        w.on_message_received(m)
+PY
+if "$bin/betamu-replay" ref.blf --output out_blf.log 2>err.txt; then
+  echo "FAIL: a BLF file was replayed"; exit 1
+fi
+grep -q 'python3 -m can.logconvert ref.blf OUT.log' err.txt || { echo "FAIL: BLF message:"; cat err.txt; exit 1; }
+"$py" -m can.logconvert ref.blf blf.log >/dev/null 2>&1
+"$bin/betamu-replay" blf.log --output out_blf.log
+check "BLF converted by the command the message names" out_blf.log
 
 # Two interfaces: refused without --interface, the same as ref with it.
 sed 's/ vcan0 / vcan1 /' ref.log | head -n 50 >other.log
