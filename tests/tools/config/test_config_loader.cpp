@@ -2,6 +2,9 @@
 // broken file per rule of ../shared/spec/vehicle-config.md, and the ECU
 // build's generated constant data against the loader.
 #include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -222,4 +225,152 @@ TEST(config_loader, missing_file_names_the_file) {
   std::string error;
   CHECK_FALSE(betamu::config::load_vehicle_file("/nonexistent/v.toml", p, error));
   CHECK_TEXT(error.rfind("/nonexistent/v.toml: cannot open file", 0) == 0, error.c_str());
+}
+
+// ---------------------------------------------------------------------------
+// Every documented bound of the schema (firmware/params/include/betamu/params.hpp),
+// generated from the schema's X-macro rather than listed by hand: the bound
+// value as written there is accepted when the bound is inclusive and refused
+// when it is exclusive; the next float beyond it and a value a relative 1e-6
+// beyond it are refused; the next float inside an exclusive bound is accepted.
+// ---------------------------------------------------------------------------
+namespace {
+
+/// A float as the shortest decimal that reads back as the same float (9
+/// significant digits always round-trip a float).
+std::string float_text(float f) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(f));
+  std::string s(buf);
+  // TOML: a float needs a '.', an exponent or is an integer; all are valid.
+  return s;
+}
+
+/// A double with every digit (17 significant digits round-trip a double).
+std::string double_text(double d) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.17g", d);
+  return std::string(buf);
+}
+
+/// The bound as written in the schema (a float literal: "0.05f" -> "0.05").
+std::string literal_text(const char* lit) {
+  std::string s(lit);
+  if (!s.empty() && (s.back() == 'f' || s.back() == 'F')) s.pop_back();
+  if (!s.empty() && (s.back() == 'u' || s.back() == 'U')) s.pop_back();
+  return s;
+}
+
+/// A complete vehicle file from the schema's defaults, with section.key set
+/// to `value` (TOML text).
+std::string schema_document(const std::string& section, const std::string& key,
+                            const std::string& value) {
+  const betamu::Params d = betamu::default_params();
+  const char* const sections[] = {"vehicle", "wheel", "tire", "inputs", "observer"};
+  std::string doc;
+  bool found = false;
+  for (const char* sec : sections) {
+    doc += std::string("[") + sec + "]\n";
+    if (std::string(sec) == "vehicle") doc += "name = \"bounds\"\n";
+    auto line = [&](const char* s, const char* k, const std::string& def) {
+      if (std::string(s) != sec) return;
+      const bool target = section == s && key == k;
+      found = found || target;
+      doc += std::string(k) + " = " + (target ? value : def) + "\n";
+    };
+#define DOC_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) line(#s, #k, float_text(d.m));
+#define DOC_U(s, k, m, req, def, lo, hi, unit, doc) line(#s, #k, std::to_string(d.m));
+#define DOC_B(s, k, m, req, def, doc) line(#s, #k, d.m ? "true" : "false");
+#define DOC_E(s, k, m, def, names, doc) \
+  line(#s, #k, std::string("\"") + names[static_cast<int>(d.m)] + "\"");
+    BETAMU_FLOAT_PARAMS(DOC_F)
+    BETAMU_UINT_PARAMS(DOC_U)
+    BETAMU_BOOL_PARAMS(DOC_B)
+    BETAMU_ENUM_PARAMS(DOC_E)
+#undef DOC_F
+#undef DOC_U
+#undef DOC_B
+#undef DOC_E
+  }
+  CHECK_TEXT(found, (section + "." + key).c_str());
+  return doc;
+}
+
+/// Loads the schema document with section.key = value; true when accepted.
+bool loads(const std::string& section, const std::string& key, const std::string& value,
+           std::string& error) {
+  betamu::Params p{};
+  return betamu::config::load_vehicle_string(schema_document(section, key, value), "bounds.toml",
+                                             p, error);
+}
+
+struct BoundCase {
+  std::string name;
+  std::string text;
+  bool want_accepted;
+};
+
+void check_bound_cases(const std::string& section, const std::string& key,
+                       const std::vector<BoundCase>& cases, int& checked) {
+  for (const BoundCase& c : cases) {
+    std::string error;
+    const bool ok = loads(section, key, c.text, error);
+    const std::string what = section + "." + key + " = " + c.text + " (" + c.name + "): " +
+                             (ok ? "accepted" : "refused: " + error);
+    CHECK_TEXT(ok == c.want_accepted, what.c_str());
+    if (!c.want_accepted) {
+      CHECK_TEXT(error.find("out of range") != std::string::npos, what.c_str());
+    }
+    ++checked;
+  }
+}
+
+/// The cases of one float bound: `bound` (the schema's float), `literal` (as
+/// written), `outward` (+1: the upper bound, beyond is larger; -1: the lower).
+std::vector<BoundCase> float_bound_cases(float bound, const char* literal, bool exclusive,
+                                         int outward) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const float beyond = std::nextafter(bound, outward > 0 ? inf : -inf);
+  const float inside = std::nextafter(bound, outward > 0 ? -inf : inf);
+  std::vector<BoundCase> v;
+  v.push_back({"the bound as documented", literal_text(literal), !exclusive});
+  v.push_back({"the bound's float", float_text(bound), !exclusive});
+  v.push_back({"the next float beyond", float_text(beyond), false});
+  v.push_back({"the next float inside", float_text(inside), true});
+  const double b = static_cast<double>(bound);
+  if (b != 0.0) {
+    v.push_back({"a relative 1e-6 beyond", double_text(b + outward * 1.0e-6 * std::fabs(b)), false});
+  } else {
+    v.push_back({"1e-30 beyond", outward > 0 ? "1e-30" : "-1e-30", false});
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST(config_loader, every_documented_float_bound_of_the_schema) {
+  int checked = 0;
+  int keys = 0;
+#define BOUNDS_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc)                         \
+  ++keys;                                                                                \
+  check_bound_cases(#s, #k, float_bound_cases(lo, #lo, lox, -1), checked);              \
+  check_bound_cases(#s, #k, float_bound_cases(hi, #hi, hix, +1), checked);
+  BETAMU_FLOAT_PARAMS(BOUNDS_F)
+#undef BOUNDS_F
+  CHECK(keys >= 40);
+  LONGS_EQUAL(keys * 10, checked);
+}
+
+TEST(config_loader, every_documented_integer_bound_of_the_schema) {
+  int checked = 0;
+#define BOUNDS_U(s, k, m, req, def, lo, hi, unit, doc)                                     \
+  check_bound_cases(#s, #k,                                                                \
+                    {{"the lower bound", literal_text(#lo), true},                         \
+                     {"one below", std::to_string(static_cast<long long>(lo) - 1), false}, \
+                     {"the upper bound", literal_text(#hi), true},                         \
+                     {"one above", std::to_string(static_cast<long long>(hi) + 1), false}}, \
+                    checked);
+  BETAMU_UINT_PARAMS(BOUNDS_U)
+#undef BOUNDS_U
+  LONGS_EQUAL(8, checked);
 }

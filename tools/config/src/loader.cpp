@@ -72,13 +72,31 @@ bool read_float(Ctx& c, const toml::table& root, const char* section, const char
   if (!std::isfinite(v)) {
     return c.fail(name, "value must be finite");
   }
-  const bool below = lo_excl ? !(v > lo) : !(v >= lo);
-  const bool above = hi_excl ? !(v < hi) : !(v <= hi);
-  if (below || above) {
-    return c.fail(name, "value " + fmt(v) + " out of range " + (lo_excl ? "(" : "[") + fmt(lo) +
-                            ", " + fmt(hi) + (hi_excl ? ")" : "]"));
+  // The value is stored as a float and the schema's bounds are floats: the
+  // bounds apply to the float the file's value becomes (the double 0.05 is
+  // below the float 0.05f, yet both are the documented bound). Beyond the
+  // float range a value is out of every range (all bounds are finite floats).
+  const auto range_text = [&]() {
+    return std::string(lo_excl ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + (hi_excl ? ")" : "]");
+  };
+  if (std::fabs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
+    return c.fail(name, "value " + fmt(v) + " out of range " + range_text());
   }
-  dst = static_cast<float>(v);
+  const float fv = static_cast<float>(v);
+  const bool below = lo_excl ? !(fv > lo) : !(fv >= lo);
+  const bool above = hi_excl ? !(fv < hi) : !(fv <= hi);
+  if (below || above) {
+    // Enough digits that a value just beyond a bound does not print as the bound.
+    std::string shown = fmt(v);
+    for (int digits = 7; digits <= 17 && (shown == fmt(lo) || shown == fmt(hi)); ++digits) {
+      std::ostringstream s;
+      s.precision(digits);
+      s << v;
+      shown = s.str();
+    }
+    return c.fail(name, "value " + shown + " out of range " + range_text());
+  }
+  dst = fv;
   return true;
 }
 
