@@ -79,3 +79,51 @@ TEST(SysTickTimebase, wait_returns_each_new_period_and_counts_the_missed_ones) {
   UNSIGNED_LONGLONGS_EQUAL(40000u, info.deadline_us);
   UNSIGNED_LONGS_EQUAL(2u, info.missed);
 }
+
+// 2^32 periods are 497 days at 10 ms and 49.7 days at 1 ms: the count of
+// periods must not wrap at 32 bits. Started just below 2^32 periods, stepped
+// across: now_us() keeps increasing by exactly the period and wait() returns
+// every period with its index and deadline.
+TEST(SysTickTimebase, the_clock_and_the_tick_run_on_across_2_to_the_32_periods) {
+  for (std::uint64_t period_us : {10000ull, 1000ull}) {
+    CHECK(tb.start(period_us) == TickStatus::Ok);
+    const std::uint32_t reload = regs.RVR;
+    const std::uint64_t first = (1ull << 32) - 3u;
+    tb.preset_periods(first);
+    regs.CVR = reload - 168u * 7u;  // 7 us into the period
+    std::uint64_t prev_us = tb.now_us();
+    UNSIGNED_LONGLONGS_EQUAL(first * period_us + 7u, prev_us);
+    TickInfo info;
+    for (std::uint64_t k = first + 1u; k <= first + 6u; ++k) {
+      tb.on_irq();
+      const std::uint64_t now = tb.now_us();
+      CHECK_TEXT(now > prev_us, "now_us() went backwards across 2^32 periods");
+      UNSIGNED_LONGLONGS_EQUAL(k * period_us + 7u, now);
+      prev_us = now;
+      CHECK(tb.wait(info) == TickStatus::Ok);
+      UNSIGNED_LONGLONGS_EQUAL(k, info.index);
+      UNSIGNED_LONGLONGS_EQUAL(k * period_us, info.deadline_us);
+      UNSIGNED_LONGS_EQUAL(0u, info.missed);
+      CHECK(info.woke_us >= info.deadline_us);
+    }
+    // Two periods late across the wrap: counted as missed, not as 2^32.
+    tb.on_irq();
+    tb.on_irq();
+    tb.on_irq();
+    CHECK(tb.wait(info) == TickStatus::Ok);
+    UNSIGNED_LONGLONGS_EQUAL(first + 9u, info.index);
+    UNSIGNED_LONGS_EQUAL(2u, info.missed);
+  }
+}
+
+// A wrap whose interrupt is still pending, right at the 2^32nd period.
+TEST(SysTickTimebase, a_pending_wrap_at_2_to_the_32_periods_counts_as_a_period) {
+  CHECK(tb.start(10000) == TickStatus::Ok);
+  tb.preset_periods((1ull << 32) - 1u);
+  regs.CVR = kReload - 10u;
+  icsr = 1u << 26;  // PENDSTSET: the 2^32nd period began, its interrupt not served
+  UNSIGNED_LONGLONGS_EQUAL((1ull << 32) * (kReload + 1u) + 10u, tb.now_counts());
+  icsr = 0;
+  tb.on_irq();
+  UNSIGNED_LONGLONGS_EQUAL((1ull << 32) * (kReload + 1u) + 10u, tb.now_counts());
+}

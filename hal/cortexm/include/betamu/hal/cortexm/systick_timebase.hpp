@@ -10,6 +10,15 @@
 // Interrupt-safe: now_us() may be called from any interrupt (the CAN receive
 // interrupt stamps frames with it), including while the SysTick interrupt is
 // pending and not yet served (SCB ICSR.PENDSTSET is taken into account).
+//
+// The period count is 64 bits (2^32 periods are only 49.7 days at 1 ms):
+// Cortex-M4 has no 64-bit atomic store, so it is two 32-bit words. The
+// interrupt is the only writer and updates both with interrupts masked
+// (PRIMASK), so a reader in a higher-priority handler (CAN receive) never
+// sees half an update; any other reader reads low, high, low, high until two
+// readings agree (an update between them changes the low word, so agreeing
+// readings are one consistent value; at most a few retries, since updates
+// come once per period).
 #pragma once
 
 #include <atomic>
@@ -49,10 +58,16 @@ class SysTickTimebase final : public Clock, public PeriodicTick {
   std::uint64_t now_us() const override;
 
   /// SysTick_Handler calls this.
-  void on_irq() { periods_.fetch_add(1u, std::memory_order_release); }
+  void on_irq();
 
   /// Periods counted by the interrupt since start().
-  std::uint32_t periods() const { return periods_.load(std::memory_order_acquire); }
+  std::uint64_t periods() const;
+  /// Host tests of long uptimes: continues as though `periods` periods had
+  /// passed since start() and wait() had returned the last of them.
+  void preset_periods(std::uint64_t periods) {
+    store_periods(periods);
+    last_index_ = periods;
+  }
   /// SysTick counts per us (the core clock in MHz).
   std::uint32_t counts_per_us() const { return counts_per_us_; }
   /// Processor clock counts since start() (for cost measurement).
@@ -65,7 +80,10 @@ class SysTickTimebase final : public Clock, public PeriodicTick {
   std::uint32_t reload_ = 0;
   std::uint64_t period_us_ = 0;
   std::uint64_t last_index_ = 0;
-  std::atomic<std::uint32_t> periods_{0u};
+  // The 64-bit period count as two words (see the top of this file).
+  std::atomic<std::uint32_t> periods_lo_{0u};
+  std::atomic<std::uint32_t> periods_hi_{0u};
+  void store_periods(std::uint64_t p);
 };
 
 }  // namespace betamu::hal::cortexm
