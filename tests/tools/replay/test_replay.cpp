@@ -185,6 +185,33 @@ TEST(replay_lib, decoder_reads_back_the_published_ticks) {
   LONGS_EQUAL(-3000000, off);
 }
 
+// Timestamps are uint64 us (the candump reader takes up to 13 digits of
+// seconds, beyond 2^63 us): the decoder prints them exactly, with or without
+// an alignment offset, never through a signed or floating type.
+TEST(replay_lib, decoded_times_at_and_above_2_to_the_63_us_are_exact) {
+  betamu::replay::PublishedTick t;
+  auto time_of = [&t](std::uint64_t us, std::int64_t off) {
+    t.time_us = us;
+    const std::string row = betamu::replay::decoded_csv_row(t, off);
+    return row.substr(0, row.find(','));
+  };
+  STRCMP_EQUAL("9223372036854.775807", time_of(9223372036854775807ull, 0).c_str());
+  STRCMP_EQUAL("9223372036854.775808", time_of(9223372036854775808ull, 0).c_str());
+  STRCMP_EQUAL("9999999999999.999999", time_of(9999999999999999999ull, 0).c_str());
+  STRCMP_EQUAL("18446744073709.551615", time_of(18446744073709551615ull, 0).c_str());
+  STRCMP_EQUAL("9223372036857.775808", time_of(9223372036854775808ull, 3000000).c_str());
+  STRCMP_EQUAL("9223372036851.775808", time_of(9223372036854775808ull, -3000000).c_str());
+  STRCMP_EQUAL("1.500000", time_of(4500000, -3000000).c_str());
+  STRCMP_EQUAL("-1.500000", time_of(1500000, -3000000).c_str());  // before the played log began
+  // Alignment between logs whose times lie beyond 2^63 us.
+  std::vector<LogRecord> played = good_log(9300000000000000000ull, 3);
+  std::vector<LogRecord> live = played;
+  for (auto& r : live) r.time_us -= 5000000u;
+  std::int64_t off = 0;
+  CHECK_TRUE(betamu::replay::align_offset(played, live, off));
+  LONGS_EQUAL(5000000, off);
+}
+
 TEST(replay_lib, empty_log_is_refused) {
   betamu::replay::ReplayOptions opt;
   betamu::replay::ReplayResult res;

@@ -1,6 +1,7 @@
 #include "betamu/replay/decode.hpp"
 
 #include <cinttypes>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
@@ -71,8 +72,13 @@ bool align_offset(const std::vector<canlog::LogRecord>& played,
   for (const canlog::LogRecord& r : live) {
     if (r.frame.id == first.id && r.frame.len == first.len && r.frame.extended == first.extended &&
         std::memcmp(r.frame.data, first.data, first.len) == 0) {
-      offset_us = static_cast<std::int64_t>(played.front().time_us) -
-                  static_cast<std::int64_t>(r.time_us);
+      // The difference of two uint64 times, in unsigned arithmetic; one that
+      // an int64 cannot hold (logs 2^63 us apart) cannot be aligned.
+      const std::uint64_t a = played.front().time_us;
+      const std::uint64_t b = r.time_us;
+      const std::uint64_t mag = a >= b ? a - b : b - a;
+      if (mag > static_cast<std::uint64_t>(INT64_MAX)) return false;
+      offset_us = a >= b ? static_cast<std::int64_t>(mag) : -static_cast<std::int64_t>(mag);
       return true;
     }
   }
@@ -85,11 +91,23 @@ std::string decoded_csv_header() {
 }
 
 std::string decoded_csv_row(const PublishedTick& t, std::int64_t offset_us) {
-  const std::int64_t ts = static_cast<std::int64_t>(t.time_us) + offset_us;
-  const std::uint64_t tu = ts < 0 ? 0u : static_cast<std::uint64_t>(ts);
+  // time_us + offset_us exactly, as sign and uint64 magnitude (never through
+  // int64 or double: times reach 2^64 us). A sum beyond 2^64 - 1 us prints as
+  // that; one before 0 (a frame before the played log began) with a '-'.
+  const std::uint64_t off_mag = offset_us < 0 ? 0u - static_cast<std::uint64_t>(offset_us)
+                                              : static_cast<std::uint64_t>(offset_us);
+  std::string time_text;
+  if (offset_us >= 0) {
+    const std::uint64_t max = ~std::uint64_t{0};
+    time_text = format_time_s(t.time_us > max - off_mag ? max : t.time_us + off_mag);
+  } else if (t.time_us >= off_mag) {
+    time_text = format_time_s(t.time_us - off_mag);
+  } else {
+    time_text = "-" + format_time_s(off_mag - t.time_us);
+  }
   char buf[256];
   std::snprintf(buf, sizeof buf, "%s,%.5g,%.4g,%.5g,%.5g,%.5g,%.5g,%d,%d,%d,%d,%d,%d",
-                format_time_s(tu).c_str(), static_cast<double>(t.beta_mu.body_slip_angle_rad),
+                time_text.c_str(), static_cast<double>(t.beta_mu.body_slip_angle_rad),
                 static_cast<double>(t.beta_mu.road_friction),
                 static_cast<double>(t.beta_mu.vehicle_speed_mps),
                 static_cast<double>(t.observer_state.yaw_rate_estimate_radps),

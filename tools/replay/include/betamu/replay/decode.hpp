@@ -39,11 +39,13 @@ void decode_published(const std::vector<canlog::LogRecord>& records,
 /// The time offset (us, added to `live` times) that maps a live recording
 /// onto the clock of the log that was played into it: the first record of
 /// `played` is looked up in `live` by identifier and data. Returns false when
-/// it is not found.
+/// it is not found, or when the two clocks are 2^63 us or more apart.
 bool align_offset(const std::vector<canlog::LogRecord>& played,
                   const std::vector<canlog::LogRecord>& live, std::int64_t& offset_us);
 
-/// CSV header and row for decoded ticks (the replay CSV's column names).
+/// CSV header and row for decoded ticks (the replay CSV's column names). The
+/// row's t is time_us + offset_us in seconds with 6 decimals, exact over the
+/// whole uint64 range ('-' before the played log's clock began).
 std::string decoded_csv_header();
 std::string decoded_csv_row(const PublishedTick& t, std::int64_t offset_us);
 
