@@ -3,6 +3,8 @@
 //   betamu-linux [--vehicle FILE.toml] [--can IFACE] [--period-ms N]
 //                [--duration SECONDS] [--rt]
 //
+// A vehicle file, option or interface name that is not usable (an interface
+// that does not exist included) exits 2 with a message, before any tick.
 // Start-up (arguments, vehicle file, socket, scheduling) may use host
 // libraries; the loop (LinuxLoop::run) allocates nothing. SIGINT, SIGTERM or
 // the end of --duration stop it cleanly (exit 0) after the statistics.
@@ -112,6 +114,14 @@ int main(int argc, char** argv) {
   }
   betamu::drivers::SocketCan bus(can_config);
   const betamu::hal::CanStatus open_status = bus.open();
+  if (open_status == betamu::hal::CanStatus::Down && bus.last_errno() == ENODEV) {
+    // No interface of that name (SIOCGIFINDEX: ENODEV, as the kernel and the
+    // vcan shim say for a name they do not have): a bad command line, not a
+    // link that may come up. An interface that exists but is down is waited for.
+    std::fprintf(stderr, "betamu-linux: --can: %s: no such CAN interface (%s)\n", iface.c_str(),
+                 std::strerror(ENODEV));
+    return betamu::config::kExitBadInput;
+  }
   if (open_status == betamu::hal::CanStatus::Down) {
     std::fprintf(stderr, "betamu-linux: %s is down or missing; waiting for it\n", iface.c_str());
   } else if (open_status != betamu::hal::CanStatus::Ok) {

@@ -37,6 +37,16 @@ if(NOT BETAMU_SANITIZE)
      cat ${_out}/cli_bad_vehicle.err; test $rc -eq 2 && grep -q 'bad_vehicle.toml' ${_out}/cli_bad_vehicle.err")
 
   set(_shim_env "VCANSHIM_LIB=$<TARGET_FILE:vcanshim>")
+  # An interface that does not exist (can0 on the shim, which has vcanN only):
+  # exit 2 at once with a message naming it, no statistics; --duration bounds
+  # the run should it wait instead.
+  add_test(NAME linux_cli_unknown_interface
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/socketcan/run-on-shim sh -c
+             "${_linux} --can can0 --duration 2 >${_out}/cli_unknown_if.out 2>${_out}/cli_unknown_if.err; rc=$?; \
+              cat ${_out}/cli_unknown_if.err; echo exit $rc; test $rc -eq 2 && \
+              grep -q 'can0: no such CAN interface' ${_out}/cli_unknown_if.err && \
+              ! grep -q cycles ${_out}/cli_unknown_if.out")
+  set_tests_properties(linux_cli_unknown_interface PROPERTIES ENVIRONMENT "${_shim_env}" TIMEOUT 60)
   foreach(_sig INT TERM)
     add_test(NAME linux_stops_on_sig${_sig}
              COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/socketcan/run-on-shim
