@@ -51,6 +51,7 @@ void Estimator::reset() {
   model_p_ = params_;
   use_cornering_scale(cornering_.scale());
   running_ = false;
+  beta_guard_active_ = false;
   beta_hold_rad_ = 0.0f;
   beta_kin_rad_ = 0.0f;
   yaw_prev_radps_ = 0.0f;
@@ -75,6 +76,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   const Params& p = params_;
   out = EstimatorOutputs{};
   bool guard = false;
+  bool beta_guard = false;  // a guard on beta's path (section 7)
 
   // 1. Inputs: a non-finite or impossible value is invalid.
   const bool g_ok = raw.yaw_rate_valid && usable(raw.yaw_rate_radps, kYawRateMax_radps);
@@ -273,7 +275,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
     observer_.step(obs);
     running_ = true;
     const ObserverDiagnostics& dg = observer_.diagnostics();
-    guard = guard || dg.state_clamped;
+    beta_guard = dg.state_clamped;
     beta_hold_rad_ = observer_.beta_rad();
     beta_kin_rad_ = clampf(beta_kin_rad_ + (ay / v - gamma) * dt_s_, -kObserverBetaMax_rad,
                            kObserverBetaMax_rad);
@@ -301,19 +303,28 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
     out.yaw_rate_est_radps = gamma;
   }
 
-  // 7. Outputs: finite and in range, always.
-  out.beta_rad = pub(running_ ? observer_.beta_rad() : beta_hold_rad_, kObserverBetaMax_rad, guard);
+  // 7. Outputs: finite and in range, always. A guard on beta's path (the
+  // observer's states, or beta, the speed, the forces, loads or yaw moment it
+  // was given, had to be clamped) means the estimate cannot be trusted:
+  // BetaValid = 0 while it is active. When it clears, the state has just left
+  // its bound and is worth nothing: the observer restarts at the next step
+  // from (0, gamma), as after an outage, and BetaValid waits for that step.
+  out.beta_rad = pub(running_ ? observer_.beta_rad() : beta_hold_rad_, kObserverBetaMax_rad, beta_guard);
   out.yaw_rate_est_radps = pub(out.yaw_rate_est_radps, kObserverYawRateMax_radps, guard);
   out.alpha_front_rad = pub(out.alpha_front_rad, 1.6f, guard);
   out.alpha_rear_rad = pub(out.alpha_rear_rad, 1.6f, guard);
   out.mu = finite(mu) ? clampf(mu, kMuMin, kMuMax) : p.tire.mu_default;
   out.mu_confidence = finite(mu_.confidence()) ? clampf(mu_.confidence(), 0.0f, 1.0f) : 0.0f;
-  out.speed_mps = pub(v, kGroundSpeedMax_mps, guard);
-  out.yaw_moment_nm = pub(yaw_moment, 1.0e5f, guard);
+  out.speed_mps = pub(v, kGroundSpeedMax_mps, beta_guard);
+  out.yaw_moment_nm = pub(yaw_moment, 1.0e5f, beta_guard);
   for (int i = 0; i < 4; ++i) {
-    out.fx_n[i] = pub(fx[i], kDriveForceMax_n, guard);
-    out.fz_n[i] = pub(fz[i], 1.0e6f, guard);
+    out.fx_n[i] = pub(fx[i], kDriveForceMax_n, beta_guard);
+    out.fz_n[i] = pub(fz[i], 1.0e6f, beta_guard);
   }
+  guard = guard || beta_guard;
+  const bool beta_guard_cleared = beta_guard_active_ && !beta_guard;
+  beta_guard_active_ = beta_guard;
+  if (beta_guard_cleared) running_ = false;
   for (int r = 0; r < 2; ++r) {
     for (int c = 0; c < 2; ++c) {
       out.gain_k[r][c] = pub(out.gain_k[r][c], 1.0e7f, guard);
@@ -332,7 +343,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   out.mu_longitudinal_active = mu_.longitudinal_active();
   out.mu_lateral_active = mu_.lateral_active();
   out.wheels_slipping = speed_.wheels_slipping();
-  out.beta_valid = beta_valid;
+  out.beta_valid = beta_valid && !beta_guard && !beta_guard_cleared;
   out.mu_identified = mu_.identified();
   out.speed_valid = v_ok;
   out.speed_from_ground = speed_.from_ground();

@@ -189,3 +189,60 @@ TEST(core_robustness, every_output_finite_and_bounded_over_the_envelope) {
               runs, static_cast<double>(worst.max_abs_k), static_cast<double>(worst.max_abs_beta_rad),
               static_cast<double>(worst.min_mu), static_cast<double>(worst.max_mu));
 }
+
+// FaultCode 6 on beta's path: while the observer's beta state (or the
+// published beta) has to be clamped to stay in range, the estimate cannot be
+// trusted and BetaValid is 0; after the guard clears, BetaValid returns
+// within 200 ms with beta back near the truth (straight driving: 0).
+// Hostile but in-range inputs push the state to its bound: at 20 m/s, a
+// road-wheel angle of -0.99 rad with no yaw rate and a lateral acceleration of
+// +20 m/s^2, which no state of the model explains (the beta state sits on its
+// 0.7 rad bound for 282 of 300 periods; probed over yaw rate, a_y and angle).
+TEST(core_robustness, beta_is_not_valid_while_the_numeric_guard_clamps_it) {
+  Params p = default_params();
+  Estimator est;
+  est.init(p);
+  EstimatorInputs in;
+  in.yaw_rate_valid = in.lat_accel_valid = in.long_accel_valid = in.steering_valid = true;
+  for (int i = 0; i < 4; ++i) {
+    in.wheel_speed_radps[i] = 20.0f / p.wheel.radius_m;
+    in.wheel_speed_valid[i] = true;
+    in.motor_current_a[i] = 5.0f;
+    in.motor_current_valid[i] = true;
+  }
+  EstimatorOutputs out;
+  std::uint64_t t = 0;
+  auto step = [&] {
+    t += 10000;
+    in.time_us = t;
+    est.step(in, out);
+  };
+  for (int k = 0; k < 200; ++k) step();
+  CHECK_TRUE(out.beta_valid);
+  CHECK_FALSE(out.numeric_guard);
+  in.lat_accel_mps2 = 20.0f;
+  in.road_wheel_angle_rad = -0.99f;
+  int clamped_ticks = 0;
+  int valid_while_clamped = 0;
+  for (int k = 0; k < 300; ++k) {
+    step();
+    if (out.numeric_guard && std::fabs(out.beta_rad) >= kObserverBetaMax_rad - 1.0e-6f) {
+      ++clamped_ticks;
+      if (out.beta_valid) ++valid_while_clamped;
+    }
+  }
+  CHECK(clamped_ticks >= 100);  // the guard is active on beta's path
+  LONGS_EQUAL(0, valid_while_clamped);
+  CHECK_FALSE(out.beta_valid);
+  in.lat_accel_mps2 = 0.0f;
+  in.road_wheel_angle_rad = 0.0f;
+  const std::uint64_t clear_us = t;
+  while (!(out.beta_valid && !out.numeric_guard) && t - clear_us < 500000) step();
+  CHECK_TRUE(out.beta_valid);
+  CHECK(t - clear_us <= 200000);
+  for (int k = 0; k < 20; ++k) {
+    step();
+    CHECK_TRUE(out.beta_valid);
+  }
+  DOUBLES_EQUAL(0.0, out.beta_rad, 0.0175);  // within 1 deg of the truth by then
+}

@@ -123,6 +123,7 @@ class Estimator {
   CorneringAdaptation cornering_;
   Params model_p_ = default_params();  ///< params_ with the identified cornering stiffnesses
   bool running_ = false;
+  bool beta_guard_active_ = false;  ///< the last step's numeric guard was on beta's path
   float beta_hold_rad_ = 0.0f;
   float beta_kin_rad_ = 0.0f;
   float yaw_prev_radps_ = 0.0f;
