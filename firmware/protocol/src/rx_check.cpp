@@ -91,14 +91,17 @@ const RxCheckEntry& RxCheckTable::entry(RxMsg msg) const {
   return i < kRxMsgCount ? entries_[i] : kNeverSeen;
 }
 
+// A last accepted frame later than now_us: the time base cannot be trusted for
+// this input, which is stale and missing rather than fresh (a saturated
+// elapsed time of 0 would keep it fresh for as long as the clock stays behind).
 bool RxCheckTable::stale(RxMsg msg, std::uint64_t now_us) const {
   const RxCheckEntry& e = entry(msg);
-  return !e.seen || elapsed(now_us, e.last_accept_us) > kStaleAfterUs;
+  return !e.seen || now_us < e.last_accept_us || now_us - e.last_accept_us > kStaleAfterUs;
 }
 
 bool RxCheckTable::missing(RxMsg msg, std::uint64_t now_us) const {
   const RxCheckEntry& e = entry(msg);
-  return !e.seen || elapsed(now_us, e.last_accept_us) > kMissingAfterUs;
+  return !e.seen || now_us < e.last_accept_us || now_us - e.last_accept_us > kMissingAfterUs;
 }
 
 bool RxCheckTable::rejected_recently(RxMsg msg, std::uint64_t now_us) const {

@@ -121,11 +121,44 @@ void ControlTask::init(const Params& p, core::Estimator* shadow_linear) {
   last_overrun_us_ = 0;
   have_tx_failure_ = false;
   last_tx_failure_us_ = 0;
+  bus_off_events_seen_ = 0;
+  last_tick_us_ = 0;
   beta_inputs_missing_ = true;
   beta_inputs_missing_since_us_ = 0;
   started_ = false;
   report_ = TickReport{};
   stats_ = TaskStatistics{};
+}
+
+void ControlTask::restart_after_time_jump(std::uint64_t t) {
+  // The tick time went backwards: every receive time, age and hold of the
+  // receive state refers to a time base that cannot be trusted any more. It
+  // restarts as after an outage (every input missing until its frames come
+  // again), and so does the estimator, whose own times (mu hold, events)
+  // refer to the old base too.
+  rx_.reset();
+  clear_sample(yaw_rate_);
+  clear_sample(lat_accel_);
+  clear_sample(long_accel_);
+  clear_sample(steer_angle_);
+  clear_sample(ground_speed_);
+  for (int i = 0; i < 4; ++i) {
+    clear_sample(wheel_speed_[i]);
+    clear_sample(motor_current_[i]);
+  }
+  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+    frame_rx_us_[i] = 0;
+    frame_seen_[i] = false;
+  }
+  last_rx_time_us_ = 0;
+  have_overrun_ = have_overrun_ && last_overrun_us_ <= t;
+  have_tx_failure_ = have_tx_failure_ && last_tx_failure_us_ <= t;
+  estimator_.reset();
+  if (linear_ != nullptr) linear_->reset();
+  ++stats_.estimator_resets;
+  ++stats_.time_jumps_back;
+  beta_inputs_missing_ = true;
+  beta_inputs_missing_since_us_ = t;
 }
 
 void ControlTask::note_missed_deadlines(std::uint32_t missed, std::uint64_t now_us) {
@@ -311,14 +344,26 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   const std::uint64_t start_us = (clock != nullptr) ? clock->now_us() : 0u;
   const std::uint64_t t = tick_time_us;
   report_.tick_time_us = t;
+  if (started_ && t < last_tick_us_) {
+    restart_after_time_jump(t);
+  }
+  last_tick_us_ = t;
 
   drain(t, rx);
   refresh_samples(t);
   build_conditions(t);
   StatusConditions& c = report_.conditions;
-  c.can_fault = tx.bus_off() ||
-                (have_tx_failure_ && t >= last_tx_failure_us_ &&
-                 (t - last_tx_failure_us_) < kConditionHoldUs);
+  // A bus-off counts as a CAN fault event at every tick that sees it, and at
+  // the tick after one that began and ended in between (the next received
+  // frame ends it): FaultCode 9 is then held 100 ms, as for a transmit failure.
+  const std::uint32_t bus_off_events = tx.bus_off_events();
+  if (tx.bus_off() || bus_off_events != bus_off_events_seen_) {
+    have_tx_failure_ = true;
+    last_tx_failure_us_ = t;
+  }
+  bus_off_events_seen_ = bus_off_events;
+  c.can_fault = have_tx_failure_ && t >= last_tx_failure_us_ &&
+                (t - last_tx_failure_us_) < kConditionHoldUs;
 
   // Estimator inputs.
   core::EstimatorInputs& in = report_.inputs;

@@ -33,6 +33,8 @@
 #include "betamu/hal/linux/linux_clock.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/protocol/rx_check.hpp"
+#include "betamu/task/bus_adapters.hpp"
+#include "betamu/task/control_task.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -665,6 +667,85 @@ TEST(SocketCan, ErrorFramesMoveTheBusStateAndTheDriverRecovers) {
   CHECK(ecu.state() == CanBusState::ErrorActive);
   UNSIGNED_LONGS_EQUAL(2, ecu.stats().bus_off_events);
   CHECK(ecu.stats().error_frames >= 6);
+}
+
+namespace {
+/// One period of every input frame of the default vehicle (IMU, steering,
+/// wheel speeds, motor currents), straight ahead at 20 m/s.
+void send_inputs(SocketCan& peer, std::uint8_t counter) {
+  CanFrame f;
+  proto::ImuSignals imu;
+  imu.yaw_rate_valid = imu.lat_accel_valid = imu.long_accel_valid = true;
+  proto::pack_imu(imu, counter, f);
+  CHECK(peer.send(f) == CanStatus::Ok);
+  proto::SteeringSignals st;
+  st.angle_valid = true;
+  proto::pack_steering(st, counter, f);
+  CHECK(peer.send(f) == CanStatus::Ok);
+  const proto::WheelSpeedSignals ws{71.4f, 71.4f, true, true};
+  proto::pack_wheel_speed(proto::kIdWheelSpeedFront, ws, counter, f);
+  CHECK(peer.send(f) == CanStatus::Ok);
+  proto::pack_wheel_speed(proto::kIdWheelSpeedRear, ws, counter, f);
+  CHECK(peer.send(f) == CanStatus::Ok);
+  const proto::MotorCurrentSignals mc{20.0f, 20.0f, true, true};
+  proto::pack_motor_current(proto::kIdMotorCurrentFront, mc, counter, f);
+  CHECK(peer.send(f) == CanStatus::Ok);
+  proto::pack_motor_current(proto::kIdMotorCurrentRear, mc, counter, f);
+  CHECK(peer.send(f) == CanStatus::Ok);
+}
+}  // namespace
+
+// The control task on this driver (BusSource, BusSink): a bus-off that the
+// next received data frame ends is over before the tick looks at the bus
+// state, yet the OBSERVER_STATE frames on the bus carry FaultCode 9 for the
+// 100 ms after it, with every input present.
+TEST(SocketCan, ABusOffThatTrafficEndsReachesTheBusAsFaultCode9) {
+  SocketCan ecu(config("vcan0")), peer(config("vcan0"));
+  CHECK(ecu.open() == CanStatus::Ok);
+  CHECK(peer.open() == CanStatus::Ok);
+  betamu::task::ControlTask task;
+  task.init(betamu::default_params());
+  betamu::task::BusSource src(ecu);
+  betamu::task::BusSink sink(ecu);
+  std::uint8_t counter = 0;
+  std::uint64_t tick_us = 0;
+  // One period: the peer sends every input, the task ticks once the first
+  // has arrived, the peer reads the task's OBSERVER_STATE. Its FaultCode.
+  auto period = [&]() -> unsigned {
+    counter = proto::next_counter(counter);
+    send_inputs(peer, counter);
+    pollfd p{ecu.fd(), POLLIN, 0};
+    poll(&p, 1, 100);
+    nap_ms(1);
+    tick_us = monotonic_now_us();
+    src.limit_us = tick_us;
+    task.tick(tick_us, src, sink, nullptr);
+    std::vector<TimedCanFrame> got;
+    CHECK(pump_until(peer, &got, [&] {
+      return !got.empty() && got.back().frame.id == proto::kIdObserverState;
+    }));
+    proto::ObserverStateSignals os;
+    CHECK(proto::unpack_observer_state(got.back().frame, os));
+    UNSIGNED_LONGS_EQUAL(task.last().observer_state.fault_code, os.fault_code);
+    return os.fault_code;
+  };
+  int healthy = 0;
+  for (int i = 0; i < 200 && healthy < 5; ++i) healthy = period() == 0u ? healthy + 1 : 0;
+  LONGS_EQUAL(5, healthy);
+  inject_error("vcan0", CAN_ERR_BUSOFF);
+  UNSIGNED_LONGS_EQUAL(9, period());  // the bus-off and the next data frame in one drain
+  const std::uint64_t event_us = tick_us;
+  CHECK(ecu.state() == CanBusState::ErrorActive);  // traffic ended it
+  UNSIGNED_LONGS_EQUAL(1, ecu.stats().bus_off_events);
+  CHECK_FALSE(task.last().conditions.imu_missing);
+  const std::uint64_t end = monotonic_now_us() + kGuardUs;
+  unsigned code = 9;
+  while (code == 9 && monotonic_now_us() < end) {
+    code = period();
+    if (code == 9) CHECK(tick_us - event_us < 100000u);
+  }
+  UNSIGNED_LONGS_EQUAL(0, code);
+  CHECK(tick_us - event_us >= 100000u);  // held 100 ms after the event
 }
 
 TEST(SocketCan, InterfaceDownAndBackRecoversWithoutRestart) {

@@ -187,9 +187,6 @@ TEST(rx_check, stale_and_missing_boundaries) {
   CHECK_FALSE(t.missing(RxMsg::Imu, kT0 + 100000));  // exactly 100 ms: not yet missing
   CHECK_TRUE(t.missing(RxMsg::Imu, kT0 + 100001));
   CHECK_TRUE(t.stale(RxMsg::Imu, kT0 + 100001));
-  // A tick earlier than the frame (elapsed 0) is neither stale nor missing.
-  CHECK_FALSE(t.stale(RxMsg::Imu, kT0 - 1));
-  CHECK_FALSE(t.missing(RxMsg::Imu, kT0 - 1));
   // Other inputs are still never seen.
   CHECK_TRUE(t.missing(RxMsg::GroundSpeed, kT0));
   // A new accepted frame refreshes liveness.
@@ -249,6 +246,20 @@ TEST(rx_check, every_input_id_is_checked) {
     UNSIGNED_LONGS_EQUAL(1u, t.entry(static_cast<RxMsg>(i)).accepted);
     now += 10 * kMs;
   }
+}
+
+// A tick earlier than the last accepted frame: the time base cannot be
+// trusted for this input, which is missing (and stale), however long the
+// tick time stays behind; never fresh.
+TEST(rx_check, a_receive_time_later_than_the_tick_is_missing_not_fresh) {
+  CHECK(t.check(imu_frame(0), kT0) == RxVerdict::Accepted);
+  CHECK_FALSE(t.missing(RxMsg::Imu, kT0));
+  CHECK_TRUE(t.stale(RxMsg::Imu, kT0 - 1));
+  CHECK_TRUE(t.missing(RxMsg::Imu, kT0 - 1));
+  CHECK_TRUE(t.missing(RxMsg::Imu, kT0 - 1000000 * kMs));
+  CHECK_TRUE(t.missing(RxMsg::Imu, 0));
+  // Time catching up with the frame makes it fresh again (elapsed 0).
+  CHECK_FALSE(t.missing(RxMsg::Imu, kT0));
 }
 
 TEST(rx_check, time_going_backwards_and_reset) {

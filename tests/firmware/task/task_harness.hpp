@@ -44,7 +44,9 @@ class Sink : public betamu::task::FrameSink {
     sent.push_back(f);
     return !fail;
   }
+  std::uint32_t events = 0;  ///< bus-off transitions reported
   bool bus_off() const override { return off; }
+  std::uint32_t bus_off_events() const override { return events; }
 };
 
 /// A clock that advances by step_us at every reading.

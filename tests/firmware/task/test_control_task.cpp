@@ -346,12 +346,58 @@ TEST(control_task, transmit_failure_and_bus_off_are_code_9) {
   h.run(10);
   UNSIGNED_LONGS_EQUAL(0, h.code());
   h.sink.off = true;
+  h.sink.events = 1;
   h.step();
   UNSIGNED_LONGS_EQUAL(9, h.code());
   CHECK_FALSE(h.degraded());
   h.sink.off = false;
+  h.run(9);  // held 100 ms after the last tick that saw it
+  UNSIGNED_LONGS_EQUAL(9, h.code());
   h.step();
   UNSIGNED_LONGS_EQUAL(0, h.code());
+}
+
+namespace {
+unsigned published_code(const Harness& h) {
+  protocol::ObserverStateSignals os;
+  CHECK_TRUE(protocol::unpack_observer_state(h.sink.sent.back(), os));
+  return os.fault_code;
+}
+}  // namespace
+
+// A bus-off that the next received data frame ends (SocketCAN, bxCAN's
+// automatic recovery) is over before the tick looks: it must still reach the
+// bus as FaultCode 9 in OBSERVER_STATE, held 100 ms after the last bus-off
+// event, with every input present (BetaValid stays the estimator's).
+TEST(control_task, a_bus_off_ended_by_traffic_is_code_9_on_the_bus_for_100_ms) {
+  Harness h(betamu::default_params());
+  settle(h);
+  h.run(70);
+  UNSIGNED_LONGS_EQUAL(0, published_code(h));
+  h.sink.events = 1;  // bus-off began and ended since the last tick
+  h.step();
+  const std::uint64_t event_us = h.last_tick_us();
+  UNSIGNED_LONGS_EQUAL(9, published_code(h));
+  CHECK_TRUE(h.beta_valid());
+  CHECK_FALSE(h.degraded());
+  unsigned ticks_with_9 = 1;
+  while (h.next_tick_us() - event_us < 100000) {
+    h.step();
+    UNSIGNED_LONGS_EQUAL(9, published_code(h));
+    ++ticks_with_9;
+  }
+  UNSIGNED_LONGS_EQUAL(10, ticks_with_9);  // 100 ms at 10 ms
+  h.step();
+  UNSIGNED_LONGS_EQUAL(0, published_code(h));
+  // A second event restarts the hold; the count wrapping is an event too.
+  h.sink.events = 0xFFFFFFFFu;
+  h.step();
+  UNSIGNED_LONGS_EQUAL(9, published_code(h));
+  h.run(10);
+  UNSIGNED_LONGS_EQUAL(0, published_code(h));
+  h.sink.events = 0u;
+  h.step();
+  UNSIGNED_LONGS_EQUAL(9, published_code(h));
 }
 
 TEST(control_task, unknown_and_extended_identifiers_are_counted_and_dropped) {
@@ -541,4 +587,56 @@ TEST(control_task, after_a_gap_the_newest_sample_is_used_as_it_is) {
   h.feed.yaw_rate_radps = 0.5f;
   h.step();  // 10 ms later: the value at tick - 10 ms, 8 ms after the 0.3 frame
   DOUBLES_EQUAL(0.3 + 0.8 * 0.2, h.task.last().inputs.yaw_rate_radps, 1e-4);
+}
+
+// The tick time going backwards (a time base that was reset or jumped):
+// frames received "after" the tick must not look fresh forever. The task
+// restarts its receive state as after an outage: 100,000 silent ticks after a
+// jump back of 2000 s give BetaValid 0 and the missing-input FaultCodes within
+// 100 ms; with fresh frames after the jump the estimates return within 200 ms.
+TEST(control_task, silence_after_the_tick_time_goes_backwards_is_missing_within_100_ms) {
+  Harness h(betamu::default_params());
+  h.n = 200000;  // 2000 s
+  settle(h);
+  h.run(70);
+  CHECK_TRUE(h.beta_valid());
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  h.feed.imu = h.feed.steering = h.feed.wheels_front = h.feed.wheels_rear = false;
+  h.feed.motors_front = h.feed.motors_rear = false;
+  h.n = 100;  // back to 1 s
+  const std::uint64_t jump_us = h.next_tick_us();
+  unsigned bad_ticks = 0;
+  for (unsigned i = 0; i < 100000; ++i) {
+    h.step();
+    const bool late = h.last_tick_us() - jump_us >= 100000;
+    const auto& d = h.task.last().decision;
+    if (late && (h.beta_valid() || h.code() != 1 || (d.active_codes & 0x1Eu) != 0x1Eu)) {
+      ++bad_ticks;
+    }
+  }
+  UNSIGNED_LONGS_EQUAL(0, bad_ticks);
+  CHECK_FALSE(h.beta_valid());
+  UNSIGNED_LONGS_EQUAL(1, h.code());
+}
+
+TEST(control_task, fresh_frames_after_the_tick_time_goes_backwards_give_estimates_within_200_ms) {
+  Harness h(betamu::default_params());
+  h.n = 200000;
+  settle(h);
+  h.run(70);
+  CHECK_TRUE(h.beta_valid());
+  const auto resets = h.task.stats().estimator_resets;
+  h.n = 100;  // back to 1 s; the senders go on in the new time base
+  const std::uint64_t jump_us = h.next_tick_us();
+  h.step();
+  while (!(h.beta_valid() && h.code() == 0) && h.next_tick_us() - jump_us < 400000) h.step();
+  CHECK_TRUE(h.beta_valid());
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  CHECK(h.last_tick_us() - jump_us <= 200000);
+  DOUBLES_EQUAL(0.0, h.task.last().beta_mu.body_slip_angle_rad, 0.01);
+  UNSIGNED_LONGS_EQUAL(resets + 1u, h.task.stats().estimator_resets);
+  // And it stays so.
+  h.run(100);
+  CHECK_TRUE(h.beta_valid());
+  UNSIGNED_LONGS_EQUAL(0, h.code());
 }

@@ -72,12 +72,13 @@ class RxCheckTable {
   /// The entry of msg (an empty, never-seen entry for RxMsg::Count or beyond).
   const RxCheckEntry& entry(RxMsg msg) const;
 
-  // Times: a now_us earlier than the last accepted (or rejected) frame's
-  // receive time counts as an elapsed time of 0.
+  // Times: a now_us earlier than the last accepted frame's receive time makes
+  // the input stale and missing (the time base cannot be trusted for it; never
+  // fresh); earlier than the last rejected frame's, an elapsed time of 0.
 
-  /// now_us - last_accept_us > 30 ms, or never seen.
+  /// now_us - last_accept_us > 30 ms, now_us < last_accept_us, or never seen.
   bool stale(RxMsg msg, std::uint64_t now_us) const;
-  /// now_us - last_accept_us > 100 ms, or never seen.
+  /// now_us - last_accept_us > 100 ms, now_us < last_accept_us, or never seen.
   bool missing(RxMsg msg, std::uint64_t now_us) const;
   /// A frame of msg was rejected within the last 100 ms: now_us - last_reject_us <= 100 ms.
   bool rejected_recently(RxMsg msg, std::uint64_t now_us) const;

@@ -50,6 +50,7 @@ class BusSink final : public FrameSink {
   explicit BusSink(hal::CanBus& bus) : bus_(bus) {}
   bool send(const hal::CanFrame& f) override { return bus_.send(f) == hal::CanStatus::Ok; }
   bool bus_off() const override { return bus_.state() == hal::CanBusState::BusOff; }
+  std::uint32_t bus_off_events() const override { return bus_.stats().bus_off_events; }
 
  private:
   hal::CanBus& bus_;

@@ -46,6 +46,9 @@ class FrameSink {
   virtual bool send(const hal::CanFrame& frame) = 0;
   /// The CAN controller is bus-off.
   virtual bool bus_off() const { return false; }
+  /// Transitions into bus-off so far (wraps): a bus-off that began and ended
+  /// between two ticks (the next data frame ends it) still counts.
+  virtual std::uint32_t bus_off_events() const { return 0u; }
 
  protected:
   ~FrameSink() = default;
@@ -106,7 +109,8 @@ struct TaskStatistics {
   std::uint32_t drain_limit_hits = 0;   ///< ticks that left frames for later (> kMaxFramesPerTick)
   std::uint32_t tx_frames = 0;          ///< frames handed to the sink
   std::uint32_t tx_failures = 0;        ///< frames the sink refused
-  std::uint32_t estimator_resets = 0;   ///< observer re-initialisations after long outages
+  std::uint32_t estimator_resets = 0;   ///< observer re-initialisations after long outages (and time jumps back)
+  std::uint32_t time_jumps_back = 0;    ///< ticks whose time was before the previous tick's (receive state restarted)
 };
 
 /// What one tick computed and published.
@@ -134,7 +138,9 @@ class ControlTask {
   /// passes null and saves the memory).
   void init(const Params& p, core::Estimator* shadow_linear = nullptr);
 
-  /// One control period at tick_time_us (monotonic, us; strictly increasing).
+  /// One control period at tick_time_us (monotonic, us; strictly increasing:
+  /// a time before the previous tick's restarts the receive state and the
+  /// estimator as after an outage, docs/control-task.md).
   /// clock may be null (execution time then counts as 0).
   void tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& tx, const ExecClock* clock);
 
@@ -165,6 +171,7 @@ class ControlTask {
   void refresh_samples(std::uint64_t tick_time_us);
   void build_conditions(std::uint64_t tick_time_us);
   void publish(std::uint64_t tick_time_us, FrameSink& tx);
+  void restart_after_time_jump(std::uint64_t tick_time_us);
 
   Params params_ = default_params();
   core::Estimator estimator_;
@@ -183,7 +190,9 @@ class ControlTask {
   bool have_overrun_ = false;
   std::uint64_t last_overrun_us_ = 0;
   bool have_tx_failure_ = false;
-  std::uint64_t last_tx_failure_us_ = 0;
+  std::uint64_t last_tx_failure_us_ = 0;  ///< last transmit failure or bus-off seen, us
+  std::uint32_t bus_off_events_seen_ = 0;  ///< the sink's bus-off count at the last tick
+  std::uint64_t last_tick_us_ = 0;         ///< the previous tick's time, us
 
   bool beta_inputs_missing_ = true;
   std::uint64_t beta_inputs_missing_since_us_ = 0;
