@@ -58,7 +58,9 @@ bool all_finite(const betamu::core::EstimatorOutputs& o) {
   bool ok = std::isfinite(o.beta_rad) && std::isfinite(o.yaw_rate_est_radps) &&
             std::isfinite(o.alpha_front_rad) && std::isfinite(o.alpha_rear_rad) &&
             std::isfinite(o.mu) && std::isfinite(o.mu_confidence) && std::isfinite(o.speed_mps) &&
-            std::isfinite(o.yaw_moment_nm);
+            std::isfinite(o.yaw_moment_nm) && std::isfinite(o.mu_model) &&
+            std::isfinite(o.mu_lower_bound) && std::isfinite(o.mu_uncertainty) &&
+            std::isfinite(o.cornering_scale);
   for (int w = 0; w < 4; ++w) {
     ok = ok && std::isfinite(o.fx_n[w]) && std::isfinite(o.fz_n[w]);
   }
@@ -219,7 +221,9 @@ std::uint32_t pack_input_frames(const betamu::core::EstimatorInputs& s, const be
 
 // --- the vehicle's side of the bus, and the control task's sinks -------------
 
-/// Checks every published frame: CRC, alive counter, finite contents.
+/// Checks every published frame: CRC, alive counter of each identifier, the
+/// order BETA_MU, OBSERVER_STATE, FRICTION_DETAIL within each tick, and what
+/// FRICTION_DETAIL carries (MuHeld only under MuIdentified).
 class CheckingFrameSink final : public betamu::task::FrameSink {
  public:
   bool send(const proto::CanFrame& f) override {
@@ -227,33 +231,53 @@ class CheckingFrameSink final : public betamu::task::FrameSink {
     if (f.len != proto::kDlc || f.data[7] != proto::frame_crc(f.id, f.data)) {
       ++bad_;
     }
+    std::uint32_t slot = 3u;  // position in the tick: 0, 1, 2; 3 not a periodic frame
     if (f.id == proto::kIdBetaMu) {
-      const std::uint8_t c = proto::frame_counter(f);
-      if (have_beta_mu_ && c != proto::next_counter(last_counter_)) {
-        ++bad_counter_;
-      }
-      have_beta_mu_ = true;
-      last_counter_ = c;
+      slot = 0u;
       ++beta_mu_;
       if (!proto::unpack_beta_mu(f, last_)) {
         ++bad_;
       }
     } else if (f.id == proto::kIdObserverState) {
+      slot = 1u;
       ++observer_state_;
+    } else if (f.id == proto::kIdFrictionDetail) {
+      slot = 2u;
+      ++friction_detail_;
+      if (!proto::unpack_friction_detail(f, last_detail_) ||
+          (last_detail_.mu_held && !last_.mu_identified)) {
+        ++bad_;
+      }
     } else {
       ++other_;
+    }
+    if (slot < 3u) {
+      const std::uint8_t c = proto::frame_counter(f);
+      if (have_[slot] && c != proto::next_counter(last_counter_[slot])) {
+        ++bad_counter_;
+      }
+      have_[slot] = true;
+      last_counter_[slot] = c;
+      if (slot != next_slot_) {
+        ++bad_order_;
+      }
+      next_slot_ = (slot + 1u) % 3u;
     }
     return true;
   }
   std::uint32_t sent_ = 0;
   std::uint32_t bad_ = 0;
   std::uint32_t bad_counter_ = 0;
+  std::uint32_t bad_order_ = 0;
   std::uint32_t beta_mu_ = 0;
   std::uint32_t observer_state_ = 0;
+  std::uint32_t friction_detail_ = 0;
   std::uint32_t other_ = 0;
-  bool have_beta_mu_ = false;
-  std::uint8_t last_counter_ = 0;
+  bool have_[3] = {false, false, false};
+  std::uint8_t last_counter_[3] = {0, 0, 0};
+  std::uint32_t next_slot_ = 0;
   proto::BetaMuSignals last_;
+  proto::FrictionDetailSignals last_detail_;
 };
 
 /// The vehicle's sensor frames of one period (pack_input_frames), with an
@@ -373,7 +397,8 @@ void test_estimator_drive(Context& ctx) {
   ECU_CHECK(ctx, max_abs_beta < 1.6f);
   ECU_CHECK(ctx, differ_from_task == 0u);
   ECU_CHECK(ctx, task_rejected(g_task) == 0u);
-  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.bad_ == 0u);
+  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.friction_detail_ == kSteps && tx.bad_ == 0u &&
+                     tx.bad_order_ == 0u);
   Line().str("RESULT steps=").u64(kSteps).str(" beta_rad=").fixed(out.beta_rad, 5)
       .str(" beta_true_rad=").fixed(drive.truth().beta_rad, 5).str(" mu=").fixed(out.mu, 3)
       .str(" beta_valid=").u64(out.beta_valid ? 1u : 0u).str(" max_abs_beta_rad=")
@@ -487,7 +512,8 @@ void test_estimator_hostile_inputs(Context& ctx) {
   ECU_CHECK(ctx, task_non_finite == 0u);
   ECU_CHECK(ctx, bad_mu == 0u);
   ECU_CHECK(ctx, task_rejected(g_task) == 0u);
-  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.bad_ == 0u && tx.bad_counter_ == 0u);
+  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.friction_detail_ == kSteps && tx.bad_ == 0u &&
+                     tx.bad_counter_ == 0u && tx.bad_order_ == 0u);
 }
 
 // --- the control task, as the ECU runs it -------------------------------------
@@ -557,8 +583,10 @@ void test_control_task_drive(Context& ctx) {
   }
   ECU_CHECK(ctx, accepted == frames_sent);
   ECU_CHECK(ctx, rejected == 0u && st.unknown_frames == 0u);
-  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.observer_state_ == kSteps && tx.other_ == 0u);
-  ECU_CHECK(ctx, tx.bad_ == 0u && tx.bad_counter_ == 0u);
+  ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.observer_state_ == kSteps &&
+                     tx.friction_detail_ == kSteps && tx.other_ == 0u);
+  ECU_CHECK(ctx, tx.sent_ == betamu::task::kTxFramesPerTick * kSteps);
+  ECU_CHECK(ctx, tx.bad_ == 0u && tx.bad_counter_ == 0u && tx.bad_order_ == 0u);
   ECU_CHECK(ctx, st.tx_failures == 0u);
   Line().str("RESULT control task: ").u64(st.cycles).str(" ticks, ").u64(accepted)
       .str(" frames accepted, ").u64(tx.sent_).str(" sent; BetaValid in ").u64(beta_valid_late)

@@ -1,4 +1,4 @@
-// betamu CAN matrix, version 1: pack and unpack, CRC-8/SAE-J1850, encoding rule.
+// betamu CAN matrix, version 1.2: pack and unpack, CRC-8/SAE-J1850, encoding rule.
 // See ../include/betamu/protocol/can_matrix.hpp and docs/can-protocol.md.
 #include "betamu/protocol/can_matrix.hpp"
 
@@ -199,6 +199,16 @@ void pack_betamu_info(const BetamuInfoSignals& s, std::uint8_t counter, CanFrame
   finish(0u, counter, out);
 }
 
+void pack_friction_detail(const FrictionDetailSignals& s, std::uint8_t counter, CanFrame& out) {
+  begin(kIdFrictionDetail, out);
+  put_u16(&out.data[0], encode_uint16(s.mu_lower_bound, kScaleMuLowerBound));
+  put_u16(&out.data[2], encode_uint16(s.mu_uncertainty, kScaleMuUncertainty));
+  put_u16(&out.data[4], encode_uint16(s.cornering_scale, kScaleCorneringScale));
+  finish(static_cast<std::uint8_t>(bit(s.lower_bound_valid, 0) | bit(s.mu_from_longitudinal, 1) |
+                                   bit(s.mu_from_lateral, 2) | bit(s.mu_held, 3)),
+         counter, out);
+}
+
 // ---------------------------------------------------------------- unpack
 
 bool unpack_imu(const CanFrame& f, ImuSignals& out) {
@@ -274,6 +284,18 @@ bool unpack_betamu_info(const CanFrame& f, BetamuInfoSignals& out) {
   out.config_hash24 = static_cast<std::uint32_t>(f.data[3]) |
                       (static_cast<std::uint32_t>(f.data[4]) << 8) |
                       (static_cast<std::uint32_t>(f.data[5]) << 16);
+  return true;
+}
+
+bool unpack_friction_detail(const CanFrame& f, FrictionDetailSignals& out) {
+  if (!shape_ok(f, kIdFrictionDetail)) return false;
+  out.mu_lower_bound = decode_u16(&f.data[0], kScaleMuLowerBound);
+  out.mu_uncertainty = decode_u16(&f.data[2], kScaleMuUncertainty);
+  out.cornering_scale = decode_u16(&f.data[4], kScaleCorneringScale);
+  out.lower_bound_valid = has_bit(f.data[6], 4);
+  out.mu_from_longitudinal = has_bit(f.data[6], 5);
+  out.mu_from_lateral = has_bit(f.data[6], 6);
+  out.mu_held = has_bit(f.data[6], 7);
   return true;
 }
 

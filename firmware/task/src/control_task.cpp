@@ -13,6 +13,10 @@ constexpr std::uint32_t idx(RxMsg m) { return static_cast<std::uint32_t>(m); }
 
 bool finite(float x) { return std::isfinite(x); }
 
+/// MuUncertainty while nothing but the configured default is known (the CAN
+/// matrix's value for that case, docs/can-protocol.md), 1.
+constexpr float kMuUncertaintyUnknown = 2.0f;
+
 /// Replaces every non-finite float of the estimator's outputs; true when one was.
 bool guard_outputs(core::EstimatorOutputs& o, float mu_default) {
   bool clamped = false;
@@ -27,6 +31,7 @@ bool guard_outputs(core::EstimatorOutputs& o, float mu_default) {
   fix(o.alpha_front_rad, 0.0f);
   fix(o.alpha_rear_rad, 0.0f);
   fix(o.mu, mu_default);
+  fix(o.mu_model, mu_default);
   fix(o.mu_confidence, 0.0f);
   fix(o.speed_mps, 0.0f);
   fix(o.yaw_moment_nm, 0.0f);
@@ -37,6 +42,22 @@ bool guard_outputs(core::EstimatorOutputs& o, float mu_default) {
   if (clamped) {
     o.beta_valid = false;
   }
+  // FRICTION_DETAIL's values: finite and inside their unsigned raw range.
+  // The safe value of each says "nothing known": no demonstrated grip, the
+  // largest uncertainty the matrix names (2.0), the configured stiffnesses.
+  auto fix_detail = [&clamped](float& x, float safe, bool ok) {
+    if (!finite(x) || !ok) {
+      x = safe;
+      clamped = true;
+      return false;
+    }
+    return true;
+  };
+  if (!fix_detail(o.mu_lower_bound, 0.0f, o.mu_lower_bound >= 0.0f)) {
+    o.lower_bound_valid = false;
+  }
+  (void)fix_detail(o.mu_uncertainty, kMuUncertaintyUnknown, o.mu_uncertainty >= 0.0f);
+  (void)fix_detail(o.cornering_scale, 1.0f, o.cornering_scale > 0.0f);
   return clamped;
 }
 
@@ -72,6 +93,10 @@ float aligned_value(const Sample& s, std::uint64_t tick_us) {
 }
 
 }  // namespace
+
+bool guard_estimator_outputs(core::EstimatorOutputs& o, float mu_default) {
+  return guard_outputs(o, mu_default);
+}
 
 bool ControlTask::expected(RxMsg msg) const {
   switch (msg) {
@@ -117,6 +142,7 @@ void ControlTask::init(const Params& p, core::Estimator* shadow_linear) {
   last_rx_time_us_ = 0;
   counter_beta_mu_ = 0;
   counter_observer_state_ = 0;
+  counter_friction_detail_ = 0;
   have_overrun_ = false;
   last_overrun_us_ = 0;
   have_tx_failure_ = false;
@@ -414,12 +440,23 @@ void ControlTask::publish(std::uint64_t t, FrameSink& tx) {
   os.rear_slip_angle_rad = out.alpha_rear_rad;
   os.fault_code = static_cast<std::uint8_t>(d.fault_code);
 
+  protocol::FrictionDetailSignals& fd = report_.friction_detail;
+  fd.mu_lower_bound = out.mu_lower_bound;
+  fd.mu_uncertainty = out.mu_uncertainty;
+  fd.cornering_scale = out.cornering_scale;
+  fd.lower_bound_valid = out.lower_bound_valid;
+  fd.mu_from_longitudinal = out.mu_from_longitudinal;
+  fd.mu_from_lateral = out.mu_from_lateral;
+  fd.mu_held = out.mu_held && bm.mu_identified;  // MuHeld only under the published MuIdentified
+
   protocol::pack_beta_mu(bm, counter_beta_mu_, report_.frames[0]);
   counter_beta_mu_ = protocol::next_counter(counter_beta_mu_);
   protocol::pack_observer_state(os, counter_observer_state_, report_.frames[1]);
   counter_observer_state_ = protocol::next_counter(counter_observer_state_);
+  protocol::pack_friction_detail(fd, counter_friction_detail_, report_.frames[2]);
+  counter_friction_detail_ = protocol::next_counter(counter_friction_detail_);
 
-  for (int i = 0; i < 2; ++i) {
+  for (std::uint32_t i = 0; i < kTxFramesPerTick; ++i) {
     ++stats_.tx_frames;
     if (!tx.send(report_.frames[i])) {
       ++stats_.tx_failures;

@@ -86,16 +86,27 @@ TEST(BxCanTask, control_task_over_the_bxcan_driver_and_a_bus_off) {
   std::uint8_t last_counter = 0;
   proto::BetaMuSignals bm;
   proto::ObserverStateSignals os;
+  proto::FrictionDetailSignals fd;
   for (std::uint64_t k = 1; k <= 100; ++k) {  // 1 s
+    // Three frames per tick: one in each of the three transmit mailboxes,
+    // none refused (TxFull), transmitted in the order requested (TXFP).
     const std::vector<hal::CanFrame> out = period(k * 10000u, delivered);
-    UNSIGNED_LONGS_EQUAL(2, out.size());
-    UNSIGNED_LONGS_EQUAL(proto::kIdBetaMu, out[0].id);  // request order kept (TXFP)
+    UNSIGNED_LONGS_EQUAL(3, out.size());
+    UNSIGNED_LONGS_EQUAL(proto::kIdBetaMu, out[0].id);
     UNSIGNED_LONGS_EQUAL(proto::kIdObserverState, out[1].id);
+    UNSIGNED_LONGS_EQUAL(proto::kIdFrictionDetail, out[2].id);
     CHECK(proto::unpack_beta_mu(out[0], bm));
     CHECK(proto::unpack_observer_state(out[1], os));
+    CHECK(proto::unpack_friction_detail(out[2], fd));
+    for (const hal::CanFrame& f : out) {
+      UNSIGNED_LONGS_EQUAL(proto::frame_crc(f.id, f.data), f.data[7]);
+      UNSIGNED_LONGS_EQUAL(proto::frame_counter(out[0]), proto::frame_counter(f));
+    }
     if (k > 1) UNSIGNED_LONGS_EQUAL(proto::next_counter(last_counter), proto::frame_counter(out[0]));
     last_counter = proto::frame_counter(out[0]);
   }
+  UNSIGNED_LONGS_EQUAL(300, task.stats().tx_frames);
+  CHECK(fd.lower_bound_valid);  // it has moved (10 m/s from the first frame)
   const auto& st = task.stats();
   std::uint32_t accepted = 0;
   std::uint32_t rejected = 0;
@@ -126,7 +137,7 @@ TEST(BxCanTask, control_task_over_the_bxcan_driver_and_a_bus_off) {
   // last transmit failure, then clears.
   m.recessive_sequences(128);
   std::vector<hal::CanFrame> out = period(106 * 10000u, delivered);
-  UNSIGNED_LONGS_EQUAL(2, out.size());
+  UNSIGNED_LONGS_EQUAL(3, out.size());
   CHECK(proto::unpack_observer_state(out[1], os));
   UNSIGNED_LONGS_EQUAL(9, os.fault_code);
   for (std::uint64_t k = 107; k <= 130; ++k) out = period(k * 10000u, delivered);

@@ -1,5 +1,5 @@
 // Tests of firmware/protocol's codec: CRC-8/SAE-J1850, frames computed by hand
-// from ../shared/spec/can-matrix.md, the encoding rule (rounding, saturation,
+// from the CAN matrix (docs/can-protocol.md), the encoding rule (rounding, saturation,
 // NaN and +-Inf) and round trips of every frame.
 #include "betamu/protocol/can_matrix.hpp"
 
@@ -114,6 +114,117 @@ TEST(frames, observer_state_by_hand) {
   UNSIGNED_LONGS_EQUAL(0x201u, f.id);
   const std::uint8_t expected[8] = {0xE8, 0x03, 0xC8, 0x00, 0x9C, 0xFF, 0x50, 0x29};
   check_bytes(expected, f);
+}
+
+// 0x203 FRICTION_DETAIL. The expected bytes were computed independently of
+// the codec (a bit-serial CRC-8/SAE-J1850 in Python, checked against the
+// "123456789" -> 0x4B check value, over 0x03 0x02 then bytes 0..6).
+TEST(frames, friction_detail_by_hand) {
+  // MuLowerBound 0.85 = 850 = 0x0352, MuUncertainty 0.05 = 50 = 0x0032,
+  // CorneringScale 1.0 = 1000 = 0x03E8, LowerBoundValid (bit 4) and
+  // MuFromLateral (bit 6) = 0x5 in the status nibble, counter 7.
+  FrictionDetailSignals s;
+  s.mu_lower_bound = 0.85f;
+  s.mu_uncertainty = 0.05f;
+  s.cornering_scale = 1.0f;
+  s.lower_bound_valid = true;
+  s.mu_from_lateral = true;
+  CanFrame f;
+  pack_friction_detail(s, 7, f);
+  UNSIGNED_LONGS_EQUAL(0x203u, f.id);
+  const std::uint8_t expected[8] = {0x52, 0x03, 0x32, 0x00, 0xE8, 0x03, 0x57, 0x44};
+  check_bytes(expected, f);
+  UNSIGNED_LONGS_EQUAL(7u, frame_counter(f));
+  FrictionDetailSignals d;
+  CHECK_TRUE(unpack_friction_detail(f, d));
+  DOUBLES_EQUAL(0.85, d.mu_lower_bound, 1e-6);
+  DOUBLES_EQUAL(0.05, d.mu_uncertainty, 1e-6);
+  DOUBLES_EQUAL(1.0, d.cornering_scale, 1e-6);
+  CHECK_TRUE(d.lower_bound_valid);
+  CHECK_FALSE(d.mu_from_longitudinal);
+  CHECK_TRUE(d.mu_from_lateral);
+  CHECK_FALSE(d.mu_held);
+
+  // Every bit set, counter 15: MuUncertainty 2.0 (nothing known) = 2000 =
+  // 0x07D0, CorneringScale 0.5 = 500 = 0x01F4, byte 6 = 0xFF.
+  s = FrictionDetailSignals{};
+  s.mu_uncertainty = 2.0f;
+  s.cornering_scale = 0.5f;
+  s.lower_bound_valid = s.mu_from_longitudinal = s.mu_from_lateral = s.mu_held = true;
+  pack_friction_detail(s, 15, f);
+  const std::uint8_t all_set[8] = {0x00, 0x00, 0xD0, 0x07, 0xF4, 0x01, 0xFF, 0xCD};
+  check_bytes(all_set, f);
+
+  // Everything 0 (counter 0): only the CRC is non-zero.
+  pack_friction_detail(FrictionDetailSignals{}, 0, f);
+  const std::uint8_t zeros[8] = {0, 0, 0, 0, 0, 0, 0, 0x6D};
+  check_bytes(zeros, f);
+
+  // Saturation and rounding: MuLowerBound 70 saturates at 65535, a negative
+  // MuUncertainty at 0, CorneringScale 1.2344 rounds to 1234 = 0x04D2;
+  // MuFromLongitudinal alone (bit 5), counter 17 taken mod 16 = 1.
+  s = FrictionDetailSignals{};
+  s.mu_lower_bound = 70.0f;
+  s.mu_uncertainty = -0.3f;
+  s.cornering_scale = 1.2344f;
+  s.mu_from_longitudinal = true;
+  pack_friction_detail(s, 17, f);
+  const std::uint8_t saturated[8] = {0xFF, 0xFF, 0x00, 0x00, 0xD2, 0x04, 0x21, 0x9D};
+  check_bytes(saturated, f);
+  CHECK_TRUE(unpack_friction_detail(f, d));
+  DOUBLES_EQUAL(65.535, d.mu_lower_bound, 1e-4);
+  DOUBLES_EQUAL(0.0, d.mu_uncertainty, 0.0);
+  DOUBLES_EQUAL(1.234, d.cornering_scale, 1e-6);
+}
+
+TEST(frames, friction_detail_rounding_nan_and_infinities) {
+  FrictionDetailSignals s;
+  s.mu_lower_bound = 1.2346f;                        // 1234.6 -> 1235
+  s.mu_uncertainty = kNaN;                           // NaN -> 0
+  s.cornering_scale = kInf;                          // -> 65535
+  CanFrame f;
+  pack_friction_detail(s, 0, f);
+  UNSIGNED_LONGS_EQUAL(1235u, f.data[0] | (f.data[1] << 8));
+  UNSIGNED_LONGS_EQUAL(0u, f.data[2] | (f.data[3] << 8));
+  UNSIGNED_LONGS_EQUAL(65535u, f.data[4] | (f.data[5] << 8));
+  s.mu_lower_bound = -kInf;                          // -> 0
+  s.mu_uncertainty = 0.0004f;                        // 0.4 -> 0
+  s.cornering_scale = 0.0006f;                       // 0.6 -> 1
+  pack_friction_detail(s, 0, f);
+  UNSIGNED_LONGS_EQUAL(0u, f.data[0] | (f.data[1] << 8));
+  UNSIGNED_LONGS_EQUAL(0u, f.data[2] | (f.data[3] << 8));
+  UNSIGNED_LONGS_EQUAL(1u, f.data[4] | (f.data[5] << 8));
+  UNSIGNED_LONGS_EQUAL(frame_crc(0x203, f.data), f.data[7]);
+}
+
+// Each status bit alone, set and then cleared, lands in its own bit of
+// byte 6 (4 LowerBoundValid, 5 MuFromLongitudinal, 6 MuFromLateral, 7 MuHeld)
+// and is read back alone.
+TEST(frames, friction_detail_every_bit_set_and_cleared) {
+  for (int b = 0; b < 4; ++b) {
+    FrictionDetailSignals s;
+    s.mu_uncertainty = 2.0f;
+    s.lower_bound_valid = (b == 0);
+    s.mu_from_longitudinal = (b == 1);
+    s.mu_from_lateral = (b == 2);
+    s.mu_held = (b == 3);
+    CanFrame f;
+    pack_friction_detail(s, 9, f);
+    UNSIGNED_LONGS_EQUAL((1u << (4 + b)) | 9u, f.data[6]);
+    UNSIGNED_LONGS_EQUAL(frame_crc(0x203, f.data), f.data[7]);
+    FrictionDetailSignals d;
+    CHECK_TRUE(unpack_friction_detail(f, d));
+    CHECK_EQUAL(b == 0, d.lower_bound_valid);
+    CHECK_EQUAL(b == 1, d.mu_from_longitudinal);
+    CHECK_EQUAL(b == 2, d.mu_from_lateral);
+    CHECK_EQUAL(b == 3, d.mu_held);
+    // Cleared again: byte 6 is the counter alone.
+    s.lower_bound_valid = s.mu_from_longitudinal = s.mu_from_lateral = s.mu_held = false;
+    pack_friction_detail(s, 9, f);
+    UNSIGNED_LONGS_EQUAL(9u, f.data[6]);
+    CHECK_TRUE(unpack_friction_detail(f, d));
+    CHECK_FALSE(d.lower_bound_valid || d.mu_from_longitudinal || d.mu_from_lateral || d.mu_held);
+  }
 }
 
 TEST(frames, fault_code_saturates_at_15) {
@@ -241,6 +352,19 @@ TEST(frames, unpack_rejects_wrong_id_len_and_kind_and_leaves_out_untouched) {
   CHECK_FALSE(unpack_observer_state(f, o));
   BetamuInfoSignals i;
   CHECK_FALSE(unpack_betamu_info(f, i));
+  FrictionDetailSignals fd;
+  fd.mu_lower_bound = 42.0f;
+  CHECK_FALSE(unpack_friction_detail(f, fd));
+  DOUBLES_EQUAL(42.0, fd.mu_lower_bound, 0.0);
+  // A 0x203 frame of the wrong length or kind is refused too.
+  pack_friction_detail(FrictionDetailSignals{}, 0, f);
+  CHECK_TRUE(unpack_friction_detail(f, fd));
+  bad = f;
+  bad.len = 7;
+  CHECK_FALSE(unpack_friction_detail(bad, fd));
+  bad = f;
+  bad.extended = true;
+  CHECK_FALSE(unpack_friction_detail(bad, fd));
 }
 
 TEST(frames, next_counter_wraps_15_to_0) {
@@ -334,7 +458,8 @@ TEST(round_trip, every_raw_value_of_every_scale) {
   const float scales[] = {kScaleYawRate,  kScaleAccel,        kScaleSteerAngle,
                           kScaleSteerRate, kScaleWheelSpeed,  kScaleMotorCurrent,
                           kScaleLongSpeed, kScaleSlipAngle,   kScaleFriction,
-                          kScaleVehicleSpeed};
+                          kScaleVehicleSpeed, kScaleMuLowerBound, kScaleMuUncertainty,
+                          kScaleCorneringScale};
   for (float scale : scales) {
     for (std::int32_t raw = -32768; raw <= 32767; ++raw) {
       const float phys = static_cast<float>(raw) * scale;

@@ -272,6 +272,32 @@ std::vector<CodecMessage> codec_messages() {
                  v["ConfigHash"] = s.config_hash24;
                  return true;
                }});
+  c.push_back({kIdFrictionDetail, "FRICTION_DETAIL",
+               {"MuLowerBound", "MuUncertainty", "CorneringScale", "LowerBoundValid",
+                "MuFromLongitudinal", "MuFromLateral", "MuHeld"},
+               [](const std::map<std::string, double>& v, std::uint8_t k, CanFrame& f) {
+                 FrictionDetailSignals s;
+                 s.mu_lower_bound = f32(v, "MuLowerBound");
+                 s.mu_uncertainty = f32(v, "MuUncertainty");
+                 s.cornering_scale = f32(v, "CorneringScale");
+                 s.lower_bound_valid = flag(v, "LowerBoundValid");
+                 s.mu_from_longitudinal = flag(v, "MuFromLongitudinal");
+                 s.mu_from_lateral = flag(v, "MuFromLateral");
+                 s.mu_held = flag(v, "MuHeld");
+                 pack_friction_detail(s, k, f);
+               },
+               [](const CanFrame& f, std::map<std::string, double>& v) {
+                 FrictionDetailSignals s;
+                 if (!unpack_friction_detail(f, s)) return false;
+                 v["MuLowerBound"] = s.mu_lower_bound;
+                 v["MuUncertainty"] = s.mu_uncertainty;
+                 v["CorneringScale"] = s.cornering_scale;
+                 v["LowerBoundValid"] = b2d(s.lower_bound_valid);
+                 v["MuFromLongitudinal"] = b2d(s.mu_from_longitudinal);
+                 v["MuFromLateral"] = b2d(s.mu_from_lateral);
+                 v["MuHeld"] = b2d(s.mu_held);
+                 return true;
+               }});
   return c;
 }
 
@@ -528,6 +554,9 @@ TEST(dbc_agreement, scales_match_the_codec_constants) {
       {"OBSERVER_STATE", "YawRateEstimate", kScaleYawRate},
       {"OBSERVER_STATE", "FrontSlipAngle", kScaleSlipAngle},
       {"OBSERVER_STATE", "RearSlipAngle", kScaleSlipAngle},
+      {"FRICTION_DETAIL", "MuLowerBound", kScaleMuLowerBound},
+      {"FRICTION_DETAIL", "MuUncertainty", kScaleMuUncertainty},
+      {"FRICTION_DETAIL", "CorneringScale", kScaleCorneringScale},
   };
   for (const Scale& s : scales) {
     const DbcMessage* d = the_dbc().find_message(s.msg);
@@ -555,4 +584,43 @@ TEST(dbc_agreement, nodes_comments_and_fault_code_descriptions) {
   }
   STRCMP_EQUAL("None", fc.values[0].second.c_str());
   STRCMP_EQUAL("BusOffOrTxFailure", fc.values[9].second.c_str());
+}
+
+// The matrix's 0x203 layout, signal by signal, stated here independently of
+// both the DBC and the codec (a swap of two status bits in both would pass
+// the agreement tests above), and every signal of the frames betamu sends
+// every period carries a comment.
+TEST(dbc_agreement, friction_detail_layout_and_comments) {
+  const DbcMessage* d = the_dbc().find_message(kIdFrictionDetail);
+  CHECK(d != nullptr);
+  STRCMP_EQUAL("FRICTION_DETAIL", d->name.c_str());
+  STRCMP_EQUAL("BETAMU", d->transmitter.c_str());
+  struct Layout {
+    const char* name;
+    std::uint32_t start, length;
+    double factor;
+  };
+  const Layout layout[] = {
+      {"MuLowerBound", 0, 16, 0.001},    {"MuUncertainty", 16, 16, 0.001},
+      {"CorneringScale", 32, 16, 0.001}, {"FRICTION_DETAIL_Counter", 48, 4, 1.0},
+      {"LowerBoundValid", 52, 1, 1.0},   {"MuFromLongitudinal", 53, 1, 1.0},
+      {"MuFromLateral", 54, 1, 1.0},     {"MuHeld", 55, 1, 1.0},
+      {"FRICTION_DETAIL_CRC", 56, 8, 1.0},
+  };
+  UNSIGNED_LONGS_EQUAL(sizeof(layout) / sizeof(layout[0]), d->signals.size());
+  for (const Layout& l : layout) {
+    const DbcSignal& s = dbc_signal(*d, l.name);
+    UNSIGNED_LONGS_EQUAL_TEXT(l.start, s.start_bit, l.name);
+    UNSIGNED_LONGS_EQUAL_TEXT(l.length, s.length, l.name);
+    CHECK_FALSE_TEXT(s.is_signed, l.name);  // uint16, bits, counter, CRC
+    DOUBLES_EQUAL_TEXT(l.factor, s.factor, 0.0, l.name);
+    CHECK_TEXT(!s.comment.empty(), l.name);
+  }
+  for (std::uint32_t id : {kIdBetaMu, kIdObserverState, kIdFrictionDetail}) {
+    const DbcMessage* m = the_dbc().find_message(id);
+    CHECK(m != nullptr);
+    for (const DbcSignal& s : m->signals) {
+      CHECK_TEXT(!s.comment.empty(), (m->name + "." + s.name).c_str());
+    }
+  }
 }

@@ -1,8 +1,9 @@
 // Unit tests of the control task (firmware/task) with hand-made frames: the
-// status rows of ../shared/spec/can-matrix.md in time, the published frames'
+// status rows of the CAN matrix (docs/can-protocol.md) in time, the published frames'
 // counters and CRC, the receive checks in front, overruns and CAN faults.
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "betamu/protocol/can_matrix.hpp"
@@ -24,21 +25,123 @@ void settle(Harness& h) { h.run(30); }
 
 TEST_GROUP(control_task){};
 
-TEST(control_task, first_tick_publishes_both_frames_with_beta_invalid_and_code_1) {
+TEST(control_task, first_tick_publishes_all_three_frames_with_beta_invalid_and_code_1) {
   Harness h(betamu::default_params());
   h.step();  // tick 0: nothing received yet
-  UNSIGNED_LONGS_EQUAL(2, h.sink.sent.size());
+  UNSIGNED_LONGS_EQUAL(3, h.sink.sent.size());
   UNSIGNED_LONGS_EQUAL(protocol::kIdBetaMu, h.sink.sent[0].id);
   UNSIGNED_LONGS_EQUAL(protocol::kIdObserverState, h.sink.sent[1].id);
-  UNSIGNED_LONGS_EQUAL(8, h.sink.sent[0].len);
+  UNSIGNED_LONGS_EQUAL(protocol::kIdFrictionDetail, h.sink.sent[2].id);
+  for (const CanFrame& f : h.sink.sent) UNSIGNED_LONGS_EQUAL(8, f.len);
   protocol::BetaMuSignals bm;
   protocol::ObserverStateSignals os;
+  protocol::FrictionDetailSignals fd;
   CHECK_TRUE(protocol::unpack_beta_mu(h.sink.sent[0], bm));
   CHECK_TRUE(protocol::unpack_observer_state(h.sink.sent[1], os));
+  CHECK_TRUE(protocol::unpack_friction_detail(h.sink.sent[2], fd));
   CHECK_FALSE(bm.beta_valid);
   CHECK_TRUE(bm.degraded);
   UNSIGNED_LONGS_EQUAL(1, os.fault_code);
   DOUBLES_EQUAL(0.9, bm.road_friction, 0.0005);  // mu_default until identified
+  // Nothing known yet (the matrix's values for that case): no lower bound,
+  // MuUncertainty 2.000, CorneringScale 1.000, no evidence, nothing held.
+  CHECK_FALSE(fd.lower_bound_valid);
+  DOUBLES_EQUAL(2.0, fd.mu_uncertainty, 0.0005);
+  DOUBLES_EQUAL(1.0, fd.cornering_scale, 0.0005);
+  CHECK_FALSE(fd.mu_from_longitudinal);
+  CHECK_FALSE(fd.mu_from_lateral);
+  CHECK_FALSE(fd.mu_held);
+}
+
+// FRICTION_DETAIL says what the estimator's outputs (after the task's guard)
+// say, every tick, within half a raw step; MuHeld only under MuIdentified.
+// LowerBoundValid is 0 on the first tick and 1 once the vehicle has moved
+// (the feed drives straight at 20 m/s from the first frame).
+TEST(control_task, friction_detail_carries_the_estimator_outputs_every_tick) {
+  Harness h(betamu::default_params());
+  bool lower_bound_seen = false;
+  for (int k = 0; k < 100; ++k) {
+    h.step();
+    const auto& r = h.task.last();
+    const CanFrame& f = h.sink.sent.back();
+    UNSIGNED_LONGS_EQUAL(protocol::kIdFrictionDetail, f.id);
+    protocol::FrictionDetailSignals fd;
+    CHECK_TRUE(protocol::unpack_friction_detail(f, fd));
+    DOUBLES_EQUAL(r.outputs.mu_lower_bound, fd.mu_lower_bound, 0.5001e-3);
+    DOUBLES_EQUAL(r.outputs.mu_uncertainty, fd.mu_uncertainty, 0.5001e-3);
+    DOUBLES_EQUAL(r.outputs.cornering_scale, fd.cornering_scale, 0.5001e-3);
+    CHECK_EQUAL(r.outputs.lower_bound_valid, fd.lower_bound_valid);
+    CHECK_EQUAL(r.outputs.mu_from_longitudinal, fd.mu_from_longitudinal);
+    CHECK_EQUAL(r.outputs.mu_from_lateral, fd.mu_from_lateral);
+    CHECK_EQUAL(r.outputs.mu_held && r.beta_mu.mu_identified, fd.mu_held);
+    CHECK(!fd.mu_held || r.beta_mu.mu_identified);
+    CHECK_EQUAL(fd.lower_bound_valid, r.friction_detail.lower_bound_valid);
+    if (k == 0) CHECK_FALSE(fd.lower_bound_valid);
+    lower_bound_seen = lower_bound_seen || fd.lower_bound_valid;
+    // The report's frames are the ones sent, in order.
+    for (unsigned i = 0; i < betamu::task::kTxFramesPerTick; ++i) {
+      const CanFrame& g = h.sink.sent[h.sink.sent.size() - betamu::task::kTxFramesPerTick + i];
+      UNSIGNED_LONGS_EQUAL(r.frames[i].id, g.id);
+      for (int b = 0; b < 8; ++b) UNSIGNED_LONGS_EQUAL(r.frames[i].data[b], g.data[b]);
+    }
+  }
+  CHECK_TRUE(lower_bound_seen);
+  CHECK_TRUE(h.task.last().friction_detail.lower_bound_valid);
+}
+
+// The guard replaces non-finite and out-of-range FRICTION_DETAIL values by
+// the "nothing known" values and reports it (FaultCode 6); values in range
+// pass untouched.
+TEST(control_task, guard_keeps_friction_detail_finite_and_in_range) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  betamu::core::EstimatorOutputs o;
+  o.mu = 1.0f;
+  o.mu_model = 1.2f;
+  o.mu_lower_bound = 0.7f;
+  o.mu_uncertainty = 0.04f;
+  o.cornering_scale = 0.9f;
+  o.lower_bound_valid = true;
+  o.beta_valid = true;
+  CHECK_FALSE(betamu::task::guard_estimator_outputs(o, 0.9f));
+  DOUBLES_EQUAL(1.2f, o.mu_model, 0.0);
+  DOUBLES_EQUAL(0.7f, o.mu_lower_bound, 0.0);
+  DOUBLES_EQUAL(0.04f, o.mu_uncertainty, 0.0);
+  DOUBLES_EQUAL(0.9f, o.cornering_scale, 0.0);
+  CHECK_TRUE(o.lower_bound_valid);
+
+  betamu::core::EstimatorOutputs bad = o;
+  bad.mu_lower_bound = nan;
+  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(0.0, bad.mu_lower_bound, 0.0);
+  CHECK_FALSE(bad.lower_bound_valid);
+  CHECK_TRUE(bad.beta_valid);  // a bad friction detail says nothing about beta
+  bad = o;
+  bad.mu_lower_bound = -0.1f;
+  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(0.0, bad.mu_lower_bound, 0.0);
+  CHECK_FALSE(bad.lower_bound_valid);
+  bad = o;
+  bad.mu_uncertainty = inf;
+  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(2.0, bad.mu_uncertainty, 0.0);
+  bad = o;
+  bad.mu_uncertainty = -1.0f;
+  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(2.0, bad.mu_uncertainty, 0.0);
+  bad = o;
+  bad.cornering_scale = -inf;
+  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(1.0, bad.cornering_scale, 0.0);
+  bad = o;
+  bad.cornering_scale = 0.0f;
+  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(1.0, bad.cornering_scale, 0.0);
+  bad = o;
+  bad.mu_model = nan;
+  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(0.9f, bad.mu_model, 0.0);
+  CHECK_FALSE(bad.beta_valid);  // the observer's own parameter: beta is suspect
 }
 
 TEST(control_task, healthy_inputs_clear_every_condition) {
@@ -296,16 +399,19 @@ TEST(control_task, counter_resynchronises_after_a_gap) {
 TEST(control_task, published_counters_never_repeat_and_crcs_are_right) {
   Harness h(betamu::default_params());
   h.run(100);
-  UNSIGNED_LONGS_EQUAL(200, h.sink.sent.size());
+  UNSIGNED_LONGS_EQUAL(300, h.sink.sent.size());
+  const std::uint32_t order[3] = {protocol::kIdBetaMu, protocol::kIdObserverState,
+                                  protocol::kIdFrictionDetail};
   for (std::size_t i = 0; i < h.sink.sent.size(); ++i) {
     const CanFrame& f = h.sink.sent[i];
-    UNSIGNED_LONGS_EQUAL((i % 2 == 0) ? protocol::kIdBetaMu : protocol::kIdObserverState, f.id);
+    UNSIGNED_LONGS_EQUAL(order[i % 3], f.id);
     UNSIGNED_LONGS_EQUAL(8, f.len);
     CHECK_FALSE(f.extended);
     UNSIGNED_LONGS_EQUAL(ref_crc(f), f.data[7]);
-    // Tick k carries counter k mod 16.
-    UNSIGNED_LONGS_EQUAL((i / 2) % 16, protocol::frame_counter(f));
+    // Tick k carries counter k mod 16 on each of its frames.
+    UNSIGNED_LONGS_EQUAL((i / 3) % 16, protocol::frame_counter(f));
   }
+  UNSIGNED_LONGS_EQUAL(300, h.task.stats().tx_frames);
 }
 
 TEST(control_task, overrun_is_counted_and_sets_code_7_for_100_ms) {
@@ -339,7 +445,7 @@ TEST(control_task, transmit_failure_and_bus_off_are_code_9) {
   settle(h);
   h.sink.fail = true;
   h.step();
-  UNSIGNED_LONGS_EQUAL(2, h.task.stats().tx_failures);
+  UNSIGNED_LONGS_EQUAL(3, h.task.stats().tx_failures);  // all three frames of the tick
   h.sink.fail = false;
   h.step();
   UNSIGNED_LONGS_EQUAL(9, h.code());

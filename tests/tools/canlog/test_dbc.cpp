@@ -161,7 +161,7 @@ TEST(dbc, read_dbc_prefixes_the_file_name) {
   STRCMP_EQUAL((missing + ": cannot open: No such file or directory").c_str(), error.c_str());
   const std::string real = std::string(BETAMU_SOURCE_DIR) + "/config/can/betamu.dbc";
   CHECK_TEXT(read_dbc(real, d, error), error.c_str());
-  UNSIGNED_LONGS_EQUAL(10u, d.messages.size());
+  UNSIGNED_LONGS_EQUAL(11u, d.messages.size());
 }
 
 // Every truncation of the real DBC parses or fails with a line number; none

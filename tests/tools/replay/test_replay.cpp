@@ -1,11 +1,12 @@
 // Tests of betamu-replay (tools/replay): the virtual clock and delivery rule,
 // the published frames and the CSV, and the bad-input contract of
-// ../shared/spec/interfaces.md (exit 2, "FILE:LINE: reason", nothing written
+// betamu-replay (docs/control-task.md: exit 2, "FILE:LINE: reason", nothing written
 // that looks like a result). The program is run as a process.
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -122,14 +123,17 @@ TEST(replay_lib, ticks_on_the_virtual_clock_and_frames_before_each_tick) {
   // t0 = first frame (t0 + 2 ms); last frame t0 + 992 ms: ticks at t0+2ms+k*10ms
   // while <= t0+992ms: k = 0..99.
   UNSIGNED_LONGS_EQUAL(100, res.ticks.size());
-  UNSIGNED_LONGS_EQUAL(200, res.sent.size());
+  UNSIGNED_LONGS_EQUAL(300, res.sent.size());  // three frames per tick
   for (std::size_t k = 0; k < res.ticks.size(); ++k) {
     const std::uint64_t t = t0 + 2000u + k * 10000u;
     UNSIGNED_LONGS_EQUAL(t, res.ticks[k].time_us);
-    UNSIGNED_LONGS_EQUAL(t, res.sent[2 * k].time_us);
-    STRCMP_EQUAL("vcan7", res.sent[2 * k].iface.c_str());
-    UNSIGNED_LONGS_EQUAL(protocol::kIdBetaMu, res.sent[2 * k].frame.id);
-    UNSIGNED_LONGS_EQUAL(protocol::kIdObserverState, res.sent[2 * k + 1].frame.id);
+    for (std::size_t i = 0; i < 3; ++i) {
+      UNSIGNED_LONGS_EQUAL(t, res.sent[3 * k + i].time_us);
+      STRCMP_EQUAL("vcan7", res.sent[3 * k + i].iface.c_str());
+    }
+    UNSIGNED_LONGS_EQUAL(protocol::kIdBetaMu, res.sent[3 * k].frame.id);
+    UNSIGNED_LONGS_EQUAL(protocol::kIdObserverState, res.sent[3 * k + 1].frame.id);
+    UNSIGNED_LONGS_EQUAL(protocol::kIdFrictionDetail, res.sent[3 * k + 2].frame.id);
     // Frames stamped exactly at the tick's time are delivered before it: every
     // tick sees its own slot's frames, age 0.
     UNSIGNED_LONGS_EQUAL(0, res.ticks[k].report.frame_age_us[0]);
@@ -171,12 +175,33 @@ TEST(replay_lib, decoder_reads_back_the_published_ticks) {
   UNSIGNED_LONGS_EQUAL(0, st.bad_crc);
   UNSIGNED_LONGS_EQUAL(0, st.repeated_counters);
   UNSIGNED_LONGS_EQUAL(0, st.skipped_counters);
+  UNSIGNED_LONGS_EQUAL(res.ticks.size(), st.friction_detail_frames);
   for (std::size_t k = 0; k < ticks.size(); ++k) {
     CHECK_TRUE(ticks[k].has_observer_state);
+    CHECK_TRUE(ticks[k].has_friction_detail);
+    CHECK_TRUE(ticks[k].complete);
+    CHECK_TRUE(ticks[k].crc_ok);
     UNSIGNED_LONGS_EQUAL(k % 16, ticks[k].counter_beta_mu);
+    UNSIGNED_LONGS_EQUAL(k % 16, ticks[k].counter_friction_detail);
     UNSIGNED_LONGS_EQUAL(res.ticks[k].report.observer_state.fault_code,
                          ticks[k].observer_state.fault_code);
+    const auto& want = res.ticks[k].report.friction_detail;
+    const auto& got = ticks[k].friction_detail;
+    DOUBLES_EQUAL(want.mu_lower_bound, got.mu_lower_bound, 0.5001e-3);
+    DOUBLES_EQUAL(want.mu_uncertainty, got.mu_uncertainty, 0.5001e-3);
+    DOUBLES_EQUAL(want.cornering_scale, got.cornering_scale, 0.5001e-3);
+    CHECK_EQUAL(want.lower_bound_valid, got.lower_bound_valid);
+    CHECK_EQUAL(want.mu_from_longitudinal, got.mu_from_longitudinal);
+    CHECK_EQUAL(want.mu_from_lateral, got.mu_from_lateral);
+    CHECK_EQUAL(want.mu_held, got.mu_held);
   }
+  // The CSV row of a decoded tick: every column of the header filled.
+  const std::string header = betamu::replay::decoded_csv_header();
+  const std::string row = betamu::replay::decoded_csv_row(ticks.back(), 0);
+  UNSIGNED_LONGS_EQUAL(std::count(header.begin(), header.end(), ','),
+                       std::count(row.begin(), row.end(), ','));
+  CHECK(row.find(",,") == std::string::npos);
+  CHECK(row.substr(row.size() - 2) == ",1");  // complete
   // Alignment: the played log's first frame found in a "recording" 3 s later.
   std::vector<LogRecord> rec = log;
   for (auto& r : rec) r.time_us += 3000000u;
@@ -202,19 +227,30 @@ TEST(replay_cli, writes_candump_lines_and_the_csv) {
   std::remove(csv.c_str());
   const Run r = run_replay_cli("--csv " + csv + " " + log);
   LONGS_EQUAL(0, r.status);
-  UNSIGNED_LONGS_EQUAL(40, count_lines(r.out));  // 20 ticks, 2 frames each
+  UNSIGNED_LONGS_EQUAL(60, count_lines(r.out));  // 20 ticks, 3 frames each
   CHECK(r.out.rfind("(1700000000.002000) vcan7 200#", 0) == 0);
   const std::string c = slurp(csv);
   UNSIGNED_LONGS_EQUAL(21, count_lines(c));
   const std::string header = c.substr(0, c.find('\n'));
   for (const char* col : {"t", "beta", "beta_linear", "mu", "v", "yaw_rate_est", "alpha_f",
                           "alpha_r", "beta_valid", "mu_identified", "degraded",
-                          "tire_saturation", "fault_code"}) {
+                          "tire_saturation", "fault_code", "mu_model", "mu_lower_bound",
+                          "mu_uncertainty", "lower_bound_valid", "mu_from_longitudinal",
+                          "mu_from_lateral", "mu_held", "cornering_scale"}) {
     CHECK_TEXT((std::string(",") + header + ",").find(std::string(",") + col + ",") !=
                    std::string::npos,
                col);
   }
   CHECK(c.find("\n1700000000.002000,") != std::string::npos);
+  // Every row has the header's number of fields; the candump output carries
+  // 0x200, 0x201, 0x203 for each tick, in that order.
+  std::istringstream rows(c);
+  std::string line;
+  const auto fields = std::count(header.begin(), header.end(), ',');
+  while (std::getline(rows, line)) LONGS_EQUAL(fields, std::count(line.begin(), line.end(), ','));
+  std::istringstream frames(r.out);
+  const char* ids[3] = {" 200#", " 201#", " 203#"};
+  for (int i = 0; std::getline(frames, line); ++i) CHECK(line.find(ids[i % 3]) != std::string::npos);
 }
 
 TEST(replay_cli, output_option_and_period_from_vehicle_file_and_command_line) {
@@ -230,10 +266,10 @@ TEST(replay_cli, output_option_and_period_from_vehicle_file_and_command_line) {
   Run r = run_replay_cli("--vehicle " + vpath + " --output " + out + " " + log);
   LONGS_EQUAL(0, r.status);
   STRCMP_EQUAL("", r.out.c_str());
-  UNSIGNED_LONGS_EQUAL(2 * 20, count_lines(slurp(out)));  // 20 ms: ticks k = 0..19
+  UNSIGNED_LONGS_EQUAL(3 * 20, count_lines(slurp(out)));  // 20 ms: ticks k = 0..19
   r = run_replay_cli("--vehicle " + vpath + " --period-ms 5 " + log);
   LONGS_EQUAL(0, r.status);
-  UNSIGNED_LONGS_EQUAL(2 * 79, count_lines(r.out));  // 5 ms: k = 0..78
+  UNSIGNED_LONGS_EQUAL(3 * 79, count_lines(r.out));  // 5 ms: k = 0..78
 }
 
 TEST(replay_cli, fd_and_error_frames_are_skipped_and_counted) {

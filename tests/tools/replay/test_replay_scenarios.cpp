@@ -158,19 +158,22 @@ void check_frames_and_ranges(const std::string& name, const Simulated& s) {
   const auto& sent = s.replay.sent;
   const std::uint64_t expect_ticks = (s.last_us - s.t0_us) / s.period_us + 1u;
   UNSIGNED_LONGLONGS_EQUAL_TEXT(expect_ticks, ticks.size(), name.c_str());
-  UNSIGNED_LONGLONGS_EQUAL_TEXT(2u * ticks.size(), sent.size(), name.c_str());
+  UNSIGNED_LONGLONGS_EQUAL_TEXT(3u * ticks.size(), sent.size(), name.c_str());
   for (std::size_t k = 0; k < ticks.size(); ++k) {
     const auto& tk = ticks[k];
     const std::string where = name + " tick " + std::to_string(k);
     UNSIGNED_LONGLONGS_EQUAL_TEXT(s.t0_us + k * s.period_us, tk.time_us, where.c_str());
-    const auto& bm = sent[2 * k];
-    const auto& os = sent[2 * k + 1];
-    // Exactly one of each per period, stamped with the tick.
+    const auto& bm = sent[3 * k];
+    const auto& os = sent[3 * k + 1];
+    const auto& fd = sent[3 * k + 2];
+    // Exactly one of each per period, in the matrix's order, stamped with the tick.
     UNSIGNED_LONGS_EQUAL_TEXT(protocol::kIdBetaMu, bm.frame.id, where.c_str());
     UNSIGNED_LONGS_EQUAL_TEXT(protocol::kIdObserverState, os.frame.id, where.c_str());
+    UNSIGNED_LONGS_EQUAL_TEXT(protocol::kIdFrictionDetail, fd.frame.id, where.c_str());
     UNSIGNED_LONGLONGS_EQUAL_TEXT(tk.time_us, bm.time_us, where.c_str());
     UNSIGNED_LONGLONGS_EQUAL_TEXT(tk.time_us, os.time_us, where.c_str());
-    for (const auto* r : {&bm, &os}) {
+    UNSIGNED_LONGLONGS_EQUAL_TEXT(tk.time_us, fd.time_us, where.c_str());
+    for (const auto* r : {&bm, &os, &fd}) {
       UNSIGNED_LONGS_EQUAL_TEXT(8, r->frame.len, where.c_str());
       CHECK_FALSE_TEXT(r->frame.extended || r->frame.remote || r->frame.fd, where.c_str());
       UNSIGNED_LONGS_EQUAL_TEXT(protocol::frame_crc(r->frame.id, r->frame.data), r->frame.data[7],
@@ -192,6 +195,17 @@ void check_frames_and_ranges(const std::string& name, const Simulated& s) {
     UNSIGNED_LONGS_EQUAL_TEXT(ro.fault_code, o.fault_code, where.c_str());
     DOUBLES_EQUAL_TEXT(rb.body_slip_angle_rad, b.body_slip_angle_rad, 0.51e-4, where.c_str());
     DOUBLES_EQUAL_TEXT(rb.road_friction, b.road_friction, 0.51e-3, where.c_str());
+    protocol::FrictionDetailSignals d;
+    CHECK_TRUE_TEXT(protocol::unpack_friction_detail(fd.frame, d), where.c_str());
+    const auto& rd = tk.report.friction_detail;
+    DOUBLES_EQUAL_TEXT(rd.mu_lower_bound, d.mu_lower_bound, 0.51e-3, where.c_str());
+    DOUBLES_EQUAL_TEXT(rd.mu_uncertainty, d.mu_uncertainty, 0.51e-3, where.c_str());
+    DOUBLES_EQUAL_TEXT(rd.cornering_scale, d.cornering_scale, 0.51e-3, where.c_str());
+    CHECK_EQUAL_TEXT(rd.lower_bound_valid, d.lower_bound_valid, where.c_str());
+    CHECK_EQUAL_TEXT(rd.mu_from_longitudinal, d.mu_from_longitudinal, where.c_str());
+    CHECK_EQUAL_TEXT(rd.mu_from_lateral, d.mu_from_lateral, where.c_str());
+    CHECK_EQUAL_TEXT(rd.mu_held, d.mu_held, where.c_str());
+    CHECK_TEXT(!d.mu_held || b.mu_identified, where.c_str());  // held only while identified
 
     // Ranges (finite behind BetaValid = 0 too).
     const auto& out = tk.report.outputs;
@@ -202,6 +216,11 @@ void check_frames_and_ranges(const std::string& name, const Simulated& s) {
     CHECK_TEXT(in(out.alpha_front_rad, -kPi / 2, kPi / 2), where.c_str());
     CHECK_TEXT(in(out.alpha_rear_rad, -kPi / 2, kPi / 2), where.c_str());
     CHECK_TEXT(in(out.mu_confidence, 0.0, 1.0), where.c_str());
+    // FRICTION_DETAIL's values: finite and inside their raw range unsaturated.
+    CHECK_TEXT(in(out.mu_model, 0.0, 65.535), where.c_str());
+    CHECK_TEXT(in(out.mu_lower_bound, 0.0, 65.535), where.c_str());
+    CHECK_TEXT(in(out.mu_uncertainty, 0.0, 65.535), where.c_str());
+    CHECK_TEXT(in(out.cornering_scale, 0.001, 65.535), where.c_str());
     CHECK_TEXT(in(tk.report.beta_linear_rad, -kPi, kPi), where.c_str());
     CHECK_TEXT(o.fault_code <= 9u, where.c_str());  // 10..15 are not used
     // What the frames carry fits their raw types (no saturation of beta).

@@ -12,9 +12,12 @@ void decode_published(const std::vector<canlog::LogRecord>& records,
                       std::vector<PublishedTick>& out, DecodeStats& stats) {
   out.clear();
   stats = DecodeStats{};
-  bool have_prev[2] = {false, false};
-  std::uint8_t prev[2] = {0, 0};
+  // Per published identifier (0 BETA_MU, 1 OBSERVER_STATE, 2 FRICTION_DETAIL):
+  // the previous counter, for the repeated / skipped counts.
+  bool have_prev[3] = {false, false, false};
+  std::uint8_t prev[3] = {0, 0, 0};
   bool pending = false;
+  int next_expected = 1;  ///< which frame of the tick comes next in the matrix's order
   PublishedTick cur;
   auto check_frame = [&](const hal::CanFrame& f, int k) {
     bool ok = true;
@@ -37,31 +40,49 @@ void decode_published(const std::vector<canlog::LogRecord>& records,
     prev[k] = c;
     return ok;
   };
+  auto close_tick = [&]() {
+    if (!pending) return;
+    cur.complete = cur.complete && next_expected == 3;
+    out.push_back(cur);
+    pending = false;
+  };
   for (const canlog::LogRecord& r : records) {
     const hal::CanFrame& f = r.frame;
     if (r.error_frame || f.extended || f.remote || f.fd) continue;
     if (f.id == protocol::kIdBetaMu) {
       ++stats.beta_mu_frames;
-      if (pending) out.push_back(cur);
+      close_tick();
       cur = PublishedTick{};
       cur.time_us = r.time_us;
       cur.crc_ok = check_frame(f, 0);
       cur.counter_beta_mu = protocol::frame_counter(f);
       protocol::unpack_beta_mu(f, cur.beta_mu);
+      cur.complete = true;
+      next_expected = 1;
       pending = true;
     } else if (f.id == protocol::kIdObserverState) {
       ++stats.observer_state_frames;
       const bool ok = check_frame(f, 1);
       if (pending) {
         cur.crc_ok = cur.crc_ok && ok;
+        cur.complete = cur.complete && next_expected == 1;
+        next_expected = 2;
         cur.counter_observer_state = protocol::frame_counter(f);
         cur.has_observer_state = protocol::unpack_observer_state(f, cur.observer_state);
-        out.push_back(cur);
-        pending = false;
+      }
+    } else if (f.id == protocol::kIdFrictionDetail) {
+      ++stats.friction_detail_frames;
+      const bool ok = check_frame(f, 2);
+      if (pending) {
+        cur.crc_ok = cur.crc_ok && ok;
+        cur.complete = cur.complete && next_expected == 2;
+        next_expected = 3;
+        cur.counter_friction_detail = protocol::frame_counter(f);
+        cur.has_friction_detail = protocol::unpack_friction_detail(f, cur.friction_detail);
       }
     }
   }
-  if (pending) out.push_back(cur);
+  close_tick();
 }
 
 bool align_offset(const std::vector<canlog::LogRecord>& played,
@@ -81,7 +102,8 @@ bool align_offset(const std::vector<canlog::LogRecord>& played,
 
 std::string decoded_csv_header() {
   return "t,beta,mu,v,yaw_rate_est,alpha_f,alpha_r,beta_valid,mu_identified,degraded,"
-         "tire_saturation,fault_code,crc_ok";
+         "tire_saturation,fault_code,crc_ok,mu_lower_bound,mu_uncertainty,cornering_scale,"
+         "lower_bound_valid,mu_from_longitudinal,mu_from_lateral,mu_held,complete";
 }
 
 std::string decoded_csv_row(const PublishedTick& t, std::int64_t offset_us) {
@@ -99,7 +121,20 @@ std::string decoded_csv_row(const PublishedTick& t, std::int64_t offset_us) {
                 t.beta_mu.degraded ? 1 : 0, t.beta_mu.tire_saturation ? 1 : 0,
                 t.has_observer_state ? static_cast<int>(t.observer_state.fault_code) : 15,
                 t.crc_ok ? 1 : 0);
-  return buf;
+  std::string s = buf;
+  // FRICTION_DETAIL: empty cells when the tick had none.
+  if (t.has_friction_detail) {
+    const protocol::FrictionDetailSignals& d = t.friction_detail;
+    std::snprintf(buf, sizeof buf, ",%.4g,%.4g,%.4g,%d,%d,%d,%d",
+                  static_cast<double>(d.mu_lower_bound), static_cast<double>(d.mu_uncertainty),
+                  static_cast<double>(d.cornering_scale), d.lower_bound_valid ? 1 : 0,
+                  d.mu_from_longitudinal ? 1 : 0, d.mu_from_lateral ? 1 : 0, d.mu_held ? 1 : 0);
+    s += buf;
+  } else {
+    s += ",,,,,,,";
+  }
+  s += t.complete ? ",1" : ",0";
+  return s;
 }
 
 }  // namespace betamu::replay

@@ -1,5 +1,6 @@
-// betamu-decode: betamu's published frames (BETA_MU + OBSERVER_STATE) of a
-// candump log as CSV, one row per tick, in the replay CSV's column names.
+// betamu-decode: betamu's published frames (BETA_MU, OBSERVER_STATE,
+// FRICTION_DETAIL) of a candump log as CSV, one row per tick, in the replay
+// CSV's column names (docs/control-task.md).
 //
 //   betamu-decode LOG [--align-to PLAYED.log] [--csv OUT.csv]
 //
@@ -58,6 +59,11 @@ int main(int argc, char** argv) {
   std::ostream& out = csv_path.empty() ? std::cout : file;
   out << betamu::replay::decoded_csv_header() << '\n';
   for (const auto& t : ticks) out << betamu::replay::decoded_csv_row(t, offset) << '\n';
+  std::size_t incomplete = 0;
+  for (const auto& t : ticks) incomplete += t.complete ? 0u : 1u;
+  std::cerr << "betamu-decode: frames 0x200 " << st.beta_mu_frames << ", 0x201 "
+            << st.observer_state_frames << ", 0x203 " << st.friction_detail_frames << "; "
+            << incomplete << " ticks without 0x201 then 0x203\n";
   std::cerr << "betamu-decode: " << ticks.size() << " ticks, " << st.bad_crc << " bad CRC, "
             << st.bad_dlc << " bad DLC, " << st.repeated_counters << " repeated and "
             << st.skipped_counters << " skipped counters\n";

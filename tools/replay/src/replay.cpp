@@ -98,7 +98,7 @@ bool run_replay(const std::vector<canlog::LogRecord>& records, const ReplayOptio
   VirtualClock clock;
   const std::uint64_t n_ticks = (t_last - t0) / period + 1;
   out.ticks.reserve(n_ticks);
-  out.sent.reserve(2 * n_ticks);
+  out.sent.reserve(task::kTxFramesPerTick * n_ticks);
   for (std::uint64_t k = 0; k < n_ticks; ++k) {
     const std::uint64_t t = t0 + k * period;
     src.limit_us = t;
@@ -142,7 +142,8 @@ std::string csv_header() {
   return "t,beta,beta_linear,mu,v,yaw_rate_est,alpha_f,alpha_r,beta_valid,mu_identified,degraded,"
          "tire_saturation,fault_code,beta_linear_valid,mu_confidence,numeric_guard,"
          "yaw_rate_meas,lat_accel_meas,long_accel_meas,road_wheel_angle,yaw_moment,"
-         "imu_age,steering_age,cornering_scale";
+         "imu_age,steering_age,cornering_scale,mu_model,mu_lower_bound,mu_uncertainty,"
+         "lower_bound_valid,mu_from_longitudinal,mu_from_lateral,mu_held";
 }
 
 std::string csv_row(const ReplayTick& tick) {
@@ -170,8 +171,15 @@ std::string csv_row(const ReplayTick& tick) {
     s += ',';
     if (r.frame_seen[i]) s += format_time_s(r.frame_age_us[i]);
   }
-  char tail[32];
-  std::snprintf(tail, sizeof tail, ",%.5g", static_cast<double>(o.cornering_scale));
+  // The observer's own tire-law mu beside RoadFriction, then FRICTION_DETAIL
+  // (values as the estimator computed them, bits as published).
+  const protocol::FrictionDetailSignals& fd = r.friction_detail;
+  char tail[160];
+  std::snprintf(tail, sizeof tail, ",%.5g,%.6g,%.6g,%.6g,%d,%d,%d,%d",
+                static_cast<double>(o.cornering_scale), static_cast<double>(o.mu_model),
+                static_cast<double>(o.mu_lower_bound), static_cast<double>(o.mu_uncertainty),
+                fd.lower_bound_valid ? 1 : 0, fd.mu_from_longitudinal ? 1 : 0,
+                fd.mu_from_lateral ? 1 : 0, fd.mu_held ? 1 : 0);
   s += tail;
   return s;
 }

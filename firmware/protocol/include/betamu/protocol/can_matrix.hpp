@@ -1,4 +1,4 @@
-// betamu CAN matrix, version 1 (../shared/spec/can-matrix.md, config/can/betamu.dbc):
+// betamu CAN matrix, version 1.2 (docs/can-protocol.md, config/can/betamu.dbc):
 // frame identifiers, signals in physical units, pack and unpack, CRC-8/SAE-J1850
 // and the alive counter. Allocation-free; usable on the ECU.
 //
@@ -27,6 +27,7 @@ inline constexpr std::uint32_t kIdGroundSpeed = 0x130;
 inline constexpr std::uint32_t kIdBetaMu = 0x200;
 inline constexpr std::uint32_t kIdObserverState = 0x201;
 inline constexpr std::uint32_t kIdBetamuInfo = 0x202;
+inline constexpr std::uint32_t kIdFrictionDetail = 0x203;
 
 inline constexpr std::uint8_t kDlc = 8;          ///< every frame of the matrix
 inline constexpr std::uint64_t kSendPeriodUs = 10000;  ///< input frames' period, us
@@ -42,6 +43,9 @@ inline constexpr float kScaleLongSpeed = 0.01f;       ///< m/s per bit
 inline constexpr float kScaleSlipAngle = 0.0001f;     ///< rad per bit
 inline constexpr float kScaleFriction = 0.001f;       ///< 1 per bit
 inline constexpr float kScaleVehicleSpeed = 0.01f;    ///< m/s per bit
+inline constexpr float kScaleMuLowerBound = 0.001f;   ///< 1 per bit
+inline constexpr float kScaleMuUncertainty = 0.001f;  ///< 1 per bit
+inline constexpr float kScaleCorneringScale = 0.001f; ///< 1 per bit
 
 /// 0x100 IMU.
 struct ImuSignals {
@@ -101,6 +105,17 @@ struct ObserverStateSignals {
   std::uint8_t fault_code = 0;           ///< FaultCode, 0..15
 };
 
+/// 0x203 FRICTION_DETAIL (every period, after OBSERVER_STATE).
+struct FrictionDetailSignals {
+  float mu_lower_bound = 0.0f;    ///< MuLowerBound: demonstrated friction, 1 (uint16)
+  float mu_uncertainty = 0.0f;    ///< MuUncertainty: one standard deviation of RoadFriction, 1 (uint16)
+  float cornering_scale = 0.0f;   ///< CorneringScale: identified factor on the cornering stiffnesses, 1 (uint16)
+  bool lower_bound_valid = false;     ///< LowerBoundValid
+  bool mu_from_longitudinal = false;  ///< MuFromLongitudinal
+  bool mu_from_lateral = false;       ///< MuFromLateral
+  bool mu_held = false;               ///< MuHeld
+};
+
 /// 0x202 BETAMU_INFO (optional identity frame, once a second).
 struct BetamuInfoSignals {
   std::uint8_t version_major = 0;
@@ -142,6 +157,7 @@ void pack_ground_speed(const GroundSpeedSignals& s, std::uint8_t counter, CanFra
 void pack_beta_mu(const BetaMuSignals& s, std::uint8_t counter, CanFrame& out);
 void pack_observer_state(const ObserverStateSignals& s, std::uint8_t counter, CanFrame& out);
 void pack_betamu_info(const BetamuInfoSignals& s, std::uint8_t counter, CanFrame& out);
+void pack_friction_detail(const FrictionDetailSignals& s, std::uint8_t counter, CanFrame& out);
 
 bool unpack_imu(const CanFrame& f, ImuSignals& out);
 bool unpack_steering(const CanFrame& f, SteeringSignals& out);
@@ -151,6 +167,7 @@ bool unpack_ground_speed(const CanFrame& f, GroundSpeedSignals& out);
 bool unpack_beta_mu(const CanFrame& f, BetaMuSignals& out);
 bool unpack_observer_state(const CanFrame& f, ObserverStateSignals& out);
 bool unpack_betamu_info(const CanFrame& f, BetamuInfoSignals& out);
+bool unpack_friction_detail(const CanFrame& f, FrictionDetailSignals& out);
 
 /// Alive counter of a frame (byte 6, bits 0..3).
 constexpr std::uint8_t frame_counter(const CanFrame& f) {

@@ -10,8 +10,9 @@
 //   4. steps the estimation core (and, optionally, a shadow linear-baseline
 //      estimator on the same inputs, never published);
 //   5. decides Degraded / BetaValid / MuIdentified / FaultCode by the status
-//      table of ../shared/spec/can-matrix.md (see status.hpp);
-//   6. publishes BETA_MU and OBSERVER_STATE with their alive counters and CRC;
+//      table of the CAN matrix (docs/can-protocol.md; see status.hpp);
+//   6. publishes BETA_MU, OBSERVER_STATE and FRICTION_DETAIL, in that order,
+//      with their alive counters and CRC;
 //   7. measures its own execution time and counts overruns.
 // No heap, no exceptions, bounded loops; single-precision float.
 #pragma once
@@ -62,6 +63,10 @@ class ExecClock {
 };
 
 inline constexpr std::uint32_t kMaxFramesPerTick = 256;  ///< drain bound per tick
+/// Frames published every tick: BETA_MU, OBSERVER_STATE, FRICTION_DETAIL (the
+/// matrix's frames sent every period). Three fit bxCAN's three transmit
+/// mailboxes, so a tick never waits for the bus.
+inline constexpr std::uint32_t kTxFramesPerTick = 3;
 inline constexpr std::uint64_t kConditionHoldUs = 100000;  ///< codes 5, 7, 9 stay this long, us
 /// The observer is re-initialised (Estimator::reset) when its inputs return
 /// after IMU, steering or speed were missing for at least this long, us.
@@ -123,8 +128,18 @@ struct TickReport {
   StatusDecision decision;              ///< the status table's result
   protocol::BetaMuSignals beta_mu;      ///< published BETA_MU signals
   protocol::ObserverStateSignals observer_state;  ///< published OBSERVER_STATE signals
-  hal::CanFrame frames[2];              ///< the two published frames: BETA_MU, OBSERVER_STATE
+  protocol::FrictionDetailSignals friction_detail;  ///< published FRICTION_DETAIL signals
+  /// The published frames, in order: BETA_MU, OBSERVER_STATE, FRICTION_DETAIL.
+  hal::CanFrame frames[kTxFramesPerTick];
 };
+
+/// The task's guard on the estimator's outputs, applied every tick before
+/// publishing: every non-finite float is replaced by a safe value (beta and
+/// the slip angles 0, mu and mu_model tire.mu_default, ...; BetaValid then 0),
+/// and FRICTION_DETAIL's values are kept finite and inside their unsigned
+/// range (MuLowerBound 0 with LowerBoundValid 0, MuUncertainty 2.0,
+/// CorneringScale 1.0). Returns true when a value was replaced (FaultCode 6).
+bool guard_estimator_outputs(core::EstimatorOutputs& o, float mu_default);
 
 class ControlTask {
  public:
@@ -179,6 +194,7 @@ class ControlTask {
 
   std::uint8_t counter_beta_mu_ = 0;
   std::uint8_t counter_observer_state_ = 0;
+  std::uint8_t counter_friction_detail_ = 0;
 
   bool have_overrun_ = false;
   std::uint64_t last_overrun_us_ = 0;

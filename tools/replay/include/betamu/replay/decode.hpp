@@ -1,6 +1,7 @@
-// Decoding betamu's published frames (BETA_MU, OBSERVER_STATE) out of a
-// candump log, for the demo and the live-versus-replay comparison. Host code;
-// uses the firmware's codec (no second copy of the matrix).
+// Decoding betamu's published frames (BETA_MU, OBSERVER_STATE,
+// FRICTION_DETAIL) out of a candump log, for the demo and the
+// live-versus-replay comparison. Host code; uses the firmware's codec (no
+// second copy of the matrix).
 #pragma once
 
 #include <cstdint>
@@ -12,20 +13,28 @@
 
 namespace betamu::replay {
 
-/// One published tick: a BETA_MU frame and the OBSERVER_STATE that followed it.
+/// One published tick: a BETA_MU frame and the OBSERVER_STATE and
+/// FRICTION_DETAIL frames that followed it (before the next BETA_MU).
 struct PublishedTick {
   std::uint64_t time_us = 0;  ///< the BETA_MU frame's timestamp, us
   protocol::BetaMuSignals beta_mu;
   protocol::ObserverStateSignals observer_state;
+  protocol::FrictionDetailSignals friction_detail;
   bool has_observer_state = false;
+  bool has_friction_detail = false;
   std::uint8_t counter_beta_mu = 0;
   std::uint8_t counter_observer_state = 0;
-  bool crc_ok = true;  ///< both frames' CRCs right
+  std::uint8_t counter_friction_detail = 0;
+  bool crc_ok = true;  ///< every frame of the tick has DLC 8 and the right CRC
+  /// The tick had exactly one OBSERVER_STATE and then one FRICTION_DETAIL
+  /// after its BETA_MU, in that order (the matrix's order).
+  bool complete = false;
 };
 
 struct DecodeStats {
   std::uint64_t beta_mu_frames = 0;
   std::uint64_t observer_state_frames = 0;
+  std::uint64_t friction_detail_frames = 0;
   std::uint64_t bad_crc = 0;            ///< published frames whose CRC is wrong
   std::uint64_t bad_dlc = 0;            ///< published frames whose DLC is not 8
   std::uint64_t repeated_counters = 0;  ///< a counter equal to the previous one of that id
@@ -43,7 +52,8 @@ void decode_published(const std::vector<canlog::LogRecord>& records,
 bool align_offset(const std::vector<canlog::LogRecord>& played,
                   const std::vector<canlog::LogRecord>& live, std::int64_t& offset_us);
 
-/// CSV header and row for decoded ticks (the replay CSV's column names).
+/// CSV header and row for decoded ticks (the replay CSV's column names;
+/// docs/control-task.md lists the columns).
 std::string decoded_csv_header();
 std::string decoded_csv_row(const PublishedTick& t, std::int64_t offset_us);
 

@@ -1,6 +1,6 @@
 // Offline, deterministic replay of a candump log through the firmware's own
-// control task (firmware/task) on a virtual clock (../shared/spec/interfaces.md,
-// betamu-replay): tick k at t0 + k * period, t0 the first frame's timestamp;
+// control task (firmware/task) on a virtual clock (betamu-replay, see
+// docs/control-task.md): tick k at t0 + k * period, t0 the first frame's timestamp;
 // every frame with a timestamp <= the tick's time is delivered before the
 // tick; ticks run while t0 + k * period <= the last frame's timestamp.
 #pragma once
