@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
 """Compares the on-target replay's frames with the host betamu-replay's.
 
-  compare_replay.py DBC HOST.log TARGET.log [--min-share 0.999]
+  compare_replay.py DBC HOST.log TARGET.log [--min-share 0.999] [--per-tick 200,201,203]
 
 Both logs are candump -L files of betamu's published frames. They must have
-the same frames in the same order (time stamp and identifier). A frame counts
+the same frames in the same order (time stamp and identifier). With
+--per-tick, every tick (frames of one time stamp) of both logs must carry
+exactly those identifiers (hex) in that order. A frame counts
 as equal when every signal of it that the DBC defines, except the CRC (a
 function of the others), differs by at most one raw step. Prints the share
 and the largest differences per signal; exit status 1 when the share is
@@ -62,10 +64,34 @@ def main():
     ap.add_argument('host')
     ap.add_argument('target')
     ap.add_argument('--min-share', type=float, default=0.999)
+    ap.add_argument('--per-tick', default='',
+                    help='identifiers (hex, comma-separated) every tick carries, in order')
     a = ap.parse_args()
     msgs = read_dbc(a.dbc)
     host, target = read_log(a.host), read_log(a.target)
     print(f'compare_replay: {len(host)} host frames, {len(target)} target frames')
+    for name, log in (('host', host), ('target', target)):
+        counts = {}
+        for _, ident, _ in log:
+            counts[ident] = counts.get(ident, 0) + 1
+        print(f'compare_replay: {name} frames per ID: ' +
+              ', '.join(f'{i:03X} {counts[i]}' for i in sorted(counts)))
+    if a.per_tick:
+        want = [int(x, 16) for x in a.per_tick.split(',')]
+        for name, log in (('host', host), ('target', target)):
+            ticks = {}
+            for t, ident, _ in log:
+                ticks.setdefault(t, []).append(ident)
+            bad = [t for t, ids in ticks.items() if ids != want]
+            print(f'compare_replay: {name}: {len(ticks)} ticks, {len(bad)} not carrying '
+                  f'{a.per_tick} in that order')
+            if not ticks:
+                print(f'compare_replay: FAILED, no {name} ticks')
+                return 1
+            if bad:
+                got = ' '.join(f'{i:03X}' for i in ticks[bad[0]])
+                print(f'compare_replay: FAILED, {name} tick at {bad[0]} us carries {got}')
+                return 1
     if len(host) != len(target) or not host:
         print('compare_replay: FAILED, the frame counts differ (or no frames)')
         return 1

@@ -20,4 +20,6 @@ echo "replay_test: $(wc -l < in.log) input frames ($scenario, $seconds s)"
   -icount shift=0,sleep=off \
   -semihosting-config enable=on,target=native,arg=replay,arg=in.log,arg=target.log \
   -kernel "$elf"
-python3 "$(dirname "$0")/compare_replay.py" "$src/config/can/betamu.dbc" host.log target.log
+# Every tick carries BETA_MU, OBSERVER_STATE and FRICTION_DETAIL, in that order.
+python3 "$(dirname "$0")/compare_replay.py" "$src/config/can/betamu.dbc" host.log target.log \
+  --per-tick 200,201,203

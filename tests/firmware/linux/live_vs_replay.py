@@ -10,13 +10,16 @@ LIVE.log is the candump -L recording, LIVE.csv betamu-decode's CSV of it
 (times moved onto the played log's clock with --align-to), REPLAY.csv
 betamu-replay --csv of the played log. Checks, each printed with its numbers,
 exit 1 when one fails:
-  - every live BETA_MU had its OBSERVER_STATE and right CRCs (crc_ok column);
+  - every live BETA_MU was followed by its OBSERVER_STATE and then its
+    FRICTION_DETAIL (complete column) with right CRCs (crc_ok column), and
+    the recording holds as many 0x201 and 0x203 frames as 0x200 frames;
   - live ticks cover the played log (at least 95 % of its periods);
   - no frame lost: betamu-linux accepted every played frame, rejected none;
   - beta of each live frame within 0.05 deg of the replay frame nearest in
     time, or within the replay's change over one period, whichever is larger
     (+ half a CAN step, 0.5e-4 rad), for at least 99 % of the frames;
-  - the same BetaValid decision except within 20 ms of a replay transition.
+  - the same BetaValid decision except within 20 ms of a replay transition;
+  - the same LowerBoundValid (0x203) likewise.
 The live ticks fall at another phase than the replay's: each live frame is
 compared with the replay tick nearest in time.
 
@@ -72,10 +75,23 @@ def main():
         if not ok:
             failures.append(text)
 
-    # Frames betamu-linux published: CRC and OBSERVER_STATE with every BETA_MU.
+    # Frames betamu-linux published: CRCs, and OBSERVER_STATE then
+    # FRICTION_DETAIL after every BETA_MU.
     n_live = len(live["t"])
     bad = sum(1 for c in live["crc_ok"] if c != 1.0)
-    check(bad == 0, f"{n_live} live ticks, {bad} with a bad CRC or without OBSERVER_STATE")
+    check(bad == 0, f"{n_live} live ticks, {bad} with a bad CRC")
+    incomplete = sum(1 for c in live["complete"] if c != 1.0)
+    check(incomplete == 0,
+          f"{n_live} live ticks, {incomplete} without OBSERVER_STATE then FRICTION_DETAIL")
+    per_id = {}
+    with open(a.recording) as f:
+        for line in f:
+            m = re.match(r"^\(\d+\.\d+\) \S+ (20[0-3])#", line)
+            if m:
+                per_id[m.group(1)] = per_id.get(m.group(1), 0) + 1
+    n200, n201, n203 = (per_id.get(k, 0) for k in ("200", "201", "203"))
+    check(n200 > 0 and n201 == n200 and n203 == n200,
+          f"recorded frames per published ID: 0x200 {n200}, 0x201 {n201}, 0x203 {n203}")
 
     rt = rep["t"]
     t_first, t_last = rt[0], rt[-1]
@@ -177,6 +193,25 @@ def main():
     check(valid_same == valid_total,
           f"BetaValid the same for {valid_same} of {valid_total} frames outside 20 ms of its "
           f"{len(transitions)} transitions ({vshare:.2f} %)")
+    # FRICTION_DETAIL: LowerBoundValid the same outside 20 ms of a replay
+    # transition; MuLowerBound's largest difference printed.
+    lb_transitions = [rt[k] for k in range(1, len(rt))
+                      if rep["lower_bound_valid"][k] != rep["lower_bound_valid"][k - 1]]
+    lb_total = lb_same = 0
+    lb_worst = 0.0
+    for i in inside:
+        t = live["t"][i]
+        near = nearest_replay(t)
+        lb_worst = max(lb_worst, abs(live["mu_lower_bound"][i] - rep["mu_lower_bound"][near]))
+        j = bisect.bisect_left(lb_transitions, t)
+        if any(abs(lb_transitions[q] - t) <= 0.020 for q in (j - 1, j) if 0 <= q < len(lb_transitions)):
+            continue
+        lb_total += 1
+        lb_same += live["lower_bound_valid"][i] == rep["lower_bound_valid"][near]
+    check(lb_same == lb_total,
+          f"LowerBoundValid the same for {lb_same} of {lb_total} frames outside 20 ms of its "
+          f"{len(lb_transitions)} transitions")
+    print(f"info MuLowerBound: largest live - replay difference {lb_worst:.4f}")
     # Only the beta agreement failed, in a run with disturbances: the inputs
     # differed, and the nonlinear observer's mu (a held, integrated state)
     # can carry that for longer than the 500 ms left out (seen: a 29 ms gap
