@@ -98,6 +98,19 @@ bool guard_estimator_outputs(core::EstimatorOutputs& o, float mu_default) {
   return guard_outputs(o, mu_default);
 }
 
+protocol::FrictionDetailSignals friction_detail_signals(const core::EstimatorOutputs& o,
+                                                        bool mu_identified) {
+  protocol::FrictionDetailSignals fd;
+  fd.mu_lower_bound = o.mu_lower_bound;
+  fd.mu_uncertainty = o.mu_uncertainty;
+  fd.cornering_scale = o.cornering_scale;
+  fd.lower_bound_valid = o.lower_bound_valid;
+  fd.mu_from_longitudinal = o.mu_from_longitudinal;
+  fd.mu_from_lateral = o.mu_from_lateral;
+  fd.mu_held = o.mu_held && mu_identified;  // MuHeld only under the published MuIdentified
+  return fd;
+}
+
 bool ControlTask::expected(RxMsg msg) const {
   switch (msg) {
     case RxMsg::Imu:
@@ -441,13 +454,7 @@ void ControlTask::publish(std::uint64_t t, FrameSink& tx) {
   os.fault_code = static_cast<std::uint8_t>(d.fault_code);
 
   protocol::FrictionDetailSignals& fd = report_.friction_detail;
-  fd.mu_lower_bound = out.mu_lower_bound;
-  fd.mu_uncertainty = out.mu_uncertainty;
-  fd.cornering_scale = out.cornering_scale;
-  fd.lower_bound_valid = out.lower_bound_valid;
-  fd.mu_from_longitudinal = out.mu_from_longitudinal;
-  fd.mu_from_lateral = out.mu_from_lateral;
-  fd.mu_held = out.mu_held && bm.mu_identified;  // MuHeld only under the published MuIdentified
+  fd = friction_detail_signals(out, bm.mu_identified);
 
   protocol::pack_beta_mu(bm, counter_beta_mu_, report_.frames[0]);
   counter_beta_mu_ = protocol::next_counter(counter_beta_mu_);

@@ -76,6 +76,7 @@ TEST(control_task, friction_detail_carries_the_estimator_outputs_every_tick) {
     CHECK_EQUAL(r.outputs.mu_held && r.beta_mu.mu_identified, fd.mu_held);
     CHECK(!fd.mu_held || r.beta_mu.mu_identified);
     CHECK_EQUAL(fd.lower_bound_valid, r.friction_detail.lower_bound_valid);
+    CHECK_EQUAL(fd.mu_held, r.friction_detail.mu_held);
     if (k == 0) CHECK_FALSE(fd.lower_bound_valid);
     lower_bound_seen = lower_bound_seen || fd.lower_bound_valid;
     // The report's frames are the ones sent, in order.
@@ -87,6 +88,44 @@ TEST(control_task, friction_detail_carries_the_estimator_outputs_every_tick) {
   }
   CHECK_TRUE(lower_bound_seen);
   CHECK_TRUE(h.task.last().friction_detail.lower_bound_valid);
+}
+
+// Each 0x203 value and bit comes from its own estimator output: set alone, it
+// is the only one set in the signals and in the packed frame's byte 6; MuHeld
+// needs the published MuIdentified.
+TEST(control_task, friction_detail_signals_map_each_output_to_its_own_signal) {
+  betamu::core::EstimatorOutputs o;
+  o.mu_lower_bound = 0.61f;
+  o.mu_uncertainty = 0.07f;
+  o.cornering_scale = 1.15f;
+  o.lower_bound_valid = o.mu_from_longitudinal = o.mu_from_lateral = o.mu_held = false;
+  protocol::FrictionDetailSignals fd = betamu::task::friction_detail_signals(o, true);
+  DOUBLES_EQUAL(0.61f, fd.mu_lower_bound, 0.0);
+  DOUBLES_EQUAL(0.07f, fd.mu_uncertainty, 0.0);
+  DOUBLES_EQUAL(1.15f, fd.cornering_scale, 0.0);
+  for (int b = 0; b < 4; ++b) {
+    betamu::core::EstimatorOutputs one = o;
+    one.lower_bound_valid = (b == 0);
+    one.mu_from_longitudinal = (b == 1);
+    one.mu_from_lateral = (b == 2);
+    one.mu_held = (b == 3);
+    fd = betamu::task::friction_detail_signals(one, true);
+    CHECK_EQUAL(b == 0, fd.lower_bound_valid);
+    CHECK_EQUAL(b == 1, fd.mu_from_longitudinal);
+    CHECK_EQUAL(b == 2, fd.mu_from_lateral);
+    CHECK_EQUAL(b == 3, fd.mu_held);
+    CanFrame f;
+    protocol::pack_friction_detail(fd, 0, f);
+    UNSIGNED_LONGS_EQUAL(1u << (4 + b), f.data[6]);
+    // Cleared: nothing set.
+    fd = betamu::task::friction_detail_signals(o, true);
+    protocol::pack_friction_detail(fd, 0, f);
+    UNSIGNED_LONGS_EQUAL(0u, f.data[6]);
+  }
+  betamu::core::EstimatorOutputs held = o;
+  held.mu_held = true;
+  CHECK_TRUE(betamu::task::friction_detail_signals(held, true).mu_held);
+  CHECK_FALSE(betamu::task::friction_detail_signals(held, false).mu_held);
 }
 
 // The guard replaces non-finite and out-of-range FRICTION_DETAIL values by

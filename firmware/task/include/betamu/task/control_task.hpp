@@ -141,6 +141,12 @@ struct TickReport {
 /// CorneringScale 1.0). Returns true when a value was replaced (FaultCode 6).
 bool guard_estimator_outputs(core::EstimatorOutputs& o, float mu_default);
 
+/// FRICTION_DETAIL's signals from the (guarded) estimator outputs: the values
+/// and bits as they are, except MuHeld, which is 1 only while the published
+/// MuIdentified (mu_identified) is 1.
+protocol::FrictionDetailSignals friction_detail_signals(const core::EstimatorOutputs& o,
+                                                        bool mu_identified);
+
 class ControlTask {
  public:
   /// (Re)initialises everything from p. shadow_linear, when not null, is an
