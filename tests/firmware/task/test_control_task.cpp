@@ -503,10 +503,16 @@ TEST(control_task, transmit_failure_and_bus_off_are_code_9) {
 }
 
 namespace {
+/// FaultCode of the newest OBSERVER_STATE frame sent (0x203 follows it in a tick).
 unsigned published_code(const Harness& h) {
-  protocol::ObserverStateSignals os;
-  CHECK_TRUE(protocol::unpack_observer_state(h.sink.sent.back(), os));
-  return os.fault_code;
+  for (auto it = h.sink.sent.rbegin(); it != h.sink.sent.rend(); ++it) {
+    if (it->id != protocol::kIdObserverState) continue;
+    protocol::ObserverStateSignals os;
+    CHECK_TRUE(protocol::unpack_observer_state(*it, os));
+    return os.fault_code;
+  }
+  FAIL("no OBSERVER_STATE frame sent");
+  return 0;
 }
 }  // namespace
 
