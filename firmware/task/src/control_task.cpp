@@ -137,6 +137,16 @@ void ControlTask::note_missed_deadlines(std::uint32_t missed, std::uint64_t now_
   last_overrun_us_ = now_us;
 }
 
+void ControlTask::note_outage(std::uint64_t since_us) {
+  if (!started_) {
+    return;
+  }
+  if (!beta_inputs_missing_ || since_us < beta_inputs_missing_since_us_) {
+    beta_inputs_missing_since_us_ = since_us;
+  }
+  beta_inputs_missing_ = true;
+}
+
 void ControlTask::accept(const hal::CanFrame& frame, RxMsg msg, std::uint64_t rx_time_us) {
   bool ok = false;
   switch (msg) {

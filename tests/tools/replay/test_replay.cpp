@@ -302,3 +302,121 @@ TEST(replay_cli, invalid_vehicle_file_is_exit_2_and_no_output) {
                 kTmp + "/nope.toml: ", csv, out);
   check_refused(run_replay_cli("--period-ms 0 --csv " + csv + " " + log), "--period-ms", csv, out);
 }
+
+// A log whose clock jumps by a month (two recordings joined): the gap is
+// replayed as a restart (docs/control-task.md, betamu-replay). Before the rule
+// the replay reserved one tick per period of the jump and aborted with
+// std::bad_alloc.
+namespace {
+constexpr std::uint64_t kDayUs = 86400000000ull;
+constexpr std::uint64_t kT0 = 1700000000000000ull;
+/// 30 days: one tick per period of it would be 2.6e8 ticks (the reservation
+/// alone well beyond this machine's memory).
+constexpr std::uint64_t kJumpUs = 30 * kDayUs;
+
+/// The second recording: two seconds of good frames from t0 + 2 ms whose
+/// STEERING starts 50 ms after the others (at t0 + 52 ms).
+std::vector<LogRecord> second_recording(std::uint64_t t0) {
+  std::vector<LogRecord> b;
+  for (const LogRecord& r : good_log(t0, 2000)) {
+    if (r.frame.id == protocol::kIdSteering && r.time_us < t0 + 52000u) continue;
+    b.push_back(r);
+  }
+  return b;
+}
+
+/// Two seconds of good frames, then the second recording `jump_us` later.
+std::vector<LogRecord> log_with_jump(std::uint64_t jump_us) {
+  std::vector<LogRecord> log = good_log(kT0, 2000);  // frames kT0+2 ms .. kT0+1992 ms
+  const std::vector<LogRecord> b = second_recording(kT0 + jump_us);
+  log.insert(log.end(), b.begin(), b.end());
+  return log;
+}
+}  // namespace
+
+TEST(replay_lib, a_gap_of_days_is_a_restart_without_ticks_inside_and_the_observer_restarts) {
+  const std::vector<LogRecord> log = log_with_jump(kJumpUs);
+  betamu::replay::ReplayOptions opt;
+  betamu::replay::ReplayResult res;
+  std::string err;
+  CHECK_TRUE(betamu::replay::run_replay(log, opt, res, err));
+  const std::uint64_t last_a = kT0 + 1992000u;
+  const std::uint64_t first_b = kT0 + kJumpUs + 2000u;
+  UNSIGNED_LONGS_EQUAL(1, res.gaps.size());
+  UNSIGNED_LONGS_EQUAL(last_a, res.gaps[0].last_before_us);
+  UNSIGNED_LONGS_EQUAL(first_b, res.gaps[0].first_after_us);
+  // 200 ticks on each side, each grid from its segment's first frame, none
+  // inside the gap.
+  UNSIGNED_LONGS_EQUAL(400, res.ticks.size());
+  for (std::size_t k = 0; k < 200; ++k) {
+    UNSIGNED_LONGS_EQUAL(kT0 + 2000u + k * 10000u, res.ticks[k].time_us);
+    UNSIGNED_LONGS_EQUAL(first_b + k * 10000u, res.ticks[200 + k].time_us);
+  }
+  // Exactly one BETA_MU and one OBSERVER_STATE per tick, stamped with it, and
+  // the counters run on across the gap.
+  UNSIGNED_LONGS_EQUAL(800, res.sent.size());
+  for (std::size_t k = 0; k < res.ticks.size(); ++k) {
+    UNSIGNED_LONGS_EQUAL(res.ticks[k].time_us, res.sent[2 * k].time_us);
+    UNSIGNED_LONGS_EQUAL(protocol::kIdBetaMu, res.sent[2 * k].frame.id);
+    UNSIGNED_LONGS_EQUAL(res.ticks[k].time_us, res.sent[2 * k + 1].time_us);
+    UNSIGNED_LONGS_EQUAL(protocol::kIdObserverState, res.sent[2 * k + 1].frame.id);
+  }
+  std::vector<betamu::replay::PublishedTick> pub;
+  betamu::replay::DecodeStats st;
+  betamu::replay::decode_published(res.sent, pub, st);
+  UNSIGNED_LONGS_EQUAL(400, pub.size());
+  UNSIGNED_LONGS_EQUAL(0, st.bad_crc);
+  UNSIGNED_LONGS_EQUAL(0, st.skipped_counters);
+  UNSIGNED_LONGS_EQUAL(0, st.repeated_counters);
+  // Valid before the gap. After it the inputs of before the gap are days old:
+  // BetaValid 0 (steering missing, FaultCode 2) for the five ticks before
+  // STEERING's first frame; when it is fresh the observer is re-initialised
+  // (the gap is an outage: without it the 50 ms of missing steering would
+  // continue with the states of two days ago) and BetaValid is back within
+  // the matrix's 200 ms.
+  CHECK_TRUE(res.ticks[199].report.beta_mu.beta_valid);
+  for (std::size_t k = 200; k < 205; ++k) {
+    CHECK_FALSE(res.ticks[k].report.beta_mu.beta_valid);
+    UNSIGNED_LONGS_EQUAL(2, res.ticks[k].report.observer_state.fault_code);
+  }
+  UNSIGNED_LONGS_EQUAL(1, res.stats.estimator_resets);
+  std::size_t back = 205;
+  while (back < res.ticks.size() && !res.ticks[back].report.beta_mu.beta_valid) ++back;
+  CHECK_TEXT(back <= 225, std::to_string(back).c_str());
+  // The second recording ends as it does on its own from a fresh task: the
+  // restart leaves nothing of the first recording behind.
+  betamu::replay::ReplayResult alone;
+  CHECK_TRUE(betamu::replay::run_replay(second_recording(kT0 + kJumpUs), opt, alone, err));
+  UNSIGNED_LONGS_EQUAL(200, alone.ticks.size());
+  DOUBLES_EQUAL(alone.ticks.back().report.outputs.beta_rad, res.ticks.back().report.outputs.beta_rad,
+                1e-4);
+}
+
+TEST(replay_lib, a_gap_of_exactly_60_s_is_ticked_through) {
+  // The rule is "more than 60 s": a gap of 60 s is replayed tick by tick (the
+  // inputs are missing inside it; the task's own outage rule re-initialises
+  // the observer when they return, as the restart does).
+  std::vector<LogRecord> log = good_log(kT0, 2000);
+  const std::vector<LogRecord> b = good_log(kT0 + 1990000u + 60000000u, 2000);
+  log.insert(log.end(), b.begin(), b.end());
+  betamu::replay::ReplayOptions opt;
+  betamu::replay::ReplayResult res;
+  std::string err;
+  CHECK_TRUE(betamu::replay::run_replay(log, opt, res, err));
+  UNSIGNED_LONGS_EQUAL(0, res.gaps.size());
+  // kT0+2 ms .. kT0+1990 ms+60 s+1992 ms in 10 ms steps.
+  UNSIGNED_LONGS_EQUAL(6399, res.ticks.size());
+  UNSIGNED_LONGS_EQUAL(1, res.stats.estimator_resets);
+}
+
+TEST(replay_cli, a_gap_of_days_exits_0_and_names_the_gap_on_stderr) {
+  const std::string log = kTmp + "/jump.log";
+  write_file(log, log_text(log_with_jump(kJumpUs)));
+  const Run r = run_replay_cli(log);
+  LONGS_EQUAL(0, r.status);
+  UNSIGNED_LONGS_EQUAL(800, count_lines(r.out));  // 400 ticks, 2 frames each
+  CHECK_TEXT(r.err.find("gap of 2591998.010000 s between frames at 1700000001.992000 and "
+                        "1702592000.002000") != std::string::npos,
+             r.err.c_str());
+  UNSIGNED_LONGS_EQUAL(1, count_lines(r.err));
+}

@@ -79,7 +79,6 @@ bool run_replay(const std::vector<canlog::LogRecord>& records, const ReplayOptio
   std::stable_sort(order.begin(), order.end(), [&records](std::size_t a, std::size_t b) {
     return records[a].time_us < records[b].time_us;
   });
-  const std::uint64_t t0 = records[order.front()].time_us;
   const std::uint64_t t_last = records[order.back()].time_us;
   const std::string iface = records[order.front()].iface;
   const std::uint64_t period = period_us(options.params);
@@ -87,6 +86,27 @@ bool run_replay(const std::vector<canlog::LogRecord>& records, const ReplayOptio
     error = "control period is 0";
     return false;
   }
+
+  // Segments between gaps of more than kRestartGapUs: [first, last] frame
+  // times. Each has its own tick grid from its first frame.
+  struct Segment {
+    std::uint64_t first_us, last_us;
+  };
+  std::vector<Segment> segments;
+  segments.push_back(Segment{records[order.front()].time_us, records[order.front()].time_us});
+  for (std::size_t i = 1; i < order.size(); ++i) {
+    const std::uint64_t t = records[order[i]].time_us;
+    if (t - segments.back().last_us > kRestartGapUs) {
+      out.gaps.push_back(ReplayGap{segments.back().last_us, t});
+      segments.push_back(Segment{t, t});
+    } else {
+      segments.back().last_us = t;
+    }
+  }
+  // Each segment spans at most (its frames - 1) * kRestartGapUs, so the
+  // ticks (and this reservation) are bounded by the log's size.
+  std::uint64_t n_ticks = 0;
+  for (const Segment& seg : segments) n_ticks += (seg.last_us - seg.first_us) / period + 1;
 
   // The estimators are large: keep them off the stack.
   auto task = std::make_unique<task::ControlTask>();
@@ -96,25 +116,29 @@ bool run_replay(const std::vector<canlog::LogRecord>& records, const ReplayOptio
   LogSource src(records, order);
   CollectSink sink;
   VirtualClock clock;
-  const std::uint64_t n_ticks = (t_last - t0) / period + 1;
   out.ticks.reserve(n_ticks);
   out.sent.reserve(2 * n_ticks);
-  for (std::uint64_t k = 0; k < n_ticks; ++k) {
-    const std::uint64_t t = t0 + k * period;
-    src.limit_us = t;
-    clock.now = t;
-    sink.frames.clear();
-    task->tick(t, src, sink, &clock);
-    ReplayTick rt;
-    rt.time_us = t;
-    rt.report = task->last();
-    out.ticks.push_back(rt);
-    for (const hal::CanFrame& f : sink.frames) {
-      canlog::LogRecord r;
-      r.time_us = t;
-      r.iface = iface;
-      r.frame = f;
-      out.sent.push_back(r);
+  for (std::size_t s = 0; s < segments.size(); ++s) {
+    const Segment& seg = segments[s];
+    if (s > 0) task->note_outage(out.ticks.back().time_us);
+    const std::uint64_t n = (seg.last_us - seg.first_us) / period + 1;
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const std::uint64_t t = seg.first_us + k * period;
+      src.limit_us = t;
+      clock.now = t;
+      sink.frames.clear();
+      task->tick(t, src, sink, &clock);
+      ReplayTick rt;
+      rt.time_us = t;
+      rt.report = task->last();
+      out.ticks.push_back(rt);
+      for (const hal::CanFrame& f : sink.frames) {
+        canlog::LogRecord r;
+        r.time_us = t;
+        r.iface = iface;
+        r.frame = f;
+        out.sent.push_back(r);
+      }
     }
   }
   // Frames after the last tick (none: the last tick is at or before the last

@@ -38,6 +38,11 @@ int main(int argc, char** argv) {
   std::string csv;
   std::string log_path;
   bool no_linear = false;
+  app.footer(
+      "Ticks every period from the first frame while <= the last frame; every frame stamped at or\n"
+      "before a tick is delivered before it. A gap of more than 60 s between consecutive frames is\n"
+      "replayed as a restart: no ticks inside it, the grid restarts at the next frame, the inputs\n"
+      "count as missing across it (the observer is re-initialised), and a line on stderr names it.");
   app.add_option("--vehicle", vehicle, "vehicle file (TOML)");
   app.add_option("--period-ms", period_ms, "control period, ms (default: the vehicle file's, else 10)");
   app.add_option("--output", output, "write the published frames here (candump -L) instead of stdout");
@@ -92,6 +97,13 @@ int main(int argc, char** argv) {
     for (const auto& t : result.ticks) csv_file << betamu::replay::csv_row(t) << '\n';
     csv_file.flush();
     if (!csv_file) return fail(csv + ": write error");
+  }
+  for (const auto& g : result.gaps) {
+    std::cerr << "betamu-replay: " << log_path << ": gap of "
+              << betamu::replay::format_time_s(g.first_after_us - g.last_before_us)
+              << " s between frames at " << betamu::replay::format_time_s(g.last_before_us)
+              << " and " << betamu::replay::format_time_s(g.first_after_us)
+              << ": replayed as a restart (no ticks inside, observer re-initialised)\n";
   }
   if (result.skipped_fd > 0 || result.skipped_error > 0) {
     std::cerr << "betamu-replay: skipped " << result.skipped_fd << " CAN FD frame(s) and "

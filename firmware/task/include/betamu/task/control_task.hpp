@@ -142,6 +142,14 @@ class ControlTask {
   /// (a late wake-up): they count as overruns and set FaultCode 7.
   void note_missed_deadlines(std::uint32_t missed, std::uint64_t now_us);
 
+  /// The caller knows that the task did not run and its inputs were not
+  /// observed since since_us (betamu-replay across a gap of the log, see
+  /// docs/control-task.md): the inputs count as missing since then, so the
+  /// observer is re-initialised, as after any outage of at least
+  /// kReinitAfterMissingUs, once they are all usable again. No effect before
+  /// the first tick.
+  void note_outage(std::uint64_t since_us);
+
   const TickReport& last() const { return report_; }
   const TaskStatistics& stats() const { return stats_; }
   const protocol::RxCheckTable& rx_checks() const { return rx_; }
