@@ -42,9 +42,11 @@ using betamu::replay::ReplayTick;
 
 /// The recorded scenarios: a lane change (the paper's Fig. 4), traction then
 /// cornering with mu identification on mu 0.5 (Fig. 5), a sine with dwell on
-/// the magic-formula tire, and dropouts of every input frame (faults).
+/// the magic-formula tire, and two fault scenarios on the lane change:
+/// dropouts of every kind of input frame (timeouts, re-initialisation rules)
+/// and bad CRCs (the receive checks, FaultCode 5).
 const char* const kScenarios[] = {"fig4_lane_change", "fig5_const_steer_accel_mu05",
-                                  "sine_dwell_80kmh_mf", "fault_dropout"};
+                                  "sine_dwell_80kmh_mf", "fault_dropout", "fault_bad_crc"};
 
 /// A D line every this many ticks (50 ms at 10 ms): keeps the files at about
 /// 1 MB together while every frame is kept; any change of the estimator's
