@@ -415,14 +415,17 @@ TEST(replay_lib, a_gap_of_days_is_a_restart_without_ticks_inside_and_the_observe
     UNSIGNED_LONGS_EQUAL(kT0 + 2000u + k * 10000u, res.ticks[k].time_us);
     UNSIGNED_LONGS_EQUAL(first_b + k * 10000u, res.ticks[200 + k].time_us);
   }
-  // Exactly one BETA_MU and one OBSERVER_STATE per tick, stamped with it, and
-  // the counters run on across the gap.
-  UNSIGNED_LONGS_EQUAL(800, res.sent.size());
+  // Exactly one BETA_MU, OBSERVER_STATE and FRICTION_DETAIL per tick, stamped
+  // with it, and the counters run on across the gap.
+  constexpr std::size_t kN = betamu::task::kTxFramesPerTick;
+  UNSIGNED_LONGS_EQUAL(400 * kN, res.sent.size());
+  const std::uint32_t ids[] = {protocol::kIdBetaMu, protocol::kIdObserverState,
+                               protocol::kIdFrictionDetail};
   for (std::size_t k = 0; k < res.ticks.size(); ++k) {
-    UNSIGNED_LONGS_EQUAL(res.ticks[k].time_us, res.sent[2 * k].time_us);
-    UNSIGNED_LONGS_EQUAL(protocol::kIdBetaMu, res.sent[2 * k].frame.id);
-    UNSIGNED_LONGS_EQUAL(res.ticks[k].time_us, res.sent[2 * k + 1].time_us);
-    UNSIGNED_LONGS_EQUAL(protocol::kIdObserverState, res.sent[2 * k + 1].frame.id);
+    for (std::size_t j = 0; j < kN; ++j) {
+      UNSIGNED_LONGS_EQUAL(res.ticks[k].time_us, res.sent[kN * k + j].time_us);
+      UNSIGNED_LONGS_EQUAL(ids[j], res.sent[kN * k + j].frame.id);
+    }
   }
   std::vector<betamu::replay::PublishedTick> pub;
   betamu::replay::DecodeStats st;
@@ -477,7 +480,7 @@ TEST(replay_cli, a_gap_of_days_exits_0_and_names_the_gap_on_stderr) {
   write_file(log, log_text(log_with_jump(kJumpUs)));
   const Run r = run_replay_cli(log);
   LONGS_EQUAL(0, r.status);
-  UNSIGNED_LONGS_EQUAL(800, count_lines(r.out));  // 400 ticks, 2 frames each
+  UNSIGNED_LONGS_EQUAL(400 * betamu::task::kTxFramesPerTick, count_lines(r.out));  // 400 ticks
   CHECK_TEXT(r.err.find("gap of 2591998.010000 s between frames at 1700000001.992000 and "
                         "1702592000.002000") != std::string::npos,
              r.err.c_str());
