@@ -304,15 +304,16 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   }
 
   // 7. Outputs: finite and in range, always. A guard on beta's path (the
-  // observer's states, or beta, the speed, the forces, loads or yaw moment it
-  // was given, had to be clamped) means the estimate cannot be trusted:
+  // observer's states, or beta, its axle slip angles, the speed, the forces,
+  // loads or yaw moment it was given, had to be clamped) means the estimate
+  // cannot be trusted:
   // BetaValid = 0 while it is active. When it clears, the state has just left
   // its bound and is worth nothing: the observer restarts at the next step
   // from (0, gamma), as after an outage, and BetaValid waits for that step.
   out.beta_rad = pub(running_ ? observer_.beta_rad() : beta_hold_rad_, kObserverBetaMax_rad, beta_guard);
   out.yaw_rate_est_radps = pub(out.yaw_rate_est_radps, kObserverYawRateMax_radps, guard);
-  out.alpha_front_rad = pub(out.alpha_front_rad, 1.6f, guard);
-  out.alpha_rear_rad = pub(out.alpha_rear_rad, 1.6f, guard);
+  out.alpha_front_rad = pub(out.alpha_front_rad, 1.6f, beta_guard);  // the tire model's slip angles
+  out.alpha_rear_rad = pub(out.alpha_rear_rad, 1.6f, beta_guard);
   out.mu = finite(mu) ? clampf(mu, kMuMin, kMuMax) : p.tire.mu_default;
   out.mu_confidence = finite(mu_.confidence()) ? clampf(mu_.confidence(), 0.0f, 1.0f) : 0.0f;
   out.speed_mps = pub(v, kGroundSpeedMax_mps, beta_guard);
