@@ -8,6 +8,7 @@ add_library(betamu_core STATIC
   src/speed.cpp
   src/mu_identifier.cpp
   src/cornering_adaptation.cpp
+  src/plausibility.cpp
   src/offsets.cpp
   src/observer.cpp
   src/estimator.cpp)

@@ -1,17 +1,11 @@
 #include "betamu/core/estimator.hpp"
 
+#include "betamu/core/input_limits.hpp"
 #include "betamu/core/loads.hpp"
 #include "betamu/core/math.hpp"
 
 namespace betamu::core {
 namespace {
-// Physical plausibility bounds of the inputs; beyond them a value is invalid.
-constexpr float kYawRateMax_radps = 5.0f;
-constexpr float kAccelMax_mps2 = 50.0f;
-constexpr float kRoadWheelMax_rad = 1.0f;
-constexpr float kWheelSpeedMax_radps = 600.0f;
-constexpr float kCurrentMax_a = 2000.0f;
-constexpr float kGroundSpeedMax_mps = 150.0f;
 constexpr float kBetaHoldTau_s = 0.5f;
 constexpr float kMuIdMaxLateral_g = 0.1f;  ///< longitudinal mu identification only below this |a_y|, g
 
@@ -31,6 +25,7 @@ float pub(float x, float lim, bool& guard) {
 void Estimator::init(const Params& p) {
   params_ = p;
   dt_s_ = static_cast<float>(p.observer.period_ms) * 1.0e-3f;
+  plaus_.init(p, dt_s_);
   offsets_.init(p, dt_s_);
   drive_.init(p, dt_s_);
   speed_.init(p, dt_s_);
@@ -42,6 +37,7 @@ void Estimator::init(const Params& p) {
 }
 
 void Estimator::reset() {
+  plaus_.reset();
   offsets_.reset();
   drive_.reset();
   speed_.reset();
@@ -76,23 +72,56 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   out = EstimatorOutputs{};
   bool guard = false;
 
-  // 1. Inputs: a non-finite or impossible value is invalid.
-  const bool g_ok = raw.yaw_rate_valid && usable(raw.yaw_rate_radps, kYawRateMax_radps);
-  const bool ay_ok = raw.lat_accel_valid && usable(raw.lat_accel_mps2, kAccelMax_mps2);
-  const bool ax_ok = raw.long_accel_valid && usable(raw.long_accel_mps2, kAccelMax_mps2);
-  const bool d_ok = raw.steering_valid && usable(raw.road_wheel_angle_rad, kRoadWheelMax_rad);
-  const bool gs_ok = p.inputs.ground_speed && raw.ground_speed_valid &&
-                     usable(raw.ground_speed_mps, kGroundSpeedMax_mps);
-  float omega[4];
+  // 1. Inputs: a non-finite or out-of-range value is invalid
+  // (input_limits.hpp), then an implausible one is excluded
+  // (plausibility.hpp, docs/plausibility.md): both count as missing.
+  bool g_ok = raw.yaw_rate_valid && usable(raw.yaw_rate_radps, kYawRateMax_radps);
+  bool ay_ok = raw.lat_accel_valid && usable(raw.lat_accel_mps2, kAccelMax_mps2);
+  bool ax_ok = raw.long_accel_valid && usable(raw.long_accel_mps2, kAccelMax_mps2);
+  bool d_ok = raw.steering_valid && usable(raw.road_wheel_angle_rad, kRoadWheelMax_rad);
+  bool gs_ok = p.inputs.ground_speed && raw.ground_speed_valid &&
+               usable(raw.ground_speed_mps, kGroundSpeedMax_mps);
   bool omega_ok[4];
-  float current[4];
   bool current_ok[4];
   for (int i = 0; i < 4; ++i) {
     omega_ok[i] = p.inputs.wheel_speeds && raw.wheel_speed_valid[i] &&
                   usable(raw.wheel_speed_radps[i], kWheelSpeedMax_radps);
-    omega[i] = omega_ok[i] ? raw.wheel_speed_radps[i] : 0.0f;
     current_ok[i] = p.inputs.motor_currents && raw.motor_current_valid[i] &&
                     usable(raw.motor_current_a[i], kCurrentMax_a);
+  }
+  {
+    PlausibilityInputs pi;
+    pi.yaw_rate_radps = raw.yaw_rate_radps;
+    pi.yaw_rate_ok = g_ok;
+    pi.lat_accel_mps2 = raw.lat_accel_mps2;
+    pi.lat_accel_ok = ay_ok;
+    pi.long_accel_mps2 = raw.long_accel_mps2;
+    pi.long_accel_ok = ax_ok;
+    pi.delta_rad = raw.road_wheel_angle_rad;
+    pi.steering_ok = d_ok;
+    for (int i = 0; i < 4; ++i) {
+      pi.wheel_speed_radps[i] = raw.wheel_speed_radps[i];
+      pi.wheel_speed_ok[i] = omega_ok[i];
+      pi.wheel_torque_nm[i] = p.wheel.motor_torque_constant_nm_per_a * raw.motor_current_a[i];
+      pi.wheel_torque_ok[i] = current_ok[i];
+    }
+    pi.ground_speed_mps = raw.ground_speed_mps;
+    pi.ground_speed_ok = gs_ok;
+    pi.speed_mps = speed_.speed_mps();
+    pi.speed_ok = speed_.valid();
+    const std::uint16_t ex = plaus_.step(pi);
+    out.excluded_inputs = ex;
+    g_ok = g_ok && (ex & kExYawRate) == 0u;
+    ay_ok = ay_ok && (ex & kExLatAccel) == 0u;
+    ax_ok = ax_ok && (ex & kExLongAccel) == 0u;
+    d_ok = d_ok && (ex & kExSteering) == 0u;
+    gs_ok = gs_ok && (ex & kExGroundSpeed) == 0u;
+    for (int i = 0; i < 4; ++i) omega_ok[i] = omega_ok[i] && (ex & kExWheel(i)) == 0u;
+  }
+  float omega[4];
+  float current[4];
+  for (int i = 0; i < 4; ++i) {
+    omega[i] = omega_ok[i] ? raw.wheel_speed_radps[i] : 0.0f;
     current[i] = current_ok[i] ? raw.motor_current_a[i] : 0.0f;
   }
   const float delta = d_ok ? raw.road_wheel_angle_rad : 0.0f;

@@ -1,5 +1,6 @@
 #include "betamu/core/offsets.hpp"
 
+#include "betamu/core/input_limits.hpp"
 #include "betamu/core/math.hpp"
 
 namespace betamu::core {
@@ -33,9 +34,9 @@ void OffsetEstimator::reset() {
 }
 
 void OffsetEstimator::step(const OffsetInputs& in) {
-  const bool g_ok = in.yaw_rate_valid && usable(in.yaw_rate_radps, 5.0f);
-  const bool ay_ok = in.lat_accel_valid && usable(in.lat_accel_mps2, 50.0f);
-  const bool ax_ok = in.long_accel_valid && usable(in.long_accel_mps2, 50.0f);
+  const bool g_ok = in.yaw_rate_valid && usable(in.yaw_rate_radps, kYawRateMax_radps);
+  const bool ay_ok = in.lat_accel_valid && usable(in.lat_accel_mps2, kAccelMax_mps2);
+  const bool ax_ok = in.long_accel_valid && usable(in.long_accel_mps2, kAccelMax_mps2);
 
   // Standstill: every valid wheel at rest (at least two), GROUND_SPEED too.
   int n = 0;

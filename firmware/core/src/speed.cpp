@@ -3,16 +3,13 @@
 #include <cmath>
 
 #include "betamu/core/drive_force.hpp"
+#include "betamu/core/input_limits.hpp"
 #include "betamu/core/math.hpp"
 
 namespace betamu::core {
 namespace {
-constexpr float kWheelSpeedMax_radps = 600.0f;
-constexpr float kGroundSpeedMax_mps = 150.0f;
-constexpr float kAccelMax_mps2 = 50.0f;
 
 constexpr float kSlopeSlipMax = 0.05f;   ///< bound on the slope-slip correction of a wheel speed, 1
-constexpr float kSlipForceShare = 0.08f;  ///< drive force / weight above which the wheels are not a speed reference
 
 float wheel_y(const Params& p, int i) {
   const float t = i < 2 ? p.vehicle.track_front_m : p.vehicle.track_rear_m;
@@ -46,15 +43,16 @@ void SpeedEstimator::reset() {
   slipping_ = false;
   acc_prev_ = 0.0f;
   acc_ok_ = false;
+  lock_s_ = 0.0f;
 }
 
 void SpeedEstimator::step(const SpeedInputs& in) {
   const bool ax_ok = in.long_accel_valid && usable(in.long_accel_mps2, kAccelMax_mps2);
-  const bool r_ok = in.yaw_rate_valid && usable(in.yaw_rate_radps, 5.0f);
-  const bool d_ok = in.steering_valid && usable(in.delta_rad, 1.0f);
+  const bool r_ok = in.yaw_rate_valid && usable(in.yaw_rate_radps, kYawRateMax_radps);
+  const bool d_ok = in.steering_valid && usable(in.delta_rad, kRoadWheelMax_rad);
   const float r = r_ok ? in.yaw_rate_radps : 0.0f;
   const float delta = d_ok ? in.delta_rad : 0.0f;
-  const float vy = usable(in.lateral_speed_mps, 100.0f) ? in.lateral_speed_mps : 0.0f;
+  const float vy = usable(in.lateral_speed_mps, kLateralSpeedMax_mps) ? in.lateral_speed_mps : 0.0f;
   slipping_ = false;
   const float acc = ax_ok ? in.long_accel_mps2 + vy * r : 0.0f;  // dv_x/dt, m/s^2
   const float acc_before = acc_ok_ ? acc_prev_ : acc;
@@ -117,6 +115,7 @@ void SpeedEstimator::step(const SpeedInputs& in) {
   if (n == 0) {
     valid_ = false;
     init_ = false;
+    lock_s_ = 0.0f;
     return;
   }
   const float median = (n % 2 == 1) ? cand[n / 2] : 0.5f * (cand[n / 2 - 1] + cand[n / 2]);
@@ -147,21 +146,40 @@ void SpeedEstimator::step(const SpeedInputs& in) {
   const float pred = ax_ok ? v_ + 0.5f * (acc + acc_before) * dt_ : v_;
   const float e = ref - pred;
   const float tol = 0.3f + 0.03f * absf(pred);
+  // Four wheels that agree with each other and carry less than the slip
+  // threshold's drive force are the speed: nothing but a wrong integration
+  // (a LongAccel spike, a wrong start) can disagree with them, and locking
+  // them out kept a wrong speed for speed_slip_tau (100 s).
+  const bool four_agree = n == 4 && cand[3] - cand[0] <= 0.3f + 0.03f * absf(median);
+  const bool free_rolling = absf(drive_n) <= kSlipForceShare * p_.vehicle.mass_kg * kGravity_mps2;
   float k = k_fast_;
-  if (ax_ok && absf(e) > tol) {
+  bool slow = false;
+  if (ax_ok && absf(e) > tol && !(four_agree && free_rolling)) {
     const bool toward_slip = (mode == 1 && dir * e > 0.0f) || (mode == -1 && dir * e < 0.0f) ||
                              mode == 0;
+    // The wheels disagree beyond the slip tolerance: follow the integration
+    // for at most kSpeedLockMax_s (T_lock), then the reference wheel again
+    // (a real slip phase that long is rare; a wrong integration is not).
     if (toward_slip) {
-      k = k_slow_;
-      slipping_ = true;
+      lock_s_ = minf(lock_s_ + dt_, 100.0f);
+      slow = lock_s_ < kSpeedLockMax_s;
+    } else {
+      lock_s_ = 0.0f;
     }
+  } else {
+    lock_s_ = 0.0f;
   }
   // Strong traction or braking on every driven wheel: even the least
   // slipping wheel slips by the percent that the mu identification has to
   // measure, and a reference inside the tolerance would carry it into the
   // speed. Above kSlipForceShare of the weight the speed follows the
-  // integrated LongAccel and the wheels pull only with speed_slip_tau.
-  if (ax_ok && mode != 0 && absf(drive_n) > kSlipForceShare * p_.vehicle.mass_kg * kGravity_mps2) {
+  // integrated LongAccel and the wheels pull only with speed_slip_tau (the
+  // error is then bounded by the tolerance above: beyond it T_lock applies).
+  if (ax_ok && mode != 0 && absf(e) <= tol &&
+      absf(drive_n) > kSlipForceShare * p_.vehicle.mass_kg * kGravity_mps2) {
+    slow = true;
+  }
+  if (slow) {
     k = k_slow_;
     slipping_ = true;
   }

@@ -343,6 +343,18 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   in.ground_speed_mps = ground_speed_.aligned;
   in.ground_speed_valid = ground_speed_.usable;
 
+  // Inputs excluded as implausible count as missing (the last period's
+  // exclusions for the re-initialisation rule below, this period's for the
+  // published status).
+  auto set_implausible = [this, &c](std::uint16_t mask) {
+    c.implausible = mask;
+    c.any_wheel_plausible = false;
+    for (int i = 0; i < 4; ++i) {
+      if (wheel_speed_[i].usable && (mask & core::kExWheel(i)) == 0u) c.any_wheel_plausible = true;
+    }
+  };
+  set_implausible(report_.outputs.excluded_inputs);
+
   // Re-initialise the observer when its inputs return after a long outage:
   // its states were not propagated meanwhile and are worth nothing.
   const bool beta_ok = decide_status(c).beta_inputs_ok;
@@ -368,6 +380,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   estimator_.step(in, out);
   const bool task_guard = guard_outputs(out, params_.tire.mu_default);
   c.numeric_guard = out.numeric_guard || task_guard;
+  set_implausible(out.excluded_inputs);
 
   report_.has_linear = (linear_ != nullptr);
   report_.beta_linear_rad = 0.0f;

@@ -27,10 +27,17 @@ StatusDecision decide_status(const StatusConditions& c) {
     codes |= bit(FaultCode::GroundSpeedMissing);
   }
   if (c.can_fault) codes |= bit(FaultCode::CanFault);
+  const std::uint16_t x = c.implausible;
+  if ((x & kImplYawRate) != 0u) codes |= bit(FaultCode::YawRateImplausible);
+  if ((x & kImplLatAccel) != 0u) codes |= bit(FaultCode::LatAccelImplausible);
+  if ((x & kImplLongAccel) != 0u) codes |= bit(FaultCode::LongAccelImplausible);
+  if ((x & kImplSteering) != 0u) codes |= bit(FaultCode::SteeringImplausible);
+  if ((x & kImplWheels) != 0u) codes |= bit(FaultCode::WheelSpeedImplausible);
+  if ((x & kImplGroundSpeed) != 0u) codes |= bit(FaultCode::GroundSpeedImplausible);
   d.active_codes = codes;
 
   d.fault_code = FaultCode::None;
-  for (unsigned n = 1; n <= 9u; ++n) {
+  for (unsigned n = 1; n <= 15u; ++n) {
     if ((codes & (1u << n)) != 0u) {
       d.fault_code = static_cast<FaultCode>(n);
       break;
@@ -42,9 +49,15 @@ StatusDecision decide_status(const StatusConditions& c) {
   d.degraded = c.imu_stale || c.imu_missing || c.long_accel_missing || c.steering_stale ||
                c.steering_missing || c.wheel_speed_stale || c.wheel_speed_missing ||
                c.motor_current_stale || c.motor_current_missing || c.ground_speed_stale ||
-               c.ground_speed_missing || d.no_speed_source || c.frame_rejected;
+               c.ground_speed_missing || d.no_speed_source || c.frame_rejected || x != 0u;
 
-  d.beta_inputs_ok = !c.imu_missing && !c.steering_missing && !d.no_speed_source;
+  // An excluded input counts as missing for BetaValid (its code is 10..15,
+  // not 1..3).
+  const bool ground_plausible = ground_usable && (x & kImplGroundSpeed) == 0u;
+  const bool wheels_plausible = c.any_wheel_speed && c.any_wheel_plausible;
+  const bool speed_ok = ground_plausible || wheels_plausible;
+  d.beta_inputs_ok = !c.imu_missing && !c.steering_missing && !d.no_speed_source &&
+                     (x & (kImplYawRate | kImplLatAccel | kImplSteering)) == 0u && speed_ok;
   return d;
 }
 

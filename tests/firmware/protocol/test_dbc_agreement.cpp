@@ -548,11 +548,18 @@ TEST(dbc_agreement, nodes_comments_and_fault_code_descriptions) {
   for (const DbcMessage& m : dbc.messages) CHECK_TEXT(!m.comment.empty(), m.name.c_str());
   const DbcSignal& fc = dbc_signal(*dbc.find_message(kIdObserverState), "FaultCode");
   CHECK_FALSE(fc.comment.empty());
-  UNSIGNED_LONGS_EQUAL(10u, fc.values.size());
+  UNSIGNED_LONGS_EQUAL(16u, fc.values.size());
   for (std::size_t i = 0; i < fc.values.size(); ++i) {
     LONGS_EQUAL(static_cast<long>(i), static_cast<long>(fc.values[i].first));
     CHECK_FALSE(fc.values[i].second.empty());
   }
   STRCMP_EQUAL("None", fc.values[0].second.c_str());
   STRCMP_EQUAL("BusOffOrTxFailure", fc.values[9].second.c_str());
+  // 10..15: the plausibility codes, in the order of task::FaultCode.
+  STRCMP_EQUAL("YawRateImplausible", fc.values[10].second.c_str());
+  STRCMP_EQUAL("LatAccelImplausible", fc.values[11].second.c_str());
+  STRCMP_EQUAL("LongAccelImplausible", fc.values[12].second.c_str());
+  STRCMP_EQUAL("SteeringImplausible", fc.values[13].second.c_str());
+  STRCMP_EQUAL("WheelSpeedImplausible", fc.values[14].second.c_str());
+  STRCMP_EQUAL("GroundSpeedImplausible", fc.values[15].second.c_str());
 }

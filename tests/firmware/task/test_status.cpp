@@ -203,3 +203,49 @@ TEST(status, nothing_received_yet_names_the_imu) {
   CHECK_FALSE(d.beta_inputs_ok);
   UNSIGNED_LONGS_EQUAL(1, code(d));
 }
+
+// Inputs excluded as implausible (docs/plausibility.md): their own codes
+// 10..15 instead of 1..4, Degraded, and missing for BetaValid.
+TEST(status, implausible_inputs_raise_10_to_15_and_count_as_missing) {
+  using namespace betamu::task;
+  struct Row {
+    std::uint16_t bits;
+    unsigned code;
+    bool beta_ok;
+  };
+  const Row rows[] = {
+      {kImplYawRate, 10, false},  {kImplLatAccel, 11, false}, {kImplLongAccel, 12, true},
+      {kImplSteering, 13, false}, {1u << 5, 14, true},        {kImplGroundSpeed, 15, true},
+  };
+  for (const Row& r : rows) {
+    StatusConditions c = healthy();
+    c.implausible = r.bits;
+    const StatusDecision d = decide_status(c);
+    UNSIGNED_LONGS_EQUAL(r.code, code(d));
+    UNSIGNED_LONGS_EQUAL(1u << r.code, d.active_codes);
+    CHECK_TRUE(d.degraded);
+    CHECK_EQUAL(r.beta_ok, d.beta_inputs_ok);
+  }
+  // Every wheel excluded, no GROUND_SPEED: no speed source for BetaValid,
+  // but FaultCode 14, not 3.
+  StatusConditions c = healthy();
+  c.implausible = kImplWheels;
+  c.any_wheel_plausible = false;
+  StatusDecision d = decide_status(c);
+  CHECK_FALSE(d.beta_inputs_ok);
+  UNSIGNED_LONGS_EQUAL(14, code(d));
+  // GROUND_SPEED excluded, wheels present: the wheels carry BetaValid.
+  c = healthy();
+  c.ground_speed_expected = true;
+  c.implausible = kImplGroundSpeed;
+  d = decide_status(c);
+  CHECK_TRUE(d.beta_inputs_ok);
+  UNSIGNED_LONGS_EQUAL(15, code(d));
+  // The smallest code wins: a rejected frame (5) outranks an excluded yaw rate.
+  c = healthy();
+  c.frame_rejected = true;
+  c.implausible = static_cast<std::uint16_t>(kImplYawRate | kImplGroundSpeed);
+  d = decide_status(c);
+  UNSIGNED_LONGS_EQUAL(5, code(d));
+  UNSIGNED_LONGS_EQUAL((1u << 5) | (1u << 10) | (1u << 15), d.active_codes);
+}

@@ -14,6 +14,7 @@
 #include "betamu/core/mu_identifier.hpp"
 #include "betamu/core/observer.hpp"
 #include "betamu/core/offsets.hpp"
+#include "betamu/core/plausibility.hpp"
 #include "betamu/core/speed.hpp"
 #include "betamu/params.hpp"
 
@@ -72,6 +73,8 @@ struct EstimatorOutputs {
   bool numeric_guard = false;         ///< a state or output had to be clamped (FaultCode 6)
   bool speed_valid = false;           ///< a usable speed source exists
   bool speed_from_ground = false;     ///< speed came from GROUND_SPEED
+  std::uint16_t excluded_inputs = 0;  ///< inputs excluded as implausible (ExcludedInput bits;
+                                      ///< FaultCodes 10..15, docs/plausibility.md)
   // Diagnostics (added by the core; not on the CAN matrix).
   float beta_kinematic_rad = 0.0f;    ///< pure integration of a_y/v - gamma (offsets removed), rad
   float cp_front_n_per_rad = 0.0f;    ///< front axle extended cornering power (arctan), N/rad
@@ -115,6 +118,7 @@ class Estimator {
 
   Params params_ = default_params();
   float dt_s_ = 0.01f;
+  Plausibility plaus_;
   OffsetEstimator offsets_;
   DriveForceObserver drive_;
   SpeedEstimator speed_;

@@ -16,6 +16,14 @@
 
 namespace betamu::core {
 
+/// Drive force / weight above which the wheels are not a speed reference
+/// (even the least slipping wheel slips by the percent the mu identification
+/// measures), 1. Below it four agreeing wheels are the speed.
+inline constexpr float kSlipForceShare = 0.08f;
+/// Longest time the speed follows integrated LongAccel against the wheels
+/// (T_lock, docs/observer.md "Vehicle speed"), s.
+inline constexpr float kSpeedLockMax_s = 2.0f;
+
 struct SpeedInputs {
   float wheel_speed_radps[4] = {};
   bool wheel_speed_valid[4] = {};
@@ -54,6 +62,7 @@ class SpeedEstimator {
   bool slipping_ = false;
   float acc_prev_ = 0.0f;  ///< last period's a_x + v_y r, m/s^2
   bool acc_ok_ = false;    ///< it was valid
+  float lock_s_ = 0.0f;    ///< time the wheels have disagreed beyond the tolerance, s
 };
 
 /// Ground speed of wheel i's centre along its heading, m/s, for the CG speed

@@ -21,7 +21,26 @@ enum class FaultCode : std::uint8_t {
   Overrun = 7,             ///< a control-task overrun in the last 100 ms
   GroundSpeedMissing = 8,  ///< expected GROUND_SPEED missing, speed taken from the wheels
   CanFault = 9,            ///< CAN bus-off now, or a transmit failure in the last 100 ms
+  // An input that passes every frame check but contradicts physics or the
+  // other sensors is excluded (docs/plausibility.md): it counts as missing
+  // for BetaValid and MuIdentified and raises its own code instead of 1..4
+  // (or 8). By the smallest-number rule these rank after 1..9.
+  YawRateImplausible = 10,      ///< yaw rate excluded
+  LatAccelImplausible = 11,     ///< lateral acceleration excluded
+  LongAccelImplausible = 12,    ///< longitudinal acceleration excluded
+  SteeringImplausible = 13,     ///< steering angle excluded
+  WheelSpeedImplausible = 14,   ///< one or more wheel speeds excluded
+  GroundSpeedImplausible = 15,  ///< GROUND_SPEED excluded
 };
+
+/// Bits of StatusConditions::implausible: the estimator's excluded inputs
+/// (core::ExcludedInput, betamu/core/plausibility.hpp, same values).
+inline constexpr std::uint16_t kImplYawRate = 1u << 0;
+inline constexpr std::uint16_t kImplLatAccel = 1u << 1;
+inline constexpr std::uint16_t kImplLongAccel = 1u << 2;
+inline constexpr std::uint16_t kImplSteering = 1u << 3;
+inline constexpr std::uint16_t kImplWheels = 0xFu << 4;  ///< any of the four wheel speeds
+inline constexpr std::uint16_t kImplGroundSpeed = 1u << 8;
 
 /// The conditions of one tick. "expected" inputs only: an input the vehicle
 /// does not have (inputs.* false) never sets any of these.
@@ -43,6 +62,8 @@ struct StatusConditions {
   bool numeric_guard = false;       ///< FaultCode 6 condition
   bool overrun = false;             ///< FaultCode 7 condition
   bool can_fault = false;           ///< FaultCode 9 condition
+  std::uint16_t implausible = 0;    ///< inputs excluded as implausible (kImpl* bits; codes 10..15)
+  bool any_wheel_plausible = true;  ///< some usable expected wheel speed is not excluded
 };
 
 /// What the conditions decide.
@@ -51,7 +72,7 @@ struct StatusDecision {
   bool beta_inputs_ok = false;    ///< IMU, steering and a speed source usable (BetaValid may be 1)
   bool no_speed_source = false;   ///< FaultCode 3 condition
   FaultCode fault_code = FaultCode::None;  ///< smallest active code
-  std::uint16_t active_codes = 0; ///< bit n set when code n is active (n = 1..9)
+  std::uint16_t active_codes = 0; ///< bit n set when code n is active (n = 1..15)
 };
 
 /// The status table of can-matrix.md.

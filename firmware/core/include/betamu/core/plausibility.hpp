@@ -1,0 +1,121 @@
+// Plausibility and sensor fault detection: the last line of defence behind
+// the frame checks (an 8-bit CRC and a 4-bit counter let one random frame in
+// 256 through). Each period it checks the range-checked inputs against
+// physics and against each other and names the inputs it excludes; the
+// estimator then treats an excluded input as missing ("validate ->
+// plausibility -> offsets -> ..." in Estimator::step). The rules, their
+// bounds and the detection limits are in docs/plausibility.md.
+//
+// Every threshold is a bound that holds at any slip and any maneuver of a
+// road vehicle (derived next to each constant in plausibility.cpp), so
+// ordinary limit handling, mu steps, bank, grade, roll tilt, latency and the
+// sensor offsets and scale errors of docs/plausibility.md raise no alarm.
+//
+// An input that fails a check is excluded at once and returns after
+// kReturnTicks consecutive periods in which no check failed (hysteresis
+// kReturn_s = 0.5 s). Counting periods, not time, makes the rule independent
+// of the tick time base. No heap, bounded loops, single precision.
+#pragma once
+
+#include <cstdint>
+
+#include "betamu/params.hpp"
+
+namespace betamu::core {
+
+/// Bits of Plausibility::excluded() and EstimatorOutputs::excluded_inputs.
+enum ExcludedInput : std::uint16_t {
+  kExYawRate = 1u << 0,      ///< yaw rate (FaultCode 10)
+  kExLatAccel = 1u << 1,     ///< lateral acceleration (FaultCode 11)
+  kExLongAccel = 1u << 2,    ///< longitudinal acceleration (FaultCode 12)
+  kExSteering = 1u << 3,     ///< steering angle (FaultCode 13)
+  kExWheelFL = 1u << 4,      ///< wheel speed FL (FaultCode 14); FR, RL, RR are the next bits
+  kExGroundSpeed = 1u << 8,  ///< GROUND_SPEED (FaultCode 15)
+};
+inline constexpr std::uint16_t kExWheelAny = static_cast<std::uint16_t>(0xFu << 4);
+inline constexpr std::uint16_t kExWheel(int i) { return static_cast<std::uint16_t>(1u << (4 + i)); }
+
+/// The hysteresis: an excluded input returns after this many consecutive
+/// periods without a failed check (0.5 s at the default 10 ms period; the
+/// count is derived from observer.period_ms in init()).
+inline constexpr float kReturn_s = 0.5f;
+
+/// One period's range-checked inputs (the *_ok flags already include the
+/// Valid bit, freshness and the range checks of input_limits.hpp).
+struct PlausibilityInputs {
+  float yaw_rate_radps = 0.0f;
+  bool yaw_rate_ok = false;
+  float lat_accel_mps2 = 0.0f;
+  bool lat_accel_ok = false;
+  float long_accel_mps2 = 0.0f;
+  bool long_accel_ok = false;
+  float delta_rad = 0.0f;  ///< road-wheel angle, rad
+  bool steering_ok = false;
+  float wheel_speed_radps[4] = {};
+  bool wheel_speed_ok[4] = {};
+  float wheel_torque_nm[4] = {};  ///< K_t i per wheel, N m
+  bool wheel_torque_ok[4] = {};
+  float ground_speed_mps = 0.0f;
+  bool ground_speed_ok = false;
+  float speed_mps = 0.0f;  ///< the speed estimate of the previous period, m/s
+  bool speed_ok = false;
+};
+
+class Plausibility {
+ public:
+  void init(const Params& p, float dt_s);
+  void reset();
+  /// One period; returns the excluded-input mask (ExcludedInput bits).
+  std::uint16_t step(const PlausibilityInputs& in);
+  std::uint16_t excluded() const { return excluded_; }
+
+ private:
+  /// Rate check of one signal: the change since its last different value
+  /// against the largest physical rate times the periods elapsed since, plus
+  /// the noise and quantisation band (a sender that holds its value between
+  /// updates is not a step).
+  struct Rate {
+    float ref = 0.0f;        ///< last different value
+    std::uint32_t ticks = 0; ///< periods since it
+    bool have = false;
+  };
+  /// A value that repeats bit for bit (a stuck sender with a live counter).
+  struct Stuck {
+    float value = 0.0f;
+    float witness = 0.0f;  ///< the witness signal when the value began to repeat
+    std::uint32_t n = 0;   ///< repetitions so far
+    bool have = false;
+  };
+  Stuck s_yaw_, s_ay_, s_ground_, s_wheel_[4];
+  float ax_int_ = 0.0f;  ///< running integral of LongAccel (the GROUND_SPEED witness), m/s
+  bool rate_fails(Rate& s, float x, bool ok, float rate_max, float band) const;
+  void fail(int channel);
+
+  Params p_ = default_params();
+  float dt_ = 0.01f;
+  std::uint32_t return_ticks_ = 50;
+  float accel_step_ = 0.0f, yaw_step_ = 0.0f, steer_step_ = 0.0f;  ///< rates, unit/s
+  float ground_rate_ = 0.0f, wheel_rate_base_ = 0.0f;              ///< rates, unit/s
+  Rate r_yaw_, r_ax_, r_steer_, r_ground_, r_wheel_[4];
+  /// Per channel (the ExcludedInput bit order: yaw, ay, ax, steering, 4
+  /// wheels, ground): periods since the last failed check; excluded while
+  /// below return_ticks_.
+  static constexpr int kChannels = 9;
+  std::uint32_t since_fail_[kChannels] = {};
+  bool failed_ever_[kChannels] = {};
+  // Persistence of the cross-checks (periods in a row the check failed).
+  std::uint32_t n_ground_ = 0, n_wheel_[4] = {}, n_yaw_ = 0, n_ay_ = 0, n_steer_ = 0;
+  // LongAccel against the wheels: the last kAxWindow + 1 periods.
+  static constexpr int kAxWindow = 20;
+  float ax_v_[kAxWindow + 1] = {};  ///< mean CG speed of the four wheels, m/s
+  float ax_a_[kAxWindow + 1] = {};  ///< LongAccel, m/s^2
+  int ax_n_ = 0, ax_pos_ = 0;
+  std::uint32_t n_ax_ = 0;
+  // Quasi-steady state for the a_y = v r check.
+  float steady_s_ = 0.0f;
+  float r_lp_ = 0.0f, d_lp_ = 0.0f, v_lp_ = 0.0f;
+  bool lp_init_ = false;
+  std::uint16_t excluded_ = 0;
+};
+
+}  // namespace betamu::core

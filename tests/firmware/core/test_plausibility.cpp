@@ -1,0 +1,133 @@
+// Tests of the plausibility checks (firmware/core/plausibility.hpp,
+// docs/plausibility.md), one rule at a time on synthetic straight driving.
+#include "betamu/core/plausibility.hpp"
+
+#include <cstdint>
+
+#include "betamu/params.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace betamu::core;
+
+namespace {
+constexpr float kV = 20.0f;  ///< straight driving speed, m/s
+
+struct Drive {
+  betamu::Params p = betamu::default_params();
+  Plausibility pl;
+  std::uint32_t k = 0;
+  Drive() { pl.init(p, 0.01f); }
+  /// Straight driving at kV with a small deterministic dither on every
+  /// sensor (a real sensor's noise: no value repeats).
+  PlausibilityInputs clean() {
+    const float d = 0.001f * static_cast<float>((k * 7u) % 11u);  // 0 .. 0.01
+    PlausibilityInputs in;
+    in.yaw_rate_radps = 0.1f * d;
+    in.yaw_rate_ok = true;
+    in.lat_accel_mps2 = d;
+    in.lat_accel_ok = true;
+    in.long_accel_mps2 = d;
+    in.long_accel_ok = true;
+    in.delta_rad = 0.0f;
+    in.steering_ok = true;
+    for (int i = 0; i < 4; ++i) {
+      in.wheel_speed_radps[i] = kV / p.wheel.radius_m + d;
+      in.wheel_speed_ok[i] = true;
+      in.wheel_torque_nm[i] = 10.0f;
+      in.wheel_torque_ok[i] = true;
+    }
+    in.ground_speed_mps = kV + d;
+    in.ground_speed_ok = true;
+    in.speed_mps = kV;
+    in.speed_ok = true;
+    return in;
+  }
+  std::uint16_t step(const PlausibilityInputs& in) {
+    ++k;
+    return pl.step(in);
+  }
+  void run_clean(int n) {
+    for (int i = 0; i < n; ++i) LONGS_EQUAL(0, step(clean()));
+  }
+};
+}  // namespace
+
+TEST_GROUP(plausibility){};
+
+TEST(plausibility, clean_driving_excludes_nothing) {
+  Drive d;
+  d.run_clean(1000);
+}
+
+TEST(plausibility, long_accel_beyond_mu_max_g_is_excluded_at_once_and_returns_after_0_5_s) {
+  Drive d;
+  d.run_clean(100);
+  for (int i = 0; i < 30; ++i) {  // 32.767 m/s^2 for 0.3 s (the audit's case)
+    PlausibilityInputs in = d.clean();
+    in.long_accel_mps2 = 32.767f;
+    LONGS_EQUAL(kExLongAccel, d.step(in));
+  }
+  // Back: the step down is no rate violation (the value held 30 periods:
+  // the allowance is 30 x 4 m/s^2), so the last failure was the last
+  // 32.767 sample; excluded for the next 49 periods, back at the 50th.
+  int excluded = 0;
+  for (int i = 0; i < 100; ++i) {
+    if ((d.step(d.clean()) & kExLongAccel) != 0u) ++excluded;
+  }
+  LONGS_EQUAL(49, excluded);
+}
+
+TEST(plausibility, a_wheel_jumping_to_zero_is_a_rate_violation) {
+  Drive d;
+  d.run_clean(100);
+  PlausibilityInputs in = d.clean();
+  in.wheel_speed_radps[0] = 0.0f;  // FL from 71 rad/s to 0 in 10 ms
+  LONGS_EQUAL(kExWheel(0), d.step(in) & kExWheelAny);
+}
+
+TEST(plausibility, ground_speed_off_the_four_free_rolling_wheels_is_excluded_after_0_1_s) {
+  Drive d;
+  d.run_clean(100);
+  int first = -1;
+  for (int i = 0; i < 40; ++i) {
+    PlausibilityInputs in = d.clean();
+    // Ramp off slowly (0.2 m/s per period: no rate violation) to 1.2 x the wheels.
+    in.ground_speed_mps = kV * (1.0f + 0.01f * static_cast<float>(i < 20 ? i : 20));
+    if ((d.step(in) & kExGroundSpeed) != 0u && first < 0) first = i;
+  }
+  // The error exceeds 0.5 m/s + 10 % = 2.5 m/s from i = 13 (2.6 m/s); 10
+  // periods of persistence: excluded at i = 22.
+  LONGS_EQUAL(22, first);
+}
+
+TEST(plausibility, a_value_that_repeats_while_the_steering_moves_is_stuck) {
+  Drive d;
+  d.run_clean(100);
+  int first = -1;
+  for (int i = 0; i < 30; ++i) {
+    PlausibilityInputs in = d.clean();
+    in.delta_rad = 0.002f * static_cast<float>(i);  // steering: 0.01 rad after 5 periods
+    in.yaw_rate_radps = 0.0123f;
+    if ((d.step(in) & kExYawRate) != 0u && first < 0) first = i;
+  }
+  LONGS_EQUAL(14, first);  // the 15th identical sample
+  // Straight ahead with the steering held, a constant yaw rate is no fault.
+  Drive h;
+  h.run_clean(100);
+  for (int i = 0; i < 100; ++i) {
+    PlausibilityInputs in = h.clean();
+    in.yaw_rate_radps = 0.0123f;
+    LONGS_EQUAL(0, h.step(in));
+  }
+  // At standstill a repeated value is no fault.
+  Drive s;
+  for (int i = 0; i < 100; ++i) {
+    PlausibilityInputs in = s.clean();
+    in.speed_mps = 0.0f;
+    in.yaw_rate_radps = 0.0f;
+    for (int w = 0; w < 4; ++w) in.wheel_speed_radps[w] = 0.0f;
+    in.ground_speed_mps = 0.0f;
+    LONGS_EQUAL(0, s.step(in));
+  }
+}
