@@ -154,6 +154,14 @@ void SpeedEstimator::step(const SpeedInputs& in) {
   const bool free_rolling = absf(drive_n) <= kSlipForceShare * p_.vehicle.mass_kg * kGravity_mps2;
   float k = k_fast_;
   bool slow = false;
+  // Strong traction or braking on every driven wheel: even the least
+  // slipping wheel slips by the percent that the mu identification has to
+  // measure, and a reference inside the tolerance would carry it into the
+  // speed. Above kSlipForceShare of the weight the speed follows the
+  // integrated LongAccel and the wheels pull only with speed_slip_tau (the
+  // error is then bounded by the tolerance: beyond it T_lock applies).
+  const bool strong = ax_ok && mode != 0 &&
+                      absf(drive_n) > kSlipForceShare * p_.vehicle.mass_kg * kGravity_mps2;
   if (ax_ok && absf(e) > tol && !(four_agree && free_rolling)) {
     const bool toward_slip = (mode == 1 && dir * e > 0.0f) || (mode == -1 && dir * e < 0.0f) ||
                              mode == 0;
@@ -166,17 +174,14 @@ void SpeedEstimator::step(const SpeedInputs& in) {
     } else {
       lock_s_ = 0.0f;
     }
-  } else {
+  } else if (!strong) {
+    // The reference agrees and nothing forces the integration: the lock
+    // time starts again. (Under strong traction inside the tolerance it
+    // holds: a drifting integration pulled back after T_lock must not earn
+    // another T_lock.)
     lock_s_ = 0.0f;
   }
-  // Strong traction or braking on every driven wheel: even the least
-  // slipping wheel slips by the percent that the mu identification has to
-  // measure, and a reference inside the tolerance would carry it into the
-  // speed. Above kSlipForceShare of the weight the speed follows the
-  // integrated LongAccel and the wheels pull only with speed_slip_tau (the
-  // error is then bounded by the tolerance above: beyond it T_lock applies).
-  if (ax_ok && mode != 0 && absf(e) <= tol &&
-      absf(drive_n) > kSlipForceShare * p_.vehicle.mass_kg * kGravity_mps2) {
+  if (strong && absf(e) <= tol) {
     slow = true;
   }
   if (slow) {

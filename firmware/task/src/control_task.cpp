@@ -343,9 +343,14 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   in.ground_speed_mps = ground_speed_.aligned;
   in.ground_speed_valid = ground_speed_.usable;
 
-  // Inputs excluded as implausible count as missing (the last period's
-  // exclusions for the re-initialisation rule below, this period's for the
-  // published status).
+  // Inputs excluded as implausible (this period's, from the estimator) count
+  // as missing for the published status. They do not count for the
+  // re-initialisation rule below: the estimator keeps propagating what it
+  // can without them (its observer restarts by itself when they return), and
+  // its identified states (offsets, mu, cornering stiffness) do not depend
+  // on an excluded input's values. (Counting them re-initialised the
+  // estimator after the recorded drive's one steering spike, and the
+  // re-identified cornering stiffness then left beta 16 deg off.)
   auto set_implausible = [this, &c](std::uint16_t mask) {
     c.implausible = mask;
     c.any_wheel_plausible = false;
@@ -353,7 +358,6 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
       if (wheel_speed_[i].usable && (mask & core::kExWheel(i)) == 0u) c.any_wheel_plausible = true;
     }
   };
-  set_implausible(report_.outputs.excluded_inputs);
 
   // Re-initialise the observer when its inputs return after a long outage:
   // its states were not propagated meanwhile and are worth nothing.

@@ -3,6 +3,11 @@
 #include "betamu/core/plausibility.hpp"
 
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "betamu/core/estimator.hpp"
 
 #include "betamu/params.hpp"
 
@@ -130,4 +135,90 @@ TEST(plausibility, a_value_that_repeats_while_the_steering_moves_is_stuck) {
     in.ground_speed_mps = 0.0f;
     LONGS_EQUAL(0, s.step(in));
   }
+}
+
+// Garbage in, then clean input: the estimator regains BetaValid (the audit's
+// fuzzed runs: 38 % never did within 5 s, the speed locked on a wrong value).
+// 50 seeds of 1 s of random inputs (any float bit pattern, random validity)
+// followed by 5 s of clean straight driving at 20 m/s: BetaValid back within
+// the hysteresis 0.5 s + 0.2 s, the speed within 0.5 m/s and beta within
+// 1 deg of the truth (0) at the end.
+
+namespace {
+std::uint32_t xorshift(std::uint32_t& s) {
+  s ^= s << 13;
+  s ^= s >> 17;
+  s ^= s << 5;
+  return s;
+}
+float any_float(std::uint32_t& s) {
+  const std::uint32_t r = xorshift(s);
+  switch (r % 4u) {
+    case 0: {
+      float f;
+      const std::uint32_t bits = xorshift(s);
+      std::memcpy(&f, &bits, sizeof f);
+      return f;  // any bit pattern: NaN, Inf, denormals, huge values
+    }
+    case 1: return static_cast<float>(static_cast<std::int32_t>(xorshift(s) % 200001u) - 100000) * 0.01f;
+    case 2: return static_cast<float>(static_cast<std::int32_t>(xorshift(s) % 2001u) - 1000) * 0.01f;
+    default: return 0.0f;
+  }
+}
+}  // namespace
+
+TEST(plausibility, beta_valid_returns_after_garbage_input) {
+  static Estimator est;  // large: not on the stack
+  const betamu::Params p = betamu::default_params();
+  int worst_ticks = 0;
+  for (std::uint32_t seed = 1; seed <= 50; ++seed) {
+    est.init(p);
+    std::uint32_t s = seed * 2654435761u;
+    EstimatorInputs in;
+    EstimatorOutputs out;
+    std::uint64_t t = 0;
+    for (int k = 0; k < 100; ++k) {
+      in = EstimatorInputs{};
+      in.time_us = (t += 10000);
+      in.yaw_rate_radps = any_float(s);
+      in.lat_accel_mps2 = any_float(s);
+      in.long_accel_mps2 = any_float(s);
+      in.road_wheel_angle_rad = any_float(s);
+      in.yaw_rate_valid = (xorshift(s) & 1u) != 0u;
+      in.lat_accel_valid = (xorshift(s) & 1u) != 0u;
+      in.long_accel_valid = (xorshift(s) & 1u) != 0u;
+      in.steering_valid = (xorshift(s) & 1u) != 0u;
+      for (int i = 0; i < 4; ++i) {
+        in.wheel_speed_radps[i] = any_float(s);
+        in.wheel_speed_valid[i] = (xorshift(s) & 1u) != 0u;
+        in.motor_current_a[i] = any_float(s);
+        in.motor_current_valid[i] = (xorshift(s) & 1u) != 0u;
+      }
+      est.step(in, out);
+    }
+    int first_valid = -1;
+    for (int k = 0; k < 500; ++k) {
+      const float d = 0.001f * static_cast<float>((k * 7) % 11);  // sensor dither
+      in = EstimatorInputs{};
+      in.time_us = (t += 10000);
+      in.yaw_rate_radps = 0.1f * d;
+      in.lat_accel_mps2 = d;
+      in.long_accel_mps2 = d;
+      in.yaw_rate_valid = in.lat_accel_valid = in.long_accel_valid = in.steering_valid = true;
+      for (int i = 0; i < 4; ++i) {
+        in.wheel_speed_radps[i] = 20.0f / p.wheel.radius_m + d;
+        in.wheel_speed_valid[i] = true;
+        in.motor_current_a[i] = 5.0f;
+        in.motor_current_valid[i] = true;
+      }
+      est.step(in, out);
+      if (out.beta_valid && first_valid < 0) first_valid = k;
+      if (first_valid >= 0) CHECK_TEXT(out.beta_valid, "BetaValid dropped again");
+    }
+    CHECK_TEXT(first_valid >= 0 && first_valid <= 70, std::to_string(seed).c_str());
+    worst_ticks = first_valid > worst_ticks ? first_valid : worst_ticks;
+    DOUBLES_EQUAL(20.0, out.speed_mps, 0.5);
+    DOUBLES_EQUAL(0.0, out.beta_rad, 1.0 * 3.14159265 / 180.0);
+  }
+  std::printf("\n  garbage then clean: BetaValid back after at most %d periods\n", worst_ticks);
 }

@@ -193,3 +193,53 @@ TEST(speed, slope_slip_of_the_wheel_torque_is_removed_driving_and_braking) {
     CHECK(std::fabs(rw - v) > 0.0015 * v);  // the case needs the correction (10 x the tolerance)
   }
 }
+
+// The audit's lock-out (docs/observer.md, "One step", item 4): coasting on
+// four agreeing wheels, LongAccel reads 15 m/s^2 for 0.3 s (a value the
+// magnitude check lets through). Before, any disagreement while coasting
+// counted as slip and the speed stayed 10 % off for 23 s; now four agreeing
+// free-rolling wheels are the speed: within 10 % + 0.5 m/s 0.3 s after the
+// spike ends, within 0.05 m/s after 1 s.
+TEST(speed, four_agreeing_free_rolling_wheels_are_never_locked_out) {
+  SpeedInputs in = rolling(20.0f, 0.0f);
+  for (int k = 0; k < 100; ++k) se.step(in);
+  for (int k = 0; k < 30; ++k) {
+    in.long_accel_mps2 = 15.0f;
+    se.step(in);
+  }
+  in.long_accel_mps2 = 0.0f;
+  for (int k = 0; k < 30; ++k) se.step(in);
+  CHECK(std::fabs(se.speed_mps() - 20.0f) < 0.1f * 20.0f + 0.5f);
+  for (int k = 0; k < 70; ++k) se.step(in);
+  DOUBLES_EQUAL(20.0, se.speed_mps(), 0.05);
+  // Wheel speeds reading 0 at power-up (the first 50 ms), then 13.86 m/s:
+  // the speed is 13.86 within 1 s (before: 3.35 m/s).
+  se.init(p, kDt);
+  in = rolling(0.0f, 0.0f);
+  for (int k = 0; k < 5; ++k) se.step(in);
+  in = rolling(13.86f, 0.0f);
+  for (int k = 0; k < 100; ++k) se.step(in);
+  DOUBLES_EQUAL(13.86, se.speed_mps(), 0.05);
+}
+
+// Under traction a reference beyond the tolerance is followed after at most
+// T_lock = kSpeedLockMax_s: a LongAccel reading 2 m/s^2 low (the integration
+// falling behind four wheels that all drive with 10 % of the weight).
+TEST(speed, under_traction_the_integration_is_followed_for_at_most_t_lock) {
+  const float torque = 0.1f * p.vehicle.mass_kg * 9.80665f * p.wheel.radius_m / 4.0f;
+  SpeedInputs in = rolling(20.0f, torque);
+  for (int k = 0; k < 100; ++k) se.step(in);
+  in.long_accel_mps2 = -2.0f;  // the car holds 20 m/s, LongAccel says it slows
+  // The integration leaves the tolerance (0.3 + 3 % = 0.9 m/s) after about
+  // 0.45 s, is followed for T_lock more (to about 20 - 4.9 m/s), then the
+  // wheels pull it back and it stays within the tolerance plus one period's
+  // drift: at most 3 s off by more than 1 m/s, never again after.
+  float worst_after = 0.0f;
+  for (int k = 0; k < 1000; ++k) {
+    se.step(in);
+    if (static_cast<float>(k) * kDt > 0.45f + kSpeedLockMax_s + 0.5f) {
+      worst_after = std::fmax(worst_after, std::fabs(se.speed_mps() - 20.0f));
+    }
+  }
+  CHECK(worst_after < 1.0f);
+}

@@ -32,8 +32,8 @@ struct Limit {
   int silent_bad_ticks;  ///< measured
 };
 const Limit kLimits[] = {
-    {"steering stuck", 99},
-    {"yaw rate bias +0.3 rad/s", 119},
+    {"steering stuck", 98},
+    {"yaw rate bias +0.3 rad/s", 117},
     {"lat accel bias +1 m/s^2", 37},
     {"lat accel bias +5 m/s^2", 227},
     {"steering bias +0.5 rad (handwheel)", 67},
