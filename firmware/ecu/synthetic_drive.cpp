@@ -68,8 +68,13 @@ void SyntheticDrive::next(core::EstimatorInputs& in) {
   in.long_accel_valid = true;
   in.road_wheel_angle_rad = truth_.road_wheel_angle_rad;
   in.steering_valid = true;
-  const float wheel_radps = v / p_.wheel.radius_m;
   for (int w = 0; w < 4; ++w) {
+    // Each wheel rolls at its own speed in the turn, v - r y (y its lateral
+    // position, + left): the plausibility checks compare the gyro with the
+    // axles' speed differences (docs/plausibility.md).
+    const float track = w < 2 ? p_.vehicle.track_front_m : p_.vehicle.track_rear_m;
+    const float y = (w == 0 || w == 2) ? 0.5f * track : -0.5f * track;
+    const float wheel_radps = (v - truth_.yaw_rate_radps * y) / p_.wheel.radius_m;
     in.wheel_speed_radps[w] = wheel_radps + noise(0.05f);
     in.wheel_speed_valid[w] = p_.inputs.wheel_speeds;
     in.motor_current_a[w] = 5.0f + noise(0.5f);
