@@ -89,9 +89,12 @@ TEST(fault_catalogue, every_fault_within_the_acceptance) {
       const int det = s.detect_s >= 0.0 ? static_cast<int>(s.detect_s * 100.0 + 0.5) : 0;
       ok = ok && s.valid_bad2_ticks <= 20 + det;
     }
-    // Recovery: flags as the fault-free run's within the hysteresis (0.5 s),
-    // the re-initialisation and BetaValid's 200 ms after the fault ends.
-    ok = ok && s.recover_s <= 1.2;
+    // Recovery: flags (and beta within 1 deg) as the fault-free run's within
+    // the hysteresis 0.5 s plus BetaValid's 200 ms after the last faulty
+    // sample, which the estimator sees up to two periods after the fault's
+    // window (the control task's one-period alignment, docs/control-task.md):
+    // 0.5 + 0.2 + 0.02 s, plus one period for the tick grid.
+    ok = ok && s.recover_s <= 0.73 + 1e-9;
     if (const Limit* l = limit_of(e.name)) {
       // A documented detection limit: held to its measured bound.
       ok = s.silent_bad_ticks <= l->silent_bad_ticks + l->silent_bad_ticks / 5 + 2 && s.recover_s <= 1.2;
