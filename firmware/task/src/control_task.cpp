@@ -437,6 +437,22 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   in.ground_speed_mps = ground_speed_.aligned;
   in.ground_speed_valid = ground_speed_.usable;
 
+  // Inputs excluded as implausible (this period's, from the estimator) count
+  // as missing for the published status. They do not count for the
+  // re-initialisation rule below: the estimator keeps propagating what it
+  // can without them (its observer restarts by itself when they return), and
+  // its identified states (offsets, mu, cornering stiffness) do not depend
+  // on an excluded input's values. (Counting them re-initialised the
+  // estimator after the recorded drive's one steering spike, and the
+  // re-identified cornering stiffness then left beta 16 deg off.)
+  auto set_implausible = [this, &c](std::uint16_t mask) {
+    c.implausible = mask;
+    c.any_wheel_plausible = false;
+    for (int i = 0; i < 4; ++i) {
+      if (wheel_speed_[i].usable && (mask & core::kExWheel(i)) == 0u) c.any_wheel_plausible = true;
+    }
+  };
+
   // Re-initialise the observer when its inputs return after a long outage:
   // its states were not propagated meanwhile and are worth nothing.
   const bool beta_ok = decide_status(c).beta_inputs_ok;
@@ -462,6 +478,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   estimator_.step(in, out);
   const bool task_guard = guard_outputs(out, params_.tire.mu_default);
   c.numeric_guard = out.numeric_guard || task_guard;
+  set_implausible(out.excluded_inputs);
 
   report_.has_linear = (linear_ != nullptr);
   report_.beta_linear_rad = 0.0f;
