@@ -223,15 +223,21 @@ TEST(core_robustness, beta_is_not_valid_while_the_numeric_guard_clamps_it) {
   in.lat_accel_mps2 = 20.0f;
   in.road_wheel_angle_rad = -0.99f;
   int clamped_ticks = 0;
+  int excluded_ticks = 0;
   int valid_while_clamped = 0;
   for (int k = 0; k < 300; ++k) {
     step();
     if (out.numeric_guard && std::fabs(out.beta_rad) >= kObserverBetaMax_rad - 1.0e-6f) {
       ++clamped_ticks;
       if (out.beta_valid) ++valid_while_clamped;
+    } else if (out.excluded_inputs != 0u) {
+      ++excluded_ticks;  // the plausibility checks exclude such inputs first
+      if (out.beta_valid) ++valid_while_clamped;
     }
   }
-  CHECK(clamped_ticks >= 100);  // the guard is active on beta's path
+  // The guard on beta's path, or (since docs/plausibility.md's checks) the
+  // exclusion of the inputs that cause it, is active.
+  CHECK(clamped_ticks + excluded_ticks >= 100);
   LONGS_EQUAL(0, valid_while_clamped);
   CHECK_FALSE(out.beta_valid);
   in.lat_accel_mps2 = 0.0f;
@@ -239,7 +245,9 @@ TEST(core_robustness, beta_is_not_valid_while_the_numeric_guard_clamps_it) {
   const std::uint64_t clear_us = t;
   while (!(out.beta_valid && !out.numeric_guard) && t - clear_us < 500000) step();
   CHECK_TRUE(out.beta_valid);
-  CHECK(t - clear_us <= 200000);
+  // 200 ms after the guard clears; an excluded input returns after its 0.5 s
+  // hysteresis first (docs/plausibility.md).
+  CHECK(t - clear_us <= (excluded_ticks > 0 ? 700000u : 200000u));
   for (int k = 0; k < 20; ++k) {
     step();
     CHECK_TRUE(out.beta_valid);
