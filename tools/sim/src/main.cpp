@@ -57,6 +57,18 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1u, 1000u));
   app.add_option("--step-us", step_us, "integration step, us (default 1000)")
       ->check(CLI::Range(100u, 5000u));
+  double reach = -1.0;
+  double reach_tolerance = 0.02;
+  double excitation_scale = 1.0;
+  app.add_option("--scale-excitation", excitation_scale,
+                 "multiply the excitation (steering, else the drive torque) by this")
+      ->check(CLI::Range(0.0, 1e4));
+  app.add_option("--reach", reach,
+                 "scale the excitation so that the truth's utilisation u, sustained for 0.2 s, "
+                 "reaches this level (prints the factor)")
+      ->check(CLI::Range(0.05, 1.0));
+  app.add_option("--reach-tolerance", reach_tolerance, "accepted |sustained u - level| (default 0.02)")
+      ->check(CLI::Range(0.001, 0.5));
   app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml) or path");
   try {
     app.parse(argc, argv);
@@ -91,6 +103,19 @@ int main(int argc, char** argv) {
   opt.duration_s = duration;
   opt.truth_every = truth_every;
   opt.step_us = step_us;
+  if (excitation_scale != 1.0 && !betamu::sim::scale_excitation(sc, excitation_scale, error)) {
+    std::cerr << error << "\n";
+    return kExitBad;
+  }
+  if (reach > 0.0) {
+    betamu::sim::ReachResult rr;
+    if (!betamu::sim::reach_utilisation(sc, params, opt, reach, reach_tolerance, 0.2, rr, error)) {
+      std::cerr << error << "\n";
+      return kExitBad;
+    }
+    std::printf("reach %.3f: excitation x %.6g, sustained u %.4f (%d runs)\n", reach,
+                rr.scale * excitation_scale, rr.achieved, rr.runs);
+  }
   betamu::sim::SimResult result;
   if (!betamu::sim::simulate(sc, params, opt, result, error)) {
     std::cerr << error << "\n";

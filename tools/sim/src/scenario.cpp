@@ -553,7 +553,8 @@ bool read_scenario(Ctx& ctx, const toml::table& root, Scenario& sc) {
         !get_number(ctx, *t, p, "air_density", c.air_density_kgpm3, 0.0, 5.0) ||
         !get_number(ctx, *t, p, "relaxation_length", c.relaxation_length_m, 0.01, 2.0) ||
         !get_number(ctx, *t, p, "slip_damping", c.slip_damping_s, 0.0, 0.05) ||
-        !get_number(ctx, *t, p, "low_speed", c.low_speed_mps, 0.1, 5.0))
+        !get_number(ctx, *t, p, "low_speed", c.low_speed_mps, 0.1, 5.0) ||
+        !get_number(ctx, *t, p, "roll_gradient", c.roll_gradient_deg_per_g, -20.0, 20.0))
       return false;
   }
   if (!ctx.ok()) return false;
@@ -572,6 +573,20 @@ bool read_scenario(Ctx& ctx, const toml::table& root, Scenario& sc) {
             return false;
           continue;
         }
+        // Relative truth errors (the estimator's vehicle file stays as it is).
+        static const std::pair<const char*, double Scenario::*> kScales[] = {
+            {"mass_scale", &Scenario::mass_scale},
+            {"yaw_inertia_scale", &Scenario::yaw_inertia_scale},
+            {"cg_to_front_axle_scale", &Scenario::cg_to_front_axle_scale},
+            {"steering_ratio_scale", &Scenario::steering_ratio_scale}};
+        bool scaled = false;
+        for (const auto& ks : kScales) {
+          if (section == "vehicle" && key == ks.first) {
+            if (!get_number(ctx, *st, sp, ks.first, sc.*(ks.second), 0.1, 10.0)) return false;
+            scaled = true;
+          }
+        }
+        if (scaled) continue;
         const std::string full = section + "." + key;
         const OverrideKey* ok = find_override(full);
         if (ok == nullptr) {
@@ -598,6 +613,13 @@ bool read_scenario(Ctx& ctx, const toml::table& root, Scenario& sc) {
       return ctx.fail("road.basis", "expected \"time\" or \"distance\"");
     }
     if (!get_number(ctx, *t, p, "transition", sc.road.transition, 0.0, 1000.0)) return false;
+    double bank_deg = 0.0;
+    double grade_pct = 0.0;
+    if (!get_number(ctx, *t, p, "bank", bank_deg, -30.0, 30.0) ||
+        !get_number(ctx, *t, p, "grade", grade_pct, -30.0, 30.0))
+      return false;
+    sc.road.bank_rad = bank_deg * 0.017453292519943295;
+    sc.road.grade_rad = std::atan(grade_pct / 100.0);
     if (const toml::node* n = node_of(ctx, *t, p, "steps")) {
       const auto* arr = n->as_array();
       if (arr == nullptr) return ctx.fail("road.steps", "expected [[from, mu], ...]");
@@ -694,6 +716,13 @@ bool read_scenario(Ctx& ctx, const toml::table& root, Scenario& sc) {
         }
         continue;
       }
+      if (key == "latency") {
+        // Up to 0.2 s: far beyond any CAN sender's delay, and it bounds the history kept.
+        for (std::size_t i = 0; i < kFrameCount; ++i) {
+          if (!get_number(ctx, st, sp, kFrameNames[i], s.latency_s[i], 0.0, 0.2)) return false;
+        }
+        continue;
+      }
       std::vector<Signal> sigs;
       if (!signals_from_name(key, sigs)) {
         ctx.use(sp);
@@ -703,7 +732,8 @@ bool read_scenario(Ctx& ctx, const toml::table& root, Scenario& sc) {
         SensorChannel& ch = s.channels[static_cast<std::size_t>(sig)];
         if (!get_number(ctx, st, sp, "noise", ch.noise_std, 0.0, 1e3) ||
             !get_number(ctx, st, sp, "bias", ch.bias, -1e3, 1e3) ||
-            !get_number(ctx, st, sp, "resolution", ch.resolution, 0.0, 1e3))
+            !get_number(ctx, st, sp, "resolution", ch.resolution, 0.0, 1e3) ||
+            !get_number(ctx, st, sp, "scale", ch.scale, 0.5, 2.0))
           return false;
       }
     }
@@ -832,6 +862,18 @@ bool make_truth(const Params& vehicle, const Scenario& sc, TruthVehicle& out, st
       return false;
     }
     v.*(k->member) = o.value;
+  }
+  if (sc.mass_scale != 1.0) v.mass_kg *= sc.mass_scale;
+  if (sc.yaw_inertia_scale != 1.0) v.yaw_inertia_kgm2 *= sc.yaw_inertia_scale;
+  if (sc.steering_ratio_scale != 1.0) v.steering_ratio *= sc.steering_ratio_scale;
+  if (sc.cg_to_front_axle_scale != 1.0) {
+    const double l = v.wheelbase_m();
+    v.lf_m *= sc.cg_to_front_axle_scale;
+    if (!(v.lf_m > 0.0 && v.lf_m < l)) {
+      error = sc.path + ": truth.vehicle.cg_to_front_axle_scale: puts the CG outside the wheelbase";
+      return false;
+    }
+    v.lr_m = l - v.lf_m;
   }
   v.cornering_stiffness_front_n_per_rad *= sc.cornering_stiffness_scale;
   v.cornering_stiffness_rear_n_per_rad *= sc.cornering_stiffness_scale;

@@ -71,6 +71,8 @@ struct Driver {
   Inputs inputs(double t, const State& x, double dt, bool step) {
     Inputs in;
     in.road_wheel_angle_rad = steering_wheel_angle(t) / v.steering_ratio;
+    in.bank_rad = sc.road.bank_rad;
+    in.grade_rad = sc.road.grade_rad;
     const double px[kWheels] = {v.lf_m, v.lf_m, -v.lr_m, -v.lr_m};
     for (std::size_t i = 0; i < kWheels; ++i) in.mu_road[i] = road_mu(t, x[kDist], px[i]);
     const DriveConfig& d = sc.drive;
@@ -86,7 +88,9 @@ struct Driver {
       const double resist = v.chassis.rolling_resistance * v.mass_kg * kGravity * std::tanh(vx / 0.3) +
                             0.5 * v.chassis.air_density_kgpm3 * v.chassis.drag_area_m2 * vx *
                                 std::fabs(vx);
-      const double force = v.effective_mass_kg() * at +
+      // The driver knows the grade: gravity's component along the path is fed forward.
+      const double climb = sc.road.grade_rad != 0.0 ? -v.mass_kg * road_gravity(0.0, sc.road.grade_rad).gx : 0.0;
+      const double force = climb + v.effective_mass_kg() * at +
                            v.mass_kg * (d.kp_per_s * err + d.ki_per_s2 * integral) + resist;
       const double total = force * rw;
       torque[FL] = torque[FR] = 0.5 * total * d.front_share;
@@ -134,6 +138,32 @@ struct Sender {
 };
 
 }  // namespace
+
+double sustained_utilisation(const std::vector<TruthRow>& truth, double window_s) {
+  // Largest U with u >= U for window_s without a break = the largest over all
+  // windows of the window's minimum. A monotonic deque over the rows, O(n).
+  if (truth.size() < 2) return 0.0;
+  const auto window_us = static_cast<std::uint64_t>(std::llround(window_s * 1e6));
+  double best = 0.0;
+  std::vector<std::size_t> dq;  // indices with increasing u
+  std::size_t head = 0;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    while (dq.size() > head && truth[dq.back()].u >= truth[i].u) dq.pop_back();
+    dq.push_back(i);
+    // The shortest window ending at i that spans at least window_s.
+    while (start + 1 <= i && truth[i].t_us - truth[start + 1].t_us >= window_us) ++start;
+    while (dq[head] < start) ++head;
+    if (truth[i].t_us - truth[start].t_us >= window_us) {
+      best = std::max(best, truth[dq[head]].u);
+    }
+    if (head > 4096) {  // compact
+      dq.erase(dq.begin(), dq.begin() + static_cast<std::ptrdiff_t>(head));
+      head = 0;
+    }
+  }
+  return best;
+}
 
 bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, SimResult& out,
               std::string& error) {
@@ -196,13 +226,21 @@ bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, 
   if (std::fabs(sc.initial_speed_mps) > 0.1 && std::fabs(sc.initial_yaw_rate_radps) > 0.0) {
     x[kAyF] = sc.initial_speed_mps * sc.initial_yaw_rate_radps;
   }
+  {
+    // The lagged specific forces start where a steady state on the slope puts them.
+    const RoadGravity g0 = road_gravity(sc.road.bank_rad, sc.road.grade_rad);
+    if (g0.gy != 0.0) x[kAyF] -= g0.gy;
+    if (g0.gx != 0.0) x[kAxF] -= g0.gx;
+  }
   Driver driver{sc, v};
 
   auto signals_of = [&](double t, const State& s, const Inputs& in, const Outputs& o) {
     SignalValues sv{};
     sv[static_cast<std::size_t>(Signal::YawRate)] = s[kR];
-    sv[static_cast<std::size_t>(Signal::LatAccel)] = o.ay_mps2;
-    sv[static_cast<std::size_t>(Signal::LongAccel)] = o.ax_mps2;
+    // The accelerometer reads specific force in body axes (= a_y, a_x on a flat road
+    // without roll, the matrix's definition).
+    sv[static_cast<std::size_t>(Signal::LatAccel)] = o.imu_ay_mps2;
+    sv[static_cast<std::size_t>(Signal::LongAccel)] = o.imu_ax_mps2;
     sv[static_cast<std::size_t>(Signal::SteeringAngle)] = driver.steering_wheel_angle(t);
     sv[static_cast<std::size_t>(Signal::SteeringRate)] = driver.steering_wheel_rate(t);
     for (std::size_t i = 0; i < kWheels; ++i) {
@@ -248,6 +286,13 @@ bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, 
     row.y = s[kY];
     row.psi = s[kPsi];
     row.distance = s[kDist];
+    row.u_f = o.utilisation[0];
+    row.u_r = o.utilisation[1];
+    row.u = std::max(row.u_f, row.u_r);
+    row.peak_ratio = o.peak_ratio;
+    row.roll = o.roll_rad;
+    row.imu_lat_accel = o.imu_ay_mps2;
+    row.imu_long_accel = o.imu_ax_mps2;
     return row;
   };
 
@@ -262,7 +307,8 @@ bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, 
     for (std::size_t k = 0; k < n; ++k) {
       const auto si = static_cast<std::size_t>(sigs[k]);
       const SensorChannel& ch = sc.sensors.channels[si];
-      double value = truth_now[si] + ch.bias + ch.noise_std * noise[si].normal();
+      const double truth_value = ch.scale == 1.0 ? truth_now[si] : ch.scale * truth_now[si];
+      double value = truth_value + ch.bias + ch.noise_std * noise[si].normal();
       for (const Fault& fl : sc.faults) {
         if (fl.type == FaultType::Bias && t >= fl.start_s && t < fl.end_s &&
             std::find(fl.signals.begin(), fl.signals.end(), sigs[k]) != fl.signals.end()) {
@@ -347,6 +393,29 @@ bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, 
   State dx;
   derivatives(v, x, in, dx, &o);
   SignalValues prev_signals = signals_of(t, x, in, o);
+  // Signal history for the senders' latency: the values at the last steps, a
+  // ring indexed by step number (the largest latency plus two steps).
+  double max_latency_s = 0.0;
+  for (double l : sc.sensors.latency_s) max_latency_s = std::max(max_latency_s, l);
+  const std::size_t history_len =
+      max_latency_s > 0.0
+          ? static_cast<std::size_t>(std::ceil(max_latency_s * 1e6 / static_cast<double>(opt.step_us))) + 3
+          : 0;
+  std::vector<SignalValues> history(history_len);
+  if (history_len > 0) history[0] = prev_signals;
+  // The signals at time tq_us (>= 0, <= the current step), interpolated between steps.
+  auto delayed = [&](std::int64_t tq_us, std::uint64_t step_now) {
+    if (tq_us <= 0) return history[0 % history_len];
+    const auto tq = static_cast<std::uint64_t>(tq_us);
+    std::uint64_t k = tq / opt.step_us;
+    const std::uint64_t oldest = step_now + 1 >= history_len ? step_now + 1 - history_len : 0;
+    if (k < oldest) k = oldest;  // cannot happen with the sizing above
+    if (k >= step_now) return history[step_now % history_len];
+    const double w = static_cast<double>(tq - k * opt.step_us) / static_cast<double>(opt.step_us);
+    return lerp(history[k % history_len], history[(k + 1) % history_len], w);
+  };
+  // A tq before the run's start holds the first value (history[0] is step 0 until overwritten;
+  // then tq > 0 always, because the ring covers the largest latency).
   out.truth.reserve(duration_us / opt.step_us / std::max<std::uint32_t>(opt.truth_every, 1) + 2);
   out.truth.push_back(truth_row(t_us, t, x, in, o));
   std::uint64_t step = 0;
@@ -360,13 +429,21 @@ bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, 
     in = driver.inputs(t, x, dt, false);
     derivatives(v, x, in, dx, &o);
     const SignalValues now_signals = signals_of(t, x, in, o);
+    if (history_len > 0) history[step % history_len] = now_signals;
     for (std::size_t f = 0; f < kFrameCount; ++f) {
       Sender& s = senders[f];
       if (!s.enabled) continue;
       while (s.next_time_us <= t_us) {
-        const double w = static_cast<double>(s.next_time_us - t_prev_us) /
-                         static_cast<double>(opt.step_us);
-        emit(f, s.next_time_us, lerp(prev_signals, now_signals, w));
+        const double lat = sc.sensors.latency_s[f];
+        if (lat > 0.0) {
+          const auto lat_us = static_cast<std::int64_t>(std::llround(lat * 1e6));
+          emit(f, s.next_time_us,
+               delayed(static_cast<std::int64_t>(s.next_time_us) - lat_us, step));
+        } else {
+          const double w = static_cast<double>(s.next_time_us - t_prev_us) /
+                           static_cast<double>(opt.step_us);
+          emit(f, s.next_time_us, lerp(prev_signals, now_signals, w));
+        }
         ++s.index;
         const std::int64_t j = s.jitter.uniform_int(-jitter_us, jitter_us);
         s.next_time_us = static_cast<std::uint64_t>(static_cast<std::int64_t>(
@@ -390,6 +467,95 @@ bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, 
                      return a.frame < b.frame;
                    });
   return true;
+}
+
+bool scale_excitation(Scenario& sc, double k, std::string& error) {
+  if (!sc.steering_rad.empty()) {
+    sc.steering_rad.scale *= k;
+    return true;
+  }
+  DriveConfig& d = sc.drive;
+  if (d.mode == DriveMode::Torque &&
+      !(d.torque_all_nm.empty() && d.torque_front_nm.empty() && d.torque_rear_nm.empty())) {
+    d.torque_all_nm.scale *= k;
+    d.torque_front_nm.scale *= k;
+    d.torque_rear_nm.scale *= k;
+    return true;
+  }
+  error = sc.path + ": no excitation to scale (a steering profile, or torque profiles in mode \"torque\")";
+  return false;
+}
+
+bool reach_utilisation(Scenario& sc, const Params& vehicle, const SimOptions& opt, double target,
+                       double tolerance, double window_s, ReachResult& out, std::string& error) {
+  out = ReachResult{};
+  const Scenario base = sc;
+  auto level = [&](double k, double& u) {
+    Scenario trial = base;
+    if (!scale_excitation(trial, k, error)) return false;
+    SimResult r;
+    ++out.runs;
+    // A run that diverges (a spin far past the limit) counts as "too much".
+    u = simulate(trial, vehicle, opt, r, error) ? sustained_utilisation(r.truth, window_s) : 2.0;
+    error.clear();
+    return true;
+  };
+  double lo = 0.0, u_lo = 0.0;  // below the target
+  double hi = 1.0, u_hi = 0.0;  // at or above it
+  if (!level(hi, u_hi)) return false;
+  double best_k = hi, best_u = u_hi;
+  auto consider = [&](double k, double u) {
+    if (std::fabs(u - target) < std::fabs(best_u - target)) {
+      best_k = k;
+      best_u = u;
+    }
+  };
+  if (u_hi < target) {
+    lo = hi;
+    u_lo = u_hi;
+    for (int i = 0; i < 10 && u_hi < target; ++i) {
+      lo = hi;
+      u_lo = u_hi;
+      hi *= 2.0;
+      if (!level(hi, u_hi)) return false;
+      consider(hi, u_hi);
+    }
+    if (u_hi < target) {
+      error = sc.path + ": the excitation reaches a sustained utilisation of only " +
+              std::to_string(u_hi) + " at 1024 times its size";
+      return false;
+    }
+  } else {
+    for (int i = 0; i < 10 && u_lo == 0.0 && lo == 0.0; ++i) {
+      const double k = hi * 0.5;
+      double u = 0.0;
+      if (!level(k, u)) return false;
+      consider(k, u);
+      if (u < target) {
+        lo = k;
+        u_lo = u;
+      } else {
+        hi = k;
+        u_hi = u;
+      }
+    }
+  }
+  (void)u_lo;
+  for (int i = 0; i < 40 && std::fabs(best_u - target) > tolerance; ++i) {
+    const double k = lo > 0.0 ? std::sqrt(lo * hi) : 0.5 * hi;
+    double u = 0.0;
+    if (!level(k, u)) return false;
+    consider(k, u);
+    if (u < target) {
+      lo = k;
+    } else {
+      hi = k;
+    }
+    if (hi - lo < 1e-6 * hi) break;
+  }
+  out.scale = best_k;
+  out.achieved = best_u;
+  return scale_excitation(sc, best_k, error);
 }
 
 }  // namespace betamu::sim

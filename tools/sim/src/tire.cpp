@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace betamu::sim {
 
@@ -43,6 +44,36 @@ double shape(const TireCoefficients& c, double s, bool lateral) {
                  : magic(s, c.mf_shape_longitudinal, c.mf_curvature_longitudinal);
 }
 
+double peak_slip(const TireCoefficients& c, bool lateral) {
+  if (c.model == TireModel::Brush) return 3.0;
+  const double shape_c = lateral ? c.mf_shape_lateral : c.mf_shape_longitudinal;
+  const double e = lateral ? c.mf_curvature_lateral : c.mf_curvature_longitudinal;
+  if (!(shape_c > 1.0)) return std::numeric_limits<double>::infinity();
+  // Peak where C atan(phi) = pi/2: phi(x) = x - E (x - atan x) = tan(pi / (2 C)),
+  // x = B s; phi is increasing for E <= 1 (phi' = 1 - E x^2 / (1 + x^2) > 0), so
+  // bisection on x finds the one root.
+  const double target = std::tan(1.5707963267948966 / shape_c);
+  auto phi = [e](double x) { return x - e * (x - std::atan(x)); };
+  double lo = 0.0;
+  double hi = 1.0;
+  for (int i = 0; i < 200 && phi(hi) < target; ++i) hi *= 2.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (phi(mid) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi) * shape_c;  // s = x / B = x C
+}
+
+double peak_ratio(const TireCoefficients& c, const TireForces& f) {
+  const double s2 = f.slip_x * f.slip_x + f.slip_y * f.slip_y;
+  if (!(s2 > 0.0)) return 0.0;
+  const double px = peak_slip(c, false);
+  const double py = peak_slip(c, true);
+  if (!std::isfinite(px) || !std::isfinite(py)) return 0.0;
+  const double s_peak = (f.slip_x * f.slip_x * px + f.slip_y * f.slip_y * py) / s2;
+  return std::sqrt(s2) / s_peak;
+}
+
 TireForces tire_forces(const TireCoefficients& c, const TireCorner& corner, double fz_n,
                        double mu_road, double kappa, double tan_alpha) {
   TireForces out;
@@ -58,12 +89,16 @@ TireForces tire_forces(const TireCoefficients& c, const TireCorner& corner, doub
   const double sy = c_alpha * tan_alpha / f_max;
   const double s = std::hypot(sx, sy);
   if (s < 1e-9) {
+    out.slip_x = sx;
+    out.slip_y = sy;
     out.fx_n = f_max * sx;
     out.fy_n = f_max * sy;
     return out;
   }
   // Similarity method: the resultant slip drives each direction's pure-slip
   // curve; the force points along the slip vector (brush: friction circle).
+  out.slip_x = sx;
+  out.slip_y = sy;
   out.fx_n = f_max * shape(c, s, false) * sx / s;
   out.fy_n = f_max * shape(c, s, true) * sy / s;
   return out;

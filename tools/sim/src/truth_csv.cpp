@@ -53,6 +53,14 @@ const Column kColumns[] = {
     BETAMU_S("y", y),
     BETAMU_S("psi", psi),
     BETAMU_S("distance", distance),
+    // Appended (readers find columns by name; the interface's come first).
+    BETAMU_S("u", u),
+    BETAMU_S("u_f", u_f),
+    BETAMU_S("u_r", u_r),
+    BETAMU_W("peak_ratio_fl", "peak_ratio_fr", "peak_ratio_rl", "peak_ratio_rr", peak_ratio),
+    BETAMU_S("roll", roll),
+    BETAMU_S("imu_lat_accel", imu_lat_accel),
+    BETAMU_S("imu_long_accel", imu_long_accel),
 };
 #undef BETAMU_S
 #undef BETAMU_W

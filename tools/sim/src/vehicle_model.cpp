@@ -34,6 +34,15 @@ TruthVehicle truth_from_params(const Params& p) {
   return v;
 }
 
+RoadGravity road_gravity(double bank_rad, double grade_rad) {
+  RoadGravity g;
+  if (bank_rad == 0.0 && grade_rad == 0.0) return g;  // exactly (0, 0, g): flat runs unchanged
+  g.gx = -kGravity * std::sin(grade_rad);
+  g.gy = kGravity * std::sin(bank_rad) * std::cos(grade_rad);
+  g.gn = kGravity * std::cos(bank_rad) * std::cos(grade_rad);
+  return g;
+}
+
 void derivatives(const TruthVehicle& v, const State& x, const Inputs& in, State& dx,
                  Outputs* out) {
   const ChassisConfig& ch = v.chassis;
@@ -44,15 +53,21 @@ void derivatives(const TruthVehicle& v, const State& x, const Inputs& in, State&
   const double m = v.mass_kg;
   const double h = v.cg_height_m;
 
-  // Quasi-static load transfer from the lagged accelerations.
-  const double fz_f0 = v.static_load_n(true);
+  // Quasi-static load transfer from the lagged specific forces (what the tires
+  // push the body with: a minus gravity's in-plane component), on the static
+  // loads of gravity's normal component.
+  const RoadGravity grav = road_gravity(in.bank_rad, in.grade_rad);
+  const double fz_f0 = v.static_load_n(true);  // tire nominal loads (flat road)
   const double fz_r0 = v.static_load_n(false);
+  const double normal = grav.gn / kGravity;     // 1 on a flat road
+  const double fz_f_static = normal == 1.0 ? fz_f0 : fz_f0 * normal;
+  const double fz_r_static = normal == 1.0 ? fz_r0 : fz_r0 * normal;
   const double d_long = m * x[kAxF] * h / l / 2.0;  // per wheel, to the rear under traction
   const double d_lat_f = ch.roll_stiffness_front_share * m * x[kAyF] * h / v.track_front_m;
   const double d_lat_r = (1.0 - ch.roll_stiffness_front_share) * m * x[kAyF] * h / v.track_rear_m;
   // a_y > 0 (left turn): the right (outer) wheels gain load.
-  std::array<double, kWheels> fz = {fz_f0 - d_long - d_lat_f, fz_f0 - d_long + d_lat_f,
-                                    fz_r0 + d_long - d_lat_r, fz_r0 + d_long + d_lat_r};
+  std::array<double, kWheels> fz = {fz_f_static - d_long - d_lat_f, fz_f_static - d_long + d_lat_f,
+                                    fz_r_static + d_long - d_lat_r, fz_r_static + d_long + d_lat_r};
   for (double& f : fz) f = std::max(f, 0.0);
 
   const std::array<double, kWheels> px = {v.lf_m, v.lf_m, -v.lr_m, -v.lr_m};
@@ -66,6 +81,8 @@ void derivatives(const TruthVehicle& v, const State& x, const Inputs& in, State&
   double sum_fy = 0.0;
   double mz = 0.0;
   double n_direct = 0.0;
+  std::array<double, 2> axle_force = {};  // sum of |F| per axle, N
+  std::array<double, 2> axle_peak = {};   // sum of mu(F_z) F_z per axle, N
   const double sigma = ch.relaxation_length_m;
   const double rw = v.wheel_radius_m;
 
@@ -112,12 +129,17 @@ void derivatives(const TruthVehicle& v, const State& x, const Inputs& in, State&
       out->slip_ratio[i] = kappa;
       out->slip_angle_rad[i] = std::atan(tan_alpha);
       out->peak_force_n[i] = tf.peak_force_n;
+      out->peak_ratio[i] = peak_ratio(v.tire, tf);
+      axle_force[front ? 0 : 1] += std::hypot(tf.fx_n, tf.fy_n);
+      axle_peak[front ? 0 : 1] += tf.peak_force_n;
     }
   }
 
   const double drag = 0.5 * ch.air_density_kgpm3 * ch.drag_area_m2 * vx * std::fabs(vx);
-  const double ax = (sum_fx - drag) / m;
-  const double ay = sum_fy / m;
+  const double fx_spec = (sum_fx - drag) / m;
+  const double fy_spec = sum_fy / m;
+  const double ax = grav.gx == 0.0 ? fx_spec : fx_spec + grav.gx;
+  const double ay = grav.gy == 0.0 ? fy_spec : fy_spec + grav.gy;
   dx[kVx] = ax + r * vy;
   dx[kVy] = ay - r * vx;
   dx[kR] = mz / v.yaw_inertia_kgm2;
@@ -128,12 +150,25 @@ void derivatives(const TruthVehicle& v, const State& x, const Inputs& in, State&
   dx[kPsi] = r;
   dx[kDist] = std::hypot(vx, vy);
   const double tau = std::max(ch.load_transfer_time_constant_s, 1e-4);
-  dx[kAxF] = (ax - x[kAxF]) / tau;
-  dx[kAyF] = (ay - x[kAyF]) / tau;
+  dx[kAxF] = (fx_spec - x[kAxF]) / tau;
+  dx[kAyF] = (fy_spec - x[kAyF]) / tau;
 
   if (out != nullptr) {
     out->ax_mps2 = ax;
     out->ay_mps2 = ay;
+    out->fx_spec_mps2 = fx_spec;
+    out->fy_spec_mps2 = fy_spec;
+    // Body roll from the lagged lateral specific force (the lag that stands for
+    // the roll dynamics in the load transfer); the IMU is fixed to the body, so
+    // its y axis tilts by phi towards the road normal and reads g_n sin(phi) of it.
+    constexpr double kDegToRad = 0.017453292519943295;
+    const double phi = ch.roll_gradient_deg_per_g * kDegToRad * x[kAyF] / kGravity;
+    out->roll_rad = phi;
+    out->imu_ax_mps2 = fx_spec;
+    out->imu_ay_mps2 = phi == 0.0 ? fy_spec : fy_spec * std::cos(phi) + grav.gn * std::sin(phi);
+    for (std::size_t a = 0; a < 2; ++a) {
+      out->utilisation[a] = axle_peak[a] > 0.0 ? axle_force[a] / axle_peak[a] : 0.0;
+    }
     out->yaw_moment_nm = mz;
     out->direct_yaw_moment_nm = n_direct;
     out->drag_n = drag;

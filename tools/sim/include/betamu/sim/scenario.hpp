@@ -60,6 +60,7 @@ struct SensorChannel {
   double noise_std = 0.0;   ///< white noise standard deviation
   double bias = 0.0;        ///< constant offset
   double resolution = 0.0;  ///< sensor's own quantisation step before the CAN encoding (0: none)
+  double scale = 1.0;       ///< gain: the sensor reads scale * truth (+ bias + noise), 1
 };
 
 struct SensorConfig {
@@ -67,6 +68,9 @@ struct SensorConfig {
   double jitter_s = 0.0003;  ///< each frame's send time deviates uniformly by up to +- this, s
   /// Phase of each sender's 10 ms schedule in s; unset: drawn from the seed.
   std::array<std::optional<double>, kFrameCount> phase_s{};
+  /// Latency of each sender, s: a frame sent at t carries the signals of t - latency
+  /// (the frames keep their 10 ms schedule).
+  std::array<double, kFrameCount> latency_s{};
   std::optional<bool> ground_speed;   ///< unset: the vehicle file's inputs.ground_speed
   std::optional<bool> wheel_speeds;   ///< unset: inputs.wheel_speeds
   std::optional<bool> motor_currents; ///< unset: inputs.motor_currents
@@ -94,6 +98,8 @@ struct RoadConfig {
   double transition = 0.0;        ///< width of a linear blend at each step, s or m
   std::vector<std::pair<double, double>> steps;  ///< (from, mu): mu from here on
   std::vector<std::array<double, 3>> patches;    ///< (from, to, mu): mu inside [from, to)
+  double bank_rad = 0.0;   ///< bank across the path, rad (+ = left side lower)
+  double grade_rad = 0.0;  ///< grade along the path, rad (+ = uphill); the key is in %
   double mu_at(double where) const;
 };
 
@@ -129,6 +135,10 @@ struct Scenario {
   ChassisConfig chassis;
   std::vector<TruthOverride> truth_overrides;
   double cornering_stiffness_scale = 1.0;  ///< truth C = vehicle C * scale (both axles)
+  double mass_scale = 1.0;            ///< truth m = vehicle m * scale (static loads follow)
+  double yaw_inertia_scale = 1.0;     ///< truth I_z = vehicle I_z * scale
+  double cg_to_front_axle_scale = 1.0;  ///< truth l_f = vehicle l_f * scale, l_r = L - l_f (L fixed)
+  double steering_ratio_scale = 1.0;  ///< truth i_s = vehicle i_s * scale
   RoadConfig road;
   Profile steering_rad;          ///< steering-wheel angle, rad (or road-wheel, see below)
   bool steering_road_wheel = false;  ///< the profile is a road-wheel angle (times the ratio)

@@ -64,7 +64,20 @@ struct TruthRow {
   double y = 0.0;                ///< position, m
   double psi = 0.0;              ///< heading, rad
   double distance = 0.0;         ///< distance travelled, m
+  // Appended columns (after `distance` in the CSV):
+  double u = 0.0;                ///< utilisation: max(u_f, u_r), 1
+  double u_f = 0.0;              ///< front axle: (|F_FL| + |F_FR|) / (mu(F_z,FL) F_z,FL + mu(F_z,FR) F_z,FR), 1
+  double u_r = 0.0;              ///< rear axle, likewise, 1
+  std::array<double, kWheels> peak_ratio{};  ///< normalised slip over its peak value (>= 1: past the peak), 1
+  double roll = 0.0;             ///< body roll angle (+ = right side down), rad
+  double imu_lat_accel = 0.0;    ///< ideal body-fixed IMU a_y (specific force, roll tilt), m/s^2
+  double imu_long_accel = 0.0;   ///< ideal body-fixed IMU a_x (specific force), m/s^2
 };
+
+/// The largest level U that the truth's utilisation u stays at or above for at
+/// least window_s without a break (0 when it never does): a run "reaches x %"
+/// when this is >= x / 100 with window_s = 0.2 s.
+double sustained_utilisation(const std::vector<TruthRow>& truth, double window_s);
 
 struct SimOptions {
   std::uint64_t seed = 1;
@@ -86,6 +99,25 @@ struct SimResult {
   /// Per frame: whether the vehicle sends it.
   std::array<bool, kFrameCount> sent{};
 };
+
+/// Multiplies a scenario's excitation by k: the steering profile when it has
+/// one, else the drive's torque profiles (a traction phase). False with error
+/// when it has neither.
+bool scale_excitation(Scenario& sc, double k, std::string& error);
+
+struct ReachResult {
+  double scale = 1.0;      ///< factor applied to the excitation
+  double achieved = 0.0;   ///< sustained_utilisation of the run with it (0.2 s window)
+  int runs = 0;            ///< simulations it took
+};
+
+/// Finds the factor k on the scenario's excitation (scale_excitation) with
+/// which its truth's utilisation, sustained for window_s, is within tolerance
+/// of target: expands by factors of 2 from k = 1 until the target is bracketed,
+/// then bisects (at most 40 runs). sc is left scaled by the factor found. False
+/// with error when no factor up to 2^10 reaches the target.
+bool reach_utilisation(Scenario& sc, const Params& vehicle, const SimOptions& opt, double target,
+                       double tolerance, double window_s, ReachResult& out, std::string& error);
 
 /// Runs a scenario on a vehicle. False with error on an inconsistent setup.
 bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, SimResult& out,

@@ -39,6 +39,8 @@ struct TireForces {
   double fy_n = 0.0;              ///< lateral force in the wheel frame, N
   double peak_force_n = 0.0;      ///< mu(F_z) F_z, N
   double cornering_stiffness_n_per_rad = 0.0;  ///< C_alpha(F_z), N/rad
+  double slip_x = 0.0;            ///< normalised longitudinal slip s_x = C_kappa kappa / (mu F_z), 1
+  double slip_y = 0.0;            ///< normalised lateral slip s_y = C_alpha tan(alpha) / (mu F_z), 1
 };
 
 /// Load-dependent cornering stiffness C_alpha(F_z), N/rad (>= 0).
@@ -49,6 +51,17 @@ double peak_mu(const TireCoefficients& c, const TireCorner& corner, double fz_n,
 /// Normalised shape F/F_max of the pure-slip curve of normalised slip s >= 0
 /// (slope 1 at s = 0). lateral selects the lateral MF coefficients.
 double shape(const TireCoefficients& c, double s, bool lateral);
+
+/// Normalised slip s* >= 0 at which the pure-slip shape reaches its maximum 1
+/// (brush: 3; magic formula: the s where C atan(B s - E (B s - atan B s)) = pi/2;
+/// infinity when the shape has no finite peak, C <= 1).
+double peak_slip(const TireCoefficients& c, bool lateral);
+
+/// Where a tire works relative to its force peak: s / s*_combined with the
+/// normalised slips of f, s*_combined = (s_x^2 s*_x + s_y^2 s*_y) / s^2 (the
+/// pure-slip peaks weighted by the slip direction); 1 at the peak, > 1 past it,
+/// 0 without slip or without a finite peak.
+double peak_ratio(const TireCoefficients& c, const TireForces& f);
 
 /// Combined-slip forces of one tire.
 /// kappa: practical longitudinal slip ratio, 1; tan_alpha: tan of the slip angle

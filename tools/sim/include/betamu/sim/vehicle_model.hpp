@@ -29,6 +29,9 @@ struct ChassisConfig {
   double slip_damping_s = 0.007;       ///< tau_d: carcass damping, F ~ u + tau_d du/dt, s
   double low_speed_mps = 1.0;          ///< v_eps: slip-angle regularisation speed, m/s
   double rolling_resistance_speed_radps = 1.0;  ///< omega_0 of the tanh on the rolling resistance, rad/s
+  /// K_phi: body roll angle per g of lateral specific force, deg/g (0: the body, and the
+  /// IMU on it, stay parallel to the road). phi = K_phi f_y,f / g with the lagged f_y.
+  double roll_gradient_deg_per_g = 0.0;
 };
 
 /// The truth vehicle in double precision (vehicle file plus the scenario's truth overrides).
@@ -82,12 +85,32 @@ struct Inputs {
   double road_wheel_angle_rad = 0.0;              ///< delta of both front wheels, rad
   std::array<double, kWheels> torque_nm = {};     ///< wheel torque, N m, + drives forward
   std::array<double, kWheels> mu_road = {1.0, 1.0, 1.0, 1.0};  ///< road friction each wheel sees
+  double bank_rad = 0.0;   ///< road bank across the path, rad; + = the left side lower (gravity pulls to +y)
+  double grade_rad = 0.0;  ///< road grade along the path, rad; + = uphill (gravity pulls to -x)
 };
+
+/// Gravity in the road-aligned frame (x along the path in the road plane, y
+/// across it, z normal to it), m/s^2: g_x = -g sin(grade), g_y = g sin(bank)
+/// cos(grade), g_n = g cos(bank) cos(grade) (the normal component, pressing the
+/// car onto the road). Exactly (0, 0, g) on a flat road.
+struct RoadGravity {
+  double gx = 0.0;
+  double gy = 0.0;
+  double gn = kGravity;
+};
+RoadGravity road_gravity(double bank_rad, double grade_rad);
 
 /// Everything derived from a state and its inputs (the truth outputs).
 struct Outputs {
-  double ax_mps2 = 0.0;   ///< a_x = dv_x/dt - v_y r, m/s^2
-  double ay_mps2 = 0.0;   ///< a_y = dv_y/dt + v_x r, m/s^2
+  double ax_mps2 = 0.0;   ///< a_x = dv_x/dt - v_y r (kinematic), m/s^2
+  double ay_mps2 = 0.0;   ///< a_y = dv_y/dt + v_x r (kinematic), m/s^2
+  double fx_spec_mps2 = 0.0;  ///< specific force along x: (sum F_X - F_drag) / m = a_x - g_x, m/s^2
+  double fy_spec_mps2 = 0.0;  ///< specific force along y: sum F_Y / m = a_y - g_y, m/s^2
+  double roll_rad = 0.0;      ///< body roll angle phi (+ = right side down, ISO 8855), rad
+  double imu_ax_mps2 = 0.0;   ///< what a body-fixed accelerometer at the CG reads along x, m/s^2
+  double imu_ay_mps2 = 0.0;   ///< ... along y: f_y cos(phi) + g_n sin(phi), m/s^2
+  std::array<double, 2> utilisation = {};  ///< per axle (front, rear): sum |F_i| / sum mu(F_z,i) F_z,i, 1
+  std::array<double, kWheels> peak_ratio = {};  ///< normalised slip / its peak value (tire.hpp), 1
   double yaw_moment_nm = 0.0;       ///< total yaw moment about the CG, N m
   double direct_yaw_moment_nm = 0.0;  ///< N: yaw moment of the tires' longitudinal forces, N m
   double drag_n = 0.0;              ///< aerodynamic drag, N
