@@ -1,5 +1,6 @@
 betamu_add_cpputest(test_sim_model SOURCES test_sim_model.cpp LIBS betamu_sim)
 betamu_add_cpputest(test_sim_scenarios SOURCES test_sim_scenarios.cpp LIBS betamu_sim_can betamu_canlog betamu_protocol)
+betamu_add_cpputest(test_sim_realism SOURCES test_sim_realism.cpp LIBS betamu_sim_can betamu_protocol)
 
 # The betamu-sim command line (interfaces.md): exit 0, or 2 with a message.
 set(_sim $<TARGET_FILE:betamu-sim>)
