@@ -313,3 +313,44 @@ TEST(eval_metrics, kinematic_column_is_valid_where_the_integration_runs) {
   CHECK_FALSE(betamu::eval::add_kinematic_beta(half, opt, error));
   STRCMP_EQUAL("replay CSV has a column 'beta_kinematic' but no 'beta_kinematic_valid'", error.c_str());
 }
+
+// The robustness-matrix metrics (docs/results.md, "Robustness matrix") on hand-made series.
+TEST(eval_metrics, robustness_metrics_count_the_identified_ticks_and_time_from_the_evidence) {
+  // Truth, 2 s at 1 ms: mu 1.0; u = 0.95 on [0.5, 0.8), else 0.3; the front-left wheel
+  // past its peak (peak_ratio 1.2) on [0.3, 0.35): the evidence starts at 0.3 s.
+  std::string tcsv = "t,beta,mu,lat_accel,vx,u,peak_ratio_fl\n";
+  for (int i = 0; i <= 2000; ++i) {
+    const double t = i * 0.001;
+    const bool high = t >= 0.5 - 1e-9 && t < 0.8 - 1e-9;
+    const bool past = t >= 0.3 - 1e-9 && t < 0.35 - 1e-9;
+    tcsv += std::to_string(t) + ",0,1,0,20," + (high ? "0.95" : "0.3") + "," + (past ? "1.2" : "0.1") + "\n";
+  }
+  // Replay, 200 ticks at 10 ms: MuIdentified from 0.6 s; RoadFriction 1.0, but 1.05 on
+  // [0.6, 1.0) and 1.2 on [1.0, 1.1); MuUncertainty 0.05 throughout.
+  std::string csv = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation,mu_uncertainty\n";
+  for (int k = 0; k < 200; ++k) {
+    const double t = k * 0.01;
+    const char* mu = t >= 1.0 - 1e-9 && t < 1.1 - 1e-9 ? "1.2" : (t >= 0.6 - 1e-9 && t < 1.0 - 1e-9 ? "1.05" : "1.0");
+    csv += std::to_string(t) + ",0," + mu + ",1," + (t >= 0.6 - 1e-9 ? "1" : "0") + ",0,0,0.05\n";
+  }
+  Metrics m;
+  std::string error;
+  CHECK_TEXT(betamu::eval::evaluate(make(csv), make(tcsv), {}, m, error), error.c_str());
+  DOUBLES_EQUAL(0.95, m.u_sustained, 1e-12);            // held 0.3 s >= 0.2 s
+  DOUBLES_EQUAL(130.0 / 140.0, m.share_identified_within, 1e-12);
+  DOUBLES_EQUAL(0.2, m.mu_overshoot_identified, 1e-9);
+  DOUBLES_EQUAL(190.0 / 200.0, m.share_within_2_uncertainty, 1e-12);
+  DOUBLES_EQUAL(0.3, m.evidence_start_s, 1e-9);          // the wheel, before u >= 0.9 at 0.5 s
+  DOUBLES_EQUAL(0.3, m.time_to_identify_evidence_s, 1e-9);
+  // A window longer than the high phase: the base level; without the optional columns: NaN.
+  betamu::eval::EvalOptions opt;
+  opt.utilisation_window_s = 0.5;
+  CHECK(betamu::eval::evaluate(make(csv), make(tcsv), opt, m, error));
+  DOUBLES_EQUAL(0.3, m.u_sustained, 1e-12);
+  CHECK(betamu::eval::evaluate(make("t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation\n0,0,1,1,0,0,0\n"),
+                               truth(), {}, m, error));
+  CHECK(std::isnan(m.u_sustained));
+  CHECK(std::isnan(m.share_identified_within));   // nothing identified
+  CHECK(std::isnan(m.share_within_2_uncertainty));  // no mu_uncertainty column
+  CHECK(std::isnan(m.time_to_identify_evidence_s));
+}

@@ -15,3 +15,25 @@ add_test(NAME sim_cli_bad_option COMMAND sh -c "${_sim} --bogus fig4_lane_change
 add_test(NAME sim_cli_unknown_scenario COMMAND sh -c "${_sim} no_such_scenario --log /dev/null 2>${_out}/e2; test $? -eq 2 && grep -q 'no_such_scenario.toml: cannot read file' ${_out}/e2")
 add_test(NAME sim_cli_bad_vehicle COMMAND sh -c "${_sim} --vehicle /nonexistent.toml fig4_lane_change --log /dev/null 2>${_out}/e3; test $? -eq 2 && grep -q nonexistent ${_out}/e3")
 add_test(NAME sim_cli_no_output COMMAND sh -c "${_sim} fig4_lane_change 2>${_out}/e4; test $? -eq 2 && test -s ${_out}/e4")
+
+# The robustness matrix (tools/robustness-matrix.toml, docs/results.md "Robustness matrix"):
+# the run list expands to its stated size, and a fixed subset runs end to end
+# (simulated at its level by betamu-sim --reach, replayed, scored) with every run's
+# truth utilisation held at or above its nominal level for 0.2 s (tools/eval
+# --check-reach exits 1 otherwise). The estimator's metrics are not asserted here.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  set(_eval ${PROJECT_SOURCE_DIR}/tools/eval)
+  set(_bin $<TARGET_FILE_DIR:betamu-sim>)
+  add_test(NAME eval_matrix_expands COMMAND sh -c
+    "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --list > ${_out}/matrix_list.txt && \
+     test $(wc -l < ${_out}/matrix_list.txt) -eq 203 && \
+     test $(sort -u ${_out}/matrix_list.txt | wc -l) -eq 203 && \
+     grep -qx 'mf_c17_e05/0.3/circle@70' ${_out}/matrix_list.txt && \
+     grep -qx 'brush/0.6/circle@70+lf_m05' ${_out}/matrix_list.txt")
+  add_test(NAME eval_matrix_subset_reaches_its_levels COMMAND sh -c
+    "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-reach --jobs 2 --out ${_out}/matrix_subset \
+     --select '^(brush/0[.]3/(lane_change@90|slalom_step_up@70)|mf/1[.]2/(sine_dwell@70|traction@70)|mf/0[.]6/slalom_step_down@70|mf_c17_e05/0[.]3/circle@70|brush_qmu02/1[.]0/lane_change@50|brush/0[.]6/circle@70[+](bank_p3|lf_m05|roll_tilt)|mf/1[.]0/traction@70[+]grade_m5|brush/1[.]0/lane_change@70[+]latency_20ms)$' \
+     > ${_out}/matrix_subset.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_subset.md) -eq 13")
+  set_tests_properties(eval_matrix_subset_reaches_its_levels PROPERTIES LABELS slow TIMEOUT 900)
+endif()

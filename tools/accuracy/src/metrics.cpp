@@ -244,6 +244,81 @@ bool write_csv(const Table& t, const std::string& path, std::string& error) {
   return true;
 }
 
+namespace {
+
+/// The robustness-matrix metrics of Metrics (their comments); the columns were checked
+/// by evaluate() except the optional ones.
+void robustness_metrics(const Table& replay, const Table& truth, const EvalOptions& opt,
+                        Metrics& m) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const int tt = truth.column("t"), tmu = truth.column("mu"), tu = truth.column("u");
+  const int rt = replay.column("t"), rmu = replay.column("mu"), rmi = replay.column("mu_identified");
+  const int runc = replay.column("mu_uncertainty");
+  std::vector<int> tpeak;
+  for (const char* c : {"peak_ratio_fl", "peak_ratio_fr", "peak_ratio_rl", "peak_ratio_rr"}) {
+    if (truth.column(c) >= 0) tpeak.push_back(truth.column(c));
+  }
+  const auto T = [](int c) { return static_cast<std::size_t>(c); };
+  // Sustained utilisation over the truth rows (largest window minimum).
+  if (tu >= 0 && truth.rows.size() >= 2) {
+    double best = 0.0;
+    std::vector<std::size_t> dq;
+    std::size_t head = 0, start = 0;
+    const auto& R = truth.rows;
+    for (std::size_t i = 0; i < R.size(); ++i) {
+      while (dq.size() > head && R[dq.back()][T(tu)] >= R[i][T(tu)]) dq.pop_back();
+      dq.push_back(i);
+      while (start + 1 <= i && R[i][T(tt)] - R[start + 1][T(tt)] >= opt.utilisation_window_s - 1e-9) ++start;
+      while (dq[head] < start) ++head;
+      if (R[i][T(tt)] - R[start][T(tt)] >= opt.utilisation_window_s - 1e-9) best = std::max(best, R[dq[head]][T(tu)]);
+    }
+    m.u_sustained = best;
+  }
+  // Evidence: the first truth row with u >= evidence_utilisation or a wheel past its peak.
+  double t_evidence = -1.0;
+  if (tu >= 0) {
+    for (const auto& row : truth.rows) {
+      bool ev = row[T(tu)] >= opt.evidence_utilisation;
+      for (int c : tpeak) ev = ev || row[T(c)] >= 1.0;
+      if (ev) {
+        t_evidence = row[T(tt)];
+        break;
+      }
+    }
+  }
+  std::size_t n_mi = 0, n_mi_within = 0, n_unc = 0, n_unc_within = 0;
+  double overshoot = -std::numeric_limits<double>::infinity();
+  double t_first_mi_after = -1.0;
+  const double t0 = replay.rows.empty() ? 0.0 : replay.rows.front()[T(rt)];
+  for (const auto& row : replay.rows) {
+    const double t = row[T(rt)];
+    const double mu_true = interpolate(truth, tt, tmu, t);
+    const double err = row[T(rmu)] - mu_true;
+    const bool mi = row[T(rmi)] != 0.0 && std::isfinite(row[T(rmi)]);
+    if (mi) {
+      ++n_mi;
+      n_mi_within += std::fabs(err) <= opt.mu_tolerance ? 1 : 0;
+      overshoot = std::max(overshoot, err);
+      if (t_evidence >= 0.0 && t_first_mi_after < 0.0 && t >= t_evidence) t_first_mi_after = t;
+    }
+    if (runc >= 0 && std::isfinite(row[T(runc)])) {
+      ++n_unc;
+      n_unc_within += std::fabs(err) <= 2.0 * row[T(runc)] ? 1 : 0;
+    }
+  }
+  if (n_mi > 0) {
+    m.share_identified_within = static_cast<double>(n_mi_within) / static_cast<double>(n_mi);
+    m.mu_overshoot_identified = overshoot;
+  }
+  if (runc >= 0) m.share_within_2_uncertainty = n_unc > 0 ? static_cast<double>(n_unc_within) / static_cast<double>(n_unc) : nan;
+  if (tu >= 0) {
+    m.evidence_start_s = t_evidence >= 0.0 ? t_evidence - t0 : -1.0;
+    m.time_to_identify_evidence_s = t_evidence >= 0.0 && t_first_mi_after >= 0.0 ? t_first_mi_after - t_evidence : -1.0;
+  }
+}
+
+}  // namespace
+
 bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, Metrics& out,
               std::string& error) {
   const int rt = replay.column("t"), rb = replay.column(opt.beta_column), rmu = replay.column("mu");
@@ -343,6 +418,7 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
       m.time_to_identify_after_excitation_s = last_bad_after_exc - t_exc;
     }
   }
+  robustness_metrics(replay, truth, opt, m);
   m.share_beta_valid = static_cast<double>(n_valid) / n;
   m.share_mu_identified = static_cast<double>(n_mi) / n;
   m.share_degraded = static_cast<double>(n_dg) / n;

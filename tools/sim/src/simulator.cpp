@@ -490,6 +490,13 @@ bool reach_utilisation(Scenario& sc, const Params& vehicle, const SimOptions& op
                        double tolerance, double window_s, ReachResult& out, std::string& error) {
   out = ReachResult{};
   const Scenario base = sc;
+  // Bracketing steps of 1.25: u need not grow monotonically with the excitation (past a
+  // peaky tire's force peak a wheel spins up or an axle slides and u falls), so the
+  // steps must not jump over the band where u >= target; from just below the target a
+  // step of 1.25 lands below 1.25 (target + tolerance), short of a tire's peak for the
+  // matrix's levels up to 0.75. 32 steps span a factor of 1.25^32 = 1300.
+  constexpr double kStep = 1.25;
+  constexpr int kMaxSteps = 32;
   auto level = [&](double k, double& u) {
     Scenario trial = base;
     if (!scale_excitation(trial, k, error)) return false;
@@ -500,47 +507,63 @@ bool reach_utilisation(Scenario& sc, const Params& vehicle, const SimOptions& op
     error.clear();
     return true;
   };
-  double lo = 0.0, u_lo = 0.0;  // below the target
-  double hi = 1.0, u_hi = 0.0;  // at or above it
-  if (!level(hi, u_hi)) return false;
-  double best_k = hi, best_u = u_hi;
+  double best_k = 1.0, best_u = -1.0;
   auto consider = [&](double k, double u) {
-    if (std::fabs(u - target) < std::fabs(best_u - target)) {
+    if (best_u < 0.0 || std::fabs(u - target) < std::fabs(best_u - target)) {
       best_k = k;
       best_u = u;
     }
   };
-  if (u_hi < target) {
-    lo = hi;
-    u_lo = u_hi;
-    for (int i = 0; i < 10 && u_hi < target; ++i) {
-      lo = hi;
-      u_lo = u_hi;
-      hi *= 2.0;
-      if (!level(hi, u_hi)) return false;
-      consider(hi, u_hi);
-    }
-    if (u_hi < target) {
-      error = sc.path + ": the excitation reaches a sustained utilisation of only " +
-              std::to_string(u_hi) + " at 1024 times its size";
-      return false;
-    }
+  // Bracket: lo (u < target) < hi (u >= target).
+  double lo = 0.0;
+  double hi = 0.0;
+  double u1 = 0.0;
+  if (!level(1.0, u1)) return false;
+  consider(1.0, u1);
+  if (u1 >= target) {
+    hi = 1.0;
   } else {
-    for (int i = 0; i < 10 && u_lo == 0.0 && lo == 0.0; ++i) {
-      const double k = hi * 0.5;
+    // Up from k = 1 ...
+    double k = 1.0;
+    for (int i = 0; i < kMaxSteps && hi == 0.0; ++i) {
+      const double prev = k;
+      k *= kStep;
       double u = 0.0;
       if (!level(k, u)) return false;
       consider(k, u);
-      if (u < target) {
-        lo = k;
-        u_lo = u;
-      } else {
+      if (u >= target) {
         hi = k;
-        u_hi = u;
+        lo = prev;
       }
     }
+    // ... or, when k = 1 is already past a cliff (a spinning wheel), down from it.
+    k = 1.0;
+    for (int i = 0; i < kMaxSteps && hi == 0.0; ++i) {
+      k /= kStep;
+      double u = 0.0;
+      if (!level(k, u)) return false;
+      consider(k, u);
+      if (u >= target) hi = k;
+    }
+    if (hi == 0.0) {
+      error = sc.path + ": no excitation between 1.25^-32 and 1.25^32 times the scenario's reaches a "
+              "sustained utilisation of " + std::to_string(target) + " (best " + std::to_string(best_u) + ")";
+      return false;
+    }
   }
-  (void)u_lo;
+  // Below hi, the largest step down where u < target.
+  for (int i = 0; i < kMaxSteps && lo == 0.0; ++i) {
+    const double k = hi / kStep;
+    double u = 0.0;
+    if (!level(k, u)) return false;
+    consider(k, u);
+    if (u < target) {
+      lo = k;
+    } else {
+      hi = k;
+    }
+  }
+  if (lo == 0.0) lo = hi / kStep;  // target reached down to 1.25^-32: keep the smallest
   for (int i = 0; i < 40 && std::fabs(best_u - target) > tolerance; ++i) {
     const double k = lo > 0.0 ? std::sqrt(lo * hi) : 0.5 * hi;
     double u = 0.0;

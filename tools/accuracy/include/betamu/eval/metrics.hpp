@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,23 @@ struct Metrics {
   double time_to_identify_after_excitation_s = -1.0;
   /// |mu estimate - truth| 1.5 s after excitation_start_s (-1: no phase, or the run ends before).
   double mu_abs_error_1p5s = -1.0;
+
+  // Robustness-matrix metrics (docs/results.md, "Robustness matrix"). NaN where
+  // a needed column is absent (the truth's u, the replay's mu_uncertainty).
+  /// Largest utilisation the truth holds for at least utilisation_window_s without a
+  /// break (truth column u); a run "reaches x %" when this is >= x / 100.
+  double u_sustained = std::numeric_limits<double>::quiet_NaN();
+  /// Share of the MuIdentified ticks with |mu - road mu| <= mu_tolerance (NaN: none identified).
+  double share_identified_within = std::numeric_limits<double>::quiet_NaN();
+  /// Largest mu - road mu over the MuIdentified ticks (NaN: none identified).
+  double mu_overshoot_identified = std::numeric_limits<double>::quiet_NaN();
+  /// Share of all ticks with |mu - road mu| <= 2 mu_uncertainty (NaN: no column mu_uncertainty).
+  double share_within_2_uncertainty = std::numeric_limits<double>::quiet_NaN();
+  /// First tick with evidence: truth u >= evidence_utilisation or a wheel past its force
+  /// peak (a truth peak_ratio_* >= 1), s from start (-1: none; NaN: no u column).
+  double evidence_start_s = std::numeric_limits<double>::quiet_NaN();
+  /// From evidence_start_s to the first MuIdentified tick at or after it, s (-1: never).
+  double time_to_identify_evidence_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct EvalOptions {
@@ -72,6 +90,8 @@ struct EvalOptions {
   double linear_region_g = 0.4;       ///< |a_y| < this * mu * g is the linear region
   double mu_tolerance = 0.1;          ///< for time_to_identify
   double excitation_share = 0.5;      ///< a traction phase uses at least this share of mu g, 1
+  double utilisation_window_s = 0.2;  ///< u_sustained: u held for at least this long, s
+  double evidence_utilisation = 0.9;  ///< evidence_start_s: the truth's u at least this, 1
 };
 
 /// The validity column that gates an estimate column (table in the header

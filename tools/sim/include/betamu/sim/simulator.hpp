@@ -113,9 +113,9 @@ struct ReachResult {
 
 /// Finds the factor k on the scenario's excitation (scale_excitation) with
 /// which its truth's utilisation, sustained for window_s, is within tolerance
-/// of target: expands by factors of 2 from k = 1 until the target is bracketed,
-/// then bisects (at most 40 runs). sc is left scaled by the factor found. False
-/// with error when no factor up to 2^10 reaches the target.
+/// of target: steps by factors of 1.25 from k = 1 until the target is bracketed,
+/// then bisects geometrically (at most 40 more runs). sc is left scaled by the
+/// factor found. False with error when no factor up to 1.25^32 reaches the target.
 bool reach_utilisation(Scenario& sc, const Params& vehicle, const SimOptions& opt, double target,
                        double tolerance, double window_s, ReachResult& out, std::string& error);
 
