@@ -33,7 +33,7 @@ if(Python3_Interpreter_FOUND)
      grep -qx 'brush/0.6/circle@70+lf_m05' ${_out}/matrix_list.txt")
   add_test(NAME eval_matrix_subset_reaches_its_levels COMMAND sh -c
     "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-reach --jobs 2 --out ${_out}/matrix_subset \
-     --select '^(brush/0[.]3/(lane_change@90|slalom_step_up@70)|mf/1[.]2/(sine_dwell@70|traction@70)|mf/0[.]6/slalom_step_down@70|mf_c17_e05/0[.]3/circle@70|brush_qmu02/1[.]0/lane_change@50|brush/0[.]6/circle@70[+](bank_p3|lf_m05|roll_tilt)|mf/1[.]0/traction@70[+]grade_m5|brush/1[.]0/lane_change@70[+]latency_20ms)$' \
-     > ${_out}/matrix_subset.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_subset.md) -eq 13")
+     --select '^(brush/0[.]3/(lane_change@90|slalom_step_up@70)|mf/1[.]2/(sine_dwell@70|traction@70)|mf/0[.]6/slalom_step_down@70|mf_c17_e05/0[.]3/circle@70|(brush_qmu02/1[.]0/lane_change|mf/0[.]3/lane_change)@(50|70)|brush/0[.]6/circle@70[+](bank_p3|lf_m05|roll_tilt)|mf/1[.]0/traction@70[+]grade_m5|brush/1[.]0/lane_change@70[+]latency_20ms)$' \
+     > ${_out}/matrix_subset.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_subset.md) -eq 14")
   set_tests_properties(eval_matrix_subset_reaches_its_levels PROPERTIES LABELS slow TIMEOUT 900)
 endif()
