@@ -313,3 +313,52 @@ TEST(eval_metrics, kinematic_column_is_valid_where_the_integration_runs) {
   CHECK_FALSE(betamu::eval::add_kinematic_beta(half, opt, error));
   STRCMP_EQUAL("replay CSV has a column 'beta_kinematic' but no 'beta_kinematic_valid'", error.c_str());
 }
+
+// A recorded drive: the window, the optional columns (n/a when absent), the
+// high-g ticks and the scale's settling time, against hand-computed answers.
+TEST(eval_metrics, recorded_drive_window_flags_and_scale) {
+  // truth(): a_y 2 then 6 m/s^2; ask for "corners" at >= 0.5 g (the 6 m/s^2 half).
+  std::string csv = "t,beta,beta_valid,mu,mu_identified,mu_lower_bound,cornering_scale\n";
+  for (int i = 0; i < 10; ++i) {
+    const double t = 0.1 * i;
+    const double err = (i % 2 == 0 ? 1.0 : -1.0) * (t < 0.5 ? 1.0 : 2.0) * kDeg;  // 1 deg, then 2 deg
+    const double scale = i < 7 ? 0.8 + 0.01 * i : 1.0;  // outside 2 % of 1.0 until tick 6
+    csv += std::to_string(t) + "," + std::to_string(err) + "," + (i == 9 ? "0" : "1") + "," +
+           std::to_string(1.0 + 0.1 * i) + "," + (i >= 5 ? "1" : "0") + "," + std::to_string(0.1 * i) + "," +
+           std::to_string(scale) + "\n";
+  }
+  const Table replay = make(csv);
+  betamu::eval::RecordedOptions opt;
+  opt.high_g_g = 5.0 / 9.80665;
+  betamu::eval::RecordedMetrics m;
+  std::string error;
+  CHECK_TEXT(betamu::eval::evaluate_recorded(replay, truth(), opt, m, error), error.c_str());
+  LONGS_EQUAL(10, m.ticks);
+  LONGS_EQUAL(9, m.beta.n);  // the last tick has no BetaValid
+  DOUBLES_EQUAL(std::sqrt((5 * 1.0 + 4 * 4.0) / 9.0), m.beta.rms_deg, 1e-4);  // std::to_string rounds to 1e-6 rad
+  DOUBLES_EQUAL(2.0, m.beta.max_deg, 1e-4);
+  DOUBLES_EQUAL(0.9, m.coverage, 1e-12);
+  DOUBLES_EQUAL(1.0, m.mu_min, 1e-9);
+  DOUBLES_EQUAL(1.9, m.mu_max, 1e-9);
+  DOUBLES_EQUAL(0.1, m.mu_clamp_distance, 1e-9);  // 2.0 - 1.9
+  LONGS_EQUAL(5, m.high_g_ticks);                  // t = 0.5 .. 0.9
+  DOUBLES_EQUAL(0.5, m.lower_bound_min_high_g, 1e-9);
+  DOUBLES_EQUAL(0.7, m.lower_bound_mean_high_g, 1e-9);
+  DOUBLES_EQUAL(0.5, m.share_mu_identified, 1e-12);
+  CHECK_TRUE(std::isnan(m.share_mu_from_lateral));  // no such column: n/a
+  CHECK_TRUE(std::isnan(m.share_mu_held));
+  DOUBLES_EQUAL(0.8, m.scale_min, 1e-9);
+  DOUBLES_EQUAL(1.0, m.scale_max, 1e-9);
+  DOUBLES_EQUAL(1.0, m.scale_final, 1e-9);
+  DOUBLES_EQUAL(0.6, m.scale_settle_s, 1e-9);  // the last tick outside the band is t = 0.6
+  // The second half alone.
+  opt.from_s = 0.45;
+  CHECK_TEXT(betamu::eval::evaluate_recorded(replay, truth(), opt, m, error), error.c_str());
+  LONGS_EQUAL(5, m.ticks);
+  DOUBLES_EQUAL(2.0, m.beta.rms_deg, 1e-4);  // std::to_string rounds to 1e-6 rad
+  DOUBLES_EQUAL(0.1, m.scale_settle_s, 1e-9);  // from t = 0.5 to 0.6
+  // An empty window is an error.
+  opt.from_s = 5.0;
+  CHECK_FALSE(betamu::eval::evaluate_recorded(replay, truth(), opt, m, error));
+  STRCMP_EQUAL("no replay tick in the window", error.c_str());
+}

@@ -11,7 +11,18 @@
 // beta_linear, beta_kinematic_valid (speed >= --min-speed, inputs measured)
 // for beta_kinematic, X_valid for X; --valid-column names others, one per column.
 // --series writes the replay's ticks with the truth beside them (for plots).
+//
+// betamu-eval --recorded --truth TRUTH.csv --replay REPLAY.csv [--from T] [--to T]
+//             [--label L] [--header]
+//
+// A recorded drive (real data, no truth mu): one CSV row of RecordedMetrics
+// (metrics.hpp) over the replay ticks with T_from <= t < T_to (the CSVs' own
+// clock, s): beta over BetaValid, coverage, RoadFriction range and distance to
+// its clamps, MuLowerBound where |a_y| >= 1 g, the shares of MuIdentified,
+// MuFromLateral and MuHeld, the cornering_scale summary; "n/a" for a column
+// the replay CSV does not have.
 // Exit 2 with "FILE:LINE: reason" on bad input.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -26,7 +37,8 @@ int main(int argc, char** argv) {
   std::string truth_path, replay_path, series_path;
   std::vector<std::string> columns{"beta"}, labels{"run"}, valid_columns;
   betamu::eval::EvalOptions opt;
-  bool header = false;
+  bool header = false, recorded = false;
+  betamu::eval::RecordedOptions ropt;
   app.add_option("--truth", truth_path, "truth CSV written by betamu-sim")->required();
   app.add_option("--replay", replay_path, "CSV written by betamu-replay --csv")->required();
   app.add_option("--beta-column", columns, "estimate column(s): beta, beta_linear, beta_kinematic, ...")
@@ -39,6 +51,9 @@ int main(int argc, char** argv) {
                  "a traction phase starts where the truth a_x >= this share of mu g");
   app.add_option("--label", labels, "first cell of each row")->delimiter(',');
   app.add_flag("--header", header, "print the header row first");
+  app.add_flag("--recorded", recorded, "score a recorded drive (truth without mu): one row of RecordedMetrics");
+  app.add_option("--from", ropt.from_s, "--recorded: first tick time of the window, s (the CSVs' clock)");
+  app.add_option("--to", ropt.to_s, "--recorded: end of the window (exclusive), s");
   app.add_option("--series", series_path, "write the ticks with the truth beside them to this CSV");
   try {
     app.parse(argc, argv);
@@ -60,6 +75,37 @@ int main(int argc, char** argv) {
       !betamu::eval::read_csv(replay_path, replay, error)) {
     std::cerr << error << "\n";
     return 2;
+  }
+  if (recorded) {
+    ropt.min_speed_mps = opt.min_speed_mps;
+    betamu::eval::RecordedMetrics m;
+    if (!betamu::eval::evaluate_recorded(replay, truth, ropt, m, error)) {
+      std::cerr << replay_path << ": " << error << "\n";
+      return 2;
+    }
+    if (header) {
+      std::printf(
+          "label,ticks,beta_rms_deg,beta_max_deg,beta_n,coverage,mu_min,mu_max,mu_clamp_distance,"
+          "high_g_ticks,lower_bound_min_high_g,lower_bound_mean_high_g,share_mu_identified,"
+          "share_mu_from_lateral,share_mu_held,scale_min,scale_max,scale_final,scale_settle_s\n");
+    }
+    const auto f = [](double x) {
+      char b[32];
+      if (std::isfinite(x)) {
+        std::snprintf(b, sizeof b, "%.4f", x);
+      } else {
+        std::snprintf(b, sizeof b, "n/a");
+      }
+      return std::string(b);
+    };
+    std::printf("%s,%zu,%s,%s,%zu,%s,%s,%s,%s,%zu,%s,%s,%s,%s,%s,%s,%s,%s,%s\n", labels[0].c_str(), m.ticks,
+                f(m.beta.rms_deg).c_str(), f(m.beta.max_deg).c_str(), m.beta.n, f(m.coverage).c_str(),
+                f(m.mu_min).c_str(), f(m.mu_max).c_str(), f(m.mu_clamp_distance).c_str(), m.high_g_ticks,
+                f(m.lower_bound_min_high_g).c_str(), f(m.lower_bound_mean_high_g).c_str(),
+                f(m.share_mu_identified).c_str(), f(m.share_mu_from_lateral).c_str(), f(m.share_mu_held).c_str(),
+                f(m.scale_min).c_str(), f(m.scale_max).c_str(), f(m.scale_final).c_str(),
+                f(m.scale_settle_s).c_str());
+    return 0;
   }
   for (const auto& c : columns) {
     if (c == "beta_kinematic" && !betamu::eval::add_kinematic_beta(replay, opt, error)) {

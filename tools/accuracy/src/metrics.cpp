@@ -351,4 +351,92 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
   return true;
 }
 
+bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOptions& opt,
+                       RecordedMetrics& out, std::string& error) {
+  const int rt = replay.column("t"), rb = replay.column("beta"), rv = replay.column("beta_valid");
+  const int rmu = replay.column("mu");
+  const int tt = truth.column("t"), tb = truth.column("beta"), tay = truth.column("lat_accel");
+  const int tvx = truth.column("vx");
+  const struct { int idx; const char* name; const char* which; } need[] = {
+      {rt, "t", "replay"}, {rb, "beta", "replay"}, {rv, "beta_valid", "replay"}, {rmu, "mu", "replay"},
+      {tt, "t", "truth"}, {tb, "beta", "truth"}, {tay, "lat_accel", "truth"}, {tvx, "vx", "truth"}};
+  for (const auto& n : need) {
+    if (n.idx < 0) {
+      error = std::string(n.which) + " CSV has no column '" + n.name + "'";
+      return false;
+    }
+  }
+  // Optional columns: absent -> NaN (n/a).
+  const int rmi = replay.column("mu_identified"), rml = replay.column("mu_from_lateral");
+  const int rmh = replay.column("mu_held"), rlb = replay.column("mu_lower_bound");
+  const int rcs = replay.column("cornering_scale");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto at = [](const std::vector<double>& row, int c) { return row[static_cast<std::size_t>(c)]; };
+  RecordedMetrics m;
+  m.mu_min = m.scale_min = std::numeric_limits<double>::infinity();
+  m.mu_max = m.scale_max = -std::numeric_limits<double>::infinity();
+  m.lower_bound_min_high_g = std::numeric_limits<double>::infinity();
+  double sq = 0.0, lb_sum = 0.0;
+  std::size_t fast = 0, fast_valid = 0, n_mi = 0, n_ml = 0, n_mh = 0;
+  std::vector<std::pair<double, double>> scale;  // (t, scale) in the window
+  for (const auto& row : replay.rows) {
+    const double t = at(row, rt);
+    if (!(t >= opt.from_s && t < opt.to_s)) continue;
+    ++m.ticks;
+    const double flag = at(row, rv);
+    const bool valid = std::isfinite(flag) && flag != 0.0;
+    if (std::fabs(interpolate(truth, tt, tvx, t)) >= opt.min_speed_mps) {
+      ++fast;
+      fast_valid += valid ? 1 : 0;
+    }
+    if (valid) add(m.beta, at(row, rb) - interpolate(truth, tt, tb, t), sq);
+    const double mu = at(row, rmu);
+    m.mu_min = std::min(m.mu_min, mu);
+    m.mu_max = std::max(m.mu_max, mu);
+    if (rmi >= 0 && at(row, rmi) != 0.0) ++n_mi;
+    if (rml >= 0 && at(row, rml) != 0.0) ++n_ml;
+    if (rmh >= 0 && at(row, rmh) != 0.0) ++n_mh;
+    if (std::fabs(interpolate(truth, tt, tay, t)) >= opt.high_g_g * kG) {
+      ++m.high_g_ticks;
+      if (rlb >= 0) {
+        m.lower_bound_min_high_g = std::min(m.lower_bound_min_high_g, at(row, rlb));
+        lb_sum += at(row, rlb);
+      }
+    }
+    if (rcs >= 0) scale.emplace_back(t, at(row, rcs));
+  }
+  if (m.ticks == 0) {
+    error = "no replay tick in the window";
+    return false;
+  }
+  finish(m.beta, sq);
+  const double n = static_cast<double>(m.ticks);
+  m.coverage = fast > 0 ? static_cast<double>(fast_valid) / static_cast<double>(fast) : 0.0;
+  m.mu_clamp_distance = std::min(m.mu_min - opt.mu_clamp_lo, opt.mu_clamp_hi - m.mu_max);
+  if (rlb < 0 || m.high_g_ticks == 0) {
+    m.lower_bound_min_high_g = nan;
+    m.lower_bound_mean_high_g = nan;
+  } else {
+    m.lower_bound_mean_high_g = lb_sum / static_cast<double>(m.high_g_ticks);
+  }
+  m.share_mu_identified = rmi >= 0 ? static_cast<double>(n_mi) / n : nan;
+  m.share_mu_from_lateral = rml >= 0 ? static_cast<double>(n_ml) / n : nan;
+  m.share_mu_held = rmh >= 0 ? static_cast<double>(n_mh) / n : nan;
+  if (scale.empty()) {
+    m.scale_min = m.scale_max = m.scale_final = m.scale_settle_s = nan;
+  } else {
+    m.scale_final = scale.back().second;
+    double settle_t = scale.front().first;
+    for (const auto& [t, s] : scale) {
+      m.scale_min = std::min(m.scale_min, s);
+      m.scale_max = std::max(m.scale_max, s);
+      if (std::fabs(s - m.scale_final) > opt.scale_settle_band * std::fabs(m.scale_final)) settle_t = t;
+    }
+    // The tick after the last one outside the band (the window's first tick when none was).
+    m.scale_settle_s = settle_t - scale.front().first;
+  }
+  out = m;
+  return true;
+}
+
 }  // namespace betamu::eval

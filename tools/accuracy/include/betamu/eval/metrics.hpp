@@ -108,4 +108,40 @@ bool write_csv(const Table& t, const std::string& path, std::string& error);
 bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, Metrics& out,
               std::string& error);
 
+/// The metrics of a recorded drive (real data: the truth has beta, lat_accel,
+/// vx but no mu). Every share and range is NaN where the replay CSV lacks the
+/// column (an older replay, or a field not published yet): printed as n/a.
+struct RecordedMetrics {
+  std::size_t ticks = 0;          ///< replay ticks in the window
+  ErrorStats beta;                ///< over the ticks with BetaValid
+  double coverage = 0.0;          ///< share of the ticks with |truth vx| >= min speed that have BetaValid
+  double mu_min = 0.0, mu_max = 0.0;   ///< RoadFriction range over the window
+  double mu_clamp_distance = 0.0;      ///< smallest distance of RoadFriction to its clamps, 1
+  std::size_t high_g_ticks = 0;        ///< ticks with |truth a_y| >= high_g_g g
+  double lower_bound_min_high_g = 0.0; ///< smallest MuLowerBound over those ticks (NaN: none or no column)
+  double lower_bound_mean_high_g = 0.0;  ///< its mean there
+  double share_mu_identified = 0.0, share_mu_from_lateral = 0.0, share_mu_held = 0.0;
+  double scale_min = 0.0, scale_max = 0.0, scale_final = 0.0;  ///< cornering_scale over the window
+  double scale_settle_s = 0.0;  ///< from the window's first tick to the first tick after which
+                                ///< |scale - final| <= scale_settle_band * final holds to the end, s
+};
+
+struct RecordedOptions {
+  double from_s = -1.0e300;  ///< window: replay ticks with from_s <= t < to_s (the CSVs' own clock, s)
+  double to_s = 1.0e300;
+  double min_speed_mps = 3.0;      ///< coverage counts only ticks with |truth vx| >= this
+  double high_g_g = 1.0;           ///< the "corner" ticks for MuLowerBound: |a_y| >= this * g
+  double mu_clamp_lo = 0.05;       ///< RoadFriction's clamps (mu_identifier.hpp kMuMin / kMuMax)
+  double mu_clamp_hi = 2.0;
+  double scale_settle_band = 0.02; ///< settled: within this share of the final scale
+};
+
+/// Scores a replay CSV (t, beta, beta_valid, mu; optional mu_identified,
+/// mu_from_lateral, mu_held, mu_lower_bound, cornering_scale) against a
+/// recorded drive's truth (t, beta, lat_accel, vx) over a time window.
+/// Returns false with error when a needed column is missing or the window
+/// holds no tick.
+bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOptions& opt,
+                       RecordedMetrics& out, std::string& error);
+
 }  // namespace betamu::eval
