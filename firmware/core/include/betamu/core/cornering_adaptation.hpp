@@ -14,8 +14,12 @@
 // the nonlinear observer cannot otherwise absorb (issue 7, paper Fig. 6).
 //
 // Updates only while the data inform s and the linear-range assumption holds:
-// the observer running, |a_y| between kMinAy and kMaxUtilisation mu g, the
-// yaw acceleration and the driving forces small, |dalpha| above a floor.
+// the observer running, |a_y| between kMinAy and kMaxUtilisation mu g, the yaw acceleration and the driving
+// forces small, |dalpha| above a floor. Acts only while the data determine s:
+// the fit's standard error from its residual is small and, where corners at
+// both halves of the window's |a_y| were seen, their fits agree (a scale is
+// the same at every utilisation; an offset or a slip law the model does not
+// have is not). docs/observer.md, "Cornering stiffness: one identified scale".
 // No heap, single precision.
 #pragma once
 
@@ -34,14 +38,30 @@ class CorneringAdaptation {
   bool step(const LateralMuInput& in, float mu_in_use);
   /// The scale on the configured cornering stiffnesses, 1 (1 until informed).
   float scale() const { return scale_; }
-  /// Accumulated information sum(dalpha^2), rad^2 (forgetting applied).
-  float information() const { return info_; }
+  /// Accumulated information sum(w dalpha^2), rad^2 (forgetting applied).
+  float information() const { return info_[0] + info_[1]; }
+  /// The least-squares s of X = s dalpha, 1 until informed.
+  float fit() const { return fit_; }
+  /// Its relative standard error sigma(s) / s, 1 (0 until informed).
+  float relative_error() const { return sigma_ln_; }
+  /// |ln(s_upper / s_lower)| of the two bands' fits, 1 (0 until both are informed).
+  float band_disagreement() const { return band_ln_; }
+  /// How far the data determine s: 1 (s = fit) to 0 (s = 1), 1.
+  float consistency() const { return consistency_; }
 
  private:
   Params p_ = default_params();
   float forget_ = 1.0f;
-  float sxy_ = 0.0f;   ///< sum of X dalpha, rad^2
-  float info_ = 0.0f;  ///< sum of dalpha^2, rad^2
+  float samples_per_independent_ = 1.0f;  ///< correlation of consecutive samples, 1
+  // Per band (lower, upper half of the window's |a_y|), forgetting applied:
+  float wsum_[2] = {0.0f, 0.0f};  ///< sum of the weights, 1
+  float sxy_[2] = {0.0f, 0.0f};   ///< sum of w X dalpha, rad^2
+  float info_[2] = {0.0f, 0.0f};  ///< sum of w dalpha^2, rad^2
+  float sxx_[2] = {0.0f, 0.0f};   ///< sum of w X^2, rad^2 (for the residual)
+  float sigma_ln_ = 0.0f;  ///< relative standard error of the pooled fit, 1
+  float band_ln_ = 0.0f;   ///< |ln(s_hi / s_lo)|, 1
+  float fit_ = 1.0f;
+  float consistency_ = 0.0f;
   float scale_ = 1.0f;
 };
 
