@@ -162,19 +162,19 @@ TEST(cornering_adaptation, acts_only_when_one_scale_explains_the_data) {
   DOUBLES_EQUAL(1.0, s, 0.0);
 }
 
-// Offsets do not drive it when the corners go both ways (as on any road or
-// circuit: left and right within the fit's 10 s memory, here 5 s each): with
-// the vehicle file's stiffness right, a road-wheel angle
-// offset of 0.1 deg (1.5 deg at the steering wheel) or an accelerometer
-// offset of 0.1 m/s^2 shifts dalpha one way in left and the other way in
-// right corners, so the fit through the origin is biased only to second
-// order; the scale ends near 1, and once both ways are in the memory (the
-// second half of the corners) beta with the adaptation is no worse than
-// without (the offsets' own beta error stays). Before, from the corners of one
-// direction alone, an offset and a scale cannot be told apart: the first
-// corners' s is biased by about offset / dalpha (printed: the whole run's RMS). A roll-tilted accelerometer
-// (a_y read 2 % large: 1.2 deg of roll per g) scales the measured forces; the
-// scale follows by the same 2 % and the slip angles F / (s C) stay right.
+// Offsets do not drive it once the corners have gone both ways (as on any
+// road or circuit; here 0.2 and 0.37 g, left and right, 5 s each, within the
+// fit's 10 s memory): with the vehicle file's stiffness right, a road-wheel
+// angle offset of 0.1 deg (1.5 deg at the steering wheel) or an accelerometer
+// offset of 0.1 m/s^2 shifts X / dalpha one way in left and the other way in
+// right corners, and the bands disagree; the scale ends at 1 (within 1 %),
+// and over the second half of the corners beta with the adaptation is no
+// worse than without (the offsets' own beta error stays). Before that, from
+// corners of one direction, an offset and a scale cannot be told apart: the
+// first corners' s is biased (a regression bound on the whole run's RMS). A
+// roll-tilted accelerometer (a_y read 2 % large: 1.2 deg of roll per g)
+// scales the measured forces; the scale follows by the same 2 % and the slip
+// angles F / (s C) stay right.
 TEST(cornering_adaptation, offsets_and_roll_tilt_do_not_drive_it) {
   const Offsets cases[] = {{0.1 / kDeg, 0.0, 0.0}, {-0.1 / kDeg, 0.0, 0.0}, {0.0, 0.1, 0.0},
                            {0.0, -0.1, 0.0}, {0.0, 0.0, 0.02}};
@@ -185,18 +185,11 @@ TEST(cornering_adaptation, offsets_and_roll_tilt_do_not_drive_it) {
                 "(without adaptation %.4f), whole run %.4f (%.4f)",
                 o.delta_rad * kDeg, o.ay_mps2, o.ay_scale, on.scale, on.beta_rms_late_deg, off.beta_rms_late_deg,
                 on.beta_rms_deg, off.beta_rms_deg);
-    if (o.ay_scale != 0.0) {
-      DOUBLES_EQUAL(1.0 + o.ay_scale, on.scale, 0.01);
-      CHECK(on.beta_rms_late_deg <= off.beta_rms_late_deg * 1.02 + 0.002);
-    } else {
-      // Target: no worse than without adaptation. Not met for the steering
-      // offset (measured 0.074 / 0.061 deg against 0.045, the scale swinging
-      // by up to 10 % between left and right corners): a regression bound
-      // until the offset is estimated (docs/observer.md, "Cornering
-      // stiffness: one identified scale", Limits).
-      DOUBLES_EQUAL(1.0, on.scale, 0.06);
-      CHECK(on.beta_rms_late_deg <= 0.09);
-    }
+    DOUBLES_EQUAL(1.0 + o.ay_scale, on.scale, 0.01);
+    CHECK(on.beta_rms_late_deg <= off.beta_rms_late_deg * 1.02 + 0.002);
+    // The first corners, of one direction, are not protected (printed: the
+    // whole run's RMS, 0.10-0.11 deg against 0.05 for the steering offset).
+    CHECK(on.beta_rms_deg <= 0.13);  // a regression bound on that
   }
 }
 
