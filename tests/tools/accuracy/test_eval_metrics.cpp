@@ -353,6 +353,7 @@ TEST(eval_metrics, robustness_metrics_count_the_identified_ticks_and_time_from_t
   CHECK(std::isnan(m.share_identified_within));   // nothing identified
   CHECK(std::isnan(m.share_within_2_uncertainty));  // no mu_uncertainty column
   CHECK(std::isnan(m.time_to_identify_evidence_s));
+}
 
 // A recorded drive: the window, the optional columns (n/a when absent), the
 // high-g ticks and the scale's settling time, against hand-computed answers.
