@@ -92,8 +92,8 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
     fz_ax[a] += in.fz_n[i];
     kx_ax[a] += 0.5f * friction_ellipse_factor(in.fx_n[i], mu, in.fz_n[i]);
   }
-  const float af = tire_slip_for_force(f_front, c_ax[0], mu, fz_ax[0], kx_ax[0]);
-  const float ar = tire_slip_for_force(f_rear, c_ax[1], mu, fz_ax[1], kx_ax[1]);
+  const float af = tire_slip_for_force(p_.tire.law, f_front, c_ax[0], mu, fz_ax[0], kx_ax[0]);
+  const float ar = tire_slip_for_force(p_.tire.law, f_rear, c_ax[1], mu, fz_ax[1], kx_ax[1]);
   const float x = af - ar;
   if (!finite(x)) {
     return false;

@@ -2,6 +2,7 @@
 
 #include "betamu/core/loads.hpp"
 #include "betamu/core/math.hpp"
+#include "betamu/core/tire.hpp"
 
 namespace betamu::core {
 namespace {
@@ -64,6 +65,23 @@ void Estimator::use_cornering_scale(float scale) {
   model_p_.tire.cornering_stiffness_rear_n_per_rad = scale * params_.tire.cornering_stiffness_rear_n_per_rad;
   observer_.set_cornering_stiffness(model_p_.tire.cornering_stiffness_front_n_per_rad,
                                     model_p_.tire.cornering_stiffness_rear_n_per_rad);
+}
+
+float Estimator::start_beta(float gamma_radps, float ay_mps2, float v_mps, const float fz_n[4],
+                            const float fx_n[4]) const {
+  const Params& p = model_p_;
+  const float v = maxf(v_mps, kObserverSpeedMin_mps);
+  const float lf = p.vehicle.cg_to_front_axle_m;
+  const float lr = p.vehicle.cg_to_rear_axle_m;
+  const float f_rear = p.vehicle.mass_kg * ay_mps2 * lf / (lf + lr);  // force on the car, N
+  const float c_rear = tire_stiffness_at_load(p, kRL, fz_n[kRL]) + tire_stiffness_at_load(p, kRR, fz_n[kRR]);
+  const float fz_rear = fz_n[kRL] + fz_n[kRR];
+  const float mu = mu_.mu();
+  const float kx = 0.5f * (friction_ellipse_factor(fx_n[kRL], mu, fz_n[kRL]) +
+                           friction_ellipse_factor(fx_n[kRR], mu, fz_n[kRR]));
+  const float alpha_r = tire_slip_for_force(p.tire.law, f_rear, c_rear, mu, fz_rear, kx);
+  const float beta = alpha_r + lr * gamma_radps / v;
+  return finite(beta) ? clampf(beta, -kObserverBetaMax_rad, kObserverBetaMax_rad) : 0.0f;
 }
 
 void Estimator::set_observer_state(float beta_rad, float yaw_rate_radps) {
@@ -248,7 +266,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   li.mu_current = mu_.mu();
   const LateralMuResult lat = solve_lateral_mu(model_p_, li);
   lat_prev_ = lat;
-  mu_.step(raw.time_us, samples, ax, ay, ax_ok && ay_ok, lat);
+  mu_.step(raw.time_us, samples, ax, ay, ax_ok && ay_ok, lat, v, v_ok);
   out.mu_lateral = finite(lat.mu) ? lat.mu : 0.0f;
   out.mu_lateral_sigma = finite(lat.sigma_mu) ? clampf(lat.sigma_mu, 0.0f, 1.0e3f) : 1.0e3f;
   const float mu = mu_.mu();
@@ -256,7 +274,14 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   // 6. The observer.
   if (beta_valid) {
     if (!running_) {
-      observer_.reset(0.0f, gamma);
+      // (Re)start, possibly at speed in a corner (an ECU reset mid-drive):
+      // start from the quasi-steady state the measurements imply instead of
+      // beta = 0. The rear axle carries m a_y l_f / L (yaw acceleration
+      // neglected), the tire law's inverse gives its slip angle, and
+      // beta = alpha_r + l_r gamma / v (kinematics). Straight or slow this is
+      // the kinematic l_r gamma / v; in a 0.47 g corner at 100 km/h it puts
+      // the first beta within 0.1 deg instead of 2 deg off.
+      observer_.reset(start_beta(gamma, ay, v, fz, fx), gamma);
       beta_kin_rad_ = 0.0f;
     }
     ObserverInput obs;
@@ -306,7 +331,11 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   out.yaw_rate_est_radps = pub(out.yaw_rate_est_radps, kObserverYawRateMax_radps, guard);
   out.alpha_front_rad = pub(out.alpha_front_rad, 1.6f, guard);
   out.alpha_rear_rad = pub(out.alpha_rear_rad, 1.6f, guard);
-  out.mu = finite(mu) ? clampf(mu, kMuMin, kMuMax) : p.tire.mu_default;
+  // RoadFriction is the published physical peak (MuEstimator::published);
+  // the observer's own law parameter is mu_model.
+  const MuPublished& mp = mu_.published();
+  out.mu = finite(mp.mu) ? clampf(mp.mu, kMuMin, kMuMax) : p.tire.mu_default;
+  out.mu_model = finite(mu) ? clampf(mu, kMuMin, kMuMax) : tire_model_mu(p.tire.law, p.tire.mu_default);
   out.mu_confidence = finite(mu_.confidence()) ? clampf(mu_.confidence(), 0.0f, 1.0f) : 0.0f;
   out.speed_mps = pub(v, kGroundSpeedMax_mps, guard);
   out.yaw_moment_nm = pub(yaw_moment, 1.0e5f, guard);
@@ -325,7 +354,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   out.ay_residual_mps2 = pub(out.ay_residual_mps2, 1.0e3f, guard);
   out.beta_kinematic_rad = pub(beta_kin_rad_, kObserverBetaMax_rad, guard);
   out.mu_longitudinal = finite(mu_.longitudinal_mu()) ? mu_.longitudinal_mu() : 0.0f;
-  out.mu_lower_bound = finite(mu_.lower_bound()) ? mu_.lower_bound() : 0.0f;
+  out.mu_lower_bound = finite(mp.lower_bound) ? clampf(mp.lower_bound, 0.0f, kMuMax) : 0.0f;
   out.yaw_rate_offset_radps = offsets_.yaw_rate_offset_radps();
   out.lat_accel_offset_mps2 = offsets_.lat_accel_offset_mps2();
   out.long_accel_offset_mps2 = offsets_.long_accel_offset_mps2();
@@ -337,15 +366,14 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   out.speed_valid = v_ok;
   out.speed_from_ground = speed_.from_ground();
   out.cornering_scale = cornering_.scale();
-  // Friction detail (FRICTION_DETAIL, docs/can-protocol.md). Provisional
-  // semantics until the physical-mu rules land: the model parameter is the
-  // published mu; the uncertainty is 0.05 while identified, 2 otherwise.
-  out.mu_model = out.mu;
-  out.mu_uncertainty = out.mu_identified ? 0.05f : 2.0f;
-  out.lower_bound_valid = v_ok && (running_ || out.mu_lower_bound > 0.0f);
-  out.mu_from_longitudinal = out.mu_longitudinal_active;
-  out.mu_from_lateral = out.mu_lateral_active;
-  out.mu_held = out.mu_identified && !out.mu_from_longitudinal && !out.mu_from_lateral;
+  // Friction detail (FRICTION_DETAIL, docs/can-protocol.md; the rules in
+  // docs/observer.md "mu: what is published").
+  out.mu_uncertainty = finite(mp.sigma) ? clampf(mp.sigma, 0.0f, 2.0f) : 2.0f;
+  out.lower_bound_valid = mp.lower_bound_valid;
+  out.mu_identified = mp.identified;
+  out.mu_from_longitudinal = mp.from_longitudinal;
+  out.mu_from_lateral = mp.from_lateral;
+  out.mu_held = mp.held;
   out.numeric_guard = guard;
 }
 

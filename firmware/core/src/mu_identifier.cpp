@@ -21,6 +21,31 @@ constexpr float kLatMinAy = 1.0f;     ///< no lateral adaptation below this |a_y
 constexpr float kLatRejectS = 0.15f;  ///< the mu in use rejected this long before it is lowered, s
 constexpr float kLatRejectLeak = 0.25f;
 constexpr float kLatLowerBand = 0.05f; ///< a lateral solution this far below the mu in use lowers it, 1
+
+// Published mu (docs/observer.md "mu: what is published").
+/// MuIdentified needs 2 sigma within this (can-matrix.md: "pins RoadFriction within 0.1"), 1.
+constexpr float kIdentifiedBand = 0.1f;
+/// MuUncertainty while nothing but the default is known (can-matrix.md), 1.
+constexpr float kSigmaUnknown = 2.0f;
+/// 1 sigma of one period's peak evidence from the tire's unknown shape: a
+/// tire's force at the secant 1/3 (the criterion) lies between a few percent
+/// below its peak (a magic-formula tire whose peak slip is smaller, read past
+/// the peak on its falling side) and its peak (brush): 0.03 of a dry road's
+/// mu. It does not average out over periods (a floor on the fused variance).
+constexpr float kEvidenceShapeSigma = 0.03f;
+/// Agreement of longitudinal and lateral evidence: both within this of each
+/// other are fused; otherwise the lower one is kept and its sigma is half
+/// the disagreement (2 sigma = the difference: not identified beyond 0.1), 1.
+constexpr float kEvidenceAgreement = 0.1f;
+/// Time constant of MuLowerBound's decay, s: e^(-2 s / 12.5 s) = 0.852, so the
+/// bound keeps at least 0.85 of the utilisation demonstrated 2 s ago
+/// (the requirement of docs/observer.md), and halves in 8.7 s.
+constexpr float kLowerBoundTau_s = 12.5f;
+/// A wheel's sample counts as peak evidence only after the criterion has held
+/// this long, s: the driving-force observer's low-pass (force_filter_hz,
+/// 10 Hz: 5 time constants = 80 ms) lags a fast slip rise, which would read
+/// as a high slip at a low force, i.e. a low peak.
+constexpr float kPeakPersist_s = 0.1f;
 }  // namespace
 
 float slip_ratio(float wheel_mps, float ground_mps) {
@@ -32,34 +57,22 @@ float slip_ratio(float wheel_mps, float ground_mps) {
 }
 
 float mu_slip_curve(float slip, float mu, float k, MuSlipCurve curve) {
-  const float m = clampf(mu, kMuMin, kMuMax);
-  if (curve == MuSlipCurve::Brush) {
-    // Brush model with a parabolic pressure distribution and one friction
-    // coefficient: full sliding (rho = mu) from t = 1, i.e. slip 3 mu / k.
-    const float t = minf(k * absf(slip) / (3.0f * m), 1.0f);
-    return signf(slip) * m * t * (3.0f - 3.0f * t + t * t);
-  }
-  return kTwoOverPi * m * std::atan(kPi * k * slip / (2.0f * m));
+  return tire_slip_curve(curve, slip, clampf(mu, kMuMin, kMuMax), k);
 }
 
 float mu_slip_sensitivity(float slip, float mu, float k, MuSlipCurve curve) {
-  const float m = clampf(mu, kMuMin, kMuMax);
-  if (curve == MuSlipCurve::Brush) {
-    const float t = minf(k * absf(slip) / (3.0f * m), 1.0f);
-    return t * t * (3.0f - 2.0f * t);  // d/dmu [mu f(a/mu)] = f - t f'
-  }
-  const float z = kPi * k * absf(slip) / (2.0f * m);
-  return kTwoOverPi * (std::atan(z) - z / (1.0f + z * z));
+  return tire_slip_curve_mu_sensitivity(curve, slip, clampf(mu, kMuMin, kMuMax), k);
 }
 
 void MuRls::init(const Params& p) {
+  // The RLS runs in the law's units (its mu is the curve's parameter).
   k_ = p.tire.longitudinal_stiffness;
-  curve_ = p.observer.mu_id_curve;
+  curve_ = p.tire.law;
   forget_ = p.observer.mu_id_forgetting;
   min_rho_ = p.observer.mu_id_min_rho;
   min_slip_ = p.observer.mu_id_min_slip;
   max_lin_ = p.observer.mu_id_max_linearity;
-  reset(p.tire.mu_default);
+  reset(tire_model_mu(p.tire.law, p.tire.mu_default));
 }
 
 void MuRls::reset(float mu0) {
@@ -168,8 +181,9 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
         const float a = i < 2 ? afc : arc;
         const float c = tire_stiffness_at_load(p, i, in.fz_n[i]);
         const float kx = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
-        f[i] = -tire_lateral_force(a, c, mu_c, in.fz_n[i], kx);
-        t[i] = -tire_tangent_stiffness(a, c, mu_c, in.fz_n[i], kx);
+        const TireForce tf = tire_force(p.tire.law, a, c, mu_c, in.fz_n[i], kx);
+        f[i] = -tf.force_n;
+        t[i] = -tf.dfdalpha_n;
       }
       rc0 = kf * (f[0] + f[1]) + f[2] + f[3] - y_meas;
       rc1 = (km * (f[0] + f[1]) + kd * (f[0] - f[1]) - lr * (f[2] + f[3]) - mz_meas) / wb;
@@ -188,14 +202,27 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
   for (int it = 0; it <= kLatIterations; ++it) {
     const float af = ar + dalpha;
     // Per tire: force F_i = -F(alpha) (ISO), d F_i/d alpha_r, d F_i/d mu.
-    float f[4], t[4], s[4];
+    float f[4], t[4], s[4], c0[4];
     for (int i = 0; i < 4; ++i) {
       const float a = i < 2 ? af : ar;
       const float c = tire_stiffness_at_load(p, i, in.fz_n[i]);
       const float kx = friction_ellipse_factor(in.fx_n[i], mu, in.fz_n[i]);
-      f[i] = -tire_lateral_force(a, c, mu, in.fz_n[i], kx);
-      t[i] = -tire_tangent_stiffness(a, c, mu, in.fz_n[i], kx);
-      s[i] = -tire_mu_sensitivity(a, c, mu, in.fz_n[i], kx) * signf(a);
+      const TireForce tf = tire_force(p.tire.law, a, c, mu, in.fz_n[i], kx);
+      f[i] = -tf.force_n;
+      t[i] = -tf.dfdalpha_n;
+      s[i] = -tf.dfdmu_n;
+      c0[i] = kx * c;  // the law's initial slope
+    }
+    if (it == kLatIterations) {
+      // Each axle's secant |F| / (initial slope |alpha|) at the solution: at
+      // or below kPeakSecant the axle is at (brush) or near its peak.
+      for (int axle = 0; axle < 2; ++axle) {
+        const float a = absf(axle == 0 ? af : ar);
+        const float fa = absf(f[2 * axle] + f[2 * axle + 1]);
+        const float ca = c0[2 * axle] + c0[2 * axle + 1];
+        const float q = a > 1.0e-4f ? fa / maxf(ca * a, 1.0e-3f) : 1.0f;
+        (axle == 0 ? res.secant_front : res.secant_rear) = clampf(q, 0.0f, 1.0f);
+      }
     }
     // Residuals: lateral force (N) and yaw moment / L (N).
     r0 = kf * (f[0] + f[1]) + f[2] + f[3] - y_meas;
@@ -243,13 +270,14 @@ void MuEstimator::init(const Params& p, float dt_s) {
   p_ = p;
   dt_ = dt_s;
   util_a_ = lowpass_coeff(p.observer.mu_bound_filter_hz, dt_s);
+  model_default_ = tire_model_mu(p.tire.law, p.tire.mu_default);
   rls_.init(p);
   reset();
 }
 
 void MuEstimator::reset() {
-  rls_.reset(p_.tire.mu_default);
-  state_ = p_.tire.mu_default;
+  rls_.reset(model_default_);
+  state_ = model_default_;
   used_ = state_;
   util_ = 0.0f;
   bound_ = 0.0f;
@@ -259,14 +287,25 @@ void MuEstimator::reset() {
   last_long_us_ = 0;
   have_event_ = false;
   have_long_ = false;
-  identified_ = false;
+  model_identified_ = false;
   long_active_ = false;
   lat_active_ = false;
   reject_s_ = 0.0f;
+  pub_ = MuPublished{};
+  pub_.mu = p_.tire.mu_default;
+  pub_.sigma = kSigmaUnknown;
+  lb_util_ = 0.0f;
+  ev_mu_ = 0.0f;
+  ev_var_ = kSigmaUnknown * kSigmaUnknown;
+  last_ev_us_ = 0;
+  have_ev_ = false;
+  return_mu_ = p_.tire.mu_default;
+  for (float& x : peak_s_) x = 0.0f;
 }
 
 void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, float ay,
-                       bool accel_valid, const LateralMuResult& lat) {
+                       bool accel_valid, const LateralMuResult& lat, float speed_mps,
+                       bool speed_valid) {
   long_active_ = false;
   lat_active_ = false;
   bool event = false;
@@ -330,7 +369,8 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
     reject_s_ = maxf(reject_s_ - kLatRejectLeak * dt_, 0.0f);
   }
   const bool lowering = lat_usable && lat.mu < state_ - kLatLowerBand;
-  if (lat_usable && !long_recent && (!lowering || reject_s_ >= kLatRejectS)) {
+  const bool lat_adopted = lat_usable && (!lowering || reject_s_ >= kLatRejectS);
+  if (lat_adopted && !long_recent) {
     const float gate = p_.observer.mu_lateral_max_sigma;
     const float w = clampf(2.0f * (1.0f - lat.sigma_mu / gate), 0.0f, 1.0f);
     if (w > 0.0f) {
@@ -351,16 +391,170 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
   }
   const float hold_us = p_.observer.mu_hold_s * 1.0e6f;
   const float age_us = have_event_ ? static_cast<float>(t - last_event_us_) : 0.0f;
-  identified_ = have_event_ && age_us <= hold_us;
-  if (!identified_) {
+  model_identified_ = have_event_ && age_us <= hold_us;
+  if (!model_identified_) {
     const float dm = p_.observer.mu_return_rate_per_s * dt_;
-    state_ += clampf(p_.tire.mu_default - state_, -dm, dm);
+    state_ += clampf(model_default_ - state_, -dm, dm);
     event_conf_ = 0.0f;
   }
-  state_ = clampf(finite(state_) ? state_ : p_.tire.mu_default, kMuMin, kMuMax);
+  state_ = clampf(finite(state_) ? state_ : model_default_, kMuMin, kMuMax);
   used_ = clampf(maxf(state_, bound_), kMuMin, kMuMax);
-  confidence_ = identified_ ? clampf(event_conf_ * (1.0f - age_us / maxf(hold_us, 1.0f)), 0.0f, 1.0f)
-                            : 0.0f;
+  confidence_ = model_identified_
+                    ? clampf(event_conf_ * (1.0f - age_us / maxf(hold_us, 1.0f)), 0.0f, 1.0f)
+                    : 0.0f;
+  publish(t, samples, ax, ay, accel_valid, lat, lat_adopted, speed_mps, speed_valid);
+}
+
+void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, float ay,
+                          bool accel_valid, const LateralMuResult& lat, bool lat_adopted,
+                          float speed_mps, bool speed_valid) {
+  const TireLaw law = p_.tire.law;
+  MuPublished& o = pub_;
+  o.from_longitudinal = false;
+  o.from_lateral = false;
+
+  // 1. MuLowerBound: the in-plane force the tires demonstrably transmit over
+  //    the normal load (m g on a flat road). The measured specific force less
+  //    what is not tire friction: the rolling resistance f_r g
+  //    (observer.rolling_resistance) decelerates without any grip, so |a_x|
+  //    is reduced by it (exact under braking and coasting, 0.012 low under
+  //    traction: the safe side). The vehicle file models no aerodynamic drag;
+  //    unmodelled, it over-reads a coasting car's grip by drag/(m g), about
+  //    0.02 at 30 m/s for a compact car. Low-passed at mu_bound_filter_hz (a
+  //    first-order filter does not overshoot), then a peak that decays with
+  //    kLowerBoundTau_s. No margin factor: the bound must stay at or below the
+  //    road's mu.
+  if (speed_valid && absf(speed_mps) >= p_.observer.min_speed_mps) {
+    o.lower_bound_valid = true;
+  }
+  if (accel_valid && finite(ax) && finite(ay)) {
+    const float fr_g = p_.observer.rolling_resistance * kGravity_mps2;
+    const float ax_t = maxf(absf(ax) - fr_g, 0.0f);
+    const float u = minf(std::sqrt(ax_t * ax_t + ay * ay) / kGravity_mps2, kMuMax);
+    lb_util_ += util_a_ * (u - lb_util_);
+  }
+  const float decay = 1.0f - tau_coeff(kLowerBoundTau_s, dt_);
+  o.lower_bound = o.lower_bound_valid ? clampf(maxf(lb_util_, o.lower_bound * decay), 0.0f, kMuMax)
+                                      : 0.0f;
+
+  // 2. Evidence this period. Only data at or past a force peak pin the peak:
+  //    below it, mu follows from the curvature the law assumes, and tires of
+  //    other shapes (magic formula C 1.2-1.7, E -1.5..0.5, brush) read
+  //    5-30 % apart at 50-90 % utilisation (docs/observer.md, the q table).
+  //    The criterion is the secant F / (initial slope x slip) at or below
+  //    kPeakSecant = 1/3, the brush law's sliding point: the force there is
+  //    the peak for a brush tire and within a few percent of it (on the
+  //    falling side) for tires that peak earlier; a tire that peaks later
+  //    is read low (the safe side).
+  //    Longitudinal: a driven wheel's own force share rho at slip s with
+  //    rho <= (1/3) k s. The value is rho itself (model-free at the peak).
+  float m_l = 0.0f;
+  int n_l = 0;
+  if (p_.observer.mu_identification) {
+    const float k = p_.tire.longitudinal_stiffness;
+    for (int i = 0; i < 4; ++i) {
+      const MuSample& sm = samples[i];
+      if (!sm.valid || !rls_.excited(sm.slip, sm.rho)) {
+        peak_s_[i] = 0.0f;
+        continue;
+      }
+      if (absf(sm.rho) <= kPeakSecant * k * absf(sm.slip)) {
+        peak_s_[i] = minf(peak_s_[i] + dt_, 1.0f);
+        if (peak_s_[i] >= kPeakPersist_s) {
+          m_l += absf(sm.rho);
+          ++n_l;
+        }
+      } else {
+        peak_s_[i] = 0.0f;
+      }
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    if (!samples[i].valid) peak_s_[i] = 0.0f;
+  }
+  const bool ev_l = n_l > 0;
+  if (ev_l) m_l /= static_cast<float>(n_l);
+  const float var_l = kEvidenceShapeSigma * kEvidenceShapeSigma;
+  //    Lateral: the axle-force solution, adopted by the model's rules (not
+  //    the saturated low branch of a corner below the limit), informative,
+  //    with an axle at or past its peak. The value converted to a physical
+  //    peak; its sigma the solution's (Schur complement) and the shape's.
+  const bool ev_y = lat_adopted && lat.valid && finite(lat.mu) && finite(lat.sigma_mu) &&
+                    minf(lat.secant_front, lat.secant_rear) <= kPeakSecant;
+  const float m_y = ev_y ? tire_physical_mu(law, clampf(lat.mu, kMuMin, kMuMax)) : 0.0f;
+  const float s_y = ev_y ? tire_physical_mu(law, lat.sigma_mu) : 0.0f;
+  const float var_y = s_y * s_y + kEvidenceShapeSigma * kEvidenceShapeSigma;
+  float m = 0.0f, var = 0.0f;
+  if (ev_l && ev_y) {
+    if (absf(m_l - m_y) <= kEvidenceAgreement) {
+      m = (m_l * var_y + m_y * var_l) / (var_l + var_y);
+      var = maxf(var_l * var_y / (var_l + var_y), var_l);
+    } else {
+      // Disagreement: keep the lower (an overestimate is the dangerous side),
+      // rated by the disagreement.
+      m = minf(m_l, m_y);
+      const float d = 0.5f * absf(m_l - m_y);
+      var = d * d;
+    }
+  } else if (ev_l) {
+    m = m_l;
+    var = var_l;
+  } else if (ev_y) {
+    m = m_y;
+    var = var_y;
+  }
+  const bool ev = ev_l || ev_y;
+  o.from_longitudinal = ev_l;
+  o.from_lateral = ev_y;
+
+  // 3. Fusion with the held evidence: a random walk whose variance grows so
+  //    that evidence rated kEvidenceShapeSigma reaches 2 sigma = 0.1 when the
+  //    hold expires (the road may change meanwhile).
+  const float hold_s = maxf(p_.observer.mu_hold_s, dt_);
+  const float s_lim = 0.5f * kIdentifiedBand;
+  const float q = (s_lim * s_lim - kEvidenceShapeSigma * kEvidenceShapeSigma) / hold_s;
+  const float hold_us = p_.observer.mu_hold_s * 1.0e6f;
+  bool fresh = have_ev_ && static_cast<float>(t - last_ev_us_) <= hold_us;
+  if (fresh) {
+    ev_var_ = minf(ev_var_ + q * dt_, kSigmaUnknown * kSigmaUnknown);
+  }
+  if (ev) {
+    if (!fresh || m + 2.0f * std::sqrt(var) < ev_mu_) {
+      // First evidence, or evidence that contradicts the held value from
+      // below (the road got slippier): restart from it.
+      ev_mu_ = m;
+      ev_var_ = var;
+    } else {
+      const float g = ev_var_ / (ev_var_ + var);
+      ev_mu_ += g * (m - ev_mu_);
+      ev_var_ = maxf((1.0f - g) * ev_var_, kEvidenceShapeSigma * kEvidenceShapeSigma);
+      if (var > ev_var_ && m < ev_mu_) {
+        // Never above what the newest evidence supports within its rating.
+        ev_mu_ = maxf(m, ev_mu_ - std::sqrt(var));
+      }
+    }
+    have_ev_ = true;
+    last_ev_us_ = t;
+    fresh = true;
+  }
+  const float sig = std::sqrt(ev_var_);
+  o.identified = fresh && 2.0f * sig <= kIdentifiedBand;
+
+  // 4. RoadFriction and MuUncertainty.
+  if (o.identified) {
+    o.mu = clampf(maxf(ev_mu_, o.lower_bound), kMuMin, kMuMax);
+    o.sigma = sig;
+    return_mu_ = o.mu;
+  } else {
+    // Back towards the default at mu_return_rate, raised to the bound.
+    const float target = maxf(p_.tire.mu_default, o.lower_bound);
+    const float dm = p_.observer.mu_return_rate_per_s * dt_;
+    return_mu_ += clampf(target - return_mu_, -dm, dm);
+    o.mu = clampf(maxf(return_mu_, o.lower_bound), kMuMin, kMuMax);
+    o.sigma = kSigmaUnknown;
+  }
+  if (!finite(o.mu)) o.mu = p_.tire.mu_default;
+  o.held = o.identified && !o.from_longitudinal && !o.from_lateral;
 }
 
 }  // namespace betamu::core

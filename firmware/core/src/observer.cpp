@@ -102,9 +102,9 @@ void cornering_powers(const Params& p, float alpha_f, float alpha_r, const float
     const float c = tire_stiffness_at_load(p, i, fz_n[i]);
     const float a = i < 2 ? alpha_f : alpha_r;
     const float kx = friction_ellipse_factor(fx_n[i], mu, fz_n[i]);
-    cp[i] = tire_cornering_power(a, c, mu, fz_n[i], kx);
+    cp[i] = tire_cornering_power(p.tire.law, a, c, mu, fz_n[i], kx);
     if (sens != nullptr) {
-      sens[i] = tire_mu_sensitivity(a, c, mu, fz_n[i], kx);
+      sens[i] = absf(tire_force(p.tire.law, a, c, mu, fz_n[i], kx).dfdmu_n);
     }
   }
   // Floor per axle (not per tire: a lightly loaded inner tire may be far

@@ -17,8 +17,49 @@ Clean clean(float c, float mu, float fz, float kx) {
   r.kx = finite(kx) ? clampf(kx, kTireKxMin, 1.0f) : kTireKxMin;
   return r;
 }
-float clean_alpha(float a) { return finite(a) ? clampf(a, -kPi * 0.5f, kPi * 0.5f) : 0.0f; }
+/// Slip angles beyond +-1.5 rad (86 deg) are clamped: tan(alpha) of the
+/// brush law stays finite, and no tire model is meant for them.
+constexpr float kAlphaMax_rad = 1.5f;
+float clean_alpha(float a) { return finite(a) ? clampf(a, -kAlphaMax_rad, kAlphaMax_rad) : 0.0f; }
+
+/// The law's shape s(w), w = C x / P >= 0, with s(0) = 0, s'(0) = 1, and
+/// m(w) = s - w s' (d F / d P per k_x at fixed x: the mu sensitivity).
+struct Shape {
+  float s, ds, m;
+};
+Shape shape(TireLaw law, float w) {
+  Shape r{};
+  if (law == TireLaw::Brush) {
+    const float t = w * (1.0f / 3.0f);
+    if (t >= 1.0f) {
+      r.s = 1.0f;
+      r.ds = 0.0f;
+      r.m = 1.0f;
+      return r;
+    }
+    const float u = 1.0f - t;
+    r.s = t * (3.0f - 3.0f * t + t * t);  // 3t - 3t^2 + t^3 = 1 - (1-t)^3 (no cancellation)
+    r.ds = u * u;                    // d/dw: 3 (1-t)^2 / 3
+    r.m = t * t * (3.0f - 2.0f * t);  // s - w s' = 3t^2 - 2t^3
+    return r;
+  }
+  const float z = 0.5f * kPi * w;
+  const float at = std::atan(z);
+  r.s = kTwoOverPi * at;
+  r.ds = 1.0f / (1.0f + z * z);
+  // s - w s' = (2/pi)(atan z - z/(1+z^2)); ~ (2/pi)(2/3) z^3 near 0 (cancellation).
+  r.m = kTwoOverPi * (z < 1.0e-2f ? (2.0f / 3.0f) * z * z * z : maxf(at - z * r.ds, 0.0f));
+  return r;
+}
 }  // namespace
+
+float tire_law_peak_ratio(TireLaw law) { return law == TireLaw::Arctan ? kArctanPeakRatio : 1.0f; }
+
+float tire_model_mu(TireLaw law, float mu_physical) {
+  return clampf(mu_physical * tire_law_peak_ratio(law), kTireMuMin, kTireMuMax);
+}
+
+float tire_physical_mu(TireLaw law, float mu_model) { return mu_model / tire_law_peak_ratio(law); }
 
 float friction_ellipse_factor(float fx_n, float mu, float fz_n) {
   const Clean k = clean(1.0f, mu, fz_n, 1.0f);
@@ -29,17 +70,40 @@ float friction_ellipse_factor(float fx_n, float mu, float fz_n) {
   return clampf(std::sqrt(1.0f - u * u), kTireKxMin, 1.0f);
 }
 
-float tire_lateral_force(float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx) {
+TireForce tire_force(TireLaw law, float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx) {
   const Clean k = clean(c_n_per_rad, mu, fz_n, kx);
   const float a = clean_alpha(alpha_rad);
+  float x = a;
+  float dxda = 1.0f;
+  if (law == TireLaw::Brush) {
+    x = std::tan(a);
+    dxda = 1.0f + x * x;
+  }
   const float peak = k.mu * k.fz;
-  return k.kx * kTwoOverPi * peak * std::atan(kPi * k.c * a / (2.0f * peak));
+  const Shape sh = shape(law, k.c * absf(x) / peak);
+  const float sg = signf(a);
+  TireForce r;
+  r.force_n = sg * k.kx * peak * sh.s;
+  r.dfdalpha_n = k.kx * k.c * sh.ds * dxda;
+  r.dfdmu_n = sg * k.kx * k.fz * sh.m;
+  return r;
 }
 
-float tire_cornering_power(float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx) {
+float tire_cornering_power(TireLaw law, float alpha_rad, float c_n_per_rad, float mu, float fz_n,
+                           float kx) {
   const Clean k = clean(c_n_per_rad, mu, fz_n, kx);
   const float a = absf(clean_alpha(alpha_rad));
   const float peak = k.mu * k.fz;
+  if (law == TireLaw::Brush) {
+    // F / alpha = k_x C (tan(a)/a) (1 - t + t^2/3) below sliding: no 0/0.
+    const float x = std::tan(a);
+    const float t = k.c * x / (3.0f * peak);
+    if (t >= 1.0f) {
+      return k.kx * peak / a;
+    }
+    const float ta = a < 1.0e-3f ? 1.0f + a * a / 3.0f : x / a;
+    return k.kx * k.c * ta * (1.0f - t + t * t / 3.0f);
+  }
   const float z = kPi * k.c * a / (2.0f * peak);
   if (z < 1.0e-3f) {
     // atan(z)/z = 1 - z^2/3 + O(z^4): the 0/0 at alpha = 0 has limit k_x C.
@@ -48,27 +112,54 @@ float tire_cornering_power(float alpha_rad, float c_n_per_rad, float mu, float f
   return k.kx * k.c * std::atan(z) / z;
 }
 
-float tire_tangent_stiffness(float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx) {
+float tire_slip_for_force(TireLaw law, float f_n, float c_n_per_rad, float mu, float fz_n, float kx) {
   const Clean k = clean(c_n_per_rad, mu, fz_n, kx);
-  const float a = clean_alpha(alpha_rad);
-  const float z = kPi * k.c * a / (2.0f * k.mu * k.fz);
-  return k.kx * k.c / (1.0f + z * z);
+  const float peak = k.mu * k.fz;
+  const float u = clampf(finite(f_n) ? f_n / (k.kx * peak) : 0.0f, -0.95f, 0.95f);
+  if (law == TireLaw::Brush) {
+    // 1 - (1 - t)^3 = |u|  ->  t = 1 - cbrt(1 - |u|); tan(alpha) = 3 P t / C.
+    const float t = 1.0f - std::cbrt(1.0f - absf(u));
+    return -signf(u) * std::atan(3.0f * peak * t / k.c);
+  }
+  return -(2.0f * peak / (kPi * k.c)) * std::tan(0.5f * kPi * u);
+}
+
+float tire_slip_curve(TireLaw law, float slip, float mu, float k) {
+  if (!finite(slip)) {
+    return 0.0f;
+  }
+  const float m = finite(mu) ? clampf(mu, kTireMuMin, kTireMuMax) : kTireMuMin;
+  const float kk = finite(k) ? maxf(k, 1.0e-3f) : 1.0e-3f;
+  return signf(slip) * m * shape(law, kk * absf(slip) / m).s;
+}
+
+float tire_slip_curve_mu_sensitivity(TireLaw law, float slip, float mu, float k) {
+  if (!finite(slip)) {
+    return 0.0f;
+  }
+  const float m = finite(mu) ? clampf(mu, kTireMuMin, kTireMuMax) : kTireMuMin;
+  const float kk = finite(k) ? maxf(k, 1.0e-3f) : 1.0e-3f;
+  return shape(law, kk * absf(slip) / m).m;
+}
+
+float tire_lateral_force(float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx) {
+  return tire_force(TireLaw::Arctan, alpha_rad, c_n_per_rad, mu, fz_n, kx).force_n;
+}
+
+float tire_cornering_power(float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx) {
+  return tire_cornering_power(TireLaw::Arctan, alpha_rad, c_n_per_rad, mu, fz_n, kx);
+}
+
+float tire_tangent_stiffness(float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx) {
+  return tire_force(TireLaw::Arctan, alpha_rad, c_n_per_rad, mu, fz_n, kx).dfdalpha_n;
 }
 
 float tire_mu_sensitivity(float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx) {
-  const Clean k = clean(c_n_per_rad, mu, fz_n, kx);
-  const float a = absf(clean_alpha(alpha_rad));
-  const float z = kPi * k.c * a / (2.0f * k.mu * k.fz);
-  // d/dmu [mu atan(x/mu)] = atan(z) - z/(1+z^2), z = x/mu; ~ 2 z^3/3 near 0.
-  const float g = z < 1.0e-2f ? (2.0f / 3.0f) * z * z * z : std::atan(z) - z / (1.0f + z * z);
-  return k.kx * kTwoOverPi * k.fz * maxf(g, 0.0f);
+  return absf(tire_force(TireLaw::Arctan, alpha_rad, c_n_per_rad, mu, fz_n, kx).dfdmu_n);
 }
 
 float tire_slip_for_force(float f_n, float c_n_per_rad, float mu, float fz_n, float kx) {
-  const Clean k = clean(c_n_per_rad, mu, fz_n, kx);
-  const float peak = k.mu * k.fz;
-  const float u = clampf(f_n / (k.kx * peak), -0.95f, 0.95f);
-  return -(2.0f * peak / (kPi * k.c)) * std::tan(0.5f * kPi * u);
+  return tire_slip_for_force(TireLaw::Arctan, f_n, c_n_per_rad, mu, fz_n, kx);
 }
 
 }  // namespace betamu::core

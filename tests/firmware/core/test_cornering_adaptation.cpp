@@ -25,10 +25,10 @@ struct Run {
 /// A steady corner at ay (m/s^2), 20 m/s, mu 0.9, on a vehicle whose tires
 /// are `truth_scale` times stiffer than the vehicle file says; T seconds.
 Run corner(double truth_scale, double ay, bool adapt, double T = 12.0, bool mu_lateral = true) {
-  Params p = default_params();
+  Params p = testveh::params();
   p.observer.cornering_adaptation = adapt;
   p.observer.mu_lateral = mu_lateral;
-  p.tire.mu_default = 0.9f;
+  p.tire.mu_default = 0.9f / kArctanPeakRatio;  // model mu 0.9, the truth's
   const double d = testveh::steady_corner_delta(p, 0.9, 20.0, ay, truth_scale);
   testveh::Vehicle car(p, 0.9);
   car.cf *= truth_scale;
@@ -72,7 +72,7 @@ TEST(cornering_adaptation, holds_the_configured_stiffness_without_information) {
   DOUBLES_EQUAL(1.0, corner(1.3, 0.0, true, 5.0).scale, 0.0);
   DOUBLES_EQUAL(1.0, corner(1.3, 0.8 * 0.9 * 9.80665, true, 5.0).scale, 0.0);
   CorneringAdaptation ca;
-  Params p = default_params();
+  Params p = testveh::params();
   p.observer.model = ObserverModel::Linear;
   ca.init(p, 0.01f);
   LateralMuInput in;

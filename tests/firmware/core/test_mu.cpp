@@ -8,6 +8,7 @@
 #include "betamu/core/loads.hpp"
 #include "betamu/core/math.hpp"
 #include "betamu/core/mu_identifier.hpp"
+#include "betamu/core/tire.hpp"
 #include "betamu/params.hpp"
 #include "test_vehicle.hpp"
 
@@ -45,7 +46,7 @@ TEST(mu_rls, identifies_peak_mu_from_noisy_samples) {
   // Both curves, each identifying data of its own shape.
   for (MuSlipCurve curve : kCurves) {
   Params p = default_params();
-  p.observer.mu_id_curve = curve;
+  p.tire.law = curve;
   const double k = p.tire.longitudinal_stiffness;
   std::mt19937 rng(1);
   std::normal_distribution<double> noise(0.0, 0.01);
@@ -106,13 +107,14 @@ TEST(mu_rls, gate_rejects_unexcited_samples) {
     rls.update(NAN, 0.5f);
   }
   UNSIGNED_LONGS_EQUAL(0u, rls.accepted());
-  DOUBLES_EQUAL(p.tire.mu_default, rls.mu(), 0.0);
+  DOUBLES_EQUAL(tire_model_mu(p.tire.law, p.tire.mu_default), rls.mu(), 0.0);  // the law's units
 }
 
 TEST_GROUP(mu_estimator){};
 
 TEST(mu_estimator, no_change_without_excitation_then_hold_then_fallback) {
   Params p = default_params();
+  p.tire.law = TireLaw::Brush;  // the model value below is the brush curve's
   p.observer.mu_hold_s = 2.0f;
   MuEstimator me;
   me.init(p, 0.01f);
@@ -131,31 +133,39 @@ TEST(mu_estimator, no_change_without_excitation_then_hold_then_fallback) {
     DOUBLES_EQUAL(p.tire.mu_default, me.mu(), 0.0);
     CHECK_FALSE(me.longitudinal_active());
   }
-  // Excitation on a mu 0.5 road for 1 s.
+  // Excitation on a mu 0.5 road for 1 s, past the force peak: the slip
+  // grows from 1.1 to 2 times the brush curve's sliding slip 3 mu / k while
+  // rho stays at the peak 0.5.
   MuSample ex[4];
   for (int i = 0; i < 100; ++i) {
     t += 10000;
     for (int w = 0; w < 4; ++w) {
-      const double uu = 0.4 + 0.5 * i / 100.0;
-      ex[w].slip = float(slip_for(uu * 0.5, 0.5, 20.0, p.observer.mu_id_curve));
-      ex[w].rho = float(uu * 0.5);
+      ex[w].slip = float((1.1 + 0.9 * i / 100.0) * 3.0 * 0.5 / 20.0);
+      ex[w].rho = 0.5f;
       ex[w].valid = true;
     }
     me.step(t, ex, 3.0f, 0.0f, true, none);
+    if (i >= 10) CHECK(me.published().from_longitudinal);  // after 0.1 s at the peak
+    if (i < 9) CHECK_FALSE(me.published().from_longitudinal);
   }
   CHECK(me.identified());
-  DOUBLES_EQUAL(0.5, me.mu(), 0.03);
-  const float mu_id = me.mu();
-  // Unexcited: the value holds for mu_hold_s.
+  DOUBLES_EQUAL(0.5, me.published().mu, 0.01);
+  DOUBLES_EQUAL(0.5, me.mu(), 0.03);  // the model (brush law) too
+  CHECK(me.published().sigma <= 0.05);
+  const float mu_id = me.published().mu;
+  // Unexcited: the value holds for mu_hold_s, its uncertainty grows.
   const std::uint64_t t_last = t;
+  const float s0 = me.published().sigma;
   while (t < t_last + 1900000u) {
     t += 10000;
     me.step(t, low, 0.2f, 0.0f, true, none);
     CHECK(me.identified());
-    DOUBLES_EQUAL(mu_id, me.mu(), 0.0);
+    CHECK(me.published().held);
+    DOUBLES_EQUAL(mu_id, me.published().mu, 0.0);
   }
-  // After the hold: MuIdentified = 0, mu returns to mu_default at
-  // mu_return_rate (0.05/s).
+  CHECK(me.published().sigma > s0);
+  // After the hold: MuIdentified = 0, MuUncertainty 2, RoadFriction returns
+  // to mu_default at mu_return_rate (0.05/s).
   while (t < t_last + 2100000u) {
     t += 10000;
     me.step(t, low, 0.2f, 0.0f, true, none);
@@ -165,8 +175,38 @@ TEST(mu_estimator, no_change_without_excitation_then_hold_then_fallback) {
     t += 10000;
     me.step(t, low, 0.2f, 0.0f, true, none);
     CHECK_FALSE(me.identified());
+    CHECK_FALSE(me.published().held);
+    DOUBLES_EQUAL(2.0, me.published().sigma, 0.0);
   }
-  DOUBLES_EQUAL(mu_id + 0.05 * 4.1, me.mu(), 0.01);
+  DOUBLES_EQUAL(mu_id + 0.05 * 4.1, me.published().mu, 0.01);
+}
+
+// Sub-peak data are not evidence: the same road at 40-90 % of its friction
+// (slip from the brush curve) moves the model mu to 0.5 but leaves
+// MuIdentified 0 and RoadFriction at the default raised to the bound.
+TEST(mu_estimator, sub_peak_slip_is_not_evidence) {
+  Params p = default_params();
+  p.tire.law = TireLaw::Brush;  // a tire with a peak; the model reads it with its own curve
+  MuEstimator me;
+  me.init(p, 0.01f);
+  const LateralMuResult none;
+  MuSample ex[4];
+  std::uint64_t t = 0;
+  for (int i = 0; i < 100; ++i) {
+    t += 10000;
+    for (int w = 0; w < 4; ++w) {
+      const double uu = 0.4 + 0.5 * i / 100.0;
+      ex[w].slip = float(slip_for(uu * 0.5, 0.5, 20.0, p.tire.law));
+      ex[w].rho = float(uu * 0.5);
+      ex[w].valid = true;
+    }
+    me.step(t, ex, 3.0f, 0.0f, true, none, 15.0f, true);
+    CHECK_FALSE(me.identified());
+    CHECK_FALSE(me.published().from_longitudinal);
+    DOUBLES_EQUAL(2.0, me.published().sigma, 0.0);
+    DOUBLES_EQUAL(std::fmax(p.tire.mu_default, me.published().lower_bound), me.published().mu, 1e-6);
+  }
+  DOUBLES_EQUAL(0.5, me.mu(), 0.03);
 }
 
 TEST(mu_estimator, utilised_friction_lifts_mu) {
@@ -177,12 +217,31 @@ TEST(mu_estimator, utilised_friction_lifts_mu) {
   const LateralMuResult none;
   MuSample nos[4];
   std::uint64_t t = 0;
+  me.step(t, nos, 0.0f, 0.0f, true, none, 0.0f, true);
+  CHECK_FALSE(me.published().lower_bound_valid);  // not moved yet
   for (int i = 0; i < 100; ++i) {
     t += 10000;
-    me.step(t, nos, 4.0f, 6.0f, true, none);  // 0.735 g
+    me.step(t, nos, 4.0f, 6.0f, true, none, 20.0f, true);  // 0.735 g
   }
+  // The model mu: utilised friction x mu_bound_margin.
   DOUBLES_EQUAL(1.05 * std::sqrt(52.0) / kGravity_mps2, me.mu(), 0.01);
-  CHECK(me.identified());
+  // The published bound: no margin, |a_x| less the rolling resistance.
+  const double ax_t = 4.0 - 0.012 * kGravity_mps2;
+  const double lb = std::sqrt(ax_t * ax_t + 36.0) / kGravity_mps2;
+  CHECK(me.published().lower_bound_valid);
+  DOUBLES_EQUAL(lb, me.published().lower_bound, 0.002);
+  DOUBLES_EQUAL(lb, me.published().mu, 0.002);  // the default raised to the bound
+  // A lower bound is not evidence.
+  CHECK_FALSE(me.identified());
+  DOUBLES_EQUAL(2.0, me.published().sigma, 0.0);
+  // It decays with 12.5 s: at least 0.85 of itself 2 s later, and no overshoot.
+  for (int i = 0; i < 200; ++i) {
+    t += 10000;
+    me.step(t, nos, 0.0f, 0.0f, true, none, 20.0f, true);
+    CHECK(me.published().lower_bound <= lb + 1e-4);
+  }
+  DOUBLES_EQUAL(lb * std::exp(-2.0 / 12.5), me.published().lower_bound, 0.003);
+  CHECK(me.published().lower_bound >= 0.85 * lb);
 }
 
 TEST_GROUP(mu_longitudinal_estimator){};
@@ -194,7 +253,7 @@ TEST(mu_longitudinal_estimator, traction_phase_through_the_estimator) {
   for (MuSlipCurve curve : kCurves)
   for (double mu : {0.3, 0.5, 0.8}) {
     Params p = default_params();
-    p.observer.mu_id_curve = curve;
+    p.tire.law = curve;
     p.inputs.ground_speed = true;
     Estimator est;
     est.init(p);
@@ -217,8 +276,11 @@ TEST(mu_longitudinal_estimator, traction_phase_through_the_estimator) {
       in.ground_speed_valid = true;
       float fz[4];
       wheel_loads(p, float(acc), 0.0f, fz);
+      double fz_sum = 0.0;
+      for (int i = 0; i < 4; ++i) fz_sum += fz[i];
       for (int i = 0; i < 4; ++i) {
-        const double f = 1400.0 * acc / 4.0;
+        // Each wheel at the same share of its load (0.68 of the friction).
+        const double f = double(p.vehicle.mass_kg) * acc * fz[i] / fz_sum;
         const double rho = f / fz[i];
         const double lam = traction ? slip_for(rho, mu, 20.0, curve) : 0.0;
         const double w = v / (1.0 - lam) / 0.28;  // slip ratio (r w - v) / (r w) = lam
@@ -230,14 +292,88 @@ TEST(mu_longitudinal_estimator, traction_phase_through_the_estimator) {
         w_prev[i] = w;
       }
       est.step(in, out);
-      if (t_id < 0.0 && out.mu_identified && std::fabs(out.mu - mu) < 0.1) t_id = (k - 50) * 0.01;
-      if (!traction) CHECK_FALSE(out.mu_identified);
+      if (t_id < 0.0 && std::fabs(out.mu_model - mu) < 0.1) t_id = (k - 50) * 0.01;
+      // 70 % of the friction is not peak evidence: never MuIdentified, and
+      // RoadFriction is the default raised to the bound.
+      CHECK_FALSE(out.mu_identified);
+      CHECK(out.mu <= std::fmax(p.tire.mu_default, out.mu_lower_bound) + 1e-6);
     }
-    std::printf("\n  %s mu %.1f through the estimator: mu %.3f, within 0.1 after %.2f s, confidence %.2f",
-                curve_name(curve), mu, out.mu, t_id, out.mu_confidence);
-    DOUBLES_EQUAL(mu, out.mu, 0.01);
-    CHECK(out.mu_identified);
+    std::printf("\n  %s mu %.1f through the estimator: model mu %.3f, within 0.1 after %.2f s; "
+                "RoadFriction %.3f (not identified), bound %.3f",
+                curve_name(curve), mu, out.mu_model, t_id, out.mu, out.mu_lower_bound);
+    DOUBLES_EQUAL(mu, out.mu_model, 0.01);
     CHECK(t_id >= 0.0 && t_id < 1.5);
+    CHECK(out.mu_lower_bound <= mu + 0.05);
+  }
+  std::printf("\n");
+}
+
+// A traction phase past the slip peak (brush truth on mu 0.3 / 0.5 / 0.8:
+// the slip ramped through the curve to 1.2 times the sliding slip in 0.3 s,
+// then on to 1.5 times, every wheel at its sliding force rho = mu): peak evidence, MuIdentified within 1 s and
+// RoadFriction within 0.1 of the road.
+TEST(mu_longitudinal_estimator, traction_past_the_slip_peak_identifies_within_1_s) {
+  for (TireLaw law : {TireLaw::Arctan, TireLaw::Brush})
+  for (double mu : {0.3, 0.5, 0.8}) {
+    Params p = default_params();
+    p.tire.law = law;  // the evidence does not depend on the law
+    p.inputs.ground_speed = true;
+    Estimator est;
+    est.init(p);
+    EstimatorOutputs out;
+    double v = 10.0, acc = 0.0;
+    std::uint64_t t = 0;
+    double w_prev[4] = {v / 0.28, v / 0.28, v / 0.28, v / 0.28};
+    double t_id = -1.0, max_over = -1.0;
+    for (int k = 0; k < 200; ++k) {
+      const bool traction = k >= 50;
+      t += 10000;
+      float fz[4];
+      wheel_loads(p, float(acc), 0.0f, fz);
+      double fsum = 0.0, f[4] = {};
+      // The slip ramps up through the brush curve to 1.2 times the sliding
+      // slip in 0.3 s, then on to 1.5 times; the force follows the curve.
+      const double s_sl = 3.0 * mu / 20.0;
+      const double lam = !traction ? 0.0
+                         : k < 80   ? 1.2 * s_sl * (k - 49) / 30.0
+                                    : (1.2 + 0.3 * (k - 80) / 120.0) * s_sl;
+      const double tt = std::fmin(lam / s_sl, 1.0);
+      const double rho_t = mu * (3.0 * tt - 3.0 * tt * tt + tt * tt * tt);
+      for (int i = 0; i < 4; ++i) {
+        f[i] = rho_t * fz[i];
+        fsum += f[i];
+      }
+      acc = fsum / double(p.vehicle.mass_kg);
+      v += acc * 0.01;
+      EstimatorInputs in;
+      in.time_us = t;
+      in.yaw_rate_valid = in.lat_accel_valid = in.long_accel_valid = in.steering_valid = true;
+      in.long_accel_mps2 = float(acc);
+      in.ground_speed_mps = float(v);
+      in.ground_speed_valid = true;
+      for (int i = 0; i < 4; ++i) {
+        const double w = v / (1.0 - lam) / 0.28;
+        in.wheel_speed_radps[i] = float(w);
+        in.wheel_speed_valid[i] = true;
+        const double roll = double(p.observer.rolling_resistance) * fz[i];
+        in.motor_current_a[i] = float(((f[i] + roll) * 0.28 + 1.0 * (w - w_prev[i]) / 0.01) / 2.0);
+        in.motor_current_valid[i] = true;
+        w_prev[i] = w;
+      }
+      est.step(in, out);
+      if (!traction) CHECK_FALSE(out.mu_identified);
+      if (t_id < 0.0 && out.mu_identified && std::fabs(out.mu - mu) <= 0.1) t_id = (k - 50) * 0.01;
+      if (out.mu_identified) max_over = std::fmax(max_over, double(out.mu) - mu);
+      if (out.mu_identified) CHECK(std::fabs(out.mu - mu) <= 2.0 * out.mu_uncertainty + 1e-6);
+    }
+    std::printf("\n  %s law, past the peak on mu %.1f: identified within 0.1 after %.2f s, RoadFriction %.3f "
+                "(sigma %.3f), largest overestimate while identified %.3f",
+                curve_name(law), mu, t_id, out.mu, out.mu_uncertainty, max_over);
+    CHECK(t_id >= 0.0 && t_id <= 1.0);
+    CHECK(out.mu_identified);
+    CHECK(out.mu_from_longitudinal);
+    DOUBLES_EQUAL(mu, out.mu, 0.1);
+    CHECK(max_over <= 0.05);
   }
   std::printf("\n");
 }
@@ -273,9 +409,10 @@ CornerResult corner(Params p, double mu_true, double ay_target, double cs_scale)
     if (tk > 0.5) r.max_err_deg = std::fmax(r.max_err_deg, err);
     if (r.t_reach < 0.0 && std::fabs(c.ay) >= 0.95 * ay_target) r.t_reach = tk;
     if (r.t_reach > 0.0) r.max_err_hold_deg = std::fmax(r.max_err_hold_deg, err);
-    if (r.t_reach > 0.0 && tk <= r.t_reach + 1.0) r.mu_at_reach_1s = out.mu;
-    if (tk <= 3.0) r.mu_at_steer_2s = out.mu;
-    if (r.t_below_06 < 0.0 && out.mu < 0.6) r.t_below_06 = tk - 1.0;
+    // The model mu (the arctan truth's own parameter), not RoadFriction.
+    if (r.t_reach > 0.0 && tk <= r.t_reach + 1.0) r.mu_at_reach_1s = out.mu_model;
+    if (tk <= 3.0) r.mu_at_steer_2s = out.mu_model;
+    if (r.t_below_06 < 0.0 && out.mu_model < 0.6) r.t_below_06 = tk - 1.0;
   });
   return r;
 }
@@ -285,8 +422,8 @@ CornerResult corner(Params p, double mu_true, double ay_target, double cs_scale)
 // in a steady corner (the curve approaches mu F_z too slowly); the test
 // vehicle for this case has tires twice as stiff, given to the observer too.
 TEST(mu_lateral, high_grip_road_with_a_low_default) {
-  Params p = default_params();
-  p.tire.mu_default = 0.8f;
+  Params p = testveh::params();
+  p.tire.mu_default = 0.8f / kArctanPeakRatio;  // model mu 0.8
   const CornerResult r = corner(p, 1.5, 1.2 * 9.80665, 2.0);
   std::printf("\n  mu 1.5, default 0.8, 1.2 g: reached at %.2f s, mu 1 s later %.3f, beta error max %.3f deg "
               "(steady corner %.3f deg)\n", r.t_reach, r.mu_at_reach_1s, r.max_err_deg, r.max_err_hold_deg);
@@ -297,8 +434,8 @@ TEST(mu_lateral, high_grip_road_with_a_low_default) {
 }
 
 TEST(mu_lateral, low_grip_road_with_a_high_default) {
-  Params p = default_params();
-  p.tire.mu_default = 1.5f;
+  Params p = testveh::params();
+  p.tire.mu_default = 1.5f / kArctanPeakRatio;  // model mu 1.5
   for (double cs : {1.0, 2.0}) {
     const CornerResult r = corner(p, 0.4, 0.35 * 9.80665, cs);
     std::printf("\n  mu 0.4, default 1.5, 0.35 g (C x%.0f): mu < 0.6 after %.2f s of steering, beta error max %.3f deg\n",

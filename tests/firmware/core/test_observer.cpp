@@ -55,7 +55,7 @@ TEST(observer_gain, poles_exact_at_many_operating_points) {
   for (int variant = 0; variant < 3; ++variant) {
     // 0: paper gain, 1: decoupled, 2: paper structure with residual_share 0.5.
     const GainStructure gs = variant == 1 ? GainStructure::Decoupled : GainStructure::Paper;
-    Params p = default_params();
+    Params p = testveh::params();
     p.observer.residual_share = variant == 2 ? 0.5f : 0.0f;
     const double l1 = p.observer.pole1_per_s, l2 = p.observer.pole2_per_s;
     float fz[4];
@@ -105,7 +105,7 @@ TEST(observer_gain, poles_exact_at_many_operating_points) {
 
 TEST(observer_gain, paper_gain_has_the_corrected_entries) {
   // K(1,2) = 1/v and K(1,1) = c - 1 (observer-math.md: the extracted "I" is 1).
-  Params p = default_params();
+  Params p = testveh::params();
   for (float v : {5.0f, 20.0f, 55.0f}) {
     const float cf = 70000.0f, cr = 84000.0f;
     PlantModel pm;
@@ -145,7 +145,7 @@ TEST(observer_gain, paper_gain_has_the_corrected_entries) {
 TEST(observer_gain, neutral_steer_and_saturation_stay_bounded_and_stable) {
   // Sweep Cf lf - Cr lr through 0 (and the axles down to the c'_p floor):
   // the gain stays bounded, both error poles stay in the left half-plane.
-  const Params p = default_params();
+  const Params p = testveh::params();
   const float lf = 1.05f, lr = 1.25f;
   double kworst = 0.0;
   int n = 0, regularised = 0;
@@ -183,7 +183,7 @@ TEST(observer_gain, neutral_steer_and_saturation_stay_bounded_and_stable) {
 }
 
 TEST(observer_gain, sign_hysteresis_through_neutral_steer) {
-  const Params p = default_params();
+  const Params p = testveh::params();
   const float cr = 84000.0f;
   float sign = -1.0f;
   const float band = p.observer.neutral_steer_floor;
@@ -207,7 +207,7 @@ TEST(observer_gain, sign_hysteresis_through_neutral_steer) {
 }
 
 TEST(observer_gain, cornering_power_floor_per_axle) {
-  Params p = default_params();
+  Params p = testveh::params();
   float fz[4];
   wheel_loads(p, 0.0f, 0.0f, fz);
   const float fx[4] = {0, 0, 0, 0};
@@ -246,7 +246,7 @@ void run_observer(const Params& p, const testveh::Vehicle& car, double t, double
 }  // namespace
 
 TEST(observer_discretisation, substeps_against_a_fine_reference) {
-  Params p = default_params();
+  Params p = testveh::params();
   const double d = testveh::steady_corner_delta(p, 0.9, 20.0, 5.0);
   testveh::Vehicle car(p, 0.9);
   car.vx = 20.0;
@@ -274,7 +274,7 @@ TEST(observer_discretisation, substeps_against_a_fine_reference) {
 
 TEST(observer_discretisation, stable_for_fast_poles_in_one_step) {
   // Forward Euler would diverge for |lambda| h > 2; the exact step cannot.
-  Params p = default_params();
+  Params p = testveh::params();
   p.observer.pole1_per_s = -300.0f;
   p.observer.pole2_per_s = -400.0f;
   p.observer.substeps = 1;
@@ -313,7 +313,7 @@ ConvResult converge(Params p, double mu, double v, double ay, double beta0_err_d
   car.delta = d;
   car.settle(6.0);
   Estimator est;
-  p.tire.mu_default = float(mu);
+  p.tire.mu_default = float(mu) / kArctanPeakRatio;  // model mu = the truth's
   est.init(p);
   std::uint64_t t = 0;
   ConvResult r;
@@ -334,7 +334,7 @@ ConvResult converge(Params p, double mu, double v, double ay, double beta0_err_d
 
 TEST(observer_convergence, five_degrees_to_five_hundredths_within_one_second) {
   for (GainStructure gs : {GainStructure::Paper, GainStructure::Decoupled}) {
-    Params p = default_params();
+    Params p = testveh::params();
     p.observer.gain = gs;
     for (double sign : {1.0, -1.0}) {
       const ConvResult r = converge(p, 0.9, 20.0, 3.0, 5.0 * sign, 2.0);
@@ -349,8 +349,8 @@ TEST(observer_convergence, five_degrees_to_five_hundredths_within_one_second) {
 }
 
 TEST(observer_convergence, linear_matches_in_the_linear_region_and_errs_beyond) {
-  Params nl = default_params();
-  Params lin = default_params();
+  Params nl = testveh::params();
+  Params lin = testveh::params();
   lin.observer.model = ObserverModel::Linear;
   // Linear region: 0.15 mu g.
   const ConvResult a = converge(nl, 0.9, 20.0, 0.15 * 0.9 * 9.80665, 0.0, 2.0);
@@ -388,7 +388,7 @@ TEST(observer_convergence, from_two_tenths_of_a_radian_straight_and_cornering) {
                         {GainStructure::Paper, 0.5f, "paper, residual_share 0.5"},
                         {GainStructure::Paper, 0.0f, "paper, residual_share 0"}};
   for (const Case& c : cases) {
-    Params p = default_params();
+    Params p = testveh::params();
     p.observer.gain = c.gs;
     p.observer.residual_share = c.kappa;
     for (double ay : {0.0, 4.0}) {

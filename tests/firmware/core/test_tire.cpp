@@ -1,5 +1,6 @@
 // Tests of the tire model, the load transfer and the driving-force observer.
 #include <cmath>
+#include <cstdio>
 
 #include "betamu/core/drive_force.hpp"
 #include "betamu/core/loads.hpp"
@@ -215,4 +216,124 @@ TEST(tire, slip_for_force_inverts_the_law) {
     const float f = -tire_lateral_force(a, 70000.0f, 0.9f, 7000.0f, 0.98f);  // ISO: opposes alpha
     DOUBLES_EQUAL(a, tire_slip_for_force(f, 70000.0f, 0.9f, 7000.0f, 0.98f), 1e-5);
   }
+}
+
+// ---------------------------------------------------------------------------
+// The tire-law type: each law against its closed form, the derivatives
+// against finite differences, the arctan law's peak conversion.
+namespace {
+const TireLaw kLaws[] = {TireLaw::Arctan, TireLaw::Brush};
+const char* law_name(TireLaw l) { return l == TireLaw::Brush ? "brush" : "arctan"; }
+// Closed forms in double precision (independent of the implementation).
+double closed_form(TireLaw law, double a, double c, double mu, double fz, double kx) {
+  const double pi = 3.14159265358979323846;
+  const double p = mu * fz;
+  if (law == TireLaw::Arctan) {
+    return kx * (2.0 / pi) * p * std::atan(pi * c * a / (2.0 * p));
+  }
+  const double t = c * std::fabs(std::tan(a)) / (3.0 * p);
+  const double g = t >= 1.0 ? 1.0 : 3.0 * t - 3.0 * t * t + t * t * t;
+  return (a < 0.0 ? -1.0 : 1.0) * kx * p * g;
+}
+}  // namespace
+
+TEST(tire, each_law_matches_its_closed_form_within_1e_5) {
+  double worst = 0.0;
+  for (TireLaw law : kLaws) {
+    for (float mu : {0.1f, 0.5f, 1.0f, 1.6f}) {
+      for (float fz : {800.0f, 3700.0f, 9000.0f}) {
+        for (float kx : {1.0f, 0.6f}) {
+          for (float a = -0.6f; a <= 0.6f; a += 0.0037f) {
+            const double ref = closed_form(law, a, 35000.0, mu, fz, kx);
+            const double got = tire_force(law, a, 35000.0f, mu, fz, kx).force_n;
+            const double scale = std::fmax(std::fabs(ref), 1e-3 * kx * mu * fz);
+            worst = std::fmax(worst, std::fabs(got - ref) / scale);
+          }
+        }
+      }
+    }
+  }
+  std::printf("\n  tire laws vs closed form: worst relative error %.2e\n", worst);
+  CHECK(worst <= 1e-5);
+}
+
+TEST(tire, brush_law_peaks_at_mu_fz_at_its_sliding_slip) {
+  const float c = 35000.0f, mu = 0.9f, fz = 3700.0f;
+  const float a_sl = std::atan(3.0f * mu * fz / c);
+  DOUBLES_EQUAL(mu * fz, tire_force(TireLaw::Brush, a_sl, c, mu, fz, 1.0f).force_n, 1e-3 * fz);
+  DOUBLES_EQUAL(mu * fz, tire_force(TireLaw::Brush, 2.0f * a_sl, c, mu, fz, 1.0f).force_n, 1e-6 * fz);
+  DOUBLES_EQUAL(0.0, tire_force(TireLaw::Brush, 1.2f * a_sl, c, mu, fz, 1.0f).dfdalpha_n, 0.0);
+  // Below the peak the force is below mu F_z; the arctan law never reaches its asymptote.
+  CHECK(tire_force(TireLaw::Brush, 0.9f * a_sl, c, mu, fz, 1.0f).force_n < mu * fz);
+  CHECK(tire_force(TireLaw::Arctan, 1.4f, c, mu, fz, 1.0f).force_n < mu * fz);
+}
+
+TEST(tire, derivatives_agree_with_finite_differences) {
+  double worst_a = 0.0, worst_mu = 0.0;
+  for (TireLaw law : kLaws) {
+    for (float mu : {0.3f, 1.0f}) {
+      for (float kx : {1.0f, 0.7f}) {
+        const float c = 40000.0f, fz = 4000.0f;
+        for (float a = -0.3f; a <= 0.3f; a += 0.0113f) {
+          // Skip the brush law's kink at the sliding slip (no derivative there).
+          const float t = c * std::fabs(std::tan(a)) / (3.0f * mu * fz);
+          if (law == TireLaw::Brush && std::fabs(t - 1.0f) < 0.02f) continue;
+          const TireForce f = tire_force(law, a, c, mu, fz, kx);
+          const double h = 1e-4, hm = 1e-4;
+          const double dfa = (closed_form(law, a + h, c, mu, fz, kx) - closed_form(law, a - h, c, mu, fz, kx)) / (2 * h);
+          const double dfm = (closed_form(law, a, c, mu + hm, fz, kx) - closed_form(law, a, c, mu - hm, fz, kx)) / (2 * hm);
+          worst_a = std::fmax(worst_a, std::fabs(f.dfdalpha_n - dfa) / (kx * c));
+          worst_mu = std::fmax(worst_mu, std::fabs(f.dfdmu_n - dfm) / fz);
+        }
+      }
+    }
+  }
+  std::printf("\n  derivatives vs finite differences: dF/dalpha %.2e of C, dF/dmu %.2e of F_z\n",
+              worst_a, worst_mu);
+  CHECK(worst_a <= 1e-4);
+  CHECK(worst_mu <= 1e-4);
+}
+
+TEST(tire, cornering_power_and_inverse_of_each_law) {
+  for (TireLaw law : kLaws) {
+    const float c = 35000.0f, mu = 0.8f, fz = 3500.0f;
+    DOUBLES_EQUAL_TEXT(c, tire_cornering_power(law, 0.0f, c, mu, fz, 1.0f), 1e-3 * c, law_name(law));
+    for (float a : {1e-5f, 1e-3f, 0.02f, 0.05f, 0.1f, 0.3f}) {
+      const double secant = tire_force(law, a, c, mu, fz, 1.0f).force_n / a;
+      DOUBLES_EQUAL_TEXT(secant, tire_cornering_power(law, a, c, mu, fz, 1.0f), 1e-4 * c, law_name(law));
+    }
+    for (float u : {-0.9f, -0.5f, 0.1f, 0.6f, 0.9f}) {
+      const float f = u * mu * fz;
+      const float a = tire_slip_for_force(law, f, c, mu, fz, 1.0f);
+      // The force on the car is -F(alpha).
+      DOUBLES_EQUAL_TEXT(f, -tire_force(law, a, c, mu, fz, 1.0f).force_n, 1e-4 * fz, law_name(law));
+    }
+    // The longitudinal curve is the same law with x = slip, C = k, F_z = 1.
+    const float k = 20.0f;
+    for (float s : {0.005f, 0.02f, 0.05f, 0.2f}) {
+      const double ref = law == TireLaw::Arctan
+                             ? closed_form(law, s, k, mu, 1.0, 1.0)
+                             : mu * std::fmin(1.0, 1.0 - std::pow(1.0 - std::fmin(k * s / (3.0 * mu), 1.0), 3.0));
+      DOUBLES_EQUAL_TEXT(ref, tire_slip_curve(law, s, mu, k), 1e-5 * mu, law_name(law));
+    }
+  }
+}
+
+TEST(tire, arctan_peak_ratio_is_the_brush_sliding_point) {
+  // (2/pi) r atan(3 pi / (2 r)) = 1: the arctan law with mu_model = r mu_p
+  // gives mu_p F_z at the brush law's sliding slip C alpha = 3 mu_p F_z, for
+  // any C and F_z.
+  const double r = kArctanPeakRatio;
+  DOUBLES_EQUAL(1.0, (2.0 / 3.14159265358979) * r * std::atan(3.0 * 3.14159265358979 / (2.0 * r)), 1e-5);
+  for (float c : {20000.0f, 60000.0f}) {
+    for (float fz : {1500.0f, 6000.0f}) {
+      for (float mu_p : {0.3f, 1.0f}) {
+        const float a = 3.0f * mu_p * fz / c;  // small-angle sliding slip of the arctan law's x = alpha
+        const float f = tire_force(TireLaw::Arctan, a, c, tire_model_mu(TireLaw::Arctan, mu_p), fz, 1.0f).force_n;
+        DOUBLES_EQUAL(mu_p * fz, f, 1e-5 * mu_p * fz * 10.0);
+      }
+    }
+  }
+  DOUBLES_EQUAL(1.0, tire_law_peak_ratio(TireLaw::Brush), 0.0);
+  DOUBLES_EQUAL(0.7, tire_physical_mu(TireLaw::Arctan, tire_model_mu(TireLaw::Arctan, 0.7f)), 1e-6);
 }

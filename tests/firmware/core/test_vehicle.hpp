@@ -9,9 +9,20 @@
 #include <cstdint>
 
 #include "betamu/core/estimator.hpp"
+#include "betamu/core/tire.hpp"
 #include "betamu/params.hpp"
 
 namespace testveh {
+
+/// The default vehicle's parameters with the tire law of this test vehicle
+/// (arctan) and a physical mu_default whose arctan model value is the former
+/// default 0.9: the observer's model and the truth then share one family.
+inline betamu::Params params() {
+  betamu::Params p = betamu::default_params();
+  p.tire.law = betamu::TireLaw::Arctan;
+  p.tire.mu_default = 0.9f / betamu::core::kArctanPeakRatio;
+  return p;
+}
 
 struct Vehicle {
   // Parameters (truth).

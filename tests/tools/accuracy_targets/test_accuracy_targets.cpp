@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 
+#include "betamu/core/tire.hpp"
 #include "target_helpers.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -28,49 +29,79 @@ TEST(accuracy_targets, sine_with_dwell_80kmh) {
 }
 
 // Constant steer accelerating on mu 0.5 after a traction phase: "mu
-// identified, beta RMS <= 0.7 deg". Met: beta RMS 0.04 deg, MuIdentified
-// 96 % of the time; the traction phase identifies 0.52 (error 0.015 at
-// +1.5 s). In the corner that follows, the lateral adaptation lifts mu to
-// 0.62: the arctan model needs
-// that peak to reproduce the brush tire's forces near the limit (RoadFriction
-// is "the mu the observer uses", can-matrix.md), so the strict form below,
-// mu within 0.1 and staying there to the end, stays ignored.
+// identified, beta RMS <= 0.7 deg". The traction phase uses 58 % of the
+// friction: no peak evidence, so it identifies the model's mu (the observer
+// uses it) but not RoadFriction; the corner that follows reaches the front
+// axle's peak and identifies it from the lateral data.
 TEST(accuracy_targets, const_steer_accelerating_mu05_with_traction_phase) {
   const ScenarioRun r = run_named("fig5_const_steer_accel_mu05");
-  CHECK(r.nonlinear.share_mu_identified > 0.5);
-  // Identified, and right: within 0.1 of the road 1.5 s after the traction
-  // phase starts (the criterion of the traction-phase target below).
-  CHECK(r.nonlinear.excitation_start_s >= 0.0);
-  CHECK(r.nonlinear.mu_abs_error_1p5s >= 0.0 && r.nonlinear.mu_abs_error_1p5s <= 0.1);
+  const MuTicks m = mu_ticks(r, 0.9);
   CHECK(r.nonlinear.beta_all.rms_deg <= 0.7);
   beats_linear(r);
+  // Whenever MuIdentified: within 0.1 on >= 90 % of those ticks, never more
+  // than 0.15 above the road.
+  if (m.n_id > 0) {
+    CHECK(double(m.n_id_within) >= 0.9 * double(m.n_id));
+    CHECK(m.max_over_id <= 0.15);
+  }
+  CHECK(m.max_lb_over <= 0.05);
+  CHECK(m.max_over_fallback <= 1e-6);
 }
 
-// The strict form: mu within 0.1 of the truth within 1.5 s of the traction
-// phase and staying there. Not met (0.52 after the traction phase, 0.62 at
-// the end of the corner on the 0.5 road).
-IGNORE_TEST(accuracy_targets, const_steer_accelerating_mu05_mu_within_0_1_within_1_5_s) {
-  const ScenarioRun r = run_named("fig5_const_steer_accel_mu05");
-  CHECK(r.nonlinear.time_to_identify_after_excitation_s >= 0.0);
-  CHECK(r.nonlinear.time_to_identify_after_excitation_s <= 1.5);
-}
-
-// mu within 0.1 of the truth within 1.5 s of the start of a traction phase
-// using >= 50 % of the friction (the scenarios hold a_x >= 0.5 mu g for 3 s
-// from t = 2 s), on mu 0.3, 0.5 and 0.8, and staying within 0.1 from then on.
-// Met: within 0.1 from 0.35 / 0.02 / 0.70 s after the start, error at
-// +1.5 s 0.001 / 0.009 / 0.031 (before the brush curve, the rolling
-// resistance and the speed reference's fixes: 0.175 / 0.163 / 0.185).
-TEST(accuracy_targets, mu_within_0_1_within_1_5_s_of_traction_on_0_3_0_5_0_8) {
+// Straight traction using about 58 % of the friction on mu 0.3 / 0.5 / 0.8
+// (a_x >= 0.5 mu g for 3 s from t = 2 s): below the slip peak, so no
+// evidence that pins the peak (docs/observer.md, the q table: the peak is not
+// identifiable to 0.1 from below it for an unknown tire shape).
+// MuIdentified stays 0 and RoadFriction is the default raised to the bound;
+// the model's own mu (what the observer uses, mu_model converted to a peak)
+// is within 0.1 of the road 1.5 s after the start of traction.
+TEST(accuracy_targets, sub_peak_traction_identifies_the_model_mu_but_not_road_friction) {
   for (const char* sc : {"mu_traction_03", "mu_traction_05", "mu_traction_08"}) {
     const ScenarioRun r = run_named(sc);
-    DOUBLES_EQUAL_TEXT(2.0, r.nonlinear.excitation_start_s, 0.05, sc);
-    CHECK_TEXT(r.nonlinear.time_to_identify_after_excitation_s >= 0.0, sc);
-    CHECK_TEXT(r.nonlinear.time_to_identify_after_excitation_s <= 1.5, sc);
-    // Not only inside the band: identified (on mu 0.8 the default 0.9 starts
-    // at its edge).
-    CHECK_TEXT(r.nonlinear.mu_abs_error_1p5s >= 0.0 && r.nonlinear.mu_abs_error_1p5s <= 0.05, sc);
+    const MuTicks m = mu_ticks(r, 0.9);
+    CHECK_TEXT(m.n_id == 0, sc);
+    CHECK_TEXT(m.max_over_fallback <= 1e-6, sc);
+    CHECK_TEXT(m.max_lb_over <= 0.05, sc);
+    betamu::Params p;
+    std::string err;
+    CHECK(betamu::accuracy::default_vehicle(p, err));
+    double model_err = -1.0;
+    for (const auto& tk : r.replay.ticks) {
+      const double ts = double(tk.time_us - betamu::sim::kEpochUs) * 1e-6;
+      if (ts >= 3.5) {
+        const double mu_peak = betamu::core::tire_physical_mu(p.tire.law, tk.report.outputs.mu_model);
+        model_err = std::fabs(mu_peak - r.sim.truth[betamu::accuracy::truth_row_at(r, ts)].mu);
+        break;
+      }
+    }
+    std::printf("\n    %s: model mu error at +1.5 s %.3f", sc, model_err);
+    CHECK_TEXT(model_err >= 0.0 && model_err <= 0.1, sc);
   }
+}
+
+// A 0.7 g lane change on mu 1.0 is below the limit: no evidence of the peak,
+// MuIdentified stays 0 and RoadFriction never exceeds max(default, bound).
+TEST(accuracy_targets, sub_peak_lane_change_is_not_evidence) {
+  const ScenarioRun r = run_named("fig4_lane_change");
+  const MuTicks m = mu_ticks(r, 0.9);
+  CHECK(m.n_id == 0);
+  CHECK(m.max_over_fallback <= 1e-6);
+  CHECK(m.max_lb_over <= 0.05);
+}
+
+// An ECU reset mid-drive: the log starts at 100 km/h in a steady 0.47 g
+// corner (beta -2.05 deg). From 1 s after the first tick |beta error|
+// <= 0.5 deg; before that BetaValid = 0 or |beta error| <= 1 deg; no
+// MuIdentified (no peak evidence in the run).
+TEST(accuracy_targets, start_at_speed_in_a_corner) {
+  const ScenarioRun r = run_named("start_at_speed_corner");
+  const MuTicks early = mu_ticks(r, 0.9, 0.0);
+  const MuTicks late = mu_ticks(r, 0.9, 1.0);
+  std::printf("\n    start at speed: max |beta error| from the first tick %.3f deg, from 1 s %.3f deg",
+              early.max_beta_err_deg, late.max_beta_err_deg);
+  CHECK(early.max_beta_err_deg <= 1.0);
+  CHECK(late.max_beta_err_deg <= 0.5);
+  CHECK(early.n_id == 0);
 }
 
 namespace {

@@ -39,13 +39,28 @@ TEST(accuracy_targets_slow, nonlinear_beats_linear_in_the_nonlinear_region) {
 // fig8_steer90_40kmh_mf 0.255 vs 0.196; now 0.11 and 0.04).
 TEST(accuracy_targets_slow, nonlinear_beats_linear_wherever_the_nonlinear_region_is_reached) {
   int reached = 0;
+  std::size_t n = 0, covered = 0;
   for (const auto& sc : betamu::sim::list_scenarios()) {
     const ScenarioRun r = run_named(sc, -1.0f, false);  // fault and low-speed runs cover less
+    // The published mu on every run (docs/observer.md "mu: what is
+    // published"): MuLowerBound never more than 0.05 above the road;
+    // RoadFriction never above the default raised to the bound unless
+    // identified, and then never more than 0.15 above the road.
+    const MuTicks m = mu_ticks(r, 0.9);
+    CHECK_TEXT(m.max_lb_over <= 0.05, sc.c_str());
+    CHECK_TEXT(m.max_over_fallback <= 1e-6, sc.c_str());
+    if (m.n_id > 0) CHECK_TEXT(m.max_over_id <= 0.15, sc.c_str());
+    n += m.n;
+    covered += m.n_covered;
     if (r.nonlinear.beta_nonlinear.n < 50) continue;
     ++reached;
     CHECK_TEXT(r.nonlinear.beta_all.rms_deg < r.linear.beta_all.rms_deg, sc.c_str());
   }
   CHECK(reached >= 20);
+  // |RoadFriction - mu| <= 2 MuUncertainty on at least 95 % of all ticks.
+  std::printf("\n  2-sigma coverage of RoadFriction over every shipped scenario: %.4f of %zu ticks\n",
+              double(covered) / double(n), n);
+  CHECK(double(covered) >= 0.95 * double(n));
 }
 
 // The paper's Figure 6 claim: the nonlinear observer is insensitive to an

@@ -79,6 +79,7 @@ const Bound kBounds[] = {
     {"mu_traction_08_mf",            0.4, 0.4},  // measured: linear 0.001, nonlinear 0.002
     {"sine_dwell_80kmh",             1.5, 0.5},  // measured: linear 0.797, nonlinear 0.108
     {"sine_dwell_80kmh_mf",          1.4, 0.5},  // measured: linear 0.711, nonlinear 0.132
+    {"start_at_speed_corner",        1.3, 0.4},  // measured: linear 0.608, nonlinear 0.050 (arctan law)
     {"traction_low_mu_then_corner",  0.9, 0.4},  // measured: linear 0.357, nonlinear 0.039
     {"yaw_moment_step",              0.4, 0.4},  // measured: linear 0.033, nonlinear 0.007
 };

@@ -222,6 +222,20 @@ bool load_table(const toml::table& root, const std::string& file, Params& out, s
 #undef BETAMU_READ_E
 
   // Rules across keys.
+  // observer.mu_id_curve is the former name of the longitudinal curve's
+  // choice, now an alias of tire.law (one law for every use of the tire).
+  {
+    const bool has_law = lookup(root, "tire", "law") != nullptr;
+    const bool has_alias = lookup(root, "observer", "mu_id_curve") != nullptr;
+    if (has_law && has_alias && p.tire.law != p.observer.mu_id_curve) {
+      return c.fail("observer.mu_id_curve",
+                    "is an alias of tire.law and disagrees with it (give one of them)");
+    }
+    if (has_alias && !has_law) {
+      p.tire.law = p.observer.mu_id_curve;
+    }
+    p.observer.mu_id_curve = p.tire.law;
+  }
   if (!p.inputs.ground_speed && !p.inputs.wheel_speeds) {
     return c.fail("inputs.wheel_speeds",
                   "a vehicle without GROUND_SPEED (inputs.ground_speed = false) must have wheel "

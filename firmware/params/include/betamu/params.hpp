@@ -25,11 +25,15 @@ enum class GainStructure : std::uint8_t {
   Decoupled = 1,  ///< A - K C diagonal: beta error decoupled from yaw-rate error
 };
 
-/// The mu-slip curve the longitudinal mu identification fits.
-enum class MuSlipCurve : std::uint8_t {
-  Arctan = 0,  ///< rho = (2/pi) mu atan(pi k s / (2 mu)): the lateral model's family (the paper's [9])
-  Brush = 1,   ///< brush model, parabolic pressure: rho = mu (3 t - 3 t^2 + t^3), t = k s / (3 mu)
+/// The tire force law of the model (observer, lateral mu solution, stiffness
+/// adaptation and the longitudinal mu-slip curve alike; firmware/core tire.hpp).
+enum class TireLaw : std::uint8_t {
+  Arctan = 0,  ///< F = k_x (2/pi) mu F_z atan(pi C alpha / (2 mu F_z)): the paper's (Geng and Hori)
+  Brush = 1,   ///< brush, parabolic pressure: F = mu F_z (3 t - 3 t^2 + t^3), t = C tan(alpha) / (3 mu F_z) <= 1
 };
+/// The former name of the longitudinal curve's choice (observer.mu_id_curve):
+/// the same law now.
+using MuSlipCurve = TireLaw;
 
 struct VehicleBody {
   float mass_kg;             ///< total mass m, kg
@@ -51,8 +55,9 @@ struct WheelParams {
 struct TireParams {
   float cornering_stiffness_front_n_per_rad;  ///< C of one front tire at static load, N/rad
   float cornering_stiffness_rear_n_per_rad;   ///< C of one rear tire at static load, N/rad
-  float mu_default;                           ///< mu used until identified, 1
+  float mu_default;                           ///< the road's physical peak mu assumed until identified, 1
   float longitudinal_stiffness;               ///< dF_x/d(slip) / F_z of one tire, 1
+  TireLaw law;                                ///< the tire force law of the model
 };
 
 struct InputsConfig {
@@ -95,7 +100,7 @@ struct ObserverParams {
   float speed_wheel_tau_s;     ///< speed blend time constant towards the wheels, s
   float speed_slip_tau_s;      ///< the same while the wheels slip, s
   float residual_share;        ///< share kappa of the a_y residual kept in the beta row (0: paper gain), 1
-  MuSlipCurve mu_id_curve;     ///< mu-slip curve of the longitudinal identification
+  TireLaw mu_id_curve;         ///< alias of tire.law (the loader copies it; the core reads tire.law)
   bool cornering_adaptation;   ///< identify a scale on the cornering stiffnesses online
   float rolling_resistance;    ///< rolling-resistance coefficient f_r the identification removes from F_x/F_z, 1
 };
@@ -149,7 +154,7 @@ struct Params {
   X(tire, cornering_stiffness_rear, tire.cornering_stiffness_rear_n_per_rad, true, 42000.0f, 0.0f, \
     true, 1.0e7f, false, "N/rad", "C of one rear tire at its static load")                         \
   X(tire, mu_default, tire.mu_default, true, 0.9f, 0.05f, false, 2.0f, false, "1",                 \
-    "friction coefficient used until mu is identified")                                            \
+    "the road's physical peak friction coefficient assumed until mu is identified (a law whose mu is not its peak converts it)")                                            \
   X(tire, longitudinal_stiffness, tire.longitudinal_stiffness, false, 20.0f, 0.0f, true, 1000.0f,  \
     false, "1", "dF_x/d(slip ratio) divided by F_z, one tire")                                     \
   X(observer, pole1, observer.pole1_per_s, false, -10.0f, -1000.0f, false, 0.0f, true, "1/s",      \
@@ -229,7 +234,7 @@ struct Params {
 
 inline constexpr const char* kObserverModelNames[] = {"nonlinear", "linear"};
 inline constexpr const char* kGainStructureNames[] = {"paper", "decoupled"};
-inline constexpr const char* kMuSlipCurveNames[] = {"arctan", "brush"};
+inline constexpr const char* kTireLawNames[] = {"arctan", "brush"};
 
 #define BETAMU_ENUM_PARAMS(X)                                                              \
   X(observer, model, observer.model, ::betamu::ObserverModel::Nonlinear,                   \
@@ -237,9 +242,12 @@ inline constexpr const char* kMuSlipCurveNames[] = {"arctan", "brush"};
   X(observer, gain, observer.gain, ::betamu::GainStructure::Decoupled,                     \
     ::betamu::kGainStructureNames,                                                         \
     "structure of the gain K: decoupled (A - K C diagonal) or paper (docs/observer.md)")  \
-  X(observer, mu_id_curve, observer.mu_id_curve, ::betamu::MuSlipCurve::Brush,              \
-    ::betamu::kMuSlipCurveNames,                                                           \
-    "mu-slip curve of the longitudinal mu identification: arctan (the lateral model's) or brush")
+  X(tire, law, tire.law, ::betamu::TireLaw::Arctan, ::betamu::kTireLawNames,                \
+    "tire force law of the model (observer, lateral mu, stiffness adaptation, longitudinal "  \
+    "mu-slip curve): arctan (the paper's) or brush (peaks at mu F_z; docs/observer.md)")      \
+  X(observer, mu_id_curve, observer.mu_id_curve, ::betamu::TireLaw::Arctan,                 \
+    ::betamu::kTireLawNames,                                                               \
+    "alias of tire.law (the longitudinal mu-slip curve follows the tire law); if both are given they must agree")
 
 /// The default vehicle (config/vehicles/compact-4wm-ev.toml) with every
 /// optional key at its documented default.

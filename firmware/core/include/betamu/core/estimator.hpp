@@ -112,6 +112,9 @@ class Estimator {
   /// The model (observer, lateral mu solution) uses scale x the configured
   /// cornering stiffnesses from now on.
   void use_cornering_scale(float scale);
+  /// The quasi-steady beta the measurements imply (observer start), rad.
+  float start_beta(float gamma_radps, float ay_mps2, float v_mps, const float fz_n[4],
+                   const float fx_n[4]) const;
 
   Params params_ = default_params();
   float dt_s_ = 0.01f;

@@ -88,6 +88,8 @@ struct LateralMuResult {
                                ///< the data do not reject the mu in use
   float current_residual_n = 0.0f;  ///< the larger residual of that fit, N
   bool valid = false;          ///< solved, fits, and informative (sigma below the gate)
+  float secant_front = 1.0f;   ///< front axle |F| / (initial slope |alpha|) at the solution, 1
+  float secant_rear = 1.0f;    ///< rear axle likewise, 1 (1/3 at the brush law's sliding slip)
 };
 
 /// Axle forces from the measurements (m a_y and Iz gamma_dot - N split over
@@ -97,15 +99,36 @@ struct LateralMuResult {
 /// saturation (in the linear region the forces do not depend on mu).
 LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in);
 
+/// What MuEstimator publishes (RoadFriction and FRICTION_DETAIL,
+/// docs/observer.md "mu: what is published"): physical peak friction,
+/// independent of the tire law inside.
+struct MuPublished {
+  float mu = 0.9f;              ///< RoadFriction: the road's physical peak |F|/F_z, 1
+  float sigma = 2.0f;           ///< MuUncertainty: 1 sigma of mu's error as rated, 1
+  float lower_bound = 0.0f;     ///< MuLowerBound: demonstrated friction, 1
+  bool lower_bound_valid = false;  ///< the vehicle has moved
+  bool identified = false;      ///< MuIdentified: peak evidence younger than the hold, 2 sigma <= 0.1
+  bool from_longitudinal = false;  ///< slip at or past the force peak contributed this period
+  bool from_lateral = false;    ///< an axle at or past its lateral peak contributed this period
+  bool held = false;            ///< identified, no source this period
+};
+
 class MuEstimator {
  public:
   void init(const Params& p, float dt_s);
   void reset();
+  /// One period. speed_mps / speed_valid: the vehicle's speed (for the
+  /// rolling-resistance sign and LowerBoundValid).
   void step(std::uint64_t time_us, const MuSample samples[4], float ax_mps2, float ay_mps2,
-            bool accel_valid, const LateralMuResult& lat);
+            bool accel_valid, const LateralMuResult& lat, float speed_mps = 0.0f,
+            bool speed_valid = false);
+  /// The model mu the observer uses (the tire law's own parameter), 1.
   float mu() const { return used_; }
-  bool identified() const { return identified_; }
+  /// MuIdentified (the published rule).
+  bool identified() const { return pub_.identified; }
+  const MuPublished& published() const { return pub_; }
   float confidence() const { return confidence_; }
+  /// The model's lower bound on its mu (utilised friction x mu_bound_margin), 1.
   float lower_bound() const { return bound_; }
   float longitudinal_mu() const { return rls_.mu(); }
   bool longitudinal_active() const { return long_active_; }
@@ -113,9 +136,12 @@ class MuEstimator {
   const MuRls& rls() const { return rls_; }
 
  private:
+  void publish(std::uint64_t t, const MuSample samples[4], float ax, float ay, bool accel_valid,
+               const LateralMuResult& lat, bool lat_adopted, float speed_mps, bool speed_valid);
   Params p_ = default_params();
   float dt_ = 0.01f;
   float util_a_ = 1.0f;
+  float model_default_ = 0.9f;  ///< tire.mu_default in the law's units, 1
   MuRls rls_;
   float state_ = 0.9f;
   float used_ = 0.9f;
@@ -127,10 +153,19 @@ class MuEstimator {
   std::uint64_t last_long_us_ = 0;
   bool have_event_ = false;
   bool have_long_ = false;
-  bool identified_ = false;
+  bool model_identified_ = false;  ///< the model mu holds an identified value
   bool long_active_ = false;
   bool lat_active_ = false;
   float reject_s_ = 0.0f;  ///< how long the lateral data have rejected the mu in use, s
+  // Published state.
+  MuPublished pub_{};
+  float lb_util_ = 0.0f;     ///< low-passed demonstrated utilisation, 1
+  float ev_mu_ = 0.0f;       ///< fused peak evidence, physical, 1
+  float ev_var_ = 4.0f;      ///< its variance, 1
+  std::uint64_t last_ev_us_ = 0;
+  bool have_ev_ = false;
+  float return_mu_ = 0.9f;   ///< RoadFriction's value on its way back to the default, 1
+  float peak_s_[4] = {};     ///< how long each wheel has been at or past its peak, s
 };
 
 }  // namespace betamu::core
