@@ -223,3 +223,25 @@ TEST(config_loader, missing_file_names_the_file) {
   CHECK_FALSE(betamu::config::load_vehicle_file("/nonexistent/v.toml", p, error));
   CHECK_TEXT(error.rfind("/nonexistent/v.toml: cannot open file", 0) == 0, error.c_str());
 }
+
+// tire.law is the one tire law; observer.mu_id_curve (the former name of the
+// longitudinal curve's choice) is accepted as its alias, and both together
+// must agree.
+TEST(config_loader, mu_id_curve_is_an_alias_of_tire_law) {
+  betamu::Params p{};
+  std::string error;
+  CHECK_TEXT(betamu::config::load_vehicle_string(shipped_text(), "a", p, error), error.c_str());
+  CHECK(p.tire.law == betamu::TireLaw::Arctan);
+  CHECK(p.observer.mu_id_curve == p.tire.law);
+  const std::string no_law = edit("law =", "");
+  CHECK_TEXT(betamu::config::load_vehicle_string(no_law + "mu_id_curve = \"brush\"\n", "b", p, error),
+             error.c_str());
+  CHECK(p.tire.law == betamu::TireLaw::Brush);
+  CHECK(p.observer.mu_id_curve == betamu::TireLaw::Brush);
+  CHECK_TEXT(betamu::config::load_vehicle_string(no_law, "c", p, error), error.c_str());
+  CHECK(p.tire.law == betamu::TireLaw::Arctan);  // the default
+  CHECK_TEXT(betamu::config::load_vehicle_string(shipped_text() + "mu_id_curve = \"arctan\"\n", "d", p,
+                                                 error),
+             error.c_str());
+  expect_refused(shipped_text() + "mu_id_curve = \"brush\"\n", "observer.mu_id_curve", "alias of tire.law");
+}
