@@ -382,6 +382,10 @@ TEST_GROUP(mu_lateral){};
 
 namespace {
 struct CornerResult {
+  double share_identified = 0.0;  // MuIdentified share over the steady corner
+  double mu_pub_end = 0.0;        // RoadFriction at the end
+  double sigma_end = 0.0;         // MuUncertainty at the end
+  bool any_lateral = false;       // MuFromLateral set at some tick
   double t_reach = -1.0;        // first time |a_y| >= 95 % of the target
   double mu_at_reach_1s = 0.0;  // mu 1 s after reaching the corner
   double mu_at_steer_2s = 0.0;  // mu 2 s after the steering starts
@@ -413,11 +417,16 @@ CornerResult corner(Params p, double mu_true, double ay_target, double cs_scale)
     if (r.t_reach > 0.0 && tk <= r.t_reach + 1.0) r.mu_at_reach_1s = out.mu_model;
     if (tk <= 3.0) r.mu_at_steer_2s = out.mu_model;
     if (r.t_below_06 < 0.0 && out.mu_model < 0.6) r.t_below_06 = tk - 1.0;
+    if (r.t_reach > 0.0) r.share_identified += out.mu_identified ? 1.0 : 0.0;
+    r.any_lateral = r.any_lateral || out.mu_from_lateral;
+    r.mu_pub_end = out.mu;
+    r.sigma_end = out.mu_uncertainty;
   });
   return r;
 }
 }  // namespace
 
+// Also the lateral peak evidence: RoadFriction identified from the axle forces.
 // The default vehicle's arctan tires (C = 35/42 kN/rad) cannot hold 1.2 g
 // in a steady corner (the curve approaches mu F_z too slowly); the test
 // vehicle for this case has tires twice as stiff, given to the observer too.
@@ -427,8 +436,18 @@ TEST(mu_lateral, high_grip_road_with_a_low_default) {
   const CornerResult r = corner(p, 1.5, 1.2 * 9.80665, 2.0);
   std::printf("\n  mu 1.5, default 0.8, 1.2 g: reached at %.2f s, mu 1 s later %.3f, beta error max %.3f deg "
               "(steady corner %.3f deg)\n", r.t_reach, r.mu_at_reach_1s, r.max_err_deg, r.max_err_hold_deg);
+  std::printf("  published: MuFromLateral %d, MuIdentified %.0f ticks of the corner, RoadFriction %.3f (sigma %.3f)\n",
+              r.any_lateral ? 1 : 0, r.share_identified, r.mu_pub_end, r.sigma_end);
   CHECK(r.t_reach > 0.0);
   CHECK(r.mu_at_reach_1s > 1.2);
+  // The axles at 1.2 g of an arctan truth with model mu 1.5 are past the
+  // secant 1/3 (the brush-equivalent peak): lateral peak evidence, published
+  // as the physical peak 1.5 / 1.18623 = 1.265, identified on >= 80 % of the
+  // corner's ticks (3.85 s = 385 ticks).
+  CHECK(r.any_lateral);
+  CHECK(r.share_identified >= 0.8 * 385.0);
+  DOUBLES_EQUAL(1.5 / kArctanPeakRatio, r.mu_pub_end, 0.02);
+  CHECK(r.sigma_end <= 0.05);
   CHECK(r.max_err_hold_deg < 0.5);
   CHECK(r.max_err_deg < 0.5);
 }

@@ -40,6 +40,8 @@ TEST(accuracy_targets_slow, nonlinear_beats_linear_in_the_nonlinear_region) {
 TEST(accuracy_targets_slow, nonlinear_beats_linear_wherever_the_nonlinear_region_is_reached) {
   int reached = 0;
   std::size_t n = 0, covered = 0;
+  double worst_ratio = 1e9;  // MuLowerBound / the truth's peak axle |F|/F_z of [t - 2 s, t - 0.1 s]
+  std::string worst_ratio_sc;
   for (const auto& sc : betamu::sim::list_scenarios()) {
     const ScenarioRun r = run_named(sc, -1.0f, false);  // fault and low-speed runs cover less
     // The published mu on every run (docs/observer.md "mu: what is
@@ -52,6 +54,10 @@ TEST(accuracy_targets_slow, nonlinear_beats_linear_wherever_the_nonlinear_region
     if (m.n_id > 0) CHECK_TEXT(m.max_over_id <= 0.15, sc.c_str());
     n += m.n;
     covered += m.n_covered;
+    if (m.min_lb_ratio < worst_ratio) {
+      worst_ratio = m.min_lb_ratio;
+      worst_ratio_sc = sc;
+    }
     if (r.nonlinear.beta_nonlinear.n < 50) continue;
     ++reached;
     CHECK_TEXT(r.nonlinear.beta_all.rms_deg < r.linear.beta_all.rms_deg, sc.c_str());
@@ -61,6 +67,10 @@ TEST(accuracy_targets_slow, nonlinear_beats_linear_wherever_the_nonlinear_region
   std::printf("\n  2-sigma coverage of RoadFriction over every shipped scenario: %.4f of %zu ticks\n",
               double(covered) / double(n), n);
   CHECK(double(covered) >= 0.95 * double(n));
+  // Reported, not asserted (docs/observer.md "Open"): the bound against the
+  // larger axle's utilisation of the last 2 s.
+  std::printf("  smallest MuLowerBound / peak axle |F|/F_z of the last 2 s: %.3f (%s)\n", worst_ratio,
+              worst_ratio_sc.c_str());
 }
 
 // The paper's Figure 6 claim: the nonlinear observer is insensitive to an
