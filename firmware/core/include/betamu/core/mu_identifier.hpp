@@ -1,19 +1,25 @@
-// mu identification and the rules that combine its sources.
+// mu identification and the rules that combine its sources. Two outputs:
 //
-// Longitudinal (the paper's reference [9]): per driven wheel the slip ratio
-// lambda and the utilised friction rho = F_x / F_z; a recursive least-squares
-// estimate (scalar, linearised, with forgetting) of the peak mu of the arctan
-// mu-slip curve rho = (2/pi) mu atan(pi k lambda / (2 mu)), k =
-// tire.longitudinal_stiffness; an update only on excitation.
+// The model mu (MuEstimator::mu, the tire law's own parameter, tire.hpp):
+// what the observer uses to get beta right.
+// - Longitudinal (the paper's reference [9]): per driven wheel the slip ratio
+//   lambda and the utilised friction rho = F_x / F_z; a recursive
+//   least-squares estimate with forgetting of the law's mu-slip curve
+//   parameter (tire_slip_curve, k = tire.longitudinal_stiffness); an update
+//   only on excitation.
+// - Lateral (beyond the paper): the utilised friction times
+//   observer.mu_bound_margin as a floor; near saturation mu follows the value
+//   that makes the law reproduce both measured axle lateral forces
+//   (solve_lateral_mu) while that value is well determined. It may raise mu at
+//   any time but lower it only after the axle forces have rejected the mu in
+//   use (LateralMuResult::current_fits false) for 0.15 s: below the limit the
+//   forces also fit a saturated solution with mu near the utilised friction.
 //
-// Lateral (beyond the paper): the utilised friction sqrt(a_x^2 + a_y^2)/g
-// times observer.mu_bound_margin is a lower bound on mu; near saturation mu
-// follows the value that makes the arctan model reproduce both measured axle
-// lateral forces (solve_lateral_mu), while that value is well determined. That
-// solution may raise mu at any time but lower it only after the axle forces
-// have rejected the mu in use (LateralMuResult::current_fits false) for
-// 0.15 s: below the limit the forces also fit a saturated solution with mu
-// near the utilised friction. See docs/observer.md for the rules.
+// The published mu (MuEstimator::published, can-matrix.md v1.2): the road's
+// physical peak, set only by evidence at or past a force peak (a secant
+// F / (initial slope x slip) <= 1/3), with its uncertainty, the demonstrated
+// lower bound and the evidence bits. Sub-peak data move the model mu only.
+// See docs/observer.md ("mu: sources", "mu: what is published").
 #pragma once
 
 #include <cstdint>
