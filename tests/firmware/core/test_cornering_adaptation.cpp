@@ -39,10 +39,10 @@ struct Offsets {
 /// over 1 s.
 Run corners(double truth_scale, std::initializer_list<double> ays, bool adapt, double T = 12.0,
             bool mu_lateral = true, Offsets off = {}) {
-  Params p = default_params();
+  Params p = testveh::params();
   p.observer.cornering_adaptation = adapt;
   p.observer.mu_lateral = mu_lateral;
-  p.tire.mu_default = 0.9f;
+  p.tire.mu_default = 0.9f / kArctanPeakRatio;  // model mu 0.9, the truth's
   testveh::Vehicle car(p, 0.9);
   car.cf *= truth_scale;
   car.cr *= truth_scale;
@@ -199,7 +199,7 @@ TEST(cornering_adaptation, holds_the_configured_stiffness_without_information) {
   DOUBLES_EQUAL(1.0, corner(1.3, 0.0, true, 5.0).scale, 0.0);
   DOUBLES_EQUAL(1.0, corner(1.3, 0.8 * 0.9 * 9.80665, true, 5.0).scale, 0.0);
   CorneringAdaptation ca;
-  Params p = default_params();
+  Params p = testveh::params();
   p.observer.model = ObserverModel::Linear;
   ca.init(p, 0.01f);
   LateralMuInput in;
