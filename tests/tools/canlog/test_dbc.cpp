@@ -144,6 +144,12 @@ TEST(dbc, errors_name_the_line) {
       {"BA_DEF_ BO_ \"x\" INT 0 1\n", "2: BA_DEF_: missing ';'"},
       {"VERSION 1\n", "1: VERSION: expected a quoted string"},
       {"\n\n123\n", "3: expected a keyword"},
+      // std::from_chars reads these; a DBC number is finite (an invariant of
+      // tests/fuzz/fuzz_dbc.cpp).
+      {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (nan,0) [0|1] \"\" A\n", "2: SG_: expected (factor,offset)"},
+      {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,-infinity) [0|1] \"\" A\n", "2: SG_: expected (factor,offset)"},
+      {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [-inf|1] \"\" A\n", "2: SG_: expected [minimum|maximum]"},
+      {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|+INF] \"\" A\n", "2: SG_: expected [minimum|maximum]"},
   };
   for (const Bad& b : bad) {
     Dbc d;

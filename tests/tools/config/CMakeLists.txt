@@ -12,3 +12,10 @@ add_test(NAME config_doc_matches_schema
   COMMAND sh -c "sed -n '/<!-- keys:begin -->/,/<!-- keys:end -->/p' docs/configuration.md | sed '1d;$d' > ${CMAKE_CURRENT_BINARY_DIR}/doc_keys.md && \
 $<TARGET_FILE:betamu-config-gen> --markdown | diff -u ${CMAKE_CURRENT_BINARY_DIR}/doc_keys.md - && echo same"
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# Debian's toml++ 3.3.0 has internal faults on these two inputs (docs/fuzzing.md);
+# the loader refuses them before toml++ parses them: exit status 2 and a message.
+add_test(NAME config_gen_rejects_toml_fault_inputs
+  COMMAND sh -c "for f in toml-fault-nul toml-fault-u038a; do rm -f out.hpp; \
+$<TARGET_FILE:betamu-config-gen> ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/fuzz_config/$f.toml out.hpp 2> err.txt; rc=$?; \
+cat err.txt; test $rc -eq 2 && grep -q \"$f.toml:1: \" err.txt && test ! -e out.hpp || exit 1; done"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -223,3 +223,140 @@ TEST(config_loader, missing_file_names_the_file) {
   CHECK_FALSE(betamu::config::load_vehicle_file("/nonexistent/v.toml", p, error));
   CHECK_TEXT(error.rfind("/nonexistent/v.toml: cannot open file", 0) == 0, error.c_str());
 }
+
+// The raw text is checked before toml++ parses it (loader.cpp, check_text):
+// valid UTF-8, no NUL, non-ASCII only in comments and strings.
+namespace {
+
+/// Loads bytes and expects "bad.toml:LINE: <reason> at byte offset <offset>".
+void expect_text_refused(const std::string& bytes, int line, const std::string& reason,
+                         std::size_t offset) {
+  betamu::Params p = betamu::default_params();
+  p.vehicle.mass_kg = 1.0f;  // sentinel: must stay untouched
+  std::string error;
+  CHECK_FALSE(betamu::config::load_vehicle_string(bytes, "bad.toml", p, error));
+  const std::string want =
+      "bad.toml:" + std::to_string(line) + ": " + reason + " at byte offset " + std::to_string(offset);
+  CHECK_TEXT(error.rfind(want, 0) == 0, (error + " (expected " + want + ")").c_str());
+  DOUBLES_EQUAL(1.0, p.vehicle.mass_kg, 0.0);
+}
+
+/// The shipped file with `extra` appended: must load.
+void expect_text_accepted(const std::string& extra) {
+  betamu::Params p{};
+  std::string error;
+  CHECK_TEXT(betamu::config::load_vehicle_string(shipped_text() + extra, "ok.toml", p, error),
+             error.c_str());
+}
+
+}  // namespace
+
+TEST(config_loader, toml_plus_plus_faults_refused_before_parsing) {
+  // Debian's toml++ 3.3.0: an assertion (an assumption in the release
+  // library) on a table header's "[" followed by anything but a key,
+  // undefined behaviour in its Unicode whitespace test on U+038A outside a
+  // string.
+  expect_text_refused(std::string("\x5b\x00", 2), 1, "NUL byte", 1);
+  expect_text_refused("[$", 1, "expected a table name after '['", 1);
+  // TOML_ASSERT_ASSUME(!is_value_terminator) in its value parser (found by
+  // fuzz_config; corpus file toml-fault-brace-in-array.toml).
+  expect_text_refused("a = [}\n", 1, "'}' inside an array", 5);
+  expect_text_refused("a = [1,\n # }\n}\n", 3, "'}' inside an array", 13);
+  expect_text_refused("a = {b=[}]}\n", 1, "'}' inside an array", 8);
+  expect_text_refused("a = {b=1]\n", 1, "']' inside an inline table", 8);
+  expect_text_refused("[[$]]", 1, "expected a table name after '['", 2);
+  expect_text_refused("[ \t%]", 1, "expected a table name after '['", 3);
+  expect_text_refused("[\n", 1, "expected a table name after '['", 1);
+  expect_text_refused("[vehicle]\n  [\x01\n", 2, "expected a table name after '['", 13);
+  expect_text_refused("a = 1 # [\n[\x7f]\n", 2, "expected a table name after '['", 11);
+  expect_text_refused("\xce\x8a", 1, "non-ASCII character outside a string or comment", 0);
+  expect_text_refused("a = 1 \xce\x8a\n", 1, "non-ASCII character outside a string or comment", 6);
+  expect_text_refused("[vehicle]\nname = \"x\"\xc2\xa0\n", 2,
+                      "non-ASCII character outside a string or comment", 20);
+  // After a line-ending backslash toml++ runs the same whitespace test.
+  expect_text_refused("a = \"\"\"x\\\n   \xce\x8a\"\"\"\n", 2, "non-ASCII character after a backslash", 13);
+  expect_text_refused("a = \"x\\ \xce\x8a\"\n", 1, "non-ASCII character after a backslash", 8);
+  // After a line-ending backslash the next quote is no escaped quote: here it
+  // closes the string, and the character after it is outside (found by
+  // fuzz_config; corpus file lexer-line-ending-backslash.toml).
+  expect_text_refused("a = \"\"\"x\\\n \"\"\"\n\xc3\xa9\"\n", 3,
+                      "non-ASCII character outside a string or comment", 15);
+  // A quote right after a bare value is part of that value's token for
+  // toml++, which runs the whitespace test on what follows (found by
+  // fuzz_config; corpus file lexer-quote-after-value.toml).
+  expect_text_refused("a = 0\"\xc3\xa9\"\n", 1, "non-ASCII character outside a string or comment", 6);
+  expect_text_refused("a = 1.5e3'\xc3\xa9'\n", 1, "non-ASCII character outside a string or comment", 10);
+  expect_text_refused("a = [0\"\xc3\xa9\"]\n", 1, "non-ASCII character outside a string or comment", 7);
+  expect_text_refused("a = 1.\"\xc3\xa9\"\n", 1, "non-ASCII character outside a string or comment", 7);
+  expect_text_refused("a = 1['''\xce\xbc'''\n", 1, "non-ASCII character outside a string or comment", 9);
+  expect_text_refused("a = [1{\"\xce\xbc\"\n", 1, "non-ASCII character outside a string or comment", 8);
+  expect_text_refused("a =0a\"\"\"\"={\"+\xef\xb8\xbf\"\n", 1,
+                      "non-ASCII character outside a string or comment", 13);
+}
+
+TEST(config_loader, brackets_inside_values_are_no_table_headers) {
+  // A '[' that starts a line inside a multi-line array is an array, not a
+  // header: the text check lets it through (the loader then names the key).
+  const char* texts[] = {"[observer]\nx = [\n[]]\n", "[observer]\nx = [ # c [\n  [ ], [\n[1]]]\n",
+                         "[observer]\nx = [\n\"[\", '[$'\n]\n", "[observer]\nx = { a = [\n[]] }\n"};
+  for (const char* t : texts) {
+    betamu::Params p{};
+    std::string error;
+    CHECK_FALSE(betamu::config::load_vehicle_string(t, "ok.toml", p, error));
+    CHECK_TEXT(error.find("table name") == std::string::npos, error.c_str());
+  }
+}
+
+TEST(config_loader, invalid_utf8_refused) {
+  expect_text_refused("# \x80\n", 1, "invalid UTF-8", 2);                // lone continuation byte
+  expect_text_refused("# \xc0\xaf\n", 1, "invalid UTF-8", 2);            // overlong '/'
+  expect_text_refused("# \xc1\xbf\n", 1, "invalid UTF-8", 2);            // overlong
+  expect_text_refused("# \xe0\x80\xaf\n", 1, "invalid UTF-8", 2);        // overlong, 3 bytes
+  expect_text_refused("# \xf0\x80\x80\xaf\n", 1, "invalid UTF-8", 2);    // overlong, 4 bytes
+  expect_text_refused("a = \"\xed\xa0\x80\"\n", 1, "invalid UTF-8", 5);  // surrogate U+D800
+  expect_text_refused("a = \"\xed\xbf\xbf\"\n", 1, "invalid UTF-8", 5);  // surrogate U+DFFF
+  expect_text_refused("# \xf4\x90\x80\x80\n", 1, "invalid UTF-8", 2);    // U+110000
+  expect_text_refused("# \xf5\x80\x80\x80\n", 1, "invalid UTF-8", 2);    // F5: never valid
+  expect_text_refused("# \xff\n", 1, "invalid UTF-8", 2);
+  expect_text_refused("# ok\n# \xe2\x82", 2, "truncated UTF-8 sequence", 7);  // at the end
+  expect_text_refused("# \xe2\x82x\n", 1, "invalid UTF-8", 2);           // cut short by 'x'
+  expect_text_refused(std::string("[vehicle]\nname = \"a\0b\"\n", 23), 2, "NUL byte", 19);
+}
+
+TEST(config_loader, valid_multibyte_utf8_accepted_in_comments_and_strings) {
+  // Two-, three- and four-byte characters, the largest scalar values of each
+  // length, in comments, basic and literal strings (one- and multi-line),
+  // quoted keys are not vehicle keys, so strings go into vehicle.name here.
+  expect_text_accepted("# \xc2\xb5 \xce\xb2 \xe2\x82\xac \xef\xbf\xbd \xf0\x9f\x9a\x97 \xf4\x8f\xbf\xbf\n");
+  expect_text_accepted("#\xce\x8a\n");
+  betamu::Params p{};
+  std::string error;
+  const std::string named = edit("name =", "name = \"\xc3\xa9v \xce\xbc\"");
+  CHECK_TEXT(betamu::config::load_vehicle_string(named, "ok.toml", p, error), error.c_str());
+  STRCMP_EQUAL("\xc3\xa9v \xce\xbc", p.name);
+  const std::string literal = edit("name =", "name = '\xe2\x82\xac'  # \xce\x8a");
+  CHECK_TEXT(betamu::config::load_vehicle_string(literal, "ok.toml", p, error), error.c_str());
+  STRCMP_EQUAL("\xe2\x82\xac", p.name);
+  const std::string ml = edit("name =", "name = \"\"\"\xce\x8a\"x\"\"\"\"");
+  CHECK_TEXT(betamu::config::load_vehicle_string(ml, "ok.toml", p, error), error.c_str());
+  STRCMP_EQUAL("\xce\x8a\"x\"", p.name);
+  const std::string mll = edit("name =", "name = '''\xce\x8a'''");
+  CHECK_TEXT(betamu::config::load_vehicle_string(mll, "ok.toml", p, error), error.c_str());
+  STRCMP_EQUAL("\xce\x8a", p.name);
+  // A UTF-8 byte order mark at the start is allowed.
+  CHECK_TEXT(betamu::config::load_vehicle_string("\xef\xbb\xbf" + shipped_text(), "bom.toml", p, error),
+             error.c_str());
+  // Strings after every separator: dotted keys, arrays, inline tables.
+  const std::string dotted = edit("name =", "name = \"\xc3\xa9\"  \t# \"\xc3\xa9");
+  CHECK_TEXT(betamu::config::load_vehicle_string(dotted, "ok.toml", p, error), error.c_str());
+  CHECK_FALSE(betamu::config::load_vehicle_string("vehicle.\"\xc3\xa9\" = 1\nx = [\"\xc3\xa9\",'\xc3\xa9',{a=\"\xc3\xa9\"}]\n",
+                                                  "ok.toml", p, error));
+  CHECK_TEXT(error.find("non-ASCII") == std::string::npos, error.c_str());
+  CHECK_FALSE(betamu::config::load_vehicle_string("x = {a=\"\xc3\xa9\", b.c = '\xc3\xa9', \"\xc3\xa9\" = [\"\xc3\xa9\"]}\n",
+                                                  "ok.toml", p, error));
+  CHECK_TEXT(error.find("non-ASCII") == std::string::npos, error.c_str());
+  // An escaped quote does not end the string; what follows is still inside it.
+  const std::string esc = edit("name =", "name = \"a\\\"\xce\x8a\"");
+  CHECK_TEXT(betamu::config::load_vehicle_string(esc, "ok.toml", p, error), error.c_str());
+  STRCMP_EQUAL("a\"\xce\x8a", p.name);
+}

@@ -3,6 +3,7 @@
 
 #include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -157,7 +158,10 @@ class Parser {
 
   bool uint(std::uint64_t& v) { return from_chars_here(v, false); }
   bool integer(std::int64_t& v) { return from_chars_here(v, true); }
-  bool number(double& v) { return from_chars_here(v, true); }
+  /// A finite decimal number: std::from_chars also reads "nan", "inf" and
+  /// "infinity", which are no DBC numbers (a NaN factor decodes every value
+  /// of the signal as NaN).
+  bool number(double& v) { return from_chars_here(v, true) && std::isfinite(v); }
 
   bool string(std::string& s) {
     skip_ws();

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -231,12 +232,245 @@ bool load_table(const toml::table& root, const std::string& file, Params& out, s
   return true;
 }
 
+/// Checks the raw text before toml++ sees it: it must be valid UTF-8 (no
+/// overlong form, no surrogate, nothing above U+10FFFF, no truncated
+/// sequence), hold no NUL byte, and have non-ASCII characters only where TOML
+/// 1.0 allows them at all: in comments and strings (quoted keys included);
+/// and a table header's '[' or '[[' must be followed (after blanks) by a key,
+/// a quote or ']'. Debian's toml++ 3.3.0 has internal faults on text that
+/// breaks these rules (and on a '}' inside an array, which this refuses too):
+/// TOML_ASSERT_ASSUME in its key parser on "[" followed by
+/// anything else ("[\0", "[$", "[\n": an assertion, and in the shipped
+/// release library an assumption the compiler may exploit), undefined
+/// behaviour (an unreachable switch default) in its Unicode whitespace test on
+/// a non-ASCII character outside a string, such as U+038A in "\xCE\x8A".
+/// With the shipped library they end in a parse error today, but nothing
+/// guarantees it. The only valid TOML this refuses is a non-ASCII character
+/// right after a line-ending backslash in a basic string (toml++ runs the same
+/// whitespace test there); a vehicle file has no use for one. On failure error is
+/// "FILE:LINE: reason at byte offset N (0xHH)", N counted from 0.
+bool check_text(const std::string& text, const std::string& file, std::string& error) {
+  enum class In { Toml, Comment, Basic, MlBasic, Literal, MlLiteral };
+  In in = In::Toml;
+  bool escape = false;     // in a basic string: after a backslash, before its escape character
+  bool escape_ws = false;  // ... and white space after the backslash
+  // Outside strings: whether a key's value is being read (after '=', until the
+  // end of its line at bracket depth 0), its '[' and '{' depth, and whether
+  // only blanks precede on this line (a '[' there outside a value starts a
+  // table header).
+  bool in_value = false;
+  std::size_t depth = 0;
+  bool line_start = true;
+  bool after_sep = true;  // the previous character outside strings is a separator (below)
+  bool bare = false;      // in a value: inside a bare token (below)
+  std::uint64_t inline_tables = 0;  // bit d: the bracket at depth d is '{'
+  std::size_t line = 1;
+  const std::size_t n = text.size();
+  const auto byte = [&text, n](std::size_t k) -> unsigned {
+    return k < n ? static_cast<unsigned char>(text[k]) : 0x100u;  // 0x100: past the end
+  };
+  const auto fail = [&](std::size_t at, const std::string& reason) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", byte(at) & 0xFFu);
+    error = file + ":" + std::to_string(line) + ": " + reason + " at byte offset " + std::to_string(at) +
+            " (" + hex + ")";
+    return false;
+  };
+  // A run of quote characters q at k: its length.
+  const auto run = [&](std::size_t k, char q) {
+    std::size_t m = 0;
+    while (k + m < n && text[k + m] == q) ++m;
+    return m;
+  };
+  std::size_t i = 0;
+  // Opens the string that the quote q at i starts; moves i past its delimiter.
+  const auto open_string = [&](char q) {
+    const bool ml = run(i, q) >= 3;
+    in = q == '"' ? (ml ? In::MlBasic : In::Basic) : (ml ? In::MlLiteral : In::Literal);
+    i += ml ? 3 : 1;
+    after_sep = false;
+  };
+  if (n >= 3 && byte(0) == 0xEFu && byte(1) == 0xBBu && byte(2) == 0xBFu) i = 3;  // UTF-8 BOM
+  while (i < n) {
+    const unsigned b = byte(i);
+    if (b == 0u) return fail(i, "NUL byte");
+    if (b >= 0x80u) {
+      // Sequence length and the range of its second byte (RFC 3629 table).
+      std::size_t len = 0;
+      unsigned lo = 0x80u, hi = 0xBFu;
+      if (b >= 0xC2u && b <= 0xDFu) {
+        len = 2;
+      } else if (b >= 0xE0u && b <= 0xEFu) {
+        len = 3;
+        if (b == 0xE0u) lo = 0xA0u;  // overlong below U+0800
+        if (b == 0xEDu) hi = 0x9Fu;  // U+D800..U+DFFF: surrogates
+      } else if (b >= 0xF0u && b <= 0xF4u) {
+        len = 4;
+        if (b == 0xF0u) lo = 0x90u;  // overlong below U+10000
+        if (b == 0xF4u) hi = 0x8Fu;  // above U+10FFFF
+      } else {
+        return fail(i, "invalid UTF-8");  // continuation byte, C0/C1 (overlong) or F5..FF
+      }
+      for (std::size_t k = 1; k < len; ++k) {
+        const unsigned c = byte(i + k);
+        const bool ok = k == 1 ? (c >= lo && c <= hi) : (c >= 0x80u && c <= 0xBFu);
+        if (!ok) return fail(i, c == 0x100u ? "truncated UTF-8 sequence" : "invalid UTF-8");
+      }
+      if (in == In::Toml || escape) {
+        return fail(i, in == In::Toml ? "non-ASCII character outside a string or comment"
+                                      : "non-ASCII character after a backslash");
+      }
+      i += len;
+      continue;
+    }
+    const char c = static_cast<char>(b);
+    if (c == '\n') ++line;
+    switch (in) {
+      case In::Toml: {
+        if (c == '\n') {
+          if (depth == 0) in_value = false;
+          line_start = true;
+          after_sep = true;
+          bare = false;
+          break;
+        }
+        if (line_start && !in_value && c == '[') {
+          std::size_t k = i + 1;
+          if (k < n && text[k] == '[') ++k;
+          while (k < n && (text[k] == ' ' || text[k] == '\t')) ++k;
+          const unsigned d = byte(k);
+          const bool key_start = (d >= 'A' && d <= 'Z') || (d >= 'a' && d <= 'z') ||
+                                 (d >= '0' && d <= '9') || d == '_' || d == '-' || d == '"' ||
+                                 d == '\'' || d == ']' || d == 0x100u || d == 0u;  // NUL: below
+          if (!key_start) return fail(k, "expected a table name after '['");
+        }
+        if (c != ' ' && c != '\t' && c != '\r') line_start = false;
+        // A quote opens a string only where TOML allows one: after a
+        // separator. Inside a value toml++ reads a bare token (a number, a
+        // date, a boolean) up to a blank, ',', ']', '}' or '#' before it
+        // judges it, and runs its whitespace test on every character of it:
+        // a quote in such a token ("0\"", "1.5e3'", "0a\"\"={\"") is no string.
+        // Separators: blanks, '=', ',', an opening '[' or '{' after one, and
+        // outside values (keys, headers) a '.' of a dotted key. In a value a
+        // '.' belongs to a bare token, so a quoted key with a non-ASCII
+        // character after a dot inside an inline table is refused too.
+        const bool blank = c == ' ' || c == '\t' || c == '\r';
+        if (c == '#') {
+          bare = false;
+          in = In::Comment;
+          break;
+        }
+        if (!in_value) {
+          if (c == '=') {
+            in_value = true;
+            depth = 0;
+            after_sep = true;
+          } else if ((c == '"' || c == '\'') && after_sep) {
+            open_string(c);
+            continue;
+          } else {
+            after_sep = blank || c == '.' || (c == '[' && after_sep);
+          }
+          break;
+        }
+        if (bare) {
+          const bool inline_key_end =
+              c == '=' && depth > 0 && ((inline_tables >> (depth - 1)) & 1u) != 0u;
+          if (!(blank || c == ',' || c == ']' || c == '}' || inline_key_end)) break;
+          bare = false;  // the terminator is read below
+        }
+        if (blank || c == ',' || c == '=') {
+          after_sep = true;
+        } else if (c == '[' || c == '{') {
+          if (depth >= 64) return fail(i, "arrays or inline tables nested more than 64 deep");
+          const std::uint64_t bit = std::uint64_t{1} << depth;
+          inline_tables = c == '{' ? (inline_tables | bit) : (inline_tables & ~bit);
+          ++depth;
+        } else if (c == ']' || c == '}') {
+          // A '}' inside an array (or ']' inside an inline table) is never
+          // TOML; at an element's place toml++ 3.3.0 meets it with
+          // TOML_ASSERT_ASSUME(!is_value_terminator) ("a = [}").
+          if (depth > 0 && (((inline_tables >> (depth - 1)) & 1u) != 0u) != (c == '}')) {
+            return fail(i, c == '}' ? "'}' inside an array" : "']' inside an inline table");
+          }
+          if (depth > 0) --depth;
+          after_sep = false;
+        } else if ((c == '"' || c == '\'') && after_sep) {
+          open_string(c);
+          continue;
+        } else {
+          bare = true;  // also a quote after no separator
+          after_sep = false;
+        }
+        break;
+      }
+      case In::Comment:
+        if (c == '\n') {
+          in = In::Toml;
+          after_sep = true;
+          if (depth == 0) in_value = false;
+          line_start = true;
+        }
+        break;
+      case In::Basic:
+      case In::MlBasic:
+        if (escape) {
+          // A backslash escapes the one character after it; followed by white
+          // space it is a line-ending backslash: toml++ skips the white space
+          // (newlines included) and reads on from the first other character.
+          const bool ws = c == ' ' || c == '\t' || c == '\r' || c == '\n';
+          if (in == In::Basic && c == '\n') {
+            in = In::Toml;  // toml++ reports the error
+            escape = false;
+            escape_ws = false;
+            break;
+          }
+          if (ws) {
+            escape_ws = true;
+            break;
+          }
+          escape = false;
+          if (!escape_ws) break;  // the escaped character itself
+          escape_ws = false;      // after a line-ending backslash: an ordinary character
+        }
+        if (c == '\\') {
+          escape = true;
+        } else if (in == In::Basic && (c == '"' || c == '\n')) {
+          in = In::Toml;  // a newline ends it too: toml++ reports the error
+        } else if (in == In::MlBasic && c == '"') {
+          // Up to two quotes before the closing three belong to the string.
+          const std::size_t m = run(i, '"');
+          if (m >= 3) in = In::Toml;
+          i += m >= 3 ? (m > 5 ? 5 : m) : m;
+          continue;
+        }
+        break;
+      case In::Literal:
+        if (c == '\'' || c == '\n') in = In::Toml;
+        break;
+      case In::MlLiteral:
+        if (c == '\'') {
+          const std::size_t m = run(i, '\'');
+          if (m >= 3) in = In::Toml;
+          i += m >= 3 ? (m > 5 ? 5 : m) : m;
+          continue;
+        }
+        break;
+    }
+    ++i;
+  }
+  return true;
+}
+
 }  // namespace
 
 const char* default_vehicle_path() { return BETAMU_DEFAULT_VEHICLE; }
 
 bool load_vehicle_string(const std::string& text, const std::string& file, Params& out,
                          std::string& error) {
+  if (!check_text(text, file, error)) {
+    return false;
+  }
   toml::table root;
   try {
     root = toml::parse(text, file);

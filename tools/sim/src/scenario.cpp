@@ -333,7 +333,10 @@ void merge_into(toml::table& base, const toml::table& over) {
       merge_into(*existing->as_table(), *v.as_table());
       continue;
     }
-    v.visit([&](const auto& concrete) { base.insert_or_assign(k, concrete); });
+    // A structured binding cannot be captured by a lambda in C++17 (clang
+    // refuses it; GCC accepts it as an extension): capture a reference.
+    const toml::key& key = k;
+    v.visit([&](const auto& concrete) { base.insert_or_assign(key, concrete); });
   }
 }
 
