@@ -26,9 +26,9 @@
 // Recovery: then every input frame every 10 ms (straight driving at 20 m/s,
 // free-rolling wheels); BetaValid must be back within the bound of
 // recovery_bound.hpp (what holds on the code today: set by
-// observer.speed_slip_tau, up to minutes), plus 2 ticks (the first clean
-// frames are aligned one period late); beyond the kCleanTicks horizon the
-// speed must approach the wheels' at least at that rate.
+// observer.speed_slip_tau, up to minutes), counted from the speed after 3
+// clean ticks (the first ones still see the prefix's last frames); beyond the
+// kCleanTicks horizon the speed must approach the wheels' at least at that rate.
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -270,11 +270,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Clean input: every frame 8 ms before each tick, ticks every 10 ms.
   src.pending.clear();
   src.next_index = 0;
-  const betamu::core::EstimatorOutputs& last = t.last().outputs;
-  const float v0 = last.speed_valid ? last.speed_mps : fuzz::kCleanSpeed_mps;
-  const int bound = fuzz::recovery_bound_periods(v0, p) + 2;
+  // The first clean ticks still see the prefix's last frames (a clean frame
+  // whose counter repeats a fuzzed one is rejected once) and interpolate
+  // between them and the clean ones: the bound counts from the speed after
+  // kSettleTicks clean ticks.
+  constexpr int kSettleTicks = 3;
+  float v0 = fuzz::kCleanSpeed_mps;
+  int bound = 0;
   int regained = -1;
-  const int horizon = g_report ? kReportTicks : (bound < kCleanTicks ? bound : kCleanTicks);
+  int horizon = kSettleTicks;
   for (int k = 0; k < horizon; ++k) {
     tick_us += 10000u;
     clean_frames(tick_us - 8000u, p, cnt, src);
@@ -284,10 +288,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     src.compact();
     check.after_tick(t, sink, first_new);
     if (sink.sent.size() > 4096u) sink.sent.clear();
-    if (t.last().beta_mu.beta_valid) {
-      regained = k + 1;
-      break;
+    if (k + 1 == kSettleTicks) {
+      const betamu::core::EstimatorOutputs& o = t.last().outputs;
+      v0 = o.speed_valid ? o.speed_mps : fuzz::kCleanSpeed_mps;
+      bound = kSettleTicks + fuzz::recovery_bound_periods(v0, p);
+      horizon = g_report ? kReportTicks : (bound < kCleanTicks ? bound : kCleanTicks);
     }
+    if (g_report && std::getenv("FUZZ_TASK_TRACE") != nullptr && (k < 5 || k % 100 == 0)) {
+      const task::TickReport& r = t.last();
+      std::printf("clean %d: code %u degraded %d BetaValid(estimator) %d speed %.2f\n", k,
+                  r.observer_state.fault_code, r.beta_mu.degraded, r.outputs.beta_valid,
+                  static_cast<double>(r.outputs.speed_mps));
+    }
+    if (t.last().beta_mu.beta_valid && regained < 0) regained = k + 1;
+    if (regained > 0 && k + 1 >= kSettleTicks) break;
   }
   if (g_report) {
     std::printf("task-recovery mode %u ticks %llu frames %zu v0 %.2f bound %d regained %d\n", mode & 3u,
@@ -301,7 +315,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } else if (regained < 0) {
     const float dt_s = 0.001f * static_cast<float>(p.observer.period_ms);
     const float left = (fuzz::kCleanSpeed_mps - v0) *
-                       std::exp(-static_cast<float>(kCleanTicks - 2) * dt_s / p.observer.speed_slip_tau_s);
+                       std::exp(-static_cast<float>(kCleanTicks - kSettleTicks) * dt_s / p.observer.speed_slip_tau_s);
     const float tol = 0.3f + 0.03f * fuzz::kCleanSpeed_mps;  // the speed estimator's tolerance
     const float v = t.last().outputs.speed_mps;
     FUZZ_CHECK(std::fabs(fuzz::kCleanSpeed_mps - v) <= std::fabs(left) + tol + 0.1f,

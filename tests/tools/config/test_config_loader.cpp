@@ -185,6 +185,14 @@ TEST(config_loader, out_of_physical_range_refused) {
   expect_refused(shipped_text() + "pole1 = 3.0\n", "observer.pole1", "out of range");
 }
 
+TEST(config_loader, bounds_hold_for_the_stored_float) {
+  // 1e-50 > 0 in double, but it is stored as 0.0f: refused (found by
+  // fuzz_config; corpus file mass-underflow.toml). 1e39 overflows float.
+  expect_refused(edit("mass =", "mass = 1e-50"), "vehicle.mass", "out of range (0, 100000]");
+  expect_refused(edit("mass =", "mass = 1e39"), "vehicle.mass", "out of range (0, 100000]");
+  expect_refused(edit("yaw_inertia =", "yaw_inertia = -1e-46"), "vehicle.yaw_inertia", "out of range");
+}
+
 TEST(config_loader, range_limits_are_inclusive) {
   betamu::Params p{};
   std::string error;

@@ -73,13 +73,16 @@ bool read_float(Ctx& c, const toml::table& root, const char* section, const char
   if (!std::isfinite(v)) {
     return c.fail(name, "value must be finite");
   }
-  const bool below = lo_excl ? !(v > lo) : !(v >= lo);
-  const bool above = hi_excl ? !(v < hi) : !(v <= hi);
+  // The bounds hold for the value as stored, the float: compared in double,
+  // 1e-50 passed "mass > 0" and was stored as 0 kg (found by fuzz_config).
+  const float stored = static_cast<float>(v);  // +-Inf when beyond float: refused below
+  const bool below = lo_excl ? !(stored > lo) : !(stored >= lo);
+  const bool above = hi_excl ? !(stored < hi) : !(stored <= hi);
   if (below || above) {
     return c.fail(name, "value " + fmt(v) + " out of range " + (lo_excl ? "(" : "[") + fmt(lo) +
                             ", " + fmt(hi) + (hi_excl ? ")" : "]"));
   }
-  dst = static_cast<float>(v);
+  dst = stored;
   return true;
 }
 
