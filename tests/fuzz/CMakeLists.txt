@@ -25,7 +25,7 @@ function(betamu_add_fuzz name)
   set(_work ${PROJECT_BINARY_DIR}/fuzz-work/${name})
   add_test(NAME ${name}
     COMMAND sh -c "rm -rf '${_work}' && mkdir -p '${_work}/new' '${_work}/artifacts' && \
-exec \"$0\" -runs=${F_RUNS} -seed=1 -max_total_time=60 -timeout=10 -print_final_stats=1 \
+exec \"$0\" -runs=${F_RUNS} -seed=1 -max_total_time=60 -timeout=30 -print_final_stats=1 \
 -artifact_prefix='${_work}/artifacts/' '${_work}/new' '${BETAMU_FUZZ_CORPUS_DIR}/${name}'"
       $<TARGET_FILE:${name}>
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -272,6 +272,16 @@ TEST(config_loader, toml_plus_plus_faults_refused_before_parsing) {
   expect_text_refused("a = [1,\n # }\n}\n", 3, "'}' inside an array", 13);
   expect_text_refused("a = {b=[}]}\n", 1, "'}' inside an array", 8);
   expect_text_refused("a = {b=1]\n", 1, "']' inside an inline table", 8);
+  // TOML_ASSERT_ASSUME(!is_value_terminator) in its value scanner after a
+  // date and a space (found by fuzz_config; corpus file toml-fault-date-space.toml).
+  expect_text_refused("a = 1979-05-27 1 \n", 1, "a date followed by a one-digit time", 15);
+  expect_text_refused("a = [1979-05-27 1,\n", 1, "a date followed by a one-digit time", 16);
+  expect_text_refused("a = 0950-n0-ea 1 ", 1, "a date followed by a one-digit time", 15);
+  expect_text_refused("a = {b=1979-05-27 1}\n", 1, "a date followed by a one-digit time", 18);
+  // ... counting the characters without '_' (corpus file toml-fault-date-space-underscores.toml).
+  expect_text_refused("w=0__83=-n0-ea 1\n", 1, "a date followed by a one-digit time", 15);
+  expect_text_refused("w=0__83=-n0-ea 1\v", 1, "a date followed by a one-digit time", 15);
+  expect_text_refused("a = 1979-05-27 1", 1, "a date followed by a one-digit time", 15);
   expect_text_refused("[[$]]", 1, "expected a table name after '['", 2);
   expect_text_refused("[ \t%]", 1, "expected a table name after '['", 3);
   expect_text_refused("[\n", 1, "expected a table name after '['", 1);
@@ -306,12 +316,15 @@ TEST(config_loader, brackets_inside_values_are_no_table_headers) {
   // A '[' that starts a line inside a multi-line array is an array, not a
   // header: the text check lets it through (the loader then names the key).
   const char* texts[] = {"[observer]\nx = [\n[]]\n", "[observer]\nx = [ # c [\n  [ ], [\n[1]]]\n",
-                         "[observer]\nx = [\n\"[\", '[$'\n]\n", "[observer]\nx = { a = [\n[]] }\n"};
+                         "[observer]\nx = [\n\"[\", '[$'\n]\n", "[observer]\nx = { a = [\n[]] }\n",
+                         "[observer]\nx = 1979-05-27 07:32:00\n", "[observer]\nx = [1979-05-27 07:32:00Z, 2]\n"};
   for (const char* t : texts) {
     betamu::Params p{};
     std::string error;
     CHECK_FALSE(betamu::config::load_vehicle_string(t, "ok.toml", p, error));
-    CHECK_TEXT(error.find("table name") == std::string::npos, error.c_str());
+    CHECK_TEXT(error.find("unknown key") != std::string::npos || error.find("table name") == std::string::npos,
+               error.c_str());
+    CHECK_TEXT(error.find("byte offset") == std::string::npos, error.c_str());
   }
 }
 

@@ -241,7 +241,8 @@ bool load_table(const toml::table& root, const std::string& file, Params& out, s
 /// 1.0 allows them at all: in comments and strings (quoted keys included);
 /// and a table header's '[' or '[[' must be followed (after blanks) by a key,
 /// a quote or ']'. Debian's toml++ 3.3.0 has internal faults on text that
-/// breaks these rules (and on a '}' inside an array, which this refuses too):
+/// breaks these rules (and on a '}' inside an array and on a date followed by
+/// a one-digit time, "1979-05-27 1 ", which this refuses too):
 /// TOML_ASSERT_ASSUME in its key parser on "[" followed by
 /// anything else ("[\0", "[$", "[\n": an assertion, and in the shipped
 /// release library an assumption the compiler may exploit), undefined
@@ -266,6 +267,7 @@ bool check_text(const std::string& text, const std::string& file, std::string& e
   bool line_start = true;
   bool after_sep = true;  // the previous character outside strings is a separator (below)
   bool bare = false;      // in a value: inside a bare token (below)
+  std::size_t bare_start = 0;  // where it began
   std::uint64_t inline_tables = 0;  // bit d: the bracket at depth d is '{'
   std::size_t line = 1;
   const std::size_t n = text.size();
@@ -381,6 +383,27 @@ bool check_text(const std::string& text, const std::string& file, std::string& e
               c == '=' && depth > 0 && ((inline_tables >> (depth - 1)) & 1u) != 0u;
           if (!(blank || c == ',' || c == ']' || c == '}' || inline_key_end)) break;
           bare = false;  // the terminator is read below
+          // toml++ reads a 10-character token with '-' at 4 and 7 and a space
+          // after it as a date whose time follows; one digit and then a
+          // terminator meet TOML_ASSERT_ASSUME(!is_value_terminator) in its
+          // scanner ("a = 1979-05-27 1 "). Never TOML: a time has HH:MM.
+          // toml++ counts the token's characters without its '_' separators.
+          char date[10] = {};
+          std::size_t len = 0;
+          for (std::size_t k = bare_start; k < i && len <= 10; ++k) {
+            if (text[k] != '_') {
+              if (len < 10) date[len] = text[k];
+              ++len;
+            }
+          }
+          // Refused whenever the digit after the space is not followed by
+          // another (a terminator there is the fault: blanks, \n \v \f \r, ',',
+          // ']', '}', '#'; anything else is no time either).
+          const bool digit1 = i + 1 < n && text[i + 1] >= '0' && text[i + 1] <= '9';
+          const bool digit2 = i + 2 < n && text[i + 2] >= '0' && text[i + 2] <= '9';
+          if (c == ' ' && len == 10 && date[4] == '-' && date[7] == '-' && digit1 && !digit2) {
+            return fail(i + 1, "a date followed by a one-digit time");
+          }
         }
         if (blank || c == ',' || c == '=') {
           after_sep = true;
@@ -403,6 +426,7 @@ bool check_text(const std::string& text, const std::string& file, std::string& e
           continue;
         } else {
           bare = true;  // also a quote after no separator
+          bare_start = i;
           after_sep = false;
         }
         break;
