@@ -352,29 +352,6 @@ std::vector<BoundCase> float_bound_cases(float bound, const char* literal, bool 
     v.push_back({"1e-30 beyond", outward > 0 ? "1e-30" : "-1e-30", false});
   }
   return v;
-// The raw text is checked before toml++ parses it (loader.cpp, check_text):
-// valid UTF-8, no NUL, non-ASCII only in comments and strings.
-namespace {
-
-/// Loads bytes and expects "bad.toml:LINE: <reason> at byte offset <offset>".
-void expect_text_refused(const std::string& bytes, int line, const std::string& reason,
-                         std::size_t offset) {
-  betamu::Params p = betamu::default_params();
-  p.vehicle.mass_kg = 1.0f;  // sentinel: must stay untouched
-  std::string error;
-  CHECK_FALSE(betamu::config::load_vehicle_string(bytes, "bad.toml", p, error));
-  const std::string want =
-      "bad.toml:" + std::to_string(line) + ": " + reason + " at byte offset " + std::to_string(offset);
-  CHECK_TEXT(error.rfind(want, 0) == 0, (error + " (expected " + want + ")").c_str());
-  DOUBLES_EQUAL(1.0, p.vehicle.mass_kg, 0.0);
-}
-
-/// The shipped file with `extra` appended: must load.
-void expect_text_accepted(const std::string& extra) {
-  betamu::Params p{};
-  std::string error;
-  CHECK_TEXT(betamu::config::load_vehicle_string(shipped_text() + extra, "ok.toml", p, error),
-             error.c_str());
 }
 
 }  // namespace
@@ -426,6 +403,35 @@ TEST(config_loader, mu_id_curve_is_an_alias_of_tire_law) {
                                                  error),
              error.c_str());
   expect_refused(shipped_text() + "mu_id_curve = \"brush\"\n", "observer.mu_id_curve", "alias of tire.law");
+}
+
+// The raw text is checked before toml++ parses it (loader.cpp, check_text):
+// valid UTF-8, no NUL, non-ASCII only in comments and strings.
+namespace {
+
+/// Loads bytes and expects "bad.toml:LINE: <reason> at byte offset <offset>".
+void expect_text_refused(const std::string& bytes, int line, const std::string& reason,
+                         std::size_t offset) {
+  betamu::Params p = betamu::default_params();
+  p.vehicle.mass_kg = 1.0f;  // sentinel: must stay untouched
+  std::string error;
+  CHECK_FALSE(betamu::config::load_vehicle_string(bytes, "bad.toml", p, error));
+  const std::string want =
+      "bad.toml:" + std::to_string(line) + ": " + reason + " at byte offset " + std::to_string(offset);
+  CHECK_TEXT(error.rfind(want, 0) == 0, (error + " (expected " + want + ")").c_str());
+  DOUBLES_EQUAL(1.0, p.vehicle.mass_kg, 0.0);
+}
+
+/// The shipped file with `extra` appended: must load.
+void expect_text_accepted(const std::string& extra) {
+  betamu::Params p{};
+  std::string error;
+  CHECK_TEXT(betamu::config::load_vehicle_string(shipped_text() + extra, "ok.toml", p, error),
+             error.c_str());
+}
+
+}  // namespace
+
 TEST(config_loader, toml_plus_plus_faults_refused_before_parsing) {
   // Debian's toml++ 3.3.0: an assertion (an assumption in the release
   // library) on a table header's "[" followed by anything but a key,
