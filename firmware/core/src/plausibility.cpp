@@ -100,6 +100,32 @@ constexpr float kSteadyLpTau_s = 0.3f;      ///< low-pass of the steady-state te
 // of any road tire, 4-8 deg) unless the car spins, which the yaw rate shows.
 constexpr float kSlipAngleRange_rad = 0.35f;
 constexpr float kMinCheckSpeed_mps = 5.0f;  ///< the kinematic checks need speed, m/s
+// a_y against v r integrated (the lateral-velocity bound). On a flat road
+// the accelerometer at the CG reads a_y = dv_y/dt + v_x r exactly (no tire
+// model, any slip, any maneuver), so over any window [t0, t1]
+//   integral (a_y - v_x r) dt = v_y(t1) - v_y(t0),
+// and v_y is bounded at each end: v_y = v_y,rear + l_r r with the rear
+// axle's lateral speed |v_y,rear| = v |tan alpha_r| <= v tan(kSlipAngleRange)
+// short of a spin (the same slip-angle range as the steering rule). A
+// maneuver therefore cannot make the integral exceed
+//   E = sum over both ends of (tan(kSlipAngleRange) v + l_r |r|),
+// whatever it does in between, while a bias b of a_y (or b / v of the yaw
+// rate) accumulates b T. The measured signals add, per unit time: the bank
+// (3 deg: g sin = 0.51 m/s^2) and the accelerometer's offset (0.5 m/s^2),
+// together kVyAbs; the roll tilt (5 deg/g: 0.09 |a_y|) and the
+// accelerometer's scale error (5 %) on |a_y|, kVyRelAy; the gyro's and the
+// speed estimate's scale errors (5 % each) and v - v_x = v (1 - cos beta)
+// <= 6 % at 0.35 rad on |v r|, kVyRelVr; and at both ends a sensor latency
+// of up to kVyLatency_s between the IMU and the speed shifts the integral
+// by at most kVyLatency_s (|a_y| + |v r|). A bias is detected after
+// T > E / (b - kVyAbs - ...): at 80 km/h a +5 m/s^2 a_y bias or a
+// +0.3 rad/s yaw-rate bias on a straight after ~4 s, +3 m/s^2 after ~8 s
+// (docs/plausibility.md, "Detection limits"); the window is at most
+// kVyBlocks x kVyBlockTicks periods (10 s at 10 ms).
+constexpr float kVyAbs_mps2 = 0.51f + 0.5f;
+constexpr float kVyRelAy = 0.09f + 0.05f;
+constexpr float kVyRelVr = 0.05f + 0.05f + 0.061f;
+constexpr float kVyLatency_s = 0.02f;
 // Persistence of the cross-checks: 0.1 s (a 20 ms latency between two
 // senders at 10 m/s^2 makes 0.2 m/s, inside every band; noise does not last).
 constexpr std::uint32_t kPersistTicks = 10;
@@ -159,6 +185,10 @@ void Plausibility::reset() {
   steady_s_ = 0.0f;
   r_lp_ = d_lp_ = v_lp_ = 0.0f;
   lp_init_ = false;
+  for (VyBlock& b : vy_) b = VyBlock{};
+  vy_cur_ = VyBlock{};
+  vy_n_ = vy_pos_ = vy_cur_ticks_ = 0;
+  n_vy_ = 0;
   excluded_ = 0;
 }
 
@@ -447,6 +477,58 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
       fail(kChAy);
       if (!yaw_confirmed) fail(kChYaw);
       n_ay_ = 0;
+    }
+  }
+  // a_y against v r integrated: the lateral-velocity bound (derived at
+  // kVyAbs_mps2). Any window ending now that starts at a block boundary of
+  // the last kVyBlocks blocks.
+  {
+    const bool ay_good = in.lat_accel_ok && good(kChAy);
+    const bool have = v_good && r_good && ay_good;
+    bool bad = false;
+    if (!have) {
+      vy_n_ = vy_pos_ = vy_cur_ticks_ = 0;
+      vy_cur_ = VyBlock{};
+    } else {
+      const float ay = in.lat_accel_mps2;
+      const float vr = v * r;
+      const float end = std::tan(kSlipAngleRange_rad) * v + p_.vehicle.cg_to_rear_axle_m * absf(r) +
+                        kVyLatency_s * (absf(ay) + absf(vr));
+      // (The block's first period lies inside its integral: its start bound
+      // adds that period's |a_y - v r| dt.)
+      if (vy_cur_ticks_ == 0) vy_cur_.start = end + absf(ay - vr) * dt_;
+      vy_cur_.res += (ay - vr) * dt_;
+      vy_cur_.dist += (kVyAbs_mps2 + kVyRelAy * absf(ay) + kVyRelVr * absf(vr)) * dt_;
+      ++vy_cur_ticks_;
+      // Windows from the start of each stored block (newest first) and of
+      // the current one to now.
+      float res = vy_cur_.res, dist = vy_cur_.dist;
+      bad = absf(res) > vy_cur_.start + end + dist;
+      for (int k = 0; k < vy_n_ && !bad; ++k) {
+        const VyBlock& b = vy_[(vy_pos_ + kVyBlocks - 1 - k) % kVyBlocks];
+        res += b.res;
+        dist += b.dist;
+        bad = absf(res) > b.start + end + dist;
+      }
+      if (vy_cur_ticks_ >= kVyBlockTicks) {
+        vy_[vy_pos_] = vy_cur_;
+        vy_pos_ = (vy_pos_ + 1) % kVyBlocks;
+        if (vy_n_ < kVyBlocks) ++vy_n_;
+        vy_cur_ = VyBlock{};
+        vy_cur_ticks_ = 0;
+      }
+    }
+    count(n_vy_, bad);
+    if (n_vy_ >= kPersistTicks) {
+      // A bias b of a_y and one of b / v of the yaw rate integrate alike, and
+      // the axles confirm the yaw rate only to within their tolerance (0.3
+      // rad/s at 80 km/h, v times that is more than any bias this rule
+      // sees): the two cannot be told apart, both are excluded.
+      fail(kChAy);
+      fail(kChYaw);
+      n_vy_ = 0;
+      vy_n_ = vy_pos_ = vy_cur_ticks_ = 0;
+      vy_cur_ = VyBlock{};
     }
   }
   // Steering against yaw rate.

@@ -2,6 +2,7 @@
 // docs/plausibility.md), one rule at a time on synthetic straight driving.
 #include "betamu/core/plausibility.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -221,4 +222,87 @@ TEST(plausibility, beta_valid_returns_after_garbage_input) {
     DOUBLES_EQUAL(0.0, out.beta_rad, 1.0 * 3.14159265 / 180.0);
   }
   std::printf("\n  garbage then clean: BetaValid back after at most %d periods\n", worst_ticks);
+}
+
+// The lateral-velocity bound (docs/plausibility.md, "a_y vs v r integrated"):
+// integral (a_y - v r) dt = v_y(t1) - v_y(t0), |v_y| <= tan(0.35) v + l_r |r|
+// at each end. The analytic detection time of a bias b of a_y on a straight
+// at v: T = E / (b - 1.01 - 0.14 |a_y|) with E = 2 tan(0.35) v (+ the
+// latency term 2 x 0.02 |a_y|), plus up to one block (0.1 s) of alignment
+// and the 0.1 s persistence.
+namespace {
+// Straight driving while accelerating at 1.5 m/s^2 with driven wheels: the
+// quasi-steady a_y = v r rule (|a_x| < 1 m/s^2) and the wheel cross-checks
+// stay out, only the lateral-velocity bound sees an a_y bias.
+PlausibilityInputs accelerating(Drive& d, float ay_bias) {
+  PlausibilityInputs in = d.clean();
+  in.lat_accel_mps2 += ay_bias;
+  in.long_accel_mps2 += 1.5f;
+  for (int k = 0; k < 4; ++k) in.wheel_torque_nm[k] = 400.0f;
+  return in;
+}
+double vy_detect_time_s(double bias, double v) {
+  const double e = 2.0 * std::tan(0.35) * v + 2.0 * 0.02 * bias;
+  return e / (bias - 1.01 - 0.14 * bias);
+}
+}  // namespace
+
+TEST(plausibility, a_lat_accel_bias_accumulates_past_the_lateral_velocity_bound) {
+  Drive d;
+  for (int i = 0; i < 100; ++i) LONGS_EQUAL(0, d.step(accelerating(d, 0.0f)));
+  int first = -1;
+  std::uint16_t mask = 0;
+  for (int i = 0; i < 800 && first < 0; ++i) {
+    mask = d.step(accelerating(d, 5.0f));  // a +5 m/s^2 bias on a straight at 20 m/s
+    if ((mask & kExLatAccel) != 0u) first = i;
+  }
+  const double t = 0.01 * first;
+  const double expect = vy_detect_time_s(5.0, kV);  // 4.47 s
+  std::printf("\na_y +5 m/s^2 at 20 m/s: detected after %.2f s (analytic %.2f s + <= 0.2 s)\n", t, expect);
+  CHECK(first >= 0);
+  CHECK(t >= expect - 0.02 && t <= expect + 0.22);
+  // a_y and the yaw rate cannot be told apart by this rule: both excluded.
+  LONGS_EQUAL(kExLatAccel | kExYawRate, mask & (kExLatAccel | kExYawRate));
+  // Below the rule's disturbance allowance (1.01 + 0.14 |a_y| per second)
+  // plus what the 10 s window leaves, nothing accumulates: +2 m/s^2 for
+  // 10 s is not detected (T would be 18.6 s).
+  Drive d2;
+  for (int i = 0; i < 1000; ++i) {
+    LONGS_EQUAL(0, d2.step(accelerating(d2, 2.0f)));
+  }
+}
+
+// A slalom with 0.2 rad of body slip (far beyond a road car's 2-4 deg in a
+// lane change) and |a_y - v r| up to 7.5 m/s^2 at any instant: the integral
+// is v delta beta, inside the bound, so nothing is excluded in 20 s; the same
+// slalom with a +4 m/s^2 a_y bias is excluded within 10 s.
+TEST(plausibility, a_slalom_at_large_slip_stays_inside_the_lateral_velocity_bound) {
+  for (float bias : {0.0f, 4.0f}) {
+    Drive d;
+    const float L = d.p.vehicle.cg_to_front_axle_m + d.p.vehicle.cg_to_rear_axle_m;
+    const float w = 2.0f * 3.14159265f * 0.3f;  // 0.3 Hz, rad/s
+    int first = -1;
+    for (int i = 0; i < 2000; ++i) {
+      const float t = 0.01f * static_cast<float>(i);
+      PlausibilityInputs in = d.clean();
+      const float r = 0.2f * std::sin(w * t);
+      const float beta_dot = 0.2f * w * std::cos(w * t + 1.0f);  // beta = 0.2 sin(w t + 1)
+      in.yaw_rate_radps = r + 0.001f * static_cast<float>(i % 3);
+      in.lat_accel_mps2 = kV * (beta_dot + r) + bias + 0.01f * static_cast<float>(i % 5);
+      in.delta_rad = L * r / kV + 0.0001f * static_cast<float>(i % 2);
+      // Driven wheels (400 N m each, above the free-rolling share): the
+      // wheel cross-checks stay out of this test.
+      for (int k = 0; k < 4; ++k) in.wheel_torque_nm[k] = 400.0f;
+      const std::uint16_t m = d.step(in);
+      if (bias == 0.0f) {
+        LONGS_EQUAL(0, m);
+      } else if ((m & kExLatAccel) != 0u && first < 0) {
+        first = i;
+      }
+    }
+    if (bias != 0.0f) {
+      std::printf("\nslalom, a_y +4 m/s^2: detected after %.2f s\n", 0.01 * first);
+      CHECK(first > 0 && first < 1000);
+    }
+  }
 }

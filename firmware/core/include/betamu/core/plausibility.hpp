@@ -115,6 +115,19 @@ class Plausibility {
   float steady_s_ = 0.0f;
   float r_lp_ = 0.0f, d_lp_ = 0.0f, v_lp_ = 0.0f;
   bool lp_init_ = false;
+  // Lateral-velocity bound of a_y - v r (plausibility.cpp, rule "a_y vs v r
+  // integrated"): blocks of kVyBlockTicks periods, the last kVyBlocks of them.
+  static constexpr int kVyBlockTicks = 10;
+  static constexpr int kVyBlocks = 100;
+  struct VyBlock {
+    float res = 0.0f;    ///< integral of (a_y - v r) over the block, m/s
+    float dist = 0.0f;   ///< integral of the disturbance bound over the block, m/s
+    float start = 0.0f;  ///< bound of |v_y| plus the latency term at the block's start, m/s
+  };
+  VyBlock vy_[kVyBlocks] = {};
+  VyBlock vy_cur_{};
+  int vy_n_ = 0, vy_pos_ = 0, vy_cur_ticks_ = 0;
+  std::uint32_t n_vy_ = 0;
   std::uint16_t excluded_ = 0;
 };
 
