@@ -118,10 +118,11 @@ constexpr float kMinCheckSpeed_mps = 5.0f;  ///< the kinematic checks need speed
 // <= 6 % at 0.35 rad on |v r|, kVyRelVr; and at both ends a sensor latency
 // of up to kVyLatency_s between the IMU and the speed shifts the integral
 // by at most kVyLatency_s (|a_y| + |v r|). A bias is detected after
-// T > E / (b - kVyAbs - ...): at 80 km/h a +5 m/s^2 a_y bias or a
-// +0.3 rad/s yaw-rate bias on a straight after ~4 s, +3 m/s^2 after ~8 s
-// (docs/plausibility.md, "Detection limits"); the window is at most
-// kVyBlocks x kVyBlockTicks periods (10 s at 10 ms).
+// T > E / (b - kVyAbs - ...): at 80 km/h on a straight (E = 16.4 m/s) a
+// +5 m/s^2 a_y bias after 5.0 s, a +0.3 rad/s yaw-rate bias after 3.8 s; the
+// window is at most kVyBlocks x kVyBlockTicks periods (10 s at 10 ms), so
+// the smallest detected are 3.1 m/s^2 and 0.14 rad/s (docs/plausibility.md,
+// "Detection limits"). The recorded drive uses 13 % of this bound at most.
 constexpr float kVyAbs_mps2 = 0.51f + 0.5f;
 constexpr float kVyRelAy = 0.09f + 0.05f;
 constexpr float kVyRelVr = 0.05f + 0.05f + 0.061f;
