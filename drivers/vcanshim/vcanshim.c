@@ -28,7 +28,7 @@
  *   socket counts the frames its socket filter rejects (other buses, own
  *   frames, CAN_RAW_FILTER) as drops too, where SocketCAN counts only frames
  *   the full receive queue had no room for. The shim splits the UDP counter
- *   (see count_drops) and reports the overruns alone, cumulative, in place
+ *   (see take_sample) and reports the overruns alone, cumulative, in place
  *   of the UDP value.
  * - Interface indices: vcanN is ifindex 7000 + N (SIOCGIFINDEX,
  *   if_nametoindex, SIOCGIFNAME, if_indextoname, SIOCGIFMTU = 72, SIOCGIFFLAGS).
@@ -89,7 +89,7 @@
 #define MAX_SEND_IFS 8
 #define BPF_MAX_INSNS 4096
 #define ACCEPT 0xFFFFFFFFu
-#define FRAME_TRUESIZE_MAX 2048 /* bytes a queued frame takes at most (count_drops) */
+#define FRAME_TRUESIZE_MAX 2048 /* bytes a queued frame takes at most (take_sample) */
 
 /* Offsets from the IP header (loopback UDP: 20-byte IP header, no options). */
 #define OFF_SRC_IP (SKF_NET_OFF + 12)
@@ -119,6 +119,12 @@ struct vsock {
   int rxq_ovfl;          /* SO_RXQ_OVFL on */
   uint32_t udp_drops;    /* the UDP socket's drop counter, last seen */
   uint32_t overruns;     /* of those, the receive-queue overruns: SO_RXQ_OVFL */
+  /* Lazy sampling of SO_MEMINFO (take_sample): */
+  int sampled;           /* udp_drops and rcvbuf hold a sample */
+  int wakeup;            /* a receive found the queue empty since the last sample */
+  long rcvbuf;           /* SK_MEMINFO_RCVBUF at the last sample, bytes */
+  long reads;            /* frames read since the last sample */
+  int loaded;            /* the last sample found the queue more than half full */
 };
 
 static struct vsock *g_socks[MAX_FDS];
@@ -502,12 +508,23 @@ int setsockopt(int fd, int level, int name, const void *val, socklen_t len) {
       if (on && !v->rxq_ovfl) {  /* count from here on: what came before was filtered */
         uint32_t mem[SK_MEMINFO_VARS];
         socklen_t ml = sizeof mem;
-        if (real_getsockopt(fd, SOL_SOCKET, SO_MEMINFO, mem, &ml) == 0 && ml > SK_MEMINFO_DROPS * sizeof(uint32_t))
+        v->sampled = 0;
+        if (real_getsockopt(fd, SOL_SOCKET, SO_MEMINFO, mem, &ml) == 0 && ml > SK_MEMINFO_DROPS * sizeof(uint32_t)) {
           v->udp_drops = mem[SK_MEMINFO_DROPS];
+          v->rcvbuf = (long)mem[SK_MEMINFO_RCVBUF];
+          v->reads = 0;
+          v->loaded = 0;
+          v->sampled = 1;
+        }
       }
       v->rxq_ovfl = on != 0;
       pthread_mutex_unlock(&g_lock);
     }
+    return rc;
+  }
+  if (v != NULL && level == SOL_SOCKET && (name == SO_RCVBUF || name == SO_RCVBUFFORCE)) {
+    int rc = real_setsockopt(fd, level, name, val, len);
+    if (rc == 0) __atomic_store_n(&v->wakeup, 1, __ATOMIC_RELAXED); /* sample again before the next read */
     return rc;
   }
   if (v == NULL || level != SOL_CAN_RAW) return real_setsockopt(fd, level, name, val, len);
@@ -888,8 +905,10 @@ static int down_check(struct vsock *v, int fd) {
     return 0;
   }
   unsigned char junk[CANFD_MTU];
-  for (int i = 0; i < 100000; ++i)
+  for (int i = 0; i < 100000; ++i) {
     if (real_recvfrom(fd, junk, sizeof junk, MSG_DONTWAIT, NULL, NULL) < 0) break;
+    ++v->reads; /* what it frees enters the next sample's bound (take_sample) */
+  }
   errno = v->down_reported ? EAGAIN : ENETDOWN;
   v->down_reported = 1;
   return 1;
@@ -901,18 +920,29 @@ static int down_check(struct vsock *v, int fd) {
  * queue has no room for (SocketCAN's SO_RXQ_OVFL). The kernel drops a frame
  * for room only when the queue's memory (SK_MEMINFO_RMEM_ALLOC) plus the
  * frame's (its truesize, 832 bytes for a shim frame on Linux 6) exceeds
- * SK_MEMINFO_RCVBUF, and only reading frees memory, so between two reads the
- * queue's memory never shrinks:
- *   - drops since the last read, sampled just BEFORE this read: overruns
- *     when the queue is within a frame (FRAME_TRUESIZE_MAX) of full now;
- *   - drops during the read itself (a few microseconds): overruns when the
- *     queue was, before or after, within a quarter of the buffer (UDP defers
- *     freeing up to a quarter) and a frame of being full.
- * While a queue is full, the frames its filters reject in that time count
- * as overruns too (they cannot be told apart); otherwise the count is exact.
- * Returns the queue's memory (bytes), or -1 when SO_MEMINFO fails (then the
- * UDP value passes through, as before). Called with SO_RXQ_OVFL on only. */
-static long count_drops(struct vsock *v, int fd, long rmem_before) {
+ * SK_MEMINFO_RCVBUF; only reading frees memory (UDP defers freeing up to a
+ * quarter of the buffer).
+ *
+ * One SO_MEMINFO ("a sample") classifies every drop since the previous one.
+ * With k frames read in between, the queue's memory at any instant of that
+ * interval was at most the memory now plus what those k reads freed, so at
+ * most rmem + k FRAME_TRUESIZE_MAX + rcvbuf/4 (when k > 0): when that plus one
+ * frame fits the buffer, no drop of the interval can have been an overrun,
+ * and they are all filtered frames; otherwise they count as overruns.
+ * A sample is taken before a read only when
+ *   - a receive since the last sample found the queue empty (EAGAIN): the
+ *     first read of each wake-up, at most one sample per poll wake-up;
+ *   - k reached the point where k frames fill a quarter of the buffer, so
+ *     that the bound above stays within half the buffer plus a frame (a
+ *     reader that never empties the queue);
+ *   - the last sample found the queue more than half full ("loaded"): then
+ *     every read is bracketed as before (one sample before, one after), so
+ *     an overflow is counted frame for frame.
+ * Frames the filters reject while the queue is more than half full count as
+ * overruns too (they cannot be told apart); otherwise the count is exact.
+ * Returns 0, or -1 when SO_MEMINFO fails (then the UDP value passes through,
+ * as before). Called with SO_RXQ_OVFL on only. */
+static int take_sample(struct vsock *v, int fd) {
   uint32_t mem[SK_MEMINFO_VARS];
   socklen_t ml = sizeof mem;
   if (real_getsockopt(fd, SOL_SOCKET, SO_MEMINFO, mem, &ml) < 0 || ml <= SK_MEMINFO_DROPS * sizeof(uint32_t))
@@ -922,16 +952,38 @@ static long count_drops(struct vsock *v, int fd, long rmem_before) {
   pthread_mutex_lock(&g_lock);
   const uint32_t delta = mem[SK_MEMINFO_DROPS] - v->udp_drops; /* cumulative, wraps */
   v->udp_drops = mem[SK_MEMINFO_DROPS];
-  int full;
-  if (rmem_before < 0) {
-    full = rmem + FRAME_TRUESIZE_MAX > rcvbuf;
-  } else {
-    const long most = rmem_before > rmem ? rmem_before : rmem;
-    full = most + rcvbuf / 4 + FRAME_TRUESIZE_MAX > rcvbuf;
-  }
-  if (full) v->overruns += delta;
+  const long k = v->reads;
+  const long most = rmem + k * FRAME_TRUESIZE_MAX + (k > 0 ? rcvbuf / 4 : 0);
+  if (v->sampled && most + FRAME_TRUESIZE_MAX > rcvbuf) v->overruns += delta;
+  v->sampled = 1;
+  v->rcvbuf = rcvbuf;
+  v->reads = 0;
+  v->wakeup = 0;
+  v->loaded = 2 * rmem > rcvbuf;
   pthread_mutex_unlock(&g_lock);
-  return rmem;
+  return 0;
+}
+
+/* Before a read: a sample when one is due (take_sample). Returns 1 when the
+ * read must be followed by a sample (the queue was loaded), -1 when
+ * SO_MEMINFO fails, else 0. */
+static int count_drops_before(struct vsock *v, int fd) {
+  const int due = !v->sampled || v->loaded || __atomic_load_n(&v->wakeup, __ATOMIC_RELAXED) ||
+                  (v->reads + 1) * FRAME_TRUESIZE_MAX >= v->rcvbuf / 4;
+  if (!due) return 0;
+  if (take_sample(v, fd) < 0) return -1;
+  return v->loaded;
+}
+
+/* After a read that returned n (errno e when n < 0). */
+static int count_drops_after(struct vsock *v, int fd, int bracket, ssize_t n, int e) {
+  if (n >= 0) {
+    ++v->reads;
+  } else if (e == EAGAIN || e == EWOULDBLOCK) {
+    __atomic_store_n(&v->wakeup, 1, __ATOMIC_RELAXED);
+  }
+  if (bracket > 0) return take_sample(v, fd);
+  return 0;
 }
 
 /* Puts the shim's overrun count into the SO_RXQ_OVFL message UDP attached. */
@@ -969,10 +1021,10 @@ ssize_t recvmsg(int fd, struct msghdr *msg, int flags) {
   msg->msg_name = &sin;
   msg->msg_namelen = sizeof sin;
   const int ovfl = v->rxq_ovfl;
-  const long before = ovfl ? count_drops(v, fd, -1) : -1;
+  const int before = ovfl ? count_drops_before(v, fd) : -1;
   ssize_t n = real_recvmsg(fd, msg, flags);
   const int e = errno;
-  if (ovfl && before >= 0 && count_drops(v, fd, before) >= 0 && n >= 0) rewrite_rxq_ovfl(v, msg);
+  if (ovfl && before >= 0 && count_drops_after(v, fd, before, n, e) >= 0 && n >= 0) rewrite_rxq_ovfl(v, msg);
   errno = e;
   msg->msg_name = user_name;
   msg->msg_namelen = user_len;
@@ -994,10 +1046,10 @@ ssize_t recvfrom(int fd, void *buf, size_t len, int flags, struct sockaddr *addr
   struct sockaddr_in sin;
   socklen_t sl = sizeof sin;
   const int ovfl = v->rxq_ovfl; /* no ancillary data here, but the count goes on */
-  const long before = ovfl ? count_drops(v, fd, -1) : -1;
+  const int before = ovfl ? count_drops_before(v, fd) : -1;
   ssize_t n = real_recvfrom(fd, buf, len, flags, (struct sockaddr *)&sin, &sl);
   const int e = errno;
-  if (ovfl && before >= 0) (void)count_drops(v, fd, before);
+  if (ovfl && before >= 0) (void)count_drops_after(v, fd, before, n, e);
   errno = e;
   if (n < 0) return n;
   if (addr != NULL && alen != NULL) {

@@ -47,6 +47,7 @@ int LinuxLoop::run(hal::CanBus& bus, hal::PeriodicTick& tick, const hal::Clock& 
 
     src.limit_us = info.deadline_us;
     task_.tick(info.deadline_us, src, sink, &exec_clock);
+    stats_.exec.add(task_.stats().exec_time_last_us);
     ++stats_.cycles;
     if (duration_us > 0u && info.deadline_us >= start_us + duration_us) {
       break;
@@ -66,9 +67,11 @@ void LinuxLoop::print_statistics(std::FILE* out, const hal::CanBus& bus) const {
                " us, max %" PRIu64 " us; largest period deviation %" PRIu64 " us\n",
                stats_.latency.quantile_us(500), stats_.latency.quantile_us(990),
                stats_.latency.max_us(), stats_.period_dev_max_us);
-  std::fprintf(out, "  execution time: max %" PRIu64 " us, last %" PRIu64 " us (period %" PRIu64
-               " us)\n",
-               ts.exec_time_max_us, ts.exec_time_last_us, period_us(task_.params()));
+  std::fprintf(out,
+               "  execution time: max %" PRIu64 " us, last %" PRIu64 " us (period %" PRIu64
+               " us); per tick median %" PRIu64 " us, p99 %" PRIu64 " us\n",
+               ts.exec_time_max_us, ts.exec_time_last_us, period_us(task_.params()),
+               stats_.exec.quantile_us(500), stats_.exec.quantile_us(990));
   std::fprintf(out, "  frames per ID: accepted rejected ignored\n");
   for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
     const auto m = static_cast<protocol::RxMsg>(i);

@@ -23,7 +23,8 @@ grep -q '^  cycles: [1-9][0-9]*$' "$out" || fail "no cycle count in the statisti
 grep -q '^  overruns: ' "$out" || fail "no overruns line"
 grep -q 'period jitter (wake-up after deadline): median [0-9]* us, p99 [0-9]* us, max [0-9]* us' "$out" \
   || fail "no jitter line"
-grep -q '^  execution time: max [0-9]* us' "$out" || fail "no execution time line"
+grep -q '^  execution time: max [0-9]* us, last [0-9]* us (period [0-9]* us); per tick median [0-9]* us, p99 [0-9]* us$' "$out" \
+  || fail "no execution time line with the median and p99 per tick"
 grep -q '^    0x100: [0-9]* [0-9]* [0-9]* ' "$out" || fail "no per-ID frame table"
 grep -q 'until SIGINT/SIGTERM' "$err" || fail "no start-up line on stderr"
 exit 0

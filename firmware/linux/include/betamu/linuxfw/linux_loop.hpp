@@ -24,6 +24,7 @@ struct LoopStatistics {
   std::uint64_t period_dev_max_us = 0;  ///< largest |(wake_k - wake_{k-1}) - period|, us
   std::uint64_t tick_errors = 0;        ///< wait() failures other than Interrupted
   LatencyHistogram latency;             ///< wake-up time minus deadline, us
+  LatencyHistogram exec;                ///< each tick's execution time (ControlTask's ExecClock), us
 };
 
 class LinuxLoop {
