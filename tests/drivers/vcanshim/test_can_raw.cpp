@@ -441,6 +441,74 @@ TEST(CanRaw, RxqOvflCountsEveryFrameTheQueueHadNoRoomFor) {
   close(rx);
 }
 
+// The same with a larger queue (64 KiB asked, the kernel doubles it), where
+// the shim samples its drop counter lazily (once per wake-up, docs/can.md):
+// an overflow still counted frame for frame, and a reader that never empties
+// its queue (one frame read per round, one left behind) counts none of the
+// frames the filters reject meanwhile.
+TEST(CanRaw, RxqOvflCountsOverflowsOfALargerQueueAndNoFilteredFrames) {
+  const int tx = can_socket("vcan0");
+  const int rx = can_socket("vcan0");
+  Sync sync("vcan0");
+  const int big = 4 * 1024 * 1024;
+  (void)setsockopt(sync.s, SOL_SOCKET, SO_RCVBUFFORCE, &big, sizeof big);  // where permitted
+  (void)setsockopt(sync.s, SOL_SOCKET, SO_RCVBUF, &big, sizeof big);
+  enable_rxq_ovfl(rx);
+  const int size = 64 * 1024;
+  CHECK(setsockopt(rx, SOL_SOCKET, SO_RCVBUF, &size, sizeof size) == 0);
+  const can_filter f[] = {{0x300, 0x700}};
+  CHECK(setsockopt(rx, SOL_CAN_RAW, CAN_RAW_FILTER, f, sizeof f) == 0);
+  constexpr int kBurst = 1000;  // more than 128 KiB of queued frames
+  int matching = 0, read_frames = 0;
+  std::uint32_t drops = 0;
+  for (int i = 0; i < kBurst; ++i) {
+    send_classic(tx, static_cast<canid_t>(0x300 + (i % 256)));
+    ++matching;
+    if (i % 50 == 49) {
+      for (int k = 0; k < 50; ++k) sync.expect(static_cast<canid_t>(0x300 + ((i - 49 + k) % 256)));
+    }
+  }
+  read_frames += drain_with_drops(rx, drops);
+  CHECK(read_frames > 0);
+  CHECK(read_frames < matching);
+  send_classic(tx, 0x3FF);
+  sync.expect(0x3FF);
+  ++matching;
+  LONGS_EQUAL(1, drain_with_drops(rx, drops));
+  ++read_frames;
+  LONGS_EQUAL(matching, read_frames + static_cast<int>(drops));
+  // One frame left in the queue throughout: the reader never sees EAGAIN.
+  send_classic(tx, 0x301);
+  sync.expect(0x301);
+  ++matching;
+  for (int round = 0; round < 60; ++round) {
+    for (int i = 0; i < 50; ++i) send_classic(tx, 0x100);  // filtered
+    send_classic(tx, 0x302);
+    for (int i = 0; i < 50; ++i) sync.expect(0x100);
+    sync.expect(0x302);
+    ++matching;
+    canfd_frame fr{};
+    iovec iov{&fr, sizeof fr};
+    alignas(cmsghdr) unsigned char ctrl[CMSG_SPACE(sizeof(std::uint32_t)) + CMSG_SPACE(64)];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = ctrl;
+    msg.msg_controllen = sizeof ctrl;
+    CHECK(recvmsg(rx, &msg, MSG_DONTWAIT) > 0);
+    ++read_frames;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) std::memcpy(&drops, CMSG_DATA(c), sizeof drops);
+    }
+    LONGS_EQUAL(matching - 1, read_frames + static_cast<int>(drops));  // one still queued
+  }
+  LONGS_EQUAL(1, drain_with_drops(rx, drops));
+  ++read_frames;
+  LONGS_EQUAL(matching, read_frames + static_cast<int>(drops));
+  close(tx);
+  close(rx);
+}
+
 TEST_GROUP(ShimClearErrors){};
 
 TEST(ShimClearErrors, UnsupportedProtocolsAndNetlinkSayWhy) {
