@@ -111,14 +111,18 @@ def main():
           f"(live ticks {phase:.1f} ms after the replay's)")
     if a.stats:
         text = open(a.stats).read()
-        rows = re.findall(r"0x[0-9A-F]{3}: (\d+) (\d+) \d+ \(crc \d+, counter \d+, dlc \d+, lost (\d+)\)", text)
+        rows = re.findall(r"0x[0-9A-F]{3}: (\d+) (\d+) \d+ \(crc \d+, counter \d+, dlc \d+, lost (\d+)"
+                          r": counter-detected (\d+), gap-estimated (\d+)\)", text)
         accepted = sum(int(r[0]) for r in rows)
         rejected = sum(int(r[1]) for r in rows)
         lost = sum(int(r[2]) for r in rows)
+        lost_counter = sum(int(r[3]) for r in rows)
+        lost_gap = sum(int(r[4]) for r in rows)
         played = f"{a.played} frames played, " if a.played is not None else ""
         missing = f", {a.played - accepted - rejected} never reached it" if a.played is not None else ""
         print(f"demo: frames: {played}{accepted} accepted by betamu-linux, {rejected} rejected, "
-              f"{lost} lost by the counters{missing}")
+              f"{lost} lost ({lost_counter} detected by the alive counters, {lost_gap} estimated from "
+              f"gaps over 100 ms){missing}")
         m = re.search(r"median (\d+) us, p99 (\d+) us, max (\d+) us", text)
         o = re.search(r"overruns: (\d+) \(missed deadlines (\d+)\)", text)
         e = re.search(r"execution time: max (\d+) us", text)

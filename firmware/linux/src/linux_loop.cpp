@@ -75,9 +75,11 @@ void LinuxLoop::print_statistics(std::FILE* out, const hal::CanBus& bus) const {
     const protocol::RxCheckEntry& e = task_.rx_checks().entry(m);
     std::fprintf(out,
                  "    0x%03" PRIX32 ": %" PRIu32 " %" PRIu32 " %" PRIu32
-                 " (crc %" PRIu32 ", counter %" PRIu32 ", dlc %" PRIu32 ", lost %" PRIu32 ")\n",
+                 " (crc %" PRIu32 ", counter %" PRIu32 ", dlc %" PRIu32 ", lost %" PRIu32
+                 ": counter-detected %" PRIu32 ", gap-estimated %" PRIu32 ")\n",
                  protocol::rx_id_of(m), ts.accepted[i], ts.rejected[i], ts.ignored[i],
-                 e.crc_failures, e.counter_failures, e.dlc_failures, e.lost_frames);
+                 e.crc_failures, e.counter_failures, e.dlc_failures, e.lost_frames,
+                 e.lost_counter, e.lost_gap);
   }
   std::fprintf(out, "  unknown ids: %" PRIu32 "; frames sent %" PRIu32 ", transmit failures %" PRIu32
                "\n",

@@ -74,9 +74,11 @@ RxVerdict RxCheckTable::check(const hal::CanFrame& frame, std::uint64_t rx_time_
       // makes the rounded count at least 10.
       const std::uint64_t periods = (gap_us + kSendPeriodUs / 2u) / kSendPeriodUs;
       add_saturating(e.lost_frames, periods - 1u);
+      add_saturating(e.lost_gap, periods - 1u);
     } else {
       const std::uint32_t step = static_cast<std::uint32_t>((counter - e.last_counter) & 0x0Fu);
       add_saturating(e.lost_frames, step - 1u);  // step is 1..15 (0 was rejected)
+      add_saturating(e.lost_counter, step - 1u);
     }
   }
   e.seen = true;

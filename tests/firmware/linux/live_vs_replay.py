@@ -102,16 +102,20 @@ def main():
 
     # Frames lost on the way in: betamu-linux's per-ID table.
     text = open(a.stats).read()
-    accepted = rejected = lost = 0
-    for m in re.finditer(r"0x[0-9A-F]{3}: (\d+) (\d+) (\d+) \(crc \d+, counter \d+, dlc \d+, lost (\d+)\)", text):
+    accepted = rejected = lost = lost_counter = lost_gap = 0
+    for m in re.finditer(r"0x[0-9A-F]{3}: (\d+) (\d+) (\d+) \(crc \d+, counter \d+, dlc \d+, lost (\d+)"
+                         r": counter-detected (\d+), gap-estimated (\d+)\)", text):
         accepted += int(m.group(1))
         rejected += int(m.group(2))
         lost += int(m.group(4))
+        lost_counter += int(m.group(5))
+        lost_gap += int(m.group(6))
     # (The receive checks' "lost" estimates frames from counter steps and
     # from gaps after a resynchronisation: a stalled sender shows there too.)
     check(accepted == a.played and rejected == 0,
           f"frames played {a.played}, accepted by betamu-linux {accepted}, rejected {rejected} "
-          f"(receive checks' lost estimate {lost})")
+          f"(receive checks' lost estimate {lost}: {lost_counter} counter-detected, "
+          f"{lost_gap} gap-estimated)")
     m = re.search(r"median (\d+) us, p99 (\d+) us, max (\d+) us", text)
     if m:
         print(f"info wake-up latency median {m.group(1)} us, p99 {m.group(2)} us, max {m.group(3)} us")

@@ -165,6 +165,19 @@ TEST(rx_check, gap_boundary_exactly_100_ms_uses_the_counter) {
   UNSIGNED_LONGS_EQUAL(9u, t.entry(RxMsg::Imu).lost_frames);          // round(10.0001) - 1
 }
 
+TEST(rx_check, lost_frames_split_counter_detected_and_gap_estimated) {
+  // Counter jump 0 -> 3 within 30 ms: 2 lost, counter-detected. Then a
+  // 124 ms stall with counter step 1: round(124 / 10) - 1 = 11 lost,
+  // gap-estimated. The total is their sum.
+  CHECK(t.check(imu_frame(0), kT0) == RxVerdict::Accepted);
+  CHECK(t.check(imu_frame(3), kT0 + 30 * kMs) == RxVerdict::Accepted);
+  CHECK(t.check(imu_frame(4), kT0 + 154 * kMs) == RxVerdict::Accepted);
+  const RxCheckEntry& e = t.entry(RxMsg::Imu);
+  UNSIGNED_LONGS_EQUAL(2u, e.lost_counter);
+  UNSIGNED_LONGS_EQUAL(11u, e.lost_gap);
+  UNSIGNED_LONGS_EQUAL(13u, e.lost_frames);
+}
+
 TEST(rx_check, repeated_counter_is_rejected_even_after_a_gap) {
   CHECK(t.check(imu_frame(9), kT0) == RxVerdict::Accepted);
   CHECK(t.check(imu_frame(9), kT0 + 500 * kMs) == RxVerdict::RepeatedCounter);

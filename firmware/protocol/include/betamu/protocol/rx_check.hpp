@@ -53,7 +53,9 @@ struct RxCheckEntry {
   std::uint32_t crc_failures = 0;
   std::uint32_t counter_failures = 0;  ///< repeated counters
   std::uint32_t dlc_failures = 0;
-  std::uint32_t lost_frames = 0;    ///< frames inferred lost from counter jumps or gaps
+  std::uint32_t lost_frames = 0;    ///< frames inferred lost: lost_counter + lost_gap (saturating)
+  std::uint32_t lost_counter = 0;   ///< of these, counted from counter jumps (gap <= 100 ms)
+  std::uint32_t lost_gap = 0;       ///< of these, estimated from gaps > 100 ms (round(gap/10 ms) - 1)
   bool rejected_any = false;        ///< a frame has been rejected at least once
   std::uint64_t last_reject_us = 0; ///< receive time of the last rejected frame, us
 };
