@@ -11,4 +11,4 @@ target_link_libraries(betamu_linux_loop PUBLIC betamu_task betamu_hal PRIVATE be
 
 add_executable(betamu-linux src/main.cpp)
 target_link_libraries(betamu-linux PRIVATE betamu_linux_loop betamu_socketcan betamu_hal_linux
-                      betamu_config CLI11::CLI11 betamu_host_flags)
+                      betamu_config CLI11::CLI11 betamu_version betamu_host_flags)

@@ -4,4 +4,4 @@ target_include_directories(betamu_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(betamu_eval PRIVATE betamu_host_flags)
 
 add_executable(betamu-eval src/eval_main.cpp)
-target_link_libraries(betamu-eval PRIVATE betamu_eval CLI11::CLI11 betamu_host_flags)
+target_link_libraries(betamu-eval PRIVATE betamu_eval CLI11::CLI11 betamu_version betamu_host_flags)

@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "betamu/version/version.hpp"
 #include "betamu/canlog/candump_log.hpp"
 #include "betamu/config/loader.hpp"
 #include "betamu/replay/replay.hpp"
@@ -269,6 +270,9 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if ((a == "--out" || a == "--expected") && i + 1 < argc) {
       (a == "--out" ? out_dir : expected_dir) = argv[++i];
+    } else if (a == "--version") {
+      std::cout << betamu::version::version_line("betamu-change-indication") << '\n';
+      return 0;
     } else if (a == "-h" || a == "--help") {
       std::cout << "betamu-change-indication --out DIR [--expected DIR] [SCENARIO...]\n"
                    "  writes DIR/<scenario>.txt (docs/change-indication.md); with --expected\n"

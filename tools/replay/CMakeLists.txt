@@ -1,13 +1,14 @@
 # betamu-replay: the control task on a virtual clock over a candump log;
 # betamu-decode: betamu's published frames of a candump log as CSV.
-add_library(betamu_replay STATIC src/replay.cpp src/decode.cpp)
+add_library(betamu_replay STATIC src/replay.cpp src/decode.cpp src/summary.cpp)
 target_include_directories(betamu_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(betamu_replay PUBLIC betamu_task betamu_canlog betamu_protocol betamu_params
                       PRIVATE betamu_host_flags)
 
 add_executable(betamu-replay src/replay_main.cpp)
-target_link_libraries(betamu-replay PRIVATE betamu_replay betamu_config CLI11::CLI11
+target_link_libraries(betamu-replay PRIVATE betamu_replay betamu_config CLI11::CLI11 betamu_version
                       betamu_host_flags)
 
 add_executable(betamu-decode src/decode_main.cpp)
-target_link_libraries(betamu-decode PRIVATE betamu_replay CLI11::CLI11 betamu_host_flags)
+target_link_libraries(betamu-decode PRIVATE betamu_replay CLI11::CLI11 betamu_version
+                      betamu_host_flags)

@@ -19,4 +19,5 @@ target_link_libraries(betamu_sim_can PUBLIC betamu_sim betamu_protocol betamu_ha
                       PRIVATE betamu_canlog betamu_host_flags)
 
 add_executable(betamu-sim src/main.cpp)
-target_link_libraries(betamu-sim PRIVATE betamu_sim_can betamu_config CLI11::CLI11 betamu_host_flags)
+target_link_libraries(betamu-sim PRIVATE betamu_sim_can betamu_config CLI11::CLI11 betamu_version
+                      betamu_host_flags)

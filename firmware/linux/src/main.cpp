@@ -12,6 +12,7 @@
 #include <sys/mman.h>
 
 #include <cerrno>
+#include <cinttypes>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -20,10 +21,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include "betamu/version/version.hpp"
 #include "betamu/config/loader.hpp"
 #include "betamu/hal/linux/linux_clock.hpp"
 #include "betamu/hal/linux/linux_tick.hpp"
 #include "betamu/linuxfw/linux_loop.hpp"
+#include "betamu/params_hash.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/drivers/socketcan.hpp"
 
@@ -75,9 +78,13 @@ int main(int argc, char** argv) {
   app.add_option("--period-ms", period_ms, "control period, ms (default: the vehicle file's)");
   app.add_option("--duration", duration_s, "stop after this many seconds (default: run until a signal)");
   app.add_flag("--rt", rt, "SCHED_FIFO and locked memory, where allowed");
+  app.set_version_flag("--version", betamu::version::version_line("betamu-linux"),
+                       "print the version and git revision and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::Success& e) {  // --version
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
@@ -148,8 +155,14 @@ int main(int argc, char** argv) {
   betamu::hal::linux_::LinuxClock clock;
   std::fprintf(stderr, "betamu-linux: %s on %s, period %u ms%s\n", params.name, iface.c_str(),
                params.observer.period_ms, duration_us > 0 ? "" : ", until SIGINT/SIGTERM");
+  std::fprintf(stderr, "betamu-linux: %s, configuration hash %s 0x%016" PRIx64 "\n",
+               betamu::version::version_line("betamu-linux").c_str(), betamu::kConfigHashAlgorithm,
+               betamu::config_hash(params));
   const int rc = loop->run(bus, tick, clock, &g_stop, duration_us);
   loop->print_statistics(stdout, bus);
+  std::printf("  software: %s; configuration hash %s 0x%016" PRIx64 "\n",
+              betamu::version::version_line("betamu-linux").c_str(), betamu::kConfigHashAlgorithm,
+              betamu::config_hash(params));
   std::fflush(stdout);
   bus.close();
   if (rc != 0) {

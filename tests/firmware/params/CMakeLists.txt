@@ -1,1 +1,2 @@
 betamu_add_cpputest(test_params SOURCES test_params.cpp LIBS betamu_params)
+betamu_add_cpputest(test_params_hash SOURCES test_params_hash.cpp LIBS betamu_params)

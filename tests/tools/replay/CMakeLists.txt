@@ -18,3 +18,9 @@ endforeach()
 # Logs written by python-can, asc2log and log2asc, gzip and stdin replay as
 # betamu's own format does (needs can-utils and python3-can: tools/debian-packages.txt).
 add_test(NAME replay_foreign_logs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/foreign_logs.sh ${PROJECT_BINARY_DIR}/bin)
+# --summary-json on the fault scenarios states the rejections betamu-sim
+# injected (its --injected file), by reason, exactly; the configuration hash
+# agrees with an independent computation (summary_json.py).
+add_test(NAME replay_summary_json_fault_scenarios
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/summary_json.py ${PROJECT_BINARY_DIR}/bin
+                 ${PROJECT_SOURCE_DIR})

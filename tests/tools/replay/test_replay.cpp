@@ -484,5 +484,8 @@ TEST(replay_cli, a_gap_of_days_exits_0_and_names_the_gap_on_stderr) {
   CHECK_TEXT(r.err.find("gap of 2591998.010000 s between frames at 1700000001.992000 and "
                         "1702592000.002000") != std::string::npos,
              r.err.c_str());
-  UNSIGNED_LONGS_EQUAL(1, count_lines(r.err));
+  // One message line; the rest of stderr is the summary (docs/replay-summary.md).
+  const std::size_t summary = r.err.find("betamu-replay summary\n");
+  CHECK_TEXT(summary != std::string::npos, r.err.c_str());
+  UNSIGNED_LONGS_EQUAL(1, count_lines(r.err.substr(0, summary)));
 }

@@ -19,6 +19,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "betamu/version/version.hpp"
 #include "betamu/eval/metrics.hpp"
 
 int main(int argc, char** argv) {
@@ -40,6 +41,8 @@ int main(int argc, char** argv) {
   app.add_option("--label", labels, "first cell of each row")->delimiter(',');
   app.add_flag("--header", header, "print the header row first");
   app.add_option("--series", series_path, "write the ticks with the truth beside them to this CSV");
+  app.set_version_flag("--version", betamu::version::version_line("betamu-eval"),
+                       "print the version and git revision and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "betamu/version/version.hpp"
 #include "betamu/config/loader.hpp"
 
 namespace {
@@ -67,13 +68,18 @@ void print_markdown() {
 }
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--version") {
+    std::cout << betamu::version::version_line("betamu-config-gen") << "\n";
+    return 0;
+  }
   if (argc == 2 && std::string(argv[1]) == "--markdown") {
     print_markdown();
     return 0;
   }
   if (argc != 3) {
     std::cerr << "usage: betamu-config-gen VEHICLE.toml OUT.hpp\n"
-                 "       betamu-config-gen --markdown   (the key table of docs/configuration.md)\n";
+                 "       betamu-config-gen --markdown   (the key table of docs/configuration.md)\n"
+                 "       betamu-config-gen --version\n";
     return betamu::config::kExitBadInput;
   }
   betamu::Params p{};

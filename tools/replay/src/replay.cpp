@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <numeric>
 
@@ -21,6 +22,7 @@ class LogSource : public task::FrameSource {
   std::uint64_t skipped_fd = 0;
   std::uint64_t skipped_error = 0;
   std::uint64_t delivered = 0;
+  std::map<std::uint32_t, std::uint64_t> unknown;  ///< unknown identifiers -> frames
 
   bool next(hal::TimedCanFrame& out) override {
     while (pos_ < order_.size()) {
@@ -38,6 +40,10 @@ class LogSource : public task::FrameSource {
       out.time_us = r.time_us;
       out.frame = r.frame;
       ++delivered;
+      if (r.frame.extended || r.frame.remote ||
+          protocol::rx_msg_of(r.frame.id) == protocol::RxMsg::Count) {
+        ++unknown[r.frame.id | (r.frame.extended ? 0x80000000u : 0u)];
+      }
       return true;
     }
     return false;
@@ -152,6 +158,11 @@ bool run_replay(const std::vector<canlog::LogRecord>& records, const ReplayOptio
   out.skipped_error = src.skipped_error;
   out.delivered = src.delivered;
   out.stats = task->stats();
+  out.rx = task->rx_checks();
+  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+    out.expected[i] = task->expected(static_cast<protocol::RxMsg>(i));
+  }
+  out.unknown_ids.assign(src.unknown.begin(), src.unknown.end());
   return true;
 }
 

@@ -2,7 +2,7 @@
 // firmware's control task (../shared/spec/interfaces.md).
 //
 //   betamu-replay [--vehicle FILE.toml] [--period-ms N] [--output OUT.log]
-//                 [--csv OUT.csv] [--interface NAME] LOG
+//                 [--csv OUT.csv] [--interface NAME] [--summary-json OUT.json] LOG
 //
 // LOG: candump -l/-L, Vector ASC, either gzip-compressed, or "-" for standard
 // input (betamu/canlog/log_reader.hpp).
@@ -18,10 +18,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include "betamu/version/version.hpp"
 #include "betamu/canlog/candump_log.hpp"
 #include "betamu/canlog/log_reader.hpp"
 #include "betamu/config/loader.hpp"
 #include "betamu/replay/replay.hpp"
+#include "betamu/replay/summary.hpp"
 
 namespace {
 
@@ -52,6 +54,11 @@ int main(int argc, char** argv) {
   app.add_option("--output", output, "write the published frames here (candump -L) instead of stdout");
   app.add_option("--csv", csv, "write one row per tick here");
   app.add_flag("--no-linear", no_linear, "do not run the linear baseline (beta_linear = 0)");
+  std::string summary_json;
+  app.add_option("--summary-json", summary_json,
+                 "write what the replay saw (frames per ID accepted and rejected by reason, lost, "
+                 "unknown IDs, FaultCode histogram, ...) here as JSON (docs/replay-summary.md); "
+                 "the same is always printed on stderr");
   std::string interface;
   app.add_option("--interface", interface,
                  "replay only this interface's frames (required when the log has several; "
@@ -59,11 +66,15 @@ int main(int argc, char** argv) {
   app.add_option("LOG", log_path,
                  "CAN log: candump -l/-L or Vector ASC, optionally gzip-compressed; - reads "
                  "standard input")->required();
+  app.set_version_flag("--version", betamu::version::version_line("betamu-replay"),
+                       "print the version and git revision and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::Success& e) {  // --version
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
@@ -95,6 +106,7 @@ int main(int argc, char** argv) {
   // Open every output before writing any of them.
   std::ofstream out_file;
   std::ofstream csv_file;
+  std::ofstream summary_file;
   if (!output.empty()) {
     out_file.open(output, std::ios::out | std::ios::trunc);
     if (!out_file) return fail(output + ": cannot open for writing");
@@ -102,6 +114,10 @@ int main(int argc, char** argv) {
   if (!csv.empty()) {
     csv_file.open(csv, std::ios::out | std::ios::trunc);
     if (!csv_file) return fail(csv + ": cannot open for writing");
+  }
+  if (!summary_json.empty()) {
+    summary_file.open(summary_json, std::ios::out | std::ios::trunc);
+    if (!summary_file) return fail(summary_json + ": cannot open for writing");
   }
   std::ostream& out = output.empty() ? std::cout : out_file;
   for (const auto& r : result.sent) out << betamu::canlog::format_line(r) << '\n';
@@ -112,6 +128,17 @@ int main(int argc, char** argv) {
     for (const auto& t : result.ticks) csv_file << betamu::replay::csv_row(t) << '\n';
     csv_file.flush();
     if (!csv_file) return fail(csv + ": write error");
+  }
+  betamu::replay::SummaryContext summary_ctx;
+  summary_ctx.version = betamu::version::kVersion;
+  summary_ctx.git_revision = betamu::version::kGitRevision;
+  summary_ctx.log_path = log_path;
+  summary_ctx.interface = interface;
+  summary_ctx.other_events = read_info.other_events;
+  if (summary_file.is_open()) {
+    summary_file << betamu::replay::summary_json(result, opt.params, summary_ctx) << '\n';
+    summary_file.flush();
+    if (!summary_file) return fail(summary_json + ": write error");
   }
   if (read_info.other_events > 0) {
     std::cerr << "betamu-replay: skipped " << read_info.other_events
@@ -128,5 +155,6 @@ int main(int argc, char** argv) {
     std::cerr << "betamu-replay: skipped " << result.skipped_fd << " CAN FD frame(s) and "
               << result.skipped_error << " error frame(s)\n";
   }
+  std::cerr << betamu::replay::summary_text(result, opt.params, summary_ctx);
   return 0;
 }

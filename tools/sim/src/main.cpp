@@ -5,12 +5,15 @@
 //   betamu-sim --list
 //   betamu-sim [--vehicle FILE.toml] [--seed N] SCENARIO --log OUT.log --truth OUT.csv
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "betamu/version/version.hpp"
 #include "betamu/config/loader.hpp"
+#include "betamu/protocol/rx_check.hpp"
 #include "betamu/sim/can_output.hpp"
 #include "betamu/sim/scenario.hpp"
 #include "betamu/sim/simulator.hpp"
@@ -33,6 +36,46 @@ int list() {
   return 0;
 }
 
+// The injected frame faults as JSON (schema 1, docs/simulator.md): per frame
+// of the matrix, whether the vehicle sends it, its transmissions, those a
+// receiver must reject by reason (dlc, crc, counter: the reason its checks
+// give first) and the transmissions dropped.
+bool write_injected(const std::string& path, const std::string& scenario,
+                    const betamu::sim::SimResult& r, std::string& error) {
+  std::ofstream f(path, std::ios::out | std::ios::trunc);
+  if (!f) {
+    error = path + ": cannot open for writing";
+    return false;
+  }
+  std::string name;
+  for (const char ch : scenario) {
+    if (ch == '"' || ch == '\\' || static_cast<unsigned char>(ch) < 0x20u) continue;
+    name += ch;
+  }
+  static const char* const kNames[] = {"IMU",           "STEERING",           "WHEEL_SPEED_FRONT",
+                                       "WHEEL_SPEED_REAR", "MOTOR_CURRENT_FRONT", "MOTOR_CURRENT_REAR",
+                                       "GROUND_SPEED"};
+  static_assert(sizeof kNames / sizeof kNames[0] == betamu::sim::kFrameCount, "one name per frame");
+  f << "{\"schema\":1,\"scenario\":\"" << name << "\",\"frames\":[";
+  for (std::size_t i = 0; i < betamu::sim::kFrameCount; ++i) {
+    char id[8];
+    std::snprintf(id, sizeof id, "0x%03X",
+                  static_cast<unsigned>(betamu::protocol::rx_id_of(static_cast<betamu::protocol::RxMsg>(i))));
+    f << (i > 0 ? "," : "") << "{\"name\":\"" << kNames[i] << "\",\"id\":\"" << id
+      << "\",\"sent\":" << (r.sent[i] ? "true" : "false") << ",\"transmitted\":" << r.transmitted[i]
+      << ",\"rejected\":{\"total\":" << r.rejected_on_purpose[i] << ",\"crc\":" << r.rejected_crc[i]
+      << ",\"counter\":" << r.rejected_counter[i] << ",\"dlc\":" << r.rejected_dlc[i]
+      << "},\"dropped\":" << r.dropped[i] << "}";
+  }
+  f << "]}\n";
+  f.flush();
+  if (!f) {
+    error = path + ": write error";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -51,6 +94,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "random seed of noise, phases and jitter (default 1)");
   app.add_option("--log", log_path, "candump -L log to write (interface vcan0)");
   app.add_option("--truth", truth_path, "truth CSV to write");
+  std::string injected_path;
+  app.add_option("--injected", injected_path,
+                 "write the injected frame faults here (JSON: per frame, the transmissions a "
+                 "receiver must reject by reason, and those dropped; docs/simulator.md)");
   app.add_option("--duration", duration, "simulate at most this long, s (default: the scenario's)")
       ->check(CLI::Range(0.0, 600.0));
   app.add_option("--truth-every", truth_every, "a truth row every N integration steps (default 1)")
@@ -70,9 +117,13 @@ int main(int argc, char** argv) {
   app.add_option("--reach-tolerance", reach_tolerance, "accepted |sustained u - level| (default 0.02)")
       ->check(CLI::Range(0.001, 0.5));
   app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml) or path");
+  app.set_version_flag("--version", betamu::version::version_line("betamu-sim"),
+                       "print the version and git revision and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::Success& e) {  // --version
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "betamu-sim: " << e.what() << "\n" << "run betamu-sim --help for usage\n";
@@ -83,8 +134,8 @@ int main(int argc, char** argv) {
     std::cerr << "betamu-sim: SCENARIO is required (betamu-sim --list shows them)\n";
     return kExitBad;
   }
-  if (log_path.empty() && truth_path.empty()) {
-    std::cerr << "betamu-sim: give --log OUT.log and/or --truth OUT.csv\n";
+  if (log_path.empty() && truth_path.empty() && injected_path.empty()) {
+    std::cerr << "betamu-sim: give --log OUT.log and/or --truth OUT.csv (and/or --injected OUT.json)\n";
     return kExitBad;
   }
   betamu::Params params;
@@ -126,6 +177,10 @@ int main(int argc, char** argv) {
     return kExitBad;
   }
   if (!truth_path.empty() && !betamu::sim::write_truth_csv(truth_path, result.truth, error)) {
+    std::cerr << error << "\n";
+    return kExitBad;
+  }
+  if (!injected_path.empty() && !write_injected(injected_path, scenario, result, error)) {
     std::cerr << error << "\n";
     return kExitBad;
   }

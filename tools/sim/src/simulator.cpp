@@ -378,11 +378,19 @@ bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, 
                           (s.any_accepted && m.counter == s.accepted_counter);
     if (rejected) {
       ++out.rejected_on_purpose[f];
+      if (corruption == Corruption::BadDlc) {
+        ++out.rejected_dlc[f];
+      } else if (corruption == Corruption::BadCrc) {
+        ++out.rejected_crc[f];
+      } else {
+        ++out.rejected_counter[f];
+      }
     } else {
       s.any_accepted = true;
       s.accepted_counter = m.counter;
     }
     s.any_sent = true;
+    ++out.transmitted[f];
     out.messages.push_back(m);
   };
 

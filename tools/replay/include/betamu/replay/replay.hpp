@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "betamu/canlog/candump_log.hpp"
@@ -54,6 +55,11 @@ struct ReplayResult {
   std::uint64_t skipped_error = 0;      ///< error frames skipped
   std::uint64_t delivered = 0;          ///< classic frames handed to the task
   task::TaskStatistics stats;           ///< the task's statistics at the end
+  protocol::RxCheckTable rx;            ///< the receive checks at the end (reasons, lost frames)
+  bool expected[protocol::kRxMsgCount] = {};  ///< the vehicle has that input (it is checked)
+  /// Frames whose identifier is not an input of the matrix (or extended or
+  /// remote), per identifier: (id | 0x80000000 for extended) -> frames.
+  std::vector<std::pair<std::uint32_t, std::uint64_t>> unknown_ids;
   std::vector<ReplayGap> gaps;          ///< gaps replayed as restarts, in log order
 };
 

@@ -94,6 +94,13 @@ struct SimResult {
   /// fault: bad CRC, bad DLC, a repeated counter (stuck sender, or the first
   /// frame after a dropout of a multiple of 16 frames whose counter ran on).
   std::array<std::uint32_t, kFrameCount> rejected_on_purpose{};
+  /// The same by the reason a receiver gives (its checks' order: DLC, then
+  /// CRC, then the counter): rejected_on_purpose = dlc + crc + counter.
+  std::array<std::uint32_t, kFrameCount> rejected_dlc{};
+  std::array<std::uint32_t, kFrameCount> rejected_crc{};
+  std::array<std::uint32_t, kFrameCount> rejected_counter{};
+  /// Per frame: transmissions (after dropouts).
+  std::array<std::uint32_t, kFrameCount> transmitted{};
   /// Per frame: transmissions suppressed by dropouts.
   std::array<std::uint32_t, kFrameCount> dropped{};
   /// Per frame: whether the vehicle sends it.
