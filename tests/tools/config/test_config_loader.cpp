@@ -11,6 +11,7 @@
 #include <string>
 
 #include "betamu/build_params.hpp"
+#include "betamu/params_hash.hpp"
 #include "betamu/config/loader.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -94,14 +95,14 @@ TEST(config_loader, generated_constant_data_equals_the_loaded_file) {
   std::string error;
   CHECK_TEXT(betamu::config::load_vehicle_file(shipped_path(), p, error), error.c_str());
   CHECK_TRUE(same_params(betamu::kBuildParams, p));
-  UNSIGNED_LONGS_EQUAL(betamu::config::params_hash(p), betamu::kBuildParamsHash);
+  CHECK(betamu::config_hash(p) == betamu::kBuildConfigHash);
 }
 
 TEST(config_loader, hash_changes_with_any_value) {
   betamu::Params a = betamu::default_params();
   betamu::Params b = a;
   b.observer.pole1_per_s = -10.5f;
-  CHECK(betamu::config::params_hash(a) != betamu::config::params_hash(b));
+  CHECK(betamu::config_hash(a) != betamu::config_hash(b));
 }
 
 TEST(config_loader, integers_accepted_for_floats_and_optional_keys_read) {

@@ -7,10 +7,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 #include <string>
 
+#include "betamu/params_hash.hpp"
 #include "betamu/version/version.hpp"
 #include "betamu/config/loader.hpp"
 
@@ -110,9 +112,12 @@ int main(int argc, char** argv) {
   o << "  return p;\n}\n\n"
     << "/// The parameters compiled into this build.\n"
     << "inline constexpr Params kBuildParams = make_build_params();\n"
-    << "/// 32-bit FNV-1a hash of kBuildParams (betamu::config::params_hash).\n"
-    << "inline constexpr std::uint32_t kBuildParamsHash = " << betamu::config::params_hash(p)
-    << "u;\n\n}  // namespace betamu\n";
+    << "/// The configuration hash of kBuildParams: FNV-1a 64 over the canonical\n"
+    << "/// parameter bytes (betamu::config_hash, docs/configuration.md); BETAMU_INFO\n"
+    << "/// carries its low 24 bits.\n"
+    << "inline constexpr std::uint64_t kBuildConfigHash = 0x" << std::hex << std::setw(16)
+    << std::setfill('0') << betamu::config_hash(p) << std::dec << std::setfill(' ')
+    << "ull;\n\n}  // namespace betamu\n";
   const std::string text = o.str();
   // Write only when the content changes, so dependants are not rebuilt needlessly.
   {

@@ -281,29 +281,5 @@ bool load_vehicle_file(const std::string& path, Params& out, std::string& error)
   return load_vehicle_string(buf.str(), path, out, error);
 }
 
-std::uint32_t params_hash(const Params& p) {
-  std::uint32_t h = 2166136261u;
-  auto mix = [&h](const void* data, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) {
-      h ^= b[i];
-      h *= 16777619u;
-    }
-  };
-  mix(p.name, std::strlen(p.name));
-#define BETAMU_HASH_F(s, key, m, req, def, lo, lox, hi, hix, unit, doc) mix(&p.m, sizeof(p.m));
-#define BETAMU_HASH_U(s, key, m, req, def, lo, hi, unit, doc) mix(&p.m, sizeof(p.m));
-#define BETAMU_HASH_B(s, key, m, req, def, doc) { const unsigned char b = p.m ? 1 : 0; mix(&b, 1); }
-#define BETAMU_HASH_E(s, key, m, def, names, doc) { const auto e = static_cast<unsigned char>(p.m); mix(&e, 1); }
-  BETAMU_FLOAT_PARAMS(BETAMU_HASH_F)
-  BETAMU_UINT_PARAMS(BETAMU_HASH_U)
-  BETAMU_BOOL_PARAMS(BETAMU_HASH_B)
-  BETAMU_ENUM_PARAMS(BETAMU_HASH_E)
-#undef BETAMU_HASH_F
-#undef BETAMU_HASH_U
-#undef BETAMU_HASH_B
-#undef BETAMU_HASH_E
-  return h;
-}
 
 }  // namespace betamu::config

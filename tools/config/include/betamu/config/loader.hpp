@@ -31,8 +31,4 @@ bool load_vehicle_file(const std::string& path, Params& out, std::string& error)
 bool load_vehicle_string(const std::string& text, const std::string& file, Params& out,
                          std::string& error);
 
-/// A 32-bit FNV-1a hash of every parameter (the BETAMU_INFO frame carries its
-/// low 24 bits).
-std::uint32_t params_hash(const Params& p);
-
 }  // namespace betamu::config
