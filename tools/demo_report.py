@@ -20,6 +20,9 @@ import sys
 import numpy as np
 
 
+
+kAgreeWarnBelow = 95.0  # %: live-vs-replay agreement below which the live run was disturbed (see below)
+
 def read_csv(path):
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
@@ -109,6 +112,7 @@ def main():
           f"{np.degrees(np.max(d)) if len(d) else math.nan:.3f} deg, RMS "
           f"{np.degrees(np.sqrt(np.mean(d ** 2))) if len(d) else math.nan:.3f} deg "
           f"(live ticks {phase:.1f} ms after the replay's)")
+    m = o = None
     if a.stats:
         text = open(a.stats).read()
         rows = re.findall(r"0x[0-9A-F]{3}: (\d+) (\d+) \d+ \(crc \d+, counter \d+, dlc \d+, lost (\d+)"
@@ -130,6 +134,21 @@ def main():
             print(f"demo: betamu-linux wake-up latency median {m.group(1)} us, p99 {m.group(2)} us, "
                   f"max {m.group(3)} us; execution max {e.group(1)} us; overruns {o.group(1)} "
                   f"(missed deadlines {o.group(2)})")
+
+    # On an idle machine the live run agrees with the replay for more than 99 %
+    # of its frames (the test linux_live_chain_vs_replay asks for 99 % outside
+    # the ticks it finds disturbed); a live frame that disagrees is one whose
+    # inputs differed, i.e. a tick the machine delayed (another program's load,
+    # a late wake-up). Below 95 %, more than one frame in twenty was disturbed:
+    # the live numbers above then describe the machine more than the firmware.
+    if not (agree >= kAgreeWarnBelow):
+        extra = ""
+        if a.stats and m and o:
+            extra = (f" (betamu-linux: wake-up latency p99 {m.group(2)} us, max {m.group(3)} us, "
+                     f"{o.group(1)} overruns)")
+        print(f"demo: WARNING: the machine disturbed the live run: live and replay disagree for "
+              f"{100.0 - agree:.1f} % of the live frames{extra}. The replay's errors are the "
+              f"firmware's (deterministic); rerun on an idle machine to compare live with it.")
 
     import matplotlib
     matplotlib.use("Agg")

@@ -1,0 +1,9 @@
+# tools/demo: a scenario that does not exist fails at once (before packages
+# or the build) and points at --list; demo_report.py warns when the live run
+# was disturbed (synthetic CSVs: 80 % agreement warns, 100 % does not).
+add_test(NAME demo_unknown_scenario_fails_before_building
+         COMMAND sh -c "out=$(${PROJECT_SOURCE_DIR}/tools/demo --scenario nosuch --out ${CMAKE_CURRENT_BINARY_DIR}/nosuch 2>&1); rc=$?; \
+echo \"$out\"; [ $rc -eq 2 ] && echo \"$out\" | grep -q 'see --list' && [ ! -e ${CMAKE_CURRENT_BINARY_DIR}/nosuch ]")
+add_test(NAME demo_report_warns_when_disturbed
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/demo_report_warning.py ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/report)
