@@ -20,6 +20,9 @@ import sys
 import numpy as np
 
 
+
+kAgreeWarnBelow = 95.0  # %: live-vs-replay agreement below which the live run was disturbed (see below)
+
 def read_csv(path):
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
@@ -109,16 +112,21 @@ def main():
           f"{np.degrees(np.max(d)) if len(d) else math.nan:.3f} deg, RMS "
           f"{np.degrees(np.sqrt(np.mean(d ** 2))) if len(d) else math.nan:.3f} deg "
           f"(live ticks {phase:.1f} ms after the replay's)")
+    m = o = None
     if a.stats:
         text = open(a.stats).read()
-        rows = re.findall(r"0x[0-9A-F]{3}: (\d+) (\d+) \d+ \(crc \d+, counter \d+, dlc \d+, lost (\d+)\)", text)
+        rows = re.findall(r"0x[0-9A-F]{3}: (\d+) (\d+) \d+ \(crc \d+, counter \d+, dlc \d+, lost (\d+)"
+                          r": counter-detected (\d+), gap-estimated (\d+)\)", text)
         accepted = sum(int(r[0]) for r in rows)
         rejected = sum(int(r[1]) for r in rows)
         lost = sum(int(r[2]) for r in rows)
+        lost_counter = sum(int(r[3]) for r in rows)
+        lost_gap = sum(int(r[4]) for r in rows)
         played = f"{a.played} frames played, " if a.played is not None else ""
         missing = f", {a.played - accepted - rejected} never reached it" if a.played is not None else ""
         print(f"demo: frames: {played}{accepted} accepted by betamu-linux, {rejected} rejected, "
-              f"{lost} lost by the counters{missing}")
+              f"{lost} lost ({lost_counter} detected by the alive counters, {lost_gap} estimated from "
+              f"gaps over 100 ms){missing}")
         m = re.search(r"median (\d+) us, p99 (\d+) us, max (\d+) us", text)
         o = re.search(r"overruns: (\d+) \(missed deadlines (\d+)\)", text)
         e = re.search(r"execution time: max (\d+) us", text)
@@ -126,6 +134,21 @@ def main():
             print(f"demo: betamu-linux wake-up latency median {m.group(1)} us, p99 {m.group(2)} us, "
                   f"max {m.group(3)} us; execution max {e.group(1)} us; overruns {o.group(1)} "
                   f"(missed deadlines {o.group(2)})")
+
+    # On an idle machine the live run agrees with the replay for more than 99 %
+    # of its frames (the test linux_live_chain_vs_replay asks for 99 % outside
+    # the ticks it finds disturbed); a live frame that disagrees is one whose
+    # inputs differed, i.e. a tick the machine delayed (another program's load,
+    # a late wake-up). Below 95 %, more than one frame in twenty was disturbed:
+    # the live numbers above then describe the machine more than the firmware.
+    if not (agree >= kAgreeWarnBelow):
+        extra = ""
+        if a.stats and m and o:
+            extra = (f" (betamu-linux: wake-up latency p99 {m.group(2)} us, max {m.group(3)} us, "
+                     f"{o.group(1)} overruns)")
+        print(f"demo: WARNING: the machine disturbed the live run: live and replay disagree for "
+              f"{100.0 - agree:.1f} % of the live frames{extra}. The replay's errors are the "
+              f"firmware's (deterministic); rerun on an idle machine to compare live with it.")
 
     import matplotlib
     matplotlib.use("Agg")
@@ -135,6 +158,8 @@ def main():
     ax.plot(truth["t"] - t0, np.degrees(truth["beta"]), "k-", lw=1.5, label="truth")
     lv = np.where(live["beta_valid"] > 0.5, np.degrees(live["beta"]), np.nan)
     ax.plot(live["t"] - t0, lv, "C0-", lw=1.2, label="betamu-linux (nonlinear observer)")
+    rv = np.where(rep["beta_valid"] > 0.5, np.degrees(rep["beta"]), np.nan)
+    ax.plot(rep["t"] - t0, rv, "C1:", lw=1.2, label="betamu-replay (same observer, same log)")
     lb = np.where(rep["beta_linear_valid"] > 0.5, np.degrees(rep["beta_linear"]), np.nan)
     ax.plot(rep["t"] - t0, lb, "C3--", lw=1.0, label="linear baseline (betamu-replay)")
     ax.set_xlabel("time [s]")
@@ -149,6 +174,7 @@ def main():
     fig, ax = plt.subplots(figsize=(9, 4.5))
     ax.plot(truth["t"] - t0, truth["mu"], "k-", lw=1.5, label="truth (road)")
     ax.plot(live["t"] - t0, live["mu"], "C0-", lw=1.2, label="betamu-linux")
+    ax.plot(rep["t"] - t0, rep["mu"], "C1:", lw=1.2, label="betamu-replay")
     ident = np.where(live["mu_identified"] > 0.5, live["mu"], np.nan)
     ax.plot(live["t"] - t0, ident, "C2-", lw=3, alpha=0.5, label="MuIdentified = 1")
     ax.set_xlabel("time [s]")

@@ -30,6 +30,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "betamu/version/version.hpp"
 #include "betamu/eval/metrics.hpp"
 
 int main(int argc, char** argv) {
@@ -55,6 +56,8 @@ int main(int argc, char** argv) {
   app.add_option("--from", ropt.from_s, "--recorded: first tick time of the window, s (the CSVs' clock)");
   app.add_option("--to", ropt.to_s, "--recorded: end of the window (exclusive), s");
   app.add_option("--series", series_path, "write the ticks with the truth beside them to this CSV");
+  app.set_version_flag("--version", betamu::version::version_line("betamu-eval"),
+                       "print the version and git revision and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
