@@ -35,11 +35,11 @@ TEST(params_hash, canonical_bytes_layout) {
                                0x00, 0x00, 0xAF, 0x44};
   CHECK(n > sizeof head);
   MEMCMP_EQUAL(head, b.data(), sizeof head);
-  // Last key: observer.mu_id_curve = brush, index 1 in {arctan, brush}.
+  // Last key: observer.mu_id_curve = arctan (the alias of tire.law), index 0 in {arctan, brush}.
   const char tail_key[] = "observer.mu_id_curve";
   const std::size_t tail_len = sizeof tail_key + 1u;  // key, NUL, one byte
   MEMCMP_EQUAL(tail_key, b.data() + n - tail_len, sizeof tail_key);
-  BYTES_EQUAL(1u, b[n - 1]);
+  BYTES_EQUAL(0u, b[n - 1]);
   // The hash of the default vehicle is FNV-1a 64 over exactly these bytes.
   CHECK(betamu::config_hash(p) == fnv1a64(kFnv1a64Offset, b.data(), b.size()));
 }
