@@ -20,6 +20,7 @@
 #include "betamu/hal/stm32f4/iwdg.hpp"
 #include "betamu/hal/stm32f4/rcc.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/frame_table.hpp"
 #include "betamu/task/bus_adapters.hpp"
 #include "betamu/task/control_task.hpp"
 #include "fault_record.hpp"
@@ -41,12 +42,7 @@ betamu::hal::cortexm::SysTickTimebase g_timebase(f4::kSysclkHz);
 bx::BxCan g_can(reinterpret_cast<bx::Registers*>(bx::kCan1Base), g_timebase);
 betamu::task::ControlTask g_task;
 
-const std::uint32_t kInputIds[] = {
-    betamu::protocol::kIdImu,           betamu::protocol::kIdSteering,
-    betamu::protocol::kIdWheelSpeedFront, betamu::protocol::kIdWheelSpeedRear,
-    betamu::protocol::kIdMotorCurrentFront, betamu::protocol::kIdMotorCurrentRear,
-    betamu::protocol::kIdGroundSpeed};
-constexpr std::uint32_t kInputCount = sizeof(kInputIds) / sizeof(kInputIds[0]);
+constexpr std::uint32_t kInputCount = betamu::protocol::kRxMsgCount;  ///< the frame table's inputs
 
 [[noreturn]] void stay_silent() {
   for (;;) {
@@ -70,7 +66,7 @@ int main() {
 
   f4::can1_pins_and_clock();
   betamu::hal::CanFilter filters[kInputCount];
-  (void)betamu::hal::make_standard_id_filters(kInputIds, kInputCount, filters);
+  (void)betamu::protocol::make_rx_filters(betamu::protocol::kRxFrames, filters);
   (void)g_can.set_filters(filters, kInputCount);
   // A failed open (no bus, transceiver off) leaves the task running: it
   // reports the missing inputs and the transmit failures (FaultCode 9).

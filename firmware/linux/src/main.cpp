@@ -25,6 +25,7 @@
 #include "betamu/hal/linux/linux_tick.hpp"
 #include "betamu/linuxfw/linux_loop.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/frame_table.hpp"
 #include "betamu/drivers/socketcan.hpp"
 
 namespace {
@@ -129,15 +130,10 @@ int main(int argc, char** argv) {
                  betamu::hal::to_string(open_status), std::strerror(bus.last_errno()));
     return 1;
   }
-  // The matrix's input frames only (kernel CAN_RAW_FILTER).
-  const std::uint32_t input_ids[] = {
-      betamu::protocol::kIdImu,           betamu::protocol::kIdSteering,
-      betamu::protocol::kIdWheelSpeedFront, betamu::protocol::kIdWheelSpeedRear,
-      betamu::protocol::kIdMotorCurrentFront, betamu::protocol::kIdMotorCurrentRear,
-      betamu::protocol::kIdGroundSpeed};
-  betamu::hal::CanFilter filters[sizeof input_ids / sizeof input_ids[0]];
-  if (!betamu::hal::make_standard_id_filters(input_ids, sizeof input_ids / sizeof input_ids[0], filters) ||
-      bus.set_filters(filters, sizeof input_ids / sizeof input_ids[0]) != betamu::hal::CanStatus::Ok) {
+  // The frame table's input frames only (kernel CAN_RAW_FILTER).
+  betamu::hal::CanFilter filters[betamu::protocol::kRxMsgCount];
+  if (!betamu::protocol::make_rx_filters(betamu::protocol::kRxFrames, filters) ||
+      bus.set_filters(filters, betamu::protocol::kRxMsgCount) != betamu::hal::CanStatus::Ok) {
     std::fprintf(stderr, "betamu-linux: cannot set the receive filters on %s\n", iface.c_str());
     return 1;
   }

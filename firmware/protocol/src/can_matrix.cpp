@@ -1,6 +1,7 @@
 // betamu CAN matrix, version 1.2: pack and unpack, CRC-8/SAE-J1850, encoding rule.
 // See ../include/betamu/protocol/can_matrix.hpp and docs/can-protocol.md.
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/frame_table.hpp"
 
 #include <cmath>
 
@@ -296,6 +297,44 @@ bool unpack_friction_detail(const CanFrame& f, FrictionDetailSignals& out) {
   out.mu_from_longitudinal = has_bit(f.data[6], 5);
   out.mu_from_lateral = has_bit(f.data[6], 6);
   out.mu_held = has_bit(f.data[6], 7);
+  return true;
+}
+
+// ------------------------------------------------ the frame table's adapters
+
+bool unpack_imu_signals(const CanFrame& f, RxSignals& out) {
+  ImuSignals s;
+  if (!unpack_imu(f, s)) return false;
+  out = RxSignals{{s.yaw_rate_radps, s.lat_accel_mps2, s.long_accel_mps2},
+                  {s.yaw_rate_valid, s.lat_accel_valid, s.long_accel_valid}};
+  return true;
+}
+
+bool unpack_steering_signals(const CanFrame& f, RxSignals& out) {
+  SteeringSignals s;
+  if (!unpack_steering(f, s)) return false;
+  out = RxSignals{{s.angle_rad}, {s.angle_valid}};
+  return true;
+}
+
+bool unpack_wheel_speed_signals(const CanFrame& f, RxSignals& out) {
+  WheelSpeedSignals s;
+  if (!unpack_wheel_speed(f, s)) return false;
+  out = RxSignals{{s.left_radps, s.right_radps}, {s.left_valid, s.right_valid}};
+  return true;
+}
+
+bool unpack_motor_current_signals(const CanFrame& f, RxSignals& out) {
+  MotorCurrentSignals s;
+  if (!unpack_motor_current(f, s)) return false;
+  out = RxSignals{{s.left_a, s.right_a}, {s.left_valid, s.right_valid}};
+  return true;
+}
+
+bool unpack_ground_speed_signals(const CanFrame& f, RxSignals& out) {
+  GroundSpeedSignals s;
+  if (!unpack_ground_speed(f, s)) return false;
+  out = RxSignals{{s.long_speed_mps}, {s.valid}};
   return true;
 }
 

@@ -5,11 +5,38 @@
 namespace betamu::task {
 
 using protocol::RxMsg;
+using protocol::RxSignal;
 using protocol::RxVerdict;
 
 namespace {
 
 constexpr std::uint32_t idx(RxMsg m) { return static_cast<std::uint32_t>(m); }
+
+/// The every-tick output rows of the frame table, in the order publish() packs them.
+constexpr bool tx_rows_in_publish_order() {
+  const std::uint32_t order[] = {protocol::kIdBetaMu, protocol::kIdObserverState,
+                                 protocol::kIdFrictionDetail};
+  std::uint32_t n = 0;
+  for (const protocol::TxFrameRow& r : protocol::kTxFrames) {
+    if (!r.every_tick) continue;
+    if (n >= 3u || r.id != order[n]) return false;
+    ++n;
+  }
+  return n == 3u;
+}
+static_assert(tx_rows_in_publish_order(), "publish() packs the every-tick rows in table order");
+
+/// The input rows' signal slots lie inside the sample store.
+constexpr bool rx_rows_fit_slots() {
+  for (const protocol::RxFrameRow& r : protocol::kRxFrames) {
+    if (r.signal_count > protocol::kMaxSignalsPerFrame ||
+        static_cast<std::uint32_t>(r.first_signal) + r.signal_count > protocol::kRxSignalCount) {
+      return false;
+    }
+  }
+  return true;
+}
+static_assert(rx_rows_fit_slots(), "every row's signals are sample slots");
 
 bool finite(float x) { return std::isfinite(x); }
 
@@ -112,21 +139,18 @@ protocol::FrictionDetailSignals friction_detail_signals(const core::EstimatorOut
 }
 
 bool ControlTask::expected(RxMsg msg) const {
-  switch (msg) {
-    case RxMsg::Imu:
-    case RxMsg::Steering:
-      return true;
-    case RxMsg::WheelSpeedFront:
-    case RxMsg::WheelSpeedRear:
-      return params_.inputs.wheel_speeds;
-    case RxMsg::MotorCurrentFront:
-    case RxMsg::MotorCurrentRear:
-      return params_.inputs.motor_currents;
-    case RxMsg::GroundSpeed:
-      return params_.inputs.ground_speed;
-    default:
-      return false;
+  const std::uint32_t i = idx(msg);
+  return i < protocol::kRxMsgCount && protocol::rx_expected(protocol::kRxFrames[i], params_.inputs);
+}
+
+void ControlTask::clear_receive_state() {
+  rx_.reset();
+  for (Sample& s : samples_) clear_sample(s);
+  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+    frame_rx_us_[i] = 0;
+    frame_seen_[i] = false;
   }
+  last_rx_time_us_ = 0;
 }
 
 void ControlTask::init(const Params& p, core::Estimator* shadow_linear) {
@@ -138,21 +162,7 @@ void ControlTask::init(const Params& p, core::Estimator* shadow_linear) {
     lp.observer.model = ObserverModel::Linear;
     linear_->init(lp);
   }
-  rx_.reset();
-  clear_sample(yaw_rate_);
-  clear_sample(lat_accel_);
-  clear_sample(long_accel_);
-  clear_sample(steer_angle_);
-  clear_sample(ground_speed_);
-  for (int i = 0; i < 4; ++i) {
-    clear_sample(wheel_speed_[i]);
-    clear_sample(motor_current_[i]);
-  }
-  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
-    frame_rx_us_[i] = 0;
-    frame_seen_[i] = false;
-  }
-  last_rx_time_us_ = 0;
+  clear_receive_state();
   counter_beta_mu_ = 0;
   counter_observer_state_ = 0;
   counter_friction_detail_ = 0;
@@ -175,21 +185,7 @@ void ControlTask::restart_after_time_jump(std::uint64_t t) {
   // restarts as after an outage (every input missing until its frames come
   // again), and so does the estimator, whose own times (mu hold, events)
   // refer to the old base too.
-  rx_.reset();
-  clear_sample(yaw_rate_);
-  clear_sample(lat_accel_);
-  clear_sample(long_accel_);
-  clear_sample(steer_angle_);
-  clear_sample(ground_speed_);
-  for (int i = 0; i < 4; ++i) {
-    clear_sample(wheel_speed_[i]);
-    clear_sample(motor_current_[i]);
-  }
-  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
-    frame_rx_us_[i] = 0;
-    frame_seen_[i] = false;
-  }
-  last_rx_time_us_ = 0;
+  clear_receive_state();
   have_overrun_ = have_overrun_ && last_overrun_us_ <= t;
   have_tx_failure_ = have_tx_failure_ && last_tx_failure_us_ <= t;
   estimator_.reset();
@@ -220,63 +216,17 @@ void ControlTask::note_outage(std::uint64_t since_us) {
 }
 
 void ControlTask::accept(const hal::CanFrame& frame, RxMsg msg, std::uint64_t rx_time_us) {
-  bool ok = false;
-  switch (msg) {
-    case RxMsg::Imu: {
-      protocol::ImuSignals s;
-      ok = protocol::unpack_imu(frame, s);
-      if (ok) {
-        set_sample(yaw_rate_, s.yaw_rate_radps, s.yaw_rate_valid, rx_time_us);
-        set_sample(lat_accel_, s.lat_accel_mps2, s.lat_accel_valid, rx_time_us);
-        set_sample(long_accel_, s.long_accel_mps2, s.long_accel_valid, rx_time_us);
-      }
-      break;
-    }
-    case RxMsg::Steering: {
-      protocol::SteeringSignals s;
-      ok = protocol::unpack_steering(frame, s);
-      if (ok) {
-        set_sample(steer_angle_, s.angle_rad, s.angle_valid, rx_time_us);
-      }
-      break;
-    }
-    case RxMsg::WheelSpeedFront:
-    case RxMsg::WheelSpeedRear: {
-      protocol::WheelSpeedSignals s;
-      ok = protocol::unpack_wheel_speed(frame, s);
-      if (ok) {
-        const int base = (msg == RxMsg::WheelSpeedFront) ? core::kFL : core::kRL;
-        set_sample(wheel_speed_[base], s.left_radps, s.left_valid, rx_time_us);
-        set_sample(wheel_speed_[base + 1], s.right_radps, s.right_valid, rx_time_us);
-      }
-      break;
-    }
-    case RxMsg::MotorCurrentFront:
-    case RxMsg::MotorCurrentRear: {
-      protocol::MotorCurrentSignals s;
-      ok = protocol::unpack_motor_current(frame, s);
-      if (ok) {
-        const int base = (msg == RxMsg::MotorCurrentFront) ? core::kFL : core::kRL;
-        set_sample(motor_current_[base], s.left_a, s.left_valid, rx_time_us);
-        set_sample(motor_current_[base + 1], s.right_a, s.right_valid, rx_time_us);
-      }
-      break;
-    }
-    case RxMsg::GroundSpeed: {
-      protocol::GroundSpeedSignals s;
-      ok = protocol::unpack_ground_speed(frame, s);
-      if (ok) {
-        set_sample(ground_speed_, s.long_speed_mps, s.valid, rx_time_us);
-      }
-      break;
-    }
-    default:
-      break;
+  const std::uint32_t i = idx(msg);
+  if (i >= protocol::kRxMsgCount) return;
+  const protocol::RxFrameRow& row = protocol::kRxFrames[i];
+  protocol::RxSignals s;
+  if (row.unpack == nullptr || !row.unpack(frame, s)) return;
+  const std::uint32_t first = static_cast<std::uint32_t>(row.first_signal);
+  for (std::uint32_t k = 0; k < row.signal_count; ++k) {
+    set_sample(samples_[first + k], s.value[k], s.valid[k], rx_time_us);
   }
-  if (ok) {
-    frame_rx_us_[idx(msg)] = rx_time_us;
-    frame_seen_[idx(msg)] = true;
-  }
+  frame_rx_us_[i] = rx_time_us;
+  frame_seen_[i] = true;
 }
 
 void ControlTask::drain(std::uint64_t tick_time_us, FrameSource& rx) {
@@ -326,19 +276,13 @@ void ControlTask::refresh_samples(std::uint64_t tick_time_us) {
     s.usable = expected(msg) && frame_seen_[i] && !rx_.missing(msg, tick_time_us) && s.valid_bit;
     s.aligned = aligned_value(s, tick_time_us);
   };
-  refresh(yaw_rate_, RxMsg::Imu);
-  refresh(lat_accel_, RxMsg::Imu);
-  refresh(long_accel_, RxMsg::Imu);
-  refresh(steer_angle_, RxMsg::Steering);
-  refresh(wheel_speed_[core::kFL], RxMsg::WheelSpeedFront);
-  refresh(wheel_speed_[core::kFR], RxMsg::WheelSpeedFront);
-  refresh(wheel_speed_[core::kRL], RxMsg::WheelSpeedRear);
-  refresh(wheel_speed_[core::kRR], RxMsg::WheelSpeedRear);
-  refresh(motor_current_[core::kFL], RxMsg::MotorCurrentFront);
-  refresh(motor_current_[core::kFR], RxMsg::MotorCurrentFront);
-  refresh(motor_current_[core::kRL], RxMsg::MotorCurrentRear);
-  refresh(motor_current_[core::kRR], RxMsg::MotorCurrentRear);
-  refresh(ground_speed_, RxMsg::GroundSpeed);
+  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+    const protocol::RxFrameRow& row = protocol::kRxFrames[i];
+    const std::uint32_t first = static_cast<std::uint32_t>(row.first_signal);
+    for (std::uint32_t k = 0; k < row.signal_count; ++k) {
+      refresh(samples_[first + k], static_cast<RxMsg>(i));
+    }
+  }
   for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
     report_.frame_seen[i] = frame_seen_[i];
     report_.frame_age_us[i] =
@@ -350,15 +294,15 @@ void ControlTask::build_conditions(std::uint64_t t) {
   StatusConditions& c = report_.conditions;
   c = StatusConditions{};
   c.imu_stale = rx_.stale(RxMsg::Imu, t);
-  c.imu_missing = !yaw_rate_.usable || !lat_accel_.usable;
-  c.long_accel_missing = !long_accel_.usable;
+  c.imu_missing = !yaw_rate().usable || !lat_accel().usable;
+  c.long_accel_missing = !long_accel().usable;
   c.steering_stale = rx_.stale(RxMsg::Steering, t);
-  c.steering_missing = !steer_angle_.usable;
+  c.steering_missing = !steering_wheel_angle().usable;
   if (params_.inputs.wheel_speeds) {
     c.wheel_speed_stale =
         rx_.stale(RxMsg::WheelSpeedFront, t) || rx_.stale(RxMsg::WheelSpeedRear, t);
     for (int i = 0; i < 4; ++i) {
-      if (wheel_speed_[i].usable) {
+      if (wheel_speed(i).usable) {
         c.any_wheel_speed = true;
       } else {
         c.wheel_speed_missing = true;
@@ -369,7 +313,7 @@ void ControlTask::build_conditions(std::uint64_t t) {
     c.motor_current_stale =
         rx_.stale(RxMsg::MotorCurrentFront, t) || rx_.stale(RxMsg::MotorCurrentRear, t);
     for (int i = 0; i < 4; ++i) {
-      if (!motor_current_[i].usable) {
+      if (!motor_current(i).usable) {
         c.motor_current_missing = true;
       }
     }
@@ -377,7 +321,7 @@ void ControlTask::build_conditions(std::uint64_t t) {
   c.ground_speed_expected = params_.inputs.ground_speed;
   if (c.ground_speed_expected) {
     c.ground_speed_stale = rx_.stale(RxMsg::GroundSpeed, t);
-    c.ground_speed_missing = !ground_speed_.usable;
+    c.ground_speed_missing = !ground_speed().usable;
   }
   for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
     const RxMsg m = static_cast<RxMsg>(i);
@@ -418,24 +362,24 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   core::EstimatorInputs& in = report_.inputs;
   in = core::EstimatorInputs{};
   in.time_us = t;
-  in.yaw_rate_radps = yaw_rate_.aligned;
-  in.yaw_rate_valid = yaw_rate_.usable;
-  in.lat_accel_mps2 = lat_accel_.aligned;
-  in.lat_accel_valid = lat_accel_.usable;
-  in.long_accel_mps2 = long_accel_.aligned;
-  in.long_accel_valid = long_accel_.usable;
+  in.yaw_rate_radps = yaw_rate().aligned;
+  in.yaw_rate_valid = yaw_rate().usable;
+  in.lat_accel_mps2 = lat_accel().aligned;
+  in.lat_accel_valid = lat_accel().usable;
+  in.long_accel_mps2 = long_accel().aligned;
+  in.long_accel_valid = long_accel().usable;
   float ratio = params_.vehicle.steering_ratio;
   if (!finite(ratio) || ratio < 1.0f) ratio = 1.0f;
-  in.road_wheel_angle_rad = steer_angle_.aligned / ratio;
-  in.steering_valid = steer_angle_.usable;
+  in.road_wheel_angle_rad = steering_wheel_angle().aligned / ratio;
+  in.steering_valid = steering_wheel_angle().usable;
   for (int i = 0; i < 4; ++i) {
-    in.wheel_speed_radps[i] = wheel_speed_[i].aligned;
-    in.wheel_speed_valid[i] = wheel_speed_[i].usable;
-    in.motor_current_a[i] = motor_current_[i].aligned;
-    in.motor_current_valid[i] = motor_current_[i].usable;
+    in.wheel_speed_radps[i] = wheel_speed(i).aligned;
+    in.wheel_speed_valid[i] = wheel_speed(i).usable;
+    in.motor_current_a[i] = motor_current(i).aligned;
+    in.motor_current_valid[i] = motor_current(i).usable;
   }
-  in.ground_speed_mps = ground_speed_.aligned;
-  in.ground_speed_valid = ground_speed_.usable;
+  in.ground_speed_mps = ground_speed().aligned;
+  in.ground_speed_valid = ground_speed().usable;
 
   // Inputs excluded as implausible (this period's, from the estimator) count
   // as missing for the published status. They do not count for the
@@ -449,7 +393,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
     c.implausible = mask;
     c.any_wheel_plausible = false;
     for (int i = 0; i < 4; ++i) {
-      if (wheel_speed_[i].usable && (mask & core::kExWheel(i)) == 0u) c.any_wheel_plausible = true;
+      if (wheel_speed(i).usable && (mask & core::kExWheel(i)) == 0u) c.any_wheel_plausible = true;
     }
   };
 

@@ -4,18 +4,23 @@
 // extractor written here (start bit, length, byte order, sign, factor) and
 // raw values inserted by the DBC description are unpacked by the codec; no
 // bit the codec writes is left undescribed by the DBC. The DBC and the code
-// cannot drift apart silently.
+// cannot drift apart silently. The frame table (frame_table.hpp) is checked
+// against the DBC too: every row's id, name, DLC and cycle time
+// (GenMsgCycleTime) are the DBC's, and every DBC message is a row.
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "betamu/canlog/dbc.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/frame_table.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -344,6 +349,40 @@ std::vector<std::int64_t> probe_raws(const DbcSignal& s, std::mt19937& rng) {
   return raws;
 }
 
+// The DBC's GenMsgCycleTime attribute per message id, ms (BA_ lines; the DBC
+// reader keeps no attributes).
+std::map<std::uint32_t, std::uint64_t> dbc_cycle_times_ms() {
+  std::ifstream in(std::string(BETAMU_SOURCE_DIR) + "/config/can/betamu.dbc");
+  std::map<std::uint32_t, std::uint64_t> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string ba, attr, bo;
+    std::uint32_t id = 0;
+    std::uint64_t ms = 0;
+    if (ls >> ba >> attr >> bo >> id >> ms && ba == "BA_" && attr == "\"GenMsgCycleTime\"" &&
+        bo == "BO_") {
+      out[id] = ms;
+    }
+  }
+  return out;
+}
+
+// One row of either table against its DBC message.
+void check_row_against_dbc(const char* name, std::uint32_t id, std::uint8_t dlc,
+                           std::uint64_t period_us, bool sent_by_betamu,
+                           const std::map<std::uint32_t, std::uint64_t>& cycles) {
+  const DbcMessage* d = the_dbc().find_message(id);
+  if (d == nullptr) FAIL((std::string("table row missing from the DBC: ") + name).c_str());
+  STRCMP_EQUAL(d->name.c_str(), name);
+  CHECK_FALSE(d->extended);
+  UNSIGNED_LONGS_EQUAL_TEXT(d->dlc, dlc, name);
+  const auto c = cycles.find(id);
+  CHECK_TEXT(c != cycles.end(), (std::string("no GenMsgCycleTime in the DBC: ") + name).c_str());
+  UNSIGNED_LONGS_EQUAL_TEXT(c->second * 1000u, period_us, name);
+  CHECK_EQUAL_TEXT(sent_by_betamu, d->transmitter == "BETAMU", name);
+}
+
 }  // namespace
 
 TEST_GROUP(dbc_agreement) {
@@ -630,4 +669,24 @@ TEST(dbc_agreement, friction_detail_layout_and_comments) {
       CHECK_TEXT(!s.comment.empty(), (m->name + "." + s.name).c_str());
     }
   }
+}
+
+TEST(dbc_agreement, the_frame_table_is_the_dbc) {
+  const std::map<std::uint32_t, std::uint64_t> cycles = dbc_cycle_times_ms();
+  std::set<std::uint32_t> table_ids;
+  for (const RxFrameRow& r : kRxFrames) {
+    check_row_against_dbc(r.name, r.id, r.dlc, r.period_us, false, cycles);
+    table_ids.insert(r.id);
+  }
+  for (const TxFrameRow& r : kTxFrames) {
+    check_row_against_dbc(r.name, r.id, r.dlc, r.period_us, true, cycles);
+    table_ids.insert(r.id);
+  }
+  UNSIGNED_LONGS_EQUAL(kRxMsgCount + kTxFrameCount, table_ids.size());  // no id twice
+  // Every DBC message is a row of the table.
+  for (const DbcMessage& d : the_dbc().messages) {
+    CHECK_TEXT(table_ids.count(d.id) == 1, ("DBC message not in the frame table: " + d.name).c_str());
+  }
+  UNSIGNED_LONGS_EQUAL(the_dbc().messages.size(), table_ids.size());
+  UNSIGNED_LONGS_EQUAL(the_dbc().messages.size(), cycles.size());
 }

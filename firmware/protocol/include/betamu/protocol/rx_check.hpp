@@ -1,49 +1,39 @@
-// Receive checks in front of the control task: one entry per input frame of
-// the CAN matrix (seen, last accepted time, last counter, failure counts),
-// deciding accept or reject exactly as ../shared/spec/can-matrix.md says:
+// Receive checks in front of the control task: one entry per row of an input
+// frame table (frame_table.hpp; kRxFrames for the CAN matrix: seen, last
+// accepted time, last counter, failure counts), deciding accept or reject exactly as ../shared/spec/can-matrix.md says:
 //
-// - reject when len != 8 (BadDlc), CRC mismatch (BadCrc), or the counter equals
+// - reject when len != the row's length, 8 (BadDlc), CRC mismatch (BadCrc), or the counter equals
 //   the previous accepted counter of that id (RepeatedCounter, always);
 // - a counter step of more than 1 is accepted, the frames in between are lost;
 // - when the previous accepted frame is older than 100 ms, the next good frame
 //   is accepted whatever its counter step (resynchronisation) and the frames
-//   lost are round(gap / 10 ms) - 1 (a gap of exactly 100 ms still uses the
+//   lost are round(gap / the row's period, 10 ms) - 1 (a gap of exactly 100 ms still uses the
 //   counter);
 // - an unknown id, or an extended, remote or FD frame, changes no entry.
 // Counts saturate at 2^32 - 1.
 // Allocation-free; usable on the ECU.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "betamu/hal/can_frame.hpp"
+#include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/frame_table.hpp"
 
 namespace betamu::protocol {
 
-/// The input frames, in the matrix's order.
-enum class RxMsg : std::uint8_t {
-  Imu = 0,
-  Steering,
-  WheelSpeedFront,
-  WheelSpeedRear,
-  MotorCurrentFront,
-  MotorCurrentRear,
-  GroundSpeed,
-  Count
-};
-inline constexpr std::uint32_t kRxMsgCount = static_cast<std::uint32_t>(RxMsg::Count);
-
 enum class RxVerdict : std::uint8_t {
   Accepted = 0,
-  UnknownId,        ///< not an input frame of the matrix (also extended, remote or FD frames)
-  BadDlc,           ///< len != 8
+  UnknownId,        ///< not an input frame of the table (also extended, remote or FD frames)
+  BadDlc,           ///< len != the row's length
   BadCrc,           ///< CRC mismatch
   RepeatedCounter,  ///< counter equals the last accepted one (stuck sender)
 };
 
-inline constexpr std::uint64_t kStaleAfterUs = 30000;    ///< stale: no accepted frame for > 30 ms
-inline constexpr std::uint64_t kMissingAfterUs = 100000; ///< missing: > 100 ms (or never)
-inline constexpr std::uint64_t kResyncAfterUs = 100000;  ///< counter resynchronisation gap
+/// Counter resynchronisation gap, us: after a longer gap the counter cannot
+/// tell how many frames were lost (16 counter values are 160 ms at 10 ms).
+inline constexpr std::uint64_t kResyncAfterUs = 100000;
 
 struct RxCheckEntry {
   bool seen = false;                ///< a frame has been accepted
@@ -60,33 +50,110 @@ struct RxCheckEntry {
 
 /// Index of an input frame id, or RxMsg::Count when id is not an input frame.
 RxMsg rx_msg_of(std::uint32_t id);
-/// The identifier of an input frame.
+/// The identifier of an input frame (0 for RxMsg::Count or beyond).
 std::uint32_t rx_id_of(RxMsg msg);
 
-class RxCheckTable {
+namespace detail {
+inline constexpr std::uint32_t kU32Max = 0xFFFFFFFFu;
+inline constexpr RxCheckEntry kNeverSeen{};
+
+inline void add_saturating(std::uint32_t& counter, std::uint64_t n) {
+  const std::uint64_t sum = static_cast<std::uint64_t>(counter) + n;
+  counter = sum > kU32Max ? kU32Max : static_cast<std::uint32_t>(sum);
+}
+inline void inc(std::uint32_t& counter) { add_saturating(counter, 1u); }
+// a - b, or 0 when b is later than a (a receive time that went backwards).
+inline std::uint64_t elapsed(std::uint64_t a, std::uint64_t b) { return a > b ? a - b : 0u; }
+inline void note_reject(RxCheckEntry& e, std::uint64_t t_us) {
+  e.rejected_any = true;
+  e.last_reject_us = t_us;
+}
+/// The check of one frame against its row and entry (see the file comment).
+RxVerdict check_frame(const RxFrameRow& row, RxCheckEntry& e, const hal::CanFrame& frame,
+                      std::uint64_t rx_time_us);
+}  // namespace detail
+
+/// The receive checks over the N rows of an input frame table; entries are
+/// indexed like the rows (an index >= N is a never-seen entry).
+template <std::size_t N>
+class RxChecks {
  public:
+  explicit constexpr RxChecks(const RxFrameRow (&rows)[N]) : rows_(rows) {}
+
+  static constexpr std::uint32_t size() { return static_cast<std::uint32_t>(N); }
+  const RxFrameRow& row(std::uint32_t i) const { return rows_[i < N ? i : 0u]; }
+  /// Index of a row's identifier, or N.
+  std::uint32_t index_of(std::uint32_t id) const { return rx_index_of(rows_, size(), id); }
+
   /// Checks one received frame at its receive time rx_time_us and updates the
   /// entry. Unknown identifiers change no entry.
-  RxVerdict check(const hal::CanFrame& frame, std::uint64_t rx_time_us);
+  RxVerdict check(const hal::CanFrame& frame, std::uint64_t rx_time_us) {
+    if (frame.extended || frame.remote || frame.fd) return RxVerdict::UnknownId;
+    const std::uint32_t i = index_of(frame.id);
+    if (i >= N) return RxVerdict::UnknownId;
+    return detail::check_frame(rows_[i], entries_[i], frame, rx_time_us);
+  }
 
-  /// The entry of msg (an empty, never-seen entry for RxMsg::Count or beyond).
-  const RxCheckEntry& entry(RxMsg msg) const;
+  /// The entry of row i (an empty, never-seen entry for i >= N).
+  const RxCheckEntry& entry(std::uint32_t i) const {
+    return i < N ? entries_[i] : detail::kNeverSeen;
+  }
 
   // Times: a now_us earlier than the last accepted frame's receive time makes
   // the input stale and missing (the time base cannot be trusted for it; never
-  // fresh); earlier than the last rejected frame's, an elapsed time of 0.
+  // fresh: a saturated elapsed time of 0 would keep it fresh for as long as
+  // the clock stays behind); earlier than the last rejected frame's, an
+  // elapsed time of 0.
 
-  /// now_us - last_accept_us > 30 ms, now_us < last_accept_us, or never seen.
-  bool stale(RxMsg msg, std::uint64_t now_us) const;
-  /// now_us - last_accept_us > 100 ms, now_us < last_accept_us, or never seen.
-  bool missing(RxMsg msg, std::uint64_t now_us) const;
-  /// A frame of msg was rejected within the last 100 ms: now_us - last_reject_us <= 100 ms.
-  bool rejected_recently(RxMsg msg, std::uint64_t now_us) const;
+  /// now_us - last_accept_us > the row's stale_after_us (30 ms), now_us <
+  /// last_accept_us, or never seen.
+  bool stale(std::uint32_t i, std::uint64_t now_us) const {
+    const RxCheckEntry& e = entry(i);
+    return !e.seen || now_us < e.last_accept_us ||
+           now_us - e.last_accept_us > row(i).stale_after_us;
+  }
+  /// now_us - last_accept_us > the row's missing_after_us (100 ms), now_us <
+  /// last_accept_us, or never seen.
+  bool missing(std::uint32_t i, std::uint64_t now_us) const {
+    const RxCheckEntry& e = entry(i);
+    return !e.seen || now_us < e.last_accept_us ||
+           now_us - e.last_accept_us > row(i).missing_after_us;
+  }
+  /// A frame of row i was rejected within its missing_after_us (100 ms).
+  bool rejected_recently(std::uint32_t i, std::uint64_t now_us) const {
+    const RxCheckEntry& e = entry(i);
+    return e.rejected_any && detail::elapsed(now_us, e.last_reject_us) <= row(i).missing_after_us;
+  }
 
-  void reset();
+  void reset() {
+    for (RxCheckEntry& e : entries_) e = RxCheckEntry{};
+  }
 
  private:
-  RxCheckEntry entries_[kRxMsgCount] = {};
+  const RxFrameRow* rows_;
+  RxCheckEntry entries_[N] = {};
+};
+
+/// The receive checks of the CAN matrix's inputs (kRxFrames), indexed by RxMsg.
+class RxCheckTable : public RxChecks<kRxMsgCount> {
+ public:
+  constexpr RxCheckTable() : RxChecks<kRxMsgCount>(kRxFrames) {}
+
+  using RxChecks<kRxMsgCount>::entry;
+  using RxChecks<kRxMsgCount>::stale;
+  using RxChecks<kRxMsgCount>::missing;
+  using RxChecks<kRxMsgCount>::rejected_recently;
+
+  /// The entry of msg (an empty, never-seen entry for RxMsg::Count or beyond).
+  const RxCheckEntry& entry(RxMsg msg) const { return entry(idx(msg)); }
+  bool stale(RxMsg msg, std::uint64_t now_us) const { return stale(idx(msg), now_us); }
+  bool missing(RxMsg msg, std::uint64_t now_us) const { return missing(idx(msg), now_us); }
+  bool rejected_recently(RxMsg msg, std::uint64_t now_us) const {
+    return rejected_recently(idx(msg), now_us);
+  }
+
+ private:
+  static constexpr std::uint32_t idx(RxMsg m) { return static_cast<std::uint32_t>(m); }
 };
 
 }  // namespace betamu::protocol

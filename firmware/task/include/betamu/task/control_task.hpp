@@ -67,9 +67,10 @@ class ExecClock {
 
 inline constexpr std::uint32_t kMaxFramesPerTick = 256;  ///< drain bound per tick
 /// Frames published every tick: BETA_MU, OBSERVER_STATE, FRICTION_DETAIL (the
-/// matrix's frames sent every period). Three fit bxCAN's three transmit
-/// mailboxes, so a tick never waits for the bus.
-inline constexpr std::uint32_t kTxFramesPerTick = 3;
+/// frame table's every-tick output rows, in order). Three fit bxCAN's three
+/// transmit mailboxes, so a tick never waits for the bus.
+inline constexpr std::uint32_t kTxFramesPerTick = protocol::tx_frames_per_tick();
+static_assert(kTxFramesPerTick == 3u, "one frame per bxCAN transmit mailbox");
 inline constexpr std::uint64_t kConditionHoldUs = 100000;  ///< codes 5, 7, 9 stay this long, us
 /// The observer is re-initialised (Estimator::reset) when its inputs return
 /// after IMU, steering or speed were missing for at least this long, us.
@@ -183,13 +184,22 @@ class ControlTask {
   const Params& params() const { return params_; }
 
   /// Last sample of each signal (this tick's ages).
-  const Sample& yaw_rate() const { return yaw_rate_; }
-  const Sample& lat_accel() const { return lat_accel_; }
-  const Sample& long_accel() const { return long_accel_; }
-  const Sample& steering_wheel_angle() const { return steer_angle_; }
-  const Sample& wheel_speed(int wheel) const { return wheel_speed_[wheel & 3]; }
-  const Sample& motor_current(int wheel) const { return motor_current_[wheel & 3]; }
-  const Sample& ground_speed() const { return ground_speed_; }
+  const Sample& yaw_rate() const { return sample(protocol::RxSignal::YawRate); }
+  const Sample& lat_accel() const { return sample(protocol::RxSignal::LatAccel); }
+  const Sample& long_accel() const { return sample(protocol::RxSignal::LongAccel); }
+  const Sample& steering_wheel_angle() const {
+    return sample(protocol::RxSignal::SteeringWheelAngle);
+  }
+  const Sample& wheel_speed(int wheel) const {
+    return samples_[slot(protocol::RxSignal::WheelSpeedFL) + static_cast<std::uint32_t>(wheel & 3)];
+  }
+  const Sample& motor_current(int wheel) const {
+    return samples_[slot(protocol::RxSignal::MotorCurrentFL) +
+                    static_cast<std::uint32_t>(wheel & 3)];
+  }
+  const Sample& ground_speed() const { return sample(protocol::RxSignal::GroundSpeed); }
+  /// The sample of one input signal (the frame table's slots).
+  const Sample& sample(protocol::RxSignal s) const { return samples_[slot(s)]; }
 
   /// The input is configured on this vehicle (IMU and steering always are).
   bool expected(protocol::RxMsg msg) const;
@@ -207,8 +217,14 @@ class ControlTask {
   core::Estimator* linear_ = nullptr;
   protocol::RxCheckTable rx_;
 
-  Sample yaw_rate_, lat_accel_, long_accel_, steer_angle_, ground_speed_;
-  Sample wheel_speed_[4], motor_current_[4];
+  static constexpr std::uint32_t slot(protocol::RxSignal s) {
+    return static_cast<std::uint32_t>(s) < protocol::kRxSignalCount ? static_cast<std::uint32_t>(s)
+                                                                     : 0u;
+  }
+  Sample& sample_mut(protocol::RxSignal s) { return samples_[slot(s)]; }
+  void clear_receive_state();
+
+  Sample samples_[protocol::kRxSignalCount];  ///< one per input signal, the frame table's slots
   std::uint64_t frame_rx_us_[protocol::kRxMsgCount] = {};  ///< receive time of last accepted frame
   bool frame_seen_[protocol::kRxMsgCount] = {};
   std::uint64_t last_rx_time_us_ = 0;  ///< monotone receive-time guard
