@@ -10,7 +10,7 @@ add_library(betamu_sim STATIC
   src/truth_csv.cpp
   src/calibration.cpp)
 target_include_directories(betamu_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(betamu_sim PUBLIC betamu_params PRIVATE tomlplusplus::tomlplusplus betamu_host_flags)
+target_link_libraries(betamu_sim PUBLIC betamu_params betamu_protocol PRIVATE tomlplusplus::tomlplusplus betamu_host_flags)
 target_compile_definitions(betamu_sim PRIVATE BETAMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Sensor messages as CAN frames (shared codec) and candump logs.

@@ -26,9 +26,32 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kFrameNames[kFrameCount] = {
-    "imu", "steering", "wheel_speed_front", "wheel_speed_rear", "motor_current_front",
-    "motor_current_rear", "ground_speed"};
+// The frames' scenario-file names: the frame table's DBC names in lower case,
+// built at compile time (no allocation: the test harness' leak check).
+constexpr std::size_t kFrameNameMax = 40;  ///< room for the longest DBC name and its NUL
+struct FrameNames {
+  char name[kFrameCount][kFrameNameMax] = {};
+};
+constexpr FrameNames make_frame_names() {
+  FrameNames out{};
+  for (std::size_t i = 0; i < kFrameCount; ++i) {
+    const char* c = protocol::kRxFrames[i].name;
+    for (std::size_t k = 0; c[k] != '\0' && k + 1 < kFrameNameMax; ++k) {
+      out.name[i][k] = (c[k] >= 'A' && c[k] <= 'Z') ? static_cast<char>(c[k] - 'A' + 'a') : c[k];
+    }
+  }
+  return out;
+}
+constexpr bool frame_names_fit() {
+  for (std::size_t i = 0; i < kFrameCount; ++i) {
+    std::size_t n = 0;
+    while (protocol::kRxFrames[i].name[n] != '\0') ++n;
+    if (n + 1 > kFrameNameMax) return false;
+  }
+  return true;
+}
+static_assert(frame_names_fit(), "a frame name longer than kFrameNameMax - 1");
+constexpr FrameNames kFrameNames = make_frame_names();
 
 constexpr const char* kSignalNames[kSignalCount] = {
     "yaw_rate",         "lat_accel",        "long_accel",       "steering_angle",
@@ -48,7 +71,7 @@ bool frames_from_name(const std::string& n, std::vector<SensorFrame>& out) {
     return true;
   }
   for (std::size_t i = 0; i < kFrameCount; ++i) {
-    if (n == kFrameNames[i]) {
+    if (n == kFrameNames.name[i]) {
       out.push_back(static_cast<SensorFrame>(i));
       return true;
     }
@@ -82,7 +105,7 @@ bool signals_from_name(const std::string& n, std::vector<Signal>& out) {
 
 const char* frame_name(SensorFrame f) {
   const auto i = static_cast<std::size_t>(f);
-  return i < kFrameCount ? kFrameNames[i] : "?";
+  return i < kFrameCount ? kFrameNames.name[i] : "?";
 }
 
 const char* signal_name(Signal s) {
@@ -711,7 +734,7 @@ bool read_scenario(Ctx& ctx, const toml::table& root, Scenario& sc) {
       if (key == "phase") {
         for (std::size_t i = 0; i < kFrameCount; ++i) {
           double ph = -1.0;
-          if (!get_number(ctx, st, sp, kFrameNames[i], ph, 0.0, 0.01)) return false;
+          if (!get_number(ctx, st, sp, kFrameNames.name[i], ph, 0.0, 0.01)) return false;
           if (ph >= 0.0) s.phase_s[i] = ph;
         }
         continue;
@@ -719,7 +742,7 @@ bool read_scenario(Ctx& ctx, const toml::table& root, Scenario& sc) {
       if (key == "latency") {
         // Up to 0.2 s: far beyond any CAN sender's delay, and it bounds the history kept.
         for (std::size_t i = 0; i < kFrameCount; ++i) {
-          if (!get_number(ctx, st, sp, kFrameNames[i], s.latency_s[i], 0.0, 0.2)) return false;
+          if (!get_number(ctx, st, sp, kFrameNames.name[i], s.latency_s[i], 0.0, 0.2)) return false;
         }
         continue;
       }

@@ -12,23 +12,15 @@
 #include <vector>
 
 #include "betamu/params.hpp"
+#include "betamu/protocol/frame_table.hpp"
 #include "betamu/sim/profile.hpp"
 #include "betamu/sim/vehicle_model.hpp"
 
 namespace betamu::sim {
 
-/// The sensor frames, in the CAN matrix's order.
-enum class SensorFrame : std::uint8_t {
-  Imu = 0,
-  Steering,
-  WheelSpeedFront,
-  WheelSpeedRear,
-  MotorCurrentFront,
-  MotorCurrentRear,
-  GroundSpeed,
-  Count
-};
-inline constexpr std::size_t kFrameCount = static_cast<std::size_t>(SensorFrame::Count);
+/// The sensor frames: the frame table's input rows (betamu/protocol/frame_table.hpp).
+using SensorFrame = protocol::RxMsg;
+inline constexpr std::size_t kFrameCount = protocol::kRxMsgCount;
 
 /// The sensor signals.
 enum class Signal : std::uint8_t {
@@ -50,6 +42,7 @@ enum class Signal : std::uint8_t {
 };
 inline constexpr std::size_t kSignalCount = static_cast<std::size_t>(Signal::Count);
 
+/// The frame's name in scenario files: its DBC name in lower case ("wheel_speed_front").
 const char* frame_name(SensorFrame f);
 const char* signal_name(Signal s);
 /// The frame that carries a signal.
