@@ -791,3 +791,29 @@ TEST(control_task, fresh_frames_after_the_tick_time_goes_backwards_give_estimate
   CHECK_TRUE(h.beta_valid());
   UNSIGNED_LONGS_EQUAL(0, h.code());
 }
+
+// The task's expected inputs are the frame table's rows under the vehicle's
+// inputs.* flags: IMU and steering always, each optional frame exactly when
+// its flag is set, for all eight flag combinations.
+TEST(control_task, expected_inputs_follow_the_frame_table_flags) {
+  for (unsigned mask = 0; mask < 8u; ++mask) {
+    Params p = betamu::default_params();
+    p.inputs.ground_speed = (mask & 1u) != 0u;
+    p.inputs.wheel_speeds = (mask & 2u) != 0u;
+    p.inputs.motor_currents = (mask & 4u) != 0u;
+    betamu::task::ControlTask task;
+    task.init(p);
+    CHECK_TRUE(task.expected(RxMsg::Imu));
+    CHECK_TRUE(task.expected(RxMsg::Steering));
+    CHECK_EQUAL(p.inputs.wheel_speeds, task.expected(RxMsg::WheelSpeedFront));
+    CHECK_EQUAL(p.inputs.wheel_speeds, task.expected(RxMsg::WheelSpeedRear));
+    CHECK_EQUAL(p.inputs.motor_currents, task.expected(RxMsg::MotorCurrentFront));
+    CHECK_EQUAL(p.inputs.motor_currents, task.expected(RxMsg::MotorCurrentRear));
+    CHECK_EQUAL(p.inputs.ground_speed, task.expected(RxMsg::GroundSpeed));
+    CHECK_FALSE(task.expected(RxMsg::Count));
+    for (std::uint32_t i = 0; i < betamu::protocol::kRxMsgCount; ++i) {
+      CHECK_EQUAL(betamu::protocol::rx_expected(betamu::protocol::kRxFrames[i], p.inputs),
+                  task.expected(static_cast<RxMsg>(i)));
+    }
+  }
+}
