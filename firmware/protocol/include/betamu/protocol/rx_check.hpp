@@ -1,9 +1,11 @@
 // Receive checks in front of the control task: one entry per row of an input
 // frame table (frame_table.hpp; kRxFrames for the CAN matrix: seen, last
-// accepted time, last counter, failure counts), deciding accept or reject exactly as ../shared/spec/can-matrix.md says:
+// accepted time, last counter, failure counts), deciding accept or reject as
+// docs/can-protocol.md ("Receive checks") says:
 //
-// - reject when len != the row's length, 8 (BadDlc), CRC mismatch (BadCrc), or the counter equals
-//   the previous accepted counter of that id (RepeatedCounter, always);
+// - reject when len != the row's length, 8 (BadDlc), CRC mismatch (BadCrc), or
+//   the counter equals the previous accepted counter of that id
+//   (RepeatedCounter, always);
 // - a counter step of more than 1 is accepted, the frames in between are lost;
 // - when the previous accepted frame is older than 100 ms, the next good frame
 //   is accepted whatever its counter step (resynchronisation) and the frames
