@@ -16,7 +16,7 @@ function(betamu_add_subdirectories)
   endforeach()
 endfunction()
 
-# Firmware rules of DEVELOPERS.md: single precision, no implicit conversions,
+# The firmware rules (README, "Firmware rules"): single precision, no implicit conversions,
 # no exceptions, no RTTI. Link this INTERFACE target PRIVATE into every library
 # under firmware/, hal/ and drivers/ (code that runs on the ECU or in
 # betamu-linux).
@@ -35,7 +35,8 @@ endif()
 #                     [LABELS l ...])
 # Builds a CppUTest executable with the shared main (tests/support) and
 # registers it with ctest. NO_SANITIZER skips the test in sanitizer builds
-# (allocation-counting tests: see ../shared/notes/platform-facts.md).
+# (allocation-counting tests: a counting global malloc, AddressSanitizer's
+# interceptors and CppUTest's operator new overloads do not mix).
 function(betamu_add_cpputest name)
   cmake_parse_arguments(T "NO_SANITIZER;NO_MAIN" "" "SOURCES;LIBS;LABELS" ${ARGN})
   if(T_NO_SANITIZER AND BETAMU_SANITIZE)

@@ -1,4 +1,4 @@
-# Estimation core (issue 3): tire model, loads, driving-force observer, speed,
+# Estimation core: tire model, loads, driving-force observer, speed,
 # mu identification, sensor offsets, the beta observer and the top-level
 # Estimator. Allocation-free, single precision, fixed-size Eigen.
 add_library(betamu_core STATIC

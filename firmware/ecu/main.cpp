@@ -89,7 +89,7 @@ void test_build_params_in_schema(Context& ctx) {
 void test_build_params_default_vehicle(Context& ctx) {
 #if BETAMU_ECU_DEFAULT_VEHICLE
   // Built from config/vehicles/compact-4wm-ev.toml: every required key has
-  // the value ../shared/spec/vehicle-config.md fixes, bit for bit.
+  // the value docs/vehicle-file.md fixes, bit for bit.
   const betamu::Params& p = kBuildParams;
   const betamu::Params d = betamu::default_params();
   ECU_CHECK(ctx, std::strcmp(p.name, "compact-4wm-ev") == 0);

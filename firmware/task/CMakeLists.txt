@@ -1,4 +1,4 @@
-# The fixed-rate control task (issue 6): the same code on the ECU, in
+# The fixed-rate control task (docs/control-task.md): the same code on the ECU, in
 # betamu-linux and in betamu-replay.
 
 # The status table alone (pure logic).

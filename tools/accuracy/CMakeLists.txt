@@ -1,4 +1,4 @@
-# Accuracy evaluation against the simulator's truth (issue 7).
+# Accuracy evaluation against the simulator's truth.
 add_library(betamu_eval STATIC src/metrics.cpp)
 target_include_directories(betamu_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(betamu_eval PRIVATE betamu_host_flags)

@@ -1,4 +1,4 @@
-# Vehicle simulator (issue 4): library betamu_sim and program betamu-sim.
+# Vehicle simulator: library betamu_sim and program betamu-sim.
 # Host code (double precision, standard library). It shares the protocol codec,
 # the candump log writer and the configuration loader, never the observer.
 add_library(betamu_sim STATIC

@@ -90,7 +90,7 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
   // Each condition is a weight that tapers to 0 over a band rather than a
   // hard gate: a sample near a limit then counts a little instead of all or
   // nothing, so the estimate does not depend on which period a frame falls
-  // into (issue 6).
+  // into (docs/observer.md, "Tick phase").
   const float ay_hi = kMaxUtilisation * mu * kGravity_mps2;
   const float w = ramp(ay, kMinAy_mps2, 1.5f * kMinAy_mps2) * (1.0f - ramp(ay, 0.9f * ay_hi, ay_hi)) *
                   (1.0f - ramp(absf(in.yaw_accel_radps2), 0.5f * kMaxYawAccel_radps2, kMaxYawAccel_radps2)) *

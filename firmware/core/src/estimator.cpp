@@ -289,7 +289,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   // the mu in use (the lowering rule of MuEstimator); otherwise the solver
   // restarts from the mu in use. The two-branch system otherwise keeps a
   // saturated low-mu branch once found, and whether it is found depended on
-  // which period a frame fell into (tick phase, issue 6).
+  // which period a frame fell into (tick phase, docs/observer.md "Tick phase").
   const bool warm = lat_prev_.mu > 0.0f &&  // the solver ran last period
                     (lat_prev_.mu >= mu_.mu() - 0.05f || !lat_prev_.current_fits);
   li.alpha_rear_rad = warm ? lat_prev_.alpha_rear_rad : observer_.diagnostics().alpha_rear_rad;

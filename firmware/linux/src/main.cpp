@@ -1,4 +1,4 @@
-// betamu-linux: the firmware on Linux (../shared/spec/interfaces.md).
+// betamu-linux: the firmware on Linux (docs/interfaces.md).
 //
 //   betamu-linux [--vehicle FILE.toml] [--can IFACE] [--period-ms N]
 //                [--duration SECONDS] [--rt]

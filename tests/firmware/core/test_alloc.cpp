@@ -1,4 +1,4 @@
-// A full estimation step allocates nothing (issue 3): the core's sources are
+// A full estimation step allocates nothing: the core's sources are
 // compiled into this binary with EIGEN_RUNTIME_NO_MALLOC (Eigen asserts on
 // any heap use while set_is_malloc_allowed(false); Debug build: asserts on),
 // and the global operator new and malloc family are replaced by counting

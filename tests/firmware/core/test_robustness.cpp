@@ -1,4 +1,4 @@
-// Robustness sweep of the estimation core (issue 3): whatever the inputs,
+// Robustness sweep of the estimation core: whatever the inputs,
 // every output is finite, the states and gains stay bounded, and mu stays in
 // its range. Inputs are drawn from a fixed-seed generator over the whole
 // physical envelope and beyond (v from -20 to 80 m/s, any slip angle through
@@ -171,7 +171,7 @@ TEST(core_robustness, every_output_finite_and_bounded_over_the_envelope) {
         CHECK_EQUAL(2000, b.steps);
         // States bounded: beta within the observer's state bound.
         CHECK(b.max_abs_beta_rad <= kObserverBetaMax_rad);
-        // mu within the identifier's range 0.05..2.0 (issue 3).
+        // mu within the identifier's range 0.05..2.0.
         CHECK(b.min_mu >= 0.05f);
         CHECK(b.max_mu <= 2.0f);
         worst.max_abs_k = std::fmax(worst.max_abs_k, b.max_abs_k);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # live_chain.sh SOURCE_DIR BIN_DIR WORK_DIR [SECONDS [SCENARIO [MODEL]]] — the
-# live chain of issue 6 on the vcan shim, briefly: betamu-sim writes the first
+# live chain (docs/control-task.md) on the vcan shim, briefly: betamu-sim writes the first
 # SECONDS (default 5) of SCENARIO (default fig5_const_steer_accel),
 # tools/demo-live plays them with Debian's canplayer in real time onto vcan0
 # while betamu-linux runs there and candump -L records (in a private network
@@ -13,7 +13,7 @@
 # with the default vehicle (the nonlinear observer). The Figure 5 tests
 # (CMakeLists.txt) use "default": the estimates do not depend on which frames
 # fall into a tick, because the control task interpolates every input at
-# tick - 10 ms (issue 6; tests control_task.inputs_are_interpolated_* and
+# tick - 10 ms (docs/observer.md "Tick phase"; tests control_task.inputs_are_interpolated_* and
 # accuracy_targets.beta_and_mu_independent_of_tick_phase).
 set -eu -o pipefail
 src=$1

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Checks one live run of the chain canplayer -> vcan shim -> betamu-linux ->
-candump -L against betamu-replay of the same log (issue 6). Standard library
+candump -L against betamu-replay of the same log (docs/observer.md, "Tick phase"). Standard library
 only (runs on Debian's python3 without numpy).
 
     live_vs_replay.py --live LIVE.csv --recording LIVE.log --replay REPLAY.csv

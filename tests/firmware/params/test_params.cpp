@@ -1,5 +1,5 @@
 // Tests of firmware/params: the built-in defaults are the default vehicle of
-// ../shared/spec/vehicle-config.md and the documented observer defaults.
+// docs/vehicle-file.md and the documented observer defaults.
 #include "betamu/params.hpp"
 
 #include <cstring>

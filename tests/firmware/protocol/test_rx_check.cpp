@@ -1,5 +1,5 @@
 // Tests of firmware/protocol's receive checks against the rules of
-// ../shared/spec/can-matrix.md ("Protection on every frame"): DLC, CRC,
+// docs/can-matrix.md ("Protection on every frame"): DLC, CRC,
 // repeated counter, counter jumps and wrap, resynchronisation after a gap,
 // stale and missing boundaries, recent rejections.
 #include "betamu/protocol/rx_check.hpp"

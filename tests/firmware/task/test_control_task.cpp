@@ -701,7 +701,7 @@ std::vector<double> ramp_input_errors(std::uint64_t phase_us, std::uint64_t late
 }
 }  // namespace
 
-// Issue 6: the estimator's inputs must not depend on where the 10 ms sender
+// Tick phase (docs/observer.md): the estimator's inputs must not depend on where the 10 ms sender
 // phases fall relative to the ticks. Every signal is taken at tick - 10 ms,
 // interpolated between its last two samples: a ramp reads the same whatever
 // the phase, to within the signal's resolution (0.0001 rad/s).

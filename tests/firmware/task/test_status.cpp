@@ -1,5 +1,5 @@
 // Tests of the control task's status table (firmware/task/status.hpp) against
-// the rows of ../shared/spec/can-matrix.md, one condition at a time and in
+// the rows of docs/can-matrix.md, one condition at a time and in
 // combination (the smallest active FaultCode wins).
 #include "betamu/task/status.hpp"
 

@@ -17,4 +17,4 @@ if(Python3_Interpreter_FOUND)
      grep -q '^fig4_lane_change,nonlinear,beta,' ${CMAKE_CURRENT_BINARY_DIR}/eval/metrics.csv")
 endif()
 
-# The accuracy targets of issue 7 are in tests/tools/accuracy_targets.
+# The accuracy targets (docs/results.md) are in tests/tools/accuracy_targets.

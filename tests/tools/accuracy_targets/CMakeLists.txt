@@ -1,4 +1,4 @@
-# Accuracy targets of issue 7: simulator scenarios through the control task.
+# Accuracy targets (docs/results.md): simulator scenarios through the control task.
 add_library(betamu_scenario_run STATIC scenario_run.cpp)
 target_include_directories(betamu_scenario_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(betamu_scenario_run PUBLIC betamu_sim_can betamu_replay betamu_eval
@@ -15,7 +15,7 @@ betamu_add_cpputest(test_core_accuracy_targets SOURCES test_accuracy_targets.cpp
 betamu_add_cpputest(test_core_accuracy_targets_slow SOURCES test_accuracy_targets_slow.cpp
                     LIBS betamu_scenario_run LABELS slow)
 
-# A debugging aid for issue 6: the outputs' dependence on the tick phase.
+# A debugging aid: the outputs' dependence on the tick phase.
 add_executable(accuracy-phase-sweep phase_sweep_main.cpp)
 target_link_libraries(accuracy-phase-sweep PRIVATE betamu_scenario_run betamu_host_flags)
 set_target_properties(accuracy-phase-sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,5 +1,5 @@
 // accuracy-phase-sweep SCENARIO [STEP_US]: how much the published outputs
-// depend on the tick phase (issue 6). Replays SCENARIO at tick shifts of
+// depend on the tick phase (docs/observer.md, "Tick phase"). Replays SCENARIO at tick shifts of
 // STEP_US (default 250) up to 10 ms and compares each run with the unshifted
 // one the way the live-chain test compares live with replay: each tick with
 // the base tick nearest in time; beta agrees when within 0.05 deg or within

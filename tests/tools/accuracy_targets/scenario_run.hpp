@@ -1,6 +1,6 @@
 // Runs a shipped simulator scenario through the firmware's own control task
 // in-process (betamu_sim_can -> betamu_replay -> betamu_eval), the same chain
-// as tools/eval, for the accuracy-target tests of issue 7. Host code.
+// as tools/eval, for the accuracy-target tests. Host code.
 #pragma once
 
 #include <string>

@@ -1,4 +1,4 @@
-// Issue 7's accuracy targets: shipped simulator scenarios (seed 1, default
+// The accuracy targets (docs/results.md): shipped simulator scenarios (seed 1, default
 // vehicle file, brush-like truth tire) run through the firmware's own control
 // task, measured with betamu_eval (tools/accuracy). Numbers in degrees.
 #include <cmath>
@@ -130,7 +130,7 @@ void phase_difference(const ScenarioRun& a, const ScenarioRun& b, double& dbeta_
 }
 }  // namespace
 
-// Issue 6: the published nonlinear beta must not depend on the tick phase,
+// Tick phase (docs/observer.md): the published nonlinear beta must not depend on the tick phase,
 // i.e. on which period a frame falls into (the live chain ticks at another
 // phase than the replay). History: a 5 ms shift on fig4 once moved beta by
 // 2.2 deg through mu (a saturated low-mu branch of the lateral solver found

@@ -1,4 +1,4 @@
-// Issue 7: the accuracy targets that take longer (LABELS slow): the mu 1.0
+// The accuracy targets that take longer (LABELS slow): the mu 1.0
 // constant-steer target, nonlinear versus linear in every scenario, and the
 // observer's cornering stiffness off by -30 % and +30 %.
 #include <cstdio>

@@ -1,5 +1,5 @@
 // Tests of tools/config: the vehicle-file loader on the shipped file and on one
-// broken file per rule of ../shared/spec/vehicle-config.md, and the ECU
+// broken file per rule of docs/vehicle-file.md, and the ECU
 // build's generated constant data against the loader.
 #include <cmath>
 #include <cstdio>

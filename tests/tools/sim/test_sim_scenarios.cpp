@@ -312,7 +312,7 @@ TEST(sim_scenarios, every_scenario_runs_and_its_log_decodes_cleanly) {
   }
 }
 
-// The key scenarios put the vehicle where the evaluation (issue 7) needs it;
+// The key scenarios put the vehicle where the evaluation (docs/results.md) needs it;
 // the numbers are the truth's (docs/simulator.md, "Scenarios").
 TEST(sim_scenarios, key_scenarios_reach_the_operating_points_the_evaluation_needs) {
   constexpr double kG = 9.80665;

@@ -1,5 +1,5 @@
 // betamu-replay: offline, deterministic replay of a candump log through the
-// firmware's control task (../shared/spec/interfaces.md).
+// firmware's control task (docs/interfaces.md).
 //
 //   betamu-replay [--vehicle FILE.toml] [--period-ms N] [--output OUT.log]
 //                 [--csv OUT.csv] [--interface NAME] [--summary-json OUT.json] LOG

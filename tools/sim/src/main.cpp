@@ -1,6 +1,6 @@
 // betamu-sim: simulates a scenario on a vehicle and writes the sensors' CAN
 // frames as a candump -L log and the true vehicle states as CSV
-// (../shared/spec/interfaces.md, docs/simulator.md).
+// (docs/interfaces.md, docs/simulator.md).
 //
 //   betamu-sim --list
 //   betamu-sim [--vehicle FILE.toml] [--seed N] SCENARIO --log OUT.log --truth OUT.csv

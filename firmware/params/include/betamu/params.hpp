@@ -4,7 +4,7 @@
 // TOML loader (tools/config); on the ECU a build-time step turns the chosen
 // vehicle file into constant data (betamu/build_params.hpp), so the ECU never
 // parses text. The schema below (key, unit, range, default) is the single
-// list both use; ../shared/spec/vehicle-config.md is the contract and
+// list both use; docs/vehicle-file.md is the contract and
 // docs/configuration.md documents every observer.* key.
 #pragma once
 

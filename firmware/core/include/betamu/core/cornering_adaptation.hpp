@@ -11,7 +11,7 @@
 // 1/C). So X = s dalpha: a scalar least-squares problem in s, solved
 // recursively with forgetting. Below the peak every tire model's slip angle
 // for a given force scales with 1/C, which is why a wrong C is the one error
-// the nonlinear observer cannot otherwise absorb (issue 7, paper Fig. 6).
+// the nonlinear observer cannot otherwise absorb (paper Fig. 6).
 //
 // Updates only while the data inform s and the linear-range assumption holds:
 // the observer running, |a_y| between kMinAy and kMaxUtilisation mu g, the yaw acceleration and the driving

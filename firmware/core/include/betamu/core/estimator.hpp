@@ -143,7 +143,7 @@ class Estimator {
   /// period makes the yaw acceleration 0 and then twice its value. Unfiltered,
   /// the solution jumped by +-0.5 from period to period, and the asymmetric
   /// raise/lower rules turned that noise into a mu biased high and dependent
-  /// on the tick phase (issue 6).
+  /// on the tick phase (docs/observer.md, "Tick phase").
   LateralMuInput lat_filter_{};  ///< its state (valid: primed; alpha_rear_rad, mu: unused)
   float lat_filter_a_ = 1.0f;  ///< coefficient of that low-pass per period, 1
 };

@@ -81,7 +81,7 @@ inline constexpr std::uint64_t kReinitAfterMissingUs = 500000;
 /// then refer to the same instant whichever 10 ms sender phase they have, and
 /// a frame that arrives just after a tick instead of just before it changes
 /// the input by the jitter's share of one sample step, not by a whole step
-/// (issue 6: the live chain ticks at another phase than the replay). One
+/// (the live chain ticks at another phase than the replay). One
 /// period of delay is the least that interpolates (rather than extrapolates)
 /// every signal sent each period.
 inline constexpr std::uint64_t kAlignDelayUs = 10000;

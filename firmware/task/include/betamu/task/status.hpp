@@ -1,6 +1,6 @@
 // The status decision of the control task: which of the CAN matrix's
 // conditions are active this tick, and what they mean for Degraded, BetaValid
-// and FaultCode (../shared/spec/can-matrix.md, the status table). Pure logic,
+// and FaultCode (docs/can-matrix.md, the status table). Pure logic,
 // no I/O, no heap; usable on the ECU.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Accuracy metrics of an estimate against the simulator's truth (issue 7):
+// Accuracy metrics of an estimate against the simulator's truth:
 // beta RMS and max error split into the linear (|a_y| < 0.4 mu g) and the
 // nonlinear region, coverage (share of ticks where the estimate is valid), mu
 // error and time to identify, and the share of ticks each flag was set.

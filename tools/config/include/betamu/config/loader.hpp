@@ -1,4 +1,4 @@
-// Host loader of vehicle files (../shared/spec/vehicle-config.md).
+// Host loader of vehicle files (docs/vehicle-file.md).
 //
 // Every rule of the specification is enforced: an unknown section or key, a
 // missing required key, a value of the wrong type, NaN or infinity, and a value

@@ -1,4 +1,4 @@
-// The truth CSV of betamu-sim (../shared/spec/interfaces.md, docs/simulator.md):
+// The truth CSV of betamu-sim (docs/interfaces.md, docs/simulator.md):
 // a header row, then one row per truth sample; t on the log's clock (s since the
 // Unix epoch, 6 decimals), SI units, angles in rad.
 #pragma once
