@@ -11,51 +11,21 @@
 #include "betamu/sim/scenario.hpp"
 #include "betamu/sim/simulator.hpp"
 #include "betamu/sim/tire.hpp"
+#include "scenario_builders.hpp"
 
 #include <CppUTest/TestHarness.h>
 
 using namespace betamu::sim;
+using betamu::sim::test::constant;
+using betamu::sim::test::ramp;
+using betamu::sim::test::step;
+using betamu::sim::test::cruise;
 
 namespace {
 
-Segment constant(double value, double start = 0.0) {
-  Segment s;
-  s.type = SegmentType::Constant;
-  s.value = value;
-  s.start_s = start;
-  return s;
-}
 
-Segment step(double value, double start, double ramp) {
-  Segment s;
-  s.type = SegmentType::Step;
-  s.value = value;
-  s.start_s = start;
-  s.ramp_s = ramp;
-  return s;
-}
 
-Segment ramp(double value, double start, double end) {
-  Segment s;
-  s.type = SegmentType::Ramp;
-  s.value = value;
-  s.start_s = start;
-  s.end_s = end;
-  return s;
-}
 
-/// A quiet scenario: no sensor noise, speed held by the driver.
-Scenario cruise(double speed_mps, double duration_s) {
-  Scenario sc;
-  sc.name = "test";
-  sc.path = "test.toml";
-  sc.duration_s = duration_s;
-  sc.initial_speed_mps = speed_mps;
-  sc.drive.mode = DriveMode::Speed;
-  sc.drive.speed_mps.segments.push_back(constant(speed_mps));
-  sc.sensors = SensorConfig{};
-  return sc;
-}
 
 SimResult sim_run(const Scenario& sc, std::uint32_t truth_every = 1) {
   SimResult r;

@@ -17,45 +17,28 @@
 #include "betamu/sim/scenario.hpp"
 #include "betamu/sim/simulator.hpp"
 #include "betamu/sim/tire.hpp"
+#include "scenario_builders.hpp"
 
 #include <CppUTest/TestHarness.h>
 
 using namespace betamu::sim;
+using betamu::sim::test::constant;
+using betamu::sim::test::ramp;
+using betamu::sim::test::step;
+
+namespace {
+/// The builders' quiet cruise without sender jitter.
+Scenario cruise(double speed_mps, double duration_s) {
+  return betamu::sim::test::cruise(speed_mps, duration_s, 0.0);
+}
+}  // namespace
 
 namespace {
 
 constexpr double kDeg = 0.017453292519943295;
 
-Segment constant(double value, double start = 0.0) {
-  Segment s;
-  s.type = SegmentType::Constant;
-  s.value = value;
-  s.start_s = start;
-  return s;
-}
 
-Segment step(double value, double start, double ramp) {
-  Segment s;
-  s.type = SegmentType::Step;
-  s.value = value;
-  s.start_s = start;
-  s.ramp_s = ramp;
-  return s;
-}
 
-/// A quiet scenario: no sensor noise, no jitter, speed held by the driver.
-Scenario cruise(double speed_mps, double duration_s) {
-  Scenario sc;
-  sc.name = "test";
-  sc.path = "test.toml";
-  sc.duration_s = duration_s;
-  sc.initial_speed_mps = speed_mps;
-  sc.drive.mode = DriveMode::Speed;
-  sc.drive.speed_mps.segments.push_back(constant(speed_mps));
-  sc.sensors = SensorConfig{};
-  sc.sensors.jitter_s = 0.0;
-  return sc;
-}
 
 SimResult sim_run(const Scenario& sc, std::uint32_t truth_every = 1) {
   SimResult r;
