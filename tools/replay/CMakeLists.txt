@@ -12,3 +12,8 @@ target_link_libraries(betamu-replay PRIVATE betamu_replay betamu_config CLI11::C
 add_executable(betamu-decode src/decode_main.cpp)
 target_link_libraries(betamu-decode PRIVATE betamu_replay CLI11::CLI11 betamu_version
                       betamu_host_flags)
+
+# betamu-batch: many logs, N at a time, each by the betamu-replay beside it (docs/batch.md).
+add_executable(betamu-batch src/batch_main.cpp)
+target_link_libraries(betamu-batch PRIVATE CLI11::CLI11 betamu_version betamu_host_flags)
+add_dependencies(betamu-batch betamu-replay)

@@ -24,3 +24,12 @@ add_test(NAME replay_foreign_logs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/foreign
 add_test(NAME replay_summary_json_fault_scenarios
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/summary_json.py ${PROJECT_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR})
+# betamu-batch --jobs 2 over 20 logs = 20 single replays = the documented GNU
+# parallel command (replay_batch_dask: the Dask script, skipped where python3-dask is not installed,
+# tools/debian-packages-full.txt):
+# docs/batch.md; needs parallel (tools/debian-packages.txt).
+foreach(_m parallel dask)
+  add_test(NAME replay_batch_${_m} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/batch.sh ${PROJECT_BINARY_DIR}/bin
+                                          ${PROJECT_SOURCE_DIR} ${_m})
+  set_tests_properties(replay_batch_${_m} PROPERTIES SKIP_RETURN_CODE 77)
+endforeach()
