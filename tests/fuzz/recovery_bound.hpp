@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "betamu/core/plausibility.hpp"
 #include "betamu/params.hpp"
 
 namespace fuzz {
@@ -23,14 +24,17 @@ inline constexpr int kRecoverySlackPeriods = 50;
 /// 58 s from -10 m/s. That is the bound asserted, plus kRecoverySlackPeriods;
 /// beyond the kCleanPeriods horizon the target asserts the convergence rate
 /// instead (the speed error at the horizon at most (v_w - v0) exp(-T/tau) plus
-/// the tolerance). The plausibility checks of docs/observer.md are to shrink
-/// this to their hysteresis plus 200 ms: replace the bound then.
+/// the tolerance). An input the fuzzed prefix made the plausibility checks
+/// exclude (docs/plausibility.md) returns after their hysteresis
+/// core::kReturn_s of clean periods, and BetaValid within the matrix's
+/// 200 ms after that: that time is added (the two can follow each other).
 inline int recovery_bound_periods(float v0_mps, const betamu::Params& p) {
   const float gap = kCleanSpeed_mps - v0_mps;
   const float need = kCleanSpeed_mps - p.observer.min_speed_mps;
   const float dt_s = 0.001f * static_cast<float>(p.observer.period_ms);
   const float t_s = gap > need ? p.observer.speed_slip_tau_s * std::log(gap / need) : 0.0f;
-  return static_cast<int>(std::ceil(t_s / dt_s)) + kRecoverySlackPeriods;
+  const float exclusion_s = betamu::core::kReturn_s + 0.2f;
+  return static_cast<int>(std::ceil((t_s + exclusion_s) / dt_s)) + kRecoverySlackPeriods;
 }
 
 }  // namespace fuzz
