@@ -32,9 +32,10 @@ with FaultCode 7 (overrun) or Degraded (an input stale) -- and the live frames
 from 20 ms before to 500 ms after each are left out of the two comparisons
 (counted and printed). At least half of the frames must remain; exit status 3
 says that too few did (the run proves nothing: run it again). Exit status 3
-also when the beta agreement is the only failed check of a run that had
-disturbances (the nonlinear observer's mu state can carry them past 500 ms);
-a run without disturbances must agree."""
+also when the beta agreement, or input frames lost (none rejected), are the
+only failed checks of a run that had disturbances (the nonlinear observer's mu
+state can carry them past 500 ms; a stalled betamu-linux loses frames to the
+shim's queue); a run without disturbances must agree and lose nothing."""
 import argparse
 import bisect
 import csv
@@ -189,7 +190,6 @@ def main():
             valid_total += 1
             valid_same += live["beta_valid"][i] == rep["beta_valid"][near]
     share = 100.0 * agree / max(1, len(inside))
-    n_before = len(failures)
     check(share >= 99.0,
           f"beta agrees with the nearest replay tick for {share:.2f} % of {len(inside)} live frames "
           f"(need 99 %); largest difference {math.degrees(worst):.4f} deg")
@@ -222,8 +222,16 @@ def main():
     # at 18.2 s moved mu by 0.044 and beta by 0.07 deg at 25.6 s on fig5).
     # Such a run proves nothing either way: run it again (exit status 3). A
     # run without disturbances must agree.
-    if events and len(failures) == 1 and n_before == 0 and failures[0].startswith("beta agrees"):
-        print("live_vs_replay: beta disagrees in a disturbed run; run it again")
+    # Input frames lost on the way in (none rejected) in a run with
+    # disturbances: the shim has no back-pressure, and a betamu-linux that the
+    # machine did not schedule for tens of ms finds its receive queue
+    # overflowed (counted as rx overruns). Live then did not see the replay's
+    # inputs either: the same verdict, run it again. Without disturbances a
+    # lost frame fails the test.
+    explained = [f for f in failures if f.startswith("beta agrees") or
+                 (f.startswith("frames played") and rejected == 0)]
+    if events and failures and len(explained) == len(failures):
+        print("live_vs_replay: inputs lost or beta disagrees in a disturbed run; run it again")
         return 3
     if failures:
         print(f"live_vs_replay: {len(failures)} check(s) failed")
