@@ -9,6 +9,7 @@ add_library(betamu_core STATIC
   src/mu_identifier.cpp
   src/cornering_adaptation.cpp
   src/plausibility.cpp
+  src/signals.cpp
   src/offsets.cpp
   src/observer.cpp
   src/estimator.cpp)

@@ -86,203 +86,194 @@ void Estimator::set_observer_state(float beta_rad, float yaw_rate_radps) {
   running_ = true;
 }
 
-void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
-  const Params& p = params_;
+void Estimator::step(const EstimatorInputs& in, EstimatorOutputs& out) {
   out = EstimatorOutputs{};
-  bool guard = false;
-  bool beta_guard = false;  // a guard on beta's path (section 7)
+  // 1. Validation: a value not configured, not flagged valid, not finite or
+  // beyond its bound (input_limits.hpp) is invalid; 2. plausibility: an
+  // input that contradicts physics or the other sensors is excluded
+  // (plausibility.hpp, docs/plausibility.md). Both count as missing.
+  const Signals s = exclude_implausible(validate_inputs(in, params_));
+  StageValues d;
+  remove_offsets(s, d);    // 3. sensor offsets (with the previous period's speed)
+  loads_and_forces(s, d);  // 4. loads, driving forces, yaw moment
+  estimate_speed(s, d);    // 5. speed
+  // 6. mu: the evidence of the wheels and of the axle forces (on inputs
+  // filtered for the lateral solution, which the cornering-stiffness scale
+  // shares: the lateral solution already uses a scale identified in this
+  // period), then the bound and uncertainty in the mu update.
+  MuSample samples[4];
+  longitudinal_evidence(s, d, samples);
+  filter_lateral_inputs(s, d);
+  // 7. Cornering stiffness: a scale on C identified in quasi-steady corners
+  // (cornering_adaptation.hpp); the model (observer and lateral mu solution)
+  // uses the scaled stiffnesses from this period on.
+  if (cornering_.step(lat_filter_, mu_.mu())) {
+    use_cornering_scale(cornering_.scale());
+  }
+  const LateralMuResult lat = lateral_evidence();
+  mu_.step(s.time_us, samples, d.long_accel_mps2, d.lat_accel_mps2, s.long_accel_ok && s.lat_accel_ok,
+           lat, d.speed_mps, d.speed_ok);
+  const bool state_clamped = run_observer(s, d, out);  // 8. the beta observer
+  publish(s, d, lat, state_clamped, out);              // 9. outputs, each finite and bounded
+}
 
-  // 1. Inputs: a non-finite or out-of-range value is invalid
-  // (input_limits.hpp), then an implausible one is excluded
-  // (plausibility.hpp, docs/plausibility.md): both count as missing.
-  bool g_ok = raw.yaw_rate_valid && usable(raw.yaw_rate_radps, kYawRateMax_radps);
-  bool ay_ok = raw.lat_accel_valid && usable(raw.lat_accel_mps2, kAccelMax_mps2);
-  bool ax_ok = raw.long_accel_valid && usable(raw.long_accel_mps2, kAccelMax_mps2);
-  bool d_ok = raw.steering_valid && usable(raw.road_wheel_angle_rad, kRoadWheelMax_rad);
-  bool gs_ok = p.inputs.ground_speed && raw.ground_speed_valid &&
-               usable(raw.ground_speed_mps, kGroundSpeedMax_mps);
-  bool omega_ok[4];
-  bool current_ok[4];
+Signals Estimator::exclude_implausible(const Signals& validated) {
+  Signals s = validated;
+  PlausibilityInputs pi;
+  pi.yaw_rate_radps = s.yaw_rate_radps;
+  pi.yaw_rate_ok = s.yaw_rate_ok;
+  pi.lat_accel_mps2 = s.lat_accel_mps2;
+  pi.lat_accel_ok = s.lat_accel_ok;
+  pi.long_accel_mps2 = s.long_accel_mps2;
+  pi.long_accel_ok = s.long_accel_ok;
+  pi.delta_rad = s.delta_rad;
+  pi.steering_ok = s.steering_ok;
   for (int i = 0; i < 4; ++i) {
-    omega_ok[i] = p.inputs.wheel_speeds && raw.wheel_speed_valid[i] &&
-                  usable(raw.wheel_speed_radps[i], kWheelSpeedMax_radps);
-    current_ok[i] = p.inputs.motor_currents && raw.motor_current_valid[i] &&
-                    usable(raw.motor_current_a[i], kCurrentMax_a);
+    pi.wheel_speed_radps[i] = s.wheel_speed_radps[i];
+    pi.wheel_speed_ok[i] = s.wheel_speed_ok[i];
+    pi.wheel_torque_nm[i] = params_.wheel.motor_torque_constant_nm_per_a * s.motor_current_a[i];
+    pi.wheel_torque_ok[i] = s.motor_current_ok[i];
   }
-  {
-    PlausibilityInputs pi;
-    pi.yaw_rate_radps = raw.yaw_rate_radps;
-    pi.yaw_rate_ok = g_ok;
-    pi.lat_accel_mps2 = raw.lat_accel_mps2;
-    pi.lat_accel_ok = ay_ok;
-    pi.long_accel_mps2 = raw.long_accel_mps2;
-    pi.long_accel_ok = ax_ok;
-    pi.delta_rad = raw.road_wheel_angle_rad;
-    pi.steering_ok = d_ok;
-    for (int i = 0; i < 4; ++i) {
-      pi.wheel_speed_radps[i] = raw.wheel_speed_radps[i];
-      pi.wheel_speed_ok[i] = omega_ok[i];
-      pi.wheel_torque_nm[i] = p.wheel.motor_torque_constant_nm_per_a * raw.motor_current_a[i];
-      pi.wheel_torque_ok[i] = current_ok[i];
-    }
-    pi.ground_speed_mps = raw.ground_speed_mps;
-    pi.ground_speed_ok = gs_ok;
-    pi.speed_mps = speed_.speed_mps();
-    pi.speed_ok = speed_.valid();
-    const std::uint16_t ex = plaus_.step(pi);
-    out.excluded_inputs = ex;
-    g_ok = g_ok && (ex & kExYawRate) == 0u;
-    ay_ok = ay_ok && (ex & kExLatAccel) == 0u;
-    ax_ok = ax_ok && (ex & kExLongAccel) == 0u;
-    d_ok = d_ok && (ex & kExSteering) == 0u;
-    gs_ok = gs_ok && (ex & kExGroundSpeed) == 0u;
-    for (int i = 0; i < 4; ++i) omega_ok[i] = omega_ok[i] && (ex & kExWheel(i)) == 0u;
-  }
-  float omega[4];
-  float current[4];
-  for (int i = 0; i < 4; ++i) {
-    omega[i] = omega_ok[i] ? raw.wheel_speed_radps[i] : 0.0f;
-    current[i] = current_ok[i] ? raw.motor_current_a[i] : 0.0f;
-  }
-  const float delta = d_ok ? raw.road_wheel_angle_rad : 0.0f;
+  pi.ground_speed_mps = s.ground_speed_mps;
+  pi.ground_speed_ok = s.ground_speed_ok;
+  pi.speed_mps = speed_.speed_mps();
+  pi.speed_ok = speed_.valid();
+  const std::uint16_t ex = plaus_.step(pi);
+  s.excluded_inputs = ex;
+  s.yaw_rate_ok = s.yaw_rate_ok && (ex & kExYawRate) == 0u;
+  s.lat_accel_ok = s.lat_accel_ok && (ex & kExLatAccel) == 0u;
+  s.long_accel_ok = s.long_accel_ok && (ex & kExLongAccel) == 0u;
+  s.steering_ok = s.steering_ok && (ex & kExSteering) == 0u;
+  s.ground_speed_ok = s.ground_speed_ok && (ex & kExGroundSpeed) == 0u;
+  for (int i = 0; i < 4; ++i) s.wheel_speed_ok[i] = s.wheel_speed_ok[i] && (ex & kExWheel(i)) == 0u;
+  zero_rejected(s);
+  return s;
+}
 
-  // 2. Sensor offsets (with the previous period's speed estimate).
-  OffsetInputs oi;
-  oi.yaw_rate_radps = g_ok ? raw.yaw_rate_radps : 0.0f;
-  oi.yaw_rate_valid = g_ok;
-  oi.lat_accel_mps2 = ay_ok ? raw.lat_accel_mps2 : 0.0f;
-  oi.lat_accel_valid = ay_ok;
-  oi.long_accel_mps2 = ax_ok ? raw.long_accel_mps2 : 0.0f;
-  oi.long_accel_valid = ax_ok;
-  oi.delta_rad = delta;
-  oi.steering_valid = d_ok;
-  for (int i = 0; i < 4; ++i) {
-    oi.wheel_speed_radps[i] = omega[i];
-    oi.wheel_speed_valid[i] = omega_ok[i];
-  }
-  oi.ground_speed_mps = gs_ok ? raw.ground_speed_mps : 0.0f;
-  oi.ground_speed_valid = gs_ok;
-  oi.speed_mps = speed_.speed_mps();
-  oi.speed_valid = speed_.valid();
-  offsets_.step(oi);
-  const float gamma = g_ok ? raw.yaw_rate_radps - offsets_.yaw_rate_offset_radps() : 0.0f;
-  const float ay = ay_ok ? raw.lat_accel_mps2 - offsets_.lat_accel_offset_mps2() : 0.0f;
-  const float ax = ax_ok ? raw.long_accel_mps2 - offsets_.long_accel_offset_mps2() : 0.0f;
+void Estimator::remove_offsets(const Signals& s, StageValues& d) {
+  offsets_.step(s, speed_.speed_mps(), speed_.valid());
+  d.yaw_rate_radps = s.yaw_rate_ok ? s.yaw_rate_radps - offsets_.yaw_rate_offset_radps() : 0.0f;
+  d.lat_accel_mps2 = s.lat_accel_ok ? s.lat_accel_mps2 - offsets_.lat_accel_offset_mps2() : 0.0f;
+  d.long_accel_mps2 = s.long_accel_ok ? s.long_accel_mps2 - offsets_.long_accel_offset_mps2() : 0.0f;
+}
 
-  // 3. Loads, driving forces, yaw moment.
-  float fz[4];
-  wheel_loads(p, ax, ay, fz);
-  drive_.step(current, current_ok, omega, omega_ok);
-  float fx[4];
+void Estimator::loads_and_forces(const Signals& s, StageValues& d) {
+  wheel_loads(params_, d.long_accel_mps2, d.lat_accel_mps2, d.fz_n);
+  drive_.step(s.motor_current_a, s.motor_current_ok, s.wheel_speed_radps, s.wheel_speed_ok);
   for (int i = 0; i < 4; ++i) {
-    fx[i] = drive_.force_n(i);
+    d.fx_n[i] = drive_.force_n(i);
   }
-  const float yaw_moment = direct_yaw_moment(p, fx, delta);
+  d.yaw_moment_nm = direct_yaw_moment(params_, d.fx_n, s.delta_rad);
+}
 
-  // 4. Speed.
+void Estimator::estimate_speed(const Signals& s, StageValues& d) {
+  const Params& p = params_;
   SpeedInputs si;
   for (int i = 0; i < 4; ++i) {
-    si.wheel_speed_radps[i] = omega[i];
-    si.wheel_speed_valid[i] = omega_ok[i];
-    si.wheel_torque_nm[i] = current_ok[i] ? p.wheel.motor_torque_constant_nm_per_a * current[i] : 0.0f;
-    si.wheel_load_n[i] = current_ok[i] ? fz[i] : 0.0f;  // no slope-slip correction without torque
+    si.wheel_speed_radps[i] = s.wheel_speed_radps[i];
+    si.wheel_speed_valid[i] = s.wheel_speed_ok[i];
+    si.wheel_torque_nm[i] =
+        s.motor_current_ok[i] ? p.wheel.motor_torque_constant_nm_per_a * s.motor_current_a[i] : 0.0f;
+    si.wheel_load_n[i] = s.motor_current_ok[i] ? d.fz_n[i] : 0.0f;  // no slope-slip correction without torque
   }
-  si.ground_speed_mps = gs_ok ? raw.ground_speed_mps : 0.0f;
-  si.ground_speed_valid = gs_ok;
-  si.long_accel_mps2 = ax;
-  si.long_accel_valid = ax_ok;
-  si.yaw_rate_radps = gamma;
-  si.yaw_rate_valid = g_ok;
-  si.delta_rad = delta;
-  si.steering_valid = d_ok;
+  si.ground_speed_mps = s.ground_speed_mps;
+  si.ground_speed_valid = s.ground_speed_ok;
+  si.long_accel_mps2 = d.long_accel_mps2;
+  si.long_accel_valid = s.long_accel_ok;
+  si.yaw_rate_radps = d.yaw_rate_radps;
+  si.yaw_rate_valid = s.yaw_rate_ok;
+  si.delta_rad = s.delta_rad;
+  si.steering_valid = s.steering_ok;
   si.lateral_speed_mps = running_ ? speed_.speed_mps() * observer_.beta_rad() : 0.0f;
   speed_.step(si);
-  const float v = speed_.speed_mps();
-  const bool v_ok = speed_.valid();
-  const bool beta_valid = v_ok && g_ok && ay_ok && d_ok && v >= p.observer.min_speed_mps;
+  d.speed_mps = speed_.speed_mps();
+  d.speed_ok = speed_.valid();
+  d.beta_observable = d.speed_ok && s.yaw_rate_ok && s.lat_accel_ok && s.steering_ok &&
+                      d.speed_mps >= p.observer.min_speed_mps;
+}
 
-  // 5. mu: longitudinal samples, lateral information of the last period.
-  MuSample samples[4];
+void Estimator::longitudinal_evidence(const Signals& s, const StageValues& d, MuSample samples[4]) const {
+  const Params& p = params_;
+  const float v = d.speed_mps;
   const float vy = running_ ? v * observer_.beta_rad() : 0.0f;
   for (int i = 0; i < 4; ++i) {
-    samples[i].valid = v_ok && v >= p.observer.min_speed_mps && omega_ok[i] && drive_.full(i);
+    samples[i].valid = d.speed_ok && v >= p.observer.min_speed_mps && s.wheel_speed_ok[i] && drive_.full(i);
     if (samples[i].valid) {
-      const float vw = wheel_ground_speed(p, i, v, vy, gamma, delta);
-      samples[i].slip = slip_ratio(omega[i] * p.wheel.radius_m, vw);
+      const float vw = wheel_ground_speed(p, i, v, vy, d.yaw_rate_radps, s.delta_rad);
+      samples[i].slip = slip_ratio(s.wheel_speed_radps[i] * p.wheel.radius_m, vw);
       // The tire's own force: the driving-force observer's (K_t i - J w')/r
       // still contains the rolling-resistance moment's share f_r F_z, which
       // makes no slip (observer.rolling_resistance; opposing the rotation).
-      samples[i].rho = fx[i] / fz[i] - rolling_resistance_share(p, omega[i]);
+      samples[i].rho = d.fx_n[i] / d.fz_n[i] - rolling_resistance_share(p, s.wheel_speed_radps[i]);
     }
   }
   // Left/right torque difference (direct yaw moment): some wheels drive and
   // others brake, no wheel rolls free, and the speed reference lies between
   // slipping wheels. A slip bias of a few 0.001 then looks like a peak at
   // rho ~ 0.1: no longitudinal identification from such a period.
-  {
-    bool pos = false, neg = false;
-    for (int i = 0; i < 4; ++i) {
-      if (samples[i].valid) {
-        pos = pos || samples[i].rho >= p.observer.mu_id_min_rho;
-        neg = neg || samples[i].rho <= -p.observer.mu_id_min_rho;
-      }
-    }
-    // In a corner the tire's longitudinal force at a given slip falls with
-    // its lateral utilisation (combined slip), which the pure-longitudinal
-    // mu-slip curve would read as a low peak: the longitudinal
-    // identification runs only while |a_y| < kMuIdMaxLateral_g g.
-    const bool cornering = !ay_ok || absf(ay) > kMuIdMaxLateral_g * kGravity_mps2;
-    if ((pos && neg) || cornering) {
-      for (int i = 0; i < 4; ++i) samples[i].valid = false;
+  bool pos = false, neg = false;
+  for (int i = 0; i < 4; ++i) {
+    if (samples[i].valid) {
+      pos = pos || samples[i].rho >= p.observer.mu_id_min_rho;
+      neg = neg || samples[i].rho <= -p.observer.mu_id_min_rho;
     }
   }
+  // In a corner the tire's longitudinal force at a given slip falls with
+  // its lateral utilisation (combined slip), which the pure-longitudinal
+  // mu-slip curve would read as a low peak: the longitudinal
+  // identification runs only while |a_y| < kMuIdMaxLateral_g g.
+  const bool cornering = !s.lat_accel_ok || absf(d.lat_accel_mps2) > kMuIdMaxLateral_g * kGravity_mps2;
+  if ((pos && neg) || cornering) {
+    for (int i = 0; i < 4; ++i) samples[i].valid = false;
+  }
+}
+
+void Estimator::filter_lateral_inputs(const Signals& s, const StageValues& d) {
   // Yaw acceleration: derivative of the measured yaw rate (filtered below).
+  const float gamma = d.yaw_rate_radps;
   float yaw_accel_raw = 0.0f;
-  if (g_ok && yaw_prev_ok_) {
+  if (s.yaw_rate_ok && yaw_prev_ok_) {
     yaw_accel_raw = clampf((gamma - yaw_prev_radps_) / dt_s_, -50.0f, 50.0f);
   }
-  yaw_prev_ok_ = g_ok;
+  yaw_prev_ok_ = s.yaw_rate_ok;
   yaw_prev_radps_ = gamma;
   // The lateral mu solution's inputs, all through one first-order low-pass
   // (observer.mu_lateral_filter_hz; estimator.hpp), restarted from the
   // present values whenever the solution cannot run.
   LateralMuInput now;
-  now.valid = beta_valid && running_ && p.observer.model == ObserverModel::Nonlinear;
-  now.speed_mps = v;
+  now.valid = d.beta_observable && running_ && params_.observer.model == ObserverModel::Nonlinear;
+  now.speed_mps = d.speed_mps;
   now.yaw_rate_radps = gamma;
   now.yaw_accel_radps2 = yaw_accel_raw;
-  now.delta_rad = delta;
-  now.lat_accel_mps2 = ay;
-  now.yaw_moment_nm = yaw_moment;
+  now.delta_rad = s.delta_rad;
+  now.lat_accel_mps2 = d.lat_accel_mps2;
+  now.yaw_moment_nm = d.yaw_moment_nm;
   for (int i = 0; i < 4; ++i) {
-    now.fx_n[i] = fx[i];
-    now.fz_n[i] = fz[i];
+    now.fx_n[i] = d.fx_n[i];
+    now.fz_n[i] = d.fz_n[i];
   }
   LateralMuInput& f = lat_filter_;
   if (!now.valid || !f.valid) {
     f = now;  // (re)primed; the yaw acceleration starts from the last raw derivative (0 without one)
-  } else {
-    const float a = lat_filter_a_;
-    auto lp = [a](float& y, float x) { y += a * (x - y); };
-    lp(f.speed_mps, now.speed_mps);
-    lp(f.yaw_rate_radps, now.yaw_rate_radps);
-    lp(f.yaw_accel_radps2, now.yaw_accel_radps2);
-    lp(f.delta_rad, now.delta_rad);
-    lp(f.lat_accel_mps2, now.lat_accel_mps2);
-    lp(f.yaw_moment_nm, now.yaw_moment_nm);
-    for (int i = 0; i < 4; ++i) {
-      lp(f.fx_n[i], now.fx_n[i]);
-      lp(f.fz_n[i], now.fz_n[i]);
-    }
+    return;
   }
-  LateralMuInput li = f;
-  li.valid = f.valid && p.observer.mu_lateral;  // the lateral mu solution runs only if enabled
-  // Cornering stiffness: the same filtered inputs identify a scale on C in
-  // quasi-steady corners (cornering_adaptation.hpp); the model (observer and
-  // lateral mu solution) uses the scaled stiffnesses from this period on.
-  if (cornering_.step(f, mu_.mu())) {
-    use_cornering_scale(cornering_.scale());
+  const float a = lat_filter_a_;
+  auto lp = [a](float& y, float x) { y += a * (x - y); };
+  lp(f.speed_mps, now.speed_mps);
+  lp(f.yaw_rate_radps, now.yaw_rate_radps);
+  lp(f.yaw_accel_radps2, now.yaw_accel_radps2);
+  lp(f.delta_rad, now.delta_rad);
+  lp(f.lat_accel_mps2, now.lat_accel_mps2);
+  lp(f.yaw_moment_nm, now.yaw_moment_nm);
+  for (int i = 0; i < 4; ++i) {
+    lp(f.fx_n[i], now.fx_n[i]);
+    lp(f.fz_n[i], now.fz_n[i]);
   }
+}
+
+LateralMuResult Estimator::lateral_evidence() {
+  LateralMuInput li = lat_filter_;
+  li.valid = lat_filter_.valid && params_.observer.mu_lateral;  // the lateral mu solution runs only if enabled
   // Warm start from the last period's solution (continuation), else from the
   // observer's rear slip angle and the mu in use.
   // A solution below the mu in use is continued only while the data reject
@@ -297,73 +288,80 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   li.mu_current = mu_.mu();
   const LateralMuResult lat = solve_lateral_mu(model_p_, li);
   lat_prev_ = lat;
-  mu_.step(raw.time_us, samples, ax, ay, ax_ok && ay_ok, lat, v, v_ok);
-  out.mu_lateral = finite(lat.mu) ? lat.mu : 0.0f;
-  out.mu_lateral_sigma = finite(lat.sigma_mu) ? clampf(lat.sigma_mu, 0.0f, 1.0e3f) : 1.0e3f;
-  const float mu = mu_.mu();
+  return lat;
+}
 
-  // 6. The observer.
-  if (beta_valid) {
-    if (!running_) {
-      // (Re)start, possibly at speed in a corner (an ECU reset mid-drive):
-      // start from the quasi-steady state the measurements imply instead of
-      // beta = 0. The rear axle carries m a_y l_f / L (yaw acceleration
-      // neglected), the tire law's inverse gives its slip angle, and
-      // beta = alpha_r + l_r gamma / v (kinematics). Straight or slow this is
-      // the kinematic l_r gamma / v; in a 0.47 g corner at 100 km/h it puts
-      // the first beta within 0.1 deg instead of 2 deg off.
-      observer_.reset(start_beta(gamma, ay, v, fz, fx), gamma);
-      beta_kin_rad_ = 0.0f;
-    }
-    ObserverInput obs;
-    obs.speed_mps = v;
-    obs.delta_rad = delta;
-    obs.yaw_moment_nm = yaw_moment;
-    obs.yaw_rate_radps = gamma;
-    obs.lat_accel_mps2 = ay;
-    obs.mu = mu;
-    for (int i = 0; i < 4; ++i) {
-      obs.fz_n[i] = fz[i];
-      obs.fx_n[i] = fx[i];
-    }
-    observer_.step(obs);
-    running_ = true;
-    const ObserverDiagnostics& dg = observer_.diagnostics();
-    beta_guard = dg.state_clamped;
-    beta_hold_rad_ = observer_.beta_rad();
-    beta_kin_rad_ = clampf(beta_kin_rad_ + (ay / v - gamma) * dt_s_, -kObserverBetaMax_rad,
-                           kObserverBetaMax_rad);
-    out.alpha_front_rad = dg.alpha_front_rad;
-    out.alpha_rear_rad = dg.alpha_rear_rad;
-    out.cp_front_n_per_rad = dg.cf_arctan;
-    out.cp_rear_n_per_rad = dg.cr_arctan;
-    for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 2; ++c) {
-        out.gain_k[r][c] = dg.K[r][c];
-      }
-    }
-    out.gain_coupling = dg.coupling;
-    out.ay_residual_mps2 = dg.ay_residual_mps2;
-    out.yaw_rate_est_radps = observer_.yaw_rate_radps();
-    const float cf_nom = 2.0f * model_p_.tire.cornering_stiffness_front_n_per_rad;
-    const float cr_nom = 2.0f * model_p_.tire.cornering_stiffness_rear_n_per_rad;
-    out.tire_saturation = dg.cf_arctan < 0.7f * cf_nom || dg.cr_arctan < 0.7f * cr_nom;
-  } else {
+bool Estimator::run_observer(const Signals& s, const StageValues& d, EstimatorOutputs& out) {
+  const float gamma = d.yaw_rate_radps;
+  const float ay = d.lat_accel_mps2;
+  const float v = d.speed_mps;
+  if (!d.beta_observable) {
     // Not observable (slow, reversing, inputs missing): beta decays to 0,
     // the observer restarts when the conditions return.
     running_ = false;
     beta_hold_rad_ -= tau_coeff(kBetaHoldTau_s, dt_s_) * beta_hold_rad_;
     beta_kin_rad_ = 0.0f;
     out.yaw_rate_est_radps = gamma;
+    return false;
   }
+  if (!running_) {
+    // (Re)start, possibly at speed in a corner (an ECU reset mid-drive):
+    // start from the quasi-steady state the measurements imply instead of
+    // beta = 0. The rear axle carries m a_y l_f / L (yaw acceleration
+    // neglected), the tire law's inverse gives its slip angle, and
+    // beta = alpha_r + l_r gamma / v (kinematics). Straight or slow this is
+    // the kinematic l_r gamma / v; in a 0.47 g corner at 100 km/h it puts
+    // the first beta within 0.1 deg instead of 2 deg off.
+    observer_.reset(start_beta(gamma, ay, v, d.fz_n, d.fx_n), gamma);
+    beta_kin_rad_ = 0.0f;
+  }
+  ObserverInput obs;
+  obs.speed_mps = v;
+  obs.delta_rad = s.delta_rad;
+  obs.yaw_moment_nm = d.yaw_moment_nm;
+  obs.yaw_rate_radps = gamma;
+  obs.lat_accel_mps2 = ay;
+  obs.mu = mu_.mu();
+  for (int i = 0; i < 4; ++i) {
+    obs.fz_n[i] = d.fz_n[i];
+    obs.fx_n[i] = d.fx_n[i];
+  }
+  observer_.step(obs);
+  running_ = true;
+  const ObserverDiagnostics& dg = observer_.diagnostics();
+  beta_hold_rad_ = observer_.beta_rad();
+  beta_kin_rad_ = clampf(beta_kin_rad_ + (ay / v - gamma) * dt_s_, -kObserverBetaMax_rad,
+                         kObserverBetaMax_rad);
+  out.alpha_front_rad = dg.alpha_front_rad;
+  out.alpha_rear_rad = dg.alpha_rear_rad;
+  out.cp_front_n_per_rad = dg.cf_arctan;
+  out.cp_rear_n_per_rad = dg.cr_arctan;
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) {
+      out.gain_k[r][c] = dg.K[r][c];
+    }
+  }
+  out.gain_coupling = dg.coupling;
+  out.ay_residual_mps2 = dg.ay_residual_mps2;
+  out.yaw_rate_est_radps = observer_.yaw_rate_radps();
+  const float cf_nom = 2.0f * model_p_.tire.cornering_stiffness_front_n_per_rad;
+  const float cr_nom = 2.0f * model_p_.tire.cornering_stiffness_rear_n_per_rad;
+  out.tire_saturation = dg.cf_arctan < 0.7f * cf_nom || dg.cr_arctan < 0.7f * cr_nom;
+  return dg.state_clamped;
+}
 
-  // 7. Outputs: finite and in range, always. A guard on beta's path (the
-  // observer's states, or beta, its axle slip angles, the speed, the forces,
-  // loads or yaw moment it was given, had to be clamped) means the estimate
-  // cannot be trusted:
-  // BetaValid = 0 while it is active. When it clears, the state has just left
-  // its bound and is worth nothing: the observer restarts at the next step
-  // from (0, gamma), as after an outage, and BetaValid waits for that step.
+void Estimator::publish(const Signals& s, const StageValues& d, const LateralMuResult& lat,
+                        bool state_clamped, EstimatorOutputs& out) {
+  const Params& p = params_;
+  bool guard = false;
+  bool beta_guard = state_clamped;  // a guard on beta's path
+  // Finite and in range, always. A guard on beta's path (the observer's
+  // states, or beta, its axle slip angles, the speed, the forces, loads or
+  // yaw moment it was given, had to be clamped) means the estimate cannot be
+  // trusted: BetaValid = 0 while it is active. When it clears, the state has
+  // just left its bound and is worth nothing: the observer restarts at the
+  // next step from (0, gamma), as after an outage, and BetaValid waits for
+  // that step.
   out.beta_rad = pub(running_ ? observer_.beta_rad() : beta_hold_rad_, kObserverBetaMax_rad, beta_guard);
   out.yaw_rate_est_radps = pub(out.yaw_rate_est_radps, kObserverYawRateMax_radps, guard);
   out.alpha_front_rad = pub(out.alpha_front_rad, 1.6f, beta_guard);  // the tire model's slip angles
@@ -371,14 +369,17 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   // RoadFriction is the published physical peak (MuEstimator::published);
   // the observer's own law parameter is mu_model.
   const MuPublished& mp = mu_.published();
+  const float mu = mu_.mu();
   out.mu = finite(mp.mu) ? clampf(mp.mu, kMuMin, kMuMax) : p.tire.mu_default;
   out.mu_model = finite(mu) ? clampf(mu, kMuMin, kMuMax) : tire_model_mu(p.tire.law, p.tire.mu_default);
   out.mu_confidence = finite(mu_.confidence()) ? clampf(mu_.confidence(), 0.0f, 1.0f) : 0.0f;
-  out.speed_mps = pub(v, kGroundSpeedMax_mps, beta_guard);
-  out.yaw_moment_nm = pub(yaw_moment, 1.0e5f, beta_guard);
+  out.mu_lateral = finite(lat.mu) ? lat.mu : 0.0f;
+  out.mu_lateral_sigma = finite(lat.sigma_mu) ? clampf(lat.sigma_mu, 0.0f, 1.0e3f) : 1.0e3f;
+  out.speed_mps = pub(d.speed_mps, kGroundSpeedMax_mps, beta_guard);
+  out.yaw_moment_nm = pub(d.yaw_moment_nm, 1.0e5f, beta_guard);
   for (int i = 0; i < 4; ++i) {
-    out.fx_n[i] = pub(fx[i], kDriveForceMax_n, beta_guard);
-    out.fz_n[i] = pub(fz[i], 1.0e6f, beta_guard);
+    out.fx_n[i] = pub(d.fx_n[i], kDriveForceMax_n, beta_guard);
+    out.fz_n[i] = pub(d.fz_n[i], 1.0e6f, beta_guard);
   }
   guard = guard || beta_guard;
   const bool beta_guard_cleared = beta_guard_active_ && !beta_guard;
@@ -402,9 +403,9 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   out.mu_longitudinal_active = mu_.longitudinal_active();
   out.mu_lateral_active = mu_.lateral_active();
   out.wheels_slipping = speed_.wheels_slipping();
-  out.beta_valid = beta_valid && !beta_guard && !beta_guard_cleared;
-  out.mu_identified = mu_.identified();
-  out.speed_valid = v_ok;
+  out.beta_valid = d.beta_observable && !beta_guard && !beta_guard_cleared;
+  out.speed_valid = d.speed_ok;
+  out.excluded_inputs = s.excluded_inputs;
   out.speed_from_ground = speed_.from_ground();
   out.cornering_scale = cornering_.scale();
   // Friction detail (FRICTION_DETAIL, docs/can-protocol.md; the rules in

@@ -1,6 +1,5 @@
 #include "betamu/core/offsets.hpp"
 
-#include "betamu/core/input_limits.hpp"
 #include "betamu/core/math.hpp"
 
 namespace betamu::core {
@@ -33,22 +32,22 @@ void OffsetEstimator::reset() {
   n_stand_ = 0;
 }
 
-void OffsetEstimator::step(const OffsetInputs& in) {
-  const bool g_ok = in.yaw_rate_valid && usable(in.yaw_rate_radps, kYawRateMax_radps);
-  const bool ay_ok = in.lat_accel_valid && usable(in.lat_accel_mps2, kAccelMax_mps2);
-  const bool ax_ok = in.long_accel_valid && usable(in.long_accel_mps2, kAccelMax_mps2);
+void OffsetEstimator::step(const Signals& in, float speed_mps, bool speed_valid) {
+  const bool g_ok = in.yaw_rate_ok;  // validated: input_limits.hpp, plausibility.hpp
+  const bool ay_ok = in.lat_accel_ok;
+  const bool ax_ok = in.long_accel_ok;
 
   // Standstill: every valid wheel at rest (at least two), GROUND_SPEED too.
   int n = 0;
   bool moving = false;
   for (int i = 0; i < 4; ++i) {
-    if (p_.inputs.wheel_speeds && in.wheel_speed_valid[i] && finite(in.wheel_speed_radps[i])) {
+    if (in.wheel_speed_ok[i]) {
       ++n;
       moving = moving || absf(in.wheel_speed_radps[i]) > kStillWheel_radps;
     }
   }
   bool ground_still = false;
-  if (p_.inputs.ground_speed && in.ground_speed_valid && finite(in.ground_speed_mps)) {
+  if (in.ground_speed_ok) {
     moving = moving || absf(in.ground_speed_mps) > 0.02f;
     ground_still = !moving;
   }
@@ -68,9 +67,9 @@ void OffsetEstimator::step(const OffsetInputs& in) {
     if (ay_ok) b_ay_ += k * (in.lat_accel_mps2 - b_ay_);
     if (ax_ok) b_ax_ += k * (in.long_accel_mps2 - b_ax_);
   } else {
-    const float v = in.speed_mps;
+    const float v = speed_mps;
     const bool straight_now =
-        in.speed_valid && finite(v) && v > kStraightSpeed_mps && in.steering_valid &&
+        speed_valid && finite(v) && v > kStraightSpeed_mps && in.steering_ok &&
         usable(in.delta_rad, kStraightDelta_rad) && g_ok && ay_ok &&
         absf(in.yaw_rate_radps - b_gamma_) < kStraightYaw_radps &&
         absf(in.lat_accel_mps2 - b_ay_) < kStraightAy_mps2;

@@ -15,6 +15,7 @@
 #include "betamu/core/observer.hpp"
 #include "betamu/core/offsets.hpp"
 #include "betamu/core/plausibility.hpp"
+#include "betamu/core/signals.hpp"
 #include "betamu/core/speed.hpp"
 #include "betamu/params.hpp"
 
@@ -24,29 +25,6 @@ inline constexpr int kFL = 0;
 inline constexpr int kFR = 1;
 inline constexpr int kRL = 2;
 inline constexpr int kRR = 3;
-
-/// One control period's inputs, already validated by the receive checks.
-/// A *_valid flag of false means "do not use the value" (missing, stale beyond
-/// 100 ms, Valid bit 0, or an input the vehicle does not have). The
-/// estimator checks again: a non-finite or physically impossible value is
-/// treated as invalid.
-struct EstimatorInputs {
-  std::uint64_t time_us = 0;              ///< tick time, monotonic, us
-  float yaw_rate_radps = 0.0f;            ///< measured yaw rate, rad/s
-  bool yaw_rate_valid = false;
-  float lat_accel_mps2 = 0.0f;            ///< measured lateral acceleration at the CG, m/s^2
-  bool lat_accel_valid = false;
-  float long_accel_mps2 = 0.0f;           ///< measured longitudinal acceleration, m/s^2
-  bool long_accel_valid = false;
-  float road_wheel_angle_rad = 0.0f;      ///< front road-wheel angle delta_f, rad
-  bool steering_valid = false;
-  float wheel_speed_radps[4] = {};        ///< wheel angular speeds, rad/s
-  bool wheel_speed_valid[4] = {};
-  float motor_current_a[4] = {};          ///< q-axis motor currents, A
-  bool motor_current_valid[4] = {};
-  float ground_speed_mps = 0.0f;          ///< GROUND_SPEED, m/s
-  bool ground_speed_valid = false;
-};
 
 /// One control period's outputs. Every float is finite, always.
 struct EstimatorOutputs {
@@ -95,6 +73,20 @@ struct EstimatorOutputs {
   float cornering_scale = 1.0f;       ///< identified scale on the configured cornering stiffnesses, 1
 };
 
+/// What the stages of one period derive from the Signals, each stage filling
+/// its part in order (offsets, then loads and forces, then speed).
+struct StageValues {
+  float yaw_rate_radps = 0.0f;   ///< gamma, offset removed (0 when not ok), rad/s
+  float lat_accel_mps2 = 0.0f;   ///< a_y, offset removed (0 when not ok), m/s^2
+  float long_accel_mps2 = 0.0f;  ///< a_x, offset removed (0 when not ok), m/s^2
+  float fz_n[4] = {};            ///< vertical load per wheel, N
+  float fx_n[4] = {};            ///< driving force per wheel, N
+  float yaw_moment_nm = 0.0f;    ///< direct yaw moment of the F_x, N m
+  float speed_mps = 0.0f;        ///< the speed estimate of this period, m/s
+  bool speed_ok = false;         ///< a speed source exists
+  bool beta_observable = false;  ///< speed, yaw rate, a_y and steering usable, v >= observer.min_speed
+};
+
 /// The estimation core: offsets, loads, driving forces, speed, mu and the
 /// beta observer (nonlinear or linear by observer.model).
 class Estimator {
@@ -115,6 +107,27 @@ class Estimator {
   /// The model (observer, lateral mu solution) uses scale x the configured
   /// cornering stiffnesses from now on.
   void use_cornering_scale(float scale);
+  // The stages of step(), in their order (docs/observer.md, "One step").
+  /// Plausibility: validated with the implausible inputs excluded and every value not ok zeroed.
+  Signals exclude_implausible(const Signals& validated);
+  /// Sensor offsets: updates them and removes them from gamma, a_y, a_x.
+  void remove_offsets(const Signals& s, StageValues& d);
+  /// Vertical loads, driving forces and the direct yaw moment.
+  void loads_and_forces(const Signals& s, StageValues& d);
+  /// The vehicle speed and whether beta is observable.
+  void estimate_speed(const Signals& s, StageValues& d);
+  /// mu evidence from the wheels: one slip sample per wheel (valid or not).
+  void longitudinal_evidence(const Signals& s, const StageValues& d, MuSample samples[4]) const;
+  /// The lateral mu solution's inputs through their low-pass (lat_filter_).
+  void filter_lateral_inputs(const Signals& s, const StageValues& d);
+  /// mu evidence from the axle forces: the lateral solution on the filtered inputs.
+  LateralMuResult lateral_evidence();
+  /// The beta observer; returns whether it had to clamp its state.
+  bool run_observer(const Signals& s, const StageValues& d, EstimatorOutputs& out);
+  /// Every output finite and bounded (the one output guard), flags and diagnostics.
+  void publish(const Signals& s, const StageValues& d, const LateralMuResult& lat, bool state_clamped,
+               EstimatorOutputs& out);
+
   /// The quasi-steady beta the measurements imply (observer start), rad.
   float start_beta(float gamma_radps, float ay_mps2, float v_mps, const float fz_n[4],
                    const float fx_n[4]) const;

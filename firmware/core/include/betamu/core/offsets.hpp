@@ -12,32 +12,18 @@
 // +-0.1 rad/s and +-1 m/s^2.
 #pragma once
 
+#include "betamu/core/signals.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
-
-struct OffsetInputs {
-  float yaw_rate_radps = 0.0f;
-  bool yaw_rate_valid = false;
-  float lat_accel_mps2 = 0.0f;
-  bool lat_accel_valid = false;
-  float long_accel_mps2 = 0.0f;
-  bool long_accel_valid = false;
-  float delta_rad = 0.0f;
-  bool steering_valid = false;
-  float wheel_speed_radps[4] = {};
-  bool wheel_speed_valid[4] = {};
-  float ground_speed_mps = 0.0f;
-  bool ground_speed_valid = false;
-  float speed_mps = 0.0f;     ///< the speed estimate
-  bool speed_valid = false;
-};
 
 class OffsetEstimator {
  public:
   void init(const Params& p, float dt_s);
   void reset();
-  void step(const OffsetInputs& in);
+  /// One period on the validated signals (signals.hpp) and the previous
+  /// period's speed estimate (m/s, whether it is valid).
+  void step(const Signals& in, float speed_mps, bool speed_valid);
   float yaw_rate_offset_radps() const { return enabled_ ? b_gamma_ : 0.0f; }
   float lat_accel_offset_mps2() const { return enabled_ ? b_ay_ : 0.0f; }
   float long_accel_offset_mps2() const { return enabled_ ? b_ax_ : 0.0f; }
