@@ -366,15 +366,6 @@ void Estimator::publish(const Signals& s, const StageValues& d, const LateralMuR
   out.yaw_rate_est_radps = pub(out.yaw_rate_est_radps, kObserverYawRateMax_radps, guard);
   out.alpha_front_rad = pub(out.alpha_front_rad, 1.6f, beta_guard);  // the tire model's slip angles
   out.alpha_rear_rad = pub(out.alpha_rear_rad, 1.6f, beta_guard);
-  // RoadFriction is the published physical peak (MuEstimator::published);
-  // the observer's own law parameter is mu_model.
-  const MuPublished& mp = mu_.published();
-  const float mu = mu_.mu();
-  out.mu = finite(mp.mu) ? clampf(mp.mu, kMuMin, kMuMax) : p.tire.mu_default;
-  out.mu_model = finite(mu) ? clampf(mu, kMuMin, kMuMax) : tire_model_mu(p.tire.law, p.tire.mu_default);
-  out.mu_confidence = finite(mu_.confidence()) ? clampf(mu_.confidence(), 0.0f, 1.0f) : 0.0f;
-  out.mu_lateral = finite(lat.mu) ? lat.mu : 0.0f;
-  out.mu_lateral_sigma = finite(lat.sigma_mu) ? clampf(lat.sigma_mu, 0.0f, 1.0e3f) : 1.0e3f;
   out.speed_mps = pub(d.speed_mps, kGroundSpeedMax_mps, beta_guard);
   out.yaw_moment_nm = pub(d.yaw_moment_nm, 1.0e5f, beta_guard);
   for (int i = 0; i < 4; ++i) {
@@ -385,6 +376,32 @@ void Estimator::publish(const Signals& s, const StageValues& d, const LateralMuR
   const bool beta_guard_cleared = beta_guard_active_ && !beta_guard;
   beta_guard_active_ = beta_guard;
   if (beta_guard_cleared) running_ = false;
+  out.beta_valid = d.beta_observable && !beta_guard && !beta_guard_cleared;
+  out.speed_valid = d.speed_ok;
+  out.speed_from_ground = speed_.from_ground();
+  out.excluded_inputs = s.excluded_inputs;
+  // RoadFriction is the published physical peak (MuEstimator::published);
+  // the observer's own law parameter is mu_model. Friction detail
+  // (FRICTION_DETAIL, docs/can-protocol.md; the rules in docs/observer.md
+  // "mu: what is published").
+  const MuPublished& mp = mu_.published();
+  const float mu = mu_.mu();
+  out.mu = finite(mp.mu) ? clampf(mp.mu, kMuMin, kMuMax) : p.tire.mu_default;
+  out.mu_model = finite(mu) ? clampf(mu, kMuMin, kMuMax) : tire_model_mu(p.tire.law, p.tire.mu_default);
+  out.mu_confidence = finite(mu_.confidence()) ? clampf(mu_.confidence(), 0.0f, 1.0f) : 0.0f;
+  out.mu_lower_bound = finite(mp.lower_bound) ? clampf(mp.lower_bound, 0.0f, kMuMax) : 0.0f;
+  out.mu_uncertainty = finite(mp.sigma) ? clampf(mp.sigma, 0.0f, 2.0f) : 2.0f;
+  out.lower_bound_valid = mp.lower_bound_valid;
+  out.mu_identified = mp.identified;
+  out.mu_from_longitudinal = mp.from_longitudinal;
+  out.mu_from_lateral = mp.from_lateral;
+  out.mu_held = mp.held;
+  publish_diagnostics(lat, out, guard);
+  out.numeric_guard = guard;
+}
+
+void Estimator::publish_diagnostics(const LateralMuResult& lat, EstimatorOutputs& out,
+                                    bool& guard) const {
   for (int r = 0; r < 2; ++r) {
     for (int c = 0; c < 2; ++c) {
       out.gain_k[r][c] = pub(out.gain_k[r][c], 1.0e7f, guard);
@@ -396,27 +413,15 @@ void Estimator::publish(const Signals& s, const StageValues& d, const LateralMuR
   out.ay_residual_mps2 = pub(out.ay_residual_mps2, 1.0e3f, guard);
   out.beta_kinematic_rad = pub(beta_kin_rad_, kObserverBetaMax_rad, guard);
   out.mu_longitudinal = finite(mu_.longitudinal_mu()) ? mu_.longitudinal_mu() : 0.0f;
-  out.mu_lower_bound = finite(mp.lower_bound) ? clampf(mp.lower_bound, 0.0f, kMuMax) : 0.0f;
+  out.mu_lateral = finite(lat.mu) ? lat.mu : 0.0f;
+  out.mu_lateral_sigma = finite(lat.sigma_mu) ? clampf(lat.sigma_mu, 0.0f, 1.0e3f) : 1.0e3f;
   out.yaw_rate_offset_radps = offsets_.yaw_rate_offset_radps();
   out.lat_accel_offset_mps2 = offsets_.lat_accel_offset_mps2();
   out.long_accel_offset_mps2 = offsets_.long_accel_offset_mps2();
   out.mu_longitudinal_active = mu_.longitudinal_active();
   out.mu_lateral_active = mu_.lateral_active();
   out.wheels_slipping = speed_.wheels_slipping();
-  out.beta_valid = d.beta_observable && !beta_guard && !beta_guard_cleared;
-  out.speed_valid = d.speed_ok;
-  out.excluded_inputs = s.excluded_inputs;
-  out.speed_from_ground = speed_.from_ground();
   out.cornering_scale = cornering_.scale();
-  // Friction detail (FRICTION_DETAIL, docs/can-protocol.md; the rules in
-  // docs/observer.md "mu: what is published").
-  out.mu_uncertainty = finite(mp.sigma) ? clampf(mp.sigma, 0.0f, 2.0f) : 2.0f;
-  out.lower_bound_valid = mp.lower_bound_valid;
-  out.mu_identified = mp.identified;
-  out.mu_from_longitudinal = mp.from_longitudinal;
-  out.mu_from_lateral = mp.from_lateral;
-  out.mu_held = mp.held;
-  out.numeric_guard = guard;
 }
 
 }  // namespace betamu::core

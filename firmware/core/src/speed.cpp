@@ -69,10 +69,39 @@ void SpeedEstimator::step(const SpeedInputs& in) {
   }
   from_ground_ = false;
 
+  WheelReference w;
+  wheel_cg_speeds(in, r, delta, vy, w);
+  if (w.n == 0) {
+    valid_ = false;
+    init_ = false;
+    lock_s_ = 0.0f;
+    return;
+  }
+  choose_reference(w);
+  if (!init_) {
+    v_ = w.ref;
+    init_ = true;
+    valid_ = true;
+    return;
+  }
+  // Trapezoidal: every input is the value at the same instant (the control
+  // task's alignment), so the integral over the period is the mean of its
+  // two ends. Forward Euler led the wheels by half a period (0.014 m/s at
+  // 2.85 m/s^2, 7 % of a 0.02 traction slip).
+  const float pred = ax_ok ? v_ + 0.5f * (acc + acc_before) * dt_ : v_;
+  const float e = w.ref - pred;
+  const float tol = 0.3f + 0.03f * absf(pred);
+  const float k = pull_gain(w, ax_ok, e, tol);
+  v_ = pred + k * e;
+  valid_ = true;
+}
+
+void SpeedEstimator::wheel_cg_speeds(const SpeedInputs& in, float r, float delta, float vy,
+                                     WheelReference& w) const {
   // CG speeds from the valid wheels.
-  float cand[4];
-  int n = 0;
-  float drive_nm = 0.0f;
+  float* cand = w.cand;
+  int& n = w.n;
+  float& drive_nm = w.drive_nm;
   for (int i = 0; i < 4; ++i) {
     if (!p_.inputs.wheel_speeds || !in.wheel_speed_valid[i] ||
         !usable(in.wheel_speed_radps[i], kWheelSpeedMax_radps)) {
@@ -112,19 +141,18 @@ void SpeedEstimator::step(const SpeedInputs& in) {
       drive_nm += in.wheel_torque_nm[i];
     }
   }
-  if (n == 0) {
-    valid_ = false;
-    init_ = false;
-    lock_s_ = 0.0f;
-    return;
-  }
+}
+
+void SpeedEstimator::choose_reference(WheelReference& w) const {
+  const float* cand = w.cand;
+  const int n = w.n;
   const float median = (n % 2 == 1) ? cand[n / 2] : 0.5f * (cand[n / 2 - 1] + cand[n / 2]);
   float dir = signf(median);
   if (absf(median) < 0.1f && init_) {
     dir = signf(v_);
   }
   // Drive force threshold: 2 % of the weight.
-  const float drive_n = dir * drive_nm / p_.wheel.radius_m;
+  const float drive_n = dir * w.drive_nm / p_.wheel.radius_m;
   const float thr = 0.02f * p_.vehicle.mass_kg * kGravity_mps2;
   const int mode = drive_n > thr ? 1 : (drive_n < -thr ? -1 : 0);
   float ref = median;
@@ -133,19 +161,20 @@ void SpeedEstimator::step(const SpeedInputs& in) {
   } else if (mode == -1) {
     ref = dir > 0.0f ? cand[n - 1] : cand[0];  // most |v| under braking
   }
-  if (!init_) {
-    v_ = ref;
-    init_ = true;
-    valid_ = true;
-    return;
-  }
-  // Trapezoidal: every input is the value at the same instant (the control
-  // task's alignment), so the integral over the period is the mean of its
-  // two ends. Forward Euler led the wheels by half a period (0.014 m/s at
-  // 2.85 m/s^2, 7 % of a 0.02 traction slip).
-  const float pred = ax_ok ? v_ + 0.5f * (acc + acc_before) * dt_ : v_;
-  const float e = ref - pred;
-  const float tol = 0.3f + 0.03f * absf(pred);
+  w.median = median;
+  w.dir = dir;
+  w.drive_n = drive_n;
+  w.mode = mode;
+  w.ref = ref;
+}
+
+float SpeedEstimator::pull_gain(const WheelReference& w, bool ax_ok, float e, float tol) {
+  const float* cand = w.cand;
+  const int n = w.n;
+  const float median = w.median;
+  const float dir = w.dir;
+  const float drive_n = w.drive_n;
+  const int mode = w.mode;
   // Four wheels that agree with each other and carry less than the slip
   // threshold's drive force are the speed: nothing but a wrong integration
   // (a LongAccel spike, a wrong start) can disagree with them, and locking
@@ -191,8 +220,7 @@ void SpeedEstimator::step(const SpeedInputs& in) {
   if (!ax_ok) {
     k = maxf(k_fast_, 0.5f);
   }
-  v_ = pred + k * e;
-  valid_ = true;
+  return k;
 }
 
 }  // namespace betamu::core

@@ -127,6 +127,9 @@ class Estimator {
   /// Every output finite and bounded (the one output guard), flags and diagnostics.
   void publish(const Signals& s, const StageValues& d, const LateralMuResult& lat, bool state_clamped,
                EstimatorOutputs& out);
+  /// The diagnostics (not on the CAN matrix), each finite and bounded; guard
+  /// is set if one had to be clamped.
+  void publish_diagnostics(const LateralMuResult& lat, EstimatorOutputs& out, bool& guard) const;
 
   /// The quasi-steady beta the measurements imply (observer start), rad.
   float start_beta(float gamma_radps, float ay_mps2, float v_mps, const float fz_n[4],

@@ -52,6 +52,27 @@ class SpeedEstimator {
   bool wheels_slipping() const { return slipping_; }
 
  private:
+  /// The wheels' evidence of one period: each valid wheel's CG speed and the
+  /// reference chosen among them by the drive torque.
+  struct WheelReference {
+    float cand[4] = {};     ///< CG speeds of the valid wheels, ascending, m/s
+    int n = 0;              ///< how many
+    float drive_nm = 0.0f;  ///< sum of the known wheel torques, N m
+    float median = 0.0f;    ///< median of cand, m/s
+    float dir = 0.0f;       ///< direction of travel, +-1 (0 at rest)
+    float drive_n = 0.0f;   ///< drive force in the direction of travel, N
+    int mode = 0;           ///< 1 traction, -1 braking, 0 coasting (2 % of the weight)
+    float ref = 0.0f;       ///< the reference speed, m/s
+  };
+  /// Fills cand, n and drive_nm from the valid wheels (slope-slip corrected).
+  void wheel_cg_speeds(const SpeedInputs& in, float r_radps, float delta_rad, float vy_mps,
+                       WheelReference& w) const;
+  /// Fills median, dir, drive_n, mode and ref.
+  void choose_reference(WheelReference& w) const;
+  /// The gain pulling the integrated speed toward the reference (error e,
+  /// tolerance tol, m/s); updates the lock time and slipping_.
+  float pull_gain(const WheelReference& w, bool ax_ok, float e_mps, float tol_mps);
+
   Params p_ = default_params();
   float dt_ = 0.01f;
   float k_fast_ = 0.1f, k_slow_ = 0.003f;
