@@ -22,3 +22,8 @@ endif()
 add_executable(core-step-bench step_bench.cpp)
 target_link_libraries(core-step-bench PRIVATE betamu_core betamu_host_flags)
 set_target_properties(core-step-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# The stages of Estimator::step on their own (signals.cpp, loads.cpp,
+# drive_force.cpp; the others have their own suites above).
+betamu_add_cpputest(test_core_estimator SOURCES test_estimator.cpp LIBS betamu_core)
+betamu_add_cpputest(test_core_loads SOURCES test_loads.cpp LIBS betamu_core)
+betamu_add_cpputest(test_core_drive_force SOURCES test_drive_force.cpp LIBS betamu_core)

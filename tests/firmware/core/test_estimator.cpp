@@ -1,0 +1,210 @@
+// Tests of Estimator::step's stage sequence (firmware/core/src/estimator.cpp,
+// signals.cpp; docs/observer.md, "One step"): the validation stage flags an
+// input that is not configured, not flagged valid, not finite or beyond its
+// bound of input_limits.hpp as not ok and keeps its raw value for the
+// plausibility stage, which then zeroes it; a rejected input is missing (its
+// status flag drops), not excluded (ExcludedInput stays 0), and never reaches
+// an output; the offset stage runs before the loads stage; the speed stage
+// takes GROUND_SPEED when configured and valid.
+#include <cmath>
+#include <cstdint>
+
+#include "betamu/core/estimator.hpp"
+#include "betamu/core/input_limits.hpp"
+#include "betamu/core/loads.hpp"
+#include "betamu/params.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace betamu;
+using namespace betamu::core;
+
+namespace {
+
+/// Straight driving at v_mps (or standing, v_mps = 0): consistent inputs,
+/// every signal valid.
+EstimatorInputs straight(const Params& p, float v_mps, std::uint64_t t_us) {
+  EstimatorInputs in;
+  in.time_us = t_us;
+  in.yaw_rate_valid = in.lat_accel_valid = in.long_accel_valid = in.steering_valid = true;
+  for (int i = 0; i < 4; ++i) {
+    in.wheel_speed_radps[i] = v_mps / p.wheel.radius_m;
+    in.wheel_speed_valid[i] = true;
+    in.motor_current_valid[i] = true;
+  }
+  in.ground_speed_mps = v_mps;
+  in.ground_speed_valid = true;
+  return in;
+}
+
+bool all_finite(const EstimatorOutputs& o) {
+  const float scalars[] = {o.beta_rad, o.yaw_rate_est_radps, o.alpha_front_rad, o.alpha_rear_rad,
+                           o.mu, o.mu_model, o.mu_uncertainty, o.mu_confidence, o.speed_mps,
+                           o.yaw_moment_nm, o.beta_kinematic_rad, o.cp_front_n_per_rad,
+                           o.cp_rear_n_per_rad, o.gain_coupling, o.ay_residual_mps2,
+                           o.mu_longitudinal, o.mu_lower_bound, o.yaw_rate_offset_radps,
+                           o.lat_accel_offset_mps2, o.long_accel_offset_mps2, o.mu_lateral,
+                           o.mu_lateral_sigma, o.cornering_scale};
+  for (float x : scalars) {
+    if (!std::isfinite(x)) return false;
+  }
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(o.fx_n[i]) || !std::isfinite(o.fz_n[i])) return false;
+  }
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) {
+      if (!std::isfinite(o.gain_k[r][c])) return false;
+    }
+  }
+  return true;
+}
+
+constexpr std::uint64_t kPeriod_us = 10000;  // the default observer.period_ms, us
+}  // namespace
+
+TEST_GROUP(estimator_stages) {};
+
+// Each input at its bound is ok, just beyond it, or NaN / Inf, it is not;
+// the value is kept as it came (the plausibility stage sees it).
+TEST(estimator_stages, validation_rejects_non_finite_and_out_of_range_inputs) {
+  Params p = default_params();
+  p.inputs.ground_speed = true;
+  EstimatorInputs in = straight(p, 20.0f, 0);
+  in.yaw_rate_radps = kYawRateMax_radps;
+  in.lat_accel_mps2 = -kAccelMax_mps2;
+  in.road_wheel_angle_rad = kRoadWheelMax_rad;
+  in.motor_current_a[0] = kCurrentMax_a;
+  in.ground_speed_mps = kGroundSpeedMax_mps;
+  Signals s = validate_inputs(in, p);
+  CHECK(s.yaw_rate_ok && s.lat_accel_ok && s.long_accel_ok && s.steering_ok && s.ground_speed_ok);
+  for (int i = 0; i < 4; ++i) CHECK(s.wheel_speed_ok[i] && s.motor_current_ok[i]);
+  CHECK_EQUAL(0u, s.excluded_inputs);
+
+  in.yaw_rate_radps = std::nanf("");
+  in.lat_accel_mps2 = -INFINITY;
+  in.long_accel_mps2 = 1.001f * kAccelMax_mps2;
+  in.road_wheel_angle_rad = -1.001f * kRoadWheelMax_rad;
+  in.wheel_speed_radps[1] = 1.001f * kWheelSpeedMax_radps;
+  in.motor_current_a[2] = -1.001f * kCurrentMax_a;
+  in.ground_speed_mps = INFINITY;
+  s = validate_inputs(in, p);
+  CHECK_FALSE(s.yaw_rate_ok);
+  CHECK_FALSE(s.lat_accel_ok);
+  CHECK_FALSE(s.long_accel_ok);
+  CHECK_FALSE(s.steering_ok);
+  CHECK_FALSE(s.wheel_speed_ok[1]);
+  CHECK_FALSE(s.motor_current_ok[2]);
+  CHECK_FALSE(s.ground_speed_ok);
+  CHECK(s.wheel_speed_ok[0] && s.wheel_speed_ok[2] && s.wheel_speed_ok[3]);
+  CHECK(s.motor_current_ok[0] && s.motor_current_ok[1] && s.motor_current_ok[3]);
+  CHECK(std::isnan(s.yaw_rate_radps));  // raw, for the plausibility stage
+  DOUBLES_EQUAL(1.001f * kAccelMax_mps2, s.long_accel_mps2, 0.0);
+
+  // ... and zero_rejected (the end of the plausibility stage) zeroes them.
+  zero_rejected(s);
+  DOUBLES_EQUAL(0.0, s.yaw_rate_radps, 0.0);
+  DOUBLES_EQUAL(0.0, s.lat_accel_mps2, 0.0);
+  DOUBLES_EQUAL(0.0, s.long_accel_mps2, 0.0);
+  DOUBLES_EQUAL(0.0, s.delta_rad, 0.0);
+  DOUBLES_EQUAL(0.0, s.wheel_speed_radps[1], 0.0);
+  DOUBLES_EQUAL(0.0, s.motor_current_a[2], 0.0);
+  DOUBLES_EQUAL(0.0, s.ground_speed_mps, 0.0);
+  DOUBLES_EQUAL(20.0f / p.wheel.radius_m, s.wheel_speed_radps[0], 0.0);  // ok values untouched
+}
+
+// A valid value is not ok without its valid flag, nor when the vehicle does
+// not have the input (inputs.*; GROUND_SPEED is off by default).
+TEST(estimator_stages, validation_needs_the_valid_flag_and_the_configured_input) {
+  Params p = default_params();
+  EstimatorInputs in = straight(p, 20.0f, 0);
+  Signals s = validate_inputs(in, p);
+  CHECK_FALSE(s.ground_speed_ok);  // inputs.ground_speed = false by default
+  CHECK(s.wheel_speed_ok[3] && s.motor_current_ok[3]);
+  in.yaw_rate_valid = false;
+  in.wheel_speed_valid[3] = false;
+  s = validate_inputs(in, p);
+  CHECK_FALSE(s.yaw_rate_ok);
+  CHECK_FALSE(s.wheel_speed_ok[3]);
+  CHECK(s.wheel_speed_ok[2]);
+  p.inputs.wheel_speeds = false;
+  p.inputs.motor_currents = false;
+  s = validate_inputs(straight(p, 20.0f, 0), p);
+  for (int i = 0; i < 4; ++i) CHECK(!s.wheel_speed_ok[i] && !s.motor_current_ok[i]);
+}
+
+// Through the whole step: a NaN yaw rate is missing for that period
+// (BetaValid = 0), not excluded (ExcludedInput 0) and no clamp (the numeric
+// guard stays off); every output stays finite and the observer's yaw rate
+// reads 0, not the NaN; the next valid period BetaValid returns.
+TEST(estimator_stages, a_non_finite_input_is_missing_not_excluded) {
+  const Params p = default_params();
+  Estimator est;
+  est.init(p);
+  EstimatorOutputs out;
+  std::uint64_t t = 0;
+  for (int k = 0; k < 300; ++k, t += kPeriod_us) est.step(straight(p, 20.0f, t), out);
+  CHECK(out.beta_valid);
+  CHECK(out.speed_valid);
+  CHECK_EQUAL(0u, out.excluded_inputs);
+
+  EstimatorInputs bad = straight(p, 20.0f, t);
+  bad.yaw_rate_radps = std::nanf("");
+  est.step(bad, out);
+  t += kPeriod_us;
+  CHECK_FALSE(out.beta_valid);
+  CHECK_EQUAL(0u, out.excluded_inputs);
+  CHECK_FALSE(out.numeric_guard);
+  CHECK(all_finite(out));
+  DOUBLES_EQUAL(0.0, out.yaw_rate_est_radps, 0.0);
+  CHECK(out.speed_valid);  // the speed stage does not need the yaw rate
+
+  est.step(straight(p, 20.0f, t), out);
+  CHECK(out.beta_valid);
+}
+
+// At standstill the offset stage learns the accelerometers' offsets, and the
+// loads stage gets the accelerations with them removed: the published loads
+// are exactly wheel_loads(a_x - b_x, a_y - b_y), which differ from the loads
+// of the raw readings by the transfer of a 0.3 m/s^2 offset (about 70 N).
+TEST(estimator_stages, offsets_are_removed_before_the_loads) {
+  const Params p = default_params();
+  Estimator est;
+  est.init(p);
+  EstimatorOutputs out;
+  std::uint64_t t = 0;
+  for (int k = 0; k < 300; ++k, t += kPeriod_us) {
+    EstimatorInputs in = straight(p, 0.0f, t);
+    in.lat_accel_mps2 = 0.3f;
+    in.long_accel_mps2 = 0.2f;
+    est.step(in, out);
+  }
+  DOUBLES_EQUAL(0.3, out.lat_accel_offset_mps2, 0.01);
+  DOUBLES_EQUAL(0.2, out.long_accel_offset_mps2, 0.01);
+  float fz[4], fz_raw[4];
+  wheel_loads(p, 0.2f - out.long_accel_offset_mps2, 0.3f - out.lat_accel_offset_mps2, fz);
+  wheel_loads(p, 0.2f, 0.3f, fz_raw);
+  for (int i = 0; i < 4; ++i) DOUBLES_EQUAL(fz[i], out.fz_n[i], 0.0);
+  CHECK(std::fabs(fz_raw[1] - out.fz_n[1]) > 50.0f);
+  CHECK_FALSE(out.beta_valid);  // below observer.min_speed
+}
+
+// The speed stage: GROUND_SPEED when configured and valid, exactly; when it
+// turns invalid (Inf) the wheels are the speed.
+TEST(estimator_stages, the_speed_stage_prefers_ground_speed) {
+  Params p = default_params();
+  p.inputs.ground_speed = true;
+  Estimator est;
+  est.init(p);
+  EstimatorOutputs out;
+  std::uint64_t t = 0;
+  for (int k = 0; k < 100; ++k, t += kPeriod_us) est.step(straight(p, 15.0f, t), out);
+  CHECK(out.speed_from_ground);
+  DOUBLES_EQUAL(15.0, out.speed_mps, 0.0);
+  EstimatorInputs in = straight(p, 15.0f, t);
+  in.ground_speed_mps = INFINITY;
+  est.step(in, out);
+  CHECK_FALSE(out.speed_from_ground);
+  CHECK(out.speed_valid);
+  DOUBLES_EQUAL(15.0, out.speed_mps, 0.05);
+  CHECK_EQUAL(0u, out.excluded_inputs);
+}
