@@ -69,6 +69,11 @@ struct Column {
 #define BETAMU_B(field) \
   {#field, [](const ReplayTick& t) { return std::string(t.report.outputs.field ? "1" : "0"); }}
 
+#define BETAMU_DIAG_F(field, init, doc) BETAMU_F(field),
+#define BETAMU_DIAG_B(field, doc) BETAMU_B(field),
+#define BETAMU_DIAG_K(field, doc) \
+  BETAMU_F(field[0][0]), BETAMU_F(field[0][1]), BETAMU_F(field[1][0]), BETAMU_F(field[1][1]),
+
 std::vector<Column> columns() {
   std::vector<Column> c = {
       // EstimatorOutputs, in declaration order.
@@ -80,13 +85,8 @@ std::vector<Column> columns() {
       BETAMU_F(fz_n[0]), BETAMU_F(fz_n[1]), BETAMU_F(fz_n[2]), BETAMU_F(fz_n[3]),
       BETAMU_B(beta_valid), BETAMU_B(mu_identified), BETAMU_B(tire_saturation),
       BETAMU_B(numeric_guard), BETAMU_B(speed_valid), BETAMU_B(speed_from_ground),
-      BETAMU_F(beta_kinematic_rad), BETAMU_F(cp_front_n_per_rad), BETAMU_F(cp_rear_n_per_rad),
-      BETAMU_F(gain_k[0][0]), BETAMU_F(gain_k[0][1]), BETAMU_F(gain_k[1][0]),
-      BETAMU_F(gain_k[1][1]), BETAMU_F(gain_coupling), BETAMU_F(ay_residual_mps2),
-      BETAMU_F(mu_longitudinal), BETAMU_F(mu_lower_bound), BETAMU_F(yaw_rate_offset_radps),
-      BETAMU_F(lat_accel_offset_mps2), BETAMU_F(long_accel_offset_mps2),
-      BETAMU_B(mu_longitudinal_active), BETAMU_B(mu_lateral_active), BETAMU_B(wheels_slipping),
-      BETAMU_F(mu_lateral), BETAMU_F(mu_lateral_sigma), BETAMU_F(cornering_scale),
+      // The diagnostics, from their one declaration (estimator.hpp).
+      BETAMU_ESTIMATOR_DIAGNOSTICS(BETAMU_DIAG_F, BETAMU_DIAG_F, BETAMU_DIAG_B, BETAMU_DIAG_K)
       // The replay CSV's other columns (docs/control-task.md, betamu-replay).
       {"beta_linear", [](const ReplayTick& t) { return fmt_float(t.report.beta_linear_rad); }},
       {"beta_linear_valid",

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -143,6 +144,56 @@ TEST(replay_lib, ticks_on_the_virtual_clock_and_frames_before_each_tick) {
   // Every input present from tick 0: no fault at any tick.
   for (const auto& t : res.ticks) UNSIGNED_LONGS_EQUAL(0, t.report.observer_state.fault_code);
   DOUBLES_EQUAL(0.02, res.ticks.back().report.inputs.road_wheel_angle_rad, 1e-6);
+}
+
+// The estimator's diagnostics (BETAMU_ESTIMATOR_DIAGNOSTICS, estimator.hpp)
+// are the CSV's last columns, each once, in declaration order, with the
+// tick's values; the two a frame also publishes (mu_lower_bound,
+// cornering_scale) keep their one column among the published ones.
+TEST(replay_lib, csv_ends_with_each_diagnostic_once_with_its_value) {
+  std::vector<LogRecord> log = good_log(1700000000000000ull, 500);
+  betamu::replay::ReplayOptions opt;
+  betamu::replay::ReplayResult res;
+  std::string err;
+  CHECK_TRUE(betamu::replay::run_replay(log, opt, res, err));
+  auto split = [](const std::string& line) {
+    std::vector<std::string> f;
+    std::istringstream in(line);
+    std::string x;
+    while (std::getline(in, x, ',')) f.push_back(x);
+    return f;
+  };
+  const std::vector<std::string> header = split(betamu::replay::csv_header());
+  const betamu::replay::ReplayTick& tick = res.ticks.back();
+  const std::vector<std::string> row = split(betamu::replay::csv_row(tick));
+  UNSIGNED_LONGS_EQUAL(header.size(), row.size());
+  const char* diag[] = {"beta_kinematic_rad", "cp_front_n_per_rad", "cp_rear_n_per_rad",
+                        "gain_k_11", "gain_k_12", "gain_k_21", "gain_k_22", "gain_coupling",
+                        "ay_residual_mps2", "mu_longitudinal", "yaw_rate_offset_radps",
+                        "lat_accel_offset_mps2", "long_accel_offset_mps2",
+                        "mu_longitudinal_active", "mu_lateral_active", "wheels_slipping",
+                        "mu_lateral", "mu_lateral_sigma"};
+  const std::size_t n = sizeof diag / sizeof diag[0];
+  CHECK(header.size() > n);
+  for (std::size_t i = 0; i < n; ++i) {
+    STRCMP_EQUAL(diag[i], header[header.size() - n + i].c_str());
+  }
+  for (const char* once : {"mu_lower_bound", "cornering_scale", "gain_coupling"}) {
+    LONGS_EQUAL(1, std::count(header.begin(), header.end(), std::string(once)));
+  }
+  const betamu::core::EstimatorOutputs& o = tick.report.outputs;
+  const float expect[] = {o.beta_kinematic_rad, o.cp_front_n_per_rad, o.cp_rear_n_per_rad,
+                          o.gain_k[0][0], o.gain_k[0][1], o.gain_k[1][0], o.gain_k[1][1],
+                          o.gain_coupling, o.ay_residual_mps2, o.mu_longitudinal,
+                          o.yaw_rate_offset_radps, o.lat_accel_offset_mps2,
+                          o.long_accel_offset_mps2, o.mu_longitudinal_active ? 1.0f : 0.0f,
+                          o.mu_lateral_active ? 1.0f : 0.0f, o.wheels_slipping ? 1.0f : 0.0f,
+                          o.mu_lateral, o.mu_lateral_sigma};
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = std::strtod(row[row.size() - n + i].c_str(), nullptr);
+    DOUBLES_EQUAL(expect[i], v, 1e-6 * (1.0 + std::fabs(static_cast<double>(expect[i]))));
+  }
+  CHECK(o.cp_front_n_per_rad > 1000.0f);  // the observer ran: the values are not all 0
 }
 
 TEST(replay_lib, period_from_the_options_and_log_order_does_not_matter) {

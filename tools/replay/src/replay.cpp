@@ -173,12 +173,48 @@ std::string format_time_s(std::uint64_t time_us) {
   return buf;
 }
 
+namespace {
+// The estimator's diagnostics (BETAMU_ESTIMATOR_DIAGNOSTICS, estimator.hpp)
+// that no published frame carries, one column each, named by their field
+// (a matrix K by field_RC, R and C from 1): the replay CSV's last columns.
+#define BETAMU_CSV_NAME_F(field, init, doc) "," #field
+#define BETAMU_CSV_NAME_P(field, init, doc)
+#define BETAMU_CSV_NAME_B(field, doc) "," #field
+#define BETAMU_CSV_NAME_K(field, doc) "," #field "_11," #field "_12," #field "_21," #field "_22"
+
+std::string diagnostic_columns() {
+  return BETAMU_ESTIMATOR_DIAGNOSTICS(BETAMU_CSV_NAME_F, BETAMU_CSV_NAME_P, BETAMU_CSV_NAME_B,
+                                      BETAMU_CSV_NAME_K);
+}
+
+std::string diagnostic_values(const core::EstimatorOutputs& o) {
+  std::string s;
+  char buf[32];
+  auto add_float = [&](float x) {
+    std::snprintf(buf, sizeof buf, ",%.7g", static_cast<double>(x));
+    s += buf;
+  };
+#define BETAMU_CSV_VALUE_F(field, init, doc) add_float(o.field);
+#define BETAMU_CSV_VALUE_P(field, init, doc)
+#define BETAMU_CSV_VALUE_B(field, doc) s += o.field ? ",1" : ",0";
+#define BETAMU_CSV_VALUE_K(field, doc) \
+  add_float(o.field[0][0]);            \
+  add_float(o.field[0][1]);            \
+  add_float(o.field[1][0]);            \
+  add_float(o.field[1][1]);
+  BETAMU_ESTIMATOR_DIAGNOSTICS(BETAMU_CSV_VALUE_F, BETAMU_CSV_VALUE_P, BETAMU_CSV_VALUE_B,
+                               BETAMU_CSV_VALUE_K)
+  return s;
+}
+}  // namespace
+
 std::string csv_header() {
   return "t,beta,beta_linear,mu,v,yaw_rate_est,alpha_f,alpha_r,beta_valid,mu_identified,degraded,"
          "tire_saturation,fault_code,beta_linear_valid,mu_confidence,numeric_guard,"
          "yaw_rate_meas,lat_accel_meas,long_accel_meas,road_wheel_angle,yaw_moment,"
          "imu_age,steering_age,cornering_scale,mu_model,mu_lower_bound,mu_uncertainty,"
-         "lower_bound_valid,mu_from_longitudinal,mu_from_lateral,mu_held";
+         "lower_bound_valid,mu_from_longitudinal,mu_from_lateral,mu_held" +
+         diagnostic_columns();
 }
 
 std::string csv_row(const ReplayTick& tick) {
@@ -216,6 +252,7 @@ std::string csv_row(const ReplayTick& tick) {
                 fd.lower_bound_valid ? 1 : 0, fd.mu_from_longitudinal ? 1 : 0,
                 fd.mu_from_lateral ? 1 : 0, fd.mu_held ? 1 : 0);
   s += tail;
+  s += diagnostic_values(o);
   return s;
 }
 

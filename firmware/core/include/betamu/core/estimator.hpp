@@ -26,6 +26,34 @@ inline constexpr int kFR = 1;
 inline constexpr int kRL = 2;
 inline constexpr int kRR = 3;
 
+/// The estimator's diagnostics, declared once: the fields at the end of
+/// EstimatorOutputs (in this order), the columns of the change indicator
+/// (tools/change_indication) and the diagnostic columns of the replay CSV
+/// (docs/control-task.md, "--csv"). Each entry is one of
+///   F(field, initial value, description)  a float the CAN matrix does not carry,
+///   P(field, initial value, description)  a float that a published frame also
+///                                         carries (the replay CSV has its own column),
+///   B(field, description)                 a flag,
+///   K(field, description)                 a 2x2 float matrix.
+#define BETAMU_ESTIMATOR_DIAGNOSTICS(F, P, B, K)                                                   \
+  F(beta_kinematic_rad, 0.0f, "pure integration of a_y/v - gamma (offsets removed), rad")        \
+  F(cp_front_n_per_rad, 0.0f, "front axle extended cornering power (arctan), N/rad")             \
+  F(cp_rear_n_per_rad, 0.0f, "rear axle extended cornering power (arctan), N/rad")               \
+  K(gain_k, "the observer gain K of the last sub-step")                                           \
+  F(gain_coupling, 0.0f, "c of the paper gain (K(1,1) = c - 1)")                                 \
+  F(ay_residual_mps2, 0.0f, "observer a_y_hat - measured a_y, m/s^2")                            \
+  F(mu_longitudinal, 0.0f, "the longitudinal (RLS) estimate, 1")                                 \
+  P(mu_lower_bound, 0.0f, "MuLowerBound: demonstrated friction, 1 (FRICTION_DETAIL)")            \
+  F(yaw_rate_offset_radps, 0.0f, "estimated gyro offset, rad/s")                                 \
+  F(lat_accel_offset_mps2, 0.0f, "estimated lateral accelerometer offset, m/s^2")                \
+  F(long_accel_offset_mps2, 0.0f, "estimated longitudinal accelerometer offset, m/s^2")          \
+  B(mu_longitudinal_active, "the longitudinal identification updated this period")              \
+  B(mu_lateral_active, "the lateral adaptation acted this period")                               \
+  B(wheels_slipping, "speed follows integrated LongAccel (all wheels slip)")                     \
+  F(mu_lateral, 0.0f, "the lateral (axle-force) mu solution, 1")                                 \
+  F(mu_lateral_sigma, 0.0f, "its standard deviation, 1")                                         \
+  P(cornering_scale, 1.0f, "identified scale on the configured cornering stiffnesses, 1 (FRICTION_DETAIL CorneringScale)")
+
 /// One control period's outputs. Every float is finite, always.
 struct EstimatorOutputs {
   float beta_rad = 0.0f;              ///< body slip angle estimate, rad
@@ -53,24 +81,15 @@ struct EstimatorOutputs {
   bool speed_from_ground = false;     ///< speed came from GROUND_SPEED
   std::uint16_t excluded_inputs = 0;  ///< inputs excluded as implausible (ExcludedInput bits;
                                       ///< FaultCodes 10..15, docs/plausibility.md)
-  // Diagnostics (added by the core; not on the CAN matrix).
-  float beta_kinematic_rad = 0.0f;    ///< pure integration of a_y/v - gamma (offsets removed), rad
-  float cp_front_n_per_rad = 0.0f;    ///< front axle extended cornering power (arctan), N/rad
-  float cp_rear_n_per_rad = 0.0f;     ///< rear axle extended cornering power (arctan), N/rad
-  float gain_k[2][2] = {};            ///< the observer gain K of the last sub-step
-  float gain_coupling = 0.0f;         ///< c of the paper gain (K(1,1) = c - 1)
-  float ay_residual_mps2 = 0.0f;      ///< observer a_y_hat - measured a_y, m/s^2
-  float mu_longitudinal = 0.0f;       ///< the longitudinal (RLS) estimate, 1
-  float mu_lower_bound = 0.0f;        ///< MuLowerBound: demonstrated friction, 1
-  float yaw_rate_offset_radps = 0.0f; ///< estimated gyro offset, rad/s
-  float lat_accel_offset_mps2 = 0.0f; ///< estimated lateral accelerometer offset, m/s^2
-  float long_accel_offset_mps2 = 0.0f;///< estimated longitudinal accelerometer offset, m/s^2
-  bool mu_longitudinal_active = false;///< the longitudinal identification updated this period
-  bool mu_lateral_active = false;     ///< the lateral adaptation acted this period
-  bool wheels_slipping = false;       ///< speed follows integrated LongAccel (all wheels slip)
-  float mu_lateral = 0.0f;            ///< the lateral (axle-force) mu solution, 1
-  float mu_lateral_sigma = 0.0f;      ///< its standard deviation, 1
-  float cornering_scale = 1.0f;       ///< identified scale on the configured cornering stiffnesses, 1
+  // Diagnostics (added by the core), declared once below.
+#define BETAMU_DIAG_DECLARE_FLOAT(field, init, doc) float field = init;
+#define BETAMU_DIAG_DECLARE_BOOL(field, doc) bool field = false;
+#define BETAMU_DIAG_DECLARE_MATRIX(field, doc) float field[2][2] = {};
+  BETAMU_ESTIMATOR_DIAGNOSTICS(BETAMU_DIAG_DECLARE_FLOAT, BETAMU_DIAG_DECLARE_FLOAT,
+                               BETAMU_DIAG_DECLARE_BOOL, BETAMU_DIAG_DECLARE_MATRIX)
+#undef BETAMU_DIAG_DECLARE_FLOAT
+#undef BETAMU_DIAG_DECLARE_BOOL
+#undef BETAMU_DIAG_DECLARE_MATRIX
 };
 
 /// What the stages of one period derive from the Signals, each stage filling
