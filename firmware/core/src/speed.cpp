@@ -47,6 +47,9 @@ void SpeedEstimator::reset() {
 }
 
 void SpeedEstimator::step(const SpeedInputs& in) {
+  // The estimator hands over validated signals (signals.hpp); the range checks
+  // here (the bounds of input_limits.hpp) guard this class's own interface,
+  // which its tests feed directly, and the offset-corrected gamma and a_x.
   const bool ax_ok = in.long_accel_valid && usable(in.long_accel_mps2, kAccelMax_mps2);
   const bool r_ok = in.yaw_rate_valid && usable(in.yaw_rate_radps, kYawRateMax_radps);
   const bool d_ok = in.steering_valid && usable(in.delta_rad, kRoadWheelMax_rad);
@@ -112,7 +115,7 @@ void SpeedEstimator::wheel_cg_speeds(const SpeedInputs& in, float r, float delta
     // wheel's ground speed is r omega (1 - s) driving, r omega / (1 - |s|)
     // braking (the slip ratio's definition: (r omega - V) / max(r omega, V)),
     // s = rho / k. A wheel whose torque is unknown gets no correction (load 0).
-    if (usable(in.wheel_torque_nm[i], 1.0e5f) && in.wheel_load_n[i] > 1.0f &&
+    if (usable(in.wheel_torque_nm[i], kWheelTorqueMax_nm) && in.wheel_load_n[i] > 1.0f &&
         p_.tire.longitudinal_stiffness > 0.0f) {
       const float rho = in.wheel_torque_nm[i] / (p_.wheel.radius_m * in.wheel_load_n[i]) -
                         rolling_resistance_share(p_, in.wheel_speed_radps[i]);
@@ -137,7 +140,7 @@ void SpeedEstimator::wheel_cg_speeds(const SpeedInputs& in, float r, float delta
     }
     cand[k] = v_i;
     ++n;
-    if (usable(in.wheel_torque_nm[i], 1.0e5f)) {
+    if (usable(in.wheel_torque_nm[i], kWheelTorqueMax_nm)) {
       drive_nm += in.wheel_torque_nm[i];
     }
   }

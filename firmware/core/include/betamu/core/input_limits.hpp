@@ -14,5 +14,7 @@ inline constexpr float kWheelSpeedMax_radps = 600.0f;  ///< |wheel speed|: 600 r
 inline constexpr float kCurrentMax_a = 2000.0f;        ///< |motor current|, A
 inline constexpr float kGroundSpeedMax_mps = 150.0f;   ///< |GROUND_SPEED|: 540 km/h, m/s
 inline constexpr float kLateralSpeedMax_mps = 100.0f;  ///< |v_y| estimate accepted by the speed estimator, m/s
+inline constexpr float kWheelTorqueMax_nm = 1.0e5f;    ///< |K_t i| accepted by the speed estimator: 25 x the
+                                                       ///< default K_t x kCurrentMax_a, N m
 
 }  // namespace betamu::core
