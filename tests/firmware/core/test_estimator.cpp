@@ -4,8 +4,9 @@
 // bound of input_limits.hpp as not ok and keeps its raw value for the
 // plausibility stage, which then zeroes it; a rejected input is missing (its
 // status flag drops), not excluded (ExcludedInput stays 0), and never reaches
-// an output; the offset stage runs before the loads stage; the speed stage
-// takes GROUND_SPEED when configured and valid.
+// an output; an implausible input is excluded (its ExcludedInput bit) and no
+// later stage reads it; the offset stage runs before the loads stage; the
+// speed stage takes GROUND_SPEED when configured and valid.
 #include <cmath>
 #include <cstdint>
 
@@ -207,4 +208,30 @@ TEST(estimator_stages, the_speed_stage_prefers_ground_speed) {
   CHECK(out.speed_valid);
   DOUBLES_EQUAL(15.0, out.speed_mps, 0.05);
   CHECK_EQUAL(0u, out.excluded_inputs);
+}
+
+// The plausibility stage: a LongAccel of 32.767 m/s^2 is within its
+// representation bound (50 m/s^2, so validation passes it) but beyond any
+// tire's grip: it is excluded (ExcludedInput bit kExLongAccel) and zeroed,
+// so the loads stage computes the level loads, not a 3.3 g pitch transfer.
+TEST(estimator_stages, an_implausible_input_is_excluded_and_no_stage_reads_it) {
+  const Params p = default_params();
+  Estimator est;
+  est.init(p);
+  EstimatorOutputs out;
+  std::uint64_t t = 0;
+  for (int k = 0; k < 200; ++k, t += kPeriod_us) est.step(straight(p, 20.0f, t), out);
+  CHECK_EQUAL(0u, out.excluded_inputs);
+  EstimatorInputs in = straight(p, 20.0f, t);
+  in.long_accel_mps2 = 32.767f;
+  CHECK(validate_inputs(in, p).long_accel_ok);
+  est.step(in, out);
+  CHECK_EQUAL(static_cast<unsigned>(kExLongAccel), static_cast<unsigned>(out.excluded_inputs));
+  DOUBLES_EQUAL(0.0, out.long_accel_offset_mps2, 0.0);  // never at standstill: no a_x offset
+  float level[4], pitched[4];
+  wheel_loads(p, 0.0f, 0.0f - out.lat_accel_offset_mps2, level);
+  wheel_loads(p, 32.767f, 0.0f, pitched);
+  for (int i = 0; i < 4; ++i) DOUBLES_EQUAL(level[i], out.fz_n[i], 0.0);
+  CHECK(std::fabs(pitched[0] - out.fz_n[0]) > 1000.0f);
+  CHECK(out.beta_valid);  // beta does not need LongAccel
 }
