@@ -53,7 +53,7 @@ target_include_directories(betamu-ecu PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOU
 target_compile_definitions(betamu-ecu PRIVATE
   BETAMU_ECU_STEPS=${BETAMU_ECU_STEPS}
   BETAMU_ECU_DEFAULT_VEHICLE=${_is_default_vehicle})
-target_link_libraries(betamu-ecu PRIVATE betamu_firmware_flags betamu_core betamu_params
+target_link_libraries(betamu-ecu PRIVATE betamu_firmware_flags betamu_candump betamu_core betamu_params
   betamu_protocol betamu_task betamu_bxcan betamu_hal_cortexm)
 # Short __FILE__ strings in the image (check messages), independent of the checkout path.
 target_compile_options(betamu-ecu PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
@@ -148,7 +148,7 @@ set_target_properties(betamu-ecu-replay PROPERTIES SUFFIX .elf LINK_DEPENDS ${_l
 add_dependencies(betamu-ecu-replay betamu_build_params_hpp)
 target_include_directories(betamu-ecu-replay PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/mps2)
-target_link_libraries(betamu-ecu-replay PRIVATE betamu_firmware_flags betamu_core betamu_params
+target_link_libraries(betamu-ecu-replay PRIVATE betamu_firmware_flags betamu_candump betamu_core betamu_params
   betamu_protocol betamu_task betamu_hal_cortexm)
 target_compile_options(betamu-ecu-replay PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 target_link_options(betamu-ecu-replay PRIVATE -T${_ld} --specs=rdimon.specs)

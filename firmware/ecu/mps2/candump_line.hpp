@@ -1,12 +1,10 @@
-// candump log lines on the target, without heap or stdio: the parser and
-// formatter of the on-target replay (candump_reader.hpp reads and writes the
-// files through semihosting). Pure functions, built for the host too, where
-// tests/firmware/ecu checks them against tools/canlog. The grammar is
-// can-utils' (candump -l / -L, as tools/canlog writes it):
-//   (SECONDS.MICROS) IFACE ID#DATA      classic data frame, ID 3 or 8 hex digits
-//   (SECONDS.MICROS) IFACE ID#R[LEN]    remote frame
-//   (SECONDS.MICROS) IFACE ID##F DATA   CAN FD frame (skipped by the replay)
-// Error frames (ID with the 0x20000000 flag) are recognised and skipped.
+// candump log lines on the target, without heap or stdio: the on-target
+// replay's adapter (candump_reader.hpp reads and writes the files through
+// semihosting) over the project's one candump grammar,
+// betamu/candump/candump_line.hpp, which tools/canlog uses on the host too.
+// Built for the host as well, where tests/firmware/ecu checks it against
+// tools/canlog. Error frames (ID with the 0x20000000 flag) are recognised and
+// skipped by the replay; CAN FD frames likewise.
 #pragma once
 
 #include <cstdint>

@@ -3,20 +3,9 @@
 //
 //   (1700000000.123456) vcan0 123#1122334455667788
 //
-// Grammar accepted (docs/can-protocol.md has the full list):
-//   line      := ws* ( record | '#' any* )? ws*          (blank and comment lines)
-//   record    := '(' SEC '.' USEC ')' ws+ IFACE ws+ FRAME ( ws+ DIR )?
-//   DIR       := 'R' | 'T'   (direction, as python-can and asc2log write it)
-//   SEC       := 1..13 decimal digits; USEC := exactly 6 decimal digits
-//   IFACE     := 1..15 printable ASCII characters other than '#', '(' and ')'
-//   FRAME     := ID '#' ( DATA | 'R' LEN? | '#' FLAGS DATA )
-//   ID        := 3 hex digits (11-bit, <= 0x7FF) | 8 hex digits (29-bit, or an
-//                error frame when only CAN_ERR_FLAG 0x20000000 is set above 29 bits)
-//   DATA      := ( '.'? HEXBYTE )*   up to 8 bytes (classic) or 64 (FD), never a
-//                dangling '.'
-//   LEN       := one digit 0..8;  FLAGS := one hex digit
-// Hex digits are accepted in either case; format_line writes upper case, as
-// can-utils does. Timestamps are parsed as integers, never as floats.
+// The grammar (docs/can-protocol.md, "Log files") is betamu/candump/candump_line.hpp,
+// the same header-only parser and formatter the on-target replay uses; the
+// functions here wrap it with the host's types and words its errors.
 #pragma once
 
 #include <cstdint>
@@ -24,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "betamu/candump/candump_line.hpp"
 #include "betamu/hal/can_frame.hpp"
 
 namespace betamu::canlog {
@@ -37,6 +27,9 @@ struct LogRecord {
                                ///< frame.id is then the error class (low 29 bits),
                                ///< frame.extended is false
 };
+
+/// The message for a parse error of the grammar (no file/line prefix).
+std::string reason_of(candump::Status status, const candump::Line& line);
 
 /// Parses one line. Returns true and sets is_record = true for a frame line;
 /// returns true with is_record = false for a blank line or a '#' comment line;

@@ -1,0 +1,361 @@
+// candump log lines, the text format `candump -l` writes to a file and
+// `candump -L` to stdout, one frame a line:
+//
+//   (1700000000.123456) vcan0 123#1122334455667788
+//
+// The one grammar of betamu: the host's log reader (tools/canlog) and the
+// on-target replay (firmware/ecu/mps2) both parse and format lines with the
+// functions below. Header-only; no heap, no exceptions, no standard library
+// beyond <cstdint>; every loop is bounded by the line's length. Errors are
+// codes (Status) with the offending character or count beside them, so that
+// the host can word its messages and the target needs no strings.
+//
+// Grammar accepted (docs/can-protocol.md, "Log files"):
+//   line      := ws* ( record | '#' any* )? ws*          (blank and comment lines)
+//   record    := '(' SEC '.' USEC ')' ws+ IFACE ws+ FRAME ( ws+ DIR )?
+//   ws        := ' ' | '\t' | '\r' | '\n'
+//   DIR       := 'R' | 'T'   (direction, as python-can and asc2log write it)
+//   SEC       := 1..13 decimal digits; USEC := exactly 6 decimal digits
+//   IFACE     := 1..15 printable ASCII characters other than '#', '(' and ')'
+//   FRAME     := ID '#' ( DATA | ('R'|'r') LEN? | '#' FLAGS DATA )
+//   ID        := 3 hex digits (11-bit, <= 0x7FF) | 8 hex digits (29-bit, or an
+//                error frame when only CAN_ERR_FLAG 0x20000000 is set above 29 bits)
+//   DATA      := ( '.'? HEXBYTE )*   up to 8 bytes (classic) or 64 (FD), never a
+//                dangling '.'
+//   LEN       := one digit 0..8;  FLAGS := one hex digit
+// Hex digits are accepted in either case; format_line writes upper case, as
+// can-utils does. Timestamps are integers, never floats.
+#pragma once
+
+#include <cstdint>
+
+#include "betamu/hal/can_frame.hpp"
+
+namespace betamu::candump {
+
+/// What parse_line found. Record and Blank are success; the rest name the
+/// first error (Line::bad_char / Line::detail say more where noted).
+enum class Status : std::uint8_t {
+  Record,              ///< a frame line
+  Blank,               ///< a blank or '#' comment line
+  MissingTimestamp,    ///< no '(' at the start
+  TimestampRange,      ///< more than 13 digits of seconds
+  NoSeconds,           ///< "(.": no digit of seconds
+  ExpectedDot,         ///< no '.' after the seconds
+  MicrosDigits,        ///< not exactly 6 fractional digits
+  ExpectedParen,       ///< no ')' after the microseconds
+  ExpectedSpace,       ///< no white space after the timestamp
+  NoInterface,         ///< nothing after the timestamp
+  NoInterfaceName,     ///< one token after the timestamp, and it holds '#'
+  NoFrame,             ///< nothing after the interface
+  InterfaceTooLong,    ///< more than 15 characters
+  InterfaceChar,       ///< bad_char in the interface name
+  TrailingJunk,        ///< more after the frame (and direction)
+  MissingHash,         ///< no '#' after the identifier
+  IdDigits,            ///< detail = the identifier's digit count (not 3 or 8)
+  IdHexDigit,          ///< bad_char in the identifier
+  StdIdRange,          ///< 11-bit identifier > 0x7FF
+  ExtIdRange,          ///< 29-bit identifier > 0x1FFFFFFF
+  ErrorRemote,         ///< an error frame cannot be a remote frame
+  RemoteLength,        ///< bad length after 'R'
+  ErrorFd,             ///< an error frame cannot be a CAN FD frame
+  FdFlagsMissing,      ///< nothing after "##"
+  FdFlagsDigit,        ///< bad_char as the FD flags digit
+  DataDanglingDot,     ///< '.' at the end of the data
+  DataDoubleDot,       ///< ".." in the data
+  DataHexDigit,        ///< bad_char in the data
+  DataOddDigits,       ///< an odd number of hex digits
+  DataTooLong,         ///< detail = the most bytes allowed (8 or 64)
+};
+
+/// One parsed line. iface points into the parsed text.
+struct Line {
+  std::uint64_t time_us = 0;      ///< "(1700000000.123456)" -> 1700000000123456 us
+  const char* iface = nullptr;    ///< the interface name (not NUL-terminated)
+  std::uint32_t iface_len = 0;    ///< its length, 1..15
+  hal::CanFrame frame;            ///< id without flag bits; extended/remote/fd/flags set
+  char direction = '\0';          ///< 'R' received, 'T' transmitted, '\0' not stated
+  bool error_frame = false;       ///< CAN_ERR_FLAG set in an 8-digit id: frame.id is the
+                                  ///< error class (low 29 bits), frame.extended false
+  char bad_char = '\0';           ///< on error: the offending character
+  std::uint32_t detail = 0;       ///< on error: a count (see Status)
+};
+
+/// The longest line format_line writes for an interface name of at most 15
+/// characters: "(" 14 digits (2^64 us) "." 6 ")" " " 15 " " 8 "##" 1 and 128
+/// hex digits of data.
+inline constexpr std::uint32_t kMaxFormattedLine =
+    1u + 14u + 1u + 6u + 1u + 1u + 15u + 1u + 8u + 2u + 1u + 128u;
+
+namespace detail {
+
+constexpr std::uint32_t kErrFlag = 0x20000000u;  // CAN_ERR_FLAG of <linux/can.h>
+constexpr std::uint32_t kEffMask = 0x1FFFFFFFu;  // 29-bit identifier
+constexpr std::uint32_t kSffMask = 0x7FFu;       // 11-bit identifier
+constexpr std::uint32_t kMaxIfaceLen = 15u;      // IFNAMSIZ - 1
+constexpr std::uint32_t kMaxSecDigits = 13u;     // (10^13 - 1) s * 10^6 < 2^64 us
+constexpr char kHexUpper[] = "0123456789ABCDEF";
+
+inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+inline int hex_value(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  return -1;
+}
+
+/// DATA into f (f.len set); max_len 8 or 64.
+inline Status parse_data(const char* d, std::uint32_t n, std::uint32_t max_len, hal::CanFrame& f,
+                         Line& out) {
+  std::uint32_t i = 0;
+  std::uint32_t len = 0;
+  while (i < n) {
+    if (d[i] == '.') {
+      ++i;
+      if (i >= n) return Status::DataDanglingDot;
+      if (d[i] == '.') return Status::DataDoubleDot;
+    }
+    const int hi = hex_value(d[i]);
+    if (hi < 0) {
+      out.bad_char = d[i];
+      return Status::DataHexDigit;
+    }
+    if (i + 1u >= n || d[i + 1u] == '.') return Status::DataOddDigits;
+    const int lo = hex_value(d[i + 1u]);
+    if (lo < 0) {
+      out.bad_char = d[i + 1u];
+      return Status::DataHexDigit;
+    }
+    if (len >= max_len) {
+      out.detail = max_len;
+      return Status::DataTooLong;
+    }
+    f.data[len++] = static_cast<std::uint8_t>((hi << 4) | lo);
+    i += 2u;
+  }
+  f.len = static_cast<std::uint8_t>(len);
+  return Status::Record;
+}
+
+inline void put(char* out, std::uint32_t cap, std::uint32_t& n, char c) {
+  if (n < cap) out[n] = c;
+  ++n;
+}
+
+inline void put_hex(char* out, std::uint32_t cap, std::uint32_t& n, std::uint32_t v, int digits) {
+  for (int i = digits - 1; i >= 0; --i) put(out, cap, n, kHexUpper[(v >> (4 * i)) & 0xFu]);
+}
+
+inline void put_decimal(char* out, std::uint32_t cap, std::uint32_t& n, std::uint64_t v,
+                        int min_digits) {
+  char buf[24];
+  int k = 0;
+  do {
+    buf[k++] = static_cast<char>('0' + static_cast<int>(v % 10u));
+    v /= 10u;
+  } while (v != 0u && k < 20);
+  while (k < min_digits && k < 24) buf[k++] = '0';
+  while (k > 0) put(out, cap, n, buf[--k]);
+}
+
+}  // namespace detail
+
+/// Parses the frame part alone ("123#1122", "12345678#R", "123##1AABB") into
+/// out.frame and out.error_frame (out's other fields untouched unless an
+/// error sets bad_char / detail).
+inline Status parse_frame(const char* s, std::uint32_t n, Line& out) {
+  using namespace detail;
+  hal::CanFrame f{};
+  bool err = false;
+  std::uint32_t hash = 0;
+  while (hash < n && s[hash] != '#') ++hash;
+  if (hash >= n) return Status::MissingHash;
+  if (hash != 3u && hash != 8u) {
+    out.detail = hash;
+    return Status::IdDigits;
+  }
+  std::uint32_t id = 0;
+  for (std::uint32_t i = 0; i < hash; ++i) {
+    const int v = hex_value(s[i]);
+    if (v < 0) {
+      out.bad_char = s[i];
+      return Status::IdHexDigit;
+    }
+    id = (id << 4) | static_cast<std::uint32_t>(v);
+  }
+  if (hash == 3u) {
+    if (id > kSffMask) return Status::StdIdRange;
+  } else if ((id & ~kEffMask) == kErrFlag) {
+    err = true;
+    id &= kEffMask;
+  } else if (id > kEffMask) {
+    return Status::ExtIdRange;
+  } else {
+    f.extended = true;
+  }
+  f.id = id;
+  const char* rest = s + hash + 1u;
+  std::uint32_t m = n - hash - 1u;
+  if (m > 0u && (rest[0] == 'R' || rest[0] == 'r')) {
+    if (err) return Status::ErrorRemote;
+    f.remote = true;
+    if (m > 1u) {
+      if (m != 2u || rest[1] < '0' || rest[1] > '8') return Status::RemoteLength;
+      f.len = static_cast<std::uint8_t>(rest[1] - '0');
+    }
+  } else if (m > 0u && rest[0] == '#') {
+    if (err) return Status::ErrorFd;
+    f.fd = true;
+    if (m < 2u) return Status::FdFlagsMissing;
+    const int flags = hex_value(rest[1]);
+    if (flags < 0) {
+      out.bad_char = rest[1];
+      return Status::FdFlagsDigit;
+    }
+    f.flags = static_cast<std::uint8_t>(flags);
+    const Status st = parse_data(rest + 2, m - 2u, 64u, f, out);
+    if (st != Status::Record) return st;
+  } else {
+    const Status st = parse_data(rest, m, 8u, f, out);
+    if (st != Status::Record) return st;
+  }
+  out.frame = f;
+  out.error_frame = err;
+  return Status::Record;
+}
+
+/// Parses one line of n characters (a trailing "\r" or "\n" and surrounding
+/// white space are ignored). Record: out holds the frame; Blank: a blank or
+/// comment line; anything else: the line is malformed.
+inline Status parse_line(const char* s, std::uint32_t n, Line& out) {
+  using namespace detail;
+  std::uint32_t b = 0;
+  while (b < n && is_space(s[b])) ++b;
+  while (n > b && is_space(s[n - 1u])) --n;
+  if (b == n || s[b] == '#') return Status::Blank;
+  std::uint32_t i = b;
+  if (s[i] != '(') return Status::MissingTimestamp;
+  ++i;
+  std::uint64_t sec = 0;
+  std::uint32_t sec_digits = 0;
+  while (i < n && s[i] >= '0' && s[i] <= '9') {
+    if (++sec_digits > kMaxSecDigits) return Status::TimestampRange;
+    sec = sec * 10u + static_cast<std::uint64_t>(s[i] - '0');
+    ++i;
+  }
+  if (sec_digits == 0u) return Status::NoSeconds;
+  if (i >= n || s[i] != '.') return Status::ExpectedDot;
+  ++i;
+  std::uint64_t usec = 0;
+  std::uint32_t usec_digits = 0;
+  while (i < n && s[i] >= '0' && s[i] <= '9' && usec_digits <= 6u) {
+    usec = usec * 10u + static_cast<std::uint64_t>(s[i] - '0');
+    ++usec_digits;
+    ++i;
+  }
+  if (usec_digits != 6u) return Status::MicrosDigits;
+  if (i >= n || s[i] != ')') return Status::ExpectedParen;
+  ++i;
+  // Interface token.
+  std::uint32_t j = i;
+  while (j < n && is_space(s[j])) ++j;
+  const bool space_before_iface = j > i;
+  const std::uint32_t iface_b = j;
+  while (j < n && !is_space(s[j])) ++j;
+  const std::uint32_t iface_len = j - iface_b;
+  if (iface_len > 0u && !space_before_iface) return Status::ExpectedSpace;
+  if (iface_len == 0u) return Status::NoInterface;
+  // Frame token.
+  while (j < n && is_space(s[j])) ++j;
+  const std::uint32_t frame_b = j;
+  while (j < n && !is_space(s[j])) ++j;
+  const std::uint32_t frame_len = j - frame_b;
+  if (frame_len == 0u) {
+    for (std::uint32_t k = 0; k < iface_len; ++k) {
+      if (s[iface_b + k] == '#') return Status::NoInterfaceName;
+    }
+    return Status::NoFrame;
+  }
+  if (iface_len > kMaxIfaceLen) return Status::InterfaceTooLong;
+  for (std::uint32_t k = 0; k < iface_len; ++k) {
+    const char c = s[iface_b + k];
+    if (c == '#' || c == '(' || c == ')' || c < 0x21 || c > 0x7E) {
+      out.bad_char = c;
+      return Status::InterfaceChar;
+    }
+  }
+  // Optional direction " R" / " T", then nothing more (trailing white space
+  // was trimmed above, so any character left is junk).
+  while (j < n && is_space(s[j])) ++j;
+  char direction = '\0';
+  if (j < n && (s[j] == 'R' || s[j] == 'T') && (j + 1u == n || is_space(s[j + 1u]))) {
+    direction = s[j];
+    ++j;
+    while (j < n && is_space(s[j])) ++j;
+  }
+  if (j < n) return Status::TrailingJunk;
+  const Status st = parse_frame(s + frame_b, frame_len, out);
+  if (st != Status::Record) return st;
+  out.time_us = sec * 1000000u + usec;
+  out.iface = s + iface_b;
+  out.iface_len = iface_len;
+  out.direction = direction;
+  return Status::Record;
+}
+
+/// Formats the frame part alone, as can-utils' sprint_canframe does without
+/// separators: 3 hex digits for 11-bit ids, 8 for 29-bit and error frames,
+/// "R" or "R<len>" for remote frames, "##<flags>" for FD, upper-case hex; len
+/// clamped to 8 (classic) or 64 (FD). Returns the length written; nothing
+/// beyond cap is written (the return value may exceed cap: then it did not fit).
+inline std::uint32_t format_frame(const hal::CanFrame& f, bool error_frame, char* out,
+                                  std::uint32_t cap) {
+  using namespace detail;
+  std::uint32_t n = 0;
+  if (error_frame) {
+    put_hex(out, cap, n, (f.id & kEffMask) | kErrFlag, 8);
+  } else if (f.extended) {
+    put_hex(out, cap, n, f.id & kEffMask, 8);
+  } else {
+    put_hex(out, cap, n, f.id & kSffMask, 3);
+  }
+  put(out, cap, n, '#');
+  if (f.remote && !f.fd) {
+    put(out, cap, n, 'R');
+    if (f.len != 0u && f.len <= 8u) put(out, cap, n, static_cast<char>('0' + f.len));
+    return n;
+  }
+  std::uint32_t len = f.len;
+  if (f.fd) {
+    put(out, cap, n, '#');
+    put(out, cap, n, kHexUpper[f.flags & 0xFu]);
+    if (len > 64u) len = 64u;
+  } else if (len > 8u) {
+    len = 8u;
+  }
+  for (std::uint32_t k = 0; k < len; ++k) put_hex(out, cap, n, f.data[k], 2);
+  return n;
+}
+
+/// Formats a record as candump -L writes it (no newline):
+/// "(1700000000.123456) vcan0 123#1122334455667788". Returns the length
+/// (which exceeds cap when it did not fit: then out holds a cut line).
+inline std::uint32_t format_line(std::uint64_t time_us, const char* iface, std::uint32_t iface_len,
+                                 const hal::CanFrame& f, bool error_frame, char* out,
+                                 std::uint32_t cap) {
+  using namespace detail;
+  std::uint32_t n = 0;
+  put(out, cap, n, '(');
+  put_decimal(out, cap, n, time_us / 1000000u, 10);
+  put(out, cap, n, '.');
+  put_decimal(out, cap, n, time_us % 1000000u, 6);
+  put(out, cap, n, ')');
+  put(out, cap, n, ' ');
+  for (std::uint32_t k = 0; k < iface_len; ++k) put(out, cap, n, iface[k]);
+  put(out, cap, n, ' ');
+  const std::uint32_t m = format_frame(f, error_frame, n < cap ? out + n : out, n < cap ? cap - n : 0u);
+  return n + m;
+}
+
+}  // namespace betamu::candump
