@@ -145,21 +145,68 @@ TEST(replay_lib, ticks_on_the_virtual_clock_and_frames_before_each_tick) {
   DOUBLES_EQUAL(0.02, res.ticks.back().report.inputs.road_wheel_angle_rad, 1e-6);
 }
 
-TEST(replay_lib, period_from_the_options_and_log_order_does_not_matter) {
+TEST(replay_lib, period_from_the_options) {
   const std::uint64_t t0 = 1000000;
   std::vector<LogRecord> log = good_log(t0, 500);
   betamu::replay::ReplayOptions opt;
   opt.params.observer.period_ms = 20;
-  betamu::replay::ReplayResult a, b;
+  betamu::replay::ReplayResult a;
   std::string err;
   CHECK_TRUE(betamu::replay::run_replay(log, opt, a, err));
   UNSIGNED_LONGS_EQUAL(25, a.ticks.size());  // 2..492 ms in 20 ms steps: k = 0..24
-  std::vector<LogRecord> rev(log.rbegin(), log.rend());
-  CHECK_TRUE(betamu::replay::run_replay(rev, opt, b, err));
+  UNSIGNED_LONGS_EQUAL(0, a.late_frames);
+}
+
+// The replay streams the log in file order (it no longer sorts it): a frame
+// stamped earlier than one before it is delivered with the frames around it,
+// and the control task takes its receive time as the previous frame's, as for
+// any late frame (docs/control-task.md, "One tick"). Frames of one stamp in
+// another order change nothing.
+TEST(replay_lib, frames_in_file_order_and_a_late_frame_is_received_with_the_next_tick) {
+  const std::uint64_t t0 = 1000000;
+  const std::vector<LogRecord> log = good_log(t0, 1000);  // 6 frames per period, t0+2 ms + k*10 ms
+  betamu::replay::ReplayOptions opt;
+  std::string err;
+  betamu::replay::ReplayResult a;
+  CHECK_TRUE(betamu::replay::run_replay(log, opt, a, err));
+  // Each period's six frames (one stamp) reversed: the same outputs.
+  std::vector<LogRecord> shuffled = log;
+  for (std::size_t k = 0; k + 6 <= shuffled.size(); k += 6) {
+    std::reverse(shuffled.begin() + static_cast<long>(k), shuffled.begin() + static_cast<long>(k + 6));
+  }
+  betamu::replay::ReplayResult b;
+  CHECK_TRUE(betamu::replay::run_replay(shuffled, opt, b, err));
   UNSIGNED_LONGS_EQUAL(a.sent.size(), b.sent.size());
   for (std::size_t i = 0; i < a.sent.size(); ++i) {
-    for (int j = 0; j < 8; ++j) UNSIGNED_LONGS_EQUAL(a.sent[i].frame.data[j], b.sent[i].frame.data[j]);
+    MEMCMP_EQUAL(a.sent[i].frame.data, b.sent[i].frame.data, 8);
   }
+  UNSIGNED_LONGS_EQUAL(0, b.late_frames);
+  // STEERING of period 50 (stamped t0 + 502 ms) moved behind the IMU frame of
+  // period 51 (t0 + 512 ms): late by 10 ms.
+  std::vector<LogRecord> late = log;
+  const std::size_t steer50 = 6 * 50 + 1;
+  const std::size_t imu51 = 6 * 51;
+  CHECK_EQUAL(protocol::kIdSteering, late[steer50].frame.id);
+  CHECK_EQUAL(protocol::kIdImu, late[imu51].frame.id);
+  const LogRecord moved = late[steer50];
+  late.erase(late.begin() + static_cast<long>(steer50));
+  late.insert(late.begin() + static_cast<long>(imu51), moved);  // imu51 moved one place up
+  betamu::replay::ReplayResult c;
+  CHECK_TRUE(betamu::replay::run_replay(late, opt, c, err));
+  UNSIGNED_LONGS_EQUAL(1, c.late_frames);
+  UNSIGNED_LONGS_EQUAL(a.ticks.size(), c.ticks.size());  // the same grid: 100 ticks
+  const auto steering = static_cast<std::size_t>(protocol::RxMsg::Steering);
+  // Up to tick 49 nothing differs.
+  for (std::size_t i = 0; i < 3 * 50; ++i) MEMCMP_EQUAL(a.sent[i].frame.data, c.sent[i].frame.data, 8);
+  // Tick 50 (t0 + 502 ms) has not seen it: its last STEERING is period 49's, 10 ms old.
+  UNSIGNED_LONGS_EQUAL(0, a.ticks[50].report.frame_age_us[steering]);
+  UNSIGNED_LONGS_EQUAL(10000, c.ticks[50].report.frame_age_us[steering]);
+  // Tick 51 received it (at the IMU frame's time, t0 + 512 ms) and then period 51's: age 0,
+  // every frame accepted, none rejected.
+  UNSIGNED_LONGS_EQUAL(0, c.ticks[51].report.frame_age_us[steering]);
+  UNSIGNED_LONGS_EQUAL(a.stats.accepted[steering], c.stats.accepted[steering]);
+  UNSIGNED_LONGS_EQUAL(100, c.stats.accepted[steering]);
+  for (const auto& t : c.ticks) UNSIGNED_LONGS_EQUAL(0, t.report.observer_state.fault_code);
 }
 
 TEST(replay_lib, decoder_reads_back_the_published_ticks) {

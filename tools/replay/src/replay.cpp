@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <map>
 #include <memory>
-#include <numeric>
 
 #include "betamu/core/estimator.hpp"
 
@@ -13,53 +12,101 @@ namespace betamu::replay {
 
 namespace {
 
-/// Frames of the sorted log up to the current tick's time.
-class LogSource : public task::FrameSource {
+/// A stretch of the log between restarts: its first frame's time (the grid's
+/// origin), its latest timestamp (the last tick is at or before it) and its
+/// records (in file order, from `begin`).
+struct Segment {
+  std::uint64_t first_us = 0;
+  std::uint64_t last_us = 0;
+  std::uint64_t begin = 0;      ///< index of its first record in the file
+  bool backwards = false;       ///< the clock jumped back into it
+};
+
+/// Is b more than kRestartGapUs away from a, either way?
+bool is_restart(std::uint64_t a, std::uint64_t b) {
+  return b > a ? b - a > kRestartGapUs : a - b > kRestartGapUs;
+}
+
+/// The control task's frame source: the records in file order, each
+/// delivered when its timestamp is at or before the tick's time (one record
+/// of look-ahead waits for a later tick).
+class StreamSource : public task::FrameSource {
  public:
-  LogSource(const std::vector<canlog::LogRecord>& recs, const std::vector<std::size_t>& order)
-      : recs_(recs), order_(order) {}
+  explicit StreamSource(canlog::RecordSource& in) : in_(in) {}
   std::uint64_t limit_us = 0;
   std::uint64_t skipped_fd = 0;
   std::uint64_t skipped_error = 0;
   std::uint64_t delivered = 0;
+  std::uint64_t read = 0;        ///< records taken from the input so far
+  std::uint64_t unknown_unlisted = 0;
   std::map<std::uint32_t, std::uint64_t> unknown;  ///< unknown identifiers -> frames
 
+  /// The look-ahead record, reading one if none is held; false at the end.
+  bool peek() {
+    if (have_) return true;
+    if (!in_.next(rec_)) return false;
+    ++read;
+    have_ = true;
+    return true;
+  }
+
+  /// Drops (counts) the held record: a record of a segment that ended.
+  void drop() {
+    if (have_) count(rec_, false);
+    have_ = false;
+  }
+
   bool next(hal::TimedCanFrame& out) override {
-    while (pos_ < order_.size()) {
-      const canlog::LogRecord& r = recs_[order_[pos_]];
-      if (r.time_us > limit_us) return false;
-      ++pos_;
-      if (r.error_frame) {
-        ++skipped_error;
-        continue;
-      }
-      if (r.frame.fd) {
-        ++skipped_fd;
-        continue;
-      }
-      out.time_us = r.time_us;
-      out.frame = r.frame;
-      ++delivered;
-      if (r.frame.extended || r.frame.remote ||
-          protocol::rx_msg_of(r.frame.id) == protocol::RxMsg::Count) {
-        ++unknown[r.frame.id | (r.frame.extended ? 0x80000000u : 0u)];
-      }
+    while (peek()) {
+      if (rec_.time_us > limit_us) return false;
+      have_ = false;
+      if (!count(rec_, true)) continue;
+      out.time_us = rec_.time_us;
+      out.frame = rec_.frame;
       return true;
     }
     return false;
   }
 
  private:
-  const std::vector<canlog::LogRecord>& recs_;
-  const std::vector<std::size_t>& order_;
-  std::size_t pos_ = 0;
+  /// Counts a record; true when it is a classic frame to hand to the task.
+  bool count(const canlog::RecordView& r, bool deliver) {
+    if (r.error_frame) {
+      ++skipped_error;
+      return false;
+    }
+    if (r.frame.fd) {
+      ++skipped_fd;
+      return false;
+    }
+    ++delivered;
+    if (r.frame.extended || r.frame.remote ||
+        protocol::rx_msg_of(r.frame.id) == protocol::RxMsg::Count) {
+      const std::uint32_t key = r.frame.id | (r.frame.extended ? 0x80000000u : 0u);
+      const auto it = unknown.find(key);
+      if (it != unknown.end()) {
+        ++it->second;
+      } else if (unknown.size() < kMaxListedUnknownIds) {
+        unknown.emplace(key, 1u);
+      } else {
+        ++unknown_unlisted;
+      }
+    }
+    return deliver;
+  }
+
+  canlog::RecordSource& in_;
+  canlog::RecordView rec_;
+  bool have_ = false;
 };
 
 class CollectSink : public task::FrameSink {
  public:
-  std::vector<hal::CanFrame> frames;
+  static constexpr std::size_t kCap = 16;  ///< more than kTxFramesPerTick
+  hal::CanFrame frames[kCap];
+  std::size_t n = 0;
   bool send(const hal::CanFrame& f) override {
-    frames.push_back(f);
+    if (n < kCap) frames[n++] = f;
     return true;
   }
 };
@@ -71,88 +118,141 @@ class VirtualClock : public task::ExecClock {
   std::uint64_t now_us() const override { return now; }
 };
 
+/// Collects every tick and sent frame (run_replay).
+class VectorSink : public TickSink {
+ public:
+  explicit VectorSink(ReplayResult& out) : out_(out) {}
+  bool begin(std::string_view iface) override {
+    iface_.assign(iface.data(), iface.size());
+    return true;
+  }
+  bool on_tick(const ReplayTick& tick, const hal::CanFrame* sent, std::size_t n) override {
+    out_.ticks.push_back(tick);
+    for (std::size_t i = 0; i < n; ++i) {
+      canlog::LogRecord r;
+      r.time_us = tick.time_us;
+      r.iface = iface_;
+      r.frame = sent[i];
+      out_.sent.push_back(r);
+    }
+    return true;
+  }
+
+ private:
+  ReplayResult& out_;
+  std::string iface_;
+};
+
 }  // namespace
 
-bool run_replay(const std::vector<canlog::LogRecord>& records, const ReplayOptions& options,
-                ReplayResult& out, std::string& error) {
+bool replay_stream(canlog::RecordSource& records, const ReplayOptions& options, TickSink* sink,
+                   ReplayResult& out, std::string& error) {
   out = ReplayResult{};
-  if (records.empty()) {
-    error = "no CAN frames in the log";
-    return false;
-  }
-  std::vector<std::size_t> order(records.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&records](std::size_t a, std::size_t b) {
-    return records[a].time_us < records[b].time_us;
-  });
-  const std::uint64_t t_last = records[order.back()].time_us;
-  const std::string iface = records[order.front()].iface;
   const std::uint64_t period = period_us(options.params);
   if (period == 0) {
     error = "control period is 0";
     return false;
   }
-
-  // Segments between gaps of more than kRestartGapUs: [first, last] frame
-  // times. Each has its own tick grid from its first frame.
-  struct Segment {
-    std::uint64_t first_us, last_us;
-  };
+  // Pass 1: the whole log is read (a bad line fails here, before any tick)
+  // and cut into segments. Memory: one Segment per restart, none per record.
   std::vector<Segment> segments;
-  segments.push_back(Segment{records[order.front()].time_us, records[order.front()].time_us});
-  for (std::size_t i = 1; i < order.size(); ++i) {
-    const std::uint64_t t = records[order[i]].time_us;
-    if (t - segments.back().last_us > kRestartGapUs) {
-      out.gaps.push_back(ReplayGap{segments.back().last_us, t});
-      segments.push_back(Segment{t, t});
-    } else {
-      segments.back().last_us = t;
+  std::string first_iface;
+  {
+    canlog::RecordView r;
+    std::uint64_t n = 0;
+    std::uint64_t latest = 0;
+    while (records.next(r)) {
+      if (n == 0) {
+        first_iface.assign(r.iface.data(), r.iface.size());
+        segments.push_back(Segment{r.time_us, r.time_us, 0, false});
+        latest = r.time_us;
+      } else if (is_restart(latest, r.time_us)) {
+        out.gaps.push_back(ReplayGap{latest, r.time_us});
+        segments.push_back(Segment{r.time_us, r.time_us, n, r.time_us < latest});
+        latest = r.time_us;
+      } else if (r.time_us > latest) {
+        latest = r.time_us;
+        segments.back().last_us = latest;
+      } else if (r.time_us < latest) {
+        ++out.late_frames;
+      }
+      ++n;
     }
+    if (!records.error().empty()) {
+      error = records.error();
+      return false;
+    }
+    out.records = n;
   }
-  // Each segment spans at most (its frames - 1) * kRestartGapUs, so the
-  // ticks (and this reservation) are bounded by the log's size.
-  std::uint64_t n_ticks = 0;
-  for (const Segment& seg : segments) n_ticks += (seg.last_us - seg.first_us) / period + 1;
+  if (segments.empty()) {
+    error = "no CAN frames in the log";
+    return false;
+  }
+  if (!records.rewind()) {
+    error = records.error();
+    return false;
+  }
 
   // The estimators are large: keep them off the stack.
   auto task = std::make_unique<task::ControlTask>();
   auto linear = std::make_unique<core::Estimator>();
   task->init(options.params, options.linear_baseline ? linear.get() : nullptr);
 
-  LogSource src(records, order);
-  CollectSink sink;
+  if (sink != nullptr && !sink->begin(first_iface)) {
+    error = "output error";
+    return false;
+  }
+
+  // Pass 2: the ticks.
+  StreamSource src(records);
+  CollectSink frames;
   VirtualClock clock;
-  out.ticks.reserve(n_ticks);
-  out.sent.reserve(task::kTxFramesPerTick * n_ticks);
+  ReplayTick rt;
+  std::uint64_t last_tick_us = 0;
   for (std::size_t s = 0; s < segments.size(); ++s) {
     const Segment& seg = segments[s];
-    if (s > 0) task->note_outage(out.ticks.back().time_us);
+    if (s > 0) {
+      // Records of the segment before that no tick took (stamped after its
+      // last tick, or left by the drain limit): after a jump forwards they
+      // are delivered at the first tick after the gap, as any frame stamped
+      // before a tick; after a jump back they would be stamped after every
+      // tick of this segment, and are counted, not delivered.
+      if (seg.backwards) {
+        while (src.peek() && src.read <= seg.begin) src.drop();
+      }
+      task->note_outage(last_tick_us);
+    }
     const std::uint64_t n = (seg.last_us - seg.first_us) / period + 1;
     for (std::uint64_t k = 0; k < n; ++k) {
       const std::uint64_t t = seg.first_us + k * period;
       src.limit_us = t;
       clock.now = t;
-      sink.frames.clear();
-      task->tick(t, src, sink, &clock);
-      ReplayTick rt;
+      frames.n = 0;
+      task->tick(t, src, frames, &clock);
       rt.time_us = t;
       rt.report = task->last();
-      out.ticks.push_back(rt);
-      for (const hal::CanFrame& f : sink.frames) {
-        canlog::LogRecord r;
-        r.time_us = t;
-        r.iface = iface;
-        r.frame = f;
-        out.sent.push_back(r);
+      ++out.tick_count;
+      if (rt.report.beta_mu.beta_valid) ++out.beta_valid_ticks;
+      if (rt.report.beta_mu.mu_identified) ++out.mu_identified_ticks;
+      ++out.fault_code_ticks[static_cast<unsigned>(rt.report.observer_state.fault_code) & 0x0Fu];
+      if (sink != nullptr && !sink->on_tick(rt, frames.frames, frames.n)) {
+        error = "output error";
+        return false;
       }
+      last_tick_us = t;
     }
   }
-  // Frames after the last tick (none: the last tick is at or before the last
-  // frame, and frames at exactly the last tick's time were delivered) are
-  // still counted when skipped.
-  src.limit_us = t_last;
-  hal::TimedCanFrame rest;
-  while (src.next(rest)) {
+  // Records after the last tick (stamped after it, or left by the drain
+  // limit) are still counted.
+  while (src.peek()) src.drop();
+  if (!records.error().empty()) {
+    // The log changed between the passes (or could not be read again).
+    error = records.error();
+    return false;
+  }
+  if (src.read != out.records) {
+    error = "the log changed while it was replayed";
+    return false;
   }
   out.skipped_fd = src.skipped_fd;
   out.skipped_error = src.skipped_error;
@@ -163,7 +263,24 @@ bool run_replay(const std::vector<canlog::LogRecord>& records, const ReplayOptio
     out.expected[i] = task->expected(static_cast<protocol::RxMsg>(i));
   }
   out.unknown_ids.assign(src.unknown.begin(), src.unknown.end());
+  out.unknown_ids_unlisted = src.unknown_unlisted;
   return true;
+}
+
+bool run_replay(const std::vector<canlog::LogRecord>& records, const ReplayOptions& options,
+                ReplayResult& out, std::string& error) {
+  if (records.empty()) {
+    out = ReplayResult{};
+    error = "no CAN frames in the log";
+    return false;
+  }
+  canlog::VectorRecordSource src(records);
+  ReplayResult r;
+  VectorSink sink(r);
+  const bool ok = replay_stream(src, options, &sink, r, error);
+  // replay_stream reset r before the ticks were collected into it: keep them.
+  out = std::move(r);
+  return ok;
 }
 
 std::string format_time_s(std::uint64_t time_us) {

@@ -50,13 +50,10 @@ struct TickCounts {
 
 TickCounts count_ticks(const ReplayResult& r) {
   TickCounts c;
-  for (const ReplayTick& t : r.ticks) {
-    ++c.ticks;
-    if (t.report.beta_mu.beta_valid) ++c.beta_valid;
-    if (t.report.beta_mu.mu_identified) ++c.mu_identified;
-    const unsigned code = static_cast<unsigned>(t.report.observer_state.fault_code) & 0x0Fu;
-    ++c.fault[code];
-  }
+  c.ticks = r.tick_count;
+  c.beta_valid = r.beta_valid_ticks;
+  c.mu_identified = r.mu_identified_ticks;
+  for (int k = 0; k < kFaultCodes; ++k) c.fault[k] = r.fault_code_ticks[k];
   return c;
 }
 

@@ -1,21 +1,33 @@
-// Offline, deterministic replay of a candump log through the firmware's own
+// Offline, deterministic replay of a CAN log through the firmware's own
 // control task (firmware/task) on a virtual clock (betamu-replay, see
-// docs/control-task.md): tick k at t0 + k * period, t0 the first frame's timestamp;
-// every frame with a timestamp <= the tick's time is delivered before the
-// tick; ticks run while t0 + k * period <= the last frame's timestamp. A gap
-// of more than kRestartGapUs between consecutive frames is replayed as a
-// restart: no ticks inside it, the grid starts again at the first frame after
-// it, and the control task treats the gap as an outage of its inputs (the
-// observer is re-initialised once they are back; docs/control-task.md,
-// betamu-replay).
+// docs/control-task.md), streaming: records are read one at a time in file
+// order and delivered as the task's frame source asks for them, so the
+// memory does not grow with the log.
+//
+// Two passes over the records: the first checks the whole log (any bad line
+// fails before a tick runs) and finds the segments below; the second runs the
+// ticks. Tick k of a segment is at t0 + k * period, t0 the segment's first
+// frame's timestamp; every frame of the file up to the first one stamped
+// after the tick's time is delivered before the tick; ticks run while
+// t0 + k * period <= the segment's latest timestamp. A frame stamped earlier
+// than one before it in the file is not reordered: it is delivered with the
+// frames around it, and the control task takes its receive time as the
+// previous frame's, as it does for every late frame (docs/control-task.md,
+// "One tick"). A jump of more than kRestartGapUs between consecutive frames,
+// forwards or backwards, is replayed as a restart: no ticks inside it, the
+// grid starts again at the first frame after it, and the control task treats
+// the gap as an outage of its inputs (the observer is re-initialised once
+// they are back).
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
 #include "betamu/canlog/candump_log.hpp"
+#include "betamu/canlog/log_reader.hpp"
 #include "betamu/params.hpp"
 #include "betamu/task/control_task.hpp"
 
@@ -33,8 +45,9 @@ inline constexpr std::uint64_t kRestartGapUs = 60000000;
 
 /// A gap of the log replayed as a restart.
 struct ReplayGap {
-  std::uint64_t last_before_us = 0;  ///< the last frame before the gap, us
-  std::uint64_t first_after_us = 0;  ///< the first frame after it, us
+  std::uint64_t last_before_us = 0;  ///< the latest timestamp before the gap, us
+  std::uint64_t first_after_us = 0;  ///< the first frame after it, us (earlier than
+                                     ///< last_before_us when the clock jumped back)
 };
 
 struct ReplayOptions {
@@ -48,9 +61,36 @@ struct ReplayTick {
   task::TickReport report;    ///< what the control task computed and published
 };
 
+/// Receives each tick as it is replayed (the streaming interface).
+class TickSink {
+ public:
+  virtual ~TickSink() = default;
+  /// Called once after the first pass checked the whole log, before the
+  /// first tick, with the interface of the log's first record (the sent
+  /// frames' interface). False stops the replay (an output cannot be opened).
+  virtual bool begin(std::string_view iface) {
+    (void)iface;
+    return true;
+  }
+  /// The tick and the frames the firmware sent at it (stamped with the tick's time).
+  /// False stops the replay (an output error).
+  virtual bool on_tick(const ReplayTick& tick, const hal::CanFrame* sent, std::size_t n_sent) = 0;
+};
+
+/// Distinct unknown identifiers listed in ReplayResult::unknown_ids (the
+/// rest are counted in unknown_ids_unlisted): the list stays bounded on any log.
+inline constexpr std::size_t kMaxListedUnknownIds = 1024;
+
 struct ReplayResult {
+  /// Only when collected (run_replay; the streaming replay passes them to its TickSink).
   std::vector<ReplayTick> ticks;
   std::vector<canlog::LogRecord> sent;  ///< every frame the firmware sent, stamped with its tick
+  std::uint64_t tick_count = 0;         ///< ticks replayed
+  std::uint64_t beta_valid_ticks = 0;   ///< ... with BetaValid 1
+  std::uint64_t mu_identified_ticks = 0;  ///< ... with MuIdentified 1
+  std::uint64_t fault_code_ticks[16] = {};  ///< ... per FaultCode (4 bits)
+  std::uint64_t records = 0;            ///< records of the log (every kind)
+  std::uint64_t late_frames = 0;        ///< records stamped earlier than one before them
   std::uint64_t skipped_fd = 0;         ///< CAN FD frames skipped
   std::uint64_t skipped_error = 0;      ///< error frames skipped
   std::uint64_t delivered = 0;          ///< classic frames handed to the task
@@ -60,11 +100,20 @@ struct ReplayResult {
   /// Frames whose identifier is not an input of the matrix (or extended or
   /// remote), per identifier: (id | 0x80000000 for extended) -> frames.
   std::vector<std::pair<std::uint32_t, std::uint64_t>> unknown_ids;
+  std::uint64_t unknown_ids_unlisted = 0;  ///< frames of identifiers beyond kMaxListedUnknownIds
   std::vector<ReplayGap> gaps;          ///< gaps replayed as restarts, in log order
 };
 
-/// Replays records (any order; delivered in timestamp order, stable). Returns
-/// false with error set when there is nothing to replay.
+/// Replays a record stream (see above): each tick goes to `sink` (may be
+/// null); out gets the counts, not the ticks. Returns false with error set
+/// when the log is bad (the source's error: nothing was given to the sink
+/// then), has no frame, or the sink failed.
+bool replay_stream(canlog::RecordSource& records, const ReplayOptions& options, TickSink* sink,
+                   ReplayResult& out, std::string& error);
+
+/// Replays records in vector order, collecting every tick and sent frame in
+/// out.ticks and out.sent. Returns false with error set when there is
+/// nothing to replay.
 bool run_replay(const std::vector<canlog::LogRecord>& records, const ReplayOptions& options,
                 ReplayResult& out, std::string& error);
 
