@@ -33,6 +33,7 @@ exec \"$0\" -runs=${F_RUNS} -seed=1 -max_total_time=60 -timeout=30 -print_final_
 endfunction()
 
 betamu_add_fuzz(fuzz_candump RUNS 50000 SOURCES fuzz_candump.cpp LIBS betamu_canlog)
+betamu_add_fuzz(fuzz_asc RUNS 30000 SOURCES fuzz_asc.cpp LIBS betamu_canlog)
 betamu_add_fuzz(fuzz_dbc RUNS 30000 SOURCES fuzz_dbc.cpp LIBS betamu_canlog)
 betamu_add_fuzz(fuzz_config RUNS 100000 SOURCES fuzz_config.cpp LIBS betamu_config)
 betamu_add_fuzz(fuzz_protocol RUNS 100000 SOURCES fuzz_protocol.cpp

@@ -50,6 +50,30 @@ write("fuzz_candump", "remote-error.log",
       "# comment\n\n(0000000001.000000) vcan0 123#R5\n(0000000002.000000) vcan0 20000004#0004000000000000\n")
 write("fuzz_candump", "dots.log", "(9999999999999.999999) vcan0 7ff#de.ad.Be.eF\r\n")
 
+# ---------------------------------------------------------------- ASC and the record iterator
+# The first byte chooses the header (0: none, the text as it is; 1..4: base
+# hex/dec, timestamps absolute/relative), see fuzz_asc.cpp.
+ASC_ABS = ("date Tue Nov 14 22:13:20 2023\nbase hex  timestamps absolute\nno internal events logged\n"
+           "   0.000000 1  100             Rx   d 8 11 22 33 44 55 66 77 88\n"
+           "   0.010000 1  101             Tx   d 2 01 02\n"
+           "   0.020000 1  12345678x       Rx   r 0\n")
+ASC_REL = ("Begin Triggerblock Tue Nov 14 10:13:20.1 PM 2023\n"
+           " 0.000000 Start of measurement\n"
+           " 0.000000 1  256             Rx   d 8 17 34 51 68 85 102 119 136 Length = 0 BitCount = 0\n"
+           " 0.005000 1  Statistic: D 0 R 0 XD 0 XR 0 E 0 O 0 B 0.00%\n"
+           " 0.005000 1  257             Rx   d 2 1 2\n"
+           " 0.010000 2  ErrorFrame\n"
+           " 0.000000 CANFD   1 Rx        300                                   0 0 8  8 11 22 33 44 55 66 77 88\n"
+           " 0.000000 1  305419896x      Rx   r\n"
+           "End TriggerBlock\n")
+write("fuzz_asc", "log2asc-hex-absolute.asc", b"\x00" + ASC_ABS.encode())
+write("fuzz_asc", "python-can-dec-relative.asc", b"\x04" + ASC_REL.encode())
+write("fuzz_asc", "frames-hex-absolute.asc", b"\x01" + "\n".join(ASC_ABS.split("\n")[3:]).encode())
+write("fuzz_asc", "candump.log", b"\x00(1700000000.100000) vcan0 100#1122334455667788 R\n"
+      b"(1700000000.110000) vcan0 101#0102 T\r\n\n# c\n(1700000000.120000) vcan0 12345678#R")
+write("fuzz_asc", "two-interfaces.log", b"\x00(1.000000) vcan0 100#11\n(1.000001) vcan1 100#22\n")
+write("fuzz_asc", "blf.blf", b"\x00LOGG\x90\x00\x00\x00" + bytes(40))
+
 # ---------------------------------------------------------------- DBC
 dbc = open(os.path.join(ROOT, "config/can/betamu.dbc")).read()
 write("fuzz_dbc", "betamu.dbc", dbc)
