@@ -33,3 +33,8 @@ foreach(_m parallel dask)
                                           ${PROJECT_SOURCE_DIR} ${_m})
   set_tests_properties(replay_batch_${_m} PROPERTIES SKIP_RETURN_CODE 77)
 endforeach()
+# One hour of log time through betamu-replay: one BETA_MU per period, peak RSS
+# of the hour at most 1.10x that of ten minutes (streaming replay).
+betamu_add_cpputest(test_replay_long SOURCES test_replay_long.cpp LIBS betamu_canlog)
+add_dependencies(test_replay_long betamu-replay betamu-sim)
+set_tests_properties(test_replay_long PROPERTIES LABELS slow TIMEOUT 900)
