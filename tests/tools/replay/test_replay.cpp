@@ -505,6 +505,35 @@ TEST(replay_lib, a_gap_of_days_is_a_restart_without_ticks_inside_and_the_observe
                 1e-4);
 }
 
+// Two recordings joined in the wrong order: the clock jumps back by a month.
+// In file order (no sorting) that is a restart too: the second segment's grid
+// starts at its first frame, the task sees its tick time go back (and
+// restarts its receive state), and nothing is delivered out of its segment.
+TEST(replay_lib, a_jump_back_of_days_is_a_restart_too) {
+  std::vector<LogRecord> log = second_recording(kT0 + kJumpUs);
+  const std::vector<LogRecord> a = good_log(kT0, 2000);
+  log.insert(log.end(), a.begin(), a.end());
+  betamu::replay::ReplayOptions opt;
+  betamu::replay::ReplayResult res;
+  std::string err;
+  CHECK_TRUE(betamu::replay::run_replay(log, opt, res, err));
+  UNSIGNED_LONGS_EQUAL(1, res.gaps.size());
+  UNSIGNED_LONGS_EQUAL(kT0 + kJumpUs + 1992000u, res.gaps[0].last_before_us);
+  UNSIGNED_LONGS_EQUAL(kT0 + 2000u, res.gaps[0].first_after_us);
+  UNSIGNED_LONGS_EQUAL(0, res.late_frames);
+  UNSIGNED_LONGS_EQUAL(400, res.ticks.size());
+  for (std::size_t k = 0; k < 200; ++k) {
+    UNSIGNED_LONGS_EQUAL(kT0 + kJumpUs + 2000u + k * 10000u, res.ticks[k].time_us);
+    UNSIGNED_LONGS_EQUAL(kT0 + 2000u + k * 10000u, res.ticks[200 + k].time_us);
+  }
+  UNSIGNED_LONGS_EQUAL(400 * betamu::task::kTxFramesPerTick, res.sent.size());
+  UNSIGNED_LONGS_EQUAL(1, res.stats.time_jumps_back);
+  // Every frame was delivered (none left behind by the jump) and accepted.
+  UNSIGNED_LONGS_EQUAL(log.size(), res.delivered);
+  CHECK_TRUE(res.ticks[199].report.beta_mu.beta_valid);
+  CHECK_TRUE(res.ticks[399].report.beta_mu.beta_valid);
+}
+
 TEST(replay_lib, a_gap_of_exactly_60_s_is_ticked_through) {
   // The rule is "more than 60 s": a gap of 60 s is replayed tick by tick (the
   // inputs are missing inside it; the task's own outage rule re-initialises
