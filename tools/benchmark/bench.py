@@ -168,6 +168,21 @@ def replay_figures(bin_dir, root, out, full):
     return res
 
 
+def replay_table(rep, per_tick):
+    L = ["| replay, fig5 log concatenated | value |", "|---|---:|"]
+    if per_tick:
+        L.append("| instructions per 10 ms tick (3x minus 1x copy, callgrind) | %.0f |" % rep["instr_per_tick"])
+        L.append("| ns per 10 ms tick (3x minus 1x copy, best of 5) | %.0f |" % rep["ns_per_tick"])
+    L.append("| one-hour log: %.0f s, %d frames: wall time, best of 3 | %.3f s |"
+             % (rep["hour_s"], rep["hour_frames"], rep["hour_wall_s"]))
+    L.append("| x real time | %.0f |" % rep["hour_x_real_time"])
+    L.append("| frames per second | %.0f |" % (rep["hour_frames"] / rep["hour_wall_s"]))
+    L.append("| peak RSS, ten-minute log | %.1f MB |" % (rep["rss_10min_kb"] / 1024.0))
+    L.append("| peak RSS, one-hour log | %.1f MB (%.2fx) |"
+             % (rep["rss_1h_kb"] / 1024.0, rep["rss_1h_kb"] / rep["rss_10min_kb"]))
+    return "\n".join(L) + "\n"
+
+
 # ---- main -------------------------------------------------------------------
 
 ROWS = [
@@ -191,6 +206,16 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--root", required=True)
     a = ap.parse_args()
+
+    if a.mode == "replay":
+        rep = replay_figures(a.bin, a.root, a.out, True)
+        text = replay_table(rep, per_tick=True)
+        with open(os.path.join(a.out, "replay.md"), "w") as f:
+            f.write(text)
+        with open(os.path.join(a.out, "replay.json"), "w") as f:
+            json.dump(rep, f, indent=1)
+        sys.stdout.write(text)
+        return 0
 
     if a.mode in ("check", "update"):
         c = count(a.bin, "step_default")
@@ -247,15 +272,7 @@ def main():
         L.append("| %s | %.1f |" % (ref, ir[ref]))
     if "hour_wall_s" in rep:
         L.append("")
-        L.append("| replay, fig5 log concatenated | value |")
-        L.append("|---|---:|")
-        L.append("| one-hour log: %.0f s, %d frames: wall time, best of 3 | %.2f s |"
-                 % (rep["hour_s"], rep["hour_frames"], rep["hour_wall_s"]))
-        L.append("| x real time | %.0f |" % rep["hour_x_real_time"])
-        L.append("| frames per second | %.0f |" % (rep["hour_frames"] / rep["hour_wall_s"]))
-        L.append("| peak RSS, ten-minute log | %.1f MB |" % (rep["rss_10min_kb"] / 1024.0))
-        L.append("| peak RSS, one-hour log | %.1f MB (%.2fx) |"
-                 % (rep["rss_1h_kb"] / 1024.0, rep["rss_1h_kb"] / rep["rss_10min_kb"]))
+        L.append(replay_table(rep, per_tick=False).rstrip("\n"))
     budgets = read_budgets()["budget"]
     L.append("")
     L.append("Budget (asserted by ctest bench_step_budget): step_default <= %d instructions."

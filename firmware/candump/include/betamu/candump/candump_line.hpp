@@ -96,18 +96,58 @@ constexpr std::uint32_t kMaxIfaceLen = 15u;      // IFNAMSIZ - 1
 constexpr std::uint32_t kMaxSecDigits = 13u;     // (10^13 - 1) s * 10^6 < 2^64 us
 constexpr char kHexUpper[] = "0123456789ABCDEF";
 
-inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+/// Character classes (bits), one load per character: kSpace for ' ', '\t',
+/// '\r', '\n'; kDigit for '0'..'9'.
+constexpr unsigned char kSpace = 1u;
+constexpr unsigned char kDigit = 2u;
+struct ClassTable {
+  unsigned char v[256];
+  constexpr ClassTable() : v() {
+    for (int i = 0; i < 256; ++i) v[i] = 0;
+    v[0x20] = v[0x09] = v[0x0D] = v[0x0A] = kSpace;  // ' ', '\t', '\r', '\n'
+    for (int i = '0'; i <= '9'; ++i) v[i] = kDigit;
+  }
+};
+inline constexpr ClassTable kClass{};
 
-inline int hex_value(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  return -1;
-}
+inline bool is_space(char c) { return (kClass.v[static_cast<unsigned char>(c)] & kSpace) != 0u; }
+inline bool is_digit(char c) { return (kClass.v[static_cast<unsigned char>(c)] & kDigit) != 0u; }
+
+/// Hex digit values by character (-1: not a hex digit): one load per digit.
+struct HexTable {
+  signed char v[256];
+  constexpr HexTable() : v() {
+    for (int i = 0; i < 256; ++i) v[i] = -1;
+    for (int i = 0; i < 10; ++i) v['0' + i] = static_cast<signed char>(i);
+    for (int i = 0; i < 6; ++i) {
+      v['A' + i] = static_cast<signed char>(10 + i);
+      v['a' + i] = static_cast<signed char>(10 + i);
+    }
+  }
+};
+inline constexpr HexTable kHexTable{};
+
+inline int hex_value(char c) { return kHexTable.v[static_cast<unsigned char>(c)]; }
 
 /// DATA into f (f.len set); max_len 8 or 64.
 inline Status parse_data(const char* d, std::uint32_t n, std::uint32_t max_len, hal::CanFrame& f,
                          Line& out) {
+  // Fast path: pairs of hex digits without separators.
+  if ((n & 1u) == 0u && n / 2u <= max_len) {
+    std::uint32_t k = 0;
+    int bad = 0;
+    for (; k < n / 2u; ++k) {
+      const int hi = hex_value(d[2u * k]);
+      const int lo = hex_value(d[2u * k + 1u]);
+      bad |= hi | lo;
+      f.data[k] = static_cast<std::uint8_t>((static_cast<unsigned>(hi) << 4) | static_cast<unsigned>(lo));
+    }
+    if (bad >= 0) {
+      f.len = static_cast<std::uint8_t>(k);
+      return Status::Record;
+    }
+  }
+  // Otherwise character by character (separators, and the error's cause).
   std::uint32_t i = 0;
   std::uint32_t len = 0;
   while (i < n) {
@@ -137,6 +177,18 @@ inline Status parse_data(const char* d, std::uint32_t n, std::uint32_t max_len, 
   f.len = static_cast<std::uint8_t>(len);
   return Status::Record;
 }
+
+/// "00".."FF": two characters per byte value.
+struct HexPairs {
+  char c[512];
+  constexpr HexPairs() : c() {
+    for (int i = 0; i < 256; ++i) {
+      c[2 * i] = kHexUpper[i >> 4];
+      c[2 * i + 1] = kHexUpper[i & 0xF];
+    }
+  }
+};
+inline constexpr HexPairs kHexPairs{};
 
 inline void put(char* out, std::uint32_t cap, std::uint32_t& n, char c) {
   if (n < cap) out[n] = c;
@@ -239,7 +291,7 @@ inline Status parse_line(const char* s, std::uint32_t n, Line& out) {
   ++i;
   std::uint64_t sec = 0;
   std::uint32_t sec_digits = 0;
-  while (i < n && s[i] >= '0' && s[i] <= '9') {
+  while (i < n && is_digit(s[i])) {
     if (++sec_digits > kMaxSecDigits) return Status::TimestampRange;
     sec = sec * 10u + static_cast<std::uint64_t>(s[i] - '0');
     ++i;
@@ -249,7 +301,7 @@ inline Status parse_line(const char* s, std::uint32_t n, Line& out) {
   ++i;
   std::uint64_t usec = 0;
   std::uint32_t usec_digits = 0;
-  while (i < n && s[i] >= '0' && s[i] <= '9' && usec_digits <= 6u) {
+  while (i < n && is_digit(s[i]) && usec_digits <= 6u) {
     usec = usec * 10u + static_cast<std::uint64_t>(s[i] - '0');
     ++usec_digits;
     ++i;
@@ -266,12 +318,12 @@ inline Status parse_line(const char* s, std::uint32_t n, Line& out) {
   const std::uint32_t iface_len = j - iface_b;
   if (iface_len > 0u && !space_before_iface) return Status::ExpectedSpace;
   if (iface_len == 0u) return Status::NoInterface;
-  // Frame token.
+  // Frame token. Fast path: a line without a direction field ends with the
+  // frame, and parse_frame accepts no white space anywhere in it, so when the
+  // rest of the line parses as a frame that is the frame token.
   while (j < n && is_space(s[j])) ++j;
   const std::uint32_t frame_b = j;
-  while (j < n && !is_space(s[j])) ++j;
-  const std::uint32_t frame_len = j - frame_b;
-  if (frame_len == 0u) {
+  if (frame_b == n) {
     for (std::uint32_t k = 0; k < iface_len; ++k) {
       if (s[iface_b + k] == '#') return Status::NoInterfaceName;
     }
@@ -285,18 +337,22 @@ inline Status parse_line(const char* s, std::uint32_t n, Line& out) {
       return Status::InterfaceChar;
     }
   }
-  // Optional direction " R" / " T", then nothing more (trailing white space
-  // was trimmed above, so any character left is junk).
-  while (j < n && is_space(s[j])) ++j;
   char direction = '\0';
-  if (j < n && (s[j] == 'R' || s[j] == 'T') && (j + 1u == n || is_space(s[j + 1u]))) {
-    direction = s[j];
-    ++j;
+  if (parse_frame(s + frame_b, n - frame_b, out) != Status::Record) {
+    // The token, then an optional direction " R" / " T", then nothing more
+    // (trailing white space was trimmed above, so any character left is junk).
+    while (j < n && !is_space(s[j])) ++j;
+    const std::uint32_t frame_len = j - frame_b;
     while (j < n && is_space(s[j])) ++j;
+    if (j < n && (s[j] == 'R' || s[j] == 'T') && (j + 1u == n || is_space(s[j + 1u]))) {
+      direction = s[j];
+      ++j;
+      while (j < n && is_space(s[j])) ++j;
+    }
+    if (j < n) return Status::TrailingJunk;
+    const Status st = parse_frame(s + frame_b, frame_len, out);
+    if (st != Status::Record) return st;
   }
-  if (j < n) return Status::TrailingJunk;
-  const Status st = parse_frame(s + frame_b, frame_len, out);
-  if (st != Status::Record) return st;
   out.time_us = sec * 1000000u + usec;
   out.iface = s + iface_b;
   out.iface_len = iface_len;
@@ -304,58 +360,134 @@ inline Status parse_line(const char* s, std::uint32_t n, Line& out) {
   return Status::Record;
 }
 
-/// Formats the frame part alone, as can-utils' sprint_canframe does without
-/// separators: 3 hex digits for 11-bit ids, 8 for 29-bit and error frames,
-/// "R" or "R<len>" for remote frames, "##<flags>" for FD, upper-case hex; len
-/// clamped to 8 (classic) or 64 (FD). Returns the length written; nothing
-/// beyond cap is written (the return value may exceed cap: then it did not fit).
-inline std::uint32_t format_frame(const hal::CanFrame& f, bool error_frame, char* out,
-                                  std::uint32_t cap) {
-  using namespace detail;
-  std::uint32_t n = 0;
-  if (error_frame) {
-    put_hex(out, cap, n, (f.id & kEffMask) | kErrFlag, 8);
-  } else if (f.extended) {
-    put_hex(out, cap, n, f.id & kEffMask, 8);
-  } else {
-    put_hex(out, cap, n, f.id & kSffMask, 3);
+namespace detail {
+
+/// Unchecked writers for the fast path (the caller guarantees the room).
+inline char* put_hex_fast(char* p, std::uint32_t v, int digits) {
+  for (int i = digits - 1; i >= 0; --i) *p++ = kHexUpper[(v >> (4 * i)) & 0xFu];
+  return p;
+}
+
+/// "00".."99".
+struct DecPairs {
+  char c[200];
+  constexpr DecPairs() : c() {
+    for (int i = 0; i < 100; ++i) {
+      c[2 * i] = static_cast<char>('0' + i / 10);
+      c[2 * i + 1] = static_cast<char>('0' + i % 10);
+    }
   }
-  put(out, cap, n, '#');
+};
+inline constexpr DecPairs kDecPairs{};
+
+/// v in decimal, at least min_digits (zero-padded, min_digits <= 20), two
+/// digits per division.
+inline char* put_decimal_fast(char* p, std::uint64_t v, int min_digits) {
+  char buf[24];
+  int k = 24;
+  while (v >= 100u) {
+    const auto r = static_cast<unsigned>(v % 100u);
+    v /= 100u;
+    buf[--k] = kDecPairs.c[2u * r + 1u];
+    buf[--k] = kDecPairs.c[2u * r];
+  }
+  if (v >= 10u) {
+    buf[--k] = kDecPairs.c[2u * v + 1u];
+    buf[--k] = kDecPairs.c[2u * v];
+  } else {
+    buf[--k] = static_cast<char>('0' + static_cast<int>(v));
+  }
+  while (24 - k < min_digits && k > 4) buf[--k] = '0';
+  while (k < 24) *p++ = buf[k++];
+  return p;
+}
+
+/// The frame part into p (room for 8 + 2 + 1 + 128 characters); returns the end.
+inline char* put_frame_fast(char* p, const hal::CanFrame& f, bool error_frame) {
+  if (error_frame) {
+    p = put_hex_fast(p, (f.id & kEffMask) | kErrFlag, 8);
+  } else if (f.extended) {
+    p = put_hex_fast(p, f.id & kEffMask, 8);
+  } else {
+    p = put_hex_fast(p, f.id & kSffMask, 3);
+  }
+  *p++ = '#';
   if (f.remote && !f.fd) {
-    put(out, cap, n, 'R');
-    if (f.len != 0u && f.len <= 8u) put(out, cap, n, static_cast<char>('0' + f.len));
-    return n;
+    *p++ = 'R';
+    if (f.len != 0u && f.len <= 8u) *p++ = static_cast<char>('0' + f.len);
+    return p;
   }
   std::uint32_t len = f.len;
   if (f.fd) {
-    put(out, cap, n, '#');
-    put(out, cap, n, kHexUpper[f.flags & 0xFu]);
+    *p++ = '#';
+    *p++ = kHexUpper[f.flags & 0xFu];
     if (len > 64u) len = 64u;
   } else if (len > 8u) {
     len = 8u;
   }
-  for (std::uint32_t k = 0; k < len; ++k) put_hex(out, cap, n, f.data[k], 2);
+  for (std::uint32_t k = 0; k < len; ++k) {
+    *p++ = kHexPairs.c[2u * f.data[k]];
+    *p++ = kHexPairs.c[2u * f.data[k] + 1u];
+  }
+  return p;
+}
+
+inline std::uint32_t copy_out(const char* tmp, std::uint32_t n, char* out, std::uint32_t cap) {
+  const std::uint32_t m = n < cap ? n : cap;
+  for (std::uint32_t k = 0; k < m; ++k) out[k] = tmp[k];
   return n;
 }
 
+}  // namespace detail
+
+/// Formats the frame part alone, as can-utils' sprint_canframe does without
+/// separators: 3 hex digits for 11-bit ids, 8 for 29-bit and error frames,
+/// "R" or "R<len>" for remote frames, "##<flags>" for FD, upper-case hex; len
+/// clamped to 8 (classic) or 64 (FD). Returns the length; at most cap
+/// characters are written (a return value above cap: it did not fit).
+inline std::uint32_t format_frame(const hal::CanFrame& f, bool error_frame, char* out,
+                                  std::uint32_t cap) {
+  char tmp[8u + 2u + 1u + 128u];
+  const char* end = detail::put_frame_fast(tmp, f, error_frame);
+  return detail::copy_out(tmp, static_cast<std::uint32_t>(end - tmp), out, cap);
+}
+
 /// Formats a record as candump -L writes it (no newline):
-/// "(1700000000.123456) vcan0 123#1122334455667788". Returns the length
-/// (which exceeds cap when it did not fit: then out holds a cut line).
+/// "(1700000000.123456) vcan0 123#1122334455667788". Returns the length; at
+/// most cap characters are written (a return value above cap: it did not
+/// fit, out holds the line cut at cap).
 inline std::uint32_t format_line(std::uint64_t time_us, const char* iface, std::uint32_t iface_len,
                                  const hal::CanFrame& f, bool error_frame, char* out,
                                  std::uint32_t cap) {
   using namespace detail;
-  std::uint32_t n = 0;
-  put(out, cap, n, '(');
-  put_decimal(out, cap, n, time_us / 1000000u, 10);
-  put(out, cap, n, '.');
-  put_decimal(out, cap, n, time_us % 1000000u, 6);
-  put(out, cap, n, ')');
-  put(out, cap, n, ' ');
+  const std::uint32_t need = kMaxFormattedLine - kMaxIfaceLen + iface_len;
+  char tmp[kMaxFormattedLine];
+  // Straight into out when it surely fits, else through tmp (the interface
+  // name is then cut at 15 characters in tmp and the rest written after it).
+  char* p = cap >= need ? out : tmp;
+  char* const begin = p;
+  *p++ = '(';
+  p = put_decimal_fast(p, time_us / 1000000u, 10);
+  *p++ = '.';
+  p = put_decimal_fast(p, time_us % 1000000u, 6);
+  *p++ = ')';
+  *p++ = ' ';
+  if (begin == out) {
+    for (std::uint32_t k = 0; k < iface_len; ++k) *p++ = iface[k];
+    *p++ = ' ';
+    p = put_frame_fast(p, f, error_frame);
+    return static_cast<std::uint32_t>(p - begin);
+  }
+  // Slow path: the prefix from tmp, then the name and frame with checks.
+  std::uint32_t n = static_cast<std::uint32_t>(p - begin);
+  copy_out(tmp, n, out, cap);
   for (std::uint32_t k = 0; k < iface_len; ++k) put(out, cap, n, iface[k]);
   put(out, cap, n, ' ');
-  const std::uint32_t m = format_frame(f, error_frame, n < cap ? out + n : out, n < cap ? cap - n : 0u);
-  return n + m;
+  char ftmp[8u + 2u + 1u + 128u];
+  const char* fend = put_frame_fast(ftmp, f, error_frame);
+  const auto m = static_cast<std::uint32_t>(fend - ftmp);
+  for (std::uint32_t k = 0; k < m; ++k) put(out, cap, n, ftmp[k]);
+  return n;
 }
 
 }  // namespace betamu::candump
