@@ -7,7 +7,8 @@
 // a whole number of periods so that the tick grid runs on through them. The
 // replay runs as a child process; its peak RSS is the kernel's (wait4's
 // ru_maxrss), which counts pages, not time, so the bound is deterministic.
-// Label slow (about a minute in the Debug build).
+// Label slow (about 30 s of CPU in the Debug build; minutes of wall time on a
+// loaded machine).
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
