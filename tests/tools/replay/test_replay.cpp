@@ -346,6 +346,29 @@ TEST(replay_cli, output_option_and_period_from_vehicle_file_and_command_line) {
   UNSIGNED_LONGS_EQUAL(3 * 79, count_lines(r.out));  // 5 ms: k = 0..78
 }
 
+// The replay reads its log twice (a checking pass, then the replay): a pipe
+// given as the path (a FIFO here, <(zcat x) in a shell) is copied to a
+// temporary file first, like standard input, and gives the same output.
+TEST(replay_cli, a_fifo_as_the_log_replays_as_the_file_does) {
+  const std::string log = kTmp + "/fifo-src.log";
+  write_file(log, log_text(good_log(1700000000000000ull, 300)));
+  const std::string fifo = kTmp + "/fifo.log";
+  std::remove(fifo.c_str());
+  CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+  const Run direct = run_replay_cli(log);
+  LONGS_EQUAL(0, direct.status);
+  // The shell runs betamu-replay on the FIFO in the background and feeds it.
+  const std::string out = kTmp + "/fifo-stdout.txt";
+  const std::string cmd = kBin + " " + fifo + " >" + out + " 2>/dev/null & pid=$!; cat " + log +
+                          " >" + fifo + "; wait $pid";
+  const int st = std::system(cmd.c_str());
+  CHECK_TRUE(WIFEXITED(st));
+  LONGS_EQUAL(0, WEXITSTATUS(st));
+  CHECK(!direct.out.empty());
+  STRCMP_EQUAL(direct.out.c_str(), slurp(out).c_str());
+  std::remove(fifo.c_str());
+}
+
 TEST(replay_cli, fd_and_error_frames_are_skipped_and_counted) {
   const std::string log = kTmp + "/fd.log";
   write_file(log, log_text(good_log(1000000, 100)) +

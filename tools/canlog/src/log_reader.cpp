@@ -568,41 +568,80 @@ struct LogReader::Impl {
 LogReader::LogReader() : impl_(std::make_unique<Impl>()) {}
 LogReader::~LogReader() = default;
 
+namespace {
+
+/// Copies everything readable from src to an unlinked temporary file
+/// ($TMPDIR, else /tmp) and returns it positioned at its start; -1 with
+/// `error` set on failure.
+int spool(int src, const std::string& name, std::string& error) {
+  const char* dir = std::getenv("TMPDIR");
+  std::string tmpl = std::string(dir != nullptr && *dir != '\0' ? dir : "/tmp") + "/betamu-log-XXXXXX";
+  const int t = ::mkstemp(tmpl.data());
+  if (t < 0) {
+    error = name + ": cannot create a temporary file in " + tmpl + ": " + errno_text();
+    return -1;
+  }
+  ::unlink(tmpl.c_str());
+  std::vector<char> block(kBlockBytes);
+  for (;;) {
+    const ssize_t n = ::read(src, block.data(), block.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      error = name + ": read error: " + errno_text();
+      ::close(t);
+      return -1;
+    }
+    if (n == 0) break;
+    for (ssize_t done = 0; done < n;) {
+      const ssize_t w = ::write(t, block.data() + done, static_cast<std::size_t>(n - done));
+      if (w < 0 && errno == EINTR) continue;
+      if (w < 0) {
+        error = name + ": cannot write the temporary copy: " + errno_text();
+        ::close(t);
+        return -1;
+      }
+      done += w;
+    }
+  }
+  if (::lseek(t, 0, SEEK_SET) != 0) {
+    error = name + ": cannot rewind the temporary copy: " + errno_text();
+    ::close(t);
+    return -1;
+  }
+  return t;
+}
+
+}  // namespace
+
 bool LogReader::open(const std::string& path, const LogReadOptions& options) {
   impl_ = std::make_unique<Impl>();
   Impl& m = *impl_;
   m.options = options;
+  std::string error;
   if (path == "-") {
     m.name = "<stdin>";
     m.path_hint = "IN.blf";
     // Copied to an unlinked temporary file: the replay reads its input twice.
-    const char* dir = std::getenv("TMPDIR");
-    std::string tmpl = std::string(dir != nullptr && *dir != '\0' ? dir : "/tmp") + "/betamu-stdin-XXXXXX";
-    const int t = ::mkstemp(tmpl.data());
-    if (t < 0) return m.fail("<stdin>: cannot create a temporary file in " + tmpl + ": " + errno_text());
-    ::unlink(tmpl.c_str());
-    m.fd = t;
-    std::vector<char> block(kBlockBytes);
-    for (;;) {
-      const ssize_t n = ::read(STDIN_FILENO, block.data(), block.size());
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) return m.fail("<stdin>: read error: " + errno_text());
-      if (n == 0) break;
-      for (ssize_t done = 0; done < n;) {
-        const ssize_t w = ::write(t, block.data() + done, static_cast<std::size_t>(n - done));
-        if (w < 0 && errno == EINTR) continue;
-        if (w < 0) return m.fail("<stdin>: cannot write the temporary copy: " + errno_text());
-        done += w;
-      }
-    }
-    if (::lseek(t, 0, SEEK_SET) != 0) return m.fail("<stdin>: cannot rewind the temporary copy: " + errno_text());
+    m.fd = spool(STDIN_FILENO, m.name, error);
+    if (m.fd < 0) return m.fail(error);
+    return m.start();
+  }
+  m.name = path;
+  m.path_hint = path;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return m.fail(path + ": cannot open: " + errno_text());
+  struct stat st;
+  if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
+    ::close(fd);
+    return m.fail(path + ": is a directory");
+  }
+  if (::fstat(fd, &st) == 0 && !S_ISREG(st.st_mode)) {
+    // A pipe, FIFO or device (e.g. <(zcat x)): copied like standard input.
+    m.fd = spool(fd, m.name, error);
+    ::close(fd);
+    if (m.fd < 0) return m.fail(error);
   } else {
-    m.name = path;
-    m.path_hint = path;
-    m.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (m.fd < 0) return m.fail(path + ": cannot open: " + errno_text());
-    struct stat st;
-    if (::fstat(m.fd, &st) == 0 && S_ISDIR(st.st_mode)) return m.fail(path + ": is a directory");
+    m.fd = fd;
   }
   return m.start();
 }

@@ -21,8 +21,8 @@
 // in a reused buffer and parsed in place, one record at a time; a record's
 // interface name is a view into that buffer. Nothing is allocated per line,
 // and the memory does not grow with the log (only with its longest line, at
-// most kMaxLineBytes). Standard input is first copied to an unlinked
-// temporary file, so that every input can be read twice (rewind()): the
+// most kMaxLineBytes). Standard input and pipes are first copied to an
+// unlinked temporary file, so that every input can be read twice (rewind()): the
 // replay validates the whole log in a first pass before it writes anything
 // (docs/interfaces.md).
 //
@@ -114,9 +114,10 @@ class LogReader final : public RecordSource {
   LogReader(const LogReader&) = delete;
   LogReader& operator=(const LogReader&) = delete;
 
-  /// Opens a file, or standard input for "-" (copied to an unlinked
-  /// temporary file in $TMPDIR, else /tmp). False with error() when it cannot
-  /// be read, or is a BLF file.
+  /// Opens a file, or standard input for "-". Standard input, and a path
+  /// that is not a regular file (a pipe or FIFO such as <(zcat x)), are
+  /// first copied to an unlinked temporary file in $TMPDIR, else /tmp, so that
+  /// rewind() works. False with error() when it cannot be read, or is a BLF file.
   bool open(const std::string& path, const LogReadOptions& options);
   /// Reads `data` (not copied: it must outlive the reader); `name` prefixes errors.
   bool open_memory(std::string_view data, const std::string& name, const LogReadOptions& options);
