@@ -61,6 +61,23 @@ bool all_finite(const EstimatorOutputs& o) {
 }
 
 constexpr std::uint64_t kPeriod_us = 10000;  // the default observer.period_ms, us
+
+/// An estimator on parameters p, stepped period by period from t = 0.
+struct Run {
+  explicit Run(const Params& params) : p(params) { est.init(p); }
+  /// n periods of straight() at v_mps.
+  void straight_for(int n, float v_mps) {
+    for (int k = 0; k < n; ++k) step(straight(p, v_mps, t));
+  }
+  void step(const EstimatorInputs& in) {
+    est.step(in, out);
+    t += kPeriod_us;
+  }
+  Params p;
+  Estimator est;
+  EstimatorOutputs out;
+  std::uint64_t t = 0;  ///< the next period's time, us
+};
 }  // namespace
 
 TEST_GROUP(estimator_stages) {};
@@ -138,20 +155,16 @@ TEST(estimator_stages, validation_needs_the_valid_flag_and_the_configured_input)
 // guard stays off); every output stays finite and the observer's yaw rate
 // reads 0, not the NaN; the next valid period BetaValid returns.
 TEST(estimator_stages, a_non_finite_input_is_missing_not_excluded) {
-  const Params p = default_params();
-  Estimator est;
-  est.init(p);
-  EstimatorOutputs out;
-  std::uint64_t t = 0;
-  for (int k = 0; k < 300; ++k, t += kPeriod_us) est.step(straight(p, 20.0f, t), out);
+  Run r(default_params());
+  const EstimatorOutputs& out = r.out;
+  r.straight_for(300, 20.0f);
   CHECK(out.beta_valid);
   CHECK(out.speed_valid);
   CHECK_EQUAL(0u, out.excluded_inputs);
 
-  EstimatorInputs bad = straight(p, 20.0f, t);
+  EstimatorInputs bad = straight(r.p, 20.0f, r.t);
   bad.yaw_rate_radps = std::nanf("");
-  est.step(bad, out);
-  t += kPeriod_us;
+  r.step(bad);
   CHECK_FALSE(out.beta_valid);
   CHECK_EQUAL(0u, out.excluded_inputs);
   CHECK_FALSE(out.numeric_guard);
@@ -159,7 +172,7 @@ TEST(estimator_stages, a_non_finite_input_is_missing_not_excluded) {
   DOUBLES_EQUAL(0.0, out.yaw_rate_est_radps, 0.0);
   CHECK(out.speed_valid);  // the speed stage does not need the yaw rate
 
-  est.step(straight(p, 20.0f, t), out);
+  r.straight_for(1, 20.0f);
   CHECK(out.beta_valid);
 }
 
@@ -168,16 +181,14 @@ TEST(estimator_stages, a_non_finite_input_is_missing_not_excluded) {
 // are exactly wheel_loads(a_x - b_x, a_y - b_y), which differ from the loads
 // of the raw readings by the transfer of a 0.3 m/s^2 offset (about 70 N).
 TEST(estimator_stages, offsets_are_removed_before_the_loads) {
-  const Params p = default_params();
-  Estimator est;
-  est.init(p);
-  EstimatorOutputs out;
-  std::uint64_t t = 0;
-  for (int k = 0; k < 300; ++k, t += kPeriod_us) {
-    EstimatorInputs in = straight(p, 0.0f, t);
+  Run r(default_params());
+  const Params& p = r.p;
+  const EstimatorOutputs& out = r.out;
+  for (int k = 0; k < 300; ++k) {
+    EstimatorInputs in = straight(p, 0.0f, r.t);
     in.lat_accel_mps2 = 0.3f;
     in.long_accel_mps2 = 0.2f;
-    est.step(in, out);
+    r.step(in);
   }
   DOUBLES_EQUAL(0.3, out.lat_accel_offset_mps2, 0.01);
   DOUBLES_EQUAL(0.2, out.long_accel_offset_mps2, 0.01);
@@ -194,16 +205,14 @@ TEST(estimator_stages, offsets_are_removed_before_the_loads) {
 TEST(estimator_stages, the_speed_stage_prefers_ground_speed) {
   Params p = default_params();
   p.inputs.ground_speed = true;
-  Estimator est;
-  est.init(p);
-  EstimatorOutputs out;
-  std::uint64_t t = 0;
-  for (int k = 0; k < 100; ++k, t += kPeriod_us) est.step(straight(p, 15.0f, t), out);
+  Run r(p);
+  const EstimatorOutputs& out = r.out;
+  r.straight_for(100, 15.0f);
   CHECK(out.speed_from_ground);
   DOUBLES_EQUAL(15.0, out.speed_mps, 0.0);
-  EstimatorInputs in = straight(p, 15.0f, t);
+  EstimatorInputs in = straight(p, 15.0f, r.t);
   in.ground_speed_mps = INFINITY;
-  est.step(in, out);
+  r.step(in);
   CHECK_FALSE(out.speed_from_ground);
   CHECK(out.speed_valid);
   DOUBLES_EQUAL(15.0, out.speed_mps, 0.05);
@@ -215,17 +224,15 @@ TEST(estimator_stages, the_speed_stage_prefers_ground_speed) {
 // tire's grip: it is excluded (ExcludedInput bit kExLongAccel) and zeroed,
 // so the loads stage computes the level loads, not a 3.3 g pitch transfer.
 TEST(estimator_stages, an_implausible_input_is_excluded_and_no_stage_reads_it) {
-  const Params p = default_params();
-  Estimator est;
-  est.init(p);
-  EstimatorOutputs out;
-  std::uint64_t t = 0;
-  for (int k = 0; k < 200; ++k, t += kPeriod_us) est.step(straight(p, 20.0f, t), out);
+  Run r(default_params());
+  const Params& p = r.p;
+  const EstimatorOutputs& out = r.out;
+  r.straight_for(200, 20.0f);
   CHECK_EQUAL(0u, out.excluded_inputs);
-  EstimatorInputs in = straight(p, 20.0f, t);
+  EstimatorInputs in = straight(p, 20.0f, r.t);
   in.long_accel_mps2 = 32.767f;
   CHECK(validate_inputs(in, p).long_accel_ok);
-  est.step(in, out);
+  r.step(in);
   CHECK_EQUAL(static_cast<unsigned>(kExLongAccel), static_cast<unsigned>(out.excluded_inputs));
   DOUBLES_EQUAL(0.0, out.long_accel_offset_mps2, 0.0);  // never at standstill: no a_x offset
   float level[4], pitched[4];
