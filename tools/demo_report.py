@@ -4,12 +4,18 @@ decoded with betamu-decode) and of the replay's linear baseline
 (betamu-replay --csv) against the simulator's truth.
 
     demo_report.py --truth T.csv --live L.csv --replay R.csv --out DIR [--title S]
-                   [--stats LINUX-STATS.txt --played N]
+                   [--stats LINUX-STATS.txt --played N] [--replay-stats REPLAY-STDERR.txt]
 
 Prints beta RMS / max error (deg, over the ticks with BetaValid) of the live
 run and of the replay (nonlinear and linear baseline), mu RMS and final error,
 the live-versus-replay agreement, frames lost and betamu-linux's wake-up
-latency, and writes DIR/beta.png and DIR/mu.png. Needs Debian's
+latency, and writes DIR/beta.png and DIR/mu.png (150 dpi) with an SVG beside
+each: the live estimate and the replay's (the same observer on the same log)
+over the truth. A WARNING line says when the machine disturbed the live run:
+live and replay agree for less than 95 % of the live frames, or betamu-linux
+lost frames, or frames never reached it, beyond what the replay of the same
+log counts (--replay-stats: betamu-replay's summary, its stderr; the replay's
+counts are the scenario's own injected faults). Needs Debian's
 python3-matplotlib (and numpy)."""
 import argparse
 import csv
@@ -56,6 +62,43 @@ def beta_stats(t, beta, valid, truth):
     return int(m.sum()), float(np.sqrt(np.mean(err ** 2))), float(np.max(np.abs(err)))
 
 
+# The per-input lines of betamu-linux's statistics and of betamu-replay's
+# summary (the same format): ID: accepted rejected ignored (..., lost N:
+# counter-detected N, gap-estimated N).
+kFrameLine = re.compile(r"0x([0-9A-F]{3}): (\d+) (\d+) (\d+) \(crc \d+, counter \d+, dlc \d+, lost (\d+)"
+                        r": counter-detected (\d+), gap-estimated (\d+)\)")
+
+
+def frame_counts(text):
+    """{id: (accepted, rejected, ignored, lost, lost_counter, lost_gap)} of a statistics text."""
+    return {m.group(1): tuple(int(m.group(k)) for k in range(2, 8)) for m in kFrameLine.finditer(text)}
+
+
+def machine_losses(live, replay):
+    """Frames the live run lost, and frames that never reached it, beyond the
+    replay of the same log (which saw every frame of the log: its rejected and
+    lost frames are the scenario's injected faults). The replay stops at its
+    last tick, the live run a little later, so the live run may check a frame
+    more per input: only a shortfall counts."""
+    lost = never = 0
+    for fid, r in replay.items():
+        lv = live.get(fid, (0, 0, 0, 0, 0, 0))
+        lost += max(0, lv[3] - r[3])
+        never += max(0, (r[0] + r[1] + r[2]) - (lv[0] + lv[1] + lv[2]))
+    return lost, never
+
+
+def legend_outside(ax):
+    """The legend right of the axes, clear of every trace."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+
+
+def save(fig, png):
+    """The figure as PNG (150 dpi) and, beside it, as SVG."""
+    fig.savefig(png, dpi=150, bbox_inches="tight")
+    fig.savefig(png[:-4] + ".svg", bbox_inches="tight")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--truth", required=True)
@@ -65,6 +108,7 @@ def main():
     ap.add_argument("--title", default="")
     ap.add_argument("--stats", help="betamu-linux's statistics (its stdout)")
     ap.add_argument("--played", type=int, help="frames canplayer played")
+    ap.add_argument("--replay-stats", help="betamu-replay's summary of the same log (its stderr)")
     a = ap.parse_args()
 
     truth = read_csv(a.truth)
@@ -113,20 +157,31 @@ def main():
           f"{np.degrees(np.sqrt(np.mean(d ** 2))) if len(d) else math.nan:.3f} deg "
           f"(live ticks {phase:.1f} ms after the replay's)")
     m = o = None
+    machine_lost = machine_never = 0  # frames the machine cost the live run
     if a.stats:
         text = open(a.stats).read()
-        rows = re.findall(r"0x[0-9A-F]{3}: (\d+) (\d+) \d+ \(crc \d+, counter \d+, dlc \d+, lost (\d+)"
-                          r": counter-detected (\d+), gap-estimated (\d+)\)", text)
-        accepted = sum(int(r[0]) for r in rows)
-        rejected = sum(int(r[1]) for r in rows)
-        lost = sum(int(r[2]) for r in rows)
-        lost_counter = sum(int(r[3]) for r in rows)
-        lost_gap = sum(int(r[4]) for r in rows)
+        rows = frame_counts(text).values()
+        accepted = sum(r[0] for r in rows)
+        rejected = sum(r[1] for r in rows)
+        lost = sum(r[3] for r in rows)
+        lost_counter = sum(r[4] for r in rows)
+        lost_gap = sum(r[5] for r in rows)
         played = f"{a.played} frames played, " if a.played is not None else ""
         missing = f", {a.played - accepted - rejected} never reached it" if a.played is not None else ""
         print(f"demo: frames: {played}{accepted} accepted by betamu-linux, {rejected} rejected, "
               f"{lost} lost ({lost_counter} detected by the alive counters, {lost_gap} estimated from "
               f"gaps over 100 ms){missing}")
+        if a.replay_stats:
+            replay_rows = frame_counts(open(a.replay_stats).read())
+            if not replay_rows:
+                sys.exit(f"{a.replay_stats}: no per-input frame counts (betamu-replay's summary)")
+            r_rej = sum(r[1] for r in replay_rows.values())
+            r_lost = sum(r[3] for r in replay_rows.values())
+            machine_lost, machine_never = machine_losses(frame_counts(text), replay_rows)
+            print(f"demo: the replay of the same log: {r_rej} rejected, {r_lost} lost (the scenario's own); "
+                  f"live beyond it: {machine_lost} lost, {machine_never} never reached betamu-linux")
+        elif a.played is not None:
+            machine_lost, machine_never = lost, max(0, a.played - accepted - rejected)
         m = re.search(r"median (\d+) us, p99 (\d+) us, max (\d+) us", text)
         o = re.search(r"overruns: (\d+) \(missed deadlines (\d+)\)", text)
         e = re.search(r"execution time: max (\d+) us", text)
@@ -141,20 +196,28 @@ def main():
     # inputs differed, i.e. a tick the machine delayed (another program's load,
     # a late wake-up). Below 95 %, more than one frame in twenty was disturbed:
     # the live numbers above then describe the machine more than the firmware.
+    # A frame betamu-linux lost (the shim's queue overflowed while it was not
+    # scheduled) or never received is the machine's too, when the replay of the
+    # same log, which sees every frame, did not lose or reject it.
+    why = []
     if not (agree >= kAgreeWarnBelow):
+        why.append(f"live and replay disagree for {100.0 - agree:.1f} % of the live frames")
+    if machine_lost or machine_never:
+        why.append(f"betamu-linux lost {machine_lost} frames and {machine_never} never reached it")
+    if why:
         extra = ""
         if a.stats and m and o:
             extra = (f" (betamu-linux: wake-up latency p99 {m.group(2)} us, max {m.group(3)} us, "
                      f"{o.group(1)} overruns)")
-        print(f"demo: WARNING: the machine disturbed the live run: live and replay disagree for "
-              f"{100.0 - agree:.1f} % of the live frames{extra}. The replay's errors are the "
-              f"firmware's (deterministic); rerun on an idle machine to compare live with it.")
+        print(f"demo: WARNING: the machine disturbed the live run: {'; '.join(why)}{extra}. The "
+              f"replay's errors are the firmware's (deterministic); rerun on an idle machine to "
+              f"compare live with it.")
 
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig, ax = plt.subplots(figsize=(11, 4.5))
     ax.plot(truth["t"] - t0, np.degrees(truth["beta"]), "k-", lw=1.5, label="truth")
     lv = np.where(live["beta_valid"] > 0.5, np.degrees(live["beta"]), np.nan)
     ax.plot(live["t"] - t0, lv, "C0-", lw=1.2, label="betamu-linux (nonlinear observer)")
@@ -166,12 +229,12 @@ def main():
     ax.set_ylabel("body slip angle beta [deg]")
     ax.set_title(f"beta: {a.title}" if a.title else "beta")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best")
+    legend_outside(ax)
     fig.tight_layout()
     beta_png = f"{a.out}/beta.png"
-    fig.savefig(beta_png, dpi=110)
+    save(fig, beta_png)
 
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig, ax = plt.subplots(figsize=(11, 4.5))
     ax.plot(truth["t"] - t0, truth["mu"], "k-", lw=1.5, label="truth (road)")
     ax.plot(live["t"] - t0, live["mu"], "C0-", lw=1.2, label="betamu-linux")
     ax.plot(rep["t"] - t0, rep["mu"], "C1:", lw=1.2, label="betamu-replay")
@@ -181,11 +244,11 @@ def main():
     ax.set_ylabel("road friction mu [1]")
     ax.set_title(f"mu: {a.title}" if a.title else "mu")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best")
+    legend_outside(ax)
     fig.tight_layout()
     mu_png = f"{a.out}/mu.png"
-    fig.savefig(mu_png, dpi=110)
-    print(f"demo: plots written: {beta_png} {mu_png}")
+    save(fig, mu_png)
+    print(f"demo: plots written: {beta_png} {mu_png} (and .svg beside each)")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@
 find_package(benchmark REQUIRED)
 add_executable(betamu-bench bench.cpp)
 target_link_libraries(betamu-bench PRIVATE betamu_task betamu_core betamu_protocol betamu_params
-                      betamu_canlog benchmark::benchmark betamu_host_flags)
+                      betamu_canlog benchmark::benchmark CLI11::CLI11 betamu_version betamu_host_flags)
 set_target_properties(betamu-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # The budget test (host-release preset only: the counts are the Release

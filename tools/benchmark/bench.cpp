@@ -23,11 +23,15 @@
 #include <cstring>
 #include <string>
 #include <string_view>
+#include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "betamu/canlog/candump_log.hpp"
 #include "betamu/core/estimator.hpp"
 #include "betamu/params.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/version/version.hpp"
 #include "betamu/protocol/rx_check.hpp"
 #include "betamu/task/control_task.hpp"
 
@@ -445,26 +449,46 @@ const Entry kEntries[] = {
 
 int main(int argc, char** argv) {
   init_crc_table();
-  if (argc >= 2 && std::strcmp(argv[1], "--count") == 0) {
-    if (argc != 4) {
-      std::fprintf(stderr, "usage: betamu-bench --count KERNEL N\n");
-      return 2;
+  std::vector<std::string> count;  // KERNEL N
+  bool list = false;
+  CLI::App app{"betamu-bench: the kernels of docs/performance.md as Google Benchmarks (ns per\n"
+               "operation) and, with --count, as plain loops for callgrind instruction counts."};
+  app.add_option("--count", count, "KERNEL N: N operations of KERNEL, no timing (tools/bench)")
+      ->expected(2);
+  app.add_flag("--list", list, "print the kernels' names and exit");
+  app.allow_extras();  // Google Benchmark's own options
+  app.footer("Other options are Google Benchmark's (--benchmark_filter=REGEX, --benchmark_format=json,\n"
+             "--benchmark_min_time=S, ...); an option neither knows exits 2.");
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "betamu-bench")) return *rc;
+  if (!count.empty()) {
+    char* end = nullptr;
+    const long n = std::strtol(count[1].c_str(), &end, 10);
+    if (end == count[1].c_str() || *end != '\0' || n < 1) {
+      std::fprintf(stderr, "betamu-bench: --count: N must be a positive integer, not %s\n", count[1].c_str());
+      return betamu::version::kExitBadArguments;
     }
     for (const Entry& e : kEntries) {
-      if (std::strcmp(e.name, argv[2]) == 0) {
-        e.count(std::atol(argv[3]));
+      if (count[0] == e.name) {
+        e.count(n);
         return 0;
       }
     }
-    std::fprintf(stderr, "betamu-bench: unknown kernel %s\n", argv[2]);
-    return 2;
+    std::fprintf(stderr, "betamu-bench: unknown kernel %s (see --list)\n", count[0].c_str());
+    return betamu::version::kExitBadArguments;
   }
-  if (argc >= 2 && std::strcmp(argv[1], "--list") == 0) {
+  if (list) {
     for (const Entry& e : kEntries) std::printf("%s\n", e.name);
     return 0;
   }
+  // Google Benchmark parses what CLI11 left.
+  std::vector<std::string> rest = app.remaining();
+  std::vector<char*> bargv{argv[0]};
+  for (std::string& r : rest) bargv.push_back(r.data());
+  int bargc = static_cast<int>(bargv.size());
+  bargv.push_back(nullptr);
   for (const Entry& e : kEntries) benchmark::RegisterBenchmark(e.name, e.bench);
-  benchmark::Initialize(&argc, argv);
+  benchmark::Initialize(&bargc, bargv.data());
+  if (benchmark::ReportUnrecognizedArguments(bargc, bargv.data())) return betamu::version::kExitBadArguments;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -3,7 +3,7 @@
 # files in tests/change_indication are compared byte for byte.
 # tools/change-indication regenerates them (--update).
 add_executable(betamu-change-indication generate.cpp)
-target_link_libraries(betamu-change-indication PRIVATE betamu_replay betamu_sim_can betamu_config betamu_version
+target_link_libraries(betamu-change-indication PRIVATE betamu_replay betamu_sim_can betamu_config CLI11::CLI11 betamu_version
                       betamu_host_flags)
 
 # Only in the host preset (Debug, no sanitizer): the committed files are that

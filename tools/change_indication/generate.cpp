@@ -29,6 +29,8 @@
 #include <utility>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "betamu/version/version.hpp"
 #include "betamu/canlog/candump_log.hpp"
 #include "betamu/config/loader.hpp"
@@ -266,29 +268,14 @@ bool read_file(const std::string& path, std::string& text) {
 int main(int argc, char** argv) {
   std::string out_dir, expected_dir;
   std::vector<std::string> names;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if ((a == "--out" || a == "--expected") && i + 1 < argc) {
-      (a == "--out" ? out_dir : expected_dir) = argv[++i];
-    } else if (a == "--version") {
-      std::cout << betamu::version::version_line("betamu-change-indication") << '\n';
-      return 0;
-    } else if (a == "-h" || a == "--help") {
-      std::cout << "betamu-change-indication --out DIR [--expected DIR] [SCENARIO...]\n"
-                   "  writes DIR/<scenario>.txt (docs/change-indication.md); with --expected\n"
-                   "  compares them byte for byte with the committed files, exit 1 on a difference\n";
-      return 0;
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "betamu-change-indication: unknown option " << a << '\n';
-      return 2;
-    } else {
-      names.push_back(a);
-    }
-  }
-  if (out_dir.empty()) {
-    std::cerr << "betamu-change-indication: --out DIR is required\n";
-    return 2;
-  }
+  CLI::App app{"betamu-change-indication: writes DIR/<scenario>.txt, the control task's per-tick\n"
+               "outputs (docs/change-indication.md); with --expected compares them byte for byte\n"
+               "with the committed files, exit 1 on a difference."};
+  app.add_option("--out", out_dir, "directory to write the files into")->required();
+  app.add_option("--expected", expected_dir, "directory of the committed files to compare with");
+  app.add_option("SCENARIO", names, "scenarios (default: all of the indicator's)");
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "betamu-change-indication"))
+    return *rc;
   if (names.empty()) names.assign(std::begin(kScenarios), std::end(kScenarios));
   ::mkdir(out_dir.c_str(), 0755);
   bool same = true;

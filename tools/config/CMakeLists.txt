@@ -6,7 +6,7 @@ target_compile_definitions(betamu_config PRIVATE
   BETAMU_DEFAULT_VEHICLE="${PROJECT_SOURCE_DIR}/config/vehicles/compact-4wm-ev.toml")
 
 add_executable(betamu-config-gen src/config_gen.cpp)
-target_link_libraries(betamu-config-gen PRIVATE betamu_config betamu_version betamu_host_flags)
+target_link_libraries(betamu-config-gen PRIVATE betamu_config CLI11::CLI11 betamu_version betamu_host_flags)
 
 # The chosen vehicle file as constant data, for code that is built into this
 # host build (tests compare it with the loader). The ECU build runs the host

@@ -13,4 +13,4 @@ add_custom_target(betamu_version_info
 add_library(betamu_version STATIC src/version.cpp ${_gen})
 add_dependencies(betamu_version betamu_version_info)
 target_include_directories(betamu_version PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(betamu_version PRIVATE betamu_host_flags)
+target_link_libraries(betamu_version PRIVATE CLI11::CLI11 betamu_host_flags)

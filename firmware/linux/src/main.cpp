@@ -79,18 +79,7 @@ int main(int argc, char** argv) {
   app.add_option("--period-ms", period_ms, "control period, ms (default: the vehicle file's)");
   app.add_option("--duration", duration_s, "stop after this many seconds (default: run until a signal)");
   app.add_flag("--rt", rt, "SCHED_FIFO and locked memory, where allowed");
-  app.set_version_flag("--version", betamu::version::version_line("betamu-linux"),
-                       "print the version and git revision and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::Success& e) {  // --version
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return betamu::config::kExitBadInput;
-  }
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "betamu-linux")) return *rc;
 
   betamu::Params params;
   std::string error;

@@ -5,18 +5,27 @@
 // Estimator::step (docs/observer.md). Not a test; deterministic.
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
+#include <string>
+
+#include <CLI/CLI.hpp>
 
 #include "betamu/core/estimator.hpp"
+#include "betamu/version/version.hpp"
 
 int main(int argc, char** argv) {
+  std::string which = "decoupled";
+  int n = 1000;
+  CLI::App app{"core-step-bench: N estimation steps of Estimator::step in a steady 4 m/s^2 corner\n"
+               "with traction (or, \"traction\", straight-line traction at 2.8 m/s^2 with 2 % slip),\n"
+               "for callgrind instruction counts (docs/observer.md). Deterministic; not a test."};
+  app.add_option("VARIANT", which, "paper, decoupled (default), linear or traction")
+      ->check(CLI::IsMember({"paper", "decoupled", "linear", "traction"}));
+  app.add_option("N", n, "steps (default 1000)")->check(CLI::Range(1, 100000000));
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "core-step-bench")) return *rc;
   betamu::Params p = betamu::default_params();
-  const char* which = argc > 1 ? argv[1] : "decoupled";
-  if (std::strcmp(which, "paper") == 0) p.observer.gain = betamu::GainStructure::Paper;
-  if (std::strcmp(which, "linear") == 0) p.observer.model = betamu::ObserverModel::Linear;
-  const bool traction = std::strcmp(which, "traction") == 0;
-  const int n = argc > 2 ? std::atoi(argv[2]) : 1000;
+  if (which == "paper") p.observer.gain = betamu::GainStructure::Paper;
+  if (which == "linear") p.observer.model = betamu::ObserverModel::Linear;
+  const bool traction = which == "traction";
   const float fz_n = p.vehicle.mass_kg * 9.81f / 4.0f;
   const float i_traction_a = 0.3f * fz_n * p.wheel.radius_m / p.wheel.motor_torque_constant_nm_per_a;
   static betamu::core::Estimator est;
@@ -51,7 +60,7 @@ int main(int argc, char** argv) {
     est.step(in, out);
     sum += static_cast<double>(out.beta_rad);
   }
-  std::printf("%s: %d steps, mean beta %.6f rad, mu %.3f, longitudinal id %d\n", which, n, sum / n,
+  std::printf("%s: %d steps, mean beta %.6f rad, mu %.3f, longitudinal id %d\n", which.c_str(), n, sum / n,
               static_cast<double>(out.mu), out.mu_longitudinal_active ? 1 : 0);
   return 0;
 }

@@ -15,6 +15,16 @@ if(Python3_Interpreter_FOUND)
      grep -q '^| fig4_lane_change:linear | ' ${CMAKE_CURRENT_BINARY_DIR}/eval.md && \
      grep -q '^| fig4_lane_change:kinematic | ' ${CMAKE_CURRENT_BINARY_DIR}/eval.md && \
      grep -q '^fig4_lane_change,nonlinear,beta,' ${CMAKE_CURRENT_BINARY_DIR}/eval/metrics.csv")
+  # A scenario that does not exist fails at once (exit 2, before anything is
+  # built or written: BETAMU_BIN points nowhere) and points at --list, which
+  # names the shipped scenarios.
+  add_test(NAME eval_unknown_scenario_fails_before_building COMMAND sh -c
+    "rm -rf ${CMAKE_CURRENT_BINARY_DIR}/nosuch; \
+     out=$(BETAMU_BIN=/nonexistent ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/eval \
+       --scenarios fig4_lane_change,nosuch --out ${CMAKE_CURRENT_BINARY_DIR}/nosuch 2>&1); rc=$?; echo \"$out\"; \
+     [ $rc -eq 2 ] && echo \"$out\" | grep -q \"no scenario 'nosuch' (config/scenarios/nosuch.toml does not exist); see --list\" && \
+     [ ! -e ${CMAKE_CURRENT_BINARY_DIR}/nosuch ] && \
+     ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/eval --list | grep -qx fig4_lane_change")
 endif()
 
 # The accuracy targets (docs/results.md) are in tests/tools/accuracy_targets.

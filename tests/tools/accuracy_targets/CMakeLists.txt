@@ -7,7 +7,7 @@ target_compile_definitions(betamu_scenario_run PRIVATE BETAMU_SOURCE_DIR="${PROJ
 
 # A debugging aid: the estimator's internals against the truth.
 add_executable(accuracy-trace trace_main.cpp)
-target_link_libraries(accuracy-trace PRIVATE betamu_scenario_run betamu_host_flags)
+target_link_libraries(accuracy-trace PRIVATE betamu_scenario_run CLI11::CLI11 betamu_version betamu_host_flags)
 set_target_properties(accuracy-trace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 betamu_add_cpputest(test_core_accuracy_targets SOURCES test_accuracy_targets.cpp
@@ -17,5 +17,5 @@ betamu_add_cpputest(test_core_accuracy_targets_slow SOURCES test_accuracy_target
 
 # A debugging aid: the outputs' dependence on the tick phase.
 add_executable(accuracy-phase-sweep phase_sweep_main.cpp)
-target_link_libraries(accuracy-phase-sweep PRIVATE betamu_scenario_run betamu_host_flags)
+target_link_libraries(accuracy-phase-sweep PRIVATE betamu_scenario_run CLI11::CLI11 betamu_version betamu_host_flags)
 set_target_properties(accuracy-phase-sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -12,6 +12,9 @@
 #include <cstdlib>
 #include <string>
 
+#include <CLI/CLI.hpp>
+
+#include "betamu/version/version.hpp"
 #include "scenario_run.hpp"
 
 namespace {
@@ -36,11 +39,14 @@ const Probe kProbes[] = {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: accuracy-phase-sweep SCENARIO [STEP_US]\n");
-    return 2;
-  }
-  const long step = argc > 2 ? std::atol(argv[2]) : 250;
+  std::string scenario;
+  long step = 250;
+  CLI::App app{"accuracy-phase-sweep: how much the published outputs depend on the tick phase\n"
+               "(docs/observer.md, \"Tick phase\"): SCENARIO replayed at tick shifts of STEP_US up\n"
+               "to 10 ms, each run against the unshifted one (a debugging aid for the core)."};
+  app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml) or path")->required();
+  app.add_option("STEP_US", step, "shift step, us (default 250)")->check(CLI::Range(1L, 9999L));
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "accuracy-phase-sweep")) return *rc;
   betamu::Params p;
   std::string err;
   if (!betamu::accuracy::default_vehicle(p, err)) {
@@ -48,7 +54,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   betamu::accuracy::ScenarioRun base;
-  if (!betamu::accuracy::run_scenario(argv[1], p, base, err)) {
+  if (!betamu::accuracy::run_scenario(scenario, p, base, err)) {
     std::fprintf(stderr, "%s\n", err.c_str());
     return 1;
   }
@@ -57,7 +63,7 @@ int main(int argc, char** argv) {
   double worst_share = 1.0;
   for (long shift = step; shift < 10000; shift += step) {
     betamu::accuracy::ScenarioRun r;
-    if (!betamu::accuracy::run_scenario(argv[1], p, r, err, shift)) {
+    if (!betamu::accuracy::run_scenario(scenario, p, r, err, shift)) {
       std::fprintf(stderr, "%s\n", err.c_str());
       return 1;
     }

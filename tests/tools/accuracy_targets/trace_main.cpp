@@ -1,30 +1,39 @@
-// accuracy-trace SCENARIO: the estimator's internals against the truth, one
-// row per 0.1 s (a debugging aid for the core). Environment: SLIPTAU (the
-// observer.speed_slip_tau), TRACE_EVERY (rows every N ticks), TICK_SHIFT_US
-// (the tick phase).
+// accuracy-trace SCENARIO [--speed-slip-tau S] [--every N] [--tick-shift-us US]:
+// the estimator's internals against the truth, one row per N ticks (default
+// 10, 0.1 s; a debugging aid for the core).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
+#include <CLI/CLI.hpp>
+
 #include "betamu/config/loader.hpp"
+#include "betamu/version/version.hpp"
 #include "scenario_run.hpp"
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: accuracy-trace SCENARIO\n");
-    return 2;
-  }
+  std::string scenario;
+  double slip_tau_s = -1.0;  // < 0: the default vehicle's observer.speed_slip_tau
+  std::size_t every = 10;
+  long shift = 0;
+  CLI::App app{"accuracy-trace: the estimator's internals against the simulator's truth on the\n"
+               "default vehicle, one row per --every ticks (a debugging aid for the core)."};
+  app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml) or path")->required();
+  app.add_option("--speed-slip-tau", slip_tau_s, "observer.speed_slip_tau, s (default: the vehicle file's)")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--every", every, "a row every N ticks (default 10)")->check(CLI::Range(1, 1000000));
+  app.add_option("--tick-shift-us", shift, "the tick phase, us (default 0)")->check(CLI::Range(-1000000, 1000000));
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "accuracy-trace")) return *rc;
   betamu::Params p;
   std::string err;
   if (!betamu::accuracy::default_vehicle(p, err)) {
     std::fprintf(stderr, "%s\n", err.c_str());
     return 1;
   }
-  if (std::getenv("SLIPTAU")) p.observer.speed_slip_tau_s = float(std::atof(std::getenv("SLIPTAU")));
+  if (slip_tau_s >= 0.0) p.observer.speed_slip_tau_s = static_cast<float>(slip_tau_s);
   betamu::accuracy::ScenarioRun r;
-  const long shift = std::getenv("TICK_SHIFT_US") ? std::atol(std::getenv("TICK_SHIFT_US")) : 0;
-  if (!betamu::accuracy::run_scenario(argv[1], p, r, err, shift)) {
+  if (!betamu::accuracy::run_scenario(scenario, p, r, err, shift)) {
     std::fprintf(stderr, "%s\n", err.c_str());
     return 1;
   }
@@ -34,7 +43,7 @@ int main(int argc, char** argv) {
               r.linear.beta_all.max_deg, r.linear.beta_nonlinear.rms_deg);
   std::printf("   t   beta_t  beta_e  beta_l  mu_t  mu  mu_lon mu_lat sig  bound id sat lon lat  ay_t   ax_t  af_e  ar_e  af_t  ar_t  cf     cr   slip_t0 slip_t2  v_t  v_e  vw_fr rho_fr slip_e_fr slipping rho_t_fr slip_t_fr ax_off c_scale mu_model mu_sig LYH\n");
   const std::uint64_t t0 = r.replay.ticks.empty() ? 0 : r.replay.ticks.front().time_us;
-  for (std::size_t k = 0; k < r.replay.ticks.size(); k += (std::getenv("TRACE_EVERY") ? std::size_t(std::atoi(std::getenv("TRACE_EVERY"))) : 10u)) {
+  for (std::size_t k = 0; k < r.replay.ticks.size(); k += every) {
     const auto& tk = r.replay.ticks[k];
     const auto& o = tk.report.outputs;
     const double ts = double(tk.time_us - t0) * 1e-6;

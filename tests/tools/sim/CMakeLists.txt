@@ -12,7 +12,7 @@ add_test(NAME sim_cli_runs COMMAND sh -c
    head -n 1 ${_out}/cli.csv | grep -q '^t,beta,mu,vx,vy,yaw_rate,lat_accel,long_accel,steering_wheel_angle,' && \
    test $(wc -l < ${_out}/cli.csv) -eq 12002")
 add_test(NAME sim_cli_bad_option COMMAND sh -c "${_sim} --bogus fig4_lane_change --log /dev/null 2>${_out}/e1; test $? -eq 2 && test -s ${_out}/e1")
-add_test(NAME sim_cli_unknown_scenario COMMAND sh -c "${_sim} no_such_scenario --log /dev/null 2>${_out}/e2; test $? -eq 2 && grep -q 'no_such_scenario.toml: cannot read file' ${_out}/e2")
+add_test(NAME sim_cli_unknown_scenario COMMAND sh -c "${_sim} no_such_scenario --log /dev/null 2>${_out}/e2; test $? -eq 2 && grep -q \"no scenario 'no_such_scenario' (.*/no_such_scenario.toml does not exist); see --list\" ${_out}/e2")
 add_test(NAME sim_cli_bad_vehicle COMMAND sh -c "${_sim} --vehicle /nonexistent.toml fig4_lane_change --log /dev/null 2>${_out}/e3; test $? -eq 2 && grep -q nonexistent ${_out}/e3")
 add_test(NAME sim_cli_no_output COMMAND sh -c "${_sim} fig4_lane_change 2>${_out}/e4; test $? -eq 2 && test -s ${_out}/e4")
 

@@ -56,14 +56,7 @@ int main(int argc, char** argv) {
   app.add_option("--from", ropt.from_s, "--recorded: first tick time of the window, s (the CSVs' clock)");
   app.add_option("--to", ropt.to_s, "--recorded: end of the window (exclusive), s");
   app.add_option("--series", series_path, "write the ticks with the truth beside them to this CSV");
-  app.set_version_flag("--version", betamu::version::version_line("betamu-eval"),
-                       "print the version and git revision and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "betamu-eval")) return *rc;
   if (labels.size() != 1 && labels.size() != columns.size()) {
     std::cerr << "--label: give one label, or one per --beta-column\n";
     return 2;

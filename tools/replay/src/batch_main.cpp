@@ -153,20 +153,7 @@ int main(int argc, char** argv) {
       "argument order: {\"log\":PATH,\"name\":NAME,\"exit_status\":N,\"summary\":{...}|null,\n"
       "\"stderr\":TEXT|null}. Exit status 0 if every replay succeeded, 1 if any failed, 2 on bad\n"
       "arguments (nothing run). docs/batch.md: GNU parallel, Dask, Spark.");
-  app.set_version_flag("--version", betamu::version::version_line("betamu-batch"),
-                       "print the version and git revision and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::Success& e) {  // --version
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kExitBad;
-  }
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "betamu-batch")) return *rc;
   if (jobs < 1 || jobs > 1024) return fail("--jobs: " + std::to_string(jobs) + " is outside 1..1024");
 
   std::vector<Job> all;

@@ -25,18 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("--interface", interface, "decode only this interface's frames");
   app.add_option("--align-to", align_path, "the log that was played into the recorded bus");
   app.add_option("--csv", csv_path, "output CSV (default stdout)");
-  app.set_version_flag("--version", betamu::version::version_line("betamu-decode"),
-                       "print the version and git revision and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::Success& e) {  // --version
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "betamu-decode")) return *rc;
   std::vector<betamu::canlog::LogRecord> live, played;
   std::string error;
   betamu::canlog::LogReadOptions read_opt;

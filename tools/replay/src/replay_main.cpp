@@ -66,20 +66,7 @@ int main(int argc, char** argv) {
   app.add_option("LOG", log_path,
                  "CAN log: candump -l/-L or Vector ASC, optionally gzip-compressed; - reads "
                  "standard input")->required();
-  app.set_version_flag("--version", betamu::version::version_line("betamu-replay"),
-                       "print the version and git revision and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::Success& e) {  // --version
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kExitBad;
-  }
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "betamu-replay")) return *rc;
 
   betamu::replay::ReplayOptions opt;
   std::string error;

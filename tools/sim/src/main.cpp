@@ -117,18 +117,7 @@ int main(int argc, char** argv) {
   app.add_option("--reach-tolerance", reach_tolerance, "accepted |sustained u - level| (default 0.02)")
       ->check(CLI::Range(0.001, 0.5));
   app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml) or path");
-  app.set_version_flag("--version", betamu::version::version_line("betamu-sim"),
-                       "print the version and git revision and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::Success& e) {  // --version
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "betamu-sim: " << e.what() << "\n" << "run betamu-sim --help for usage\n";
-    return kExitBad;
-  }
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "betamu-sim")) return *rc;
   if (do_list) return list();
   if (scenario.empty()) {
     std::cerr << "betamu-sim: SCENARIO is required (betamu-sim --list shows them)\n";

@@ -864,7 +864,14 @@ bool load_scenario(const std::string& name_or_path, Scenario& out, std::string& 
   const bool is_path = name_or_path.find('/') != std::string::npos ||
                        (name_or_path.size() > 5 &&
                         name_or_path.compare(name_or_path.size() - 5, 5, ".toml") == 0);
-  if (!is_path) path = scenario_dir() + "/" + name_or_path + ".toml";
+  if (!is_path) {
+    path = scenario_dir() + "/" + name_or_path + ".toml";
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+      error = "no scenario '" + name_or_path + "' (" + path + " does not exist); see --list";
+      return false;
+    }
+  }
   toml::table root;
   if (!load_merged(path, root, error, 0)) return false;
   Scenario sc;
