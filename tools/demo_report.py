@@ -94,9 +94,9 @@ def legend_outside(ax):
 
 
 def save(fig, png):
-    """The figure as PNG (150 dpi) and, beside it, as SVG."""
+    """The figure as PNG (150 dpi) and, beside it, as SVG (no date, fixed ids)."""
     fig.savefig(png, dpi=150, bbox_inches="tight")
-    fig.savefig(png[:-4] + ".svg", bbox_inches="tight")
+    fig.savefig(png[:-4] + ".svg", bbox_inches="tight", metadata={"Date": None})
 
 
 def main():
@@ -216,6 +216,7 @@ def main():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    plt.rcParams["svg.hashsalt"] = "betamu"
 
     fig, ax = plt.subplots(figsize=(11, 4.5))
     ax.plot(truth["t"] - t0, np.degrees(truth["beta"]), "k-", lw=1.5, label="truth")
