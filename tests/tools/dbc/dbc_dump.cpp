@@ -1,0 +1,89 @@
+// dbc-dump DBC: the project's own DBC reader (betamu::canlog::read_dbc) on
+// DBC, printed as JSON on stdout, for the comparison with an independent
+// reader (dbc_canmatrix.py, python3-canmatrix). Numbers are printed with 17
+// significant digits, so a reader that rounds a decimal to the nearest double
+// as std::from_chars does prints the same digits. Exit 2 when the file does
+// not parse. A test aid; not installed.
+#include <cstdio>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "betamu/canlog/dbc.hpp"
+#include "betamu/version/version.hpp"
+
+namespace {
+
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += ch;
+    } else if (c < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else {
+      o += ch;
+    }
+  }
+  return o + "\"";
+}
+
+std::string number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string path;
+  CLI::App app{"dbc-dump: a DBC file as the project's DBC reader reads it, as JSON"};
+  app.add_option("DBC", path, "the DBC file")->required();
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "dbc-dump")) return *rc;
+  betamu::canlog::Dbc dbc;
+  std::string error;
+  if (!betamu::canlog::read_dbc(path, dbc, error)) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return 2;
+  }
+  std::string o = "{\"version\":" + json_string(dbc.version) + ",\"comment\":" + json_string(dbc.comment) +
+                  ",\"nodes\":[";
+  for (std::size_t i = 0; i < dbc.nodes.size(); ++i) o += (i ? "," : "") + json_string(dbc.nodes[i]);
+  o += "],\"node_comments\":{";
+  for (std::size_t i = 0; i < dbc.node_comments.size(); ++i) {
+    o += (i ? "," : "") + json_string(dbc.node_comments[i].first) + ":" + json_string(dbc.node_comments[i].second);
+  }
+  o += "},\"messages\":[";
+  for (std::size_t m = 0; m < dbc.messages.size(); ++m) {
+    const betamu::canlog::DbcMessage& msg = dbc.messages[m];
+    o += std::string(m ? "," : "") + "{\"id\":" + std::to_string(msg.id) +
+         ",\"extended\":" + (msg.extended ? "true" : "false") + ",\"name\":" + json_string(msg.name) +
+         ",\"dlc\":" + std::to_string(msg.dlc) + ",\"transmitter\":" + json_string(msg.transmitter) +
+         ",\"comment\":" + json_string(msg.comment) + ",\"signals\":[";
+    for (std::size_t k = 0; k < msg.signals.size(); ++k) {
+      const betamu::canlog::DbcSignal& s = msg.signals[k];
+      o += std::string(k ? "," : "") + "{\"name\":" + json_string(s.name) +
+           ",\"multiplex\":" + json_string(s.multiplex) + ",\"start_bit\":" + std::to_string(s.start_bit) +
+           ",\"length\":" + std::to_string(s.length) +
+           ",\"little_endian\":" + (s.little_endian ? "true" : "false") +
+           ",\"signed\":" + (s.is_signed ? "true" : "false") + ",\"factor\":" + number(s.factor) +
+           ",\"offset\":" + number(s.offset) + ",\"minimum\":" + number(s.minimum) +
+           ",\"maximum\":" + number(s.maximum) + ",\"unit\":" + json_string(s.unit) + ",\"receivers\":[";
+      for (std::size_t r = 0; r < s.receivers.size(); ++r) o += (r ? "," : "") + json_string(s.receivers[r]);
+      o += "],\"comment\":" + json_string(s.comment) + ",\"values\":{";
+      for (std::size_t v = 0; v < s.values.size(); ++v) {
+        o += (v ? "," : "") + json_string(std::to_string(s.values[v].first)) + ":" + json_string(s.values[v].second);
+      }
+      o += "}}";
+    }
+    o += "]}";
+  }
+  o += "]}\n";
+  std::fputs(o.c_str(), stdout);
+  return 0;
+}
