@@ -271,11 +271,22 @@ int main(int argc, char** argv) {
   CLI::App app{"betamu-change-indication: writes DIR/<scenario>.txt, the control task's per-tick\n"
                "outputs (docs/change-indication.md); with --expected compares them byte for byte\n"
                "with the committed files, exit 1 on a difference."};
-  app.add_option("--out", out_dir, "directory to write the files into")->required();
+  app.add_option("--out", out_dir, "directory to write the files into (required)");
   app.add_option("--expected", expected_dir, "directory of the committed files to compare with");
-  app.add_option("SCENARIO", names, "scenarios (default: all of the indicator's)");
+  app.add_option("SCENARIO", names, "scenarios (default: all of the indicator's, see --list)");
+  bool list = false;
+  app.add_flag("--list", list, "print the indicator's scenarios and exit");
   if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "betamu-change-indication"))
     return *rc;
+  if (list) {
+    for (const char* name : kScenarios) std::cout << name << '\n';
+    return 0;
+  }
+  if (out_dir.empty()) {
+    std::cerr << "betamu-change-indication: --out DIR is required\n"
+                 "run betamu-change-indication --help for usage\n";
+    return betamu::version::kExitBadArguments;
+  }
   if (names.empty()) names.assign(std::begin(kScenarios), std::end(kScenarios));
   ::mkdir(out_dir.c_str(), 0755);
   bool same = true;

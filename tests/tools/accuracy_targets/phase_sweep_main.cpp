@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "betamu/version/version.hpp"
+#include "betamu/sim/scenario.hpp"
 #include "scenario_run.hpp"
 
 namespace {
@@ -44,9 +45,19 @@ int main(int argc, char** argv) {
   CLI::App app{"accuracy-phase-sweep: how much the published outputs depend on the tick phase\n"
                "(docs/observer.md, \"Tick phase\"): SCENARIO replayed at tick shifts of STEP_US up\n"
                "to 10 ms, each run against the unshifted one (a debugging aid for the core)."};
-  app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml) or path")->required();
+  bool list = false;
+  app.add_flag("--list", list, "print the scenario names and exit");
+  app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml, see --list) or path");
   app.add_option("STEP_US", step, "shift step, us (default 250)")->check(CLI::Range(1L, 9999L));
   if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "accuracy-phase-sweep")) return *rc;
+  if (list) {
+    for (const std::string& name : betamu::sim::list_scenarios()) std::printf("%s\n", name.c_str());
+    return 0;
+  }
+  if (scenario.empty()) {
+    std::fprintf(stderr, "accuracy-phase-sweep: SCENARIO is required (see --list)\nrun accuracy-phase-sweep --help for usage\n");
+    return betamu::version::kExitBadArguments;
+  }
   betamu::Params p;
   std::string err;
   if (!betamu::accuracy::default_vehicle(p, err)) {

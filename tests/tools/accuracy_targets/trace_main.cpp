@@ -10,6 +10,7 @@
 
 #include "betamu/config/loader.hpp"
 #include "betamu/version/version.hpp"
+#include "betamu/sim/scenario.hpp"
 #include "scenario_run.hpp"
 
 int main(int argc, char** argv) {
@@ -19,12 +20,22 @@ int main(int argc, char** argv) {
   long shift = 0;
   CLI::App app{"accuracy-trace: the estimator's internals against the simulator's truth on the\n"
                "default vehicle, one row per --every ticks (a debugging aid for the core)."};
-  app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml) or path")->required();
+  bool list = false;
+  app.add_flag("--list", list, "print the scenario names and exit");
+  app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml, see --list) or path");
   app.add_option("--speed-slip-tau", slip_tau_s, "observer.speed_slip_tau, s (default: the vehicle file's)")
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--every", every, "a row every N ticks (default 10)")->check(CLI::Range(1, 1000000));
   app.add_option("--tick-shift-us", shift, "the tick phase, us (default 0)")->check(CLI::Range(-1000000, 1000000));
   if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "accuracy-trace")) return *rc;
+  if (list) {
+    for (const std::string& name : betamu::sim::list_scenarios()) std::printf("%s\n", name.c_str());
+    return 0;
+  }
+  if (scenario.empty()) {
+    std::fprintf(stderr, "accuracy-trace: SCENARIO is required (see --list)\nrun accuracy-trace --help for usage\n");
+    return betamu::version::kExitBadArguments;
+  }
   betamu::Params p;
   std::string err;
   if (!betamu::accuracy::default_vehicle(p, err)) {
