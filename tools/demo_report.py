@@ -75,17 +75,19 @@ def frame_counts(text):
 
 
 def machine_losses(live, replay):
-    """Frames the live run lost, and frames that never reached it, beyond the
-    replay of the same log (which saw every frame of the log: its rejected and
-    lost frames are the scenario's injected faults). The replay stops at its
-    last tick, the live run a little later, so the live run may check a frame
-    more per input: only a shortfall counts."""
-    lost = never = 0
+    """Frames the live run counted lost by the alive counters and by the gap
+    estimate, and frames that never reached it, beyond the replay of the same
+    log (which saw every frame of the log: its rejected and lost frames are
+    the scenario's injected faults). The replay stops at its last tick, the
+    live run a little later, so the live run may check a frame more per input:
+    only a shortfall counts."""
+    counter = gap = never = 0
     for fid, r in replay.items():
         lv = live.get(fid, (0, 0, 0, 0, 0, 0))
-        lost += max(0, lv[3] - r[3])
+        counter += max(0, lv[4] - r[4])
+        gap += max(0, lv[5] - r[5])
         never += max(0, (r[0] + r[1] + r[2]) - (lv[0] + lv[1] + lv[2]))
-    return lost, never
+    return counter, gap, never
 
 
 def legend_outside(ax):
@@ -157,7 +159,7 @@ def main():
           f"{np.degrees(np.sqrt(np.mean(d ** 2))) if len(d) else math.nan:.3f} deg "
           f"(live ticks {phase:.1f} ms after the replay's)")
     m = o = None
-    machine_lost = machine_never = 0  # frames the machine cost the live run
+    machine_counter = machine_gap = machine_never = 0  # frames the machine cost the live run
     if a.stats:
         text = open(a.stats).read()
         rows = frame_counts(text).values()
@@ -177,11 +179,13 @@ def main():
                 sys.exit(f"{a.replay_stats}: no per-input frame counts (betamu-replay's summary)")
             r_rej = sum(r[1] for r in replay_rows.values())
             r_lost = sum(r[3] for r in replay_rows.values())
-            machine_lost, machine_never = machine_losses(frame_counts(text), replay_rows)
+            machine_counter, machine_gap, machine_never = machine_losses(frame_counts(text), replay_rows)
             print(f"demo: the replay of the same log: {r_rej} rejected, {r_lost} lost (the scenario's own); "
-                  f"live beyond it: {machine_lost} lost, {machine_never} never reached betamu-linux")
+                  f"live beyond it: {machine_counter} lost by the counters, {machine_gap} by the gap "
+                  f"estimate, {machine_never} never reached betamu-linux")
         elif a.played is not None:
-            machine_lost, machine_never = lost, max(0, a.played - accepted - rejected)
+            machine_counter, machine_gap = lost_counter, lost_gap
+            machine_never = max(0, a.played - accepted - rejected)
         m = re.search(r"median (\d+) us, p99 (\d+) us, max (\d+) us", text)
         o = re.search(r"overruns: (\d+) \(missed deadlines (\d+)\)", text)
         e = re.search(r"execution time: max (\d+) us", text)
@@ -198,12 +202,17 @@ def main():
     # the live numbers above then describe the machine more than the firmware.
     # A frame betamu-linux lost (the shim's queue overflowed while it was not
     # scheduled) or never received is the machine's too, when the replay of the
-    # same log, which sees every frame, did not lose or reject it.
+    # same log, which sees every frame, did not lose or reject it; so is a gap
+    # over 100 ms between an input's frames (the gap estimate counts the frames
+    # such a gap would hold: a stall of betamu-linux, whose frames may only have
+    # come late).
     why = []
     if not (agree >= kAgreeWarnBelow):
         why.append(f"live and replay disagree for {100.0 - agree:.1f} % of the live frames")
-    if machine_lost or machine_never:
-        why.append(f"betamu-linux lost {machine_lost} frames and {machine_never} never reached it")
+    if machine_counter or machine_gap or machine_never:
+        why.append(f"betamu-linux counted {machine_counter + machine_gap} frames lost that the replay did not "
+                   f"({machine_counter} by the alive counters, {machine_gap} estimated from gaps over 100 ms: "
+                   f"a stall) and {machine_never} never reached it")
     if why:
         extra = ""
         if a.stats and m and o:

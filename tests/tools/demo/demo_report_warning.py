@@ -9,8 +9,8 @@ frames off by 1 deg (disturbed). The quiet run prints no warning and agrees for
 100 %; the disturbed one agrees for 80 % and prints the WARNING line. With
 statistics texts (betamu-linux's and the replay's, the same per-input lines):
 a live run that lost 12 frames beyond the 25 the replay counts (the scenario's
-own faults) warns although it agrees for 100 % ("lost 12 frames and 0 never
-reached it"); one that lost exactly the replay's 25 does not.
+own faults; 12 by the gap estimate, 12 frames fewer received) warns although it
+agrees for 100 %; one that lost exactly the replay's 25 does not.
 """
 import os
 import struct
@@ -52,7 +52,9 @@ fails = 0
 cases = (("quiet", 0, None, None),
          ("disturbed", 5, None, "live and replay disagree for 20.0 % of the live frames"),
          ("faults_only", 0, (n - 25, 25, 25, 0), None),
-         ("lost", 0, (n - 37, 25, 25, 12), "betamu-linux lost 12 frames and 12 never reached it"))
+         ("lost", 0, (n - 37, 25, 25, 12),
+          "betamu-linux counted 12 frames lost that the replay did not (0 by the alive counters, "
+          "12 estimated from gaps over 100 ms: a stall) and 12 never reached it"))
 for name, every, live_stats, want in cases:
     live = os.path.join(work, name + ".csv")
     os.makedirs(os.path.join(work, name), exist_ok=True)
