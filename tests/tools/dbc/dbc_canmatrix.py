@@ -2,7 +2,7 @@
 """Two DBC readers agree: the project's own (tools/canlog, printed by dbc-dump)
 and python3-canmatrix (Debian's package, written independently of betamu).
 
-dbc_canmatrix.py DBC_DUMP DBC...
+dbc_canmatrix.py DBC_DUMP DBC... [--frame-table DBC]
 
 For each DBC: canmatrix loads it without a warning or a load error, and both
 readers give the same messages (identifier, extended flag, name, DLC,
@@ -12,6 +12,9 @@ receivers, comment, value table), and the same nodes with their comments;
 numbers compare exactly (each reader rounds the decimal text to the nearest
 double). Then a self-check: every compared field, changed in the project
 reader's output, makes the comparison fail, so none of them goes unchecked.
+With --frame-table DBC: the firmware's frame table (frame_table.hpp) and
+canmatrix's reading of DBC have the same messages, each with the same name,
+DLC and cycle time (GenMsgCycleTime, which the project's DBC reader skips).
 Exit 0 when all agree, 1 on a difference (each printed), 77 (ctest: skipped)
 without canmatrix.
 """
@@ -151,8 +154,34 @@ def changed(v):
 
 
 dump = sys.argv[1]
+args = sys.argv[2:]
+table_dbc = None
+if "--frame-table" in args:
+    i = args.index("--frame-table")
+    table_dbc = args[i + 1]
+    del args[i:i + 2]
 fails = 0
-for path in sys.argv[2:]:
+if table_dbc:
+    rows = json.loads(subprocess.run([dump, "--frame-table"], stdout=subprocess.PIPE, text=True,
+                                     check=True).stdout)
+    db = canmatrix.formats.loadp(table_dbc)[""]
+    frames = {f.arbitration_id.id: f for f in db.frames if not f.arbitration_id.extended}
+    table_fails = 0
+    for r in rows:
+        f = frames.get(r["id"])
+        got = (f.name, int(f.size), int(f.cycle_time) * 1000) if f else None
+        if got != (r["name"], r["dlc"], r["period_us"]):
+            print("FAIL frame table 0x%03X: (name, dlc, period us) %s / canmatrix %s"
+                  % (r["id"], (r["name"], r["dlc"], r["period_us"]), got))
+            table_fails += 1
+    for fid in sorted(set(frames) - {r["id"] for r in rows}):
+        print("FAIL %s: message 0x%03X is not a row of the frame table" % (table_dbc, fid))
+        table_fails += 1
+    if not table_fails:
+        print("ok frame table: %d rows, each the name, DLC and cycle time canmatrix reads in %s, "
+              "and every message a row" % (len(rows), table_dbc))
+    fails += table_fails
+for path in args:
     r = subprocess.run([dump, path], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if r.returncode != 0:
         print("FAIL %s: dbc-dump exit %d: %s" % (path, r.returncode, r.stderr.strip()))

@@ -1,6 +1,8 @@
 // dbc-dump DBC: the project's own DBC reader (betamu::canlog::read_dbc) on
 // DBC, printed as JSON on stdout, for the comparison with an independent
-// reader (dbc_canmatrix.py, python3-canmatrix). Numbers are printed with 17
+// reader (dbc_canmatrix.py, python3-canmatrix). dbc-dump --frame-table: the
+// firmware's frame table (frame_table.hpp: name, id, DLC, period of every
+// input and output frame) instead, to compare with that reader too. Numbers are printed with 17
 // significant digits, so a reader that rounds a decimal to the nearest double
 // as std::from_chars does prints the same digits. Exit 2 when the file does
 // not parse. A test aid; not installed.
@@ -10,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "betamu/canlog/dbc.hpp"
+#include "betamu/protocol/frame_table.hpp"
 #include "betamu/version/version.hpp"
 
 namespace {
@@ -42,9 +45,28 @@ std::string number(double v) {
 
 int main(int argc, char** argv) {
   std::string path;
+  bool frame_table = false;
   CLI::App app{"dbc-dump: a DBC file as the project's DBC reader reads it, as JSON"};
-  app.add_option("DBC", path, "the DBC file")->required();
+  app.add_option("DBC", path, "the DBC file");
+  app.add_flag("--frame-table", frame_table, "print the firmware's frame table instead");
   if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "dbc-dump")) return *rc;
+  if (frame_table) {
+    std::string o = "[";
+    bool first = true;
+    const auto row = [&](const char* name, std::uint32_t id, unsigned dlc, std::uint64_t period_us) {
+      o += std::string(first ? "" : ",") + "{\"name\":" + json_string(name) + ",\"id\":" + std::to_string(id) +
+           ",\"dlc\":" + std::to_string(dlc) + ",\"period_us\":" + std::to_string(period_us) + "}";
+      first = false;
+    };
+    for (const auto& r : betamu::protocol::kRxFrames) row(r.name, r.id, r.dlc, r.period_us);
+    for (const auto& r : betamu::protocol::kTxFrames) row(r.name, r.id, r.dlc, r.period_us);
+    std::puts((o + "]").c_str());
+    return 0;
+  }
+  if (path.empty()) {
+    std::fprintf(stderr, "dbc-dump: DBC is required\nrun dbc-dump --help for usage\n");
+    return betamu::version::kExitBadArguments;
+  }
   betamu::canlog::Dbc dbc;
   std::string error;
   if (!betamu::canlog::read_dbc(path, dbc, error)) {

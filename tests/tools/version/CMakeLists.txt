@@ -7,7 +7,7 @@ set(_programs
     $<TARGET_FILE:betamu-decode> $<TARGET_FILE:betamu-eval> $<TARGET_FILE:betamu-batch>
     $<TARGET_FILE:betamu-config-gen> $<TARGET_FILE:betamu-change-indication>
     $<TARGET_FILE:betamu-bench> $<TARGET_FILE:core-step-bench> $<TARGET_FILE:accuracy-trace>
-    $<TARGET_FILE:accuracy-phase-sweep>)
+    $<TARGET_FILE:accuracy-phase-sweep> $<TARGET_FILE:dbc-dump>)
 add_test(NAME version_every_program
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_version.sh ${PROJECT_VERSION} ${_programs})
 add_test(NAME cli_every_program COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.sh ${_programs})
