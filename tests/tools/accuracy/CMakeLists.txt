@@ -1,16 +1,25 @@
 betamu_add_cpputest(test_eval_metrics SOURCES test_eval_metrics.cpp LIBS betamu_eval)
 
-# tools/eval end to end on one scenario (no plots): betamu-sim, betamu-replay and
-# betamu-eval of this build; the lane change's rows for each variant asked for,
-# and the progress line on stderr as the scenario finishes ("[1/1] scenario ... done").
+# tools/eval end to end on the lane change's two scenarios: betamu-sim,
+# betamu-replay and betamu-eval of this build; the lane change's rows for each
+# variant asked for, the progress line on stderr as each scenario finishes
+# ("[1/2] scenario ... done"), and its figure (Fig. 4) as a 150 dpi PNG (the
+# pHYs chunk) with an SVG beside it.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
+  set(_fig ${CMAKE_CURRENT_BINARY_DIR}/plots/fig4_lane_change)
   add_test(NAME eval_cli_lane_change COMMAND sh -c
-    "BETAMU_BIN=$<TARGET_FILE_DIR:betamu-sim> ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/eval \
-     --scenarios fig4_lane_change --variants nonlinear,linear,kinematic --jobs 1 \
+    "rm -rf ${CMAKE_CURRENT_BINARY_DIR}/plots; \
+     BETAMU_BIN=$<TARGET_FILE_DIR:betamu-sim> ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/eval \
+     --scenarios fig4_lane_change,fig4_lane_change_mf --variants nonlinear,linear,kinematic --jobs 1 \
+     --plots ${CMAKE_CURRENT_BINARY_DIR}/plots \
      --out ${CMAKE_CURRENT_BINARY_DIR}/eval > ${CMAKE_CURRENT_BINARY_DIR}/eval.md \
      2> ${CMAKE_CURRENT_BINARY_DIR}/eval.err && \
-     grep -Eq '^tools/eval: \\[1/1\\] scenario fig4_lane_change done \\([0-9.]+ s' ${CMAKE_CURRENT_BINARY_DIR}/eval.err && \
+     grep -Eq '^tools/eval: \\[1/2\\] scenario fig4_lane_change done \\([0-9.]+ s' ${CMAKE_CURRENT_BINARY_DIR}/eval.err && \
+     grep -Eq '^tools/eval: \\[2/2\\] scenario fig4_lane_change_mf done \\([0-9.]+ s' ${CMAKE_CURRENT_BINARY_DIR}/eval.err && \
+     ${Python3_EXECUTABLE} -c \"import struct,sys; d=open(sys.argv[1],'rb').read(); i=d.find(b'pHYs'); \
+sys.exit(0 if i > 0 and round(struct.unpack('>I', d[i+4:i+8])[0] * 0.0254) == 150 else 1)\" ${_fig}.png && \
+     grep -q '<svg' ${_fig}.svg && \
      grep -q '^| fig4_lane_change:nonlinear | ' ${CMAKE_CURRENT_BINARY_DIR}/eval.md && \
      grep -q '^| fig4_lane_change:linear | ' ${CMAKE_CURRENT_BINARY_DIR}/eval.md && \
      grep -q '^| fig4_lane_change:kinematic | ' ${CMAKE_CURRENT_BINARY_DIR}/eval.md && \
