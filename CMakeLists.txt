@@ -68,6 +68,10 @@ if(NOT BETAMU_ECU)
   endif()
 endif()
 
+if(NOT BETAMU_ECU)
+  include(BetamuDataDir)  # BETAMU_DATA_FROM_BIN, BUILD/share/betamu (docs/install.md)
+endif()
+
 add_subdirectory(firmware)
 add_subdirectory(hal)
 add_subdirectory(drivers)
@@ -79,4 +83,8 @@ if(NOT BETAMU_ECU)
   if(BETAMU_FUZZ AND NOT BETAMU_TESTS)
     add_subdirectory(tests/fuzz)  # with BETAMU_TESTS, tests/ adds it
   endif()
+endif()
+
+if(NOT BETAMU_ECU)
+  include(BetamuInstall)  # cmake --install, cpack -G DEB (docs/install.md)
 endif()

@@ -1,9 +1,12 @@
 # Host configuration loader (toml++) and the ECU build's generator.
-add_library(betamu_config STATIC src/loader.cpp)
+# The shipped data (default vehicle, scenarios, DBC) is found relative to the
+# running program (include/betamu/config/data_dir.hpp, docs/install.md):
+# BETAMU_DATA_FROM_BIN is set by cmake/BetamuInstall.cmake.
+add_library(betamu_config STATIC src/loader.cpp src/data_dir.cpp)
 target_include_directories(betamu_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(betamu_config PUBLIC betamu_params PRIVATE tomlplusplus::tomlplusplus betamu_host_flags)
-target_compile_definitions(betamu_config PRIVATE
-  BETAMU_DEFAULT_VEHICLE="${PROJECT_SOURCE_DIR}/config/vehicles/compact-4wm-ev.toml")
+set_source_files_properties(src/data_dir.cpp PROPERTIES
+  COMPILE_DEFINITIONS "BETAMU_DATA_FROM_BIN=\"${BETAMU_DATA_FROM_BIN}\"")
 
 add_executable(betamu-config-gen src/config_gen.cpp)
 target_link_libraries(betamu-config-gen PRIVATE betamu_config betamu_version betamu_host_flags)

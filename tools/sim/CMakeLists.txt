@@ -10,8 +10,9 @@ add_library(betamu_sim STATIC
   src/truth_csv.cpp
   src/calibration.cpp)
 target_include_directories(betamu_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(betamu_sim PUBLIC betamu_params betamu_protocol PRIVATE tomlplusplus::tomlplusplus betamu_host_flags)
-target_compile_definitions(betamu_sim PRIVATE BETAMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The shipped scenarios: betamu::config::data_dir()/scenarios (docs/install.md).
+target_link_libraries(betamu_sim PUBLIC betamu_params betamu_protocol
+                      PRIVATE betamu_config tomlplusplus::tomlplusplus betamu_host_flags)
 
 # Sensor messages as CAN frames (shared codec) and candump logs.
 add_library(betamu_sim_can STATIC src/can_output.cpp)

@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -86,7 +87,11 @@ TEST(config_loader, shipped_file_is_the_default_vehicle) {
   std::string error;
   CHECK_TEXT(betamu::config::load_vehicle_file(shipped_path(), p, error), error.c_str());
   CHECK_TRUE(same_params(betamu::default_params(), p));
-  STRCMP_EQUAL(shipped_path().c_str(), betamu::config::default_vehicle_path());
+  // Found relative to the program (data_dir.hpp): this test runs in BUILD/tests,
+  // whose ../share/betamu/vehicles is a link to the source's config/vehicles.
+  const std::string expected = std::string(BETAMU_BINARY_DIR) + "/share/betamu/vehicles/compact-4wm-ev.toml";
+  STRCMP_EQUAL(expected.c_str(), betamu::config::default_vehicle_path());
+  CHECK_TRUE(std::filesystem::equivalent(shipped_path(), betamu::config::default_vehicle_path()));
 }
 
 TEST(config_loader, generated_constant_data_equals_the_loaded_file) {

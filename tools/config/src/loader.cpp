@@ -1,4 +1,5 @@
 #include "betamu/config/loader.hpp"
+#include "betamu/config/data_dir.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -520,7 +521,19 @@ bool check_text(const std::string& text, const std::string& file, std::string& e
 
 }  // namespace
 
-const char* default_vehicle_path() { return BETAMU_DEFAULT_VEHICLE; }
+const char* default_vehicle_path() {
+  // Computed once (data_dir() reads the environment and /proc/self/exe), into
+  // static storage rather than a static std::string: no allocation outlives
+  // the call (the tests' leak detector). 4096: PATH_MAX on Linux.
+  static char path[4096];
+  static const bool done = [] {
+    const std::string p = data_dir() + "/vehicles/compact-4wm-ev.toml";
+    std::snprintf(path, sizeof path, "%s", p.c_str());
+    return true;
+  }();
+  (void)done;
+  return path;
+}
 
 bool load_vehicle_string(const std::string& text, const std::string& file, Params& out,
                          std::string& error) {

@@ -12,9 +12,7 @@
 
 #include <toml++/toml.h>
 
-#ifndef BETAMU_SOURCE_DIR
-#define BETAMU_SOURCE_DIR "."
-#endif
+#include "betamu/config/data_dir.hpp"
 
 namespace betamu::sim {
 
@@ -844,7 +842,7 @@ std::string scenario_dir() {
   if (const char* env = std::getenv("BETAMU_SCENARIO_DIR")) {
     if (env[0] != '\0') return env;
   }
-  return std::string(BETAMU_SOURCE_DIR) + "/config/scenarios";
+  return betamu::config::data_dir() + "/scenarios";
 }
 
 std::vector<std::string> list_scenarios() {

@@ -17,8 +17,8 @@ namespace betamu::config {
 /// Exit status of every betamu program for a bad configuration or input file.
 inline constexpr int kExitBadInput = 2;
 
-/// Path of the shipped default vehicle file (config/vehicles/compact-4wm-ev.toml
-/// in the source tree this build came from).
+/// Path of the shipped default vehicle file: data_dir()/vehicles/compact-4wm-ev.toml
+/// (config/vehicles/compact-4wm-ev.toml of the source tree; data_dir.hpp).
 const char* default_vehicle_path();
 
 /// Loads the vehicle file at path into out. Returns true on success. On

@@ -145,7 +145,8 @@ struct Scenario {
 /// or a path. On failure returns false with error "FILE: KEY: reason".
 bool load_scenario(const std::string& name_or_path, Scenario& out, std::string& error);
 
-/// The shipped scenarios' directory: $BETAMU_SCENARIO_DIR, else the source tree's config/scenarios.
+/// The shipped scenarios' directory: $BETAMU_SCENARIO_DIR, else betamu::config::data_dir()/scenarios
+/// (an installation's share/betamu/scenarios, a build tree's link to config/scenarios).
 std::string scenario_dir();
 
 /// Names of the scenarios in scenario_dir(), sorted.

@@ -1,0 +1,16 @@
+# cmake --install into a prefix that is then moved, run with the source and
+# build trees hidden, and cpack's .deb (docs/install.md). It installs this
+# build tree (no rebuild): the programs must be built first (the whole build).
+add_test(NAME install_relocated_and_deb
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+# About 45 s of it is cpack (dpkg-shlibdeps, strip, compression) on a loaded machine: slow.
+set_tests_properties(install_relocated_and_deb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS slow)
+
+# The README's quick commands (betamu-sim, -replay, -decode, -batch, -linux on
+# tools/vcan, tools/demo --list), under strace, open nothing outside the
+# source tree, the build tree, TMPDIR and the system's directories, and write
+# nothing outside the first three (docs/install.md).
+add_test(NAME readme_commands_stay_in_clone
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_file_access.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(readme_commands_stay_in_clone PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+                     ENVIRONMENT "VCANSHIM_LIB=$<TARGET_FILE:vcanshim>")
