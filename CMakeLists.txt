@@ -14,6 +14,10 @@ set(BETAMU_VEHICLE_FILE "${PROJECT_SOURCE_DIR}/config/vehicles/compact-4wm-ev.to
     CACHE FILEPATH "Vehicle file compiled into the ECU image")
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+# find_package looks in the system's directories only, never in the user's
+# package registry (~/.cmake/packages), which can point at any build tree on
+# the machine (docs/install.md, "What the README's commands touch").
+set(CMAKE_FIND_USE_PACKAGE_REGISTRY OFF)
 include(BetamuHelpers)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -5,6 +5,13 @@
 set(_rev "unknown")
 find_program(_git git)
 if(_git)
+  # git reads only this tree: not the user's configuration (~/.gitconfig,
+  # ~/.config/git/{config,attributes,ignore}), nor, outside a checkout, the
+  # directories above it (docs/install.md, "What the README's commands touch").
+  get_filename_component(_above "${SOURCE_DIR}" DIRECTORY)
+  set(ENV{GIT_CEILING_DIRECTORIES} "${_above}")
+  set(ENV{GIT_CONFIG_GLOBAL} /dev/null)
+  set(_git ${_git} -c core.attributesFile=/dev/null -c core.excludesFile=/dev/null)
   execute_process(COMMAND ${_git} -C ${SOURCE_DIR} rev-parse --show-toplevel
                   OUTPUT_VARIABLE _top OUTPUT_STRIP_TRAILING_WHITESPACE
                   RESULT_VARIABLE _rc_top ERROR_QUIET)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's quick commands stay in the clone: under
-# `strace -f -e trace=%file`, with a clean environment (system PATH,
+# `strace -f -e trace=%file` (and the process calls, to follow working
+# directories), with a clean environment (system PATH,
 # TMPDIR a fresh directory), betamu-sim --list, a simulation by scenario
 # name, its replay (--csv, --summary-json), betamu-decode, betamu-batch,
 # betamu-linux on tools/vcan (in a private network namespace where one can be
@@ -32,8 +33,8 @@ fi
 INNER
 env -i PATH=/usr/local/bin:/usr/bin:/bin:/usr/sbin:/sbin HOME="${HOME:-/root}" TMPDIR="$work" LANG=C.UTF-8 \
   ${VCANSHIM_LIB:+VCANSHIM_LIB=$VCANSHIM_LIB} \
-  strace -f -qq -e trace=%file -o "$work/trace" bash "$work/commands.sh" || { echo "FAIL: the commands failed"; exit 1; }
+  strace -f -qq -y -e trace=%file,%process,fchdir -o "$work/trace" bash "$work/commands.sh" || { echo "FAIL: the commands failed"; exit 1; }
 calls=$(grep -c . "$work/trace")
 echo "$calls file system calls traced"
-python3 "$here/check_trace.py" "$work/trace" "$src" "$build" "$work" || { echo "FAIL: files outside the clone, its build tree and TMPDIR"; exit 1; }
+python3 "$here/check_trace.py" "$work/trace" "$(pwd -P)" "$src" "$build" "$work" || { echo "FAIL: files outside the clone, its build tree and TMPDIR"; exit 1; }
 echo "nothing read outside the clone, the build tree, TMPDIR and the system's directories; nothing written outside the first three"

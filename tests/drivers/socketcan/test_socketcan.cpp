@@ -5,7 +5,7 @@
 // can-utils (cansend, candump, canplayer, cangen) on PATH, and root for
 // taking vcan0 down and up.
 //
-// BETAMU_CAN_TMP: directory for logs (default /tmp). BETAMU_TC: iproute2's tc
+// BETAMU_CAN_TMP: directory for logs (default $TMPDIR, else /tmp). BETAMU_TC: iproute2's tc
 // (default: tc on PATH), for a real full transmit queue on a kernel vcan.
 #include <errno.h>
 #include <linux/can.h>
@@ -59,7 +59,8 @@ const std::uint32_t kMatrixInputIds[] = {proto::kIdImu,           proto::kIdStee
 
 std::string tmp_path(const char* name) {
   const char* dir = std::getenv("BETAMU_CAN_TMP");
-  std::string p = dir != nullptr ? dir : "/tmp";
+  if (dir == nullptr || dir[0] == '\0') dir = std::getenv("TMPDIR");
+  std::string p = dir != nullptr && dir[0] != '\0' ? dir : "/tmp";
   return p + "/betamu-can-" + std::to_string(getpid()) + "-" + name;
 }
 

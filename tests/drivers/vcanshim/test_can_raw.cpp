@@ -519,7 +519,9 @@ TEST(ShimClearErrors, UnsupportedProtocolsAndNetlinkSayWhy) {
     CHECK(socket(PF_CAN, p[0], p[1]) < 0);
     LONGS_EQUAL(EPROTONOSUPPORT, errno);
   }
-  const std::string err = "/tmp/betamu-can-raw-" + std::to_string(getpid()) + ".err";
+  const char* tmpdir = std::getenv("TMPDIR");  // the user's, as every test's scratch file
+  const std::string err = std::string(tmpdir != nullptr && tmpdir[0] != '\0' ? tmpdir : "/tmp") +
+                          "/betamu-can-raw-" + std::to_string(getpid()) + ".err";
   const std::string cmd = "ip link add dev vcan7 type vcan 2> " + err;
   const int rc = std::system(cmd.c_str());
   CHECK(WIFEXITED(rc) && WEXITSTATUS(rc) != 0);
