@@ -1,5 +1,10 @@
 # Shared shell helpers of tools/check and tools/demo (sourced, not run).
 
+# Python (tools/eval, tools/demo's report, CMake's FindPython3) without the
+# user's site-packages: the README's commands read nothing outside the clone
+# but the system (docs/install.md, "What the README's commands touch").
+export PYTHONNOUSERSITE=1
+
 betamu_root() { cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd; }
 
 # betamu_install_packages FILE: installs, with non-interactive apt-get, the

@@ -5,6 +5,12 @@ add_test(NAME install_relocated_and_deb
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 # About 45 s of it is cpack (dpkg-shlibdeps, strip, compression) on a loaded machine: slow.
 set_tests_properties(install_relocated_and_deb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS slow)
+# Both tests run betamu-linux with the shim preloaded: under the sanitizers the
+# shim comes before libasan in the library list (as in tests/drivers).
+if(BETAMU_SANITIZE)
+  set_property(TEST install_relocated_and_deb APPEND PROPERTY ENVIRONMENT
+               "ASAN_OPTIONS=detect_leaks=0:alloc_dealloc_mismatch=0:verify_asan_link_order=0")
+endif()
 
 # The README's quick commands (betamu-sim, -replay, -decode, -batch, -linux on
 # tools/vcan, tools/demo --list), under strace, open nothing outside the
@@ -12,5 +18,9 @@ set_tests_properties(install_relocated_and_deb PROPERTIES SKIP_RETURN_CODE 77 TI
 # nothing outside the first three (docs/install.md).
 add_test(NAME readme_commands_stay_in_clone
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_file_access.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set(_env "VCANSHIM_LIB=$<TARGET_FILE:vcanshim>")
+if(BETAMU_SANITIZE)
+  list(APPEND _env "ASAN_OPTIONS=detect_leaks=0:alloc_dealloc_mismatch=0:verify_asan_link_order=0")
+endif()
 set_tests_properties(readme_commands_stay_in_clone PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
-                     ENVIRONMENT "VCANSHIM_LIB=$<TARGET_FILE:vcanshim>")
+                     ENVIRONMENT "${_env}")

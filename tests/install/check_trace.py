@@ -124,6 +124,8 @@ def main():
             paths = paths[:1]  # the program; the rest are its arguments
         elif call in ("symlink", "symlinkat"):
             paths = paths[-1:]  # the link's name; the target is only text
+        elif call in ("readlink", "readlinkat"):
+            paths = paths[:1]  # the link; the second string is what it holds
         else:
             paths = paths[:2]
         if not paths:

@@ -32,7 +32,7 @@ else
 fi
 INNER
 env -i PATH=/usr/local/bin:/usr/bin:/bin:/usr/sbin:/sbin HOME="${HOME:-/root}" TMPDIR="$work" LANG=C.UTF-8 \
-  ${VCANSHIM_LIB:+VCANSHIM_LIB=$VCANSHIM_LIB} \
+  ${VCANSHIM_LIB:+VCANSHIM_LIB=$VCANSHIM_LIB} ${ASAN_OPTIONS:+ASAN_OPTIONS=$ASAN_OPTIONS} ${UBSAN_OPTIONS:+UBSAN_OPTIONS=$UBSAN_OPTIONS} \
   strace -f -qq -y -e trace=%file,%process,fchdir -o "$work/trace" bash "$work/commands.sh" || { echo "FAIL: the commands failed"; exit 1; }
 calls=$(grep -c . "$work/trace")
 echo "$calls file system calls traced"

@@ -7,6 +7,8 @@ echo \"$out\"; [ $rc -eq 2 ] && echo \"$out\" | grep -q 'see --list' && [ ! -e $
 add_test(NAME demo_report_warns_when_disturbed
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/demo_report_warning.py ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/report)
-# matplotlib's cache in the build tree, not in ~/.cache (docs/install.md).
+# matplotlib and fontconfig keep their caches and look for configuration in
+# the build tree, not in ~/.cache, ~/.config and ~/.fonts (as tools/demo runs
+# the report; docs/install.md).
 set_tests_properties(demo_report_warns_when_disturbed PROPERTIES
-                     ENVIRONMENT "MPLCONFIGDIR=${PROJECT_BINARY_DIR}/matplotlib;PYTHONNOUSERSITE=1")
+  ENVIRONMENT_MODIFICATION "HOME=set:${PROJECT_BINARY_DIR}/matplotlib;XDG_CACHE_HOME=unset:;XDG_CONFIG_HOME=unset:;XDG_DATA_HOME=unset:;MPLCONFIGDIR=unset:;PYTHONNOUSERSITE=set:1")
