@@ -12,7 +12,7 @@ clone, fork and vfork, so relative paths are judged where they point; a path
 relative to a directory descriptor uses the descriptor's path (-y).
 
 Reading: ROOTS, and the system's own directories (programs, libraries,
-configuration in /etc, /proc, /sys, /dev). The directories above ROOTS may be
+configuration in /etc, state in /proc, /sys, /dev, /run). The directories above ROOTS may be
 looked at (stat, access, readlink: resolving a root's own path, as bash's cd
 and pwd do), not opened. Writing: ROOTS only, and /dev/null, /dev/tty and
 /proc/self. Failed calls count as well: looking for ~/.config/x is a
@@ -21,7 +21,7 @@ import re
 import sys
 
 SYSTEM = ("/usr/", "/lib/", "/lib64/", "/lib32/", "/libx32/", "/bin/", "/sbin/", "/etc/",
-          "/proc/", "/sys/", "/dev/", "/selinux/")
+          "/proc/", "/sys/", "/dev/", "/selinux/", "/run/")
 DEVICES_W = ("/dev/null", "/dev/tty")
 WRITE_CALLS = {"mkdir", "mkdirat", "rename", "renameat", "renameat2", "unlink", "unlinkat",
                "rmdir", "symlink", "symlinkat", "link", "linkat", "creat", "truncate", "chmod",

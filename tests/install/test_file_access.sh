@@ -7,12 +7,15 @@
 # betamu-linux on tools/vcan (in a private network namespace where one can be
 # made) and tools/demo --list read nothing outside the source tree, the build
 # tree, TMPDIR and the system's directories, and write only in the first
-# three (check_trace.py). Exit 77 (skipped) without strace.
+# three (check_trace.py). Exit 77 (skipped) without strace or where it
+# cannot trace.
 #   test_file_access.sh SOURCE_DIR BUILD_DIR
 set -u -o pipefail
 src=$(cd "$1" && pwd -P) build=$(cd "$2" && pwd -P)
 here=$(cd "$(dirname "$0")" && pwd)
 command -v strace >/dev/null || { echo "SKIP: no strace"; exit 77; }
+# Not under a tracer already (ptrace cannot nest: this test inside an strace of tools/check).
+strace -qq -o /dev/null true 2>/dev/null || { echo "SKIP: strace cannot trace here (already traced?)"; exit 77; }
 work=$(mktemp -d "${TMPDIR:-/tmp}/betamu-file-access.XXXXXX") || exit 1
 trap 'rm -rf "$work"' EXIT
 bin=$build/bin

@@ -31,5 +31,9 @@ add_test(NAME replay_summary_json_fault_scenarios
 foreach(_m parallel dask)
   add_test(NAME replay_batch_${_m} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/batch.sh ${PROJECT_BINARY_DIR}/bin
                                           ${PROJECT_SOURCE_DIR} ${_m})
-  set_tests_properties(replay_batch_${_m} PROPERTIES SKIP_RETURN_CODE 77)
+  # GNU parallel and Dask with a HOME in the build tree: their state and
+  # configuration (~/.parallel, ~/.config/dask, ~/.config/fsspec) are not the
+  # user's (docs/install.md, "What the README's commands touch").
+  set_tests_properties(replay_batch_${_m} PROPERTIES SKIP_RETURN_CODE 77
+    ENVIRONMENT_MODIFICATION "HOME=set:${CMAKE_CURRENT_BINARY_DIR}/home-${_m};XDG_CONFIG_HOME=set:${CMAKE_CURRENT_BINARY_DIR}/home-${_m}/.config;XDG_CACHE_HOME=set:${CMAKE_CURRENT_BINARY_DIR}/home-${_m}/.cache;PARALLEL_HOME=unset:;DASK_CONFIG=unset:")
 endforeach()

@@ -8,7 +8,7 @@
 #   test_vcan_ns.sh VCAN WORKDIR
 set -u
 vcan=$1 work=$2
-for m in "$work"/betamu-vcan-ns.*/*; do [ -e "$m" ] && umount "$m" 2>/dev/null; done  # an earlier run's, if killed
+for m in "$work"/betamu-vcan-ns.*/*; do [ -e "$m" ] && umount -n "$m" 2>/dev/null; done  # an earlier run's, if killed
 rm -rf "$work" && mkdir -p "$work" || exit 1
 command -v candump >/dev/null && command -v cansend >/dev/null || { echo "can-utils missing"; exit 77; }
 unshare -n true 2>/dev/null || { echo "SKIP: no network namespaces here (unshare -n: needs root)"; exit 77; }
