@@ -13,8 +13,9 @@
 #     for byte those of the build tree's programs;
 #  4. `cpack -G DEB`: dpkg-deb --contents lists the programs, the shim and the
 #     data, the control fields name the package, the maintainer and the
-#     libraries' packages, and the packaged betamu-replay (unpacked with
-#     dpkg-deb -x, another prefix) answers --version.
+#     libraries' packages, the packaged betamu-replay (unpacked with
+#     dpkg-deb -x, another prefix) answers --version, and no packaged program
+#     names the source or build tree (no compiled-in path).
 # Exit 77 (skipped) where no private mount namespace can be made (not root).
 #   test_install.sh SOURCE_DIR BUILD_DIR
 set -u -o pipefail
@@ -95,5 +96,9 @@ for d in libc6 libstdc++6; do
 done
 dpkg-deb -x "$deb" "$work/debroot" || fail "dpkg-deb -x"
 "$work/debroot/usr/bin/betamu-replay" --version > /dev/null || fail "the packaged betamu-replay"
+# The packaged (stripped) programs and shim name no path of the source or build tree.
+for f in "$work"/debroot/usr/bin/* "$work"/debroot/usr/lib/betamu/*; do
+  if grep -qF -e "$src" -e "$build" "$f"; then fail "$f names the source or build tree"; fi
+done
 echo "$(basename "$deb"): $(wc -l < "$work/contents.txt") entries; Depends: $depends"
 echo "install test passed"
