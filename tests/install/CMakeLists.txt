@@ -1,10 +1,16 @@
 # cmake --install into a prefix that is then moved, run with the source and
 # build trees hidden, and cpack's .deb (docs/install.md). It installs this
 # build tree (no rebuild): the programs must be built first (the whole build).
+# Most of its time is cpack (strip, dpkg-shlibdeps, compression): about 80 s on
+# the host build; slow. A sanitizer build is installed and relocated but not
+# packaged (nobody ships it, and its cpack takes about 8 minutes).
+set(_deb deb)
+if(BETAMU_SANITIZE)
+  set(_deb no-deb)
+endif()
 add_test(NAME install_relocated_and_deb
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-# About 45 s of it is cpack (dpkg-shlibdeps, strip, compression) on a loaded machine: slow.
-set_tests_properties(install_relocated_and_deb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS slow)
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${_deb})
+set_tests_properties(install_relocated_and_deb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS slow)
 # Both tests run betamu-linux with the shim preloaded: under the sanitizers the
 # shim comes before libasan in the library list (as in tests/drivers).
 if(BETAMU_SANITIZE)

@@ -17,9 +17,9 @@
 #     dpkg-deb -x, another prefix) answers --version, and no packaged program
 #     names the source or build tree (no compiled-in path).
 # Exit 77 (skipped) where no private mount namespace can be made (not root).
-#   test_install.sh SOURCE_DIR BUILD_DIR
+#   test_install.sh SOURCE_DIR BUILD_DIR [deb|no-deb]   (no-deb: steps 1 to 3 only)
 set -u -o pipefail
-src=$(cd "$1" && pwd -P) build=$(cd "$2" && pwd -P)
+src=$(cd "$1" && pwd -P) build=$(cd "$2" && pwd -P) deb_step=${3:-deb}
 scenario=fig4_lane_change_mf  # 10 s, and derived from another scenario (base = ...)
 if ! unshare -m -n true 2>/dev/null; then
   echo "SKIP: no private mount and network namespace here (unshare -m -n: needs root)"; exit 77
@@ -72,6 +72,7 @@ ticks=$(grep -c . "$work/ref-out.log")
 echo "moved prefix, source hidden: --version, sim, replay (--vehicle and default), batch and betamu-linux on betamu-vcan work; $ticks output frames identical to the build tree's"
 
 # 4. the Debian package
+if [ "$deb_step" = no-deb ]; then echo "install test passed (no .deb for this build)"; exit 0; fi
 cpack -G DEB --config "$build/CPackConfig.cmake" -B "$work/pkg" > "$work/cpack.log" 2>&1 \
   || { cat "$work/cpack.log"; fail "cpack -G DEB"; }
 deb=$(ls "$work"/pkg/betamu_*.deb 2>/dev/null | head -n 1)
