@@ -14,6 +14,10 @@ set(BETAMU_VEHICLE_FILE "${PROJECT_SOURCE_DIR}/config/vehicles/compact-4wm-ev.to
     CACHE FILEPATH "Vehicle file compiled into the ECU image")
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+# find_package looks in the system's directories only, never in the user's
+# package registry (~/.cmake/packages), which can point at any build tree on
+# the machine (docs/install.md, "What the README's commands touch").
+set(CMAKE_FIND_USE_PACKAGE_REGISTRY OFF)
 include(BetamuHelpers)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -68,6 +72,10 @@ if(NOT BETAMU_ECU)
   endif()
 endif()
 
+if(NOT BETAMU_ECU)
+  include(BetamuDataDir)  # BETAMU_DATA_FROM_BIN, BUILD/share/betamu (docs/install.md)
+endif()
+
 add_subdirectory(firmware)
 add_subdirectory(hal)
 add_subdirectory(drivers)
@@ -79,4 +87,8 @@ if(NOT BETAMU_ECU)
   if(BETAMU_FUZZ AND NOT BETAMU_TESTS)
     add_subdirectory(tests/fuzz)  # with BETAMU_TESTS, tests/ adds it
   endif()
+endif()
+
+if(NOT BETAMU_ECU)
+  include(BetamuInstall)  # cmake --install, cpack -G DEB (docs/install.md)
 endif()
