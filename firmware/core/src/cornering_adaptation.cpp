@@ -64,6 +64,7 @@ void CorneringAdaptation::reset() {
   band_ln_ = 0.0f;
   fit_ = 1.0f;
   consistency_ = 0.0f;
+  structure_ = 1.0f;
   scale_ = 1.0f;
 }
 
@@ -182,7 +183,9 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
         var_ln += s2 * samples_per_independent_ / (info_[b] * maxf(sb[b] * sb[b], 1.0e-6f));
       }
       band_ln_ = (sb[0] > 0.0f && sb[1] > 0.0f) ? absf(std::log(sb[1] / sb[0])) : 1.0e3f;
-      q = maxf(q, band_ln_ + kConsistencySigmas * std::sqrt(var_ln));
+      const float q_band = band_ln_ + kConsistencySigmas * std::sqrt(var_ln);
+      structure_ = 1.0f - ramp(q_band, kConsistentLn, kInconsistentLn);
+      q = maxf(q, q_band);
     } else {
       band_ln_ = 0.0f;
     }

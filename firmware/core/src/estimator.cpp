@@ -33,6 +33,7 @@ void Estimator::init(const Params& p) {
   mu_.init(p, dt_s_);
   observer_.init(p);
   cornering_.init(p, dt_s_);
+  model_mu_.init(p, dt_s_);
   lat_filter_a_ = lowpass_coeff(p.observer.mu_lateral_filter_hz, dt_s_);
   reset();
 }
@@ -45,6 +46,7 @@ void Estimator::reset() {
   mu_.reset();
   observer_.reset(0.0f, 0.0f);
   cornering_.reset();
+  model_mu_.reset();
   model_p_ = params_;
   use_cornering_scale(cornering_.scale());
   running_ = false;
@@ -280,7 +282,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   // Cornering stiffness: the same filtered inputs identify a scale on C in
   // quasi-steady corners (cornering_adaptation.hpp); the model (observer and
   // lateral mu solution) uses the scaled stiffnesses from this period on.
-  if (cornering_.step(f, mu_.mu())) {
+  if (cornering_.step(f, model_mu_.mu())) {
     use_cornering_scale(cornering_.scale());
   }
   // Warm start from the last period's solution (continuation), else from the
@@ -300,7 +302,10 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   mu_.step(raw.time_us, samples, ax, ay, ax_ok && ay_ok, lat, v, v_ok);
   out.mu_lateral = finite(lat.mu) ? lat.mu : 0.0f;
   out.mu_lateral_sigma = finite(lat.sigma_mu) ? clampf(lat.sigma_mu, 0.0f, 1.0e3f) : 1.0e3f;
-  const float mu = mu_.mu();
+  // The observer's model mu: the identification's, or below the peak the
+  // axle-force solution's (observer.below_peak_mu; observer.hpp).
+  const float mu = model_mu_.step(mu_.mu(), mu_.lower_bound(), mu_.published().identified, lat, ay, ay_ok,
+                                  cornering_.structure_consistency(), f.yaw_accel_radps2);
 
   // 6. The observer.
   if (beta_valid) {

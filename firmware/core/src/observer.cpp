@@ -288,4 +288,100 @@ void Observer::substep(const ObserverInput& in, bool last) {
   }
 }
 
+namespace {
+/// Secant |F| / (initial slope |alpha|) of an axle at the brush law's sliding
+/// slip: above it on both axles the solution lies below the force peak,
+/// where the law's slip is a determined function of the force (the evidence
+/// rule of docs/observer.md "mu: what is published" uses the same point from
+/// the other side).
+constexpr float kBelowPeakSecant = 1.0f / 3.0f;
+/// Below this |a_y| the lateral solution does not run its adaptation either
+/// (mu_identifier.cpp): the axle forces are then as small as their noise, m/s^2.
+constexpr float kFollowMinAy_mps2 = 1.0f;
+/// Time constant of following the solution, s: several of the input filter's
+/// correlation times (2 tau = 0.16 s at 2 Hz), so that a corner's entry, whose
+/// few periods the quasi-steady taper lets through, moves it little.
+constexpr float kFollowTau_s = 1.0f;
+/// Quasi-steady only: the yaw acceleration at which the weight is 0 (from 1
+/// at half of it), rad/s^2, as the cornering adaptation's.
+constexpr float kFollowMaxYawAccel_radps2 = 0.1f;
+}  // namespace
+
+void ObserverModelMu::init(const Params& p, float dt_s) {
+  p_ = p;
+  dt_s_ = dt_s;
+  reset();
+}
+
+void ObserverModelMu::reset() {
+  mu_ = tire_model_mu(p_.tire.law, p_.tire.mu_default);
+  lat_mu_ = mu_;
+  age_s_ = 0.0f;
+  have_ = false;
+  following_ = false;
+}
+
+float ObserverModelMu::step(float mu_estimator, float mu_bound, bool evidence, const LateralMuResult& lat,
+                            float lat_accel_mps2, bool lat_accel_ok, float structure,
+                            float yaw_accel_radps2) {
+  following_ = false;
+  const float mu_e = finite(mu_estimator) ? clampf(mu_estimator, kMuMin, kMuMax)
+                                           : tire_model_mu(p_.tire.law, p_.tire.mu_default);
+  if (!p_.observer.below_peak_mu || !p_.observer.mu_lateral || p_.observer.model != ObserverModel::Nonlinear ||
+      evidence) {
+    // Off, or peak evidence pins mu: the identification's value.
+    have_ = false;
+    lat_mu_ = mu_e;
+    mu_ = mu_e;
+    return mu_;
+  }
+  const float trust = finite(structure) ? clampf(structure, 0.0f, 1.0f) : 0.0f;
+  const float bound = finite(mu_bound) ? clampf(mu_bound, 0.0f, kMuMax) : 0.0f;
+  if (!have_) {
+    lat_mu_ = mu_e;
+  }
+  const bool accept = lat.valid && lat_accel_ok && absf(lat_accel_mps2) >= kFollowMinAy_mps2 && finite(lat.mu) &&
+                      finite(lat.sigma_mu) && lat.secant_front > kBelowPeakSecant &&
+                      lat.secant_rear > kBelowPeakSecant;
+  float k = 0.0f;
+  if (accept) {
+    // The identification's weight on the solution's sigma (1 up to half the gate).
+    const float w = clampf(2.0f * (1.0f - lat.sigma_mu / p_.observer.mu_lateral_max_sigma), 0.0f, 1.0f);
+    const float ya = finite(yaw_accel_radps2) ? absf(yaw_accel_radps2) : kFollowMaxYawAccel_radps2;
+    const float half = 0.5f * kFollowMaxYawAccel_radps2;
+    const float qs = 1.0f - clampf((ya - half) / half, 0.0f, 1.0f);
+    k = clampf(w * qs * trust * dt_s_ / kFollowTau_s, 0.0f, 1.0f);
+    if (lat.mu > lat_mu_) {
+      // Raising is the safe side (a higher mu only makes the model more
+      // linear) and must not wait for a quasi-steady corner: a mu learned on
+      // a slippery road is left at the identification's rate when the data
+      // of a grippier one show it too low, as the identification raises.
+      k = maxf(k, clampf(w * trust * p_.observer.mu_lateral_gain_per_s * dt_s_, 0.0f, 1.0f));
+    }
+  }
+  if (k > 0.0f) {
+    lat_mu_ += k * (clampf(lat.mu, kMuMin, kMuMax) - lat_mu_);
+    have_ = true;
+    age_s_ = 0.0f;
+    following_ = true;
+  } else if (have_) {
+    age_s_ += dt_s_;
+    if (age_s_ > p_.observer.mu_hold_s) {
+      // Held as long as an identified mu, then back to the identification's
+      // value at mu_return_rate.
+      const float dm = p_.observer.mu_return_rate_per_s * dt_s_;
+      lat_mu_ += clampf(mu_e - lat_mu_, -dm, dm);
+      if (absf(lat_mu_ - mu_e) <= dm) {
+        have_ = false;
+      }
+    }
+  }
+  // Where the band test doubts the structure, the identification's value.
+  mu_ = have_ ? clampf(maxf(mu_e + trust * (lat_mu_ - mu_e), bound), kMuMin, kMuMax) : mu_e;
+  if (!finite(mu_)) {
+    mu_ = mu_e;
+  }
+  return mu_;
+}
+
 }  // namespace betamu::core

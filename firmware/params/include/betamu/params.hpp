@@ -102,6 +102,7 @@ struct ObserverParams {
   float residual_share;        ///< share kappa of the a_y residual kept in the beta row (0: paper gain), 1
   TireLaw mu_id_curve;         ///< alias of tire.law (the loader copies it; the core reads tire.law)
   bool cornering_adaptation;   ///< identify a scale on the cornering stiffnesses online
+  bool below_peak_mu;          ///< the observer's model mu follows the axle-force solution below the peak
   float rolling_resistance;    ///< rolling-resistance coefficient f_r the identification removes from F_x/F_z, 1
 };
 
@@ -230,7 +231,9 @@ struct Params {
   X(observer, offset_estimation, observer.offset_estimation, false, true,                    \
     "estimate and remove yaw-rate and accelerometer offsets")                                \
   X(observer, cornering_adaptation, observer.cornering_adaptation, false, true,              \
-    "identify a scale on both cornering stiffnesses in quasi-steady corners (nonlinear model)")
+    "identify a scale on both cornering stiffnesses in quasi-steady corners (nonlinear model)") \
+  X(observer, below_peak_mu, observer.below_peak_mu, false, false,                           \
+    "the observer's model mu follows the axle-force solution below the peak (nonlinear model)")
 
 inline constexpr const char* kObserverModelNames[] = {"nonlinear", "linear"};
 inline constexpr const char* kGainStructureNames[] = {"paper", "decoupled"};

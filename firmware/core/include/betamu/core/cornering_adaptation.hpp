@@ -48,6 +48,12 @@ class CorneringAdaptation {
   float band_disagreement() const { return band_ln_; }
   /// How far the data determine s: 1 (s = fit) to 0 (s = 1), 1.
   float consistency() const { return consistency_; }
+  /// How far the bands agree with the model's structure: 1 (their fits agree)
+  /// to 0 (they disagree by the band test above: the vehicle's slip
+  /// difference does not grow with the force as the model's does at any one
+  /// stiffness scale); 1 until both bands are informed (nothing contradicts
+  /// the model yet), then the last test's value.
+  float structure_consistency() const { return structure_; }
 
  private:
   Params p_ = default_params();
@@ -62,6 +68,7 @@ class CorneringAdaptation {
   float band_ln_ = 0.0f;   ///< |ln(s_hi / s_lo)|, 1
   float fit_ = 1.0f;
   float consistency_ = 0.0f;
+  float structure_ = 1.0f;
   float scale_ = 1.0f;
 };
 

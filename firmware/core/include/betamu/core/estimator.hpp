@@ -128,6 +128,7 @@ class Estimator {
   MuEstimator mu_;
   Observer observer_;
   CorneringAdaptation cornering_;
+  ObserverModelMu model_mu_;  ///< the observer's model mu below the peak
   Params model_p_ = default_params();  ///< params_ with the identified cornering stiffnesses
   bool running_ = false;
   bool beta_guard_active_ = false;  ///< the last step's numeric guard was on beta's path

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "betamu/core/mu_identifier.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
@@ -120,6 +121,56 @@ class Observer {
   float sign_memory_ = -1.0f;
   std::uint32_t substeps_ = 1;
   ObserverDiagnostics diag_{};
+};
+
+/// The observer's model mu below the force peak (observer.below_peak_mu,
+/// off by default; docs/observer.md "The model mu below the peak").
+///
+/// In a quasi-steady corner the axle-force solution (solve_lateral_mu) finds
+/// the (alpha_r, mu) that reproduce both measured axle forces with the
+/// kinematic slip difference alpha_f - alpha_r = L gamma / v - delta. Below
+/// the peak its mu is poorly determined, its alpha_r is not: in steady state
+/// both axles run at about the same utilisation (the force split and the
+/// static loads both follow l_r / l_f), so the law's curvature scales both
+/// slips alike and alpha_r follows from the slip difference and the force
+/// ratio whatever mu, tire shape or common stiffness scale. An observer whose
+/// model mu is the default takes its steady beta from the force sum alone,
+/// which near the limit is as wrong as the default (a 0.6 road read with the
+/// default 0.9 at 75 % utilisation: beta 45 % low). With the switch on, while
+/// no peak evidence pins mu, the model mu follows the solution: on the branch
+/// below the peak (both axles' secant above 1/3, the brush law's sliding
+/// point), quasi-steady, informative (the identification's sigma gate), with a
+/// time constant of kFollowTau_s (raising, the safe side, at the
+/// identification's rate without the quasi-steady condition), and only as far as the cornering
+/// adaptation's band test has not shown that the vehicle's slip difference
+/// follows another structure (CorneringAdaptation::structure_consistency).
+/// The price is the slip difference's sensitivity to a front/rear stiffness
+/// ratio error, which it amplifies by rho / (rho - 1) (rho the ratio of the
+/// axles' linear slips, 1.43 for the default vehicle).
+class ObserverModelMu {
+ public:
+  void init(const Params& p, float dt_s);
+  void reset();
+  /// One period. mu_estimator: the identification's model mu
+  /// (MuEstimator::mu), mu_bound its utilised-friction bound, evidence:
+  /// MuIdentified; structure: CorneringAdaptation::structure_consistency;
+  /// yaw_accel_radps2 the lateral solution's (filtered) yaw acceleration.
+  /// Returns the model mu for the observer (mu_estimator itself while the
+  /// switch is off).
+  float step(float mu_estimator, float mu_bound, bool evidence, const LateralMuResult& lat,
+             float lat_accel_mps2, bool lat_accel_ok, float structure, float yaw_accel_radps2);
+  float mu() const { return mu_; }
+  /// The axle-force solution moved the model mu this period.
+  bool following() const { return following_; }
+
+ private:
+  Params p_ = default_params();
+  float dt_s_ = 0.01f;
+  float mu_ = 1.0f;      ///< the output, law units
+  float lat_mu_ = 1.0f;  ///< the followed solution, law units
+  float age_s_ = 0.0f;   ///< since the solution last moved it, s
+  bool have_ = false;    ///< lat_mu_ holds a followed value
+  bool following_ = false;
 };
 
 }  // namespace betamu::core
