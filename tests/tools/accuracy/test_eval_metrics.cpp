@@ -327,11 +327,13 @@ TEST(eval_metrics, robustness_metrics_count_the_identified_ticks_and_time_from_t
   }
   // Replay, 200 ticks at 10 ms: MuIdentified from 0.6 s; RoadFriction 1.0, but 1.05 on
   // [0.6, 1.0) and 1.2 on [1.0, 1.1); MuUncertainty 0.05 throughout.
-  std::string csv = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation,mu_uncertainty\n";
+  // MuLowerBound 0.4, but 1.1 on [1.5, 1.6).
+  std::string csv = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation,mu_uncertainty,mu_lower_bound\n";
   for (int k = 0; k < 200; ++k) {
     const double t = k * 0.01;
     const char* mu = t >= 1.0 - 1e-9 && t < 1.1 - 1e-9 ? "1.2" : (t >= 0.6 - 1e-9 && t < 1.0 - 1e-9 ? "1.05" : "1.0");
-    csv += std::to_string(t) + ",0," + mu + ",1," + (t >= 0.6 - 1e-9 ? "1" : "0") + ",0,0,0.05\n";
+    const char* lb = t >= 1.5 - 1e-9 && t < 1.6 - 1e-9 ? "1.1" : "0.4";
+    csv += std::to_string(t) + ",0," + mu + ",1," + (t >= 0.6 - 1e-9 ? "1" : "0") + ",0,0,0.05," + lb + "\n";
   }
   Metrics m;
   std::string error;
@@ -342,6 +344,11 @@ TEST(eval_metrics, robustness_metrics_count_the_identified_ticks_and_time_from_t
   DOUBLES_EQUAL(190.0 / 200.0, m.share_within_2_uncertainty, 1e-12);
   DOUBLES_EQUAL(0.3, m.evidence_start_s, 1e-9);          // the wheel, before u >= 0.9 at 0.5 s
   DOUBLES_EQUAL(0.3, m.time_to_identify_evidence_s, 1e-9);
+  // MuLowerBound: 1.1 - 1.0 above the road (no drop of mu: the same without the 2 s after
+  // one); against the peak u x mu of [t - 2, t - 0.1] (0.95 from t = 0.6 s): 0.4 / 0.95.
+  DOUBLES_EQUAL(0.1, m.lower_bound_excess, 1e-9);
+  DOUBLES_EQUAL(0.1, m.lower_bound_excess_steady, 1e-9);
+  DOUBLES_EQUAL(0.4 / 0.95, m.lower_bound_peak_ratio, 1e-9);
   // A window longer than the high phase: the base level; without the optional columns: NaN.
   betamu::eval::EvalOptions opt;
   opt.utilisation_window_s = 0.5;
@@ -353,6 +360,8 @@ TEST(eval_metrics, robustness_metrics_count_the_identified_ticks_and_time_from_t
   CHECK(std::isnan(m.share_identified_within));   // nothing identified
   CHECK(std::isnan(m.share_within_2_uncertainty));  // no mu_uncertainty column
   CHECK(std::isnan(m.time_to_identify_evidence_s));
+  CHECK(std::isnan(m.lower_bound_excess));  // no mu_lower_bound column
+  CHECK(std::isnan(m.lower_bound_peak_ratio));
 }
 
 // A recorded drive: the window, the optional columns (n/a when absent), the
@@ -371,6 +380,7 @@ TEST(eval_metrics, recorded_drive_window_flags_and_scale) {
   const Table replay = make(csv);
   betamu::eval::RecordedOptions opt;
   opt.high_g_g = 5.0 / 9.80665;
+  opt.high_g_window_s = 0.0;  // the corners on the instantaneous a_y (the sustained one below)
   betamu::eval::RecordedMetrics m;
   std::string error;
   CHECK_TEXT(betamu::eval::evaluate_recorded(replay, truth(), opt, m, error), error.c_str());
@@ -392,6 +402,13 @@ TEST(eval_metrics, recorded_drive_window_flags_and_scale) {
   DOUBLES_EQUAL(1.0, m.scale_max, 1e-9);
   DOUBLES_EQUAL(1.0, m.scale_final, 1e-9);
   DOUBLES_EQUAL(0.6, m.scale_settle_s, 1e-9);  // the last tick outside the band is t = 0.6
+  // Sustained over the default 0.5 s: the mean of a_y over [t - 0.5, t] is
+  // (6 (t - 0.5) + 2 (1 - t)) / 0.5 = 8 t - 2, >= 4.9 m/s^2 from t = 0.8625 s: the tick 0.9 alone.
+  betamu::eval::RecordedOptions sus;
+  sus.high_g_g = 5.0 / 9.80665;
+  CHECK_TEXT(betamu::eval::evaluate_recorded(replay, truth(), sus, m, error), error.c_str());
+  LONGS_EQUAL(1, m.high_g_ticks);
+  DOUBLES_EQUAL(0.9, m.lower_bound_min_high_g, 1e-9);
   // The second half alone.
   opt.from_s = 0.45;
   CHECK_TEXT(betamu::eval::evaluate_recorded(replay, truth(), opt, m, error), error.c_str());

@@ -311,6 +311,40 @@ void robustness_metrics(const Table& replay, const Table& truth, const EvalOptio
     m.mu_overshoot_identified = overshoot;
   }
   if (runc >= 0) m.share_within_2_uncertainty = n_unc > 0 ? static_cast<double>(n_unc_within) / static_cast<double>(n_unc) : nan;
+  // MuLowerBound against the road and against the friction the truth used.
+  const int rlb = replay.column("mu_lower_bound");
+  if (rlb >= 0) {
+    double excess = -std::numeric_limits<double>::infinity(), excess_steady = excess;
+    double ratio = std::numeric_limits<double>::infinity();
+    double t_drop = -1.0e300;  // last drop of the road's mu, truth clock
+    std::size_t k_drop = 0;    // truth rows scanned for drops
+    std::size_t lo = 0;        // first truth row of the window
+    for (const auto& row : replay.rows) {
+      const double t = row[T(rt)];
+      const double lb = row[T(rlb)];
+      if (!std::isfinite(lb)) continue;
+      while (k_drop + 1 < truth.rows.size() && truth.rows[k_drop + 1][T(tt)] <= t) {
+        if (truth.rows[k_drop + 1][T(tmu)] < truth.rows[k_drop][T(tmu)] - 1e-9) {
+          t_drop = truth.rows[k_drop + 1][T(tt)];
+        }
+        ++k_drop;
+      }
+      const double e = lb - interpolate(truth, tt, tmu, t);
+      excess = std::max(excess, e);
+      if (t - t_drop > opt.lower_bound_memory_s) excess_steady = std::max(excess_steady, e);
+      if (tu < 0) continue;
+      const double w0 = t - opt.lower_bound_window_s, w1 = t - opt.lower_bound_lag_s;
+      while (lo < truth.rows.size() && truth.rows[lo][T(tt)] < w0) ++lo;
+      double peak = 0.0;
+      for (std::size_t i = lo; i < truth.rows.size() && truth.rows[i][T(tt)] <= w1; ++i) {
+        peak = std::max(peak, truth.rows[i][T(tu)] * truth.rows[i][T(tmu)]);
+      }
+      if (peak >= opt.lower_bound_min_peak) ratio = std::min(ratio, lb / peak);
+    }
+    if (std::isfinite(excess)) m.lower_bound_excess = excess;
+    if (std::isfinite(excess_steady)) m.lower_bound_excess_steady = excess_steady;
+    if (std::isfinite(ratio)) m.lower_bound_peak_ratio = ratio;
+  }
   if (tu >= 0) {
     m.evidence_start_s = t_evidence >= 0.0 ? t_evidence - t0 : -1.0;
     m.time_to_identify_evidence_s = t_evidence >= 0.0 && t_first_mi_after >= 0.0 ? t_first_mi_after - t_evidence : -1.0;
@@ -455,6 +489,29 @@ bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOp
   double sq = 0.0, lb_sum = 0.0;
   std::size_t fast = 0, fast_valid = 0, n_mi = 0, n_ml = 0, n_mh = 0;
   std::vector<std::pair<double, double>> scale;  // (t, scale) in the window
+  // The truth's a_y averaged over [t - high_g_window_s, t] (prefix sums of the
+  // trapezoids over the truth rows).
+  std::vector<double> ay_int(truth.rows.size(), 0.0);
+  for (std::size_t i = 1; i < truth.rows.size(); ++i) {
+    const auto& a = truth.rows[i - 1];
+    const auto& b = truth.rows[i];
+    const double ya = std::isfinite(at(a, tay)) ? at(a, tay) : 0.0;
+    const double yb = std::isfinite(at(b, tay)) ? at(b, tay) : 0.0;
+    ay_int[i] = ay_int[i - 1] + 0.5 * (ya + yb) * (at(b, tt) - at(a, tt));
+  }
+  const auto ay_integral = [&](double time) {  // integral of a_y from the first truth row to time
+    if (truth.rows.empty()) return 0.0;
+    const auto it = std::upper_bound(truth.rows.begin(), truth.rows.end(), time,
+                                     [&](double x, const std::vector<double>& r) { return x < at(r, tt); });
+    if (it == truth.rows.begin()) return 0.0;
+    const std::size_t i = static_cast<std::size_t>(it - truth.rows.begin()) - 1;
+    return ay_int[i] + 0.5 * (at(truth.rows[i], tay) + interpolate(truth, tt, tay, time)) * (time - at(truth.rows[i], tt));
+  };
+  const auto sustained_ay = [&](double time) {
+    const double w = opt.high_g_window_s;
+    if (!(w > 0.0)) return interpolate(truth, tt, tay, time);
+    return (ay_integral(time) - ay_integral(time - w)) / w;
+  };
   for (const auto& row : replay.rows) {
     const double t = at(row, rt);
     if (!(t >= opt.from_s && t < opt.to_s)) continue;
@@ -472,7 +529,7 @@ bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOp
     if (rmi >= 0 && at(row, rmi) != 0.0) ++n_mi;
     if (rml >= 0 && at(row, rml) != 0.0) ++n_ml;
     if (rmh >= 0 && at(row, rmh) != 0.0) ++n_mh;
-    if (std::fabs(interpolate(truth, tt, tay, t)) >= opt.high_g_g * kG) {
+    if (std::fabs(sustained_ay(t)) >= opt.high_g_g * kG) {
       ++m.high_g_ticks;
       if (rlb >= 0) {
         m.lower_bound_min_high_g = std::min(m.lower_bound_min_high_g, at(row, rlb));

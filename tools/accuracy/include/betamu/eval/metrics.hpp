@@ -81,6 +81,15 @@ struct Metrics {
   double evidence_start_s = std::numeric_limits<double>::quiet_NaN();
   /// From evidence_start_s to the first MuIdentified tick at or after it, s (-1: never).
   double time_to_identify_evidence_s = std::numeric_limits<double>::quiet_NaN();
+  /// Largest MuLowerBound - road mu over all ticks (NaN: no column mu_lower_bound).
+  double lower_bound_excess = std::numeric_limits<double>::quiet_NaN();
+  /// The same without the ticks from a drop of the road's mu until lower_bound_memory_s
+  /// after it (the bound keeps the old road's demonstration that long; NaN: no column).
+  double lower_bound_excess_steady = std::numeric_limits<double>::quiet_NaN();
+  /// Smallest MuLowerBound / P over the ticks where P >= lower_bound_min_peak, with P the
+  /// truth's peak friction used, u x mu, over [t - lower_bound_window_s, t - lower_bound_lag_s]
+  /// (NaN: no such tick or no column).
+  double lower_bound_peak_ratio = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct EvalOptions {
@@ -92,6 +101,19 @@ struct EvalOptions {
   double excitation_share = 0.5;      ///< a traction phase uses at least this share of mu g, 1
   double utilisation_window_s = 0.2;  ///< u_sustained: u held for at least this long, s
   double evidence_utilisation = 0.9;  ///< evidence_start_s: the truth's u at least this, 1
+  /// lower_bound_peak_ratio: the window whose peak the bound must keep (docs/observer.md,
+  /// "mu: what is published"), s
+  double lower_bound_window_s = 2.0;
+  /// ... ending this long before the tick: the bound's inputs are a CAN period old and its
+  /// 5 Hz low-pass reaches 95 % of a step in 0.1 s, s
+  double lower_bound_lag_s = 0.1;
+  /// ... scored only where that peak is at least this, 1 (below, the bound is rolling
+  /// resistance and noise, and a ratio of small numbers means nothing)
+  double lower_bound_min_peak = 0.2;
+  /// lower_bound_excess_steady: how long after a drop of the road's mu the bound may still
+  /// hold the old road's demonstration: its memory, 2.0-2.25 s (MuEstimator: nine bins of
+  /// 0.25 s), plus its input's lag (lower_bound_lag_s), s
+  double lower_bound_memory_s = 2.35;
 };
 
 /// The validity column that gates an estimate column (table in the header
@@ -137,7 +159,8 @@ struct RecordedMetrics {
   double coverage = 0.0;          ///< share of the ticks with |truth vx| >= min speed that have BetaValid
   double mu_min = 0.0, mu_max = 0.0;   ///< RoadFriction range over the window
   double mu_clamp_distance = 0.0;      ///< smallest distance of RoadFriction to its clamps, 1
-  std::size_t high_g_ticks = 0;        ///< ticks with |truth a_y| >= high_g_g g
+  std::size_t high_g_ticks = 0;        ///< corner ticks: the truth's a_y averaged over the
+                                       ///< high_g_window_s before the tick, in magnitude >= high_g_g g
   double lower_bound_min_high_g = 0.0; ///< smallest MuLowerBound over those ticks (NaN: none or no column)
   double lower_bound_mean_high_g = 0.0;  ///< its mean there
   double share_mu_identified = 0.0, share_mu_from_lateral = 0.0, share_mu_held = 0.0;
@@ -150,7 +173,13 @@ struct RecordedOptions {
   double from_s = -1.0e300;  ///< window: replay ticks with from_s <= t < to_s (the CSVs' own clock, s)
   double to_s = 1.0e300;
   double min_speed_mps = 3.0;      ///< coverage counts only ticks with |truth vx| >= this
-  double high_g_g = 1.0;           ///< the "corner" ticks for MuLowerBound: |a_y| >= this * g
+  double high_g_g = 1.0;           ///< the "corner" ticks for MuLowerBound: |sustained a_y| >= this * g
+  /// ... a_y sustained: the truth's a_y averaged over this window before the tick, s. A
+  /// recorded accelerometer carries body vibration of several m/s^2 at 10-30 Hz that no
+  /// tire force makes (the body moves on its springs); a car that held 1 g over 0.5 s (the
+  /// time a 1 Hz steering input needs to build up the force) has shown the grip, a single
+  /// 1 g sample has not.
+  double high_g_window_s = 0.5;
   double mu_clamp_lo = 0.05;       ///< RoadFriction's clamps (mu_identifier.hpp kMuMin / kMuMax)
   double mu_clamp_hi = 2.0;
   double scale_settle_band = 0.02; ///< settled: within this share of the final scale
