@@ -297,7 +297,7 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   li.mu_current = mu_.mu();
   const LateralMuResult lat = solve_lateral_mu(model_p_, li);
   lat_prev_ = lat;
-  mu_.step(raw.time_us, samples, ax, ay, ax_ok && ay_ok, lat, v, v_ok);
+  mu_.step(raw.time_us, samples, ax, ay, ax_ok && ay_ok, lat, v, v_ok, &f);
   out.mu_lateral = finite(lat.mu) ? lat.mu : 0.0f;
   out.mu_lateral_sigma = finite(lat.sigma_mu) ? clampf(lat.sigma_mu, 0.0f, 1.0e3f) : 1.0e3f;
   const float mu = mu_.mu();

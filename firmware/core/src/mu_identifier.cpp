@@ -37,10 +37,15 @@ constexpr float kEvidenceShapeSigma = 0.03f;
 /// other are fused; otherwise the lower one is kept and its sigma is half
 /// the disagreement (2 sigma = the difference: not identified beyond 0.1), 1.
 constexpr float kEvidenceAgreement = 0.1f;
-/// Time constant of MuLowerBound's decay, s: e^(-2 s / 12.5 s) = 0.852, so the
-/// bound keeps at least 0.85 of the utilisation demonstrated 2 s ago
-/// (the requirement of docs/observer.md), and halves in 8.7 s.
-constexpr float kLowerBoundTau_s = 12.5f;
+/// MuLowerBound's memory: the largest demonstrated utilisation of the last
+/// kLbBins bins of kLbBinUs, i.e. of the last 2.0-2.25 s (the current bin and
+/// eight whole ones). The bound must keep what the tires showed 2 s ago
+/// (docs/observer.md); longer, it is a claim on a road the car has left (40-60 m
+/// at the matrix's speeds): a dry road's demonstration held 12 s over a
+/// wet one after a friction drop read 0.2-0.4 above the new road. A
+/// demonstration older than the window says nothing the stability controller
+/// may rely on, so the bound then falls to what the newer bins hold.
+constexpr std::uint64_t kLbBinUs = 250000u;
 /// A wheel's sample counts as peak evidence only after the criterion has held
 /// this long, s: the driving-force observer's low-pass (force_filter_hz,
 /// 10 Hz: 5 time constants = 80 ms) lags a fast slip rise, which would read
@@ -270,6 +275,7 @@ void MuEstimator::init(const Params& p, float dt_s) {
   p_ = p;
   dt_ = dt_s;
   util_a_ = lowpass_coeff(p.observer.mu_bound_filter_hz, dt_s);
+  axle_a_ = lowpass_coeff(p.observer.mu_lateral_filter_hz, dt_s);
   model_default_ = tire_model_mu(p.tire.law, p.tire.mu_default);
   rls_.init(p);
   reset();
@@ -295,6 +301,11 @@ void MuEstimator::reset() {
   pub_.mu = p_.tire.mu_default;
   pub_.sigma = kSigmaUnknown;
   lb_util_ = 0.0f;
+  axle_ax_ = 0.0f;
+  axle_ax_ok_ = false;
+  for (float& b : lb_bin_) b = 0.0f;
+  lb_bin_i_ = 0;
+  lb_bin_end_us_ = 0u;
   ev_mu_ = 0.0f;
   ev_var_ = kSigmaUnknown * kSigmaUnknown;
   last_ev_us_ = 0;
@@ -305,7 +316,7 @@ void MuEstimator::reset() {
 
 void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, float ay,
                        bool accel_valid, const LateralMuResult& lat, float speed_mps,
-                       bool speed_valid) {
+                       bool speed_valid, const LateralMuInput* axles) {
   long_active_ = false;
   lat_active_ = false;
   bool event = false;
@@ -402,12 +413,62 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
   confidence_ = model_identified_
                     ? clampf(event_conf_ * (1.0f - age_us / maxf(hold_us, 1.0f)), 0.0f, 1.0f)
                     : 0.0f;
-  publish(t, samples, ax, ay, accel_valid, lat, lat_adopted, speed_mps, speed_valid);
+  publish(t, samples, ax, ay, accel_valid, lat, lat_adopted, speed_mps, speed_valid, axles);
+}
+
+float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
+  // The axle forces the measurements imply (single track, ISO 8855): the
+  // tires' lateral force m a_y - F_x,front sin(delta) and their yaw moment
+  // Iz gamma_dot - N, split over the axles by the moment balance about each
+  // axle. The longitudinal force is the measured m (|a_x| - f_r g) (the
+  // rolling resistance decelerates without grip, as in MuLowerBound's
+  // vehicle term), split over the axles as the driving-force observer's
+  // forces are (as the loads while they are small or disagree in sign):
+  // the magnitude from the accelerometer, so that neither the vehicle file's
+  // mass (it cancels against the loads, which scale with it) nor the motor
+  // constant K_t enters. Each axle's |F| / F_z with its estimated load. The
+  // larger axle's ratio is what the truth's utilisation u x mu counts; the
+  // vehicle's |a| / g is the load-weighted mean of the two and reads the
+  // larger one low by up to the axles' imbalance (0.1-0.2 in a lane change,
+  // 0.05 in a traction phase with equal torques).
+  if (!in.valid || !finite(ax)) {
+    return 0.0f;
+  }
+  const float m = p_.vehicle.mass_kg;
+  const float iz = p_.vehicle.yaw_inertia_kgm2;
+  const float lf = p_.vehicle.cg_to_front_axle_m;
+  const float lr = p_.vehicle.cg_to_rear_axle_m;
+  const float wb = lf + lr;
+  const float d = clampf(in.delta_rad, -1.0f, 1.0f);
+  const float cd = maxf(std::cos(d), 0.5f);
+  const float fxf = in.fx_n[0] + in.fx_n[1];
+  const float fxr = in.fx_n[2] + in.fx_n[3];
+  const float y = m * in.lat_accel_mps2 - fxf * std::sin(d);
+  const float mz = iz * in.yaw_accel_radps2 - in.yaw_moment_nm;
+  const float fy[2] = {(lr * y + mz) / (wb * cd), (lf * y - mz) / wb};
+  const float fz[2] = {in.fz_n[0] + in.fz_n[1], in.fz_n[2] + in.fz_n[3]};
+  const float fx_total = m * maxf(absf(ax) - p_.observer.rolling_resistance * kGravity_mps2, 0.0f);
+  // The split: the observed driving forces' shares while their sum is at
+  // least 0.05 m g and both axles' forces have its sign; else the loads'.
+  const float sum = fxf + fxr;
+  float share_f = fz[0] / maxf(fz[0] + fz[1], 1.0f);
+  if (absf(sum) >= 0.05f * m * kGravity_mps2 && fxf * sum >= 0.0f && fxr * sum >= 0.0f) {
+    share_f = clampf(fxf / sum, 0.0f, 1.0f);
+  }
+  const float fx[2] = {share_f * fx_total, (1.0f - share_f) * fx_total};
+  float best = 0.0f;
+  for (int a = 0; a < 2; ++a) {
+    if (!(fz[a] > 0.05f * m * kGravity_mps2) || !finite(fy[a]) || !finite(fx[a])) {
+      continue;  // an unloaded or unknown axle shows nothing
+    }
+    best = maxf(best, std::sqrt(fx[a] * fx[a] + fy[a] * fy[a]) / fz[a]);
+  }
+  return minf(best, kMuMax);
 }
 
 void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, float ay,
                           bool accel_valid, const LateralMuResult& lat, bool lat_adopted,
-                          float speed_mps, bool speed_valid) {
+                          float speed_mps, bool speed_valid, const LateralMuInput* axles) {
   const TireLaw law = p_.tire.law;
   MuPublished& o = pub_;
   o.from_longitudinal = false;
@@ -422,7 +483,7 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   //    unmodelled, it over-reads a coasting car's grip by drag/(m g), about
   //    0.02 at 30 m/s for a compact car. Low-passed at mu_bound_filter_hz (a
   //    first-order filter does not overshoot), then a peak that decays with
-  //    kLowerBoundTau_s. No margin factor: the bound must stay at or below the
+  //    the window below. No margin factor: the bound must stay at or below the
   //    road's mu.
   if (speed_valid && absf(speed_mps) >= p_.observer.min_speed_mps) {
     o.lower_bound_valid = true;
@@ -433,9 +494,33 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
     const float u = minf(std::sqrt(ax_t * ax_t + ay * ay) / kGravity_mps2, kMuMax);
     lb_util_ += util_a_ * (u - lb_util_);
   }
-  const float decay = 1.0f - tau_coeff(kLowerBoundTau_s, dt_);
-  o.lower_bound = o.lower_bound_valid ? clampf(maxf(lb_util_, o.lower_bound * decay), 0.0f, kMuMax)
-                                      : 0.0f;
+  //    The larger of that and the larger axle's |F| / F_z (axle_utilisation),
+  //    kept over the window of kLbBins bins.
+  float u_now = lb_util_;
+  if (axles != nullptr && axles->valid && accel_valid && finite(ax)) {
+    // a_x through the lateral solution's low-pass, primed like it.
+    axle_ax_ = axle_ax_ok_ ? axle_ax_ + axle_a_ * (ax - axle_ax_) : ax;
+    axle_ax_ok_ = true;
+    u_now = maxf(u_now, axle_utilisation(*axles, axle_ax_));
+  } else {
+    axle_ax_ok_ = false;
+  }
+  u_now = finite(u_now) ? clampf(u_now, 0.0f, kMuMax) : 0.0f;
+  if (lb_bin_end_us_ == 0u || t >= lb_bin_end_us_ + kLbBinUs * kLbBins || t + kLbBinUs < lb_bin_end_us_) {
+    // First period, a gap longer than the window, or time going back: start over.
+    for (float& b : lb_bin_) b = 0.0f;
+    lb_bin_i_ = 0;
+    lb_bin_end_us_ = t + kLbBinUs;
+  }
+  for (int k = 0; k < kLbBins && t >= lb_bin_end_us_; ++k) {
+    lb_bin_i_ = (lb_bin_i_ + 1) % kLbBins;
+    lb_bin_[lb_bin_i_] = 0.0f;
+    lb_bin_end_us_ += kLbBinUs;
+  }
+  lb_bin_[lb_bin_i_] = maxf(lb_bin_[lb_bin_i_], u_now);
+  float held = 0.0f;
+  for (float b : lb_bin_) held = maxf(held, b);
+  o.lower_bound = o.lower_bound_valid ? clampf(held, 0.0f, kMuMax) : 0.0f;
 
   // 2. Evidence this period. Only data at or past a force peak pin the peak:
   //    below it, mu follows from the curvature the law assumes, and tires of
@@ -546,10 +631,13 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
     o.sigma = sig;
     return_mu_ = o.mu;
   } else {
-    // Back towards the default at mu_return_rate, raised to the bound.
-    const float target = maxf(p_.tire.mu_default, o.lower_bound);
+    // Back towards the default at mu_return_rate, raised to the bound. The
+    //    bound raises RoadFriction at once and lets it go with itself: were
+    //    the return's own value drawn up towards the bound, it would stay
+    //    above both the default and the bound once the bound's window has
+    //    passed (a claim on grip that nothing demonstrates any more).
     const float dm = p_.observer.mu_return_rate_per_s * dt_;
-    return_mu_ += clampf(target - return_mu_, -dm, dm);
+    return_mu_ += clampf(p_.tire.mu_default - return_mu_, -dm, dm);
     o.mu = clampf(maxf(return_mu_, o.lower_bound), kMuMin, kMuMax);
     o.sigma = kSigmaUnknown;
   }

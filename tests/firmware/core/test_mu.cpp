@@ -234,14 +234,26 @@ TEST(mu_estimator, utilised_friction_lifts_mu) {
   // A lower bound is not evidence.
   CHECK_FALSE(me.identified());
   DOUBLES_EQUAL(2.0, me.published().sigma, 0.0);
-  // It decays with 12.5 s: at least 0.85 of itself 2 s later, and no overshoot.
+  // It keeps the demonstration of the last 2.0-2.25 s (nine 0.25 s bins, the
+  // first started at t = 0): all of it 2 s later, never above it.
   for (int i = 0; i < 200; ++i) {
     t += 10000;
     me.step(t, nos, 0.0f, 0.0f, true, none, 20.0f, true);
     CHECK(me.published().lower_bound <= lb + 1e-4);
   }
-  DOUBLES_EQUAL(lb * std::exp(-2.0 / 12.5), me.published().lower_bound, 0.003);
-  CHECK(me.published().lower_bound >= 0.85 * lb);
+  DOUBLES_EQUAL(lb, me.published().lower_bound, 0.002);
+  // The last 0.735 g tick (t = 1.0 s) is in the bin [1.0, 1.25) s, overwritten
+  // at 3.25 s; the 5 Hz low-pass (time constant 32 ms) has let go by then.
+  for (int i = 0; i < 24; ++i) {
+    t += 10000;
+    me.step(t, nos, 0.0f, 0.0f, true, none, 20.0f, true);
+  }
+  DOUBLES_EQUAL(lb, me.published().lower_bound, 0.002);  // t = 3.24 s
+  t += 10000;
+  me.step(t, nos, 0.0f, 0.0f, true, none, 20.0f, true);  // t = 3.25 s
+  CHECK(me.published().lower_bound < 0.02);
+  // RoadFriction: the default raised to the bound, so the default again.
+  DOUBLES_EQUAL(p.tire.mu_default, me.published().mu, 1e-6);
 }
 
 TEST_GROUP(mu_longitudinal_estimator){};
@@ -385,6 +397,7 @@ struct CornerResult {
   double share_identified = 0.0;  // MuIdentified share over the steady corner
   double mu_pub_end = 0.0;        // RoadFriction at the end
   double sigma_end = 0.0;         // MuUncertainty at the end
+  double lb_end = 0.0;            // MuLowerBound at the end
   bool any_lateral = false;       // MuFromLateral set at some tick
   double t_reach = -1.0;        // first time |a_y| >= 95 % of the target
   double mu_at_reach_1s = 0.0;  // mu 1 s after reaching the corner
@@ -421,6 +434,7 @@ CornerResult corner(Params p, double mu_true, double ay_target, double cs_scale)
     r.any_lateral = r.any_lateral || out.mu_from_lateral;
     r.mu_pub_end = out.mu;
     r.sigma_end = out.mu_uncertainty;
+    r.lb_end = out.mu_lower_bound;
   });
   return r;
 }
@@ -447,6 +461,17 @@ TEST(mu_lateral, high_grip_road_with_a_low_default) {
   CHECK(r.any_lateral);
   CHECK(r.share_identified >= 0.8 * 385.0);
   DOUBLES_EQUAL(1.5 / kArctanPeakRatio, r.mu_pub_end, 0.02);
+  // What the tires demonstrably transmit: in a steady corner at constant
+  // speed each axle carries m a_y l_other / L on the static load
+  // m g l_other / L, so both axles are at a_y / g = 1.2 (MuLowerBound's
+  // per-axle term). RoadFriction, the evidence raised to that bound, lies
+  // between the demonstration and the arctan truth's supremum 1.5 (its
+  // asymptote: no finite slip reaches it); a RoadFriction below the
+  // demonstrated 1.2 would be contradicted by the car itself.
+  std::printf("  MuLowerBound at the end %.3f\n", r.lb_end);
+  DOUBLES_EQUAL(1.2, r.lb_end, 0.03);
+  CHECK(r.mu_pub_end >= r.lb_end - 1e-6);
+  CHECK(r.mu_pub_end <= 1.5);
   CHECK(r.sigma_end <= 0.05);
   CHECK(r.max_err_hold_deg < 0.5);
   CHECK(r.max_err_deg < 0.5);

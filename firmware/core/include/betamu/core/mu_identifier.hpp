@@ -124,10 +124,12 @@ class MuEstimator {
   void init(const Params& p, float dt_s);
   void reset();
   /// One period. speed_mps / speed_valid: the vehicle's speed (for the
-  /// rolling-resistance sign and LowerBoundValid).
+  /// rolling-resistance sign and LowerBoundValid). axles: the filtered inputs
+  /// of the lateral solution (axle forces and loads for MuLowerBound's
+  /// per-axle term; nullptr or not valid: the vehicle's specific force only).
   void step(std::uint64_t time_us, const MuSample samples[4], float ax_mps2, float ay_mps2,
             bool accel_valid, const LateralMuResult& lat, float speed_mps = 0.0f,
-            bool speed_valid = false);
+            bool speed_valid = false, const LateralMuInput* axles = nullptr);
   /// The model mu the observer uses (the tire law's own parameter), 1.
   float mu() const { return used_; }
   /// MuIdentified (the published rule).
@@ -143,7 +145,11 @@ class MuEstimator {
 
  private:
   void publish(std::uint64_t t, const MuSample samples[4], float ax, float ay, bool accel_valid,
-               const LateralMuResult& lat, bool lat_adopted, float speed_mps, bool speed_valid);
+               const LateralMuResult& lat, bool lat_adopted, float speed_mps, bool speed_valid,
+               const LateralMuInput* axles);
+  /// The larger axle's demonstrated |F| / F_z from the single-track equations, 1 (0: no data).
+  /// ax_mps2: the measured a_x through the same low-pass as in.
+  float axle_utilisation(const LateralMuInput& in, float ax_mps2) const;
   Params p_ = default_params();
   float dt_ = 0.01f;
   float util_a_ = 1.0f;
@@ -166,6 +172,13 @@ class MuEstimator {
   // Published state.
   MuPublished pub_{};
   float lb_util_ = 0.0f;     ///< low-passed demonstrated utilisation, 1
+  float axle_a_ = 1.0f;      ///< low-pass coefficient of the lateral solution's inputs (mu_lateral_filter_hz)
+  float axle_ax_ = 0.0f;     ///< a_x through that low-pass, m/s^2
+  bool axle_ax_ok_ = false;  ///< axle_ax_ primed
+  static constexpr int kLbBins = 9;  ///< MuLowerBound's memory: bins of kLbBinUs (mu_identifier.cpp)
+  float lb_bin_[kLbBins] = {};  ///< largest demonstrated utilisation per bin, 1
+  int lb_bin_i_ = 0;            ///< the current bin
+  std::uint64_t lb_bin_end_us_ = 0;  ///< end of the current bin, us (0: not started)
   float ev_mu_ = 0.0f;       ///< fused peak evidence, physical, 1
   float ev_var_ = 4.0f;      ///< its variance, 1
   std::uint64_t last_ev_us_ = 0;
