@@ -7,9 +7,15 @@ decoded with betamu-decode) and of the replay's linear baseline
                    [--stats LINUX-STATS.txt --played N]
 
 Prints beta RMS / max error (deg, over the ticks with BetaValid) of the live
-run and of the replay (nonlinear and linear baseline), mu RMS and final error,
-the live-versus-replay agreement, frames lost and betamu-linux's wake-up
-latency, and writes DIR/beta.png and DIR/mu.png. Needs Debian's
+run and of the replay (nonlinear and linear baseline), the mu metrics of the
+robustness matrix (docs/results.md, "Robustness matrix": the MuIdentified
+share, its ticks within 0.1 of the road's mu and its largest overshoot, the
+ticks with |RoadFriction - mu| <= 2 MuUncertainty, MuLowerBound's largest
+excess over the road and its smallest ratio to the truth's peak u x mu of the
+last 2 s, the time to identify from the evidence), the live-versus-replay
+agreement, frames lost and betamu-linux's wake-up latency, and writes
+DIR/beta.png and DIR/mu.png (the road's mu, RoadFriction with a
++-MuUncertainty band, MuLowerBound, the MuIdentified ticks). Needs Debian's
 python3-matplotlib (and numpy)."""
 import argparse
 import csv
@@ -56,6 +62,56 @@ def beta_stats(t, beta, valid, truth):
     return int(m.sum()), float(np.sqrt(np.mean(err ** 2))), float(np.max(np.abs(err)))
 
 
+def mu_metrics(tab, truth):
+    """The matrix's mu metrics of one run (tools/accuracy, robustness_metrics): a dict, None where a
+    column is missing or nothing was counted."""
+    t = tab["t"]
+    mu_true = np.interp(t, truth["t"], truth["mu"])
+    err = tab["mu"] - mu_true
+    out = {}
+    mi = tab["mu_identified"] > 0.5 if "mu_identified" in tab else np.zeros(len(t), bool)
+    out["mi_share"] = float(np.mean(mi)) if len(t) else None
+    out["mi_within"] = float(np.mean(np.abs(err[mi]) <= 0.1)) if np.any(mi) else None
+    out["mi_overshoot"] = float(np.max(err[mi])) if np.any(mi) else None
+    out["within_2sigma"] = (float(np.mean(np.abs(err) <= 2.0 * tab["mu_uncertainty"]))
+                            if "mu_uncertainty" in tab else None)
+    out["lb_excess"] = out["lb_ratio"] = out["t_id"] = None
+    if "mu_lower_bound" in tab:
+        out["lb_excess"] = float(np.max(tab["mu_lower_bound"] - mu_true))
+    if "u" in truth:
+        used = truth["u"] * truth["mu"]
+        ratios = []
+        for k in range(len(t)):
+            w = (truth["t"] >= t[k] - 2.0) & (truth["t"] <= t[k] - 0.1)
+            peak = float(np.max(used[w])) if np.any(w) else 0.0
+            if peak >= 0.2 and "mu_lower_bound" in tab:
+                ratios.append(tab["mu_lower_bound"][k] / peak)
+        out["lb_ratio"] = min(ratios) if ratios else None
+        ev = truth["u"] >= 0.9
+        for c in ("peak_ratio_fl", "peak_ratio_fr", "peak_ratio_rl", "peak_ratio_rr"):
+            if c in truth:
+                ev = ev | (truth[c] >= 1.0)
+        if np.any(ev):
+            t_ev = truth["t"][np.argmax(ev)]
+            after = mi & (t >= t_ev)
+            out["t_id"] = float(t[np.argmax(after)] - t_ev) if np.any(after) else -1.0
+        else:
+            out["t_id"] = math.nan  # no evidence in the run
+    return out
+
+
+def print_mu_metrics(label, mm):
+    f = lambda x, fmt="%.2f": "n/a" if x is None else fmt % x
+    tid = mm["t_id"]
+    tid_s = "n/a" if tid is None else ("no evidence" if tid != tid else ("never" if tid < 0 else "%.2f s" % tid))
+    print(f"demo: mu ({label}): MuIdentified {f(mm['mi_share'], '%.3f')} of the ticks, "
+          f"{f(mm['mi_within'], '%.3f')} of those within 0.1 of the road, largest overshoot while identified "
+          f"{f(mm['mi_overshoot'], '%+.3f')}; |RoadFriction - mu| <= 2 MuUncertainty on "
+          f"{f(mm['within_2sigma'], '%.3f')} of the ticks; MuLowerBound at most {f(mm['lb_excess'], '%+.3f')} "
+          f"above the road, at least {f(mm['lb_ratio'], '%.3f')} x the truth's peak u x mu of the last 2 s; "
+          f"identified after the evidence: {tid_s}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--truth", required=True)
@@ -89,10 +145,8 @@ def main():
           f"over {n} ticks with BetaValid")
     n, rms_l, mx_l = beta_stats(rep["t"], rep["beta_linear"], rep["beta_linear_valid"], truth)
     print(f"demo: beta error (replay, linear baseline):    RMS {rms_l:.3f} deg, max {mx_l:.3f} deg")
-    mu_truth = np.interp(live["t"], truth["t"], truth["mu"])
-    mu_err = live["mu"] - mu_truth
-    print(f"demo: mu error (live): RMS {np.sqrt(np.mean(mu_err ** 2)):.3f}, final {mu_err[-1]:+.3f}, "
-          f"MuIdentified {100.0 * np.mean(live['mu_identified'] > 0.5):.0f} % of ticks")
+    print_mu_metrics("live", mu_metrics({k: v[span] for k, v in live.items()}, truth))
+    print_mu_metrics("replay", mu_metrics(rep, truth))
 
     # Live versus replay: each live frame inside the played log's time span
     # against the replay tick nearest in time.
@@ -172,11 +226,21 @@ def main():
     fig.savefig(beta_png, dpi=110)
 
     fig, ax = plt.subplots(figsize=(9, 4.5))
-    ax.plot(truth["t"] - t0, truth["mu"], "k-", lw=1.5, label="truth (road)")
-    ax.plot(live["t"] - t0, live["mu"], "C0-", lw=1.2, label="betamu-linux")
-    ax.plot(rep["t"] - t0, rep["mu"], "C1:", lw=1.2, label="betamu-replay")
+    lt0 = live["t"] - t0
+    top = max(float(np.nanmax(truth["mu"])), float(np.nanmax(live["mu"]))) + 0.4
+    if "mu_uncertainty" in live:
+        # MuUncertainty is 2.0 while nothing but the default is known: the band is clipped to the axes.
+        ax.fill_between(lt0, np.clip(live["mu"] - live["mu_uncertainty"], 0.0, top),
+                        np.clip(live["mu"] + live["mu_uncertainty"], 0.0, top), color="C0", alpha=0.15,
+                        lw=0, label="RoadFriction +- MuUncertainty (live)")
+    ax.plot(truth["t"] - t0, truth["mu"], "k-", lw=1.5, label="road mu (truth)")
+    ax.plot(lt0, live["mu"], "C0-", lw=1.2, label="RoadFriction (betamu-linux)")
+    ax.plot(rep["t"] - t0, rep["mu"], "C1:", lw=1.2, label="RoadFriction (betamu-replay)")
+    if "mu_lower_bound" in live:
+        ax.plot(lt0, live["mu_lower_bound"], "C4--", lw=1.0, label="MuLowerBound (live)")
     ident = np.where(live["mu_identified"] > 0.5, live["mu"], np.nan)
-    ax.plot(live["t"] - t0, ident, "C2-", lw=3, alpha=0.5, label="MuIdentified = 1")
+    ax.plot(lt0, ident, "C2-", lw=3, alpha=0.5, label="MuIdentified = 1")
+    ax.set_ylim(0.0, top)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("road friction mu [1]")
     ax.set_title(f"mu: {a.title}" if a.title else "mu")
