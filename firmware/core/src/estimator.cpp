@@ -205,7 +205,10 @@ void Estimator::step(const EstimatorInputs& raw, EstimatorOutputs& out) {
   MuSample samples[4];
   const float vy = running_ ? v * observer_.beta_rad() : 0.0f;
   for (int i = 0; i < 4; ++i) {
-    samples[i].valid = v_ok && v >= p.observer.min_speed_mps && omega_ok[i] && drive_.full(i);
+    // A wheel whose speed is within 1 rad/s of the signal's full scale (the
+    // derivative over the force observer's 10 Hz low-pass is then corrupt) gives no sample.
+    samples[i].valid = v_ok && v >= p.observer.min_speed_mps && omega_ok[i] && drive_.full(i) &&
+                       absf(omega[i]) < kWheelSpeedFullScale_radps - 1.0f;
     if (samples[i].valid) {
       const float vw = wheel_ground_speed(p, i, v, vy, gamma, delta);
       samples[i].slip = slip_ratio(omega[i] * p.wheel.radius_m, vw);

@@ -312,6 +312,7 @@ void MuEstimator::reset() {
   have_ev_ = false;
   return_mu_ = p_.tire.mu_default;
   for (float& x : peak_s_) x = 0.0f;
+  for (float& x : peak_rho_) x = 0.0f;
 }
 
 void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, float ay,
@@ -532,7 +533,7 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   //    falling side) for tires that peak earlier; a tire that peaks later
   //    is read low (the safe side).
   //    Longitudinal: a driven wheel's own force share rho at slip s with
-  //    rho <= (1/3) k s. The value is rho itself (model-free at the peak).
+  //    rho <= (1/3) k s. The value is the largest rho of the excitation (model-free: the peak).
   float m_l = 0.0f;
   int n_l = 0;
   if (p_.observer.mu_identification) {
@@ -541,12 +542,19 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
       const MuSample& sm = samples[i];
       if (!sm.valid || !rls_.excited(sm.slip, sm.rho)) {
         peak_s_[i] = 0.0f;
+        peak_rho_[i] = 0.0f;
         continue;
       }
+      // The largest force share of this excitation: once the wheel is past
+      // its peak, that is the peak itself (the force along a rising slip
+      // rises to the peak and then stays, brush, or falls, magic formula:
+      // C 1.65 falls to 0.8 of its peak by the secant 1/3, which read 0.80 on
+      // a 1.0 road).
+      peak_rho_[i] = maxf(peak_rho_[i], minf(absf(sm.rho), kMuMax));
       if (absf(sm.rho) <= kPeakSecant * k * absf(sm.slip)) {
         peak_s_[i] = minf(peak_s_[i] + dt_, 1.0f);
         if (peak_s_[i] >= kPeakPersist_s) {
-          m_l += absf(sm.rho);
+          m_l += peak_rho_[i];
           ++n_l;
         }
       } else {
@@ -555,7 +563,10 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
     }
   }
   for (int i = 0; i < 4; ++i) {
-    if (!samples[i].valid) peak_s_[i] = 0.0f;
+    if (!samples[i].valid) {
+      peak_s_[i] = 0.0f;
+      peak_rho_[i] = 0.0f;
+    }
   }
   const bool ev_l = n_l > 0;
   if (ev_l) m_l /= static_cast<float>(n_l);

@@ -11,6 +11,10 @@ inline constexpr float kYawRateMax_radps = 5.0f;       ///< |yaw rate|: 286 deg/
 inline constexpr float kAccelMax_mps2 = 50.0f;         ///< |LatAccel|, |LongAccel|: 5 g, m/s^2
 inline constexpr float kRoadWheelMax_rad = 1.0f;       ///< |road-wheel angle|: 57 deg, past any steering lock, rad
 inline constexpr float kWheelSpeedMax_radps = 600.0f;  ///< |wheel speed|: 600 rad/s = 600 km/h at r 0.28 m, rad/s
+/// The wheel-speed signals' full scale (int16 x 0.01 rad/s, docs/can-protocol.md):
+/// a reading there is the sender's clamp, not a measurement; its rate of change
+/// (the wheel's J omega_dot in the driving-force observer) is unknown, rad/s.
+inline constexpr float kWheelSpeedFullScale_radps = 327.67f;
 inline constexpr float kCurrentMax_a = 2000.0f;        ///< |motor current|, A
 inline constexpr float kGroundSpeedMax_mps = 150.0f;   ///< |GROUND_SPEED|: 540 km/h, m/s
 inline constexpr float kLateralSpeedMax_mps = 100.0f;  ///< |v_y| estimate accepted by the speed estimator, m/s

@@ -185,6 +185,7 @@ class MuEstimator {
   bool have_ev_ = false;
   float return_mu_ = 0.9f;   ///< RoadFriction's value on its way back to the default, 1
   float peak_s_[4] = {};     ///< how long each wheel has been at or past its peak, s
+  float peak_rho_[4] = {};   ///< largest |rho| of each wheel's current excitation, 1
 };
 
 }  // namespace betamu::core
