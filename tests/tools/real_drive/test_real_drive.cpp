@@ -83,7 +83,7 @@ Drive run_drive(bool adaptation) {
 void print(const char* label, const betamu::eval::RecordedMetrics& m) {
   const auto na = [](double x) { return std::isfinite(x) ? x : -1.0; };
   std::printf("\n  %-12s beta RMS %.3f max %.3f deg, coverage %.4f, RoadFriction %.3f..%.3f (to clamp %.4f), "
-              "MuLowerBound >= 1 g min %.3f, MuIdentified %.3f MuFromLateral %.3f MuHeld %.3f (-1: n/a), "
+              "MuLowerBound in 1 g corners min %.3f, MuIdentified %.3f MuFromLateral %.3f MuHeld %.3f (-1: n/a), "
               "scale %.3f..%.3f final %.3f settled %.1f s",
               label, m.beta.rms_deg, m.beta.max_deg, m.coverage, m.mu_min, m.mu_max, m.mu_clamp_distance,
               na(m.lower_bound_min_high_g), na(m.share_mu_identified), na(m.share_mu_from_lateral),
@@ -135,13 +135,16 @@ TEST(real_drive, stanford_drive_as_a_user_replays_it) {
   } else {
     CHECK(on.whole.mu_min >= 0.95);
   }
-  // MuLowerBound in the >= 1 g corners: target >= 1.0 (printed; n/a: the
-  // replay CSV does not carry it yet).
-  std::printf("\n  MuLowerBound >= 1 g min            %s  target >= 1.0 (%zu ticks)",
+  // MuLowerBound in the 1 g corners (the truth's a_y averaged over the 0.5 s
+  // before the tick at least 1 g: RecordedOptions::high_g_window_s): target
+  // >= 1.0, asserted (1.06 measured, on the whole drive and from the middle).
+  std::printf("\n  MuLowerBound in 1 g corners, min   %s  target >= 1.0 (%zu ticks)",
               std::isfinite(on.whole.lower_bound_min_high_g) ? std::to_string(on.whole.lower_bound_min_high_g).c_str()
                                                              : "n/a",
               on.whole.high_g_ticks);
   CHECK(on.whole.high_g_ticks > 100);  // the drive has its 1 g corners
+  CHECK(on.whole.lower_bound_min_high_g >= 1.0);
+  CHECK(on.middle.lower_bound_min_high_g >= 1.0);
   // The cornering-stiffness adaptation converges or does not act: over the
   // second half (replayed whole, and from the middle) the scale moves by at
   // most 5 %.
