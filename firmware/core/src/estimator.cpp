@@ -114,7 +114,7 @@ void Estimator::step(const EstimatorInputs& in, EstimatorOutputs& out) {
   }
   const LateralMuResult lat = lateral_evidence();
   mu_.step(s.time_us, samples, d.long_accel_mps2, d.lat_accel_mps2, s.long_accel_ok && s.lat_accel_ok,
-           lat, d.speed_mps, d.speed_ok);
+           lat, d.speed_mps, d.speed_ok, &lat_filter_);
   // The observer's model mu: the identification's, or below the peak the
   // axle-force solution's (observer.below_peak_mu, off by default; observer.hpp).
   model_mu_.step(mu_.mu(), mu_.lower_bound(), mu_.published().identified, lat, d.lat_accel_mps2, s.lat_accel_ok,
@@ -203,7 +203,10 @@ void Estimator::longitudinal_evidence(const Signals& s, const StageValues& d, Mu
   const float v = d.speed_mps;
   const float vy = running_ ? v * observer_.beta_rad() : 0.0f;
   for (int i = 0; i < 4; ++i) {
-    samples[i].valid = d.speed_ok && v >= p.observer.min_speed_mps && s.wheel_speed_ok[i] && drive_.full(i);
+    // A wheel whose speed is within 1 rad/s of the signal's full scale (the
+    // derivative over the force observer's 10 Hz low-pass is then corrupt) gives no sample.
+    samples[i].valid = d.speed_ok && v >= p.observer.min_speed_mps && s.wheel_speed_ok[i] && drive_.full(i) &&
+                       absf(s.wheel_speed_radps[i]) < kWheelSpeedFullScale_radps - 1.0f;
     if (samples[i].valid) {
       const float vw = wheel_ground_speed(p, i, v, vy, d.yaw_rate_radps, s.delta_rad);
       samples[i].slip = slip_ratio(s.wheel_speed_radps[i] * p.wheel.radius_m, vw);
