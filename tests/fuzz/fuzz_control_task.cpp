@@ -25,8 +25,8 @@
 // - statistics: cycles equal the ticks run.
 // Recovery: then every input frame every 10 ms (straight driving at 20 m/s,
 // free-rolling wheels); BetaValid must be back within the bound of
-// recovery_bound.hpp (what holds on the code today: set by
-// observer.speed_slip_tau, up to minutes), counted from the speed after 3
+// recovery_bound.hpp (what holds on the code today: T_lock of the speed
+// estimator plus the plausibility checks' return, seconds), counted from the speed after 3
 // clean ticks (the first ones still see the prefix's last frames); beyond the
 // kCleanTicks horizon the speed must approach the wheels' at least at that rate.
 #include <cmath>

@@ -17,8 +17,8 @@
 // - MuIdentified and the mu flags are consistent (mu_held only when identified).
 // Recovery: after the fuzzed prefix, straight driving at 20 m/s with every
 // input valid and consistent. BetaValid must be back within the bound of
-// recovery_bound_periods (what holds on the code today: set by
-// observer.speed_slip_tau, up to minutes; docs/fuzzing.md).
+// recovery_bound_periods (what holds on the code today: T_lock of the speed
+// estimator plus the plausibility checks' return, seconds; docs/fuzzing.md).
 #include <cmath>
 #include <cstdlib>
 #include <cstring>

@@ -111,6 +111,17 @@ write("fuzz_estimator", "nan-inf.bin", b"\x00" + bad + straight)
 write("fuzz_estimator", "accel-spike.bin", b"\x00" + straight +
       b"".join(est_step(0, 0, 32.767, 0, [20 / r] * 4, [10] * 4, 20) for _ in range(30)))
 write("fuzz_estimator", "wheels-zero.bin", b"\x00" + b"".join(est_step(0, 0, 0, 0, [0] * 4, [0] * 4, 20) for _ in range(5)) + straight)
+# Prefixes that leave the speed estimate below observer.min_speed (the T_lock
+# path of the recovery bound, tests/fuzz/recovery_bound.hpp): reversing at 10 and
+# 100 m/s, standing still, and reversing with one wheel jumping at the end (the
+# plausibility checks exclude it, so three wheels remain).
+def reversing(v, n):
+    return b"".join(est_step(0, 0, 0, 0, [v / r] * 4, [0] * 4, v) for _ in range(n))
+write("fuzz_estimator", "reversing-10.bin", b"\x00" + reversing(-10, 300))
+write("fuzz_estimator", "reversing-100.bin", b"\x00" + reversing(-100, 350))
+write("fuzz_estimator", "standstill.bin", b"\x00" + reversing(0, 100))
+write("fuzz_estimator", "reversing-one-wheel-jump.bin", b"\x00" + reversing(-10, 300) +
+      b"".join(est_step(0, 0, 0, 0, [-10 / r] * 3 + [50.0], [0] * 4, -10) for _ in range(5)))
 
 # ---------------------------------------------------------------- control task
 def task_frame(sel, payload6, status, fix_crc=True, fix_counter=True, before_us=8000):
