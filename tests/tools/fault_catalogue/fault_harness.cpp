@@ -123,6 +123,7 @@ std::vector<TickRow> run(const betamu::Params& p, const Frames& frames, const Ti
     row.code = rep.observer_state.fault_code;
     row.active = rep.decision.active_codes;
     row.excluded = rep.outputs.excluded_inputs;
+    row.mu_model = rep.outputs.mu_model;
     rows.push_back(row);
   }
   return rows;
@@ -288,7 +289,14 @@ Score score(const std::vector<TickRow>& ref, const std::vector<TickRow>& r, doub
     const double db = std::fabs(static_cast<double>(x.beta_rad - y.beta_rad)) * kDeg;
     const double dv = std::fabs(static_cast<double>(x.speed_mps - y.speed_mps));
     const bool off1 = db > 1.0 || dv > 0.1 * std::fabs(static_cast<double>(y.speed_mps)) + 0.5;
-    if (x.beta_valid && !x.degraded && x.code == 0 && off1) ++s.silent_bad_ticks;
+    if (x.beta_valid && !x.degraded && x.code == 0 && off1) {
+      ++s.silent_bad_ticks;
+      if (x.t_us >= b + 20000u) ++s.silent_after_ticks;
+    }
+    if (x.t_us <= b + 100000u) {
+      s.mu_after = x.mu_model;
+      s.mu_after_ref = y.mu_model;
+    }
     if (x.beta_valid && db > 2.0) ++s.valid_bad2_ticks;
     if (x.beta_valid) s.max_beta_err_valid_deg = std::max(s.max_beta_err_valid_deg, db);
     const bool flagged = x.degraded || x.code != 0 || (!x.beta_valid && y.beta_valid);

@@ -28,6 +28,7 @@ struct TickRow {
   std::uint8_t code = 0;
   std::uint16_t active = 0;    ///< active_codes
   std::uint16_t excluded = 0;  ///< the estimator's excluded inputs
+  float mu_model = 0.0f;       ///< the observer tire law's mu in use (EstimatorOutputs::mu_model)
 };
 
 /// A base scenario: the vehicle, its frames and their fault-free run.
@@ -90,12 +91,16 @@ void flood(Frames& f, double t0, double t1, unsigned n, std::uint32_t seed);
 struct Score {
   int silent_bad_ticks = 0;  ///< BetaValid 1, Degraded 0, FaultCode 0 while beta > 1 deg or the
                              ///< speed > 10 % + 0.5 m/s off the fault-free run
+  int silent_after_ticks = 0;  ///< those of silent_bad_ticks 20 ms or more after t1 (the estimator
+                               ///< has seen the last faulty sample: every input is right again)
   int valid_bad2_ticks = 0;  ///< BetaValid 1 while beta > 2 deg off
   double max_beta_err_valid_deg = 0.0;  ///< largest |beta - beta_ref| while BetaValid 1, deg
   double detect_s = -1.0;    ///< first tick at or after t0 with Degraded, a FaultCode or BetaValid
                              ///< 0 where the fault-free run has 1, minus t0 (-1: never)
   std::uint16_t codes = 0;   ///< every active code in [t0, t1 + 1 s]
   std::uint16_t excluded = 0;  ///< every excluded input in [t0, t1 + 1 s]
+  float mu_after = 0.0f;      ///< mu_model 0.1 s after t1
+  float mu_after_ref = 0.0f;  ///< the fault-free run's at the same tick
   double recover_s = 0.0;    ///< last tick after t1 whose flags differ from the fault-free run's
                              ///< (or beta > 1 deg off while valid), minus t1
 };

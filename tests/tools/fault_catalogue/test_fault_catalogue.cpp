@@ -32,13 +32,13 @@ struct Limit {
   int silent_bad_ticks;  ///< measured
 };
 const Limit kLimits[] = {
-    {"steering stuck", 98},
-    {"yaw rate bias +0.3 rad/s", 117},
-    {"lat accel bias +1 m/s^2", 37},
-    {"lat accel bias +5 m/s^2", 227},
-    {"steering bias +0.5 rad (handwheel)", 67},
-    {"yaw rate scale x1.2", 35},
-    {"steering scale x1.2", 78},
+    {"steering stuck", 86},
+    {"yaw rate bias +0.3 rad/s", 118},
+    {"lat accel bias +1 m/s^2", 36},
+    {"lat accel bias +5 m/s^2", 146},
+    {"steering bias +0.5 rad (handwheel)", 65},
+    {"yaw rate scale x1.2", 24},
+    {"steering scale x1.2", 49},
 };
 const Limit* limit_of(const char* name) {
   for (const Limit& l : kLimits) {
@@ -69,7 +69,7 @@ TEST(fault_catalogue, fault_free_runs_raise_no_plausibility_code) {
 
 // Every entry: the acceptance of docs/plausibility.md. Prints the table.
 TEST(fault_catalogue, every_fault_within_the_acceptance) {
-  std::printf("\n| fault | kind | codes | excluded | detect s | silent bad ticks | valid >2deg ticks | max beta err valid deg | recover s |\n|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("\n| fault | kind | codes | excluded | detect s | silent bad ticks | of them after the window | valid >2deg ticks | max beta err valid deg | recover s | mu_model 0.1 s after (fault-free) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   const fault::Base bases[2] = {make(false), make(true)};
   std::string failures;
   for (const fault::Entry& e : fault::catalogue()) {
@@ -78,9 +78,10 @@ TEST(fault_catalogue, every_fault_within_the_acceptance) {
     e.inject(f);
     const std::vector<fault::TickRow> r = fault::run(b.p, f);
     const fault::Score s = fault::score(b.ref, r, e.t0, e.t1);
-    std::printf("| %s | %s | %s | 0x%03x | %.2f | %d | %d | %.2f | %.2f |\n", e.name, kind_name(e.kind),
-                fault::codes_text(s.codes).c_str(), s.excluded, s.detect_s, s.silent_bad_ticks,
-                s.valid_bad2_ticks, s.max_beta_err_valid_deg, s.recover_s);
+    std::printf("| %s | %s | %s | 0x%03x | %.2f | %d | %d | %d | %.2f | %.2f | %.2f (%.2f) |\n", e.name,
+                kind_name(e.kind), fault::codes_text(s.codes).c_str(), s.excluded, s.detect_s, s.silent_bad_ticks,
+                s.silent_after_ticks, s.valid_bad2_ticks, s.max_beta_err_valid_deg, s.recover_s,
+                static_cast<double>(s.mu_after), static_cast<double>(s.mu_after_ref));
     // At most 200 ms (20 ticks) silent and off by > 1 deg or 10 % + 0.5 m/s.
     bool ok = s.silent_bad_ticks <= 20;
     if (e.kind == fault::Kind::Critical) {
