@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "catalogue.hpp"
 #include "fault_harness.hpp"
@@ -103,6 +104,41 @@ TEST(fault_catalogue, every_fault_within_the_acceptance) {
     if (!ok) failures += std::string(e.name) + "; ";
   }
   STRCMP_EQUAL("", failures.c_str());
+}
+
+// Three of the detection limits are the mu identification's: with it off
+// (observer.mu_identification and mu_lateral false, in the fault-free and the
+// faulted run alike, mu fixed at the vehicle file's) the steering's bias and
+// scale error and the yaw rate's scale error meet the acceptance (no silent
+// tick > 1 deg; measured: max 0.95, 0.33 and 0.84 deg), while with it on they
+// leave 65, 49 and 24 silent ticks through the mu the identification takes
+// from the faulty samples (docs/plausibility.md, "Where the silent ticks
+// lie"). The LatAccel +1 m/s^2 bias is not among them: with mu fixed its
+// error falls inside the fault's window instead (47 silent ticks, printed).
+TEST(fault_catalogue, three_detection_limits_are_the_mu_identifications) {
+  fault::Base b = make(false);
+  b.p.observer.mu_identification = false;
+  b.p.observer.mu_lateral = false;
+  b.ref = fault::run(b.p, b.frames);
+  int seen = 0;
+  for (const fault::Entry& e : fault::catalogue()) {
+    const std::string n = e.name;
+    const bool mu_limit = n == "steering bias +0.5 rad (handwheel)" || n == "steering scale x1.2" ||
+                          n == "yaw rate scale x1.2";
+    if (!mu_limit && n != "lat accel bias +1 m/s^2") continue;
+    ++seen;
+    fault::Frames f = b.frames;
+    e.inject(f);
+    const fault::Score s = fault::score(b.ref, fault::run(b.p, f), e.t0, e.t1);
+    std::printf("\nmu identification off: %s: %d silent ticks (%d after the window), max %.2f deg", e.name,
+                s.silent_bad_ticks, s.silent_after_ticks, s.max_beta_err_valid_deg);
+    if (mu_limit) {  // (the LatAccel bias only printed, for the contrast)
+      LONGS_EQUAL_TEXT(0, s.silent_bad_ticks, e.name);
+      CHECK_TEXT(s.max_beta_err_valid_deg < 1.0, e.name);
+    }
+  }
+  std::printf("\n");
+  LONGS_EQUAL(4, seen);
 }
 
 // A forward jump of the task's clock by 1 s in the lane change (tick 300, 3 s),
