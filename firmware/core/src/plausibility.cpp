@@ -287,7 +287,13 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
     }
     s.value = x;
     s.have = true;
-    return s.n + 1u >= limit && absf(witness - s.witness) > witness_change;
+    // Once it fails, the witness is re-armed: the value fails again only if
+    // the witness moves once more while it still repeats. (Kept at the
+    // repeat's start, a witness that moved once and then held -- a clean,
+    // noise-free input after garbage -- excluded the input forever.)
+    const bool bad = s.n + 1u >= limit && absf(witness - s.witness) > witness_change;
+    if (bad) s.witness = witness;
+    return bad;
   };
   const float delta_w = in.delta_rad;
   if (stuck(s_yaw_, in.yaw_rate_radps, in.yaw_rate_ok, kStuckTicks, delta_w, in.steering_ok, kStuckSteer_rad)) {

@@ -243,7 +243,10 @@ TEST(core_robustness, beta_is_not_valid_while_the_numeric_guard_clamps_it) {
   in.lat_accel_mps2 = 0.0f;
   in.road_wheel_angle_rad = 0.0f;
   const std::uint64_t clear_us = t;
-  while (!(out.beta_valid && !out.numeric_guard) && t - clear_us < 500000) step();
+  // (Wait up to 1 s; the bound asserted is below: the yaw rate here repeats
+  // bit for bit while the steering moves back, a stuck-check failure at the
+  // clearing period itself, so its 0.5 s hysteresis counts from then.)
+  while (!(out.beta_valid && !out.numeric_guard) && t - clear_us < 1000000) step();
   CHECK_TRUE(out.beta_valid);
   // 200 ms after the guard clears; an excluded input returns after its 0.5 s
   // hysteresis first (docs/plausibility.md).
