@@ -33,6 +33,7 @@ void Estimator::init(const Params& p) {
   mu_.init(p, dt_s_);
   observer_.init(p);
   cornering_.init(p, dt_s_);
+  model_mu_.init(p, dt_s_);
   lat_filter_a_ = lowpass_coeff(p.observer.mu_lateral_filter_hz, dt_s_);
   reset();
 }
@@ -45,6 +46,7 @@ void Estimator::reset() {
   mu_.reset();
   observer_.reset(0.0f, 0.0f);
   cornering_.reset();
+  model_mu_.reset();
   model_p_ = params_;
   use_cornering_scale(cornering_.scale());
   running_ = false;
@@ -107,12 +109,16 @@ void Estimator::step(const EstimatorInputs& in, EstimatorOutputs& out) {
   // 7. Cornering stiffness: a scale on C identified in quasi-steady corners
   // (cornering_adaptation.hpp); the model (observer and lateral mu solution)
   // uses the scaled stiffnesses from this period on.
-  if (cornering_.step(lat_filter_, mu_.mu())) {
+  if (cornering_.step(lat_filter_, model_mu_.mu())) {
     use_cornering_scale(cornering_.scale());
   }
   const LateralMuResult lat = lateral_evidence();
   mu_.step(s.time_us, samples, d.long_accel_mps2, d.lat_accel_mps2, s.long_accel_ok && s.lat_accel_ok,
-           lat, d.speed_mps, d.speed_ok);
+           lat, d.speed_mps, d.speed_ok, &lat_filter_);
+  // The observer's model mu: the identification's, or below the peak the
+  // axle-force solution's (observer.below_peak_mu, off by default; observer.hpp).
+  model_mu_.step(mu_.mu(), mu_.lower_bound(), mu_.published().identified, lat, d.lat_accel_mps2, s.lat_accel_ok,
+                 cornering_.structure_consistency(), lat_filter_.yaw_accel_radps2);
   const bool state_clamped = run_observer(s, d, out);  // 8. the beta observer
   publish(s, d, lat, state_clamped, out);              // 9. outputs, each finite and bounded
 }
@@ -197,7 +203,10 @@ void Estimator::longitudinal_evidence(const Signals& s, const StageValues& d, Mu
   const float v = d.speed_mps;
   const float vy = running_ ? v * observer_.beta_rad() : 0.0f;
   for (int i = 0; i < 4; ++i) {
-    samples[i].valid = d.speed_ok && v >= p.observer.min_speed_mps && s.wheel_speed_ok[i] && drive_.full(i);
+    // A wheel whose speed is within 1 rad/s of the signal's full scale (the
+    // derivative over the force observer's 10 Hz low-pass is then corrupt) gives no sample.
+    samples[i].valid = d.speed_ok && v >= p.observer.min_speed_mps && s.wheel_speed_ok[i] && drive_.full(i) &&
+                       absf(s.wheel_speed_radps[i]) < kWheelSpeedFullScale_radps - 1.0f;
     if (samples[i].valid) {
       const float vw = wheel_ground_speed(p, i, v, vy, d.yaw_rate_radps, s.delta_rad);
       samples[i].slip = slip_ratio(s.wheel_speed_radps[i] * p.wheel.radius_m, vw);
@@ -321,7 +330,7 @@ bool Estimator::run_observer(const Signals& s, const StageValues& d, EstimatorOu
   obs.yaw_moment_nm = d.yaw_moment_nm;
   obs.yaw_rate_radps = gamma;
   obs.lat_accel_mps2 = ay;
-  obs.mu = mu_.mu();
+  obs.mu = model_mu_.mu();
   for (int i = 0; i < 4; ++i) {
     obs.fz_n[i] = d.fz_n[i];
     obs.fx_n[i] = d.fx_n[i];
@@ -369,7 +378,7 @@ void Estimator::publish(const Signals& s, const StageValues& d, const LateralMuR
   // RoadFriction is the published physical peak (MuEstimator::published);
   // the observer's own law parameter is mu_model.
   const MuPublished& mp = mu_.published();
-  const float mu = mu_.mu();
+  const float mu = model_mu_.mu();  // the observer's model mu (the identification's while below_peak_mu is off)
   out.mu = finite(mp.mu) ? clampf(mp.mu, kMuMin, kMuMax) : p.tire.mu_default;
   out.mu_model = finite(mu) ? clampf(mu, kMuMin, kMuMax) : tire_model_mu(p.tire.law, p.tire.mu_default);
   out.mu_confidence = finite(mu_.confidence()) ? clampf(mu_.confidence(), 0.0f, 1.0f) : 0.0f;
