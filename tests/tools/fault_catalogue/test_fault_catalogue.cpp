@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "catalogue.hpp"
 #include "fault_harness.hpp"
@@ -32,13 +33,13 @@ struct Limit {
   int silent_bad_ticks;  ///< measured
 };
 const Limit kLimits[] = {
-    {"steering stuck", 98},
-    {"yaw rate bias +0.3 rad/s", 117},
-    {"lat accel bias +1 m/s^2", 37},
-    {"lat accel bias +5 m/s^2", 227},
-    {"steering bias +0.5 rad (handwheel)", 67},
-    {"yaw rate scale x1.2", 35},
-    {"steering scale x1.2", 78},
+    {"steering stuck", 86},
+    {"yaw rate bias +0.3 rad/s", 118},
+    {"lat accel bias +1 m/s^2", 36},
+    {"lat accel bias +5 m/s^2", 146},
+    {"steering bias +0.5 rad (handwheel)", 65},
+    {"yaw rate scale x1.2", 24},
+    {"steering scale x1.2", 49},
 };
 const Limit* limit_of(const char* name) {
   for (const Limit& l : kLimits) {
@@ -69,7 +70,7 @@ TEST(fault_catalogue, fault_free_runs_raise_no_plausibility_code) {
 
 // Every entry: the acceptance of docs/plausibility.md. Prints the table.
 TEST(fault_catalogue, every_fault_within_the_acceptance) {
-  std::printf("\n| fault | kind | codes | excluded | detect s | silent bad ticks | valid >2deg ticks | max beta err valid deg | recover s |\n|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("\n| fault | kind | codes | excluded | detect s | silent bad ticks | of them after the window | valid >2deg ticks | max beta err valid deg | recover s | mu_model 0.1 s after (fault-free) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   const fault::Base bases[2] = {make(false), make(true)};
   std::string failures;
   for (const fault::Entry& e : fault::catalogue()) {
@@ -78,9 +79,10 @@ TEST(fault_catalogue, every_fault_within_the_acceptance) {
     e.inject(f);
     const std::vector<fault::TickRow> r = fault::run(b.p, f);
     const fault::Score s = fault::score(b.ref, r, e.t0, e.t1);
-    std::printf("| %s | %s | %s | 0x%03x | %.2f | %d | %d | %.2f | %.2f |\n", e.name, kind_name(e.kind),
-                fault::codes_text(s.codes).c_str(), s.excluded, s.detect_s, s.silent_bad_ticks,
-                s.valid_bad2_ticks, s.max_beta_err_valid_deg, s.recover_s);
+    std::printf("| %s | %s | %s | 0x%03x | %.2f | %d | %d | %d | %.2f | %.2f | %.2f (%.2f) |\n", e.name,
+                kind_name(e.kind), fault::codes_text(s.codes).c_str(), s.excluded, s.detect_s, s.silent_bad_ticks,
+                s.silent_after_ticks, s.valid_bad2_ticks, s.max_beta_err_valid_deg, s.recover_s,
+                static_cast<double>(s.mu_after), static_cast<double>(s.mu_after_ref));
     // At most 200 ms (20 ticks) silent and off by > 1 deg or 10 % + 0.5 m/s.
     bool ok = s.silent_bad_ticks <= 20;
     if (e.kind == fault::Kind::Critical) {
@@ -102,6 +104,40 @@ TEST(fault_catalogue, every_fault_within_the_acceptance) {
     if (!ok) failures += std::string(e.name) + "; ";
   }
   STRCMP_EQUAL("", failures.c_str());
+}
+
+// Three of the detection limits are the mu identification's: with it off
+// (observer.mu_identification and mu_lateral false, in the fault-free and the
+// faulted run alike, mu fixed at the vehicle file's) the steering's bias and
+// scale error and the yaw rate's scale error meet the acceptance (measured: no
+// silent tick > 1 deg, at most 0.95, 0.33 and 0.84 deg), while with it on they
+// leave 65, 49 and 24 silent ticks through the mu the identification takes
+// from the faulty samples (docs/plausibility.md, "Where the silent ticks
+// lie"). The LatAccel +1 m/s^2 bias is not among them: with mu fixed its
+// error falls inside the fault's window instead (47 silent ticks, printed).
+TEST(fault_catalogue, three_detection_limits_are_the_mu_identifications) {
+  fault::Base b = make(false);
+  b.p.observer.mu_identification = false;
+  b.p.observer.mu_lateral = false;
+  b.ref = fault::run(b.p, b.frames);
+  int seen = 0;
+  for (const fault::Entry& e : fault::catalogue()) {
+    const std::string n = e.name;
+    const bool mu_limit = n == "steering bias +0.5 rad (handwheel)" || n == "steering scale x1.2" ||
+                          n == "yaw rate scale x1.2";
+    if (!mu_limit && n != "lat accel bias +1 m/s^2") continue;
+    ++seen;
+    fault::Frames f = b.frames;
+    e.inject(f);
+    const fault::Score s = fault::score(b.ref, fault::run(b.p, f), e.t0, e.t1);
+    std::printf("\nmu identification off: %s: %d silent ticks (%d after the window), max %.2f deg", e.name,
+                s.silent_bad_ticks, s.silent_after_ticks, s.max_beta_err_valid_deg);
+    if (mu_limit) {  // the acceptance (the LatAccel bias only printed, for the contrast)
+      CHECK_TEXT(s.silent_bad_ticks <= 20 && s.valid_bad2_ticks <= 20, e.name);
+    }
+  }
+  std::printf("\n");
+  LONGS_EQUAL(4, seen);
 }
 
 // A forward jump of the task's clock by 1 s in the lane change (tick 300, 3 s),
