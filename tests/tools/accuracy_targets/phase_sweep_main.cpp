@@ -7,10 +7,13 @@
 // agrees, the largest beta and mu differences and when the largest occurred,
 // and the first tick at which a diagnostic output left its tolerance
 // (a debugging aid for the core).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -57,6 +60,14 @@ int main(int argc, char** argv) {
   if (scenario.empty()) {
     std::fprintf(stderr, "accuracy-phase-sweep: SCENARIO is required (see --list)\nrun accuracy-phase-sweep --help for usage\n");
     return betamu::version::kExitBadArguments;
+  }
+  {
+    // An unknown name is a usage error (exit 2), as in every program.
+    const std::vector<std::string> names = betamu::sim::list_scenarios();
+    if (std::find(names.begin(), names.end(), scenario) == names.end() && !std::filesystem::exists(scenario)) {
+      std::fprintf(stderr, "accuracy-phase-sweep: no scenario '%s'; see --list\n", scenario.c_str());
+      return betamu::version::kExitBadArguments;
+    }
   }
   betamu::Params p;
   std::string err;
