@@ -101,6 +101,7 @@ vectors)
   expect 1 "$(thumb Reset_Handler)" Reset_Handler
   expect 3 "$(thumb Fault_Handler)" "HardFault -> Fault_Handler"
   expect 15 "$(thumb SysTick_Handler)" SysTick_Handler
+  expect 35 "$(thumb CAN1_TX_IRQHandler)" "IRQ 19 CAN1_TX"
   expect 36 "$(thumb CAN1_RX0_IRQHandler)" "IRQ 20 CAN1_RX0"
   expect 37 "$(thumb CAN1_RX1_IRQHandler)" "IRQ 21 CAN1_RX1"
   expect 38 "$(thumb CAN1_SCE_IRQHandler)" "IRQ 22 CAN1_SCE"

@@ -14,9 +14,11 @@
 #include "driver_tests.hpp"
 #include "betamu/core/estimator.hpp"
 #include "betamu/params.hpp"
+#include "betamu/params_hash.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/protocol/rx_check.hpp"
 #include "betamu/task/control_task.hpp"
+#include "betamu/task/sw_version.hpp"
 #include "cycle_counter.hpp"
 #include "ecu_test.hpp"
 #include "frame_buffer.hpp"
@@ -101,6 +103,10 @@ void test_build_params_default_vehicle(Context& ctx) {
 #undef BETAMU_ECU_SAME_F
   ECU_CHECK(ctx, p.vehicle.mass_kg == 1400.0f);
   ECU_CHECK(ctx, p.tire.cornering_stiffness_rear_n_per_rad == 42000.0f);
+  // The default vehicle's configuration hash (docs/configuration.md), the
+  // build-time value and the one the target computes.
+  ECU_CHECK(ctx, betamu::kBuildConfigHash == 0x33ca67811d296493ull);
+  ECU_CHECK(ctx, betamu::config_hash(p) == 0x33ca67811d296493ull);
 #else
   // Another vehicle file: only its consistency can be checked here.
   ECU_CHECK(ctx, kBuildParams.vehicle.cg_to_front_axle_m + kBuildParams.vehicle.cg_to_rear_axle_m >
@@ -223,13 +229,34 @@ std::uint32_t pack_input_frames(const betamu::core::EstimatorInputs& s, const be
 
 /// Checks every published frame: CRC, alive counter of each identifier, the
 /// order BETA_MU, OBSERVER_STATE, FRICTION_DETAIL within each tick, and what
-/// FRICTION_DETAIL carries (MuHeld only under MuIdentified).
+/// FRICTION_DETAIL carries (MuHeld only under MuIdentified); BETAMU_INFO only
+/// right after a FRICTION_DETAIL, first after BETA_MU frame 1 and then after
+/// every info_every-th (0: spacing not checked), with the build's version and
+/// configuration hash.
 class CheckingFrameSink final : public betamu::task::FrameSink {
  public:
+  explicit CheckingFrameSink(std::uint32_t info_every_ticks) : info_every_(info_every_ticks) {}
   bool send(const proto::CanFrame& f) override {
     ++sent_;
     if (f.len != proto::kDlc || f.data[7] != proto::frame_crc(f.id, f.data)) {
       ++bad_;
+    }
+    if (f.id == proto::kIdBetamuInfo) {
+      proto::BetamuInfoSignals s;
+      const bool after_detail = next_slot_ == 0u && friction_detail_ == beta_mu_;
+      const bool on_schedule = info_every_ == 0u ||  // 0: not checked
+                               (info_ == 0u ? beta_mu_ == 1u : beta_mu_ == last_info_at_ + info_every_);
+      if (!proto::unpack_betamu_info(f, s) || !after_detail || !on_schedule ||
+          proto::frame_counter(f) != (info_ & 0x0Fu) ||
+          s.version_major != betamu::task::kSwVersionMajor ||
+          s.version_minor != betamu::task::kSwVersionMinor ||
+          s.version_patch != betamu::task::kSwVersionPatch ||
+          s.config_hash24 != (static_cast<std::uint32_t>(betamu::kBuildConfigHash) & 0xFFFFFFu)) {
+        ++bad_info_;
+      }
+      last_info_at_ = beta_mu_;
+      ++info_;
+      return true;
     }
     std::uint32_t slot = 3u;  // position in the tick: 0, 1, 2; 3 not a periodic frame
     if (f.id == proto::kIdBetaMu) {
@@ -273,12 +300,24 @@ class CheckingFrameSink final : public betamu::task::FrameSink {
   std::uint32_t observer_state_ = 0;
   std::uint32_t friction_detail_ = 0;
   std::uint32_t other_ = 0;
+  std::uint32_t info_ = 0;
+  std::uint32_t bad_info_ = 0;
+  std::uint32_t info_every_ = 1;
+  std::uint32_t last_info_at_ = 0;  ///< beta_mu_ at the last BETAMU_INFO
   bool have_[3] = {false, false, false};
   std::uint8_t last_counter_[3] = {0, 0, 0};
   std::uint32_t next_slot_ = 0;
   proto::BetaMuSignals last_;
   proto::FrictionDetailSignals last_detail_;
 };
+
+/// BETAMU_INFO's spacing in ticks of the build's period (1 s of tick time).
+constexpr std::uint32_t kInfoEveryTicks =
+    static_cast<std::uint32_t>(betamu::task::kInfoPeriodUs / (kBuildParams.observer.period_ms * 1000u));
+static_assert(kInfoEveryTicks * kBuildParams.observer.period_ms * 1000u == betamu::task::kInfoPeriodUs,
+              "the self-test's count of BETAMU_INFO frames needs a period that divides 1 s");
+/// BETAMU_INFO frames in n ticks: ticks 0, kInfoEveryTicks, ...
+constexpr std::uint32_t info_frames_in(std::uint32_t n) { return (n + kInfoEveryTicks - 1u) / kInfoEveryTicks; }
 
 /// The vehicle's sensor frames of one period (pack_input_frames), with an
 /// alive counter stepping by one, received 2 ms before the tick; the frames of
@@ -339,7 +378,7 @@ void test_estimator_drive(Context& ctx) {
   g_task.init(p, nullptr);
   g_estimator.init(p);
   VehicleBus bus;
-  CheckingFrameSink tx;
+  CheckingFrameSink tx(kInfoEveryTicks);
   betamu::core::EstimatorInputs raw;
   betamu::core::EstimatorOutputs out;
   std::uint32_t non_finite = 0;
@@ -398,7 +437,7 @@ void test_estimator_drive(Context& ctx) {
   ECU_CHECK(ctx, differ_from_task == 0u);
   ECU_CHECK(ctx, task_rejected(g_task) == 0u);
   ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.friction_detail_ == kSteps && tx.bad_ == 0u &&
-                     tx.bad_order_ == 0u);
+                     tx.bad_order_ == 0u && tx.bad_info_ == 0u && tx.info_ == info_frames_in(kSteps));
   Line().str("RESULT steps=").u64(kSteps).str(" beta_rad=").fixed(out.beta_rad, 5)
       .str(" beta_true_rad=").fixed(drive.truth().beta_rad, 5).str(" mu=").fixed(out.mu, 3)
       .str(" beta_valid=").u64(out.beta_valid ? 1u : 0u).str(" max_abs_beta_rad=")
@@ -446,7 +485,7 @@ void test_estimator_hostile_inputs(Context& ctx) {
   const betamu::Params& p = kBuildParams;
   Hostile h;
   VehicleBus bus;
-  CheckingFrameSink tx;
+  CheckingFrameSink tx(0u);  // 1 s time jumps: the schedule restarts, not checked here
   g_task.init(p, nullptr);
   g_estimator.init(p);
   betamu::core::EstimatorInputs raw;
@@ -513,7 +552,8 @@ void test_estimator_hostile_inputs(Context& ctx) {
   ECU_CHECK(ctx, bad_mu == 0u);
   ECU_CHECK(ctx, task_rejected(g_task) == 0u);
   ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.friction_detail_ == kSteps && tx.bad_ == 0u &&
-                     tx.bad_counter_ == 0u && tx.bad_order_ == 0u);
+                     tx.bad_counter_ == 0u && tx.bad_order_ == 0u && tx.bad_info_ == 0u &&
+                     tx.info_ >= 1u);
 }
 
 // --- the control task, as the ECU runs it -------------------------------------
@@ -546,7 +586,7 @@ void test_control_task_drive(Context& ctx) {
   betamu::ecu::SyntheticDrive drive(p, 8.0f, 0.06f, 4.0f);
   g_task.init(p, nullptr);
   VehicleBus bus;
-  CheckingFrameSink tx;
+  CheckingFrameSink tx(kInfoEveryTicks);
   SysTickClock clock;
   betamu::core::EstimatorInputs raw;
   std::uint32_t frames_sent = 0;
@@ -585,11 +625,15 @@ void test_control_task_drive(Context& ctx) {
   ECU_CHECK(ctx, rejected == 0u && st.unknown_frames == 0u);
   ECU_CHECK(ctx, tx.beta_mu_ == kSteps && tx.observer_state_ == kSteps &&
                      tx.friction_detail_ == kSteps && tx.other_ == 0u);
-  ECU_CHECK(ctx, tx.sent_ == betamu::task::kTxFramesPerTick * kSteps);
+  // Three frames every tick, and BETAMU_INFO once a second.
+  ECU_CHECK(ctx, tx.info_ == info_frames_in(kSteps) && tx.bad_info_ == 0u);
+  ECU_CHECK(ctx, tx.sent_ == betamu::task::kTxFramesPerTick * kSteps + info_frames_in(kSteps));
   ECU_CHECK(ctx, tx.bad_ == 0u && tx.bad_counter_ == 0u && tx.bad_order_ == 0u);
   ECU_CHECK(ctx, st.tx_failures == 0u);
   Line().str("RESULT control task: ").u64(st.cycles).str(" ticks, ").u64(accepted)
-      .str(" frames accepted, ").u64(tx.sent_).str(" sent; BetaValid in ").u64(beta_valid_late)
+      .str(" frames accepted, ").u64(tx.sent_).str(" sent (").u64(tx.info_)
+      .str(" BETAMU_INFO, ConfigHash 0x").hex(g_task.info().config_hash24, 6)
+      .str("); BetaValid in ").u64(beta_valid_late)
       .str(" of ").u64(late_ticks).str(" ticks after 3 s, max |beta - beta_true| ")
       .fixed(max_beta_error, 5).str(" rad (as published, 0.0001 rad resolution)").flush();
 }

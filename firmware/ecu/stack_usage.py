@@ -15,7 +15,8 @@ Prints the worst case of the control step (ControlTask::tick), of the main
 loop (main, which calls it), of each interrupt handler, and the total:
 main + each preemption level's deepest handler + its exception frame
 (26 words with the FPU context), for the priorities of hal/stm32f4/board.hpp
-(CAN RX above CAN SCE above SysTick: all three can nest).
+(CAN RX above CAN SCE and CAN TX, which share a level, above SysTick: three
+levels can nest).
 """
 import argparse
 import glob
@@ -179,13 +180,14 @@ def main():
         return 1
     tick = show('control step (ControlTask::tick)', ticks[0])
     total = show('main loop (main -> tick)', 'main')
-    levels = [('CAN1_RX0_IRQHandler', 'CAN1_RX1_IRQHandler'), ('CAN1_SCE_IRQHandler',),
+    levels = [('CAN1_RX0_IRQHandler', 'CAN1_RX1_IRQHandler'),
+              ('CAN1_SCE_IRQHandler', 'CAN1_TX_IRQHandler'),
               ('SysTick_Handler',), ('Fault_Handler',)]
     for level in levels:
         ws = [show(f'interrupt {h}', h) for h in level if h in frame]
         if ws:
             total += max(ws) + EXC_FRAME_FPU
-    print(f'STACK worst case, main + nested CAN RX, CAN SCE, SysTick and fault handlers with their '
+    print(f'STACK worst case, main + nested CAN RX, CAN SCE/TX, SysTick and fault handlers with their '
           f'{EXC_FRAME_FPU}-byte exception frames: {total} bytes')
     if a.su_dir:
         # name (qualified, without parameters and return type) -> frames

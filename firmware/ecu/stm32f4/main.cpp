@@ -7,7 +7,9 @@
 // watchdog started; SysTick started at the control period.
 // Loop: wait for the SysTick period (WFI), run one control-task tick on the
 // frames the CAN receive interrupts queued before the tick's deadline,
-// publish through the bxCAN mailboxes, kick the watchdog. A step that never
+// publish through the bxCAN mailboxes (three frames a tick; BETAMU_INFO, the
+// fourth once a second, waits in the driver's transmit queue until the
+// transmit-complete interrupt finds a mailbox free), kick the watchdog. A step that never
 // completes (hang, endless fault) lets the watchdog reset the chip.
 // If the clock tree cannot be brought up the firmware stays silent (no CAN
 // output: the consumers' timeouts take over) with the cause in the record.
@@ -56,7 +58,7 @@ extern "C" void SysTick_Handler() { g_timebase.on_irq(); }
 extern "C" void CAN1_RX0_IRQHandler() { g_can.on_rx_irq(0); }
 extern "C" void CAN1_RX1_IRQHandler() { g_can.on_rx_irq(1); }
 extern "C" void CAN1_SCE_IRQHandler() { g_can.on_sce_irq(); }
-extern "C" void CAN1_TX_IRQHandler() {}  // not enabled: completions are reaped by send()
+extern "C" void CAN1_TX_IRQHandler() { g_can.on_tx_irq(); }  // a mailbox freed: queued frames move in
 
 int main() {
   (void)betamu::ecu::fault_record_start(f4::take_reset_flags());

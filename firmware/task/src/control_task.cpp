@@ -2,6 +2,10 @@
 
 #include <cmath>
 
+#include "betamu/params_hash.hpp"
+#include "betamu/protocol/frame_table.hpp"
+#include "betamu/task/sw_version.hpp"
+
 namespace betamu::task {
 
 using protocol::RxMsg;
@@ -25,6 +29,12 @@ constexpr bool tx_rows_in_publish_order() {
   return n == 3u;
 }
 static_assert(tx_rows_in_publish_order(), "publish() packs the every-tick rows in table order");
+static_assert(protocol::tx_row(protocol::kIdBetamuInfo).id == protocol::kIdBetamuInfo &&
+                  !protocol::tx_row(protocol::kIdBetamuInfo).every_tick,
+              "BETAMU_INFO is an output row of its own period");
+
+/// BETAMU_INFO's ConfigHash: the low 24 bits of the configuration hash.
+constexpr std::uint32_t kConfigHash24Mask = 0x00FFFFFFu;
 
 /// The input rows' signal slots lie inside the sample store.
 constexpr bool rx_rows_fit_slots() {
@@ -155,6 +165,15 @@ void ControlTask::clear_receive_state() {
 
 void ControlTask::init(const Params& p, core::Estimator* shadow_linear) {
   params_ = p;
+  config_hash_ = betamu::config_hash(params_);
+  info_ = protocol::BetamuInfoSignals{};
+  info_.version_major = kSwVersionMajor;
+  info_.version_minor = kSwVersionMinor;
+  info_.version_patch = kSwVersionPatch;
+  info_.config_hash24 = static_cast<std::uint32_t>(config_hash_) & kConfigHash24Mask;
+  counter_info_ = 0;
+  info_started_ = false;
+  next_info_us_ = 0;
   estimator_.init(params_);
   linear_ = shadow_linear;
   if (linear_ != nullptr) {
@@ -188,6 +207,7 @@ void ControlTask::restart_after_time_jump(std::uint64_t t) {
   clear_receive_state();
   have_overrun_ = have_overrun_ && last_overrun_us_ <= t;
   have_tx_failure_ = have_tx_failure_ && last_tx_failure_us_ <= t;
+  next_info_us_ = t;  // the identity frame's schedule restarts too: due at once
   estimator_.reset();
   if (linear_ != nullptr) linear_->reset();
   ++stats_.estimator_resets;
@@ -478,8 +498,28 @@ void ControlTask::publish(std::uint64_t t, FrameSink& tx) {
   counter_observer_state_ = protocol::next_counter(counter_observer_state_);
   protocol::pack_friction_detail(fd, counter_friction_detail_, report_.frames[2]);
   counter_friction_detail_ = protocol::next_counter(counter_friction_detail_);
+  report_.frame_count = kTxFramesPerTick;
 
-  for (std::uint32_t i = 0; i < kTxFramesPerTick; ++i) {
+  // BETAMU_INFO after the every-tick frames: at the first tick, then each
+  // kInfoPeriodUs of tick time on the grid the first tick began (a tick that
+  // finds it due more than a period late, after a gap or missed deadlines,
+  // starts the grid again from itself). Tick time only: deterministic in replay.
+  report_.info = info_;
+  report_.info_sent = !info_started_ || t >= next_info_us_;
+  if (report_.info_sent) {
+    if (!info_started_ || t - next_info_us_ >= kInfoPeriodUs) {
+      next_info_us_ = t + kInfoPeriodUs;
+    } else {
+      next_info_us_ += kInfoPeriodUs;
+    }
+    info_started_ = true;
+    protocol::pack_betamu_info(info_, counter_info_, report_.frames[kTxFramesPerTick]);
+    counter_info_ = protocol::next_counter(counter_info_);
+    report_.frame_count = kTxFramesPerTick + 1u;
+    ++stats_.info_frames;
+  }
+
+  for (std::uint32_t i = 0; i < report_.frame_count && i < kMaxTxFramesPerTick; ++i) {
     ++stats_.tx_frames;
     if (!tx.send(report_.frames[i])) {
       ++stats_.tx_failures;

@@ -49,6 +49,7 @@ void can1_enable_interrupts() {
   nvic_enable(kIrqCan1Rx0, kPrioCanRx);
   nvic_enable(kIrqCan1Rx1, kPrioCanRx);
   nvic_enable(kIrqCan1Sce, kPrioCanSce);
+  nvic_enable(kIrqCan1Tx, kPrioCanTx);
 }
 
 void system_reset() {

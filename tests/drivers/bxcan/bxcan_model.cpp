@@ -215,6 +215,9 @@ void BxCanModel::write(std::uint32_t offset, std::uint32_t value) {
       violation("write to pending TX mailbox " + std::to_string(mb) + " at " + hex(offset));
       return;
     }
+    if (require_tx_lock && tx_lock_depth == 0u) {
+      violation("TX mailbox " + std::to_string(mb) + " written outside the transmit lock");
+    }
     word(regs_, offset) = value;
     if (reg == 0u && (value & bx::kIrTxrq) != 0u) {
       pending_[mb] = Pending{true, request_counter_++};
@@ -338,6 +341,42 @@ int BxCanModel::deliver(const hal::CanFrame& f) {
   return static_cast<int>(fifo);
 }
 
+bool BxCanModel::transmit_one(hal::CanFrame& out) {
+  if (mode_ != Mode::Normal || bus_off_) return false;
+  int best = -1;
+  const bool fifo_order = (regs_.MCR & bx::kMcrTxfp) != 0u;
+  for (std::uint32_t mb = 0; mb < 3u; ++mb) {
+    if (!pending_[mb].used) continue;
+    if (best < 0) {
+      best = static_cast<int>(mb);
+      continue;
+    }
+    const auto b = static_cast<std::uint32_t>(best);
+    const bool before = fifo_order ? pending_[mb].order < pending_[b].order
+                                   : (regs_.tx[mb].TIR >> 1) < (regs_.tx[b].TIR >> 1);
+    if (before) best = static_cast<int>(mb);
+  }
+  if (best < 0) return false;
+  const auto mb = static_cast<std::uint32_t>(best);
+  const bx::TxMailbox& m = regs_.tx[mb];
+  const std::uint32_t tir = m.TIR;
+  out = hal::CanFrame{};
+  out.extended = (tir & bx::kIrIde) != 0u;
+  out.id = out.extended ? tir >> bx::kIrExidShift : tir >> bx::kIrStidShift;
+  out.remote = (tir & bx::kIrRtr) != 0u;
+  out.len = static_cast<std::uint8_t>(m.TDTR & 0xFu);
+  for (std::uint32_t i = 0; i < 4u; ++i) {
+    out.data[i] = static_cast<std::uint8_t>(m.TDLR >> (8u * i));
+    out.data[4u + i] = static_cast<std::uint8_t>(m.TDHR >> (8u * i));
+  }
+  pending_[mb].used = false;
+  regs_.tx[mb].TIR &= ~bx::kIrTxrq;
+  regs_.TSR |= bx::tsr_rqcp(mb) | bx::tsr_txok(mb);
+  if (tec_ > 0u) --tec_;
+  update_esr();
+  return true;
+}
+
 std::vector<hal::CanFrame> BxCanModel::transmit_pending(bool ok) {
   std::vector<hal::CanFrame> out;
   if (mode_ != Mode::Normal || bus_off_) return out;
@@ -427,6 +466,11 @@ bool BxCanModel::rx_irq(std::uint32_t f) const {
   return ((ier & fmpie) != 0u && (rfr & bx::kRfFmpMask) != 0u) ||
          ((ier & ffie) != 0u && (rfr & bx::kRfFull) != 0u) ||
          ((ier & fovie) != 0u && (rfr & bx::kRfFovr) != 0u);
+}
+
+bool BxCanModel::tx_irq() const {
+  const std::uint32_t rqcp = bx::tsr_rqcp(0) | bx::tsr_rqcp(1) | bx::tsr_rqcp(2);
+  return (regs_.IER & bx::kIerTmeie) != 0u && (regs_.TSR & rqcp) != 0u;
 }
 
 bool BxCanModel::sce_irq() const {

@@ -34,8 +34,11 @@
 //   LEC is writable by software; MSR.ERRI (rc_w1) is set on an enabled error
 //   condition.
 //
-// Interrupt lines are reported by rx_irq(fifo) / sce_irq() (IER & status)
-// for the test to call the driver's handlers.
+// Interrupt lines are reported by rx_irq(fifo) / sce_irq() / tx_irq() (IER &
+// status) for the test to call the driver's handlers. With require_tx_lock,
+// a transmit mailbox written while the driver does not hold its transmit lock
+// (ModelIo::lock, the ECU's PRIMASK) is a violation: the task's send() and the
+// transmit interrupt share the mailboxes.
 #pragma once
 
 #include <cstdint>
@@ -77,6 +80,10 @@ class BxCanModel {
   /// all succeeding (ok) or all failing with a bit error (TEC + 8 each).
   /// Returns the frames that went on the bus.
   std::vector<hal::CanFrame> transmit_pending(bool ok = true);
+  /// Transmits only the first pending mailbox in the controller's priority
+  /// order (one frame's bus time), successfully. Returns false when none is
+  /// pending (or the node cannot send); out is the frame that went on the bus.
+  bool transmit_one(hal::CanFrame& out);
   /// n bus errors of this node as transmitter (TEC + 8 each) or receiver
   /// (REC + 1 each), LEC set to `lec`.
   void tx_errors(std::uint32_t n, std::uint32_t lec = 3);
@@ -87,6 +94,13 @@ class BxCanModel {
   /// Interrupt lines.
   bool rx_irq(std::uint32_t fifo) const;
   bool sce_irq() const;
+  /// CAN1_TX: TMEIE and a request completed (RQCP0..2).
+  bool tx_irq() const;
+
+  /// The driver's transmit lock (ModelIo::lock / unlock), nesting depth.
+  std::uint32_t tx_lock_depth = 0;
+  /// Mailbox writes outside the transmit lock are violations.
+  bool require_tx_lock = false;
 
   // --- inspection ------------------------------------------------------------
   Mode mode() const { return mode_; }
@@ -152,6 +166,8 @@ struct ModelIo {
   void write(volatile std::uint32_t& reg, std::uint32_t value) const {
     model->write(model->offset_of(&reg), value);
   }
+  std::uint32_t lock() const { return model->tx_lock_depth++; }
+  void unlock(std::uint32_t saved) const { model->tx_lock_depth = saved; }
 };
 
 }  // namespace betamu::test

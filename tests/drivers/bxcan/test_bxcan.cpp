@@ -58,6 +58,10 @@ void service_irqs(BxCanModel& m, ModelDriver& d) {
       d.on_sce_irq();
       any = true;
     }
+    if (m.tx_irq()) {
+      d.on_tx_irq();
+      any = true;
+    }
     if (!any) return;
   }
 }
@@ -190,6 +194,7 @@ TEST_GROUP(BxCan) {
   FakeClock clock{1000};
   ModelDriver driver{m.regs(), clock, bx::Config{}, ModelIo{&m}};
   ModelDriver* d = &driver;
+  void setup() override { m.require_tx_lock = true; }
   void matrix_filters() {
     hal::CanFilter f[kMatrixCount];
     CHECK(hal::make_standard_id_filters(kMatrixIds, kMatrixCount, f));
@@ -377,26 +382,131 @@ TEST(BxCan, hardware_fifo_overrun_and_full_ring_are_counted) {
   UNSIGNED_LONGS_EQUAL(ModelDriver::kRxRingSize, n);
 }
 
-TEST(BxCan, send_fills_three_mailboxes_in_request_order_then_tx_full) {
+TEST(BxCan, send_fills_three_mailboxes_in_request_order_then_queues) {
   open_ok();
+  CHECK((m.regs()->IER & bx::kIerTmeie) != 0u);  // the transmit-complete interrupt is on
   const hal::CanFrame f1 = frame(0x300, 8, 1);
   const hal::CanFrame f2 = frame(0x200, 8, 2);  // lower id: would win by identifier
   hal::CanFrame f3 = frame(0x1FFFFFFF, 5, 3, true);
   CHECK(d->send(f1) == hal::CanStatus::Ok);
   CHECK(d->send(f2) == hal::CanStatus::Ok);
   CHECK(d->send(f3) == hal::CanStatus::Ok);
-  CHECK(d->send(frame(0x201, 8, 4)) == hal::CanStatus::TxFull);
-  const std::vector<hal::CanFrame> wire = m.transmit_pending();
+  UNSIGNED_LONGS_EQUAL(0, d->tx_queued());
+  const hal::CanFrame f4 = frame(0x201, 8, 4);
+  CHECK(d->send(f4) == hal::CanStatus::Ok);  // every mailbox pending: queued
+  UNSIGNED_LONGS_EQUAL(1, d->tx_queued());
+  std::vector<hal::CanFrame> wire = m.transmit_pending();
   UNSIGNED_LONGS_EQUAL(3, wire.size());
   CHECK(same(wire[0], f1));  // TXFP: chronological
   CHECK(same(wire[1], f2));
   CHECK(same(wire[2], f3));
-  CHECK(d->send(frame(0x201, 8, 4)) == hal::CanStatus::Ok);  // reaps RQCP, mailbox free
-  UNSIGNED_LONGS_EQUAL(0, m.regs()->TSR & (bx::tsr_rqcp(0) | bx::tsr_rqcp(1) | bx::tsr_rqcp(2)));
+  CHECK_TRUE(m.tx_irq());
+  d->on_tx_irq();  // reaps RQCP (the line drops) and moves the queued frame in
+  CHECK_FALSE(m.tx_irq());
+  UNSIGNED_LONGS_EQUAL(0, d->tx_queued());
+  wire = m.transmit_pending();
+  UNSIGNED_LONGS_EQUAL(1, wire.size());
+  CHECK(same(wire[0], f4));
   const hal::CanStats s = d->stats();
   UNSIGNED_LONGS_EQUAL(4, s.tx_frames);
-  UNSIGNED_LONGS_EQUAL(1, s.tx_dropped_full);
+  UNSIGNED_LONGS_EQUAL(0, s.tx_dropped_full);
+  UNSIGNED_LONGS_EQUAL(1, d->tx_queue_peak());
   STRCMP_EQUAL("", m.violations_text().c_str());
+}
+
+// The control task's tick on the ECU: BETA_MU, OBSERVER_STATE, FRICTION_DETAIL
+// fill the three mailboxes, BETAMU_INFO (and a fifth frame here) waits; each
+// frame's transmission frees a mailbox, the transmit interrupt moves the next
+// queued frame in, and the bus sees every frame in the order it was sent.
+TEST(BxCan, the_fourth_frame_goes_out_when_a_mailbox_frees_in_order) {
+  open_ok();
+  const hal::CanFrame f[5] = {frame(0x200, 8, 1), frame(0x201, 8, 2), frame(0x203, 8, 3),
+                              frame(0x202, 8, 4), frame(0x1FF, 8, 5)};
+  for (const hal::CanFrame& x : f) CHECK(d->send(x) == hal::CanStatus::Ok);
+  UNSIGNED_LONGS_EQUAL(2, d->tx_queued());
+  std::vector<hal::CanFrame> wire;
+  for (int i = 0; i < 10; ++i) {
+    hal::CanFrame out;
+    if (!m.transmit_one(out)) break;  // one frame's bus time
+    wire.push_back(out);
+    if (wire.size() == 1) {
+      // One mailbox free, the fourth frame still queued until the interrupt runs.
+      UNSIGNED_LONGS_EQUAL(2, d->tx_queued());
+      UNSIGNED_LONGS_EQUAL(bx::tsr_tme(0), m.read(0x008) & bx::kTsrTmeAll);
+    }
+    service_irqs(m, *d);
+    if (wire.size() == 1) UNSIGNED_LONGS_EQUAL(1, d->tx_queued());  // moved into mailbox 0
+  }
+  UNSIGNED_LONGS_EQUAL(5, wire.size());
+  for (int i = 0; i < 5; ++i) CHECK_TEXT(same(wire[static_cast<std::size_t>(i)], f[i]), std::to_string(i).c_str());
+  UNSIGNED_LONGS_EQUAL(0, d->tx_queued());
+  UNSIGNED_LONGS_EQUAL(5, d->stats().tx_frames);
+  STRCMP_EQUAL("", m.violations_text().c_str());
+}
+
+// Bounded: three mailboxes and kTxQueueSize queued frames are accepted; the
+// next frame is refused at once (TxFull), counted, and nothing already
+// accepted is lost or reordered; once the bus drains, frames go again.
+TEST(BxCan, a_full_tx_queue_refuses_the_frame_at_once_and_counts_it) {
+  open_ok();
+  const std::uint32_t accepted = 3u + ModelDriver::kTxQueueSize;
+  for (std::uint32_t i = 0; i < accepted; ++i) {
+    CHECK(d->send(frame(0x400 + i, 8, static_cast<std::uint8_t>(i))) == hal::CanStatus::Ok);
+  }
+  UNSIGNED_LONGS_EQUAL(ModelDriver::kTxQueueSize, d->tx_queued());
+  const std::size_t writes = m.writes().size();
+  CHECK(d->send(frame(0x7FF, 8, 99)) == hal::CanStatus::TxFull);
+  CHECK(d->send(frame(0x7FE, 8, 98)) == hal::CanStatus::TxFull);
+  UNSIGNED_LONGS_EQUAL(writes, m.writes().size());  // refused without touching a mailbox
+  UNSIGNED_LONGS_EQUAL(2, d->tx_queue_overflows());
+  UNSIGNED_LONGS_EQUAL(2, d->stats().tx_dropped_full);
+  UNSIGNED_LONGS_EQUAL(accepted, d->stats().tx_frames);
+  UNSIGNED_LONGS_EQUAL(ModelDriver::kTxQueueSize, d->tx_queue_peak());
+  std::vector<hal::CanFrame> wire;
+  for (int i = 0; i < 50; ++i) {
+    hal::CanFrame out;
+    if (!m.transmit_one(out)) break;
+    wire.push_back(out);
+    service_irqs(m, *d);
+  }
+  UNSIGNED_LONGS_EQUAL(accepted, wire.size());
+  for (std::uint32_t i = 0; i < accepted; ++i) UNSIGNED_LONGS_EQUAL(0x400 + i, wire[i].id);
+  CHECK(d->send(frame(0x7FF, 8, 99)) == hal::CanStatus::Ok);
+  STRCMP_EQUAL("", m.violations_text().c_str());
+}
+
+// A completion whose interrupt has not run yet (or was missed) does not let a
+// new frame overtake the queued ones: send() moves them in first.
+TEST(BxCan, queued_frames_go_before_a_new_one_even_before_the_interrupt) {
+  open_ok();
+  for (std::uint32_t i = 0; i < 5; ++i) {
+    CHECK(d->send(frame(0x500 + i, 8, static_cast<std::uint8_t>(i))) == hal::CanStatus::Ok);
+  }
+  std::vector<hal::CanFrame> wire = m.transmit_pending();  // 0x500..0x502, no interrupt served
+  UNSIGNED_LONGS_EQUAL(3, wire.size());
+  CHECK(d->send(frame(0x505, 8, 5)) == hal::CanStatus::Ok);
+  UNSIGNED_LONGS_EQUAL(0, d->tx_queued());
+  const std::vector<hal::CanFrame> more = m.transmit_pending();
+  UNSIGNED_LONGS_EQUAL(3, more.size());
+  UNSIGNED_LONGS_EQUAL(0x503, more[0].id);
+  UNSIGNED_LONGS_EQUAL(0x504, more[1].id);
+  UNSIGNED_LONGS_EQUAL(0x505, more[2].id);
+  STRCMP_EQUAL("", m.violations_text().c_str());
+}
+
+namespace {
+/// A broken Io policy whose lock does nothing: the model's lock rule must see it.
+struct NoLockIo : ModelIo {
+  std::uint32_t lock() const { return 0u; }
+  void unlock(std::uint32_t) const {}
+};
+}  // namespace
+
+TEST(BxCan, a_driver_that_writes_mailboxes_without_the_lock_is_caught) {
+  bx::Driver<NoLockIo> broken{m.regs(), clock, bx::Config{}, NoLockIo{{&m}}};
+  CHECK(broken.open() == hal::CanStatus::Ok);
+  CHECK(broken.send(frame(0x200, 8, 1)) == hal::CanStatus::Ok);
+  CHECK(m.violations_text().find("outside the transmit lock") != std::string::npos);
 }
 
 TEST(BxCan, send_writes_the_identifier_word_with_txrq_last) {
@@ -474,8 +584,10 @@ TEST(BxCan, sce_interrupt_clears_erri_and_rearms_lec) {
 TEST(BxCan, close_returns_to_init_mode_and_reopen_works) {
   matrix_filters();
   open_ok();
-  CHECK(d->send(frame(0x200, 8, 1)) == hal::CanStatus::Ok);
+  for (std::uint32_t i = 0; i < 5; ++i) CHECK(d->send(frame(0x200 + i, 8, 1)) == hal::CanStatus::Ok);
+  UNSIGNED_LONGS_EQUAL(2, d->tx_queued());
   d->close();
+  UNSIGNED_LONGS_EQUAL(0, d->tx_queued());  // queued frames dropped with the pending ones
   CHECK(m.mode() == BxCanModel::Mode::Init);
   CHECK(d->state() == hal::CanBusState::Stopped);
   UNSIGNED_LONGS_EQUAL(bx::kTsrTmeAll, m.read(0x008) & bx::kTsrTmeAll);  // pending request aborted

@@ -1,9 +1,11 @@
 // The production loop's composition on the host: the control task fed by the
 // bxCAN driver (frames delivered to the register model, taken by the receive
 // interrupt into the ring, read through task::BusSource) and publishing
-// through it (task::BusSink, mailboxes, transmitted by the model): what
-// firmware/ecu/stm32f4/main.cpp runs each SysTick period, minus the clock
-// tree. Straight driving at 10 m/s on the default vehicle, then a bus-off.
+// through it (task::BusSink, mailboxes and the driver's transmit queue,
+// transmitted by the model one frame at a time with the transmit interrupt
+// served after each): what firmware/ecu/stm32f4/main.cpp runs each SysTick
+// period, minus the clock tree. Straight driving at 10 m/s on the default
+// vehicle, then a bus-off.
 #include <cstdint>
 #include <vector>
 
@@ -34,8 +36,12 @@ TEST_GROUP(BxCanTask) {
   betamu::Params p = betamu::default_params();
   std::uint8_t counter = 0;
 
+  void setup() override { m.require_tx_lock = true; }
+
   /// One 10 ms period: the inputs arrive 2 ms before the deadline, the
-  /// interrupts take them, the task ticks, the model transmits.
+  /// interrupts take them, the task ticks, the model transmits frame by
+  /// frame (each completion raising the transmit interrupt, which moves the
+  /// queued frame into the freed mailbox).
   std::vector<hal::CanFrame> period(std::uint64_t deadline_us, std::uint32_t& sent) {
     const float v = 10.0f;
     const float w = v / p.wheel.radius_m;
@@ -71,7 +77,13 @@ TEST_GROUP(BxCanTask) {
     betamu::task::HalExecClock exec(clock);
     source.limit_us = deadline_us;
     task.tick(deadline_us, source, sink, &exec);
-    return m.transmit_pending();
+    std::vector<hal::CanFrame> wire;
+    hal::CanFrame f;
+    for (int i = 0; i < 16 && m.transmit_one(f); ++i) {
+      wire.push_back(f);
+      if (m.tx_irq()) can.on_tx_irq();
+    }
+    return wire;
   }
 };
 
@@ -89,23 +101,35 @@ TEST(BxCanTask, control_task_over_the_bxcan_driver_and_a_bus_off) {
   proto::FrictionDetailSignals fd;
   for (std::uint64_t k = 1; k <= 100; ++k) {  // 1 s
     // Three frames per tick: one in each of the three transmit mailboxes,
-    // none refused (TxFull), transmitted in the order requested (TXFP).
+    // none refused (TxFull), transmitted in the order requested (TXFP); on
+    // the first tick BETAMU_INFO as the fourth, through the transmit queue.
     const std::vector<hal::CanFrame> out = period(k * 10000u, delivered);
-    UNSIGNED_LONGS_EQUAL(3, out.size());
+    UNSIGNED_LONGS_EQUAL(k == 1 ? 4 : 3, out.size());
     UNSIGNED_LONGS_EQUAL(proto::kIdBetaMu, out[0].id);
     UNSIGNED_LONGS_EQUAL(proto::kIdObserverState, out[1].id);
     UNSIGNED_LONGS_EQUAL(proto::kIdFrictionDetail, out[2].id);
     CHECK(proto::unpack_beta_mu(out[0], bm));
     CHECK(proto::unpack_observer_state(out[1], os));
     CHECK(proto::unpack_friction_detail(out[2], fd));
-    for (const hal::CanFrame& f : out) {
-      UNSIGNED_LONGS_EQUAL(proto::frame_crc(f.id, f.data), f.data[7]);
-      UNSIGNED_LONGS_EQUAL(proto::frame_counter(out[0]), proto::frame_counter(f));
+    for (std::size_t i = 0; i < 3; ++i) {
+      UNSIGNED_LONGS_EQUAL(proto::frame_crc(out[i].id, out[i].data), out[i].data[7]);
+      UNSIGNED_LONGS_EQUAL(proto::frame_counter(out[0]), proto::frame_counter(out[i]));
+    }
+    if (k == 1) {
+      UNSIGNED_LONGS_EQUAL(proto::kIdBetamuInfo, out[3].id);
+      UNSIGNED_LONGS_EQUAL(proto::frame_crc(out[3].id, out[3].data), out[3].data[7]);
+      proto::BetamuInfoSignals info;
+      CHECK(proto::unpack_betamu_info(out[3], info));
+      UNSIGNED_LONGS_EQUAL(0x296493u, info.config_hash24);  // the default vehicle's hash, low 24 bits
     }
     if (k > 1) UNSIGNED_LONGS_EQUAL(proto::next_counter(last_counter), proto::frame_counter(out[0]));
     last_counter = proto::frame_counter(out[0]);
   }
-  UNSIGNED_LONGS_EQUAL(300, task.stats().tx_frames);
+  UNSIGNED_LONGS_EQUAL(301, task.stats().tx_frames);
+  UNSIGNED_LONGS_EQUAL(301, can.stats().tx_frames);
+  UNSIGNED_LONGS_EQUAL(1, can.tx_queue_peak());  // BETAMU_INFO waited for a mailbox
+  UNSIGNED_LONGS_EQUAL(0, can.tx_queue_overflows());
+  UNSIGNED_LONGS_EQUAL(0, can.stats().tx_dropped_full);
   CHECK(fd.lower_bound_valid);  // it has moved (10 m/s from the first frame)
   const auto& st = task.stats();
   std::uint32_t accepted = 0;
@@ -134,7 +158,8 @@ TEST(BxCanTask, control_task_over_the_bxcan_driver_and_a_bus_off) {
   UNSIGNED_LONGS_EQUAL(static_cast<unsigned>(betamu::task::FaultCode::CanFault),
                        static_cast<unsigned>(task.last().decision.fault_code));
   // ABOM recovery: frames flow again; FaultCode 9 holds for 100 ms after the
-  // last transmit failure, then clears.
+  // last transmit failure, then clears. (BETAMU_INFO was due at tick 101,
+  // during the bus-off, and refused; the next one is due at tick 201.)
   m.recessive_sequences(128);
   std::vector<hal::CanFrame> out = period(106 * 10000u, delivered);
   UNSIGNED_LONGS_EQUAL(3, out.size());

@@ -55,6 +55,15 @@ if(NOT BETAMU_SANITIZE)
                          RESOURCE_LOCK betamu_shim_vcan0)
   endforeach()
 
+  # One configuration hash in the ECU's build-time value, betamu-linux, the
+  # replay summary and BETAMU_INFO (config_hash_agreement.sh; about 3 s).
+  add_test(NAME config_hash_agreement
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/drivers/socketcan/run-on-shim
+                   ${CMAKE_CURRENT_SOURCE_DIR}/config_hash_agreement.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/bin ${_out}/config-hash)
+  set_tests_properties(config_hash_agreement PROPERTIES ENVIRONMENT "${_shim_env}" TIMEOUT 120
+                       RESOURCE_LOCK betamu_shim_vcan0)
+
   # The live chain over the shim, 5 s of fig5_const_steer_accel (about 8 s).
   add_test(NAME linux_live_chain_vs_replay
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_chain.sh ${PROJECT_SOURCE_DIR}

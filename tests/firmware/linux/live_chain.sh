@@ -57,7 +57,7 @@ for attempt in 1 2 3; do
   rc=0
   python3 "$src/tests/firmware/linux/live_vs_replay.py" --live "$work/live.csv" \
     --recording "$work/live.log" --replay "$work/replay.csv" --played "$played" \
-    --stats "$work/linux-stats.txt" >"$work/compare.txt" || rc=$?
+    --stats "$work/linux-stats.txt" --replay-log "$work/replay.log" >"$work/compare.txt" || rc=$?
   cat "$work/compare.txt"
   [ "$rc" -eq 3 ] || exit "$rc"
 done

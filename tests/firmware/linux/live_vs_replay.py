@@ -5,6 +5,7 @@ only (runs on Debian's python3 without numpy).
 
     live_vs_replay.py --live LIVE.csv --recording LIVE.log --replay REPLAY.csv
                       --played N --stats LINUX-STATS.txt [--period-ms 10]
+                      [--replay-log REPLAY.log]
 
 LIVE.log is the candump -L recording, LIVE.csv betamu-decode's CSV of it
 (times moved onto the played log's clock with --align-to), REPLAY.csv
@@ -13,6 +14,11 @@ exit 1 when one fails:
   - every live BETA_MU was followed by its OBSERVER_STATE and then its
     FRICTION_DETAIL (complete column) with right CRCs (crc_ok column), and
     the recording holds as many 0x201 and 0x203 frames as 0x200 frames;
+  - BETAMU_INFO (0x202): after the first tick's frames and then once a second
+    of tick time, i.e. every 1000 / period-ms BETA_MU frames (fewer only by
+    the deadlines betamu-linux reports missed), each with its CRC, carrying
+    the low 24 bits of the configuration hash betamu-linux printed, and bytes
+    0..5 (version, hash) equal to the replay's 0x202 (--replay-log);
   - live ticks cover the played log (at least 95 % of its periods);
   - no frame lost: betamu-linux accepted every played frame, rejected none;
   - beta of each live frame within 0.05 deg of the replay frame nearest in
@@ -65,6 +71,7 @@ def main():
     ap.add_argument("--played", type=int, required=True, help="frames in the played log")
     ap.add_argument("--stats", required=True, help="betamu-linux's statistics (stdout)")
     ap.add_argument("--period-ms", type=float, default=10.0)
+    ap.add_argument("--replay-log", help="betamu-replay's published frames (candump -L)")
     a = ap.parse_args()
     period = a.period_ms / 1000.0
     live = read_csv(a.live)
@@ -93,6 +100,61 @@ def main():
     n200, n201, n203 = (per_id.get(k, 0) for k in ("200", "201", "203"))
     check(n200 > 0 and n201 == n200 and n203 == n200,
           f"recorded frames per published ID: 0x200 {n200}, 0x201 {n201}, 0x203 {n203}")
+
+    # BETAMU_INFO: where it falls among the BETA_MU frames, its CRC and content.
+    stats_text = open(a.stats).read()
+    m = re.search(r"missed deadlines (\d+)", stats_text)
+    missed = int(m.group(1)) if m else 0
+    m = re.search(r"configuration hash FNV-1a-64 0x([0-9a-f]{16})", stats_text)
+    linux_hash24 = int(m.group(1), 16) & 0xFFFFFF if m else None
+    every = round(1000.0 / a.period_ms)
+    info_at, info_data, beta_mu_seen = [], [], 0
+    with open(a.recording) as f:
+        for line in f:
+            m = re.match(r"^\(\d+\.\d+\) \S+ (20[0-3])#([0-9A-F]*)", line)
+            if not m:
+                continue
+            if m.group(1) == "200":
+                beta_mu_seen += 1
+            elif m.group(1) == "202":
+                info_at.append(beta_mu_seen)
+                info_data.append(bytes.fromhex(m.group(2)))
+    intervals = [b - a_ for a_, b in zip(info_at, info_at[1:])]
+    ok_spacing = (bool(info_at) and info_at[0] == 1 and
+                  all(every - missed <= d <= every for d in intervals) and
+                  (missed > 0 or all(d == every for d in intervals)) and
+                  n200 - info_at[-1] < every)
+    check(ok_spacing,
+          f"{len(info_at)} BETAMU_INFO frames, the first after BETA_MU frame {info_at[:1]}, then "
+          f"every {sorted(set(intervals))} BETA_MU frames (want {every}; missed deadlines {missed})")
+
+    def crc8(ident, data):
+        crc = 0xFF
+        for b in bytes([ident & 0xFF, ident >> 8]) + data[:7]:
+            crc ^= b
+            for _ in range(8):
+                crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+        return crc ^ 0xFF
+
+    good = [d for d in info_data if len(d) == 8 and crc8(0x202, d) == d[7]]
+    hashes = sorted({int.from_bytes(d[3:6], "little") for d in info_data if len(d) == 8})
+    versions = sorted({tuple(d[0:3]) for d in info_data if len(d) == 8})
+    check(len(good) == len(info_data) and hashes == [linux_hash24] and len(versions) == 1,
+          f"BETAMU_INFO: {len(good)} of {len(info_data)} with a good CRC; configuration hash "
+          f"(low 24 bits) {[hex(h) for h in hashes]}, betamu-linux printed "
+          f"{hex(linux_hash24) if linux_hash24 is not None else None}; software "
+          f"{['.'.join(map(str, v)) for v in versions]}")
+    if a.replay_log:
+        replay_info = set()
+        with open(a.replay_log) as f:
+            for line in f:
+                m = re.match(r"^\(\d+\.\d+\) \S+ 202#([0-9A-F]{16})", line)
+                if m:
+                    replay_info.add(bytes.fromhex(m.group(1))[0:6])
+        live_info = {d[0:6] for d in info_data}
+        check(len(replay_info) == 1 and live_info == replay_info,
+              f"BETAMU_INFO bytes 0..5 live {sorted(x.hex() for x in live_info)}, replay "
+              f"{sorted(x.hex() for x in replay_info)}")
 
     rt = rep["t"]
     t_first, t_last = rt[0], rt[-1]
@@ -141,6 +203,8 @@ def main():
             t, ident = float(m.group(1)), m.group(2)
             if ident == "200" and first_beta_mu_log is None:
                 first_beta_mu_log = t
+            if ident == "202":
+                continue  # BETAMU_INFO is sent once a second: its gaps are its period
             if ident in last_seen and t - last_seen[ident] > 0.025:
                 events.append((last_seen[ident], t))
             last_seen[ident] = t

@@ -112,7 +112,8 @@ TEST(linux_loop, runs_for_the_duration_on_the_absolute_schedule) {
   UNSIGNED_LONGS_EQUAL(2000000, r.clock.now_us());
   UNSIGNED_LONGS_EQUAL(0, r.loop->stats().latency.max_us());
   UNSIGNED_LONGS_EQUAL(0, r.loop->stats().missed_deadlines);
-  UNSIGNED_LONGS_EQUAL(300, r.ecu.stats().tx_frames);  // all three frames every tick
+  // All three frames every tick, and BETAMU_INFO at the first (once a second).
+  UNSIGNED_LONGS_EQUAL(301, r.ecu.stats().tx_frames);
   UNSIGNED_LONGS_EQUAL(100, r.loop->task().stats().accepted[0]);
   UNSIGNED_LONGS_EQUAL(0, r.loop->task().last().observer_state.fault_code);
   // The inputs came 8 ms before each deadline.

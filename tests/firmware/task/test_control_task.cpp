@@ -6,7 +6,9 @@
 #include <limits>
 #include <vector>
 
+#include "betamu/params_hash.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/task/sw_version.hpp"
 #include "betamu/task/control_task.hpp"
 #include "task_harness.hpp"
 
@@ -28,10 +30,12 @@ TEST_GROUP(control_task){};
 TEST(control_task, first_tick_publishes_all_three_frames_with_beta_invalid_and_code_1) {
   Harness h(betamu::default_params());
   h.step();  // tick 0: nothing received yet
-  UNSIGNED_LONGS_EQUAL(3, h.sink.sent.size());
+  // The three every-tick frames, then BETAMU_INFO (the first tick's identity).
+  UNSIGNED_LONGS_EQUAL(4, h.sink.sent.size());
   UNSIGNED_LONGS_EQUAL(protocol::kIdBetaMu, h.sink.sent[0].id);
   UNSIGNED_LONGS_EQUAL(protocol::kIdObserverState, h.sink.sent[1].id);
   UNSIGNED_LONGS_EQUAL(protocol::kIdFrictionDetail, h.sink.sent[2].id);
+  UNSIGNED_LONGS_EQUAL(protocol::kIdBetamuInfo, h.sink.sent[3].id);
   for (const CanFrame& f : h.sink.sent) UNSIGNED_LONGS_EQUAL(8, f.len);
   protocol::BetaMuSignals bm;
   protocol::ObserverStateSignals os;
@@ -63,7 +67,8 @@ TEST(control_task, friction_detail_carries_the_estimator_outputs_every_tick) {
   for (int k = 0; k < 100; ++k) {
     h.step();
     const auto& r = h.task.last();
-    const CanFrame& f = h.sink.sent.back();
+    const std::size_t first = h.sink.sent.size() - r.frame_count;  // this tick's frames
+    const CanFrame& f = h.sink.sent[first + 2];
     UNSIGNED_LONGS_EQUAL(protocol::kIdFrictionDetail, f.id);
     protocol::FrictionDetailSignals fd;
     CHECK_TRUE(protocol::unpack_friction_detail(f, fd));
@@ -79,9 +84,10 @@ TEST(control_task, friction_detail_carries_the_estimator_outputs_every_tick) {
     CHECK_EQUAL(fd.mu_held, r.friction_detail.mu_held);
     if (k == 0) CHECK_FALSE(fd.lower_bound_valid);
     lower_bound_seen = lower_bound_seen || fd.lower_bound_valid;
-    // The report's frames are the ones sent, in order.
-    for (unsigned i = 0; i < betamu::task::kTxFramesPerTick; ++i) {
-      const CanFrame& g = h.sink.sent[h.sink.sent.size() - betamu::task::kTxFramesPerTick + i];
+    // The report's frames are the ones sent, in order (BETAMU_INFO on tick 0 only).
+    UNSIGNED_LONGS_EQUAL(k == 0 ? 4u : 3u, r.frame_count);
+    for (unsigned i = 0; i < r.frame_count; ++i) {
+      const CanFrame& g = h.sink.sent[first + i];
       UNSIGNED_LONGS_EQUAL(r.frames[i].id, g.id);
       for (int b = 0; b < 8; ++b) UNSIGNED_LONGS_EQUAL(r.frames[i].data[b], g.data[b]);
     }
@@ -437,20 +443,178 @@ TEST(control_task, counter_resynchronises_after_a_gap) {
 
 TEST(control_task, published_counters_never_repeat_and_crcs_are_right) {
   Harness h(betamu::default_params());
-  h.run(100);
-  UNSIGNED_LONGS_EQUAL(300, h.sink.sent.size());
+  h.run(250);
+  // 0x200, 0x201, 0x203 every tick; 0x202 after them on ticks 0, 100 and 200
+  // (once a second of tick time at 10 ms).
+  UNSIGNED_LONGS_EQUAL(250 * 3 + 3, h.sink.sent.size());
   const std::uint32_t order[3] = {protocol::kIdBetaMu, protocol::kIdObserverState,
                                   protocol::kIdFrictionDetail};
-  for (std::size_t i = 0; i < h.sink.sent.size(); ++i) {
-    const CanFrame& f = h.sink.sent[i];
-    UNSIGNED_LONGS_EQUAL(order[i % 3], f.id);
-    UNSIGNED_LONGS_EQUAL(8, f.len);
-    CHECK_FALSE(f.extended);
-    UNSIGNED_LONGS_EQUAL(ref_crc(f), f.data[7]);
-    // Tick k carries counter k mod 16 on each of its frames.
-    UNSIGNED_LONGS_EQUAL((i / 3) % 16, protocol::frame_counter(f));
+  std::size_t i = 0;
+  unsigned info_sent = 0;
+  for (unsigned k = 0; k < 250; ++k) {
+    for (unsigned j = 0; j < 3; ++j, ++i) {
+      const CanFrame& f = h.sink.sent[i];
+      UNSIGNED_LONGS_EQUAL(order[j], f.id);
+      UNSIGNED_LONGS_EQUAL(8, f.len);
+      CHECK_FALSE(f.extended);
+      UNSIGNED_LONGS_EQUAL(ref_crc(f), f.data[7]);
+      // Tick k carries counter k mod 16 on each of its every-tick frames.
+      UNSIGNED_LONGS_EQUAL(k % 16, protocol::frame_counter(f));
+    }
+    if (k % 100 == 0) {
+      const CanFrame& f = h.sink.sent[i++];
+      UNSIGNED_LONGS_EQUAL(protocol::kIdBetamuInfo, f.id);
+      UNSIGNED_LONGS_EQUAL(8, f.len);
+      UNSIGNED_LONGS_EQUAL(ref_crc(f), f.data[7]);
+      UNSIGNED_LONGS_EQUAL(info_sent % 16, protocol::frame_counter(f));  // +1 per transmission
+      ++info_sent;
+    }
   }
-  UNSIGNED_LONGS_EQUAL(300, h.task.stats().tx_frames);
+  UNSIGNED_LONGS_EQUAL(h.sink.sent.size(), i);
+  UNSIGNED_LONGS_EQUAL(250 * 3 + 3, h.task.stats().tx_frames);
+  UNSIGNED_LONGS_EQUAL(3, h.task.stats().info_frames);
+}
+
+// BETAMU_INFO: the software version of the build and the low 24 bits of the
+// configuration hash, whose value for the default vehicle is
+// 0x33ca67811d296493 (computed independently, docs/configuration.md).
+TEST(control_task, info_frame_carries_the_version_and_the_configuration_hash) {
+  Harness h(betamu::default_params());
+  CHECK(h.task.config_hash() == 0x33ca67811d296493ull);
+  h.step();
+  const auto& r = h.task.last();
+  CHECK_TRUE(r.info_sent);
+  UNSIGNED_LONGS_EQUAL(4, r.frame_count);
+  const CanFrame& f = h.sink.sent[3];
+  // Bytes 0..2 version, 3..5 hash (little-endian), 6 counter 0, 7 CRC.
+  UNSIGNED_LONGS_EQUAL(betamu::task::kSwVersionMajor, f.data[0]);
+  UNSIGNED_LONGS_EQUAL(betamu::task::kSwVersionMinor, f.data[1]);
+  UNSIGNED_LONGS_EQUAL(betamu::task::kSwVersionPatch, f.data[2]);
+  UNSIGNED_LONGS_EQUAL(0x93, f.data[3]);
+  UNSIGNED_LONGS_EQUAL(0x64, f.data[4]);
+  UNSIGNED_LONGS_EQUAL(0x29, f.data[5]);
+  UNSIGNED_LONGS_EQUAL(0x00, f.data[6]);
+  UNSIGNED_LONGS_EQUAL(ref_crc(f), f.data[7]);
+  protocol::BetamuInfoSignals info;
+  CHECK_TRUE(protocol::unpack_betamu_info(f, info));
+  UNSIGNED_LONGS_EQUAL(0x296493u, info.config_hash24);
+  UNSIGNED_LONGS_EQUAL(0x296493u, r.info.config_hash24);
+  // Another configuration, another hash.
+  betamu::Params q = betamu::default_params();
+  q.observer.pole2_per_s = -13.0f;
+  Harness h2(q);
+  CHECK(h2.task.config_hash() == betamu::config_hash(q));
+  CHECK(h2.task.config_hash() != h.task.config_hash());
+  UNSIGNED_LONGS_EQUAL(static_cast<std::uint32_t>(betamu::config_hash(q)) & 0xFFFFFFu,
+                       h2.task.info().config_hash24);
+}
+
+namespace {
+/// The tick times (us) at which the task published BETAMU_INFO over the given
+/// tick times (no input frames: the schedule does not depend on them).
+std::vector<std::uint64_t> info_ticks(const betamu::Params& p, const std::vector<std::uint64_t>& times,
+                                      std::vector<std::uint8_t>* counters = nullptr) {
+  betamu::task::ControlTask task;
+  task.init(p);
+  Source src;
+  Sink sink;
+  std::vector<std::uint64_t> out;
+  for (std::uint64_t t : times) {
+    src.limit_us = t;
+    sink.sent.clear();
+    task.tick(t, src, sink, nullptr);
+    UNSIGNED_LONGS_EQUAL(task.last().frame_count, sink.sent.size());
+    if (task.last().info_sent) {
+      UNSIGNED_LONGS_EQUAL(protocol::kIdBetamuInfo, sink.sent.back().id);
+      out.push_back(t);
+      if (counters != nullptr) counters->push_back(protocol::frame_counter(sink.sent.back()));
+    } else {
+      for (const CanFrame& f : sink.sent) CHECK(f.id != protocol::kIdBetamuInfo);
+    }
+  }
+  return out;
+}
+std::vector<std::uint64_t> grid(std::uint64_t t0, std::uint64_t period, std::uint64_t n) {
+  std::vector<std::uint64_t> v;
+  for (std::uint64_t k = 0; k < n; ++k) v.push_back(t0 + k * period);
+  return v;
+}
+}  // namespace
+
+// Once a second of tick time on the grid of the first tick, whatever the
+// period and the time base; identical on every run (replay is deterministic).
+TEST(control_task, info_frame_goes_out_at_tick_0_and_once_a_second_of_tick_time) {
+  const betamu::Params p = betamu::default_params();
+  // 10 ms from an arbitrary start: ticks 0, 100, 200, ... (1 s apart exactly).
+  const std::uint64_t t0 = 1700000000123456ull;
+  std::vector<std::uint8_t> counters;
+  const auto a = info_ticks(p, grid(t0, 10000, 1001), &counters);
+  UNSIGNED_LONGS_EQUAL(11, a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a[i] == t0 + i * 1000000ull);
+    UNSIGNED_LONGS_EQUAL(i % 16, counters[i]);
+  }
+  CHECK(a == info_ticks(p, grid(t0, 10000, 1001)));  // the same ticks again
+  // 3 ms (does not divide 1 s): the first tick at or after each whole second
+  // of the first tick's grid, never drifting: 0, 1.002, 2.001, 3.000 s.
+  const auto b = info_ticks(p, grid(0, 3000, 1001));
+  UNSIGNED_LONGS_EQUAL(4, b.size());
+  CHECK(b[0] == 0u);
+  CHECK(b[1] == 1002000u);
+  CHECK(b[2] == 2001000u);
+  CHECK(b[3] == 3000000u);
+  // Skipped ticks (missed deadlines) do not shift the grid: with ticks 100
+  // and 101 missing, the next tick (102) sends, then 200 again.
+  std::vector<std::uint64_t> skipped = grid(0, 10000, 301);
+  skipped.erase(skipped.begin() + 100, skipped.begin() + 102);
+  const auto c = info_ticks(p, skipped);
+  UNSIGNED_LONGS_EQUAL(4, c.size());
+  CHECK(c[1] == 1020000u);
+  CHECK(c[2] == 2000000u);
+  CHECK(c[3] == 3000000u);
+  // A gap longer than the info period (a replay restart after a gap of the
+  // log): due at the first tick after it, and the grid starts there.
+  std::vector<std::uint64_t> gap = grid(0, 10000, 150);
+  for (std::uint64_t t : grid(5555000, 10000, 200)) gap.push_back(t);
+  const auto d = info_ticks(p, gap);
+  UNSIGNED_LONGS_EQUAL(4, d.size());
+  CHECK(d[0] == 0u);
+  CHECK(d[1] == 1000000u);
+  CHECK(d[2] == 5555000u);
+  CHECK(d[3] == 6555000u);
+  // Tick time going backwards restarts the schedule: due at the jump's tick.
+  std::vector<std::uint64_t> back = grid(2000000000ull, 10000, 50);
+  for (std::uint64_t t : grid(1000000ull, 10000, 101)) back.push_back(t);
+  const auto e = info_ticks(p, back);
+  UNSIGNED_LONGS_EQUAL(3, e.size());
+  CHECK(e[0] == 2000000000ull);
+  CHECK(e[1] == 1000000u);
+  CHECK(e[2] == 2000000u);
+}
+
+// A refused BETAMU_INFO is a transmit failure like any other frame's (code 9).
+TEST(control_task, a_refused_info_frame_is_a_transmit_failure) {
+  Harness h(betamu::default_params());
+  settle(h);  // ticks 0..29
+  h.run(70);  // ..99
+  UNSIGNED_LONGS_EQUAL(0, h.code());
+  struct RefuseInfo : betamu::task::FrameSink {
+    std::vector<CanFrame> sent;
+    bool send(const CanFrame& f) override {
+      if (f.id == protocol::kIdBetamuInfo) return false;
+      sent.push_back(f);
+      return true;
+    }
+  } refuse;
+  const std::uint32_t failures = h.task.stats().tx_failures;
+  h.feed.emit((h.n - 1) * kPeriodUs + kFrameOffsetUs, h.src);
+  h.src.limit_us = h.n * kPeriodUs;
+  h.task.tick(h.n * kPeriodUs, h.src, refuse, &h.clock);  // tick 100: BETAMU_INFO due
+  ++h.n;
+  CHECK_TRUE(h.task.last().info_sent);
+  UNSIGNED_LONGS_EQUAL(failures + 1, h.task.stats().tx_failures);
+  h.step();
+  UNSIGNED_LONGS_EQUAL(9, h.code());
 }
 
 TEST(control_task, overrun_is_counted_and_sets_code_7_for_100_ms) {

@@ -109,6 +109,28 @@ std::size_t count_lines(const std::string& s) {
   return n;
 }
 
+/// The published frames grouped by tick (one group per time stamp, in order).
+std::vector<std::vector<LogRecord>> by_tick(const std::vector<LogRecord>& sent) {
+  std::vector<std::vector<LogRecord>> out;
+  for (const LogRecord& r : sent) {
+    if (out.empty() || out.back().front().time_us != r.time_us) out.emplace_back();
+    out.back().push_back(r);
+  }
+  return out;
+}
+
+/// True when the tick's frames are 0x200, 0x201, 0x203 in that order, then
+/// 0x202 exactly when `info` (BETAMU_INFO's ticks: the first, then once a second).
+bool tick_frames_are(const std::vector<LogRecord>& tick, bool info) {
+  const std::uint32_t want[4] = {protocol::kIdBetaMu, protocol::kIdObserverState,
+                                 protocol::kIdFrictionDetail, protocol::kIdBetamuInfo};
+  if (tick.size() != (info ? 4u : 3u)) return false;
+  for (std::size_t i = 0; i < tick.size(); ++i) {
+    if (tick[i].frame.id != want[i]) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 TEST_GROUP(replay_lib){};
@@ -123,17 +145,18 @@ TEST(replay_lib, ticks_on_the_virtual_clock_and_frames_before_each_tick) {
   // t0 = first frame (t0 + 2 ms); last frame t0 + 992 ms: ticks at t0+2ms+k*10ms
   // while <= t0+992ms: k = 0..99.
   UNSIGNED_LONGS_EQUAL(100, res.ticks.size());
-  UNSIGNED_LONGS_EQUAL(300, res.sent.size());  // three frames per tick
+  // Three frames per tick, and BETAMU_INFO after them on the first tick.
+  UNSIGNED_LONGS_EQUAL(301, res.sent.size());
+  const auto ticks = by_tick(res.sent);
+  UNSIGNED_LONGS_EQUAL(100, ticks.size());
   for (std::size_t k = 0; k < res.ticks.size(); ++k) {
     const std::uint64_t t = t0 + 2000u + k * 10000u;
     UNSIGNED_LONGS_EQUAL(t, res.ticks[k].time_us);
-    for (std::size_t i = 0; i < 3; ++i) {
-      UNSIGNED_LONGS_EQUAL(t, res.sent[3 * k + i].time_us);
-      STRCMP_EQUAL("vcan7", res.sent[3 * k + i].iface.c_str());
+    for (const LogRecord& f : ticks[k]) {
+      UNSIGNED_LONGS_EQUAL(t, f.time_us);
+      STRCMP_EQUAL("vcan7", f.iface.c_str());
     }
-    UNSIGNED_LONGS_EQUAL(protocol::kIdBetaMu, res.sent[3 * k].frame.id);
-    UNSIGNED_LONGS_EQUAL(protocol::kIdObserverState, res.sent[3 * k + 1].frame.id);
-    UNSIGNED_LONGS_EQUAL(protocol::kIdFrictionDetail, res.sent[3 * k + 2].frame.id);
+    CHECK_TEXT(tick_frames_are(ticks[k], k == 0), std::to_string(k).c_str());
     // Frames stamped exactly at the tick's time are delivered before it: every
     // tick sees its own slot's frames, age 0.
     UNSIGNED_LONGS_EQUAL(0, res.ticks[k].report.frame_age_us[0]);
@@ -254,7 +277,7 @@ TEST(replay_cli, writes_candump_lines_and_the_csv) {
   std::remove(csv.c_str());
   const Run r = run_replay_cli("--csv " + csv + " " + log);
   LONGS_EQUAL(0, r.status);
-  UNSIGNED_LONGS_EQUAL(60, count_lines(r.out));  // 20 ticks, 3 frames each
+  UNSIGNED_LONGS_EQUAL(61, count_lines(r.out));  // 20 ticks, 3 frames each, BETAMU_INFO at the first
   CHECK(r.out.rfind("(1700000000.002000) vcan7 200#", 0) == 0);
   const std::string c = slurp(csv);
   UNSIGNED_LONGS_EQUAL(21, count_lines(c));
@@ -276,8 +299,11 @@ TEST(replay_cli, writes_candump_lines_and_the_csv) {
   const auto fields = std::count(header.begin(), header.end(), ',');
   while (std::getline(rows, line)) LONGS_EQUAL(fields, std::count(line.begin(), line.end(), ','));
   std::istringstream frames(r.out);
-  const char* ids[3] = {" 200#", " 201#", " 203#"};
-  for (int i = 0; std::getline(frames, line); ++i) CHECK(line.find(ids[i % 3]) != std::string::npos);
+  const char* ids[4] = {" 200#", " 201#", " 203#", " 202#"};
+  for (int i = 0; std::getline(frames, line); ++i) {
+    const int j = i < 4 ? i : (i - 4) % 3;  // tick 0 carries BETAMU_INFO after its three frames
+    CHECK(line.find(ids[j]) != std::string::npos);
+  }
 }
 
 TEST(replay_cli, output_option_and_period_from_vehicle_file_and_command_line) {
@@ -293,10 +319,10 @@ TEST(replay_cli, output_option_and_period_from_vehicle_file_and_command_line) {
   Run r = run_replay_cli("--vehicle " + vpath + " --output " + out + " " + log);
   LONGS_EQUAL(0, r.status);
   STRCMP_EQUAL("", r.out.c_str());
-  UNSIGNED_LONGS_EQUAL(3 * 20, count_lines(slurp(out)));  // 20 ms: ticks k = 0..19
+  UNSIGNED_LONGS_EQUAL(3 * 20 + 1, count_lines(slurp(out)));  // 20 ms: ticks k = 0..19, + BETAMU_INFO
   r = run_replay_cli("--vehicle " + vpath + " --period-ms 5 " + log);
   LONGS_EQUAL(0, r.status);
-  UNSIGNED_LONGS_EQUAL(3 * 79, count_lines(r.out));  // 5 ms: k = 0..78
+  UNSIGNED_LONGS_EQUAL(3 * 79 + 1, count_lines(r.out));  // 5 ms: k = 0..78, + BETAMU_INFO
 }
 
 TEST(replay_cli, fd_and_error_frames_are_skipped_and_counted) {
@@ -416,16 +442,16 @@ TEST(replay_lib, a_gap_of_days_is_a_restart_without_ticks_inside_and_the_observe
     UNSIGNED_LONGS_EQUAL(first_b + k * 10000u, res.ticks[200 + k].time_us);
   }
   // Exactly one BETA_MU, OBSERVER_STATE and FRICTION_DETAIL per tick, stamped
-  // with it, and the counters run on across the gap.
+  // with it, and the counters run on across the gap. BETAMU_INFO after them
+  // once a second of tick time: ticks 0 and 100 of the first recording, and
+  // from the first tick after the gap on a grid of its own (ticks 200, 300).
   constexpr std::size_t kN = betamu::task::kTxFramesPerTick;
-  UNSIGNED_LONGS_EQUAL(400 * kN, res.sent.size());
-  const std::uint32_t ids[] = {protocol::kIdBetaMu, protocol::kIdObserverState,
-                               protocol::kIdFrictionDetail};
+  UNSIGNED_LONGS_EQUAL(400 * kN + 4, res.sent.size());
+  const auto ticks = by_tick(res.sent);
+  UNSIGNED_LONGS_EQUAL(400, ticks.size());
   for (std::size_t k = 0; k < res.ticks.size(); ++k) {
-    for (std::size_t j = 0; j < kN; ++j) {
-      UNSIGNED_LONGS_EQUAL(res.ticks[k].time_us, res.sent[kN * k + j].time_us);
-      UNSIGNED_LONGS_EQUAL(ids[j], res.sent[kN * k + j].frame.id);
-    }
+    UNSIGNED_LONGS_EQUAL(res.ticks[k].time_us, ticks[k].front().time_us);
+    CHECK_TEXT(tick_frames_are(ticks[k], k % 100 == 0), std::to_string(k).c_str());
   }
   std::vector<betamu::replay::PublishedTick> pub;
   betamu::replay::DecodeStats st;
@@ -480,7 +506,7 @@ TEST(replay_cli, a_gap_of_days_exits_0_and_names_the_gap_on_stderr) {
   write_file(log, log_text(log_with_jump(kJumpUs)));
   const Run r = run_replay_cli(log);
   LONGS_EQUAL(0, r.status);
-  UNSIGNED_LONGS_EQUAL(400 * betamu::task::kTxFramesPerTick, count_lines(r.out));  // 400 ticks
+  UNSIGNED_LONGS_EQUAL(400 * betamu::task::kTxFramesPerTick + 4, count_lines(r.out));  // 400 ticks, 4 BETAMU_INFO
   CHECK_TEXT(r.err.find("gap of 2591998.010000 s between frames at 1700000001.992000 and "
                         "1702592000.002000") != std::string::npos,
              r.err.c_str());

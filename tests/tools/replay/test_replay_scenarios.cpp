@@ -22,6 +22,7 @@
 
 #include "betamu/canlog/candump_log.hpp"
 #include "betamu/config/loader.hpp"
+#include "betamu/params_hash.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/replay/replay.hpp"
 #include "betamu/sim/can_output.hpp"
@@ -102,6 +103,7 @@ struct Simulated {
   std::uint64_t t0_us = 0;     ///< first frame, log clock
   std::uint64_t last_us = 0;   ///< last frame, log clock
   std::uint64_t period_us = 0;
+  betamu::Params params;       ///< the vehicle replayed
 };
 
 void simulate_and_replay(const std::string& name, Simulated& s) {
@@ -135,6 +137,7 @@ void simulate_and_replay(const std::string& name, Simulated& s) {
   ro.linear_baseline = true;
   CHECK_TRUE_TEXT(betamu::replay::run_replay(log, ro, s.replay, error), error.c_str());
   s.period_us = betamu::period_us(vehicle);
+  s.params = vehicle;
 }
 
 /// Truth beta at a tick (log clock): the truth row nearest in time.
@@ -159,14 +162,34 @@ void check_frames_and_ranges(const std::string& name, const Simulated& s) {
   const auto& sent = s.replay.sent;
   const std::uint64_t expect_ticks = (s.last_us - s.t0_us) / s.period_us + 1u;
   UNSIGNED_LONGLONGS_EQUAL_TEXT(expect_ticks, ticks.size(), name.c_str());
-  UNSIGNED_LONGLONGS_EQUAL_TEXT(3u * ticks.size(), sent.size(), name.c_str());
+  // Three frames per tick, and BETAMU_INFO after them at the first tick and
+  // then once a second of tick time (every 1 s / period-th tick).
+  const std::uint64_t info_every = 1000000u / s.period_us;
+  const std::uint64_t info_count = (ticks.size() + info_every - 1u) / info_every;
+  UNSIGNED_LONGLONGS_EQUAL_TEXT(3u * ticks.size() + info_count, sent.size(), name.c_str());
+  std::size_t i = 0;  // index of this tick's first frame
   for (std::size_t k = 0; k < ticks.size(); ++k) {
     const auto& tk = ticks[k];
     const std::string where = name + " tick " + std::to_string(k);
     UNSIGNED_LONGLONGS_EQUAL_TEXT(s.t0_us + k * s.period_us, tk.time_us, where.c_str());
-    const auto& bm = sent[3 * k];
-    const auto& os = sent[3 * k + 1];
-    const auto& fd = sent[3 * k + 2];
+    const bool info = k % info_every == 0u;
+    CHECK_EQUAL_TEXT(info, tk.report.info_sent, where.c_str());
+    const auto& bm = sent[i];
+    const auto& os = sent[i + 1];
+    const auto& fd = sent[i + 2];
+    if (info) {
+      const auto& nf = sent[i + 3];
+      UNSIGNED_LONGS_EQUAL_TEXT(protocol::kIdBetamuInfo, nf.frame.id, where.c_str());
+      UNSIGNED_LONGLONGS_EQUAL_TEXT(tk.time_us, nf.time_us, where.c_str());
+      UNSIGNED_LONGS_EQUAL_TEXT(protocol::frame_crc(nf.frame.id, nf.frame.data), nf.frame.data[7],
+                                where.c_str());
+      UNSIGNED_LONGS_EQUAL_TEXT((k / info_every) % 16u, nf.frame.data[6] & 0x0Fu, where.c_str());
+      protocol::BetamuInfoSignals is;
+      CHECK_TRUE_TEXT(protocol::unpack_betamu_info(nf.frame, is), where.c_str());
+      UNSIGNED_LONGS_EQUAL_TEXT(static_cast<std::uint32_t>(betamu::config_hash(s.params)) & 0xFFFFFFu,
+                                is.config_hash24, where.c_str());
+    }
+    i += info ? 4u : 3u;
     // Exactly one of each per period, in the matrix's order, stamped with the tick.
     UNSIGNED_LONGS_EQUAL_TEXT(protocol::kIdBetaMu, bm.frame.id, where.c_str());
     UNSIGNED_LONGS_EQUAL_TEXT(protocol::kIdObserverState, os.frame.id, where.c_str());

@@ -13,10 +13,11 @@ void decode_published(const std::vector<canlog::LogRecord>& records,
                       std::vector<PublishedTick>& out, DecodeStats& stats) {
   out.clear();
   stats = DecodeStats{};
-  // Per published identifier (0 BETA_MU, 1 OBSERVER_STATE, 2 FRICTION_DETAIL):
-  // the previous counter, for the repeated / skipped counts.
-  bool have_prev[3] = {false, false, false};
-  std::uint8_t prev[3] = {0, 0, 0};
+  // Per published identifier (0 BETA_MU, 1 OBSERVER_STATE, 2 FRICTION_DETAIL,
+  // 3 BETAMU_INFO): the previous counter, for the repeated / skipped counts.
+  bool have_prev[4] = {false, false, false, false};
+  std::uint8_t prev[4] = {0, 0, 0, 0};
+  std::uint64_t last_info_tick = 0;  ///< beta_mu_frames at the previous BETAMU_INFO
   bool pending = false;
   int next_expected = 1;  ///< which frame of the tick comes next in the matrix's order
   PublishedTick cur;
@@ -80,6 +81,32 @@ void decode_published(const std::vector<canlog::LogRecord>& records,
         next_expected = 3;
         cur.counter_friction_detail = protocol::frame_counter(f);
         cur.has_friction_detail = protocol::unpack_friction_detail(f, cur.friction_detail);
+      }
+    } else if (f.id == protocol::kIdBetamuInfo) {
+      // Once a second after the tick's three frames; it does not make a tick
+      // incomplete, nor does its absence.
+      const bool ok = check_frame(f, 3);
+      protocol::BetamuInfoSignals info;
+      const bool unpacked = protocol::unpack_betamu_info(f, info);
+      if (stats.info_frames == 0u) {
+        stats.info = info;
+      } else {
+        stats.info_consistent = stats.info_consistent && unpacked &&
+                                info.version_major == stats.info.version_major &&
+                                info.version_minor == stats.info.version_minor &&
+                                info.version_patch == stats.info.version_patch &&
+                                info.config_hash24 == stats.info.config_hash24;
+        const std::uint64_t interval = stats.beta_mu_frames - last_info_tick;
+        if (stats.info_frames == 1u || interval < stats.info_interval_min) stats.info_interval_min = interval;
+        if (interval > stats.info_interval_max) stats.info_interval_max = interval;
+      }
+      stats.info_consistent = stats.info_consistent && unpacked;
+      last_info_tick = stats.beta_mu_frames;
+      ++stats.info_frames;
+      if (pending) {
+        cur.crc_ok = cur.crc_ok && ok;
+        cur.has_info = unpacked;
+        cur.info = info;
       }
     }
   }

@@ -1,11 +1,13 @@
 // betamu-decode: betamu's published frames (BETA_MU, OBSERVER_STATE,
 // FRICTION_DETAIL) of a candump log as CSV, one row per tick, in the replay
-// CSV's column names (docs/control-task.md).
+// CSV's column names (docs/control-task.md); BETAMU_INFO (once a second) on
+// stderr: its count, spacing, software version and configuration hash.
 //
 //   betamu-decode LOG [--align-to PLAYED.log] [--csv OUT.csv]
 //
 // --align-to shifts the times onto the clock of the log that was played into
 // the bus the recording was made on (canplayer re-times frames to "now").
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 
@@ -77,8 +79,17 @@ int main(int argc, char** argv) {
   std::size_t incomplete = 0;
   for (const auto& t : ticks) incomplete += t.complete ? 0u : 1u;
   std::cerr << "betamu-decode: frames 0x200 " << st.beta_mu_frames << ", 0x201 "
-            << st.observer_state_frames << ", 0x203 " << st.friction_detail_frames << "; "
-            << incomplete << " ticks without 0x201 then 0x203\n";
+            << st.observer_state_frames << ", 0x203 " << st.friction_detail_frames << ", 0x202 "
+            << st.info_frames << "; " << incomplete << " ticks without 0x201 then 0x203\n";
+  if (st.info_frames > 0u) {
+    char hash[16];
+    std::snprintf(hash, sizeof hash, "0x%06x", static_cast<unsigned>(st.info.config_hash24));
+    std::cerr << "betamu-decode: BETAMU_INFO: software " << unsigned{st.info.version_major} << "."
+              << unsigned{st.info.version_minor} << "." << unsigned{st.info.version_patch}
+              << ", configuration hash (low 24 bits) " << hash
+              << (st.info_consistent ? "" : ", NOT the same in every frame") << "; every "
+              << st.info_interval_min << ".." << st.info_interval_max << " ticks\n";
+  }
   std::cerr << "betamu-decode: " << ticks.size() << " ticks, " << st.bad_crc << " bad CRC, "
             << st.bad_dlc << " bad DLC, " << st.repeated_counters << " repeated and "
             << st.skipped_counters << " skipped counters\n";

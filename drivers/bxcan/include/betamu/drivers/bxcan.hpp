@@ -3,7 +3,7 @@
 //   BxCan can(reinterpret_cast<bxcan::Registers*>(bxcan::kCan1Base), clock);
 //   can.set_filters(...); can.open();
 //   CAN1_RX0_IRQHandler: can.on_rx_irq(0);  CAN1_RX1_IRQHandler: can.on_rx_irq(1);
-//   CAN1_SCE_IRQHandler: can.on_sce_irq();
+//   CAN1_SCE_IRQHandler: can.on_sce_irq();  CAN1_TX_IRQHandler: can.on_tx_irq();
 //
 // Register access goes through an Io policy on a struct of volatile registers
 // at an injectable base address: MmioIo (plain volatile loads and stores) on
@@ -17,9 +17,16 @@
 //   mode), other filters one per bank (32-bit mask mode), banks alternating
 //   between FIFO 0 and FIFO 1; configured in filter init mode (FMR.FINIT) with
 //   the banks deactivated. Inverted filters are Unsupported (no such mode).
-// - Transmit: the three mailboxes, chronological order (MCR.TXFP), never
-//   waits: all three full -> TxFull. Completed requests are reaped (RQCP) on
-//   each send().
+// - Transmit: the three mailboxes, chronological order (MCR.TXFP), and behind
+//   them a bounded software queue (kTxQueueSize frames, FIFO): a frame that
+//   finds every mailbox pending (or frames already waiting) is queued, and the
+//   transmit-complete interrupt (TMEIE, CAN1_TX) moves the queue's oldest
+//   frames into the mailboxes as they free, so the frames reach the bus in
+//   the order send() accepted them. A full queue refuses the frame at once
+//   (TxFull, counted in tx_dropped_full and tx_queue_overflows()): send()
+//   never waits. Completed requests (RQCP) are reaped by the interrupt and on
+//   each send(); the mailbox writes and the queue are shared by the two and
+//   guarded by Io::lock() (PRIMASK on the ECU, a few dozen instructions).
 // - Receive: on_rx_irq(fifo) empties that FIFO (at most its three messages)
 //   into a lock-free SPSC ring (SpscRing, 64 frames) with the receive time;
 //   receive() pops from the ring in task context. A full ring or a hardware
@@ -29,9 +36,11 @@
 //   Automatic bus-off management (MCR.ABOM): the controller rejoins the bus
 //   by itself after 128 x 11 recessive bits; send() returns BusOff meanwhile.
 //
-// Threading: one task calls the CanBus methods; on_rx_irq / on_sce_irq run in
-// interrupt context. The ring and the counters the interrupts write are the
-// only shared data (atomics / SPSC).
+// Threading: one task calls the CanBus methods; on_rx_irq / on_sce_irq /
+// on_tx_irq run in interrupt context. Shared with the receive and error
+// interrupts: the ring and counters (atomics / SPSC). Shared with the transmit
+// interrupt: the mailboxes and the transmit queue, touched only inside
+// Io::lock() / Io::unlock().
 #pragma once
 
 #include <atomic>
@@ -46,10 +55,31 @@
 
 namespace betamu::drivers::bxcan {
 
-/// Register access on the real peripheral.
+/// Register access on the real peripheral. lock() / unlock() guard the
+/// transmit path that send() and on_tx_irq() share: PRIMASK on the Cortex-M
+/// (every interrupt held off for the few dozen instructions of a mailbox write
+/// or a queue step; the receive FIFOs hold three frames, about 0.7 ms of bus
+/// time, so no frame waits long enough to be lost); a no-op on the host, whose
+/// tests call the interrupt handler from the same thread.
 struct MmioIo {
   static std::uint32_t read(const volatile std::uint32_t& reg) { return reg; }
   static void write(volatile std::uint32_t& reg, std::uint32_t value) { reg = value; }
+  static std::uint32_t lock() {
+#if defined(__arm__)
+    std::uint32_t primask = 0;
+    __asm__ volatile("mrs %0, primask\n cpsid i" : "=r"(primask) : : "memory");
+    return primask;
+#else
+    return 0u;
+#endif
+  }
+  static void unlock(std::uint32_t saved) {
+#if defined(__arm__)
+    __asm__ volatile("msr primask, %0" : : "r"(saved) : "memory");
+#else
+    (void)saved;
+#endif
+  }
 };
 
 struct Config {
@@ -81,6 +111,14 @@ template <class Io>
 class Driver final : public hal::CanBus {
  public:
   static constexpr std::uint32_t kRxRingSize = 64;
+  /// Software transmit queue behind the three mailboxes, frames. The control
+  /// task publishes at most four frames a tick (three every period, the
+  /// identity frame once a second): on a healthy bus the three mailboxes take
+  /// the first three and one waits here. Eight hold two whole ticks' frames
+  /// beyond the mailboxes; a bus that has not sent those within two periods
+  /// is not keeping up, and older frames queued without bound would only
+  /// delay the newer ones: the next frame is refused and counted instead.
+  static constexpr std::uint32_t kTxQueueSize = 8;
 
   Driver(Registers* regs, const hal::Clock& clock, const Config& config = Config{}, Io io = Io{})
       : r_(regs), clock_(clock), cfg_(config), io_(io) {
@@ -102,12 +140,21 @@ class Driver final : public hal::CanBus {
   void on_rx_irq(std::uint32_t fifo);
   /// CAN1_SCE interrupt: error and status change.
   void on_sce_irq();
+  /// CAN1_TX interrupt (TMEIE: a mailbox request completed): reaps the
+  /// completed mailboxes and moves queued frames into the free ones, oldest first.
+  void on_tx_irq();
 
   /// Filter banks the current filter list occupies.
   std::uint32_t filter_banks_used() const { return n_banks_; }
   const BankPlan& bank_plan(std::uint32_t i) const { return banks_[i < kFilterBanks ? i : 0u]; }
   /// Transmissions the controller reported failed (TERR), since open().
-  std::uint32_t tx_errors() const { return tx_errors_; }
+  std::uint32_t tx_errors() const { return tx_errors_.load(std::memory_order_relaxed); }
+  /// Frames waiting in the software transmit queue now.
+  std::uint32_t tx_queued() const;
+  /// The most frames that waited in the queue at once, since open().
+  std::uint32_t tx_queue_peak() const { return tx_queue_peak_; }
+  /// Frames refused because the queue was full (also in tx_dropped_full), since open().
+  std::uint32_t tx_queue_overflows() const { return tx_queue_overflows_; }
   /// Times the controller left bus-off by itself (ABOM), since open().
   std::uint32_t bus_off_recoveries() const { return recoveries_.load(std::memory_order_relaxed); }
   bool is_open() const { return open_; }
@@ -118,6 +165,9 @@ class Driver final : public hal::CanBus {
   bool wait_msr(std::uint32_t mask, std::uint32_t want) const;
   void apply_filters();
   void reap_tx();
+  enum class MailboxWrite : std::uint8_t { Written, Full, Bad };
+  MailboxWrite write_mailbox(const hal::CanFrame& frame);
+  void drain_tx_queue();
   hal::CanBusState track_state(std::uint32_t esr) const;
 
   Registers* r_;
@@ -137,12 +187,18 @@ class Driver final : public hal::CanBus {
   mutable std::atomic<std::uint32_t> recoveries_{0u};
   std::atomic<std::uint32_t> error_frames_{0u};
   mutable std::atomic<std::uint8_t> last_state_{static_cast<std::uint8_t>(hal::CanBusState::Stopped)};
+  // Transmit path: the task (send) and the transmit interrupt, inside Io::lock().
+  hal::CanFrame tx_queue_[kTxQueueSize] = {};
+  std::uint32_t tx_head_ = 0;   ///< index of the oldest queued frame
+  std::uint32_t tx_count_ = 0;  ///< frames queued
+  std::atomic<std::uint32_t> tx_errors_{0u};
   // Task only.
   std::uint32_t rx_frames_ = 0;
   std::uint32_t tx_frames_ = 0;
   std::uint32_t tx_dropped_full_ = 0;
   std::uint32_t tx_dropped_other_ = 0;
-  std::uint32_t tx_errors_ = 0;
+  std::uint32_t tx_queue_peak_ = 0;
+  std::uint32_t tx_queue_overflows_ = 0;
 };
 
 /// The ECU's driver.
@@ -186,14 +242,17 @@ hal::CanStatus Driver<Io>::open() {
   state_changes_.store(0u, std::memory_order_relaxed);
   recoveries_.store(0u, std::memory_order_relaxed);
   error_frames_.store(0u, std::memory_order_relaxed);
-  rx_frames_ = tx_frames_ = tx_dropped_full_ = tx_dropped_other_ = tx_errors_ = 0u;
+  rx_frames_ = tx_frames_ = tx_dropped_full_ = tx_dropped_other_ = 0u;
+  tx_errors_.store(0u, std::memory_order_relaxed);
+  tx_head_ = tx_count_ = tx_queue_peak_ = tx_queue_overflows_ = 0u;
   wr(r_->TSR, tsr_rqcp(0) | tsr_rqcp(1) | tsr_rqcp(2));
   wr(r_->RF0R, kRfFull | kRfFovr);
   wr(r_->RF1R, kRfFull | kRfFovr);
   wr(r_->MSR, kMsrErri | kMsrWkui | kMsrSlaki);
-  // 6. Interrupts: message pending and overrun on both FIFOs, error changes.
-  wr(r_->IER, kIerFmpie0 | kIerFovie0 | kIerFmpie1 | kIerFovie1 | kIerEwgie | kIerEpvie |
-                  kIerBofie | kIerLecie | kIerErrie);
+  // 6. Interrupts: message pending and overrun on both FIFOs, error changes,
+  //    transmit mailbox empty (a request completed: the queue moves on).
+  wr(r_->IER, kIerTmeie | kIerFmpie0 | kIerFovie0 | kIerFmpie1 | kIerFovie1 | kIerEwgie |
+                  kIerEpvie | kIerBofie | kIerLecie | kIerErrie);
   // 7. Normal mode: clear INRQ; INAK drops once 11 recessive bits were seen.
   wr(r_->MCR, rd(r_->MCR) & ~kMcrInrq);
   if (!wait_msr(kMsrInak, 0u)) {
@@ -210,6 +269,11 @@ hal::CanStatus Driver<Io>::open() {
 template <class Io>
 void Driver<Io>::close() {
   wr(r_->IER, 0u);
+  {
+    const std::uint32_t saved = io_.lock();
+    tx_head_ = tx_count_ = 0u;  // queued frames are dropped with the pending ones
+    io_.unlock(saved);
+  }
   // Back to initialization mode (off the bus; pending transmissions aborted
   // first so the mailboxes are empty on the next open()).
   wr(r_->TSR, tsr_abrq(0) | tsr_abrq(1) | tsr_abrq(2));
@@ -364,31 +428,18 @@ void Driver<Io>::reap_tx() {
   std::uint32_t clear = 0;
   for (std::uint32_t mb = 0; mb < 3u; ++mb) {
     if ((tsr & tsr_rqcp(mb)) == 0u) continue;
-    if ((tsr & tsr_txok(mb)) == 0u) ++tx_errors_;
+    if ((tsr & tsr_txok(mb)) == 0u) tx_errors_.fetch_add(1u, std::memory_order_relaxed);
     clear |= tsr_rqcp(mb);
   }
   if (clear != 0u) wr(r_->TSR, clear);
 }
 
 template <class Io>
-hal::CanStatus Driver<Io>::send(const hal::CanFrame& frame) {
-  if (!open_) return hal::CanStatus::NotOpen;
-  if (frame.fd || hal::validate_frame(frame) != hal::CanStatus::Ok) return hal::CanStatus::Invalid;
-  reap_tx();
-  if (track_state(rd(r_->ESR)) == hal::CanBusState::BusOff) {
-    ++tx_dropped_other_;
-    return hal::CanStatus::BusOff;
-  }
+typename Driver<Io>::MailboxWrite Driver<Io>::write_mailbox(const hal::CanFrame& frame) {
   const std::uint32_t tsr = rd(r_->TSR);
-  if ((tsr & kTsrTmeAll) == 0u) {
-    ++tx_dropped_full_;
-    return hal::CanStatus::TxFull;
-  }
+  if ((tsr & kTsrTmeAll) == 0u) return MailboxWrite::Full;
   const std::uint32_t mb = (tsr >> kTsrCodeShift) & 3u;
-  if (mb > 2u) {  // CODE points at no mailbox: the controller misbehaves
-    ++tx_dropped_other_;
-    return hal::CanStatus::IoError;
-  }
+  if (mb > 2u) return MailboxWrite::Bad;  // CODE points at no mailbox: the controller misbehaves
   TxMailbox& m = r_->tx[mb];
   std::uint32_t lo = 0;
   std::uint32_t hi = 0;
@@ -404,6 +455,73 @@ hal::CanStatus Driver<Io>::send(const hal::CanFrame& frame) {
   wr(m.TDHR, hi);
   const std::uint32_t idw = frame.extended ? filter32_ext(frame.id) : filter32_std(frame.id);
   wr(m.TIR, idw | (frame.remote ? kIrRtr : 0u) | kIrTxrq);
+  return MailboxWrite::Written;
+}
+
+template <class Io>
+void Driver<Io>::drain_tx_queue() {
+  // Oldest first, while a mailbox is free; at most the queue's length.
+  for (std::uint32_t i = 0; i < kTxQueueSize && tx_count_ > 0u; ++i) {
+    if (write_mailbox(tx_queue_[tx_head_]) != MailboxWrite::Written) return;
+    tx_head_ = (tx_head_ + 1u) % kTxQueueSize;
+    --tx_count_;
+  }
+}
+
+template <class Io>
+void Driver<Io>::on_tx_irq() {
+  const std::uint32_t saved = io_.lock();
+  reap_tx();  // clears RQCP: the interrupt line drops
+  drain_tx_queue();
+  io_.unlock(saved);
+}
+
+template <class Io>
+std::uint32_t Driver<Io>::tx_queued() const {
+  const std::uint32_t saved = io_.lock();
+  const std::uint32_t n = tx_count_;
+  io_.unlock(saved);
+  return n;
+}
+
+template <class Io>
+hal::CanStatus Driver<Io>::send(const hal::CanFrame& frame) {
+  if (!open_) return hal::CanStatus::NotOpen;
+  if (frame.fd || hal::validate_frame(frame) != hal::CanStatus::Ok) return hal::CanStatus::Invalid;
+  const std::uint32_t saved = io_.lock();
+  reap_tx();
+  if (track_state(rd(r_->ESR)) == hal::CanBusState::BusOff) {
+    io_.unlock(saved);
+    ++tx_dropped_other_;
+    return hal::CanStatus::BusOff;
+  }
+  // Frames already waiting go first (request order), then this one: into a
+  // mailbox when one is free and nothing waits, else at the queue's end.
+  drain_tx_queue();
+  if (tx_count_ == 0u) {
+    const MailboxWrite w = write_mailbox(frame);
+    if (w == MailboxWrite::Written) {
+      io_.unlock(saved);
+      ++tx_frames_;
+      return hal::CanStatus::Ok;
+    }
+    if (w == MailboxWrite::Bad) {
+      io_.unlock(saved);
+      ++tx_dropped_other_;
+      return hal::CanStatus::IoError;
+    }
+  }
+  if (tx_count_ >= kTxQueueSize) {
+    io_.unlock(saved);
+    ++tx_dropped_full_;
+    ++tx_queue_overflows_;
+    return hal::CanStatus::TxFull;
+  }
+  tx_queue_[(tx_head_ + tx_count_) % kTxQueueSize] = frame;
+  ++tx_count_;
+  const std::uint32_t depth = tx_count_;
+  io_.unlock(saved);
+  if (depth > tx_queue_peak_) tx_queue_peak_ = depth;
   ++tx_frames_;
   return hal::CanStatus::Ok;
 }

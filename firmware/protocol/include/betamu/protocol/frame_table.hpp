@@ -90,7 +90,8 @@ struct TxFrameRow {
   std::uint32_t id;         ///< 11-bit identifier
   std::uint8_t dlc;         ///< length, bytes
   std::uint64_t period_us;  ///< nominal send period, us (the DBC's GenMsgCycleTime)
-  bool every_tick;          ///< sent every control period, in table order (else: not by the task)
+  bool every_tick;          ///< sent every control period, in table order (else: at its own
+                            ///< period_us of tick time, after the every-tick frames)
 };
 
 // Codec adapters (can_matrix.cpp): the unpack_* functions as RxUnpackFn.
@@ -136,7 +137,8 @@ static_assert(kRxMsgCount == static_cast<std::uint32_t>(RxMsg::Count),
 inline constexpr std::uint64_t kTxNominalPeriodUs = 10000;
 
 /// The output frames: the three the control task sends every tick, in this
-/// order, and the optional identity frame (once a second, not the task's).
+/// order, and the identity frame BETAMU_INFO, which the task sends after them
+/// at the first tick and then once a second of tick time.
 inline constexpr TxFrameRow kTxFrames[] = {
     {"BETA_MU", kIdBetaMu, kDlc, kTxNominalPeriodUs, true},
     {"OBSERVER_STATE", kIdObserverState, kDlc, kTxNominalPeriodUs, true},
@@ -145,6 +147,15 @@ inline constexpr TxFrameRow kTxFrames[] = {
 };
 inline constexpr std::uint32_t kTxFrameCount =
     static_cast<std::uint32_t>(sizeof kTxFrames / sizeof kTxFrames[0]);
+
+/// The output row of identifier id (the table's first row when there is none:
+/// callers use it on identifiers of the table, a static_assert checks them).
+constexpr const TxFrameRow& tx_row(std::uint32_t id) {
+  for (const TxFrameRow& r : kTxFrames) {
+    if (r.id == id) return r;
+  }
+  return kTxFrames[0];
+}
 
 /// The number of output rows sent every tick.
 constexpr std::uint32_t tx_frames_per_tick() {

@@ -12,7 +12,9 @@
 //   5. decides Degraded / BetaValid / MuIdentified / FaultCode by the status
 //      table of the CAN matrix (docs/can-protocol.md; see status.hpp);
 //   6. publishes BETA_MU, OBSERVER_STATE and FRICTION_DETAIL, in that order,
-//      with their alive counters and CRC;
+//      with their alive counters and CRC, and after them BETAMU_INFO (software
+//      version, configuration hash) at the first tick and then once a second
+//      of tick time;
 //   7. measures its own execution time and counts overruns.
 // No heap, no exceptions, bounded loops; single-precision float.
 #pragma once
@@ -23,6 +25,7 @@
 #include "betamu/hal/can_frame.hpp"
 #include "betamu/params.hpp"
 #include "betamu/protocol/can_matrix.hpp"
+#include "betamu/protocol/frame_table.hpp"
 #include "betamu/protocol/rx_check.hpp"
 #include "betamu/task/status.hpp"
 
@@ -67,10 +70,20 @@ class ExecClock {
 
 inline constexpr std::uint32_t kMaxFramesPerTick = 256;  ///< drain bound per tick
 /// Frames published every tick: BETA_MU, OBSERVER_STATE, FRICTION_DETAIL (the
-/// frame table's every-tick output rows, in order). Three fit bxCAN's three
-/// transmit mailboxes, so a tick never waits for the bus.
+/// frame table's every-tick output rows, in order). Three fill bxCAN's three
+/// transmit mailboxes; BETAMU_INFO, the fourth frame of one tick a second,
+/// waits in the driver's software transmit queue (docs/ecu.md).
 inline constexpr std::uint32_t kTxFramesPerTick = protocol::tx_frames_per_tick();
-static_assert(kTxFramesPerTick == 3u, "one frame per bxCAN transmit mailbox");
+static_assert(kTxFramesPerTick == 3u, "BETA_MU, OBSERVER_STATE, FRICTION_DETAIL");
+/// The most frames one tick publishes: the every-tick frames and BETAMU_INFO.
+inline constexpr std::uint32_t kMaxTxFramesPerTick = kTxFramesPerTick + 1u;
+/// BETAMU_INFO (0x202) goes out at the first tick and then whenever this much
+/// tick time has passed since the previous one was due, us: the frame table's
+/// (and the DBC's GenMsgCycleTime) 1000 ms. Tick time, not a wall clock, so a
+/// replay publishes it on the same ticks every time (every 100th tick at the
+/// default 10 ms period).
+inline constexpr std::uint64_t kInfoPeriodUs = protocol::tx_row(protocol::kIdBetamuInfo).period_us;
+static_assert(kInfoPeriodUs == 1000000u, "the CAN matrix: once a second");
 inline constexpr std::uint64_t kConditionHoldUs = 100000;  ///< codes 5, 7, 9 stay this long, us
 /// The observer is re-initialised (Estimator::reset) when its inputs return
 /// after IMU, steering or speed were missing for at least this long, us.
@@ -114,6 +127,7 @@ struct TaskStatistics {
   std::uint32_t unknown_frames = 0;     ///< identifiers outside the matrix's inputs
   std::uint32_t drain_limit_hits = 0;   ///< ticks that left frames for later (> kMaxFramesPerTick)
   std::uint32_t tx_frames = 0;          ///< frames handed to the sink
+  std::uint32_t info_frames = 0;        ///< BETAMU_INFO frames among them
   std::uint32_t tx_failures = 0;        ///< frames the sink refused
   std::uint32_t estimator_resets = 0;   ///< observer re-initialisations after long outages (and time jumps back)
   std::uint32_t time_jumps_back = 0;    ///< ticks whose time was before the previous tick's (receive state restarted)
@@ -134,8 +148,12 @@ struct TickReport {
   protocol::BetaMuSignals beta_mu;      ///< published BETA_MU signals
   protocol::ObserverStateSignals observer_state;  ///< published OBSERVER_STATE signals
   protocol::FrictionDetailSignals friction_detail;  ///< published FRICTION_DETAIL signals
-  /// The published frames, in order: BETA_MU, OBSERVER_STATE, FRICTION_DETAIL.
-  hal::CanFrame frames[kTxFramesPerTick];
+  bool info_sent = false;               ///< this tick published BETAMU_INFO
+  protocol::BetamuInfoSignals info;     ///< the task's BETAMU_INFO signals (every tick, sent or not)
+  /// The published frames, in order: BETA_MU, OBSERVER_STATE, FRICTION_DETAIL,
+  /// then BETAMU_INFO when info_sent; frame_count of them.
+  hal::CanFrame frames[kMaxTxFramesPerTick];
+  std::uint32_t frame_count = 0;        ///< kTxFramesPerTick, or + 1 with BETAMU_INFO
 };
 
 /// The task's guard on the estimator's outputs, applied every tick before
@@ -157,8 +175,15 @@ class ControlTask {
   /// (Re)initialises everything from p. shadow_linear, when not null, is an
   /// estimator the task initialises with a copy of p whose observer.model is
   /// Linear and steps on the same inputs; the caller owns its storage (the ECU
-  /// passes null and saves the memory).
+  /// passes null and saves the memory). BETAMU_INFO's signals are fixed here:
+  /// the software version (kSwVersion*) and the low 24 bits of
+  /// config_hash(p) (FNV-1a-64, betamu/params_hash.hpp).
   void init(const Params& p, core::Estimator* shadow_linear = nullptr);
+
+  /// The BETAMU_INFO signals the task publishes (known from init on).
+  const protocol::BetamuInfoSignals& info() const { return info_; }
+  /// The full configuration hash of the parameters in use (config_hash(params())).
+  std::uint64_t config_hash() const { return config_hash_; }
 
   /// One control period at tick_time_us (monotonic, us; strictly increasing:
   /// a time before the previous tick's restarts the receive state and the
@@ -232,6 +257,12 @@ class ControlTask {
   std::uint8_t counter_beta_mu_ = 0;
   std::uint8_t counter_observer_state_ = 0;
   std::uint8_t counter_friction_detail_ = 0;
+  std::uint8_t counter_info_ = 0;
+
+  protocol::BetamuInfoSignals info_;     ///< fixed at init
+  std::uint64_t config_hash_ = 0;        ///< config_hash(params_)
+  bool info_started_ = false;            ///< BETAMU_INFO has been due once (the first tick)
+  std::uint64_t next_info_us_ = 0;       ///< tick time from which the next BETAMU_INFO is due, us
 
   bool have_overrun_ = false;
   std::uint64_t last_overrun_us_ = 0;

@@ -1,5 +1,5 @@
 // Decoding betamu's published frames (BETA_MU, OBSERVER_STATE,
-// FRICTION_DETAIL) out of a candump log, for the demo and the
+// FRICTION_DETAIL, and BETAMU_INFO once a second) out of a candump log, for the demo and the
 // live-versus-replay comparison. Host code; uses the firmware's codec (no
 // second copy of the matrix).
 #pragma once
@@ -25,6 +25,9 @@ struct PublishedTick {
   std::uint8_t counter_beta_mu = 0;
   std::uint8_t counter_observer_state = 0;
   std::uint8_t counter_friction_detail = 0;
+  /// A BETAMU_INFO frame followed the tick's frames (before the next BETA_MU).
+  bool has_info = false;
+  protocol::BetamuInfoSignals info;
   bool crc_ok = true;  ///< every frame of the tick has DLC 8 and the right CRC
   /// The tick had exactly one OBSERVER_STATE and then one FRICTION_DETAIL
   /// after its BETA_MU, in that order (the matrix's order).
@@ -35,6 +38,14 @@ struct DecodeStats {
   std::uint64_t beta_mu_frames = 0;
   std::uint64_t observer_state_frames = 0;
   std::uint64_t friction_detail_frames = 0;
+  std::uint64_t info_frames = 0;        ///< BETAMU_INFO (0x202)
+  /// Ticks (BETA_MU frames) from one BETAMU_INFO to the next: the smallest
+  /// and largest (0 with fewer than two), 100 at a 10 ms period.
+  std::uint64_t info_interval_min = 0;
+  std::uint64_t info_interval_max = 0;
+  /// The first BETAMU_INFO's signals, and whether every later one said the same.
+  protocol::BetamuInfoSignals info;
+  bool info_consistent = true;
   std::uint64_t bad_crc = 0;            ///< published frames whose CRC is wrong
   std::uint64_t bad_dlc = 0;            ///< published frames whose DLC is not 8
   std::uint64_t repeated_counters = 0;  ///< a counter equal to the previous one of that id
