@@ -88,6 +88,9 @@ void test_build_params_in_schema(Context& ctx) {
   ECU_CHECK(ctx, p.inputs.ground_speed || p.inputs.wheel_speeds);
 }
 
+static_assert(betamu::config_hash(kBuildParams) == betamu::kBuildConfigHash,
+              "the build-time configuration hash is FNV-1a-64 of the compiled-in parameters");
+
 void test_build_params_default_vehicle(Context& ctx) {
 #if BETAMU_ECU_DEFAULT_VEHICLE
   // Built from config/vehicles/compact-4wm-ev.toml: every required key has

@@ -2,11 +2,14 @@
 """Compares the on-target replay's frames with the host betamu-replay's.
 
   compare_replay.py DBC HOST.log TARGET.log [--min-share 0.999] [--per-tick 200,201,203]
+                    [--every 202:100]
 
 Both logs are candump -L files of betamu's published frames. They must have
 the same frames in the same order (time stamp and identifier). With
 --per-tick, every tick (frames of one time stamp) of both logs must carry
-exactly those identifiers (hex) in that order. A frame counts
+exactly those identifiers (hex) in that order; with --every ID:N, also ID
+after them on ticks 0, N, 2N, ... and on no other (BETAMU_INFO once a second
+at 10 ms: 202:100; 202:1s takes N = 1 s over the host log's tick spacing). A frame counts
 as equal when every signal of it that the DBC defines, except the CRC (a
 function of the others), differs by at most one raw step. Prints the share
 and the largest differences per signal; exit status 1 when the share is
@@ -66,6 +69,8 @@ def main():
     ap.add_argument('--min-share', type=float, default=0.999)
     ap.add_argument('--per-tick', default='',
                     help='identifiers (hex, comma-separated) every tick carries, in order')
+    ap.add_argument('--every', default='',
+                    help='ID:N (hex id, ticks): ID follows the per-tick ones on every N-th tick from 0')
     a = ap.parse_args()
     msgs = read_dbc(a.dbc)
     host, target = read_log(a.host), read_log(a.target)
@@ -78,13 +83,25 @@ def main():
               ', '.join(f'{i:03X} {counts[i]}' for i in sorted(counts)))
     if a.per_tick:
         want = [int(x, 16) for x in a.per_tick.split(',')]
+        extra, every = None, 0
+        if a.every:
+            ident_s, n_s = a.every.split(':')
+            extra = int(ident_s, 16)
+            if n_s == '1s':
+                times = sorted({t for t, _, _ in host})
+                every = round(1000000 / (times[1] - times[0])) if len(times) > 1 else 1
+            else:
+                every = int(n_s)
         for name, log in (('host', host), ('target', target)):
             ticks = {}
             for t, ident, _ in log:
                 ticks.setdefault(t, []).append(ident)
-            bad = [t for t, ids in ticks.items() if ids != want]
+            bad = [t for k, (t, ids) in enumerate(sorted(ticks.items()))
+                   if ids != want + ([extra] if every and k % every == 0 else [])]
+            n_extra = sum(1 for ids in ticks.values() if extra is not None and extra in ids)
             print(f'compare_replay: {name}: {len(ticks)} ticks, {len(bad)} not carrying '
-                  f'{a.per_tick} in that order')
+                  f'{a.per_tick} in that order' +
+                  (f' (+ {extra:03X} on every {every}th tick: {n_extra} of them)' if every else ''))
             if not ticks:
                 print(f'compare_replay: FAILED, no {name} ticks')
                 return 1

@@ -20,6 +20,8 @@ echo "replay_test: $(wc -l < in.log) input frames ($scenario, $seconds s)"
   -icount shift=0,sleep=off \
   -semihosting-config enable=on,target=native,arg=replay,arg=in.log,arg=target.log \
   -kernel "$elf"
-# Every tick carries BETA_MU, OBSERVER_STATE and FRICTION_DETAIL, in that order.
+# Every tick carries BETA_MU, OBSERVER_STATE and FRICTION_DETAIL, in that order,
+# and BETAMU_INFO after them once a second of tick time (every 1 s / period
+# ticks, the period taken from the host log's tick spacing: 100 at 10 ms).
 python3 "$(dirname "$0")/compare_replay.py" "$src/config/can/betamu.dbc" host.log target.log \
-  --per-tick 200,201,203
+  --per-tick 200,201,203 --every 202:1s

@@ -21,6 +21,7 @@
 #include "betamu/hal/stm32f4/board.hpp"
 #include "betamu/hal/stm32f4/iwdg.hpp"
 #include "betamu/hal/stm32f4/rcc.hpp"
+#include "betamu/params_hash.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/protocol/frame_table.hpp"
 #include "betamu/task/bus_adapters.hpp"
@@ -32,6 +33,9 @@ namespace {
 namespace bx = betamu::drivers::bxcan;
 namespace f4 = betamu::hal::stm32f4;
 using betamu::kBuildParams;
+
+static_assert(betamu::config_hash(kBuildParams) == betamu::kBuildConfigHash,
+              "the build-time configuration hash is FNV-1a-64 of the compiled-in parameters");
 
 constexpr std::uint64_t kPeriodUs = static_cast<std::uint64_t>(kBuildParams.observer.period_ms) * 1000u;
 static_assert(kPeriodUs * (f4::kSysclkHz / 1000000u) <= 0x01000000u,
@@ -75,7 +79,9 @@ int main() {
   (void)g_can.open();
   f4::can1_enable_interrupts();
 
-  g_task.init(kBuildParams, nullptr);
+  // BETAMU_INFO's configuration hash: the build-time value (betamu-config-gen),
+  // the one every host program computes (proven at compile time, below).
+  g_task.init(kBuildParams, nullptr, betamu::kBuildConfigHash);
   betamu::task::BusSource source(g_can);
   betamu::task::BusSink sink(g_can);
   betamu::task::HalExecClock exec_clock(g_timebase);

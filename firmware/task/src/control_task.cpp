@@ -163,9 +163,9 @@ void ControlTask::clear_receive_state() {
   last_rx_time_us_ = 0;
 }
 
-void ControlTask::init(const Params& p, core::Estimator* shadow_linear) {
+void ControlTask::init(const Params& p, core::Estimator* shadow_linear, std::uint64_t hash) {
   params_ = p;
-  config_hash_ = betamu::config_hash(params_);
+  config_hash_ = hash;
   info_ = protocol::BetamuInfoSignals{};
   info_.version_major = kSwVersionMajor;
   info_.version_minor = kSwVersionMinor;

@@ -14,6 +14,11 @@
 using betamu::fnv1a64;
 using betamu::kFnv1a64Offset;
 
+// constexpr: the compiler computes the default vehicle's hash (the ECU's
+// build checks its kBuildConfigHash the same way).
+static_assert(betamu::config_hash(betamu::default_params()) == 0x33ca67811d296493ull,
+              "the default vehicle's configuration hash (docs/configuration.md)");
+
 TEST_GROUP(params_hash){};
 
 TEST(params_hash, fnv1a64_matches_the_published_vectors) {

@@ -17,7 +17,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 
 #include "betamu/params.hpp"
 
@@ -40,43 +39,48 @@ constexpr std::uint64_t fnv1a64(std::uint64_t h, const std::uint8_t* bytes, std:
 
 namespace detail {
 
+// The canonical bytes go to sink(std::uint8_t), one byte at a time; every
+// step is constexpr, so a configuration known at compile time (the ECU's
+// kBuildParams) has its hash computed by the compiler.
+
 template <class Sink>
-void canonical_key(Sink& sink, const char* section, const char* key) {
-  sink(reinterpret_cast<const std::uint8_t*>(section), std::strlen(section));
-  const std::uint8_t dot = '.';
-  sink(&dot, 1u);
-  sink(reinterpret_cast<const std::uint8_t*>(key), std::strlen(key));
-  const std::uint8_t nul = 0u;
-  sink(&nul, 1u);
+constexpr void canonical_key(Sink& sink, const char* section, const char* key) {
+  for (const char* c = section; *c != '\0'; ++c) sink(static_cast<std::uint8_t>(*c));
+  sink(static_cast<std::uint8_t>('.'));
+  for (const char* c = key; *c != '\0'; ++c) sink(static_cast<std::uint8_t>(*c));
+  sink(std::uint8_t{0});
 }
 
 template <class Sink>
-void canonical_u32(Sink& sink, std::uint32_t v) {
-  const std::uint8_t b[4] = {static_cast<std::uint8_t>(v & 0xFFu),
-                             static_cast<std::uint8_t>((v >> 8) & 0xFFu),
-                             static_cast<std::uint8_t>((v >> 16) & 0xFFu),
-                             static_cast<std::uint8_t>((v >> 24) & 0xFFu)};
-  sink(b, 4u);
+constexpr void canonical_u32(Sink& sink, std::uint32_t v) {
+  for (std::uint32_t i = 0; i < 4u; ++i) sink(static_cast<std::uint8_t>((v >> (8u * i)) & 0xFFu));
 }
 
 template <class Sink>
-void canonical_f32(Sink& sink, float v) {
+constexpr void canonical_f32(Sink& sink, float v) {
   static_assert(sizeof(float) == 4, "binary32 float");
-  std::uint32_t bits = 0;
-  std::memcpy(&bits, &v, sizeof bits);
-  canonical_u32(sink, bits);
+  canonical_u32(sink, __builtin_bit_cast(std::uint32_t, v));  // the IEEE-754 bit pattern
 }
 
 template <class Sink>
-void canonical_u8(Sink& sink, std::uint8_t v) {
-  sink(&v, 1u);
+constexpr void canonical_u8(Sink& sink, std::uint8_t v) {
+  sink(v);
 }
+
+/// FNV-1a 64 as a byte sink.
+struct Fnv1a64Sink {
+  std::uint64_t h = kFnv1a64Offset;
+  constexpr void operator()(std::uint8_t b) {
+    h ^= b;
+    h *= kFnv1a64Prime;
+  }
+};
 
 }  // namespace detail
 
-/// Feeds the canonical bytes of p to sink(const std::uint8_t*, std::size_t).
+/// Feeds the canonical bytes of p to sink(std::uint8_t), in order.
 template <class Sink>
-void canonical_param_bytes(const Params& p, Sink& sink) {
+constexpr void canonical_param_bytes(const Params& p, Sink& sink) {
 #define BETAMU_CANON_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) \
   detail::canonical_key(sink, #s, #k);                                 \
   detail::canonical_f32(sink, p.m);
@@ -103,21 +107,21 @@ void canonical_param_bytes(const Params& p, Sink& sink) {
 /// their full length (larger than cap when buf was too small).
 inline std::size_t canonical_param_bytes(const Params& p, std::uint8_t* buf, std::size_t cap) {
   std::size_t n = 0;
-  auto sink = [&](const std::uint8_t* b, std::size_t len) {
-    for (std::size_t i = 0; i < len; ++i, ++n) {
-      if (buf != nullptr && n < cap) buf[n] = b[i];
-    }
+  auto sink = [&](std::uint8_t b) {
+    if (buf != nullptr && n < cap) buf[n] = b;
+    ++n;
   };
   canonical_param_bytes(p, sink);
   return n;
 }
 
-/// The configuration hash: FNV-1a 64 over the canonical bytes of p.
-inline std::uint64_t config_hash(const Params& p) {
-  std::uint64_t h = kFnv1a64Offset;
-  auto sink = [&h](const std::uint8_t* b, std::size_t len) { h = fnv1a64(h, b, len); };
+/// The configuration hash: FNV-1a 64 over the canonical bytes of p
+/// (constexpr: the ECU's build checks its build-time value against it at
+/// compile time).
+constexpr std::uint64_t config_hash(const Params& p) {
+  detail::Fnv1a64Sink sink;
   canonical_param_bytes(p, sink);
-  return h;
+  return sink.h;
 }
 
 /// The name of the hash algorithm, as the summaries state it.

@@ -100,6 +100,16 @@ struct RxEntry {
   std::uint8_t data[8] = {};
 };
 
+/// One frame waiting for a transmit mailbox (16 bytes: classic CAN only, what
+/// a mailbox holds; a hal::CanFrame has room for 64 FD bytes).
+struct TxEntry {
+  std::uint32_t id = 0;
+  std::uint8_t len = 0;
+  bool extended = false;
+  bool remote = false;
+  std::uint8_t data[8] = {};
+};
+
 /// A planned filter bank.
 struct BankPlan {
   bool list16 = false;    ///< 16-bit list mode (4 ids); else 32-bit mask mode
@@ -166,7 +176,7 @@ class Driver final : public hal::CanBus {
   void apply_filters();
   void reap_tx();
   enum class MailboxWrite : std::uint8_t { Written, Full, Bad };
-  MailboxWrite write_mailbox(const hal::CanFrame& frame);
+  MailboxWrite write_mailbox(const TxEntry& frame);
   void drain_tx_queue();
   hal::CanBusState track_state(std::uint32_t esr) const;
 
@@ -188,7 +198,7 @@ class Driver final : public hal::CanBus {
   std::atomic<std::uint32_t> error_frames_{0u};
   mutable std::atomic<std::uint8_t> last_state_{static_cast<std::uint8_t>(hal::CanBusState::Stopped)};
   // Transmit path: the task (send) and the transmit interrupt, inside Io::lock().
-  hal::CanFrame tx_queue_[kTxQueueSize] = {};
+  TxEntry tx_queue_[kTxQueueSize] = {};
   std::uint32_t tx_head_ = 0;   ///< index of the oldest queued frame
   std::uint32_t tx_count_ = 0;  ///< frames queued
   std::atomic<std::uint32_t> tx_errors_{0u};
@@ -435,7 +445,7 @@ void Driver<Io>::reap_tx() {
 }
 
 template <class Io>
-typename Driver<Io>::MailboxWrite Driver<Io>::write_mailbox(const hal::CanFrame& frame) {
+typename Driver<Io>::MailboxWrite Driver<Io>::write_mailbox(const TxEntry& frame) {
   const std::uint32_t tsr = rd(r_->TSR);
   if ((tsr & kTsrTmeAll) == 0u) return MailboxWrite::Full;
   const std::uint32_t mb = (tsr >> kTsrCodeShift) & 3u;
@@ -488,6 +498,12 @@ template <class Io>
 hal::CanStatus Driver<Io>::send(const hal::CanFrame& frame) {
   if (!open_) return hal::CanStatus::NotOpen;
   if (frame.fd || hal::validate_frame(frame) != hal::CanStatus::Ok) return hal::CanStatus::Invalid;
+  TxEntry e;
+  e.id = frame.id;
+  e.len = frame.len;
+  e.extended = frame.extended;
+  e.remote = frame.remote;
+  for (std::uint32_t b = 0; b < 8u; ++b) e.data[b] = frame.data[b];
   const std::uint32_t saved = io_.lock();
   reap_tx();
   if (track_state(rd(r_->ESR)) == hal::CanBusState::BusOff) {
@@ -499,7 +515,7 @@ hal::CanStatus Driver<Io>::send(const hal::CanFrame& frame) {
   // mailbox when one is free and nothing waits, else at the queue's end.
   drain_tx_queue();
   if (tx_count_ == 0u) {
-    const MailboxWrite w = write_mailbox(frame);
+    const MailboxWrite w = write_mailbox(e);
     if (w == MailboxWrite::Written) {
       io_.unlock(saved);
       ++tx_frames_;
@@ -517,7 +533,7 @@ hal::CanStatus Driver<Io>::send(const hal::CanFrame& frame) {
     ++tx_queue_overflows_;
     return hal::CanStatus::TxFull;
   }
-  tx_queue_[(tx_head_ + tx_count_) % kTxQueueSize] = frame;
+  tx_queue_[(tx_head_ + tx_count_) % kTxQueueSize] = e;
   ++tx_count_;
   const std::uint32_t depth = tx_count_;
   io_.unlock(saved);

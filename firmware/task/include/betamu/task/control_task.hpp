@@ -24,6 +24,7 @@
 #include "betamu/core/estimator.hpp"
 #include "betamu/hal/can_frame.hpp"
 #include "betamu/params.hpp"
+#include "betamu/params_hash.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/protocol/frame_table.hpp"
 #include "betamu/protocol/rx_check.hpp"
@@ -178,7 +179,14 @@ class ControlTask {
   /// passes null and saves the memory). BETAMU_INFO's signals are fixed here:
   /// the software version (kSwVersion*) and the low 24 bits of
   /// config_hash(p) (FNV-1a-64, betamu/params_hash.hpp).
-  void init(const Params& p, core::Estimator* shadow_linear = nullptr);
+  void init(const Params& p, core::Estimator* shadow_linear = nullptr) {
+    init(p, shadow_linear, betamu::config_hash(p));
+  }
+  /// The same with the configuration hash given: it must be config_hash(p).
+  /// The production ECU image passes its build-time kBuildConfigHash, which a
+  /// static_assert there proves equal to config_hash(kBuildParams), and so
+  /// carries no hash code of its own.
+  void init(const Params& p, core::Estimator* shadow_linear, std::uint64_t hash);
 
   /// The BETAMU_INFO signals the task publishes (known from init on).
   const protocol::BetamuInfoSignals& info() const { return info_; }
