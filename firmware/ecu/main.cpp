@@ -635,7 +635,7 @@ void test_control_task_drive(Context& ctx) {
   ECU_CHECK(ctx, st.tx_failures == 0u);
   Line().str("RESULT control task: ").u64(st.cycles).str(" ticks, ").u64(accepted)
       .str(" frames accepted, ").u64(tx.sent_).str(" sent (").u64(tx.info_)
-      .str(" BETAMU_INFO, ConfigHash 0x").hex(g_task.info().config_hash24, 6)
+      .str(" BETAMU_INFO, ConfigHash ").hex(g_task.info().config_hash24, 6)
       .str("); BetaValid in ").u64(beta_valid_late)
       .str(" of ").u64(late_ticks).str(" ticks after 3 s, max |beta - beta_true| ")
       .fixed(max_beta_error, 5).str(" rad (as published, 0.0001 rad resolution)").flush();
