@@ -501,9 +501,10 @@ void ControlTask::publish(std::uint64_t t, FrameSink& tx) {
   report_.frame_count = kTxFramesPerTick;
 
   // BETAMU_INFO after the every-tick frames: at the first tick, then each
-  // kInfoPeriodUs of tick time on the grid the first tick began (a tick that
-  // finds it due more than a period late, after a gap or missed deadlines,
-  // starts the grid again from itself). Tick time only: deterministic in replay.
+  // kInfoPeriodUs of tick time on the grid the first tick began (ticks skipped
+  // by missed deadlines do not move it; a tick that finds it due a whole
+  // period late or more, after a gap of the tick times, starts the grid again
+  // from itself). Tick time only: deterministic in replay.
   report_.info = info_;
   report_.info_sent = !info_started_ || t >= next_info_us_;
   if (report_.info_sent) {
