@@ -1,6 +1,7 @@
 # Tests of the estimation core (firmware/core).
 betamu_add_cpputest(test_core_tire SOURCES test_tire.cpp LIBS betamu_core)
 betamu_add_cpputest(test_core_observer SOURCES test_observer.cpp LIBS betamu_core)
+betamu_add_cpputest(test_core_observer_model_mu SOURCES test_observer_model_mu.cpp LIBS betamu_core)
 betamu_add_cpputest(test_core_speed SOURCES test_speed.cpp LIBS betamu_core)
 betamu_add_cpputest(test_core_mu SOURCES test_mu.cpp LIBS betamu_core)
 betamu_add_cpputest(test_core_cornering_adaptation SOURCES test_cornering_adaptation.cpp LIBS betamu_core)
@@ -20,5 +21,5 @@ if(TARGET test_core_alloc)  # not in the sanitizer build (NO_SANITIZER)
 endif()
 # Instruction-count benchmark of Estimator::step (callgrind; docs/observer.md).
 add_executable(core-step-bench step_bench.cpp)
-target_link_libraries(core-step-bench PRIVATE betamu_core betamu_host_flags)
+target_link_libraries(core-step-bench PRIVATE betamu_core CLI11::CLI11 betamu_version betamu_host_flags)
 set_target_properties(core-step-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -16,7 +16,7 @@ using betamu::kFnv1a64Offset;
 
 // constexpr: the compiler computes the default vehicle's hash (the ECU's
 // build checks its kBuildConfigHash the same way).
-static_assert(betamu::config_hash(betamu::default_params()) == 0x33ca67811d296493ull,
+static_assert(betamu::config_hash(betamu::default_params()) == 0x549e5fa72a81c707ull,
               "the default vehicle's configuration hash (docs/configuration.md)");
 
 TEST_GROUP(params_hash){};

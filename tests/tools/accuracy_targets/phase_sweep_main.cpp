@@ -12,6 +12,10 @@
 #include <cstdlib>
 #include <string>
 
+#include <CLI/CLI.hpp>
+
+#include "betamu/version/version.hpp"
+#include "betamu/sim/scenario.hpp"
 #include "scenario_run.hpp"
 
 namespace {
@@ -36,11 +40,24 @@ const Probe kProbes[] = {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: accuracy-phase-sweep SCENARIO [STEP_US]\n");
-    return 2;
+  std::string scenario;
+  long step = 250;
+  CLI::App app{"accuracy-phase-sweep: how much the published outputs depend on the tick phase\n"
+               "(docs/observer.md, \"Tick phase\"): SCENARIO replayed at tick shifts of STEP_US up\n"
+               "to 10 ms, each run against the unshifted one (a debugging aid for the core)."};
+  bool list = false;
+  app.add_flag("--list", list, "print the scenario names and exit");
+  app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml, see --list) or path");
+  app.add_option("STEP_US", step, "shift step, us (default 250)")->check(CLI::Range(1L, 9999L));
+  if (const auto rc = betamu::version::parse_command_line(app, argc, argv, "accuracy-phase-sweep")) return *rc;
+  if (list) {
+    for (const std::string& name : betamu::sim::list_scenarios()) std::printf("%s\n", name.c_str());
+    return 0;
   }
-  const long step = argc > 2 ? std::atol(argv[2]) : 250;
+  if (scenario.empty()) {
+    std::fprintf(stderr, "accuracy-phase-sweep: SCENARIO is required (see --list)\nrun accuracy-phase-sweep --help for usage\n");
+    return betamu::version::kExitBadArguments;
+  }
   betamu::Params p;
   std::string err;
   if (!betamu::accuracy::default_vehicle(p, err)) {
@@ -48,7 +65,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   betamu::accuracy::ScenarioRun base;
-  if (!betamu::accuracy::run_scenario(argv[1], p, base, err)) {
+  if (!betamu::accuracy::run_scenario(scenario, p, base, err)) {
     std::fprintf(stderr, "%s\n", err.c_str());
     return 1;
   }
@@ -57,7 +74,7 @@ int main(int argc, char** argv) {
   double worst_share = 1.0;
   for (long shift = step; shift < 10000; shift += step) {
     betamu::accuracy::ScenarioRun r;
-    if (!betamu::accuracy::run_scenario(argv[1], p, r, err, shift)) {
+    if (!betamu::accuracy::run_scenario(scenario, p, r, err, shift)) {
       std::fprintf(stderr, "%s\n", err.c_str());
       return 1;
     }

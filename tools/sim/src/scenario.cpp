@@ -12,9 +12,7 @@
 
 #include <toml++/toml.h>
 
-#ifndef BETAMU_SOURCE_DIR
-#define BETAMU_SOURCE_DIR "."
-#endif
+#include "betamu/config/data_dir.hpp"
 
 namespace betamu::sim {
 
@@ -844,7 +842,7 @@ std::string scenario_dir() {
   if (const char* env = std::getenv("BETAMU_SCENARIO_DIR")) {
     if (env[0] != '\0') return env;
   }
-  return std::string(BETAMU_SOURCE_DIR) + "/config/scenarios";
+  return betamu::config::data_dir() + "/scenarios";
 }
 
 std::vector<std::string> list_scenarios() {
@@ -864,7 +862,14 @@ bool load_scenario(const std::string& name_or_path, Scenario& out, std::string& 
   const bool is_path = name_or_path.find('/') != std::string::npos ||
                        (name_or_path.size() > 5 &&
                         name_or_path.compare(name_or_path.size() - 5, 5, ".toml") == 0);
-  if (!is_path) path = scenario_dir() + "/" + name_or_path + ".toml";
+  if (!is_path) {
+    path = scenario_dir() + "/" + name_or_path + ".toml";
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+      error = "no scenario '" + name_or_path + "' (" + path + " does not exist); see --list";
+      return false;
+    }
+  }
   toml::table root;
   if (!load_merged(path, root, error, 0)) return false;
   Scenario sc;
