@@ -7,7 +7,9 @@
 // watchdog started; SysTick started at the control period.
 // Loop: wait for the SysTick period (WFI), run one control-task tick on the
 // frames the CAN receive interrupts queued before the tick's deadline,
-// publish through the bxCAN mailboxes, kick the watchdog. A step that never
+// publish through the bxCAN mailboxes (three frames a tick; BETAMU_INFO, the
+// fourth once a second, waits in the driver's transmit queue until the
+// transmit-complete interrupt finds a mailbox free), kick the watchdog. A step that never
 // completes (hang, endless fault) lets the watchdog reset the chip.
 // If the clock tree cannot be brought up the firmware stays silent (no CAN
 // output: the consumers' timeouts take over) with the cause in the record.
@@ -19,6 +21,7 @@
 #include "betamu/hal/stm32f4/board.hpp"
 #include "betamu/hal/stm32f4/iwdg.hpp"
 #include "betamu/hal/stm32f4/rcc.hpp"
+#include "betamu/params_hash.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/protocol/frame_table.hpp"
 #include "betamu/task/bus_adapters.hpp"
@@ -30,6 +33,9 @@ namespace {
 namespace bx = betamu::drivers::bxcan;
 namespace f4 = betamu::hal::stm32f4;
 using betamu::kBuildParams;
+
+static_assert(betamu::config_hash(kBuildParams) == betamu::kBuildConfigHash,
+              "the build-time configuration hash is FNV-1a-64 of the compiled-in parameters");
 
 constexpr std::uint64_t kPeriodUs = static_cast<std::uint64_t>(kBuildParams.observer.period_ms) * 1000u;
 static_assert(kPeriodUs * (f4::kSysclkHz / 1000000u) <= 0x01000000u,
@@ -56,7 +62,7 @@ extern "C" void SysTick_Handler() { g_timebase.on_irq(); }
 extern "C" void CAN1_RX0_IRQHandler() { g_can.on_rx_irq(0); }
 extern "C" void CAN1_RX1_IRQHandler() { g_can.on_rx_irq(1); }
 extern "C" void CAN1_SCE_IRQHandler() { g_can.on_sce_irq(); }
-extern "C" void CAN1_TX_IRQHandler() {}  // not enabled: completions are reaped by send()
+extern "C" void CAN1_TX_IRQHandler() { g_can.on_tx_irq(); }  // a mailbox freed: queued frames move in
 
 int main() {
   (void)betamu::ecu::fault_record_start(f4::take_reset_flags());
@@ -73,7 +79,9 @@ int main() {
   (void)g_can.open();
   f4::can1_enable_interrupts();
 
-  g_task.init(kBuildParams, nullptr);
+  // BETAMU_INFO's configuration hash: the build-time value (betamu-config-gen),
+  // the one every host program computes (proven at compile time, below).
+  g_task.init(kBuildParams, nullptr, betamu::kBuildConfigHash);
   betamu::task::BusSource source(g_can);
   betamu::task::BusSink sink(g_can);
   betamu::task::HalExecClock exec_clock(g_timebase);
