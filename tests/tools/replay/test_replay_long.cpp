@@ -41,6 +41,20 @@ int run_child(const std::vector<std::string>& argv, long& max_rss_kb) {
     // The replay's summary on stderr is not needed here.
     const int devnull = ::open("/dev/null", O_WRONLY);
     if (devnull >= 0) ::dup2(devnull, 2);
+#if defined(__SANITIZE_ADDRESS__)
+    // Under AddressSanitizer (the host-asan preset) freed blocks stay resident
+    // in its quarantine (up to 256 MB) instead of being reused, so the RSS of
+    // a replay that allocates and frees per tick grows with the log although
+    // the program's own memory does not (measured: 1 h / 10 min = 5.09 with
+    // the quarantine, 0.998 without). The child runs without it; every other
+    // ASan check stays on.
+    {
+      const char* prev = std::getenv("ASAN_OPTIONS");
+      std::string opts = prev != nullptr ? std::string(prev) + ":" : std::string();
+      opts += "quarantine_size_mb=0:thread_local_quarantine_size_kb=0";
+      ::setenv("ASAN_OPTIONS", opts.c_str(), 1);
+    }
+#endif
     ::execv(args[0], args.data());
     std::_Exit(127);
   }
