@@ -25,6 +25,16 @@
 
 #include <CppUTest/TestHarness.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+// The child's peak RSS (wait4's ru_maxrss) includes this process's resident
+// pages, which the fork copies before the exec; under AddressSanitizer this
+// process's freed blocks would stay resident in its quarantine as the logs
+// are written, so it runs without one, as the child does (below).
+extern "C" const char* __asan_default_options() {
+  return "quarantine_size_mb=0:thread_local_quarantine_size_kb=0";
+}
+#endif
+
 namespace {
 
 const std::string kBin = std::string(BETAMU_BINARY_DIR) + "/bin/";
@@ -45,9 +55,9 @@ int run_child(const std::vector<std::string>& argv, long& max_rss_kb) {
     // Under AddressSanitizer (the host-asan preset) freed blocks stay resident
     // in its quarantine (up to 256 MB) instead of being reused, so the RSS of
     // a replay that allocates and frees per tick grows with the log although
-    // the program's own memory does not (measured: 1 h / 10 min = 5.09 with
-    // the quarantine, 0.998 without). The child runs without it; every other
-    // ASan check stays on.
+    // the program's own memory does not (measured in host-asan: 1 h / 10 min
+    // = 5.09 with the quarantines of both processes, 1.014 without). The
+    // child runs without it; every other ASan check stays on.
     {
       const char* prev = std::getenv("ASAN_OPTIONS");
       std::string opts = prev != nullptr ? std::string(prev) + ":" : std::string();
