@@ -42,7 +42,7 @@ float ramp(float x, float lo, float hi) { return clampf((x - lo) / (hi - lo), 0.
 }  // namespace
 
 void CorneringAdaptation::init(const Params& p, float dt_s) {
-  p_ = p;
+  p_ = &p;
   forget_ = 1.0f - tau_coeff(kMemory_s, dt_s);
   // The inputs are low-passed at observer.mu_lateral_filter_hz (first order,
   // time constant tau = 1 / (2 pi f_c)): white noise through it is correlated
@@ -69,19 +69,19 @@ void CorneringAdaptation::reset() {
 }
 
 bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
-  if (!in.valid || !p_.observer.cornering_adaptation || p_.observer.model != ObserverModel::Nonlinear) {
+  if (!in.valid || !p_->observer.cornering_adaptation || p_->observer.model != ObserverModel::Nonlinear) {
     return false;
   }
-  const float m = p_.vehicle.mass_kg;
-  const float lf = p_.vehicle.cg_to_front_axle_m;
-  const float lr = p_.vehicle.cg_to_rear_axle_m;
+  const float m = p_->vehicle.mass_kg;
+  const float lf = p_->vehicle.cg_to_front_axle_m;
+  const float lr = p_->vehicle.cg_to_rear_axle_m;
   const float wb = lf + lr;
   const float v = in.speed_mps;
-  if (!(v >= p_.observer.min_speed_mps) || !finite(in.lat_accel_mps2) || !finite(in.yaw_rate_radps) ||
+  if (!(v >= p_->observer.min_speed_mps) || !finite(in.lat_accel_mps2) || !finite(in.yaw_rate_radps) ||
       !finite(in.delta_rad) || !finite(in.yaw_accel_radps2) || !finite(in.yaw_moment_nm)) {
     return false;
   }
-  const float mu = clampf(finite(mu_in_use) ? mu_in_use : p_.tire.mu_default, kTireMuMin, kTireMuMax);
+  const float mu = clampf(finite(mu_in_use) ? mu_in_use : p_->tire.mu_default, kTireMuMin, kTireMuMax);
   const float ay = absf(in.lat_accel_mps2);
   float fx_sum = 0.0f;
   for (int i = 0; i < 4; ++i) fx_sum += finite(in.fx_n[i]) ? in.fx_n[i] : 1.0e9f;
@@ -103,7 +103,7 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
   }
   // Measured axle lateral forces (ISO 8855), as in solve_lateral_mu.
   const float y_meas = m * in.lat_accel_mps2 - (in.fx_n[0] + in.fx_n[1]) * std::sin(d);
-  const float mz_meas = p_.vehicle.yaw_inertia_kgm2 * in.yaw_accel_radps2 - in.yaw_moment_nm;
+  const float mz_meas = p_->vehicle.yaw_inertia_kgm2 * in.yaw_accel_radps2 - in.yaw_moment_nm;
   // Split over the axles, with the front track's moment of the steered
   // wheels' forces (h_f sin(delta) (F_FL - F_FR)): the model shares an
   // axle's force in proportion to the loads (C and the peak both scale with
@@ -111,7 +111,7 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
   // difference alpha_f - alpha_r (a third of alpha_f) amplifies to 1.5 % in s.
   const float fzf = maxf(in.fz_n[0] + in.fz_n[1], kTireFzMin_n);
   const float share = (in.fz_n[0] - in.fz_n[1]) / fzf;  // (F_FL - F_FR) / (F_FL + F_FR)
-  const float kd = 0.5f * p_.vehicle.track_front_m * std::sin(d);
+  const float kd = 0.5f * p_->vehicle.track_front_m * std::sin(d);
   const float den = (lf + lr) * cd + kd * share;
   if (!(absf(den) > 0.1f)) {
     return false;
@@ -122,12 +122,12 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
   float c_ax[2] = {0.0f, 0.0f}, fz_ax[2] = {0.0f, 0.0f}, kx_ax[2] = {0.0f, 0.0f};
   for (int i = 0; i < 4; ++i) {
     const int a = i < 2 ? 0 : 1;
-    c_ax[a] += tire_stiffness_at_load(p_, i, in.fz_n[i]);
+    c_ax[a] += tire_stiffness_at_load(*p_, i, in.fz_n[i]);
     fz_ax[a] += in.fz_n[i];
     kx_ax[a] += 0.5f * friction_ellipse_factor(in.fx_n[i], mu, in.fz_n[i]);
   }
-  const float af = tire_slip_for_force(p_.tire.law, f_front, c_ax[0], mu, fz_ax[0], kx_ax[0]);
-  const float ar = tire_slip_for_force(p_.tire.law, f_rear, c_ax[1], mu, fz_ax[1], kx_ax[1]);
+  const float af = tire_slip_for_force(p_->tire.law, f_front, c_ax[0], mu, fz_ax[0], kx_ax[0]);
+  const float ar = tire_slip_for_force(p_->tire.law, f_rear, c_ax[1], mu, fz_ax[1], kx_ax[1]);
   const float x = af - ar;
   if (!finite(x)) {
     return false;

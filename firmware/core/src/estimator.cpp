@@ -24,17 +24,18 @@ float pub(float x, float lim, bool& guard) {
 }  // namespace
 
 void Estimator::init(const Params& p) {
-  params_ = p;
-  dt_s_ = static_cast<float>(p.observer.period_ms) * 1.0e-3f;
-  plaus_.init(p, dt_s_);
-  offsets_.init(p, dt_s_);
-  drive_.init(p, dt_s_);
-  speed_.init(p, dt_s_);
-  mu_.init(p, dt_s_);
-  observer_.init(p);
-  cornering_.init(p, dt_s_);
-  model_mu_.init(p, dt_s_);
-  lat_filter_a_ = lowpass_coeff(p.observer.mu_lateral_filter_hz, dt_s_);
+  params_ = p;  // the one copy; the stages refer to it (not to p, which may not outlive this call)
+  const Params& q = params_;
+  dt_s_ = static_cast<float>(q.observer.period_ms) * 1.0e-3f;
+  plaus_.init(q, dt_s_);
+  offsets_.init(q, dt_s_);
+  drive_.init(q, dt_s_);
+  speed_.init(q, dt_s_);
+  mu_.init(q, dt_s_);
+  observer_.init(q);
+  cornering_.init(q, dt_s_);
+  model_mu_.init(q, dt_s_);
+  lat_filter_a_ = lowpass_coeff(q.observer.mu_lateral_filter_hz, dt_s_);
   reset();
 }
 
@@ -47,8 +48,6 @@ void Estimator::reset() {
   observer_.reset(0.0f, 0.0f);
   cornering_.reset();
   model_mu_.reset();
-  model_p_ = params_;
-  use_cornering_scale(cornering_.scale());
   running_ = false;
   beta_guard_active_ = false;
   beta_hold_rad_ = 0.0f;
@@ -59,21 +58,16 @@ void Estimator::reset() {
   lat_filter_ = LateralMuInput{};
 }
 
-void Estimator::use_cornering_scale(float scale) {
-  model_p_.tire.cornering_stiffness_front_n_per_rad = scale * params_.tire.cornering_stiffness_front_n_per_rad;
-  model_p_.tire.cornering_stiffness_rear_n_per_rad = scale * params_.tire.cornering_stiffness_rear_n_per_rad;
-  observer_.set_cornering_stiffness(model_p_.tire.cornering_stiffness_front_n_per_rad,
-                                    model_p_.tire.cornering_stiffness_rear_n_per_rad);
-}
-
 float Estimator::start_beta(float gamma_radps, float ay_mps2, float v_mps, const float fz_n[4],
                             const float fx_n[4]) const {
-  const Params& p = model_p_;
+  const Params& p = params_;
   const float v = maxf(v_mps, kObserverSpeedMin_mps);
   const float lf = p.vehicle.cg_to_front_axle_m;
   const float lr = p.vehicle.cg_to_rear_axle_m;
   const float f_rear = p.vehicle.mass_kg * ay_mps2 * lf / (lf + lr);  // force on the car, N
-  const float c_rear = tire_stiffness_at_load(p, kRL, fz_n[kRL]) + tire_stiffness_at_load(p, kRR, fz_n[kRR]);
+  const float scale = cornering_.scale();
+  const float c_rear =
+      tire_stiffness_at_load(p, kRL, fz_n[kRL], scale) + tire_stiffness_at_load(p, kRR, fz_n[kRR], scale);
   const float fz_rear = fz_n[kRL] + fz_n[kRR];
   const float mu = mu_.mu();
   const float kx = 0.5f * (friction_ellipse_factor(fx_n[kRL], mu, fz_n[kRL]) +
@@ -108,10 +102,8 @@ void Estimator::step(const EstimatorInputs& in, EstimatorOutputs& out) {
   filter_lateral_inputs(s, d);
   // 7. Cornering stiffness: a scale on C identified in quasi-steady corners
   // (cornering_adaptation.hpp); the model (observer and lateral mu solution)
-  // uses the scaled stiffnesses from this period on.
-  if (cornering_.step(lat_filter_, model_mu_.mu())) {
-    use_cornering_scale(cornering_.scale());
-  }
+  // takes it as an input from this period on.
+  cornering_.step(lat_filter_, model_mu_.mu());
   const LateralMuResult lat = lateral_evidence();
   mu_.step(s.time_us, samples, d.long_accel_mps2, d.lat_accel_mps2, s.long_accel_ok && s.lat_accel_ok,
            lat, d.speed_mps, d.speed_ok, &lat_filter_);
@@ -295,7 +287,8 @@ LateralMuResult Estimator::lateral_evidence() {
   li.alpha_rear_rad = warm ? lat_prev_.alpha_rear_rad : observer_.diagnostics().alpha_rear_rad;
   li.mu = warm ? lat_prev_.mu : mu_.mu();
   li.mu_current = mu_.mu();
-  const LateralMuResult lat = solve_lateral_mu(model_p_, li);
+  li.cornering_scale = cornering_.scale();
+  const LateralMuResult lat = solve_lateral_mu(params_, li);
   lat_prev_ = lat;
   return lat;
 }
@@ -331,6 +324,7 @@ bool Estimator::run_observer(const Signals& s, const StageValues& d, EstimatorOu
   obs.yaw_rate_radps = gamma;
   obs.lat_accel_mps2 = ay;
   obs.mu = model_mu_.mu();
+  obs.cornering_scale = cornering_.scale();
   for (int i = 0; i < 4; ++i) {
     obs.fz_n[i] = d.fz_n[i];
     obs.fx_n[i] = d.fx_n[i];
@@ -353,8 +347,8 @@ bool Estimator::run_observer(const Signals& s, const StageValues& d, EstimatorOu
   out.gain_coupling = dg.coupling;
   out.ay_residual_mps2 = dg.ay_residual_mps2;
   out.yaw_rate_est_radps = observer_.yaw_rate_radps();
-  const float cf_nom = 2.0f * model_p_.tire.cornering_stiffness_front_n_per_rad;
-  const float cr_nom = 2.0f * model_p_.tire.cornering_stiffness_rear_n_per_rad;
+  const float cf_nom = 2.0f * (obs.cornering_scale * params_.tire.cornering_stiffness_front_n_per_rad);
+  const float cr_nom = 2.0f * (obs.cornering_scale * params_.tire.cornering_stiffness_rear_n_per_rad);
   out.tire_saturation = dg.cf_arctan < 0.7f * cf_nom || dg.cr_arctan < 0.7f * cr_nom;
   return dg.state_clamped;
 }

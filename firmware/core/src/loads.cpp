@@ -39,10 +39,10 @@ void wheel_loads(const Params& p, float ax_mps2, float ay_mps2, float fz_n[4]) {
   fz_n[3] = maxf(r0 + dx + dyr, 0.02f * r0);
 }
 
-float tire_stiffness_at_load(const Params& p, int i, float fz_n) {
+float tire_stiffness_at_load(const Params& p, int i, float fz_n, float c_scale) {
   const bool front = i < 2;
-  const float c = front ? p.tire.cornering_stiffness_front_n_per_rad
-                        : p.tire.cornering_stiffness_rear_n_per_rad;
+  const float c = c_scale * (front ? p.tire.cornering_stiffness_front_n_per_rad
+                                   : p.tire.cornering_stiffness_rear_n_per_rad);
   const float e = p.observer.cornering_load_exponent;
   if (e <= 0.0f) {
     return c;

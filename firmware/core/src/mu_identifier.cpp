@@ -184,7 +184,7 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
       float f[4], t[4];
       for (int i = 0; i < 4; ++i) {
         const float a = i < 2 ? afc : arc;
-        const float c = tire_stiffness_at_load(p, i, in.fz_n[i]);
+        const float c = tire_stiffness_at_load(p, i, in.fz_n[i], in.cornering_scale);
         const float kx = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
         const TireForce tf = tire_force(p.tire.law, a, c, mu_c, in.fz_n[i], kx);
         f[i] = -tf.force_n;
@@ -210,7 +210,7 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
     float f[4], t[4], s[4], c0[4];
     for (int i = 0; i < 4; ++i) {
       const float a = i < 2 ? af : ar;
-      const float c = tire_stiffness_at_load(p, i, in.fz_n[i]);
+      const float c = tire_stiffness_at_load(p, i, in.fz_n[i], in.cornering_scale);
       const float kx = friction_ellipse_factor(in.fx_n[i], mu, in.fz_n[i]);
       const TireForce tf = tire_force(p.tire.law, a, c, mu, in.fz_n[i], kx);
       f[i] = -tf.force_n;
@@ -272,7 +272,7 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
 }
 
 void MuEstimator::init(const Params& p, float dt_s) {
-  p_ = p;
+  p_ = &p;
   dt_ = dt_s;
   util_a_ = lowpass_coeff(p.observer.mu_bound_filter_hz, dt_s);
   axle_a_ = lowpass_coeff(p.observer.mu_lateral_filter_hz, dt_s);
@@ -298,7 +298,7 @@ void MuEstimator::reset() {
   lat_active_ = false;
   reject_s_ = 0.0f;
   pub_ = MuPublished{};
-  pub_.mu = p_.tire.mu_default;
+  pub_.mu = p_->tire.mu_default;
   pub_.sigma = kSigmaUnknown;
   lb_util_ = 0.0f;
   axle_ax_ = 0.0f;
@@ -310,7 +310,7 @@ void MuEstimator::reset() {
   ev_var_ = kSigmaUnknown * kSigmaUnknown;
   last_ev_us_ = 0;
   have_ev_ = false;
-  return_mu_ = p_.tire.mu_default;
+  return_mu_ = p_->tire.mu_default;
   for (float& x : peak_s_) x = 0.0f;
   for (float& x : peak_rho_) x = 0.0f;
 }
@@ -323,7 +323,7 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
   bool event = false;
 
   // 1. Longitudinal identification.
-  if (p_.observer.mu_identification) {
+  if (p_->observer.mu_identification) {
     bool any = false;
     for (int i = 0; i < 4; ++i) {
       if (!samples[i].valid || !rls_.excited(samples[i].slip, samples[i].rho)) {
@@ -354,10 +354,10 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
     util_now = minf(util_now, kMuMax);
     util_ += util_a_ * (util_now - util_);
   }
-  const float b_now = p_.observer.mu_lateral ? util_ * p_.observer.mu_bound_margin : 0.0f;
-  bound_ = maxf(b_now, bound_ - p_.observer.mu_bound_decay_per_s * dt_);
+  const float b_now = p_->observer.mu_lateral ? util_ * p_->observer.mu_bound_margin : 0.0f;
+  bound_ = maxf(b_now, bound_ - p_->observer.mu_bound_decay_per_s * dt_);
   bound_ = clampf(bound_, 0.0f, kMuMax);
-  if (p_.observer.mu_lateral && b_now > state_) {
+  if (p_->observer.mu_lateral && b_now > state_) {
     state_ = b_now;
     event = true;
     event_conf_ = maxf(event_conf_, 0.5f);
@@ -370,7 +370,7 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
   //    for kLatRejectS: in a corner well below the limit the axle forces also
   //    fit a saturated solution with mu near the utilised friction, and a
   //    short transient (steering, yaw acceleration) must not select it.
-  const bool lat_usable = p_.observer.mu_lateral && lat.valid && accel_valid &&
+  const bool lat_usable = p_->observer.mu_lateral && lat.valid && accel_valid &&
                           absf(ay) >= kLatMinAy && finite(lat.mu) && finite(lat.sigma_mu);
   // A leaky count: a fitting period takes back kLatRejectLeak of a rejecting one.
   if (!lat_usable) {
@@ -383,10 +383,10 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
   const bool lowering = lat_usable && lat.mu < state_ - kLatLowerBand;
   const bool lat_adopted = lat_usable && (!lowering || reject_s_ >= kLatRejectS);
   if (lat_adopted && !long_recent) {
-    const float gate = p_.observer.mu_lateral_max_sigma;
+    const float gate = p_->observer.mu_lateral_max_sigma;
     const float w = clampf(2.0f * (1.0f - lat.sigma_mu / gate), 0.0f, 1.0f);
     if (w > 0.0f) {
-      const float k = clampf(p_.observer.mu_lateral_gain_per_s * w * dt_, 0.0f, 1.0f);
+      const float k = clampf(p_->observer.mu_lateral_gain_per_s * w * dt_, 0.0f, 1.0f);
       state_ += k * (clampf(lat.mu, kMuMin, kMuMax) - state_);
       lat_active_ = true;
       if (w >= 0.5f) {
@@ -401,11 +401,11 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
     have_event_ = true;
     last_event_us_ = t;
   }
-  const float hold_us = p_.observer.mu_hold_s * 1.0e6f;
+  const float hold_us = p_->observer.mu_hold_s * 1.0e6f;
   const float age_us = have_event_ ? static_cast<float>(t - last_event_us_) : 0.0f;
   model_identified_ = have_event_ && age_us <= hold_us;
   if (!model_identified_) {
-    const float dm = p_.observer.mu_return_rate_per_s * dt_;
+    const float dm = p_->observer.mu_return_rate_per_s * dt_;
     state_ += clampf(model_default_ - state_, -dm, dm);
     event_conf_ = 0.0f;
   }
@@ -435,10 +435,10 @@ float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
   if (!in.valid || !finite(ax)) {
     return 0.0f;
   }
-  const float m = p_.vehicle.mass_kg;
-  const float iz = p_.vehicle.yaw_inertia_kgm2;
-  const float lf = p_.vehicle.cg_to_front_axle_m;
-  const float lr = p_.vehicle.cg_to_rear_axle_m;
+  const float m = p_->vehicle.mass_kg;
+  const float iz = p_->vehicle.yaw_inertia_kgm2;
+  const float lf = p_->vehicle.cg_to_front_axle_m;
+  const float lr = p_->vehicle.cg_to_rear_axle_m;
   const float wb = lf + lr;
   const float d = clampf(in.delta_rad, -1.0f, 1.0f);
   const float cd = maxf(std::cos(d), 0.5f);
@@ -448,7 +448,7 @@ float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
   const float mz = iz * in.yaw_accel_radps2 - in.yaw_moment_nm;
   const float fy[2] = {(lr * y + mz) / (wb * cd), (lf * y - mz) / wb};
   const float fz[2] = {in.fz_n[0] + in.fz_n[1], in.fz_n[2] + in.fz_n[3]};
-  const float fx_total = m * maxf(absf(ax) - p_.observer.rolling_resistance * kGravity_mps2, 0.0f);
+  const float fx_total = m * maxf(absf(ax) - p_->observer.rolling_resistance * kGravity_mps2, 0.0f);
   // The split: the observed driving forces' shares while their sum is at
   // least 0.05 m g and both axles' forces have its sign; else the loads'.
   const float sum = fxf + fxr;
@@ -470,7 +470,7 @@ float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
 void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, float ay,
                           bool accel_valid, const LateralMuResult& lat, bool lat_adopted,
                           float speed_mps, bool speed_valid, const LateralMuInput* axles) {
-  const TireLaw law = p_.tire.law;
+  const TireLaw law = p_->tire.law;
   MuPublished& o = pub_;
   o.from_longitudinal = false;
   o.from_lateral = false;
@@ -486,11 +486,11 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   //    first-order filter does not overshoot), then a peak that decays with
   //    the window below. No margin factor: the bound must stay at or below the
   //    road's mu.
-  if (speed_valid && absf(speed_mps) >= p_.observer.min_speed_mps) {
+  if (speed_valid && absf(speed_mps) >= p_->observer.min_speed_mps) {
     o.lower_bound_valid = true;
   }
   if (accel_valid && finite(ax) && finite(ay)) {
-    const float fr_g = p_.observer.rolling_resistance * kGravity_mps2;
+    const float fr_g = p_->observer.rolling_resistance * kGravity_mps2;
     const float ax_t = maxf(absf(ax) - fr_g, 0.0f);
     const float u = minf(std::sqrt(ax_t * ax_t + ay * ay) / kGravity_mps2, kMuMax);
     lb_util_ += util_a_ * (u - lb_util_);
@@ -536,8 +536,8 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   //    rho <= (1/3) k s. The value is the largest rho of the excitation (model-free: the peak).
   float m_l = 0.0f;
   int n_l = 0;
-  if (p_.observer.mu_identification) {
-    const float k = p_.tire.longitudinal_stiffness;
+  if (p_->observer.mu_identification) {
+    const float k = p_->tire.longitudinal_stiffness;
     for (int i = 0; i < 4; ++i) {
       const MuSample& sm = samples[i];
       if (!sm.valid || !rls_.excited(sm.slip, sm.rho)) {
@@ -606,10 +606,10 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   // 3. Fusion with the held evidence: a random walk whose variance grows so
   //    that evidence rated kEvidenceShapeSigma reaches 2 sigma = 0.1 when the
   //    hold expires (the road may change meanwhile).
-  const float hold_s = maxf(p_.observer.mu_hold_s, dt_);
+  const float hold_s = maxf(p_->observer.mu_hold_s, dt_);
   const float s_lim = 0.5f * kIdentifiedBand;
   const float q = (s_lim * s_lim - kEvidenceShapeSigma * kEvidenceShapeSigma) / hold_s;
-  const float hold_us = p_.observer.mu_hold_s * 1.0e6f;
+  const float hold_us = p_->observer.mu_hold_s * 1.0e6f;
   bool fresh = have_ev_ && static_cast<float>(t - last_ev_us_) <= hold_us;
   if (fresh) {
     ev_var_ = minf(ev_var_ + q * dt_, kSigmaUnknown * kSigmaUnknown);
@@ -647,12 +647,12 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
     //    the return's own value drawn up towards the bound, it would stay
     //    above both the default and the bound once the bound's window has
     //    passed (a claim on grip that nothing demonstrates any more).
-    const float dm = p_.observer.mu_return_rate_per_s * dt_;
-    return_mu_ += clampf(p_.tire.mu_default - return_mu_, -dm, dm);
+    const float dm = p_->observer.mu_return_rate_per_s * dt_;
+    return_mu_ += clampf(p_->tire.mu_default - return_mu_, -dm, dm);
     o.mu = clampf(maxf(return_mu_, o.lower_bound), kMuMin, kMuMax);
     o.sigma = kSigmaUnknown;
   }
-  if (!finite(o.mu)) o.mu = p_.tire.mu_default;
+  if (!finite(o.mu)) o.mu = p_->tire.mu_default;
   o.held = o.identified && !o.from_longitudinal && !o.from_lateral;
 }
 

@@ -97,9 +97,9 @@ void observer_gain(const Params& p, const PlantModel& pm, float cf, float cr,
 }
 
 void cornering_powers(const Params& p, float alpha_f, float alpha_r, const float fz_n[4],
-                      const float fx_n[4], float mu, float cp[4], float sens[4]) {
+                      const float fx_n[4], float mu, float cp[4], float sens[4], float c_scale) {
   for (int i = 0; i < 4; ++i) {
-    const float c = tire_stiffness_at_load(p, i, fz_n[i]);
+    const float c = tire_stiffness_at_load(p, i, fz_n[i], c_scale);
     const float a = i < 2 ? alpha_f : alpha_r;
     const float kx = friction_ellipse_factor(fx_n[i], mu, fz_n[i]);
     cp[i] = tire_cornering_power(p.tire.law, a, c, mu, fz_n[i], kx);
@@ -113,8 +113,8 @@ void cornering_powers(const Params& p, float alpha_f, float alpha_r, const float
   // depends on mu.
   for (int axle = 0; axle < 2; ++axle) {
     const int i0 = 2 * axle;
-    const float cnom = axle == 0 ? p.tire.cornering_stiffness_front_n_per_rad
-                                 : p.tire.cornering_stiffness_rear_n_per_rad;
+    const float cnom = c_scale * (axle == 0 ? p.tire.cornering_stiffness_front_n_per_rad
+                                            : p.tire.cornering_stiffness_rear_n_per_rad);
     const float floor = p.observer.cp_floor_ratio * 2.0f * cnom;
     const float sum = cp[i0] + cp[i0 + 1];
     if (sum < floor) {
@@ -130,7 +130,7 @@ void cornering_powers(const Params& p, float alpha_f, float alpha_r, const float
 }
 
 void Observer::init(const Params& p) {
-  p_ = p;
+  p_ = &p;
   model_ = p.observer.model;
   gain_ = p.observer.gain;
   l1_ = p.observer.pole1_per_s;
@@ -158,8 +158,10 @@ void Observer::reset(float beta_rad, float yaw_rate_radps) {
   x_(1) = finite(yaw_rate_radps)
               ? clampf(yaw_rate_radps, -kObserverYawRateMax_radps, kObserverYawRateMax_radps)
               : 0.0f;
-  sign_memory_ = (2.0f * p_.tire.cornering_stiffness_front_n_per_rad * p_.vehicle.cg_to_front_axle_m >=
-                  2.0f * p_.tire.cornering_stiffness_rear_n_per_rad * p_.vehicle.cg_to_rear_axle_m)
+  // The sign of Cf l_f - Cr l_r at the configured C: a common scale on
+  // both (the identified one, ObserverInput::cornering_scale) keeps it.
+  sign_memory_ = (2.0f * p_->tire.cornering_stiffness_front_n_per_rad * p_->vehicle.cg_to_front_axle_m >=
+                  2.0f * p_->tire.cornering_stiffness_rear_n_per_rad * p_->vehicle.cg_to_rear_axle_m)
                      ? 1.0f
                      : -1.0f;
   diag_ = ObserverDiagnostics{};
@@ -176,23 +178,23 @@ void Observer::step(const ObserverInput& in) {
 
 void Observer::substep(const ObserverInput& in, bool last) {
   const float v = clampf(in.speed_mps, kObserverSpeedMin_mps, kObserverSpeedMax_mps);
-  const float lf = p_.vehicle.cg_to_front_axle_m;
-  const float lr = p_.vehicle.cg_to_rear_axle_m;
-  const float m = p_.vehicle.mass_kg;
+  const float lf = p_->vehicle.cg_to_front_axle_m;
+  const float lr = p_->vehicle.cg_to_rear_axle_m;
+  const float m = p_->vehicle.mass_kg;
   const float beta = x_(0);
   const float gamma = x_(1);
   const float af = beta + lf * gamma / v - in.delta_rad;
   const float ar = beta - lr * gamma / v;
   float cp[4];
   float sens[4];
-  cornering_powers(p_, af, ar, in.fz_n, in.fx_n, in.mu, cp, sens);
+  cornering_powers(*p_, af, ar, in.fz_n, in.fx_n, in.mu, cp, sens, in.cornering_scale);
   const float cf_nl = cp[0] + cp[1];
   const float cr_nl = cp[2] + cp[3];
   float cf = cf_nl;
   float cr = cr_nl;
   if (model_ == ObserverModel::Linear) {
-    cf = 2.0f * p_.tire.cornering_stiffness_front_n_per_rad;
-    cr = 2.0f * p_.tire.cornering_stiffness_rear_n_per_rad;
+    cf = 2.0f * (in.cornering_scale * p_->tire.cornering_stiffness_front_n_per_rad);
+    cr = 2.0f * (in.cornering_scale * p_->tire.cornering_stiffness_rear_n_per_rad);
   }
   // The front tires' lateral forces act on the body turned by delta_f: the
   // plant sees Cf cos(delta) (docs/observer.md).
@@ -203,12 +205,12 @@ void Observer::substep(const ObserverInput& in, bool last) {
   // (t_f/2) sin(d) on their difference (F_FL - F_FR), per unit of Cf cos(d).
   float arm = lf;
   if (model_ == ObserverModel::Nonlinear && cf > 1.0f) {
-    arm = lf + 0.5f * p_.vehicle.track_front_m * (sind / maxf(cosd, 0.5f)) * (cp[0] - cp[1]) / cf;
+    arm = lf + 0.5f * p_->vehicle.track_front_m * (sind / maxf(cosd, 0.5f)) * (cp[0] - cp[1]) / cf;
   }
   PlantModel pm;
-  plant_model(p_, v, cfe, cr, pm, arm);
+  plant_model(*p_, v, cfe, cr, pm, arm);
   ObserverGain g;
-  observer_gain(p_, pm, cfe, cr, gain_, l1_, l2_, sign_memory_, g);
+  observer_gain(*p_, pm, cfe, cr, gain_, l1_, l2_, sign_memory_, g);
   diag_.neutral_regularised = diag_.neutral_regularised || g.neutral_regularised;
   diag_.coupling_clamped = diag_.coupling_clamped || g.coupling_clamped;
 
@@ -254,7 +256,7 @@ void Observer::substep(const ObserverInput& in, bool last) {
     const float g2 = x_(1);
     const float af2 = b2 + lf * g2 / v - in.delta_rad;
     const float ar2 = b2 - lr * g2 / v;
-    cornering_powers(p_, af2, ar2, in.fz_n, in.fx_n, in.mu, cp, sens);
+    cornering_powers(*p_, af2, ar2, in.fz_n, in.fx_n, in.mu, cp, sens, in.cornering_scale);
     diag_.alpha_front_rad = af2;
     diag_.alpha_rear_rad = ar2;
     for (int i = 0; i < 4; ++i) {
@@ -308,13 +310,13 @@ constexpr float kFollowMaxYawAccel_radps2 = 0.1f;
 }  // namespace
 
 void ObserverModelMu::init(const Params& p, float dt_s) {
-  p_ = p;
+  p_ = &p;
   dt_s_ = dt_s;
   reset();
 }
 
 void ObserverModelMu::reset() {
-  mu_ = tire_model_mu(p_.tire.law, p_.tire.mu_default);
+  mu_ = tire_model_mu(p_->tire.law, p_->tire.mu_default);
   lat_mu_ = mu_;
   age_s_ = 0.0f;
   have_ = false;
@@ -326,8 +328,8 @@ float ObserverModelMu::step(float mu_estimator, float mu_bound, bool evidence, c
                             float yaw_accel_radps2) {
   following_ = false;
   const float mu_e = finite(mu_estimator) ? clampf(mu_estimator, kMuMin, kMuMax)
-                                           : tire_model_mu(p_.tire.law, p_.tire.mu_default);
-  if (!p_.observer.below_peak_mu || !p_.observer.mu_lateral || p_.observer.model != ObserverModel::Nonlinear ||
+                                           : tire_model_mu(p_->tire.law, p_->tire.mu_default);
+  if (!p_->observer.below_peak_mu || !p_->observer.mu_lateral || p_->observer.model != ObserverModel::Nonlinear ||
       evidence) {
     // Off, or peak evidence pins mu: the identification's value.
     have_ = false;
@@ -346,7 +348,7 @@ float ObserverModelMu::step(float mu_estimator, float mu_bound, bool evidence, c
   float k = 0.0f;
   if (accept) {
     // The identification's weight on the solution's sigma (1 up to half the gate).
-    const float w = clampf(2.0f * (1.0f - lat.sigma_mu / p_.observer.mu_lateral_max_sigma), 0.0f, 1.0f);
+    const float w = clampf(2.0f * (1.0f - lat.sigma_mu / p_->observer.mu_lateral_max_sigma), 0.0f, 1.0f);
     const float ya = finite(yaw_accel_radps2) ? absf(yaw_accel_radps2) : kFollowMaxYawAccel_radps2;
     const float half = 0.5f * kFollowMaxYawAccel_radps2;
     const float qs = 1.0f - clampf((ya - half) / half, 0.0f, 1.0f);
@@ -356,7 +358,7 @@ float ObserverModelMu::step(float mu_estimator, float mu_bound, bool evidence, c
       // linear) and must not wait for a quasi-steady corner: a mu learned on
       // a slippery road is left at the identification's rate when the data
       // of a grippier one show it too low, as the identification raises.
-      k = maxf(k, clampf(w * trust * p_.observer.mu_lateral_gain_per_s * dt_s_, 0.0f, 1.0f));
+      k = maxf(k, clampf(w * trust * p_->observer.mu_lateral_gain_per_s * dt_s_, 0.0f, 1.0f));
     }
   }
   if (k > 0.0f) {
@@ -366,10 +368,10 @@ float ObserverModelMu::step(float mu_estimator, float mu_bound, bool evidence, c
     following_ = true;
   } else if (have_) {
     age_s_ += dt_s_;
-    if (age_s_ > p_.observer.mu_hold_s) {
+    if (age_s_ > p_->observer.mu_hold_s) {
       // Held as long as an identified mu, then back to the identification's
       // value at mu_return_rate.
-      const float dm = p_.observer.mu_return_rate_per_s * dt_s_;
+      const float dm = p_->observer.mu_return_rate_per_s * dt_s_;
       lat_mu_ += clampf(mu_e - lat_mu_, -dm, dm);
       if (absf(lat_mu_ - mu_e) <= dm) {
         have_ = false;

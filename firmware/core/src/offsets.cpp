@@ -17,7 +17,7 @@ constexpr int kStandMeanMax = 1000000;  // bound of the sample count
 }  // namespace
 
 void OffsetEstimator::init(const Params& p, float dt_s) {
-  p_ = p;
+  wheelbase_m_ = p.vehicle.cg_to_front_axle_m + p.vehicle.cg_to_rear_axle_m;
   enabled_ = p.observer.offset_estimation;
   dt_ = dt_s;
   k_stand_ = tau_coeff(p.observer.offset_standstill_tau_s, dt_s);
@@ -75,7 +75,7 @@ void OffsetEstimator::step(const Signals& in, float speed_mps, bool speed_valid)
         absf(in.lat_accel_mps2 - b_ay_) < kStraightAy_mps2;
     straight_s_ = straight_now ? minf(straight_s_ + dt_, 100.0f) : 0.0f;
     if (straight_s_ >= kStraightTime_s) {
-      const float wb = p_.vehicle.cg_to_front_axle_m + p_.vehicle.cg_to_rear_axle_m;
+      const float wb = wheelbase_m_;
       const float gamma_kin = v * in.delta_rad / wb;
       b_gamma_ += k_drive_ * ((in.yaw_rate_radps - gamma_kin) - b_gamma_);
       b_ay_ += k_drive_ * ((in.lat_accel_mps2 - v * gamma_kin) - b_ay_);

@@ -153,7 +153,7 @@ void count(std::uint32_t& n, bool failing) {
 }  // namespace
 
 void Plausibility::init(const Params& p, float dt_s) {
-  p_ = p;
+  p_ = &p;
   dt_ = dt_s;
   const float ticks = kReturn_s / maxf(dt_s, 1.0e-4f);
   return_ticks_ = static_cast<std::uint32_t>(ticks + 0.5f);
@@ -242,7 +242,7 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
   if (rate_fails(r_ground_, in.ground_speed_mps, in.ground_speed_ok, ground_rate_, kGroundBand_mps)) {
     fail(kChGround);
   }
-  const float jw = maxf(p_.wheel.inertia_kgm2, 1.0e-3f);
+  const float jw = maxf(p_->wheel.inertia_kgm2, 1.0e-3f);
   for (int i = 0; i < 4; ++i) {
     const float tm = in.wheel_torque_ok[i] ? absf(in.wheel_torque_nm[i]) : 0.0f;
     // Without a measured motor torque the motor's share is bounded by the
@@ -318,7 +318,7 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
   const bool d_good = in.steering_ok && good(kChSteer);
   const float r = r_good ? in.yaw_rate_radps : 0.0f;
   const float delta = d_good ? in.delta_rad : 0.0f;
-  const float R = p_.wheel.radius_m;
+  const float R = p_->wheel.radius_m;
   float vcg[4] = {};
   bool w_good[4];
   int n_good = 0;
@@ -329,14 +329,14 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
     const float vw = in.wheel_speed_radps[i] * R;
     if (i < 2) {
       const float cd = maxf(std::cos(delta), 0.5f);
-      vcg[i] = (vw - r * p_.vehicle.cg_to_front_axle_m * std::sin(delta)) / cd + r * wheel_y(p_, i);
+      vcg[i] = (vw - r * p_->vehicle.cg_to_front_axle_m * std::sin(delta)) / cd + r * wheel_y(*p_, i);
     } else {
-      vcg[i] = vw + r * wheel_y(p_, i);
+      vcg[i] = vw + r * wheel_y(*p_, i);
     }
   }
   // Free rolling: the measured drive force below the slip threshold and no
   // braking or driving the accelerometer sees.
-  const float weight_n = p_.vehicle.mass_kg * kGravity_mps2;
+  const float weight_n = p_->vehicle.mass_kg * kGravity_mps2;
   float drive_n = 0.0f;
   bool torque_known = true;
   bool wheel_free[4];
@@ -386,7 +386,7 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
         const float hi = maxf(o[0], maxf(o[1], o[2]));
         const float med = median3(o[0], o[1], o[2]);
         const float vi = w_good[i] ? vcg[i]
-                                   : in.wheel_speed_radps[i] * R + r * wheel_y(p_, i);
+                                   : in.wheel_speed_radps[i] * R + r * wheel_y(*p_, i);
         bad = hi - lo <= kAgreeAbs_mps + kAgreeRel * absf(med) &&
               absf(vi - med) > kDisagreeAbs_mps + kDisagreeRel * absf(med);
       }
@@ -438,8 +438,8 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
     const bool rear = w_good[2] && w_good[3] && wheel_free[2] && wheel_free[3];
     bool bad = false;
     if (front && rear && v_good && in.yaw_rate_ok && ax_quiet) {
-      const float tf = maxf(p_.vehicle.track_front_m, 0.1f);
-      const float tr = maxf(p_.vehicle.track_rear_m, 0.1f);
+      const float tf = maxf(p_->vehicle.track_front_m, 0.1f);
+      const float tr = maxf(p_->vehicle.track_rear_m, 0.1f);
       const float cd = maxf(std::cos(delta), 0.5f);
       const float rk_f = (in.wheel_speed_radps[1] - in.wheel_speed_radps[0]) * R / (tf * cd);
       const float rk_r = (in.wheel_speed_radps[3] - in.wheel_speed_radps[2]) * R / tr;
@@ -499,7 +499,7 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
     } else {
       const float ay = in.lat_accel_mps2;
       const float vr = v * r;
-      const float end = std::tan(kSlipAngleRange_rad) * v + p_.vehicle.cg_to_rear_axle_m * absf(r) +
+      const float end = std::tan(kSlipAngleRange_rad) * v + p_->vehicle.cg_to_rear_axle_m * absf(r) +
                         kVyLatency_s * (absf(ay) + absf(vr));
       // (The block's first period lies inside its integral: its start bound
       // adds that period's |a_y - v r| dt.)
@@ -540,7 +540,7 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
   }
   // Steering against yaw rate.
   {
-    const float L = p_.vehicle.cg_to_front_axle_m + p_.vehicle.cg_to_rear_axle_m;
+    const float L = p_->vehicle.cg_to_front_axle_m + p_->vehicle.cg_to_rear_axle_m;
     const bool bad = v_good && r_good && in.steering_ok && good(kChSteer) &&
                      absf(in.delta_rad - L * r / v) > kSlipAngleRange_rad;
     count(n_steer_, bad);

@@ -28,7 +28,7 @@ float wheel_ground_speed(const Params& p, int i, float v, float vy, float r, flo
 }
 
 void SpeedEstimator::init(const Params& p, float dt_s) {
-  p_ = p;
+  p_ = &p;
   dt_ = dt_s;
   k_fast_ = tau_coeff(p.observer.speed_wheel_tau_s, dt_s);
   k_slow_ = tau_coeff(p.observer.speed_slip_tau_s, dt_s);
@@ -62,7 +62,7 @@ void SpeedEstimator::step(const SpeedInputs& in) {
   acc_prev_ = acc;
   acc_ok_ = ax_ok;
 
-  if (p_.inputs.ground_speed && in.ground_speed_valid &&
+  if (p_->inputs.ground_speed && in.ground_speed_valid &&
       usable(in.ground_speed_mps, kGroundSpeedMax_mps)) {
     v_ = in.ground_speed_mps;
     init_ = true;
@@ -106,29 +106,29 @@ void SpeedEstimator::wheel_cg_speeds(const SpeedInputs& in, float r, float delta
   int& n = w.n;
   float& drive_nm = w.drive_nm;
   for (int i = 0; i < 4; ++i) {
-    if (!p_.inputs.wheel_speeds || !in.wheel_speed_valid[i] ||
+    if (!p_->inputs.wheel_speeds || !in.wheel_speed_valid[i] ||
         !usable(in.wheel_speed_radps[i], kWheelSpeedMax_radps)) {
       continue;
     }
-    float vw = in.wheel_speed_radps[i] * p_.wheel.radius_m;
+    float vw = in.wheel_speed_radps[i] * p_->wheel.radius_m;
     // The slip of the tire's linear slope for this wheel's torque: the
     // wheel's ground speed is r omega (1 - s) driving, r omega / (1 - |s|)
     // braking (the slip ratio's definition: (r omega - V) / max(r omega, V)),
     // s = rho / k. A wheel whose torque is unknown gets no correction (load 0).
     if (usable(in.wheel_torque_nm[i], kWheelTorqueMax_nm) && in.wheel_load_n[i] > 1.0f &&
-        p_.tire.longitudinal_stiffness > 0.0f) {
-      const float rho = in.wheel_torque_nm[i] / (p_.wheel.radius_m * in.wheel_load_n[i]) -
-                        rolling_resistance_share(p_, in.wheel_speed_radps[i]);
-      const float s = clampf(rho / p_.tire.longitudinal_stiffness, -kSlopeSlipMax, kSlopeSlipMax);
+        p_->tire.longitudinal_stiffness > 0.0f) {
+      const float rho = in.wheel_torque_nm[i] / (p_->wheel.radius_m * in.wheel_load_n[i]) -
+                        rolling_resistance_share(*p_, in.wheel_speed_radps[i]);
+      const float s = clampf(rho / p_->tire.longitudinal_stiffness, -kSlopeSlipMax, kSlopeSlipMax);
       const float drive = in.wheel_speed_radps[i] >= 0.0f ? s : -s;  // > 0: driving
       vw = drive >= 0.0f ? vw * (1.0f - drive) : vw / (1.0f + drive);
     }
-    const float y = wheel_y(p_, i);
+    const float y = wheel_y(*p_, i);
     float v_i;
     if (i < 2) {
       // v_w = (v - r y) cos d + (v_y + r lf) sin d  ->  v
       const float cd = maxf(std::cos(delta), 0.5f);
-      v_i = (vw - (vy + r * p_.vehicle.cg_to_front_axle_m) * std::sin(delta)) / cd + r * y;
+      v_i = (vw - (vy + r * p_->vehicle.cg_to_front_axle_m) * std::sin(delta)) / cd + r * y;
     } else {
       v_i = vw + r * y;
     }
@@ -155,8 +155,8 @@ void SpeedEstimator::choose_reference(WheelReference& w) const {
     dir = signf(v_);
   }
   // Drive force threshold: 2 % of the weight.
-  const float drive_n = dir * w.drive_nm / p_.wheel.radius_m;
-  const float thr = 0.02f * p_.vehicle.mass_kg * kGravity_mps2;
+  const float drive_n = dir * w.drive_nm / p_->wheel.radius_m;
+  const float thr = 0.02f * p_->vehicle.mass_kg * kGravity_mps2;
   const int mode = drive_n > thr ? 1 : (drive_n < -thr ? -1 : 0);
   float ref = median;
   if (mode == 1) {
@@ -183,7 +183,7 @@ float SpeedEstimator::pull_gain(const WheelReference& w, bool ax_ok, float e, fl
   // (a LongAccel spike, a wrong start) can disagree with them, and locking
   // them out kept a wrong speed for speed_slip_tau (100 s).
   const bool four_agree = n == 4 && cand[3] - cand[0] <= 0.3f + 0.03f * absf(median);
-  const bool free_rolling = absf(drive_n) <= kSlipForceShare * p_.vehicle.mass_kg * kGravity_mps2;
+  const bool free_rolling = absf(drive_n) <= kSlipForceShare * p_->vehicle.mass_kg * kGravity_mps2;
   float k = k_fast_;
   bool slow = false;
   // Strong traction or braking on every driven wheel: even the least
@@ -193,7 +193,7 @@ float SpeedEstimator::pull_gain(const WheelReference& w, bool ax_ok, float e, fl
   // integrated LongAccel and the wheels pull only with speed_slip_tau (the
   // error is then bounded by the tolerance: beyond it T_lock applies).
   const bool strong = ax_ok && mode != 0 &&
-                      absf(drive_n) > kSlipForceShare * p_.vehicle.mass_kg * kGravity_mps2;
+                      absf(drive_n) > kSlipForceShare * p_->vehicle.mass_kg * kGravity_mps2;
   if (ax_ok && absf(e) > tol && !(four_agree && free_rolling)) {
     const bool toward_slip = (mode == 1 && dir * e > 0.0f) || (mode == -1 && dir * e < 0.0f) ||
                              mode == 0;

@@ -150,7 +150,7 @@ protocol::FrictionDetailSignals friction_detail_signals(const core::EstimatorOut
 
 bool ControlTask::expected(RxMsg msg) const {
   const std::uint32_t i = idx(msg);
-  return i < protocol::kRxMsgCount && protocol::rx_expected(protocol::kRxFrames[i], params_.inputs);
+  return i < protocol::kRxMsgCount && protocol::rx_expected(protocol::kRxFrames[i], params().inputs);
 }
 
 void ControlTask::clear_receive_state() {
@@ -164,7 +164,6 @@ void ControlTask::clear_receive_state() {
 }
 
 void ControlTask::init(const Params& p, core::Estimator* shadow_linear, std::uint64_t hash) {
-  params_ = p;
   config_hash_ = hash;
   info_ = protocol::BetamuInfoSignals{};
   info_.version_major = kSwVersionMajor;
@@ -174,10 +173,10 @@ void ControlTask::init(const Params& p, core::Estimator* shadow_linear, std::uin
   counter_info_ = 0;
   info_started_ = false;
   next_info_us_ = 0;
-  estimator_.init(params_);
+  estimator_.init(p);
   linear_ = shadow_linear;
   if (linear_ != nullptr) {
-    Params lp = params_;
+    Params lp = p;
     lp.observer.model = ObserverModel::Linear;
     linear_->init(lp);
   }
@@ -318,7 +317,7 @@ void ControlTask::build_conditions(std::uint64_t t) {
   c.long_accel_missing = !long_accel().usable;
   c.steering_stale = rx_.stale(RxMsg::Steering, t);
   c.steering_missing = !steering_wheel_angle().usable;
-  if (params_.inputs.wheel_speeds) {
+  if (params().inputs.wheel_speeds) {
     c.wheel_speed_stale =
         rx_.stale(RxMsg::WheelSpeedFront, t) || rx_.stale(RxMsg::WheelSpeedRear, t);
     for (int i = 0; i < 4; ++i) {
@@ -329,7 +328,7 @@ void ControlTask::build_conditions(std::uint64_t t) {
       }
     }
   }
-  if (params_.inputs.motor_currents) {
+  if (params().inputs.motor_currents) {
     c.motor_current_stale =
         rx_.stale(RxMsg::MotorCurrentFront, t) || rx_.stale(RxMsg::MotorCurrentRear, t);
     for (int i = 0; i < 4; ++i) {
@@ -338,7 +337,7 @@ void ControlTask::build_conditions(std::uint64_t t) {
       }
     }
   }
-  c.ground_speed_expected = params_.inputs.ground_speed;
+  c.ground_speed_expected = params().inputs.ground_speed;
   if (c.ground_speed_expected) {
     c.ground_speed_stale = rx_.stale(RxMsg::GroundSpeed, t);
     c.ground_speed_missing = !ground_speed().usable;
@@ -388,7 +387,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   in.lat_accel_valid = lat_accel().usable;
   in.long_accel_mps2 = long_accel().aligned;
   in.long_accel_valid = long_accel().usable;
-  float ratio = params_.vehicle.steering_ratio;
+  float ratio = params().vehicle.steering_ratio;
   if (!finite(ratio) || ratio < 1.0f) ratio = 1.0f;
   in.road_wheel_angle_rad = steering_wheel_angle().aligned / ratio;
   in.steering_valid = steering_wheel_angle().usable;
@@ -440,7 +439,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
 
   core::EstimatorOutputs& out = report_.outputs;
   estimator_.step(in, out);
-  const bool task_guard = guard_outputs(out, params_.tire.mu_default);
+  const bool task_guard = guard_outputs(out, params().tire.mu_default);
   c.numeric_guard = out.numeric_guard || task_guard;
   set_implausible(out.excluded_inputs);
 
@@ -450,7 +449,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   if (linear_ != nullptr) {
     core::EstimatorOutputs lo;
     linear_->step(in, lo);
-    guard_outputs(lo, params_.tire.mu_default);
+    guard_outputs(lo, params().tire.mu_default);
     report_.beta_linear_rad = lo.beta_rad;
     report_.beta_linear_valid = lo.beta_valid && beta_ok;
   }
@@ -463,7 +462,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   const std::uint64_t exec_us = (end_us >= start_us) ? end_us - start_us : 0u;
   stats_.exec_time_last_us = exec_us;
   if (exec_us > stats_.exec_time_max_us) stats_.exec_time_max_us = exec_us;
-  if (exec_us > period_us(params_)) {
+  if (exec_us > period_us(params())) {
     ++stats_.overruns;
     have_overrun_ = true;
     last_overrun_us_ = t;

@@ -56,7 +56,8 @@ TEST(observer_model_mu, off_by_default_it_is_the_identifications_mu) {
 
 TEST(observer_model_mu, follows_an_accepted_solution_with_its_time_constant) {
   ObserverModelMu m;
-  m.init(enabled(), kDt);
+  const Params p = enabled();
+  m.init(p, kDt);
   const float mu_e = 1.07f, mu_lat = 0.70f;
   const LateralMuResult lat = below_peak_solution(mu_lat);
   // Weight 1 (sigma 0.1 under half the gate 0.5, quasi-steady, structure 1):
@@ -93,7 +94,8 @@ TEST(observer_model_mu, refuses_the_saturated_branch_transients_a_doubted_struct
   };
   for (const Case& c : cases) {
     ObserverModelMu m;
-    m.init(enabled(), kDt);
+    const Params p = enabled();
+    m.init(p, kDt);
     for (int i = 0; i < 300; ++i) {
       const float out = m.step(mu_e, 0.4f, c.evidence, c.lat, c.ay, true, c.structure, c.yaw_accel);
       if (out != mu_e) {

@@ -30,7 +30,10 @@ namespace betamu::core {
 
 class CorneringAdaptation {
  public:
+  /// p is referenced, not copied: it must outlive this object (the
+  /// estimator's one parameter set; a temporary is refused).
   void init(const Params& p, float dt_s);
+  void init(const Params&& p, float dt_s) = delete;
   void reset();
   /// One period on the lateral mu solution's (low-passed) inputs, with the
   /// mu in use; returns true when s was updated. in.valid: the observer runs
@@ -56,7 +59,7 @@ class CorneringAdaptation {
   float structure_consistency() const { return structure_; }
 
  private:
-  Params p_ = default_params();
+  const Params* p_ = nullptr;  ///< the parameters given to init (not owned, never written)
   float forget_ = 1.0f;
   float samples_per_independent_ = 1.0f;  ///< correlation of consecutive samples, 1
   // Per band (lower, upper half of the window's |a_y|), forgetting applied:

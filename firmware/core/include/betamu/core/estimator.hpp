@@ -110,6 +110,10 @@ struct StageValues {
 /// beta observer (nonlinear or linear by observer.model).
 class Estimator {
  public:
+  Estimator() = default;
+  /// Not copyable: the stages refer to this object's parameters.
+  Estimator(const Estimator&) = delete;
+  Estimator& operator=(const Estimator&) = delete;
   /// (Re)initialises from parameters; no heap use after this (nor during).
   void init(const Params& p);
   /// Re-initialises the states, keeps the parameters.
@@ -123,9 +127,6 @@ class Estimator {
   void set_observer_state(float beta_rad, float yaw_rate_radps);
 
  private:
-  /// The model (observer, lateral mu solution) uses scale x the configured
-  /// cornering stiffnesses from now on.
-  void use_cornering_scale(float scale);
   // The stages of step(), in their order (docs/observer.md, "One step").
   /// Plausibility: validated with the implausible inputs excluded and every value not ok zeroed.
   Signals exclude_implausible(const Signals& validated);
@@ -154,7 +155,11 @@ class Estimator {
   float start_beta(float gamma_radps, float ay_mps2, float v_mps, const float fz_n[4],
                    const float fx_n[4]) const;
 
-  Params params_ = default_params();
+  /// The one parameter set: every stage below reads it (a pointer bound by
+  /// init) or copied what it needs at init; nothing writes it. What is
+  /// learned (the cornering-stiffness scale, mu) is state, passed to the
+  /// stages that use it.
+  Params params_{};
   float dt_s_ = 0.01f;
   Plausibility plaus_;
   OffsetEstimator offsets_;
@@ -164,7 +169,6 @@ class Estimator {
   Observer observer_;
   CorneringAdaptation cornering_;
   ObserverModelMu model_mu_;  ///< the observer's model mu below the peak
-  Params model_p_ = default_params();  ///< params_ with the identified cornering stiffnesses
   bool running_ = false;
   bool beta_guard_active_ = false;  ///< the last step's numeric guard was on beta's path
   float beta_hold_rad_ = 0.0f;

@@ -19,7 +19,8 @@ void wheel_loads(const Params& p, float ax_mps2, float ay_mps2, float fz_n[4]);
 
 /// Cornering stiffness of tire i at load fz_n: the configured C (one tire at
 /// its static load) times (F_z / F_z,static)^observer.cornering_load_exponent,
-/// N/rad.
-float tire_stiffness_at_load(const Params& p, int i, float fz_n);
+/// N/rad. c_scale: the identified scale on both configured C
+/// (cornering_adaptation.hpp), 1.
+float tire_stiffness_at_load(const Params& p, int i, float fz_n, float c_scale = 1.0f);
 
 }  // namespace betamu::core

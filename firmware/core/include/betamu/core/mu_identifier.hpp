@@ -82,6 +82,7 @@ struct LateralMuInput {
   float alpha_rear_rad = 0.0f;       ///< linearisation point: the observer's rear slip angle
   float mu = 0.9f;                   ///< linearisation point (warm start)
   float mu_current = 0.9f;           ///< the mu the observer uses now (the hypothesis to test)
+  float cornering_scale = 1.0f;      ///< identified scale on both configured C (cornering_adaptation.hpp), 1
   bool valid = false;                ///< inputs valid and the observer running
 };
 
@@ -121,7 +122,10 @@ struct MuPublished {
 
 class MuEstimator {
  public:
+  /// p is referenced, not copied: it must outlive this object (the
+  /// estimator's one parameter set; a temporary is refused).
   void init(const Params& p, float dt_s);
+  void init(const Params&& p, float dt_s) = delete;
   void reset();
   /// One period. speed_mps / speed_valid: the vehicle's speed (for the
   /// rolling-resistance sign and LowerBoundValid). axles: the filtered inputs
@@ -150,7 +154,7 @@ class MuEstimator {
   /// The larger axle's demonstrated |F| / F_z from the single-track equations, 1 (0: no data).
   /// ax_mps2: the measured a_x through the same low-pass as in.
   float axle_utilisation(const LateralMuInput& in, float ax_mps2) const;
-  Params p_ = default_params();
+  const Params* p_ = nullptr;  ///< the parameters given to init (not owned, never written)
   float dt_ = 0.01f;
   float util_a_ = 1.0f;
   float model_default_ = 0.9f;  ///< tire.mu_default in the law's units, 1

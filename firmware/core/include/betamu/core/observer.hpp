@@ -58,9 +58,11 @@ void observer_gain(const Params& p, const PlantModel& pm, float cf_n_per_rad, fl
 /// Extended cornering powers of the four tires for axle slip angles alpha_f,
 /// alpha_r (each tire's C at its own load), with the per-axle floor
 /// Cf, Cr >= observer.cp_floor_ratio * 2 C. sens_n (may be null) receives
-/// d|F_y|/d mu per tire (0 on an axle where the floor holds).
+/// d|F_y|/d mu per tire (0 on an axle where the floor holds). c_scale: the
+/// identified scale on both configured C (cornering_adaptation.hpp), 1.
 void cornering_powers(const Params& p, float alpha_f_rad, float alpha_r_rad, const float fz_n[4],
-                      const float fx_n[4], float mu, float cp_n_per_rad[4], float sens_n[4]);
+                      const float fx_n[4], float mu, float cp_n_per_rad[4], float sens_n[4],
+                      float c_scale = 1.0f);
 
 struct ObserverInput {
   float speed_mps = 0.0f;        ///< v, > 0 (clamped to the model range)
@@ -69,6 +71,7 @@ struct ObserverInput {
   float yaw_rate_radps = 0.0f;   ///< measured gamma (offset removed)
   float lat_accel_mps2 = 0.0f;   ///< measured a_y (offset removed)
   float mu = 0.9f;               ///< peak friction for the tire model
+  float cornering_scale = 1.0f;  ///< identified scale on both configured C (cornering_adaptation.hpp), 1
   float fz_n[4] = {};
   float fx_n[4] = {};
 };
@@ -93,7 +96,10 @@ struct ObserverDiagnostics {
 class Observer {
  public:
   /// Precomputes the discretisation for observer.period_ms / substeps.
+  /// p is referenced, not copied: it must outlive this object (the
+  /// estimator's one parameter set; a temporary is refused).
   void init(const Params& p);
+  void init(const Params&& p) = delete;
   void reset(float beta_rad, float yaw_rate_radps);
   /// One control period: observer.substeps exact zero-order-hold steps of the
   /// error dynamics with A, B, K re-evaluated at the start of each.
@@ -103,16 +109,10 @@ class Observer {
   const ObserverDiagnostics& diagnostics() const { return diag_; }
   void set_model(ObserverModel m) { model_ = m; }
   void set_gain_structure(GainStructure g) { gain_ = g; }
-  /// The cornering stiffnesses of one tire at static load the model uses
-  /// from now on, N/rad (the identified ones, cornering_adaptation.hpp).
-  void set_cornering_stiffness(float front_n_per_rad, float rear_n_per_rad) {
-    p_.tire.cornering_stiffness_front_n_per_rad = front_n_per_rad;
-    p_.tire.cornering_stiffness_rear_n_per_rad = rear_n_per_rad;
-  }
 
  private:
   void substep(const ObserverInput& in, bool last);
-  Params p_ = default_params();
+  const Params* p_ = nullptr;  ///< the parameters given to init (not owned, never written)
   ObserverModel model_ = ObserverModel::Nonlinear;
   GainStructure gain_ = GainStructure::Paper;
   Eigen::Vector2f x_ = Eigen::Vector2f::Zero();
@@ -149,7 +149,10 @@ class Observer {
 /// axles' linear slips, 1.43 for the default vehicle).
 class ObserverModelMu {
  public:
+  /// p is referenced, not copied: it must outlive this object (the
+  /// estimator's one parameter set; a temporary is refused).
   void init(const Params& p, float dt_s);
+  void init(const Params&& p, float dt_s) = delete;
   void reset();
   /// One period. mu_estimator: the identification's model mu
   /// (MuEstimator::mu), mu_bound its utilised-friction bound, evidence:
@@ -164,7 +167,7 @@ class ObserverModelMu {
   bool following() const { return following_; }
 
  private:
-  Params p_ = default_params();
+  const Params* p_ = nullptr;  ///< the parameters given to init (not owned, never written)
   float dt_s_ = 0.01f;
   float mu_ = 1.0f;      ///< the output, law units
   float lat_mu_ = 1.0f;  ///< the followed solution, law units

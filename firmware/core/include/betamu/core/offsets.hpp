@@ -30,7 +30,7 @@ class OffsetEstimator {
   bool standstill() const { return standstill_; }
 
  private:
-  Params p_ = default_params();
+  float wheelbase_m_ = 0.0f;  ///< l_f + l_r (the kinematic yaw rate while driving straight), m
   bool enabled_ = true;
   float dt_ = 0.01f;
   float k_stand_ = 0.01f, k_drive_ = 0.0003f;

@@ -63,7 +63,10 @@ struct PlausibilityInputs {
 
 class Plausibility {
  public:
+  /// p is referenced, not copied: it must outlive this object (the
+  /// estimator's one parameter set; a temporary is refused).
   void init(const Params& p, float dt_s);
+  void init(const Params&& p, float dt_s) = delete;
   void reset();
   /// One period; returns the excluded-input mask (ExcludedInput bits).
   std::uint16_t step(const PlausibilityInputs& in);
@@ -91,7 +94,7 @@ class Plausibility {
   bool rate_fails(Rate& s, float x, bool ok, float rate_max, float band) const;
   void fail(int channel);
 
-  Params p_ = default_params();
+  const Params* p_ = nullptr;  ///< the parameters given to init (not owned, never written)
   float dt_ = 0.01f;
   std::uint32_t return_ticks_ = 50;
   float accel_step_ = 0.0f, yaw_step_ = 0.0f, steer_step_ = 0.0f;  ///< rates, unit/s

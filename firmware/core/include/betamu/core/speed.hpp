@@ -42,7 +42,10 @@ struct SpeedInputs {
 
 class SpeedEstimator {
  public:
+  /// p is referenced, not copied: it must outlive this object (the
+  /// estimator's one parameter set; a temporary is refused).
   void init(const Params& p, float dt_s);
+  void init(const Params&& p, float dt_s) = delete;
   void reset();
   void step(const SpeedInputs& in);
   float speed_mps() const { return v_; }
@@ -73,7 +76,7 @@ class SpeedEstimator {
   /// tolerance tol, m/s); updates the lock time and slipping_.
   float pull_gain(const WheelReference& w, bool ax_ok, float e_mps, float tol_mps);
 
-  Params p_ = default_params();
+  const Params* p_ = nullptr;  ///< the parameters given to init (not owned, never written)
   float dt_ = 0.01f;
   float k_fast_ = 0.1f, k_slow_ = 0.003f;
   float v_ = 0.0f;

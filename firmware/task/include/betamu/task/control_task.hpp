@@ -214,7 +214,8 @@ class ControlTask {
   const TickReport& last() const { return report_; }
   const TaskStatistics& stats() const { return stats_; }
   const protocol::RxCheckTable& rx_checks() const { return rx_; }
-  const Params& params() const { return params_; }
+  /// The parameters (the estimator's one copy).
+  const Params& params() const { return estimator_.params(); }
 
   /// Last sample of each signal (this tick's ages).
   const Sample& yaw_rate() const { return sample(protocol::RxSignal::YawRate); }
@@ -245,7 +246,6 @@ class ControlTask {
   void publish(std::uint64_t tick_time_us, FrameSink& tx);
   void restart_after_time_jump(std::uint64_t tick_time_us);
 
-  Params params_ = default_params();
   core::Estimator estimator_;
   core::Estimator* linear_ = nullptr;
   protocol::RxCheckTable rx_;
@@ -268,7 +268,7 @@ class ControlTask {
   std::uint8_t counter_info_ = 0;
 
   protocol::BetamuInfoSignals info_;     ///< fixed at init
-  std::uint64_t config_hash_ = 0;        ///< config_hash(params_)
+  std::uint64_t config_hash_ = 0;        ///< config_hash(params())
   bool info_started_ = false;            ///< BETAMU_INFO has been due once (the first tick)
   std::uint64_t next_info_us_ = 0;       ///< tick time from which the next BETAMU_INFO is due, us
 
