@@ -3,7 +3,7 @@
 #
 # BETAMU_DATA_FROM_BIN: the data directory (DATADIR/betamu) relative to the
 # programs' directory (BINDIR), both of GNUInstallDirs; normally
-# ../share/betamu. tools/config compiles it into betamu::config::data_dir().
+# ../share/betamu. firmware/config compiles it into betamu::config::data_dir().
 #
 # The build tree gets the same layout: BUILD/share/betamu (its bin/ and tests/
 # are both one level below BUILD) holds symbolic links to the source tree's

@@ -112,6 +112,8 @@ add_test(NAME ecu_no_double_helpers
   COMMAND sh ${_check} doubles $<TARGET_FILE:betamu-ecu> ${CMAKE_NM} ${CMAKE_OBJDUMP})
 add_test(NAME ecu_no_heap_no_stdio
   COMMAND sh ${_check} runtime $<TARGET_FILE:betamu-ecu> ${CMAKE_NM} ${CMAKE_OBJDUMP})
+add_test(NAME ecu_no_host_config
+  COMMAND sh ${_check} hostonly $<TARGET_FILE:betamu-ecu> ${CMAKE_NM} ${CMAKE_OBJDUMP})
 add_test(NAME ecu_image_size
   COMMAND sh ${_check} size $<TARGET_FILE:betamu-ecu> ${BETAMU_ARM_SIZE}
           ${BETAMU_ECU_FLASH_BUDGET} ${BETAMU_ECU_RAM_BUDGET} ${CMAKE_NM})
@@ -120,7 +122,7 @@ add_test(NAME ecu_no_double_helpers_detects
           canary)
 set_tests_properties(ecu_no_double_helpers_detects PROPERTIES
   PASS_REGULAR_EXPRESSION "__aeabi_dmul  called from:[^\n]*betamu_canary_double_math")
-set_tests_properties(ecu_no_double_helpers ecu_no_heap_no_stdio ecu_image_size
+set_tests_properties(ecu_no_double_helpers ecu_no_heap_no_stdio ecu_no_host_config ecu_image_size
   ecu_no_double_helpers_detects PROPERTIES LABELS ecu)
 
 # --- checks of the PRODUCTION image (the one that is flashed) ------------------
@@ -130,12 +132,14 @@ add_test(NAME ecu_stm32f4_no_double_helpers
   COMMAND sh ${_check} doubles $<TARGET_FILE:betamu-ecu-stm32f4> ${CMAKE_NM} ${CMAKE_OBJDUMP})
 add_test(NAME ecu_stm32f4_no_heap_no_stdio
   COMMAND sh ${_check} runtime $<TARGET_FILE:betamu-ecu-stm32f4> ${CMAKE_NM} ${CMAKE_OBJDUMP})
+add_test(NAME ecu_stm32f4_no_host_config
+  COMMAND sh ${_check} hostonly $<TARGET_FILE:betamu-ecu-stm32f4> ${CMAKE_NM} ${CMAKE_OBJDUMP})
 add_test(NAME ecu_stm32f4_image_size
   COMMAND sh ${_check} size $<TARGET_FILE:betamu-ecu-stm32f4> ${BETAMU_ARM_SIZE}
           ${BETAMU_ECU_STM32F4_FLASH_BUDGET} ${BETAMU_ECU_STM32F4_RAM_BUDGET} ${CMAKE_NM})
 add_test(NAME ecu_stm32f4_vectors
   COMMAND sh ${_check} vectors $<TARGET_FILE:betamu-ecu-stm32f4> ${CMAKE_NM} ${CMAKE_OBJDUMP})
-set_tests_properties(ecu_stm32f4_no_double_helpers ecu_stm32f4_no_heap_no_stdio
+set_tests_properties(ecu_stm32f4_no_double_helpers ecu_stm32f4_no_heap_no_stdio ecu_stm32f4_no_host_config
   ecu_stm32f4_image_size ecu_stm32f4_vectors PROPERTIES LABELS ecu)
 
 # --- on-target replay (QEMU mps2-an386, SysTick-driven control task) ------------

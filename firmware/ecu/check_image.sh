@@ -12,6 +12,13 @@
 #       fails when the image contains the heap (malloc, free, _sbrk, operator
 #       new/delete), stdio formatting, getenv, text-to-number parsing or
 #       assert's handler (which formats with fiprintf), with their callers.
+#   check_image.sh hostonly ELF NM OBJDUMP [canary]
+#       fails when the image contains any symbol of the host-only vehicle-file
+#       loader (namespace betamu::config, firmware/config) or of toml++
+#       (namespace toml): the ECU gets its parameters as constant data from
+#       the build (betamu-config-gen) and never parses text. With "canary"
+#       the verdict is inverted: ELF is a host program that links the loader
+#       (the host test ecu_hostonly_check_detects proves the check can fail).
 #   check_image.sh vectors ELF NM OBJDUMP
 #       the production (STM32F407) image's vector table: at 0x08000000 with
 #       16 + 82 entries, initial SP = __stack_top__ (top of the 128 KB SRAM),
@@ -75,6 +82,29 @@ runtime)
     exit 0
   fi
   echo "ecu_no_heap_no_stdio: FAILED, the image links run-time code the ECU must not have:"
+  callers "$objdump" "$elf" "$found"
+  exit 1
+  ;;
+hostonly)
+  nm=$3; objdump=$4; canary=${5:-}
+  # Mangled names: a function or object in namespace betamu::config or toml
+  # (its symbols, template instances and vtables alike).
+  pattern='^_Z.*(6betamu6config|N4toml)'
+  found=$("$nm" "$elf" | awk '{ print $NF }' | grep -E "$pattern" | sort -u || true)
+  if [ -z "$found" ]; then
+    if [ -n "$canary" ]; then
+      echo "ecu_hostonly_check_detects: FAILED, no loader symbol found in $(basename "$elf")"
+      exit 1
+    fi
+    echo "ecu_no_host_config: OK, no symbol of the vehicle-file loader or toml++ in $(basename "$elf")"
+    exit 0
+  fi
+  if [ -n "$canary" ]; then
+    echo "ecu_hostonly_check_detects: OK, $(printf '%s\n' "$found" | grep -c .) loader/toml++ symbols in $(basename "$elf"), e.g."
+    printf '%s\n' "$found" | grep -m1 '6betamu6config[0-9]*load_vehicle'
+    exit 0
+  fi
+  echo "ecu_no_host_config: FAILED, the image links the host-only loader:"
   callers "$objdump" "$elf" "$found"
   exit 1
   ;;

@@ -1,4 +1,4 @@
-// Fuzz target: the vehicle-file loader (tools/config, load_vehicle_string) on
+// Fuzz target: the vehicle-file loader (firmware/config, load_vehicle_string) on
 // arbitrary bytes. In the host-fuzz preset toml++ is compiled into the loader
 // and instrumented (CMakeLists.txt), so a fault inside the parser is found
 // too. Invariants:

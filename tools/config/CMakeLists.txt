@@ -1,13 +1,5 @@
-# Host configuration loader (toml++) and the ECU build's generator.
-# The shipped data (default vehicle, scenarios, DBC) is found relative to the
-# running program (include/betamu/config/data_dir.hpp, docs/install.md):
-# BETAMU_DATA_FROM_BIN is set by cmake/BetamuInstall.cmake.
-add_library(betamu_config STATIC src/loader.cpp src/data_dir.cpp)
-target_include_directories(betamu_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(betamu_config PUBLIC betamu_params PRIVATE tomlplusplus::tomlplusplus betamu_host_flags)
-set_source_files_properties(src/data_dir.cpp PROPERTIES
-  COMPILE_DEFINITIONS "BETAMU_DATA_FROM_BIN=\"${BETAMU_DATA_FROM_BIN}\"")
-
+# The ECU build's generator: the chosen vehicle file (loaded by the host-only
+# loader, firmware/config) as constant data.
 add_executable(betamu-config-gen src/config_gen.cpp)
 target_link_libraries(betamu-config-gen PRIVATE betamu_config CLI11::CLI11 betamu_version betamu_host_flags)
 

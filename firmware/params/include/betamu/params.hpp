@@ -1,7 +1,7 @@
 // betamu parameter struct: the vehicle and its observer tuning.
 //
 // One struct serves the host and the ECU. On the host it is filled by the
-// TOML loader (tools/config); on the ECU a build-time step turns the chosen
+// host-only TOML loader (firmware/config); on the ECU a build-time step turns the chosen
 // vehicle file into constant data (betamu/build_params.hpp), so the ECU never
 // parses text. The schema below (key, unit, range, default) is the single
 // list both use; docs/vehicle-file.md is the contract and

@@ -1,4 +1,4 @@
-// Tests of tools/config: the vehicle-file loader on the shipped file and on one
+// Tests of firmware/config: the vehicle-file loader on the shipped file and on one
 // broken file per rule of docs/vehicle-file.md, and the ECU
 // build's generated constant data against the loader.
 #include <cmath>

@@ -1,0 +1,2 @@
+betamu_add_cpputest(test_config_loader SOURCES test_config_loader.cpp
+  LIBS betamu_config betamu_build_params)
