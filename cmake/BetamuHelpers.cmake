@@ -47,7 +47,8 @@ function(betamu_add_cpputest name)
     set(_main ${PROJECT_SOURCE_DIR}/tests/support/cpputest_main.cpp)
   endif()
   add_executable(${name} ${T_SOURCES} ${_main})
-  target_link_libraries(${name} PRIVATE PkgConfig::CPPUTEST betamu_host_flags ${T_LIBS})
+  # Tests may start from the default vehicle (betamu/default_vehicle.hpp).
+  target_link_libraries(${name} PRIVATE PkgConfig::CPPUTEST betamu_host_flags betamu_default_vehicle ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
     BETAMU_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BETAMU_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -93,17 +93,11 @@ static_assert(betamu::config_hash(kBuildParams) == betamu::kBuildConfigHash,
 
 void test_build_params_default_vehicle(Context& ctx) {
 #if BETAMU_ECU_DEFAULT_VEHICLE
-  // Built from config/vehicles/compact-4wm-ev.toml: every required key has
-  // the value docs/vehicle-file.md fixes, bit for bit.
+  // Built from config/vehicles/compact-4wm-ev.toml: every key has the value
+  // docs/vehicle-file.md fixes, bit for bit (the configuration hash covers
+  // every parameter byte).
   const betamu::Params& p = kBuildParams;
-  const betamu::Params d = betamu::default_params();
   ECU_CHECK(ctx, std::strcmp(p.name, "compact-4wm-ev") == 0);
-#define BETAMU_ECU_SAME_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) \
-  if (req) {                                                           \
-    ECU_CHECK(ctx, p.m == d.m);                                        \
-  }
-  BETAMU_FLOAT_PARAMS(BETAMU_ECU_SAME_F)
-#undef BETAMU_ECU_SAME_F
   ECU_CHECK(ctx, p.vehicle.mass_kg == 1400.0f);
   ECU_CHECK(ctx, p.tire.cornering_stiffness_rear_n_per_rad == 42000.0f);
   // The default vehicle's configuration hash (docs/configuration.md), the

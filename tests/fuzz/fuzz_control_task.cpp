@@ -34,6 +34,7 @@
 #include <cstring>
 #include <vector>
 
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/task/control_task.hpp"

@@ -24,6 +24,7 @@
 #include <cstring>
 
 #include "betamu/core/estimator.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "fuzz_support.hpp"
 #include "recovery_bound.hpp"

@@ -2,7 +2,7 @@
 # docs/performance.md).
 find_package(benchmark REQUIRED)
 add_executable(betamu-bench bench.cpp)
-target_link_libraries(betamu-bench PRIVATE betamu_task betamu_core betamu_protocol betamu_params
+target_link_libraries(betamu-bench PRIVATE betamu_task betamu_core betamu_protocol betamu_params betamu_default_vehicle
                       betamu_canlog benchmark::benchmark CLI11::CLI11 betamu_version betamu_host_flags)
 set_target_properties(betamu-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 

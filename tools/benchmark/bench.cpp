@@ -29,6 +29,7 @@
 
 #include "betamu/canlog/candump_log.hpp"
 #include "betamu/core/estimator.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/version/version.hpp"

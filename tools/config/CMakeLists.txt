@@ -18,3 +18,20 @@ add_library(betamu_build_params INTERFACE)
 target_include_directories(betamu_build_params INTERFACE ${_gen_dir})
 target_link_libraries(betamu_build_params INTERFACE betamu_params)
 add_dependencies(betamu_build_params betamu_build_params_gen)
+
+# The default vehicle (config/vehicles/compact-4wm-ev.toml, whatever
+# BETAMU_VEHICLE_FILE is) as constant data: kDefaultVehicle and
+# default_params() for host code and tests that need the default vehicle
+# without loading its file. Its numbers are in that file only.
+set(_default_vehicle ${PROJECT_SOURCE_DIR}/config/vehicles/compact-4wm-ev.toml)
+add_custom_command(
+  OUTPUT ${_gen_dir}/betamu/default_vehicle.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen_dir}/betamu
+  COMMAND betamu-config-gen --default-vehicle ${_default_vehicle} ${_gen_dir}/betamu/default_vehicle.hpp
+  DEPENDS betamu-config-gen ${_default_vehicle}
+  COMMENT "Generating default_vehicle.hpp from ${_default_vehicle}")
+add_custom_target(betamu_default_vehicle_gen DEPENDS ${_gen_dir}/betamu/default_vehicle.hpp)
+add_library(betamu_default_vehicle INTERFACE)
+target_include_directories(betamu_default_vehicle INTERFACE ${_gen_dir})
+target_link_libraries(betamu_default_vehicle INTERFACE betamu_params)
+add_dependencies(betamu_default_vehicle betamu_default_vehicle_gen)

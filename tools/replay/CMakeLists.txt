@@ -2,7 +2,7 @@
 # betamu-decode: betamu's published frames of a candump log as CSV.
 add_library(betamu_replay STATIC src/replay.cpp src/decode.cpp src/summary.cpp)
 target_include_directories(betamu_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(betamu_replay PUBLIC betamu_task betamu_canlog betamu_protocol betamu_params
+target_link_libraries(betamu_replay PUBLIC betamu_task betamu_canlog betamu_protocol betamu_params betamu_default_vehicle
                       PRIVATE betamu_host_flags)
 
 add_executable(betamu-replay src/replay_main.cpp)

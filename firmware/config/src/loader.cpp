@@ -207,7 +207,7 @@ bool load_table(const toml::table& root, const std::string& file, Params& out, s
   if (!check_unknown(c, root)) {
     return false;
   }
-  Params p = default_params();
+  Params p = schema_defaults();
   // vehicle.name: required, non-empty string, at most 31 characters.
   const toml::node* name = lookup(root, "vehicle", "name");
   if (name == nullptr) {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "betamu/default_vehicle.hpp"
 #include "betamu/drivers/bxcan.hpp"
 #include "betamu/params.hpp"
 #include "betamu/protocol/can_matrix.hpp"

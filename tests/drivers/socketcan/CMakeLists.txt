@@ -5,7 +5,7 @@ add_executable(test_socketcan test_socketcan.cpp ${PROJECT_SOURCE_DIR}/tests/sup
 # The matrix identifiers and receive checks come from the protocol library;
 # the driver itself takes an id list.
 target_link_libraries(test_socketcan PRIVATE PkgConfig::CPPUTEST betamu_host_flags betamu_socketcan
-                      betamu_hal_linux betamu_protocol betamu_task)
+                      betamu_hal_linux betamu_protocol betamu_task betamu_default_vehicle)
 set_target_properties(test_socketcan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 add_dependencies(test_socketcan vcanshim)
 

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "betamu/default_vehicle.hpp"
 #include "betamu/drivers/socketcan.hpp"
 #include "betamu/hal/linux/linux_clock.hpp"
 #include "betamu/protocol/can_matrix.hpp"

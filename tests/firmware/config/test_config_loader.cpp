@@ -12,6 +12,7 @@
 #include <string>
 
 #include "betamu/build_params.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params_hash.hpp"
 #include "betamu/config/loader.hpp"
 
@@ -101,6 +102,31 @@ TEST(config_loader, generated_constant_data_equals_the_loaded_file) {
   CHECK_TEXT(betamu::config::load_vehicle_file(shipped_path(), p, error), error.c_str());
   CHECK_TRUE(same_params(betamu::kBuildParams, p));
   CHECK(betamu::config_hash(p) == betamu::kBuildConfigHash);
+}
+
+TEST(config_loader, the_default_vehicle_is_its_file_only) {
+  // default_vehicle.hpp is generated from the shipped file; the schema holds
+  // no vehicle: every required key of schema_defaults() is 0 and the name
+  // empty, so the default vehicle's numbers exist in its file only.
+  betamu::Params p{};
+  std::string error;
+  CHECK_TEXT(betamu::config::load_vehicle_file(shipped_path(), p, error), error.c_str());
+  CHECK_TRUE(same_params(betamu::kDefaultVehicle, p));
+  CHECK(betamu::config_hash(p) == betamu::kDefaultVehicleConfigHash);
+  const betamu::Params s = betamu::schema_defaults();
+  STRCMP_EQUAL("", s.name);
+  int required = 0;
+#define REQUIRED_IS_ZERO(sec, key, m, req, def, lo, lox, hi, hix, unit, doc) \
+  if (req) {                                                                \
+    ++required;                                                             \
+    CHECK_EQUAL_TEXT(0.0f, s.m, #sec "." #key);                              \
+    CHECK_TEXT(p.m > 0.0f, #sec "." #key);                                   \
+  }
+  BETAMU_FLOAT_PARAMS(REQUIRED_IS_ZERO)
+#undef REQUIRED_IS_ZERO
+  CHECK_EQUAL(14, required);  // docs/vehicle-file.md: every required key but vehicle.name
+  // A file with only the required keys means the schema's defaults elsewhere.
+  CHECK_EQUAL(s.observer.period_ms, p.observer.period_ms);
 }
 
 TEST(config_loader, hash_changes_with_any_value) {

@@ -21,7 +21,7 @@ if(TARGET test_core_alloc)  # not in the sanitizer build (NO_SANITIZER)
 endif()
 # Instruction-count benchmark of Estimator::step (callgrind; docs/observer.md).
 add_executable(core-step-bench step_bench.cpp)
-target_link_libraries(core-step-bench PRIVATE betamu_core CLI11::CLI11 betamu_version betamu_host_flags)
+target_link_libraries(core-step-bench PRIVATE betamu_core betamu_default_vehicle CLI11::CLI11 betamu_version betamu_host_flags)
 set_target_properties(core-step-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # The stages of Estimator::step on their own (signals.cpp, loads.cpp,
 # drive_force.cpp; the others have their own suites above).

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "betamu/core/estimator.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/version/version.hpp"
 
 int main(int argc, char** argv) {

@@ -12,6 +12,7 @@
 #include <new>
 
 #include "betamu/core/estimator.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 
 extern "C" {

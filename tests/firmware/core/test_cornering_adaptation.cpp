@@ -9,6 +9,7 @@
 #include "betamu/core/estimator.hpp"
 #include "betamu/core/loads.hpp"
 #include "betamu/core/tire.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "test_vehicle.hpp"
 

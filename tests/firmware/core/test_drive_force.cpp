@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "betamu/core/drive_force.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 
 #include <CppUTest/TestHarness.h>

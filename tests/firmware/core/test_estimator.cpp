@@ -13,6 +13,7 @@
 #include "betamu/core/estimator.hpp"
 #include "betamu/core/input_limits.hpp"
 #include "betamu/core/loads.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 
 #include <CppUTest/TestHarness.h>

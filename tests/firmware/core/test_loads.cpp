@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "betamu/core/loads.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 
 #include <CppUTest/TestHarness.h>

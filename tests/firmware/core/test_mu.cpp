@@ -9,6 +9,7 @@
 #include "betamu/core/math.hpp"
 #include "betamu/core/mu_identifier.hpp"
 #include "betamu/core/tire.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "test_vehicle.hpp"
 

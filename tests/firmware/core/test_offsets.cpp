@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "betamu/core/estimator.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "test_vehicle.hpp"
 

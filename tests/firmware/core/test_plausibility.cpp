@@ -10,6 +10,7 @@
 
 #include "betamu/core/estimator.hpp"
 
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 
 #include <CppUTest/TestHarness.h>

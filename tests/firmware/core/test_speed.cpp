@@ -3,6 +3,7 @@
 
 #include "betamu/core/estimator.hpp"
 #include "betamu/core/speed.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 
 #include <CppUTest/TestHarness.h>

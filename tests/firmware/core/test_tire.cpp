@@ -6,6 +6,7 @@
 #include "betamu/core/loads.hpp"
 #include "betamu/core/math.hpp"
 #include "betamu/core/tire.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 
 #include <CppUTest/TestHarness.h>

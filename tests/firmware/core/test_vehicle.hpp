@@ -10,6 +10,7 @@
 
 #include "betamu/core/estimator.hpp"
 #include "betamu/core/tire.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 
 namespace testveh {
@@ -25,11 +26,12 @@ inline betamu::Params params() {
 }
 
 struct Vehicle {
-  // Parameters (truth).
-  double m = 1400, iz = 1900, lf = 1.05, lr = 1.25, tf = 1.40, tr = 1.38, h = 0.55;
-  double cf = 35000, cr = 42000;  // one tire, N/rad
+  // Parameters (truth): the vehicle file's (the constructor), the tire's
+  // slip slope at tire.longitudinal_stiffness's default.
+  double m = 0, iz = 0, lf = 0, lr = 0, tf = 0, tr = 0, h = 0;
+  double cf = 0, cr = 0;  // one tire, N/rad
   double mu = 0.9;
-  double rw = 0.28, kt = 2.0, kslip = 20.0;
+  double rw = 0, kt = 0, kslip = 20.0;
   double load_exp = 1.0;   // C_i = C (F_z / F_z,static)^load_exp
   bool hold_speed = true;  // v_x follows `accel` by a virtual longitudinal force
   double accel = 0.0;      // dv_x/dt while hold_speed, m/s^2

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "betamu/default_vehicle.hpp"
 #include "betamu/hal/loopback/loopback_can.hpp"
 #include "betamu/hal/loopback/manual_clock.hpp"
 #include "betamu/hal/loopback/manual_tick.hpp"

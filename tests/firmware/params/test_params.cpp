@@ -1,5 +1,6 @@
 // Tests of firmware/params: the built-in defaults are the default vehicle of
 // docs/vehicle-file.md and the documented observer defaults.
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 
 #include <cstring>

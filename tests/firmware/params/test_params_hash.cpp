@@ -8,6 +8,7 @@
 #include <cstring>
 #include <vector>
 
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "betamu/params_hash.hpp"
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params_hash.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/task/sw_version.hpp"

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "betamu/sim/calibration.hpp"
 #include "betamu/sim/scenario.hpp"

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "betamu/protocol/can_matrix.hpp"
 #include "betamu/sim/can_output.hpp"

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "betamu/canlog/candump_log.hpp"
 #include "betamu/protocol/can_matrix.hpp"

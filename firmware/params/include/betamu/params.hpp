@@ -124,37 +124,39 @@ struct Params {
 // BETAMU_BOOL_PARAMS(X):  X(section, key, member, required, default, doc)
 // BETAMU_ENUM_PARAMS(X):  X(section, key, member, default, names, doc) with
 //                         names a const char* const[] in enum order.
-// Required keys carry the default vehicle's value as their default (used only
-// by default_params(), never to fill a missing key).
+// Required keys have no default (the column holds 0, never used: a missing
+// required key is refused); the default vehicle's values are in its file,
+// config/vehicles/compact-4wm-ev.toml, and nowhere else (host code loads it,
+// or uses the constant the build generates from it: betamu/default_vehicle.hpp).
 // ---------------------------------------------------------------------------
 #define BETAMU_FLOAT_PARAMS(X)                                                                     \
-  X(vehicle, mass, vehicle.mass_kg, true, 1400.0f, 0.0f, true, 100000.0f, false, "kg",             \
+  X(vehicle, mass, vehicle.mass_kg, true, 0.0f, 0.0f, true, 100000.0f, false, "kg",                \
     "total mass")                                                                                  \
-  X(vehicle, yaw_inertia, vehicle.yaw_inertia_kgm2, true, 1900.0f, 0.0f, true, 1.0e6f, false,      \
+  X(vehicle, yaw_inertia, vehicle.yaw_inertia_kgm2, true, 0.0f, 0.0f, true, 1.0e6f, false,         \
     "kg m^2", "yaw moment of inertia")                                                             \
-  X(vehicle, cg_to_front_axle, vehicle.cg_to_front_axle_m, true, 1.05f, 0.0f, true, 5.0f, true,    \
+  X(vehicle, cg_to_front_axle, vehicle.cg_to_front_axle_m, true, 0.0f, 0.0f, true, 5.0f, true,     \
     "m", "l_f")                                                                                    \
-  X(vehicle, cg_to_rear_axle, vehicle.cg_to_rear_axle_m, true, 1.25f, 0.0f, true, 5.0f, true, "m", \
+  X(vehicle, cg_to_rear_axle, vehicle.cg_to_rear_axle_m, true, 0.0f, 0.0f, true, 5.0f, true, "m",  \
     "l_r")                                                                                         \
-  X(vehicle, track_front, vehicle.track_front_m, true, 1.40f, 0.0f, true, 10.0f, false, "m",       \
+  X(vehicle, track_front, vehicle.track_front_m, true, 0.0f, 0.0f, true, 10.0f, false, "m",        \
     "front track width")                                                                           \
-  X(vehicle, track_rear, vehicle.track_rear_m, true, 1.38f, 0.0f, true, 10.0f, false, "m",         \
+  X(vehicle, track_rear, vehicle.track_rear_m, true, 0.0f, 0.0f, true, 10.0f, false, "m",          \
     "rear track width")                                                                            \
-  X(vehicle, cg_height, vehicle.cg_height_m, true, 0.55f, 0.0f, true, 10.0f, false, "m",           \
+  X(vehicle, cg_height, vehicle.cg_height_m, true, 0.0f, 0.0f, true, 10.0f, false, "m",            \
     "height of the centre of gravity")                                                             \
-  X(vehicle, steering_ratio, vehicle.steering_ratio, true, 15.0f, 1.0f, false, 40.0f, false, "1",  \
+  X(vehicle, steering_ratio, vehicle.steering_ratio, true, 0.0f, 1.0f, false, 40.0f, false, "1",   \
     "steering-wheel angle / road-wheel angle")                                                     \
-  X(wheel, radius, wheel.radius_m, true, 0.28f, 0.0f, true, 5.0f, false, "m",                      \
+  X(wheel, radius, wheel.radius_m, true, 0.0f, 0.0f, true, 5.0f, false, "m",                       \
     "effective rolling radius")                                                                    \
-  X(wheel, inertia, wheel.inertia_kgm2, true, 1.0f, 0.0f, true, 1000.0f, false, "kg m^2",          \
+  X(wheel, inertia, wheel.inertia_kgm2, true, 0.0f, 0.0f, true, 1000.0f, false, "kg m^2",          \
     "wheel plus motor rotor about the axle")                                                       \
-  X(wheel, motor_torque_constant, wheel.motor_torque_constant_nm_per_a, true, 2.0f, 0.0f, true,    \
+  X(wheel, motor_torque_constant, wheel.motor_torque_constant_nm_per_a, true, 0.0f, 0.0f, true,    \
     1000.0f, false, "N m/A", "wheel torque per unit motor current, gear included")                 \
-  X(tire, cornering_stiffness_front, tire.cornering_stiffness_front_n_per_rad, true, 35000.0f,     \
+  X(tire, cornering_stiffness_front, tire.cornering_stiffness_front_n_per_rad, true, 0.0f,         \
     0.0f, true, 1.0e7f, false, "N/rad", "C of one front tire at its static load")                  \
-  X(tire, cornering_stiffness_rear, tire.cornering_stiffness_rear_n_per_rad, true, 42000.0f, 0.0f, \
+  X(tire, cornering_stiffness_rear, tire.cornering_stiffness_rear_n_per_rad, true, 0.0f, 0.0f,     \
     true, 1.0e7f, false, "N/rad", "C of one rear tire at its static load")                         \
-  X(tire, mu_default, tire.mu_default, true, 0.9f, 0.05f, false, 2.0f, false, "1",                 \
+  X(tire, mu_default, tire.mu_default, true, 0.0f, 0.05f, false, 2.0f, false, "1",                 \
     "the road's physical peak friction coefficient assumed until mu is identified (a law whose mu is not its peak converts it)")                                            \
   X(tire, longitudinal_stiffness, tire.longitudinal_stiffness, false, 20.0f, 0.0f, true, 1000.0f,  \
     false, "1", "dF_x/d(slip ratio) divided by F_z, one tire")                                     \
@@ -252,14 +254,11 @@ inline constexpr const char* kTireLawNames[] = {"arctan", "brush"};
     ::betamu::kTireLawNames,                                                               \
     "alias of tire.law (the longitudinal mu-slip curve follows the tire law); if both are given they must agree")
 
-/// The default vehicle (config/vehicles/compact-4wm-ev.toml) with every
-/// optional key at its documented default.
-constexpr Params default_params() {
+/// Every optional key at its documented default, every required key 0 and
+/// the name empty: not a vehicle, the start from which the loader and the
+/// generated constants (betamu-config-gen) fill in a vehicle file.
+constexpr Params schema_defaults() {
   Params p{};
-  const char kName[] = "compact-4wm-ev";
-  for (std::size_t i = 0; i < sizeof(kName); ++i) {
-    p.name[i] = kName[i];
-  }
 #define BETAMU_DEFAULT_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) p.m = def;
 #define BETAMU_DEFAULT_U(s, k, m, req, def, lo, hi, unit, doc) p.m = def;
 #define BETAMU_DEFAULT_B(s, k, m, req, def, doc) p.m = def;

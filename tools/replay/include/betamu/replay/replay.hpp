@@ -28,6 +28,7 @@
 
 #include "betamu/canlog/candump_log.hpp"
 #include "betamu/canlog/log_reader.hpp"
+#include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "betamu/task/control_task.hpp"
 

@@ -27,11 +27,12 @@ struct TireCoefficients {
   double mf_curvature_longitudinal = 0.0;  ///< magic formula E_x, 1
 };
 
-/// One tire at its corner: nominal values at the static load F_z0.
+/// One tire at its corner: nominal values at the static load F_z0 (the truth
+/// vehicle's, TruthVehicle; 0 until set).
 struct TireCorner {
-  double cornering_stiffness_n_per_rad = 35000.0;  ///< C0 at F_z0, N/rad
-  double longitudinal_stiffness_per_fz = 20.0;     ///< C_kappa / F_z, 1
-  double nominal_load_n = 3700.0;                  ///< F_z0, N
+  double cornering_stiffness_n_per_rad = 0.0;  ///< C0 at F_z0, N/rad
+  double longitudinal_stiffness_per_fz = 0.0;  ///< C_kappa / F_z, 1
+  double nominal_load_n = 0.0;                 ///< F_z0, N
 };
 
 struct TireForces {

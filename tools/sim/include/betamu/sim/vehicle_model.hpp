@@ -35,21 +35,22 @@ struct ChassisConfig {
 };
 
 /// The truth vehicle in double precision (vehicle file plus the scenario's truth overrides).
+/// The vehicle file's values come from truth_from_params (0 until then).
 struct TruthVehicle {
-  double mass_kg = 1400.0;
-  double yaw_inertia_kgm2 = 1900.0;
-  double lf_m = 1.05;
-  double lr_m = 1.25;
-  double track_front_m = 1.40;
-  double track_rear_m = 1.38;
-  double cg_height_m = 0.55;
-  double steering_ratio = 15.0;
-  double wheel_radius_m = 0.28;
-  double wheel_inertia_kgm2 = 1.0;
-  double motor_torque_constant_nm_per_a = 2.0;
-  double cornering_stiffness_front_n_per_rad = 35000.0;  ///< one tire at static load
-  double cornering_stiffness_rear_n_per_rad = 42000.0;   ///< one tire at static load
-  double longitudinal_stiffness = 20.0;                  ///< C_kappa / F_z
+  double mass_kg = 0.0;
+  double yaw_inertia_kgm2 = 0.0;
+  double lf_m = 0.0;
+  double lr_m = 0.0;
+  double track_front_m = 0.0;
+  double track_rear_m = 0.0;
+  double cg_height_m = 0.0;
+  double steering_ratio = 0.0;
+  double wheel_radius_m = 0.0;
+  double wheel_inertia_kgm2 = 0.0;
+  double motor_torque_constant_nm_per_a = 0.0;
+  double cornering_stiffness_front_n_per_rad = 0.0;  ///< one tire at static load
+  double cornering_stiffness_rear_n_per_rad = 0.0;   ///< one tire at static load
+  double longitudinal_stiffness = 0.0;               ///< C_kappa / F_z
   ChassisConfig chassis;
   TireCoefficients tire;
 
