@@ -41,3 +41,44 @@ TEST(params, optional_defaults_follow_the_spec) {
   CHECK(p.observer.pole1_per_s < 0.0f);
   CHECK(p.observer.pole2_per_s < 0.0f);
 }
+
+TEST(params, every_key_has_one_tier) {
+  // Every key of the schema (and vehicle.name) has a tier, and the tier list
+  // names no key the schema lacks (its rows = the schema's keys + 1).
+  int keys = 1;
+  betamu::KeyTier t{};
+  CHECK_TRUE(betamu::key_tier("vehicle", "name", t));
+  CHECK(t == betamu::KeyTier::Vehicle);
+#define TIER_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) \
+  ++keys;                                                       \
+  CHECK_TEXT(betamu::key_tier(#s, #k, t), #s "." #k);            \
+  if (req) CHECK_TEXT(t == betamu::KeyTier::Vehicle, #s "." #k " is required: a vehicle key");
+#define TIER_U(s, k, m, req, def, lo, hi, unit, doc) \
+  ++keys;                                             \
+  CHECK_TEXT(betamu::key_tier(#s, #k, t), #s "." #k);
+#define TIER_B(s, k, m, req, def, doc) \
+  ++keys;                               \
+  CHECK_TEXT(betamu::key_tier(#s, #k, t), #s "." #k);
+#define TIER_E(s, k, m, def, names, doc) \
+  ++keys;                                 \
+  CHECK_TEXT(betamu::key_tier(#s, #k, t), #s "." #k);
+  BETAMU_FLOAT_PARAMS(TIER_F)
+  BETAMU_UINT_PARAMS(TIER_U)
+  BETAMU_BOOL_PARAMS(TIER_B)
+  BETAMU_ENUM_PARAMS(TIER_E)
+#undef TIER_F
+#undef TIER_U
+#undef TIER_B
+#undef TIER_E
+  int rows = 0;
+#define TIER_ROW(s, k, tier) ++rows;
+  BETAMU_KEY_TIERS(TIER_ROW)
+#undef TIER_ROW
+  CHECK_EQUAL(keys, rows);
+  CHECK_FALSE(betamu::key_tier("observer", "no_such_key", t));
+  // A tuning key and an expert one.
+  CHECK_TRUE(betamu::key_tier("observer", "min_speed", t));
+  CHECK(t == betamu::KeyTier::Tuning);
+  CHECK_TRUE(betamu::key_tier("observer", "gain_coupling_min", t));
+  CHECK(t == betamu::KeyTier::Expert);
+}

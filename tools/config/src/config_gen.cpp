@@ -41,28 +41,36 @@ std::string decf(float v) {
   return buf;
 }
 
+/// The key's tier (betamu::KeyTier); "?" for a key without one (test
+/// params.every_key_has_one_tier fails on it).
+const char* tier(const char* section, const char* key) {
+  betamu::KeyTier t{};
+  return betamu::key_tier(section, key, t) ? betamu::kKeyTierNames[static_cast<unsigned>(t)] : "?";
+}
+
 }  // namespace
 
 /// The key table of docs/configuration.md, from the schema itself.
 void print_markdown() {
-  std::cout << "| key | type | required | default | range | unit | meaning |\n"
-            << "|---|---|---|---|---|---|---|\n"
-            << "| vehicle.name | string | yes | | 1 to 31 characters | | short identifier |\n";
+  std::cout << "| key | tier | type | required | default | range | unit | meaning |\n"
+            << "|---|---|---|---|---|---|---|---|\n"
+            << "| vehicle.name | " << tier("vehicle", "name")
+            << " | string | yes | | 1 to 31 characters | | short identifier |\n";
 #define MD_F(s, key, m, req, def, lo, lox, hi, hix, unit, doc)                                  \
-  std::cout << "| " #s "." #key " | float | " << (req ? "yes" : "no") << " | "                 \
+  std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | float | " << (req ? "yes" : "no") << " | "                 \
             << (req ? std::string() : decf(def)) << " | " << (lox ? "(" : "[") << decf(lo) << ", " \
             << decf(hi) << (hix ? ")" : "]") << " | " unit " | " doc " |\n";
 #define MD_U(s, key, m, req, def, lo, hi, unit, doc)                                        \
-  std::cout << "| " #s "." #key " | integer | " << (req ? "yes" : "no") << " | " << def       \
+  std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | integer | " << (req ? "yes" : "no") << " | " << def       \
             << " | [" << lo << ", " << hi << "] | " unit " | " doc " |\n";
 #define MD_B(s, key, m, req, def, doc)                                                      \
-  std::cout << "| " #s "." #key " | bool | " << (req ? "yes" : "no") << " | "                \
+  std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | bool | " << (req ? "yes" : "no") << " | "                \
             << (def ? "true" : "false") << " | | | " doc " |\n";
 #define MD_E(s, key, m, def, names, doc)                                                    \
   {                                                                                         \
     std::string all;                                                                        \
     for (const char* n : names) all += (all.empty() ? "" : ", ") + std::string("\"") + n + "\""; \
-    std::cout << "| " #s "." #key " | string | no | \"" << names[static_cast<unsigned>(def)]  \
+    std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | string | no | \"" << names[static_cast<unsigned>(def)]  \
               << "\" | " << all << " | | " doc " |\n";                                      \
   }
   BETAMU_FLOAT_PARAMS(MD_F)

@@ -254,6 +254,97 @@ inline constexpr const char* kTireLawNames[] = {"arctan", "brush"};
     ::betamu::kTireLawNames,                                                               \
     "alias of tire.law (the longitudinal mu-slip curve follows the tire law); if both are given they must agree")
 
+/// Who sets a key (docs/configuration.md, "Tiers"):
+enum class KeyTier : std::uint8_t {
+  Vehicle = 0,  ///< a property of the car (data sheet, measurement): every vehicle file sets it
+  Tuning = 1,   ///< a choice for the application (poles, hold times, switches), with a safe default
+  Expert = 2,   ///< an internal numeric choice of the estimator; change it only with docs/observer.md's analysis
+};
+inline constexpr const char* kKeyTierNames[] = {"vehicle", "tuning", "expert"};
+
+/// BETAMU_KEY_TIERS(X): X(section, key, tier), one row per key of the schema
+/// above and vehicle.name (test: every key has exactly one).
+#define BETAMU_KEY_TIERS(X) \
+  X(vehicle, name, ::betamu::KeyTier::Vehicle)                      \
+  X(vehicle, mass, ::betamu::KeyTier::Vehicle)                      \
+  X(vehicle, yaw_inertia, ::betamu::KeyTier::Vehicle)               \
+  X(vehicle, cg_to_front_axle, ::betamu::KeyTier::Vehicle)          \
+  X(vehicle, cg_to_rear_axle, ::betamu::KeyTier::Vehicle)           \
+  X(vehicle, track_front, ::betamu::KeyTier::Vehicle)               \
+  X(vehicle, track_rear, ::betamu::KeyTier::Vehicle)                \
+  X(vehicle, cg_height, ::betamu::KeyTier::Vehicle)                 \
+  X(vehicle, steering_ratio, ::betamu::KeyTier::Vehicle)            \
+  X(wheel, radius, ::betamu::KeyTier::Vehicle)                      \
+  X(wheel, inertia, ::betamu::KeyTier::Vehicle)                     \
+  X(wheel, motor_torque_constant, ::betamu::KeyTier::Vehicle)       \
+  X(tire, cornering_stiffness_front, ::betamu::KeyTier::Vehicle)    \
+  X(tire, cornering_stiffness_rear, ::betamu::KeyTier::Vehicle)     \
+  X(tire, mu_default, ::betamu::KeyTier::Vehicle)                   \
+  X(tire, longitudinal_stiffness, ::betamu::KeyTier::Vehicle)       \
+  X(observer, cornering_load_exponent, ::betamu::KeyTier::Vehicle)  \
+  X(observer, rolling_resistance, ::betamu::KeyTier::Vehicle)       \
+  X(inputs, ground_speed, ::betamu::KeyTier::Vehicle)               \
+  X(inputs, wheel_speeds, ::betamu::KeyTier::Vehicle)               \
+  X(inputs, motor_currents, ::betamu::KeyTier::Vehicle)             \
+  X(observer, pole1, ::betamu::KeyTier::Tuning)                     \
+  X(observer, pole2, ::betamu::KeyTier::Tuning)                     \
+  X(observer, min_speed, ::betamu::KeyTier::Tuning)                 \
+  X(observer, mu_hold_s, ::betamu::KeyTier::Tuning)                 \
+  X(observer, mu_return_rate, ::betamu::KeyTier::Tuning)            \
+  X(observer, period_ms, ::betamu::KeyTier::Tuning)                 \
+  X(observer, model, ::betamu::KeyTier::Tuning)                     \
+  X(observer, gain, ::betamu::KeyTier::Tuning)                      \
+  X(tire, law, ::betamu::KeyTier::Tuning)                           \
+  X(observer, mu_identification, ::betamu::KeyTier::Tuning)         \
+  X(observer, mu_lateral, ::betamu::KeyTier::Tuning)                \
+  X(observer, offset_estimation, ::betamu::KeyTier::Tuning)         \
+  X(observer, cornering_adaptation, ::betamu::KeyTier::Tuning)      \
+  X(observer, below_peak_mu, ::betamu::KeyTier::Tuning)             \
+  X(observer, substeps, ::betamu::KeyTier::Expert)                  \
+  X(observer, cp_floor_ratio, ::betamu::KeyTier::Expert)            \
+  X(observer, neutral_steer_floor, ::betamu::KeyTier::Expert)       \
+  X(observer, force_filter_hz, ::betamu::KeyTier::Expert)           \
+  X(observer, mu_id_forgetting, ::betamu::KeyTier::Expert)          \
+  X(observer, mu_id_min_rho, ::betamu::KeyTier::Expert)             \
+  X(observer, mu_id_min_slip, ::betamu::KeyTier::Expert)            \
+  X(observer, mu_bound_margin, ::betamu::KeyTier::Expert)           \
+  X(observer, mu_bound_decay, ::betamu::KeyTier::Expert)            \
+  X(observer, mu_bound_filter_hz, ::betamu::KeyTier::Expert)        \
+  X(observer, mu_id_max_linearity, ::betamu::KeyTier::Expert)       \
+  X(observer, mu_lateral_gain, ::betamu::KeyTier::Expert)           \
+  X(observer, mu_lateral_max_sigma, ::betamu::KeyTier::Expert)      \
+  X(observer, mu_lateral_filter_hz, ::betamu::KeyTier::Expert)      \
+  X(observer, gain_coupling_max, ::betamu::KeyTier::Expert)         \
+  X(observer, gain_coupling_min, ::betamu::KeyTier::Expert)         \
+  X(observer, offset_standstill_tau, ::betamu::KeyTier::Expert)     \
+  X(observer, offset_driving_tau, ::betamu::KeyTier::Expert)        \
+  X(observer, speed_wheel_tau, ::betamu::KeyTier::Expert)           \
+  X(observer, speed_slip_tau, ::betamu::KeyTier::Expert)            \
+  X(observer, residual_share, ::betamu::KeyTier::Expert)            \
+  X(observer, mu_id_curve, ::betamu::KeyTier::Expert)              
+
+namespace detail {
+constexpr bool same_text(const char* a, const char* b) {
+  while (*a != '\0' && *a == *b) {
+    ++a;
+    ++b;
+  }
+  return *a == *b;
+}
+}  // namespace detail
+
+/// The tier of section.key; false (out untouched) when the key has none.
+constexpr bool key_tier(const char* section, const char* key, KeyTier& out) {
+#define BETAMU_TIER_LOOKUP(s, k, t)                                              \
+  if (detail::same_text(section, #s) && detail::same_text(key, #k)) {          \
+    out = t;                                                                   \
+    return true;                                                               \
+  }
+  BETAMU_KEY_TIERS(BETAMU_TIER_LOOKUP)
+#undef BETAMU_TIER_LOOKUP
+  return false;
+}
+
 /// Every optional key at its documented default, every required key 0 and
 /// the name empty: not a vehicle, the start from which the loader and the
 /// generated constants (betamu-config-gen) fill in a vehicle file.
