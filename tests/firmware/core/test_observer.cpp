@@ -407,3 +407,45 @@ TEST(observer_convergence, from_two_tenths_of_a_radian_straight_and_cornering) {
   }
   std::printf("\n");
 }
+
+TEST_GROUP(observer_cornering_scale){};
+
+// The identified scale is an input, not a change to the parameters: an
+// observer given scale s on C behaves bit for bit as one whose parameters
+// carry s C (s = 2: the products are exact), in both tire models.
+TEST(observer_cornering_scale, the_input_scale_equals_scaled_parameters) {
+  for (ObserverModel model : {ObserverModel::Nonlinear, ObserverModel::Linear}) {
+    Params p = testveh::params();
+    p.observer.model = model;
+    const double d = testveh::steady_corner_delta(p, 0.9, 20.0, 6.0);
+    testveh::Vehicle car(p, 0.9);
+    car.vx = 20.0;
+    car.delta = d;
+    car.settle(4.0);
+    Params p2 = p;
+    p2.tire.cornering_stiffness_front_n_per_rad *= 2.0f;
+    p2.tire.cornering_stiffness_rear_n_per_rad *= 2.0f;
+    Observer by_input, by_params, nominal;
+    by_input.init(p);
+    by_params.init(p2);
+    nominal.init(p);
+    ObserverInput in;
+    in.speed_mps = float(car.vx);
+    in.delta_rad = float(car.delta);
+    in.yaw_rate_radps = float(car.r);
+    in.lat_accel_mps2 = float(car.ay);
+    in.mu = float(car.mu);
+    wheel_loads(p, float(car.ax), float(car.ay), in.fz_n);
+    ObserverInput in2 = in;
+    in2.cornering_scale = 2.0f;
+    for (int k = 0; k < 200; ++k) {
+      by_input.step(in2);
+      by_params.step(in);
+      nominal.step(in);
+      CHECK_EQUAL(by_params.beta_rad(), by_input.beta_rad());
+      CHECK_EQUAL(by_params.yaw_rate_radps(), by_input.yaw_rate_radps());
+    }
+    // And the scale matters: the nominal observer settles elsewhere.
+    CHECK(std::fabs(nominal.beta_rad() - by_input.beta_rad()) > 1.0e-4f);
+  }
+}
