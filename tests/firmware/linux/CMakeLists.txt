@@ -1,5 +1,5 @@
 betamu_add_cpputest(test_linux_loop SOURCES test_linux_loop.cpp
-                    LIBS betamu_linux_loop betamu_hal_loopback betamu_protocol)
+                    LIBS betamu_linux_loop betamu_hal_loopback betamu_loopback_can betamu_protocol)
 
 # betamu-linux as a program (interfaces.md): bad options and files exit 2 with a
 # message (and no statistics); SIGINT / SIGTERM stop it with exit 0 after its

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "betamu/hal/loopback/loopback_can.hpp"
+#include "betamu/drivers/loopback_can.hpp"
 #include "betamu/hal/loopback/manual_clock.hpp"
 #include "betamu/hal/loopback/manual_tick.hpp"
 #include "betamu/linuxfw/latency_histogram.hpp"
@@ -17,13 +17,14 @@
 
 namespace hal = betamu::hal;
 namespace lb = betamu::hal::loopback;
+namespace lbc = betamu::drivers::loopback;
 namespace protocol = betamu::protocol;
 
 namespace {
 
 /// Sends one frame of every input, counters advancing.
 struct Sensors {
-  lb::LoopbackCan& node;
+  lbc::LoopbackCan& node;
   std::uint8_t c = 0;
   void send_all() {
     c = protocol::next_counter(c);
@@ -86,9 +87,9 @@ class SensorTick final : public hal::PeriodicTick {
 
 struct Rig {
   lb::ManualClock clock{1000000};
-  lb::LoopbackBus bus{clock};
-  lb::LoopbackCan ecu{bus};
-  lb::LoopbackCan sensor_node{bus};
+  lbc::LoopbackBus bus{clock};
+  lbc::LoopbackCan ecu{bus};
+  lbc::LoopbackCan sensor_node{bus};
   Sensors sensors{sensor_node};
   SensorTick tick{clock, sensors};
   std::unique_ptr<betamu::linuxfw::LinuxLoop> loop = std::make_unique<betamu::linuxfw::LinuxLoop>();

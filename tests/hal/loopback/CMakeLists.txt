@@ -1,2 +1,2 @@
-betamu_add_cpputest(test_hal_loopback SOURCES test_loopback_can.cpp test_manual_tick.cpp
+betamu_add_cpputest(test_hal_loopback SOURCES test_manual_tick.cpp
                     LIBS betamu_hal_loopback)

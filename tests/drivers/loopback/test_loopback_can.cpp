@@ -1,15 +1,16 @@
-// The CAN HAL interface's rules, checked on the in-memory loopback backend.
+// The CAN HAL interface's rules, checked on the in-memory loopback driver.
 #include <cstdint>
 #include <cstring>
 
+#include "betamu/drivers/loopback_can.hpp"
 #include "betamu/hal/can.hpp"
-#include "betamu/hal/loopback/loopback_can.hpp"
 #include "betamu/hal/loopback/manual_clock.hpp"
 
 #include <CppUTest/TestHarness.h>
 
 using namespace betamu::hal;
 using namespace betamu::hal::loopback;
+using namespace betamu::drivers::loopback;
 
 namespace {
 

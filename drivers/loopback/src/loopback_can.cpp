@@ -1,6 +1,6 @@
-#include "betamu/hal/loopback/loopback_can.hpp"
+#include "betamu/drivers/loopback_can.hpp"
 
-namespace betamu::hal::loopback {
+namespace betamu::drivers::loopback {
 
 std::size_t LoopbackBus::node_count() const {
   std::size_t n = 0;
@@ -156,4 +156,4 @@ void LoopbackCan::restart() {
 
 void LoopbackCan::set_link_down(bool down) { link_down_ = down; }
 
-}  // namespace betamu::hal::loopback
+}  // namespace betamu::drivers::loopback

@@ -1,5 +1,8 @@
-// Loopback backend: an in-memory CAN bus shared by several nodes of one
-// process, for unit tests (no OS, no threads, deterministic).
+// Loopback CAN driver: an in-memory CAN bus shared by several nodes of one
+// process, for unit tests and the host's loop tests (no OS, no threads,
+// deterministic). A controller like drivers/bxcan and drivers/socketcan, so it
+// lives with them; its clock is any hal::Clock (hal/loopback's ManualClock in
+// the tests).
 //
 //   ManualClock clock;
 //   LoopbackBus bus(clock);
@@ -26,7 +29,18 @@
 #include "betamu/hal/can.hpp"
 #include "betamu/hal/clock.hpp"
 
-namespace betamu::hal::loopback {
+namespace betamu::drivers::loopback {
+
+using hal::CanBus;
+using hal::CanBusState;
+using hal::CanErrorCounters;
+using hal::CanFilter;
+using hal::CanFrame;
+using hal::CanStats;
+using hal::CanStatus;
+using hal::Clock;
+using hal::kCanMaxFilters;
+using hal::TimedCanFrame;
 
 inline constexpr std::size_t kLoopbackMaxNodes = 8;
 inline constexpr std::size_t kLoopbackRxCapacity = 64;
@@ -122,4 +136,4 @@ class LoopbackCan final : public CanBus {
   std::size_t count_ = 0;
 };
 
-}  // namespace betamu::hal::loopback
+}  // namespace betamu::drivers::loopback
