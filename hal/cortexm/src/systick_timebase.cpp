@@ -1,5 +1,7 @@
 #include "betamu/hal/cortexm/systick_timebase.hpp"
 
+#include "betamu/hal/cortexm/irq_lock.hpp"
+
 namespace betamu::hal::cortexm {
 
 namespace {
@@ -8,26 +10,6 @@ constexpr std::uint32_t kIcsrPendstset = 1u << 26;
 constexpr std::uint32_t kCsrEnable = 1u << 0;
 constexpr std::uint32_t kCsrTickint = 1u << 1;
 constexpr std::uint32_t kCsrClksource = 1u << 2;  // processor clock
-
-/// Masks interrupts (PRIMASK) and returns the previous mask; a no-op on the
-/// host, whose tests run the interrupt and its readers in one thread.
-inline std::uint32_t irq_save() {
-#if defined(__arm__)
-  std::uint32_t primask = 0;
-  __asm__ volatile("mrs %0, primask\n cpsid i" : "=r"(primask) : : "memory");
-  return primask;
-#else
-  return 0u;
-#endif
-}
-
-inline void irq_restore(std::uint32_t primask) {
-#if defined(__arm__)
-  __asm__ volatile("msr primask, %0" : : "r"(primask) : "memory");
-#else
-  (void)primask;
-#endif
-}
 
 }  // namespace
 

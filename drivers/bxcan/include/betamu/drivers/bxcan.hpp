@@ -26,7 +26,8 @@
 //   (TxFull, counted in tx_dropped_full and tx_queue_overflows()): send()
 //   never waits. Completed requests (RQCP) are reaped by the interrupt and on
 //   each send(); the mailbox writes and the queue are shared by the two and
-//   guarded by Io::lock() (PRIMASK on the ECU, a few dozen instructions).
+//   guarded by Io::lock() (PRIMASK on the ECU, hal/cortexm/irq_lock.hpp, a
+//   few dozen instructions).
 // - Receive: on_rx_irq(fifo) empties that FIFO (at most its three messages)
 //   into a lock-free SPSC ring (SpscRing, 64 frames) with the receive time;
 //   receive() pops from the ring in task context. A full ring or a hardware
@@ -52,34 +53,22 @@
 #include "betamu/drivers/spsc_ring.hpp"
 #include "betamu/hal/can.hpp"
 #include "betamu/hal/clock.hpp"
+#include "betamu/hal/cortexm/irq_lock.hpp"
 
 namespace betamu::drivers::bxcan {
 
 /// Register access on the real peripheral. lock() / unlock() guard the
 /// transmit path that send() and on_tx_irq() share: PRIMASK on the Cortex-M
-/// (every interrupt held off for the few dozen instructions of a mailbox write
-/// or a queue step; the receive FIFOs hold three frames, about 0.7 ms of bus
-/// time, so no frame waits long enough to be lost); a no-op on the host, whose
-/// tests call the interrupt handler from the same thread.
+/// (hal/cortexm/irq_lock.hpp: every interrupt held off for the few dozen
+/// instructions of a mailbox write or a queue step; the receive FIFOs hold
+/// three frames, about 0.7 ms of bus time, so no frame waits long enough to be
+/// lost); a no-op on the host, whose tests call the interrupt handler from the
+/// same thread.
 struct MmioIo {
   static std::uint32_t read(const volatile std::uint32_t& reg) { return reg; }
   static void write(volatile std::uint32_t& reg, std::uint32_t value) { reg = value; }
-  static std::uint32_t lock() {
-#if defined(__arm__)
-    std::uint32_t primask = 0;
-    __asm__ volatile("mrs %0, primask\n cpsid i" : "=r"(primask) : : "memory");
-    return primask;
-#else
-    return 0u;
-#endif
-  }
-  static void unlock(std::uint32_t saved) {
-#if defined(__arm__)
-    __asm__ volatile("msr primask, %0" : : "r"(saved) : "memory");
-#else
-    (void)saved;
-#endif
-  }
+  static std::uint32_t lock() { return hal::cortexm::irq_save(); }
+  static void unlock(std::uint32_t saved) { hal::cortexm::irq_restore(saved); }
 };
 
 struct Config {
