@@ -18,11 +18,11 @@ void test_bxcan_timing(Context& ctx) {
   volatile std::uint32_t clock = 42000000u;
   volatile std::uint32_t rate = 500000u;
   const bx::BitTiming t = bx::compute_bit_timing(clock, rate);
-  ECU_CHECK(ctx, t.prescaler == 6u && t.bs1 == 11u && t.bs2 == 2u && t.sjw == 2u);
+  ECU_CHECK(ctx, t.prescaler == 6u && t.tseg1 == 11u && t.tseg2 == 2u && t.sjw == 2u);
   ECU_CHECK(ctx, t.exact(500000u) && t.sample_point_permille() == 857u);
-  ECU_CHECK(ctx, t.btr() == bx::kTiming500k.btr() && t.btr() == 0x011A0005u);
+  ECU_CHECK(ctx, bx::btr(t) == 0x011A0005u);
   volatile std::uint32_t odd = 333333u;
-  ECU_CHECK(ctx, !bx::compute_bit_timing(clock, odd).valid());
+  ECU_CHECK(ctx, !bx::timing_valid(bx::compute_bit_timing(clock, odd)));
 }
 
 void test_spsc_ring(Context& ctx) {

@@ -7,5 +7,5 @@ if(NOT BETAMU_ECU)
 endif()
 add_library(betamu_hal_stm32f4 STATIC src/rcc.cpp src/iwdg.cpp src/board.cpp)
 target_include_directories(betamu_hal_stm32f4 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(betamu_hal_stm32f4 PUBLIC betamu_hal betamu_bxcan betamu_hal_cortexm
+target_link_libraries(betamu_hal_stm32f4 PUBLIC betamu_hal betamu_hal_cortexm
   PRIVATE betamu_firmware_flags)

@@ -44,8 +44,29 @@ static_assert(kPeriodUs * (f4::kSysclkHz / 1000000u) <= 0x01000000u,
 constexpr std::uint32_t kWatchdogMs =
     kBuildParams.observer.period_ms * 5u > 20u ? kBuildParams.observer.period_ms * 5u : 20u;
 
+/// The CAN matrix's bit rate (docs/can-matrix.md: 500 kbit/s), bit/s.
+constexpr std::uint32_t kCanBitrate = 500000u;
+/// CAN1's timing: the HAL's calculator over the bxCAN's limits, from the
+/// board's APB1 clock (42 MHz). 42 MHz / 500 kbit/s = 84 clocks per bit; no tq
+/// count in 8..25 that divides 84 is a multiple of 8, so 87.5 % itself is not
+/// reachable: 14 tq (BRP 6, BS1 11, BS2 2) give 85.7 %, the nearest below.
+/// CiA's tolerance window for 500 kbit/s is 85..90 %.
+constexpr bx::BitTiming kCan1Timing = bx::compute_bit_timing(f4::kApb1Hz, kCanBitrate);
+static_assert(bx::timing_valid(kCan1Timing), "no bxCAN bit timing for 500 kbit/s from APB1");
+static_assert(kCan1Timing.exact(kCanBitrate), "500 kbit/s must be exact, not rounded");
+static_assert(kCan1Timing.sample_point_permille() >= 850u &&
+                  kCan1Timing.sample_point_permille() <= 900u,
+              "sample point outside 85..90 %");
+static_assert(bx::btr(kCan1Timing) == 0x011A0005u, "CAN_BTR: SJW 2, BS2 2, BS1 11, prescaler 6");
+
+constexpr bx::Config can1_config() {
+  bx::Config c;
+  c.timing = kCan1Timing;
+  return c;
+}
+
 betamu::hal::cortexm::SysTickTimebase g_timebase(f4::kSysclkHz);
-bx::BxCan g_can(reinterpret_cast<bx::Registers*>(bx::kCan1Base), g_timebase);
+bx::BxCan g_can(reinterpret_cast<bx::Registers*>(bx::kCan1Base), g_timebase, can1_config());
 betamu::task::ControlTask g_task;
 
 constexpr std::uint32_t kInputCount = betamu::protocol::kRxMsgCount;  ///< the frame table's inputs

@@ -73,17 +73,17 @@ void service_irqs(BxCanModel& m, ModelDriver& d) {
 TEST_GROUP(BxCanTiming){};
 
 TEST(BxCanTiming, ecu_500k_from_42mhz_is_exact_with_sample_point_857_permille) {
-  constexpr bx::BitTiming t = bx::kTiming500k;
+  constexpr bx::BitTiming t = betamu::test::kTiming500k;
   UNSIGNED_LONGS_EQUAL(6, t.prescaler);
-  UNSIGNED_LONGS_EQUAL(11, t.bs1);
-  UNSIGNED_LONGS_EQUAL(2, t.bs2);
+  UNSIGNED_LONGS_EQUAL(11, t.tseg1);
+  UNSIGNED_LONGS_EQUAL(2, t.tseg2);
   UNSIGNED_LONGS_EQUAL(2, t.sjw);
   UNSIGNED_LONGS_EQUAL(14, t.quanta());
   UNSIGNED_LONGS_EQUAL(500000, t.bitrate());
   CHECK(t.exact(500000));
   UNSIGNED_LONGS_EQUAL(857, t.sample_point_permille());
   // SJW-1 = 1, TS2-1 = 1, TS1-1 = 10, BRP = 5.
-  UNSIGNED_LONGS_EQUAL(0x011A0005u, t.btr());
+  UNSIGNED_LONGS_EQUAL(0x011A0005u, bx::btr(t));
 }
 
 TEST(BxCanTiming, other_rates_and_clocks) {
@@ -104,7 +104,7 @@ TEST(BxCanTiming, other_rates_and_clocks) {
   UNSIGNED_LONGS_EQUAL(866, t45.sample_point_permille());
   // No exact timing: invalid, and open() refuses it.
   constexpr bx::BitTiming bad = bx::compute_bit_timing(42000000u, 333333u);
-  CHECK_FALSE(bad.valid());
+  CHECK_FALSE(bx::timing_valid(bad));
   UNSIGNED_LONGS_EQUAL(0, bad.bitrate());
 }
 
@@ -145,7 +145,7 @@ TEST(BxCanModelRules, reset_values_and_sleep_after_reset) {
 
 TEST(BxCanModelRules, btr_written_before_inak_is_a_violation_and_ignored) {
   write(m.regs()->MCR, bx::kMcrInrq);  // SLEEP cleared, INRQ set, no wait for INAK
-  write(m.regs()->BTR, bx::kTiming500k.btr());
+  write(m.regs()->BTR, bx::btr(betamu::test::kTiming500k));
   UNSIGNED_LONGS_EQUAL(1, m.violations().size());
   UNSIGNED_LONGS_EQUAL(bx::kBtrResetValue, m.regs()->BTR);
 }
@@ -192,7 +192,7 @@ TEST(BxCanModelRules, without_abom_bus_off_lasts_until_software_toggles_inrq) {
 TEST_GROUP(BxCan) {
   BxCanModel m;
   FakeClock clock{1000};
-  ModelDriver driver{m.regs(), clock, bx::Config{}, ModelIo{&m}};
+  ModelDriver driver{m.regs(), clock, betamu::test::board_config(), ModelIo{&m}};
   ModelDriver* d = &driver;
   void setup() override { m.require_tx_lock = true; }
   void matrix_filters() {
@@ -210,7 +210,7 @@ TEST(BxCan, open_leaves_sleep_handshakes_init_and_reaches_normal_mode) {
   m.ack_polls = 7;
   open_ok();
   CHECK(m.mode() == BxCanModel::Mode::Normal);
-  UNSIGNED_LONGS_EQUAL(bx::kTiming500k.btr(), m.regs()->BTR);
+  UNSIGNED_LONGS_EQUAL(bx::btr(betamu::test::kTiming500k), m.regs()->BTR);
   const std::uint32_t mcr = m.regs()->MCR;
   CHECK((mcr & bx::kMcrAbom) != 0u);
   CHECK((mcr & bx::kMcrTxfp) != 0u);
@@ -240,6 +240,14 @@ TEST(BxCan, open_fails_when_the_bus_never_goes_recessive) {
   CHECK(d->open() == hal::CanStatus::IoError);
   CHECK(m.mode() == BxCanModel::Mode::Init);
   STRCMP_EQUAL("", m.violations_text().c_str());
+}
+
+TEST(BxCan, open_refuses_a_config_without_timing) {
+  // The timing comes from the board's clock: a default Config has none.
+  ModelDriver bare(m.regs(), clock, bx::Config{}, ModelIo{&m});
+  CHECK_FALSE(bx::timing_valid(bx::Config{}.timing));
+  CHECK(bare.open() == hal::CanStatus::Invalid);
+  UNSIGNED_LONGS_EQUAL(0, m.writes().size());
 }
 
 TEST(BxCan, open_refuses_an_invalid_timing) {
@@ -503,7 +511,7 @@ struct NoLockIo : ModelIo {
 }  // namespace
 
 TEST(BxCan, a_driver_that_writes_mailboxes_without_the_lock_is_caught) {
-  bx::Driver<NoLockIo> broken{m.regs(), clock, bx::Config{}, NoLockIo{{&m}}};
+  bx::Driver<NoLockIo> broken{m.regs(), clock, betamu::test::board_config(), NoLockIo{{&m}}};
   CHECK(broken.open() == hal::CanStatus::Ok);
   CHECK(broken.send(frame(0x200, 8, 1)) == hal::CanStatus::Ok);
   CHECK(m.violations_text().find("outside the transmit lock") != std::string::npos);

@@ -31,7 +31,7 @@ using betamu::test::ModelIo;
 TEST_GROUP(BxCanTask) {
   BxCanModel m;
   FakeClock clock{0};
-  bx::Driver<ModelIo> can{m.regs(), clock, bx::Config{}, ModelIo{&m}};
+  bx::Driver<ModelIo> can{m.regs(), clock, betamu::test::board_config(), ModelIo{&m}};
   betamu::task::ControlTask task;  // large: a member, not on the stack
   betamu::Params p = betamu::default_params();
   std::uint8_t counter = 0;

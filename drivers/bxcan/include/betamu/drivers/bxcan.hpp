@@ -1,6 +1,7 @@
 // bxCAN driver (STM32F4 CAN1) behind the HAL CAN interface (hal/can.hpp).
 //
-//   BxCan can(reinterpret_cast<bxcan::Registers*>(bxcan::kCan1Base), clock);
+//   Config cfg;  cfg.timing = compute_bit_timing(board_apb1_hz, 500000u);
+//   BxCan can(reinterpret_cast<bxcan::Registers*>(bxcan::kCan1Base), clock, cfg);
 //   can.set_filters(...); can.open();
 //   CAN1_RX0_IRQHandler: can.on_rx_irq(0);  CAN1_RX1_IRQHandler: can.on_rx_irq(1);
 //   CAN1_SCE_IRQHandler: can.on_sce_irq();  CAN1_TX_IRQHandler: can.on_tx_irq();
@@ -10,9 +11,10 @@
 // the ECU; the host tests use a register-level model of the peripheral
 // (tests/drivers/bxcan) with the same driver code.
 //
-// - Bit timing: bxcan_timing.hpp (500 kbit/s from APB1 42 MHz, checked at
+// - Bit timing: Config::timing, the HAL's calculator over the bxCAN's limits
+//   (bxcan_timing.hpp) from the board's APB1 clock (the image checks it at
 //   compile time); CAN_BTR written in initialization mode only (INRQ/INAK
-//   handshake, SLEEP left first).
+//   handshake, SLEEP left first). open() refuses a timing CAN_BTR cannot hold.
 // - Acceptance filters: exact 11-bit identifiers four per bank (16-bit list
 //   mode), other filters one per bank (32-bit mask mode), banks alternating
 //   between FIFO 0 and FIFO 1; configured in filter init mode (FMR.FINIT) with
@@ -72,7 +74,7 @@ struct MmioIo {
 };
 
 struct Config {
-  BitTiming timing = kTiming500k;
+  BitTiming timing{};  ///< from the board's clock (compute_bit_timing); open() refuses an invalid one
   std::uint32_t first_filter_bank = 0;              ///< CAN1: 0; CAN2: CAN2SB
   std::uint32_t filter_banks = kCan1FilterBanks;    ///< banks this controller may use
   std::uint32_t mode_timeout_polls = 100000;        ///< INAK polls before open() gives up
@@ -215,7 +217,7 @@ bool Driver<Io>::wait_msr(std::uint32_t mask, std::uint32_t want) const {
 
 template <class Io>
 hal::CanStatus Driver<Io>::open() {
-  if (!cfg_.timing.valid()) return hal::CanStatus::Invalid;
+  if (!timing_valid(cfg_.timing)) return hal::CanStatus::Invalid;
   if (cfg_.first_filter_bank + cfg_.filter_banks > kFilterBanks || cfg_.filter_banks == 0u) {
     return hal::CanStatus::Invalid;
   }
@@ -228,7 +230,7 @@ hal::CanStatus Driver<Io>::open() {
   //    order, automatic retransmission, FIFO overwrite on overrun, frozen in debug.
   wr(r_->MCR, kMcrInrq | kMcrAbom | kMcrTxfp | kMcrDbf);
   // 3. Bit timing (writable in initialization mode only).
-  std::uint32_t btr = cfg_.timing.btr();
+  std::uint32_t btr = bxcan::btr(cfg_.timing);
   if (cfg_.loopback) btr |= kBtrLbkm;
   if (cfg_.silent) btr |= kBtrSilm;
   wr(r_->BTR, btr);

@@ -2,13 +2,12 @@
 // SYSCLK 168 MHz from the main PLL fed by an 8 MHz HSE crystal, AHB 168 MHz,
 // APB1 42 MHz (CAN1/2, IWDG bus), APB2 84 MHz, 48 MHz for USB/SDIO; flash at
 // 5 wait states with prefetch and caches (RM0090 table 10, 2.7..3.6 V).
-// The frequencies are constants checked at compile time against the bxCAN
-// bit timing (drivers/bxcan/bxcan_timing.hpp).
+// The frequencies are the board's constants, checked here at compile time; the
+// image computes CAN1's bit timing from kApb1Hz (firmware/ecu/stm32f4/main.cpp,
+// the HAL's calculator over the bxCAN's limits).
 #pragma once
 
 #include <cstdint>
-
-#include "betamu/drivers/bxcan_timing.hpp"
 
 namespace betamu::hal::stm32f4 {
 
@@ -26,7 +25,7 @@ inline constexpr std::uint32_t kAhbDiv = 1;
 inline constexpr std::uint32_t kApb1Div = 4;
 inline constexpr std::uint32_t kApb2Div = 2;
 inline constexpr std::uint32_t kHclkHz = kSysclkHz / kAhbDiv;
-inline constexpr std::uint32_t kApb1Hz = kHclkHz / kApb1Div;
+inline constexpr std::uint32_t kApb1Hz = kHclkHz / kApb1Div;  ///< 42 MHz: CAN1/2's clock
 inline constexpr std::uint32_t kApb2Hz = kHclkHz / kApb2Div;
 inline constexpr std::uint32_t kFlashWaitStates = 5;  ///< 150 < HCLK <= 168 MHz at 2.7..3.6 V
 
@@ -35,7 +34,6 @@ static_assert(kVcoHz >= 100000000u && kVcoHz <= 432000000u, "VCO out of range");
 static_assert(kSysclkHz == 168000000u, "SYSCLK must be 168 MHz");
 static_assert(kUsbHz == 48000000u, "USB clock must be 48 MHz");
 static_assert(kApb1Hz <= 42000000u && kApb2Hz <= 84000000u, "APB above its limit");
-static_assert(kApb1Hz == drivers::bxcan::kApb1Hz, "bxCAN timing assumes this APB1 clock");
 static_assert(kFlashWaitStates >= (kHclkHz - 1u) / 30000000u, "too few flash wait states");
 
 /// Result of clock_init().
