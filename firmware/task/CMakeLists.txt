@@ -14,7 +14,7 @@ foreach(_part MAJOR MINOR PATCH)
 endforeach()
 configure_file(sw_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/betamu/task/sw_version.hpp @ONLY)
 
-add_library(betamu_task STATIC src/control_task.cpp)
+add_library(betamu_task STATIC src/control_task.cpp src/tick_loop.cpp)
 target_include_directories(betamu_task PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                               ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(betamu_task

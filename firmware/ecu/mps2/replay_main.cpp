@@ -22,6 +22,7 @@
 #include "betamu/hal/cortexm/systick_timebase.hpp"
 #include "betamu/task/bus_adapters.hpp"
 #include "betamu/task/control_task.hpp"
+#include "betamu/task/tick_loop.hpp"
 #include "candump_reader.hpp"
 #include "cycle_counter.hpp"
 #include "frame_buffer.hpp"
@@ -224,7 +225,8 @@ int main() {
     load_tick_frames(source, t, tick_frames);
     sink.time_us = t;
     const std::uint64_t c0 = g_timebase.now_counts();
-    g_task.tick(t, tick_frames, sink, &exec_clock);
+    // The body every loop shares, at the log's time of this period.
+    betamu::task::run_tick(g_task, info, t, tick_frames, sink, &exec_clock);
     const std::uint64_t c1 = g_timebase.now_counts();
     const std::uint64_t cost = c1 - c0;
     cost_total += cost;
@@ -244,7 +246,7 @@ int main() {
       .u64(source.skipped_error).str(" error frames; ").u64(source.bad_lines).str(" bad lines, ")
       .u64(source.out_of_order).str(" out of order; ").u64(missed).str(" missed SysTick periods")
       .flush();
-  Line().str("COST control step (ControlTask::tick on the log's frames, QEMU -icount): mean ")
+  Line().str("COST control step (run_tick: ControlTask::tick on the log's frames, QEMU -icount): mean ")
       .u64(insns(cost_total) / n).str(" insns, max ").u64(insns(cost_max)).str(" insns").flush();
   Line().str("STACK control loop peak ").u64(stack).str(" bytes (from the top of the stack)").flush();
   if (!written) return fail("write error on the output log");

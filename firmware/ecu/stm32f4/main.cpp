@@ -26,6 +26,7 @@
 #include "betamu/protocol/frame_table.hpp"
 #include "betamu/task/bus_adapters.hpp"
 #include "betamu/task/control_task.hpp"
+#include "betamu/task/tick_loop.hpp"
 #include "fault_record.hpp"
 
 namespace {
@@ -112,9 +113,7 @@ int main() {
   for (;;) {
     betamu::hal::TickInfo info;
     if (g_timebase.wait(info) != betamu::hal::TickStatus::Ok) continue;
-    if (info.missed > 0u) g_task.note_missed_deadlines(info.missed, info.woke_us);
-    source.limit_us = info.deadline_us;
-    g_task.tick(info.deadline_us, source, sink, &exec_clock);
+    betamu::task::run_tick(g_task, info, source, sink, &exec_clock);  // the body every loop shares
     f4::iwdg_kick();
   }
 }

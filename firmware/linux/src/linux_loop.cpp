@@ -4,6 +4,7 @@
 
 #include "betamu/protocol/rx_check.hpp"
 #include "betamu/task/bus_adapters.hpp"
+#include "betamu/task/tick_loop.hpp"
 
 namespace betamu::linuxfw {
 
@@ -31,10 +32,7 @@ int LinuxLoop::run(hal::CanBus& bus, hal::PeriodicTick& tick, const hal::Clock& 
       if (stats_.tick_errors > 100u) return 1;
       continue;
     }
-    if (info.missed > 0u) {
-      stats_.missed_deadlines += info.missed;
-      task_.note_missed_deadlines(info.missed, info.deadline_us);
-    }
+    stats_.missed_deadlines += info.missed;
     stats_.latency.add(info.woke_us >= info.deadline_us ? info.woke_us - info.deadline_us : 0u);
     if (have_last) {
       const std::uint64_t dt = info.woke_us - last_woke_us;
@@ -45,8 +43,7 @@ int LinuxLoop::run(hal::CanBus& bus, hal::PeriodicTick& tick, const hal::Clock& 
     last_woke_us = info.woke_us;
     have_last = true;
 
-    src.limit_us = info.deadline_us;
-    task_.tick(info.deadline_us, src, sink, &exec_clock);
+    task::run_tick(task_, info, src, sink, &exec_clock);  // the body every loop shares
     stats_.exec.add(task_.stats().exec_time_last_us);
     ++stats_.cycles;
     if (duration_us > 0u && info.deadline_us >= start_us + duration_us) {

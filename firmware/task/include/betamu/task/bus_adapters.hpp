@@ -8,6 +8,7 @@
 #include "betamu/hal/can.hpp"
 #include "betamu/hal/clock.hpp"
 #include "betamu/task/control_task.hpp"
+#include "betamu/task/tick_loop.hpp"
 
 namespace betamu::task {
 
@@ -15,10 +16,12 @@ namespace betamu::task {
 /// received after the tick's deadline (during the wake-up latency) is held
 /// back for the next tick, so that tick k sees exactly the frames received
 /// before its deadline, as in replay.
-class BusSource final : public FrameSource {
+class BusSource final : public TickFrameSource {
  public:
   explicit BusSource(hal::CanBus& bus) : bus_(bus) {}
-  std::uint64_t limit_us = 0;  ///< the current tick's deadline, us
+  std::uint64_t limit_us = 0;  ///< the current tick's deadline, us (run_tick sets it)
+
+  void set_limit(std::uint64_t t_us) override { limit_us = t_us; }
 
   bool next(hal::TimedCanFrame& out) override {
     if (!held_) {
