@@ -43,13 +43,16 @@ else()
 endif()
 
 # --- the image ----------------------------------------------------------------
-set(_ld ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+set(_ld ${CMAKE_CURRENT_SOURCE_DIR}/mps2/mps2_an386.ld)
+# The QEMU images (mps2/: start-up, semihosting, the self-test runner).
+set(_mps2 ${CMAKE_CURRENT_SOURCE_DIR}/mps2)
 add_executable(betamu-ecu
-  startup.cpp semihosting.cpp cycle_counter.cpp ecu_test.cpp synthetic_drive.cpp main.cpp
-  driver_tests.cpp mps2/candump_line.cpp ${_params_hpp})
+  mps2/startup.cpp mps2/semihosting.cpp mps2/cycle_counter.cpp mps2/ecu_test.cpp
+  mps2/synthetic_drive.cpp mps2/selftest_main.cpp mps2/driver_tests.cpp mps2/candump_line.cpp
+  ${_params_hpp})
 set_target_properties(betamu-ecu PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
 add_dependencies(betamu-ecu betamu_build_params_hpp)
-target_include_directories(betamu-ecu PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(betamu-ecu PRIVATE ${_params_dir} ${_mps2})
 target_compile_definitions(betamu-ecu PRIVATE
   BETAMU_ECU_STEPS=${BETAMU_ECU_STEPS}
   BETAMU_ECU_DEFAULT_VEHICLE=${_is_default_vehicle})
@@ -62,9 +65,9 @@ target_link_options(betamu-ecu PRIVATE -T${_ld} -Wl,-Map=$<TARGET_FILE:betamu-ec
 
 # A deliberately double-precision program linked the same way: proves that the
 # double-helper check can fail (test ecu_no_double_helpers_detects).
-add_executable(betamu-ecu-double-canary startup.cpp semihosting.cpp double_canary.cpp)
+add_executable(betamu-ecu-double-canary mps2/startup.cpp mps2/semihosting.cpp mps2/double_canary.cpp)
 set_target_properties(betamu-ecu-double-canary PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
-target_include_directories(betamu-ecu-double-canary PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(betamu-ecu-double-canary PRIVATE ${_mps2})
 target_link_libraries(betamu-ecu-double-canary PRIVATE betamu_hal_cortexm)  # start-up headers
 target_link_options(betamu-ecu-double-canary PRIVATE -T${_ld} --specs=rdimon.specs)
 
@@ -142,12 +145,11 @@ set_tests_properties(ecu_stm32f4_no_double_helpers ecu_stm32f4_no_heap_no_stdio
 set(BETAMU_ECU_REPLAY_SCENARIOS "fig4_lane_change:4;sine_dwell_80kmh:8" CACHE STRING
     "Scenarios (config/scenarios) and seconds of log of the on-target replay tests")
 add_executable(betamu-ecu-replay
-  startup.cpp semihosting.cpp cycle_counter.cpp mps2/candump_line.cpp mps2/candump_reader.cpp mps2/replay_main.cpp
-  ${_params_hpp})
+  mps2/startup.cpp mps2/semihosting.cpp mps2/cycle_counter.cpp mps2/candump_line.cpp
+  mps2/candump_reader.cpp mps2/replay_main.cpp ${_params_hpp})
 set_target_properties(betamu-ecu-replay PROPERTIES SUFFIX .elf LINK_DEPENDS ${_ld})
 add_dependencies(betamu-ecu-replay betamu_build_params_hpp)
-target_include_directories(betamu-ecu-replay PRIVATE ${_params_dir} ${CMAKE_CURRENT_SOURCE_DIR}
-  ${CMAKE_CURRENT_SOURCE_DIR}/mps2)
+target_include_directories(betamu-ecu-replay PRIVATE ${_params_dir} ${_mps2})
 target_link_libraries(betamu-ecu-replay PRIVATE betamu_firmware_flags betamu_candump betamu_core betamu_params
   betamu_protocol betamu_task betamu_hal_cortexm)
 target_compile_options(betamu-ecu-replay PRIVATE -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)

@@ -1,5 +1,5 @@
 // The steps of a Cortex-M4F reset handler that every betamu image shares
-// (firmware/ecu/startup.cpp for the QEMU mps2-an386 images,
+// (firmware/ecu/mps2/startup.cpp for the QEMU mps2-an386 images,
 // firmware/ecu/stm32f4/startup.cpp for the production STM32F407), on the
 // linker-script symbols both scripts define. Each step is force-inlined into
 // the reset handler: it runs before .data exists and before the FPU is on,

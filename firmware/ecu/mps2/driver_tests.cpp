@@ -7,7 +7,7 @@
 #include "betamu/drivers/bxcan.hpp"
 #include "betamu/drivers/spsc_ring.hpp"
 #include "driver_tests.hpp"
-#include "mps2/candump_line.hpp"
+#include "candump_line.hpp"
 
 namespace betamu::ecu {
 
