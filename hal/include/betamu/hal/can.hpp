@@ -1,10 +1,13 @@
 // betamu HAL: the CAN controller interface.
 //
-// One abstract class per peripheral (ArduPilot AP_HAL style); one folder per
-// backend under hal/ or drivers/, chosen at build time by what a program links:
-//   hal/loopback      in-memory bus for unit tests (betamu_hal_loopback)
+// One abstract class per peripheral (ArduPilot AP_HAL style). Controllers
+// implement it in drivers/, chosen at build time by what a program links
+// (every backend: docs/hal.md):
+//   drivers/bxcan     STM32 bxCAN peripheral (betamu_bxcan), the production ECU
 //   drivers/socketcan Linux raw socket (betamu_socketcan), on a kernel vcan/can
 //                     interface or on the vcan shim (drivers/vcanshim)
+//   drivers/loopback  in-memory bus for unit tests (betamu_loopback_can)
+// Bit timing: can_bit_timing.hpp, one calculator over a controller's limits.
 //
 // Threading: a CanBus object is used by one task; it is not thread-safe.
 // Allocation: no call allocates heap memory after construction.

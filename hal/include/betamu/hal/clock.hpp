@@ -5,8 +5,9 @@
 // back and is not affected by wall-clock changes. CAN receive timestamps
 // (TimedCanFrame::time_us) are on this clock.
 //
-// Backends: hal/linux (LinuxClock, CLOCK_MONOTONIC) and hal/loopback
-// (ManualClock, set by tests).
+// Backends (docs/hal.md): hal/linux (LinuxClock, CLOCK_MONOTONIC),
+// hal/cortexm (SysTickTimebase, the ECU images) and hal/loopback (ManualClock,
+// set by tests).
 #pragma once
 
 #include <cstdint>

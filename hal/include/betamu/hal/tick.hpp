@@ -7,9 +7,11 @@
 // further deadlines have already passed, those ticks are skipped (counted in
 // TickInfo::missed) and the next deadline stays on the grid.
 //
-// Backends: hal/linux (LinuxTick: clock_nanosleep TIMER_ABSTIME on
-// CLOCK_MONOTONIC) and hal/loopback (ManualTick: advances a ManualClock to
-// each deadline, for deterministic tests and replay).
+// Backends (docs/hal.md): hal/linux (LinuxTick: clock_nanosleep TIMER_ABSTIME
+// on CLOCK_MONOTONIC), hal/cortexm (SysTickTimebase: the SysTick interrupt,
+// WFI in between) and hal/loopback (ManualTick: advances a ManualClock to each
+// deadline, for deterministic tests and replay). What a loop does after each
+// wait is the same everywhere: task::run_tick (firmware/task/tick_loop.hpp).
 #pragma once
 
 #include <cstdint>
