@@ -1,9 +1,11 @@
 // The HAL's CAN bit timing calculator (hal/include/betamu/hal/can_bit_timing.hpp)
-// against known answers: the bxCAN of the production board, and the timings
-// Linux's can_calc_bittiming chooses for other controllers' limits (the
-// kernel drivers' can_bittiming_const: SJA1000, MCP2515, FlexCAN) wherever an
-// exact bit rate exists; then, over a grid of clocks and rates, against an
-// exhaustive search of every timing the limits allow.
+// against known answers: the bxCAN of the production board; the timings Linux's
+// can_calc_bittiming chose for an SJA1000 (Linux 6.1.195 of Debian 12 under
+// QEMU, its kvaser_pci device: `ip link set can0 type can bitrate R
+// sample-point S`, then `ip -details link show can0`, clock 8 MHz); the
+// kernel's search worked by hand for the MCP2515's and the FlexCAN's limits
+// (their drivers' can_bittiming_const); then, over a grid of clocks and rates,
+// an exhaustive search of every timing the limits allow.
 #include <cstdint>
 
 #include "betamu/hal/can_bit_timing.hpp"
@@ -48,14 +50,31 @@ TEST(can_bit_timing, bxcan_500k_from_42mhz_apb1) {
 }
 
 TEST(can_bit_timing, linux_results_for_the_sja1000_at_8mhz) {
-  // ip -details: "tq 125 prop-seg 6 phase-seg1 7 phase-seg2 2 brp 1" at 500k.
+  // What the kernel printed, "tq T prop-seg P phase-seg1 S1 phase-seg2 S2
+  // brp B" (tseg1 = P + S1), for each rate and sample point:
+  // 500k 0.875: tq 125 prop-seg 6 phase-seg1 7 phase-seg2 2 brp 1.
   check_timing(can_calc_bit_timing(kSja1000, 8000000u, 500000u, 875u), 1, 13, 2, 875, 125);
+  // 125k 0.875: tq 500, 6 + 7, 2, brp 4; 250k: tq 250, brp 2; 50k: tq 1250, brp 10.
   check_timing(can_calc_bit_timing(kSja1000, 8000000u, 125000u, 875u), 4, 13, 2, 875, 500);
-  // 1 Mbit/s at CiA's 75 %: 8 tq.
+  check_timing(can_calc_bit_timing(kSja1000, 8000000u, 250000u, 875u), 2, 13, 2, 875, 250);
+  check_timing(can_calc_bit_timing(kSja1000, 8000000u, 50000u, 875u), 10, 13, 2, 875, 1250);
+  // 1M 0.75: tq 125, 2 + 3, 2, brp 1. 1M 0.875: tq 125, 3 + 3, 1, brp 1.
   check_timing(can_calc_bit_timing(kSja1000, 8000000u, 1000000u, 750u), 1, 5, 2, 750, 125);
-  // 20 kbit/s, 400 clocks: 25 tq would put the sample point at 68 % (BS1
-  // <= 16), 20 tq at 85 %, 16 tq (prescaler 25) at 87.5 %.
+  check_timing(can_calc_bit_timing(kSja1000, 8000000u, 1000000u, 875u), 1, 6, 1, 875, 125);
+  // 800k 0.8: tq 125, 3 + 4, 2, brp 1.
+  check_timing(can_calc_bit_timing(kSja1000, 8000000u, 800000u, 800u), 1, 7, 2, 800, 125);
+  // 20k 0.875, 400 clocks: 25 tq would put the sample point at 68 % (TSEG1
+  // <= 16), 20 tq at 85 %; the kernel took 16 tq: tq 3125, 6 + 7, 2, brp 25.
   check_timing(can_calc_bit_timing(kSja1000, 8000000u, 20000u, 875u), 25, 13, 2, 875, 3125);
+  // Below the target, ties to more quanta. 500k 0.8: 16 tq give 75 % (81.2 %
+  // is above), 8 tq 75 % too: the kernel kept 16, tq 125, 5 + 6, 4, brp 1.
+  check_timing(can_calc_bit_timing(kSja1000, 8000000u, 500000u, 800u), 1, 11, 4, 750, 125);
+  // 250k 0.9: 87.5 % (93.7 % is above): tq 250, 6 + 7, 2, brp 2.
+  check_timing(can_calc_bit_timing(kSja1000, 8000000u, 250000u, 900u), 2, 13, 2, 875, 250);
+  // Where they differ: 83 333 bit/s, for which the kernel took brp 6 x 16 tq
+  // (83 333.3 bit/s, equal once rounded down to an integer), is not exact:
+  // refused here, as every rate that is not (the kernel also takes up to 5 %).
+  UNSIGNED_LONGS_EQUAL(0, can_calc_bit_timing(kSja1000, 8000000u, 83333u, 875u).prescaler);
 }
 
 TEST(can_bit_timing, linux_results_for_the_mcp2515_where_tseg2_min_binds) {

@@ -7,7 +7,9 @@
 // bxCAN) and the board its clock; can_calc_bit_timing() picks the timing.
 //
 // The rule (the choice Linux's can_calc_bittiming makes whenever an exact bit
-// rate exists; it also accepts rates up to 5 % off, this calculator does not):
+// rate exists; it also accepts a rate that matches once rounded down to an
+// integer, 83 333 bit/s as 83 333.3, and rates up to 5 % off; this calculator
+// does not):
 //   - only timings whose bit rate is exact (clock = rate * prescaler * tq);
 //   - among them, the sample point closest to the target at or below it
 //     (a later sample point shortens the time left for the phase error,
