@@ -5,7 +5,7 @@
 # firmware's frame table agrees with canmatrix's messages and cycle times. Skipped
 # (exit 77) where python3-canmatrix is not installed (tools/debian-packages-full.txt).
 add_executable(dbc-dump dbc_dump.cpp)
-target_link_libraries(dbc-dump PRIVATE betamu_canlog betamu_protocol CLI11::CLI11 betamu_version betamu_host_flags)
+target_link_libraries(dbc-dump PRIVATE betamu_json betamu_canlog betamu_protocol CLI11::CLI11 betamu_version betamu_host_flags)
 if(EXISTS /usr/bin/python3)
   set(_py /usr/bin/python3)  # Debian's python3, which sees Debian's python3-canmatrix
 else()

@@ -12,28 +12,12 @@
 #include <CLI/CLI.hpp>
 
 #include "betamu/canlog/dbc.hpp"
+#include "betamu/json/json.hpp"
 #include "betamu/protocol/frame_table.hpp"
 #include "betamu/version/version.hpp"
 
 namespace {
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += ch;
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      o += buf;
-    } else {
-      o += ch;
-    }
-  }
-  return o + "\"";
-}
 
 std::string number(double v) {
   char buf[40];
@@ -54,7 +38,7 @@ int main(int argc, char** argv) {
     std::string o = "[";
     bool first = true;
     const auto row = [&](const char* name, std::uint32_t id, unsigned dlc, std::uint64_t period_us) {
-      o += std::string(first ? "" : ",") + "{\"name\":" + json_string(name) + ",\"id\":" + std::to_string(id) +
+      o += std::string(first ? "" : ",") + "{\"name\":" + betamu::json::quoted(name) + ",\"id\":" + std::to_string(id) +
            ",\"dlc\":" + std::to_string(dlc) + ",\"period_us\":" + std::to_string(period_us) + "}";
       first = false;
     };
@@ -73,33 +57,33 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 2;
   }
-  std::string o = "{\"version\":" + json_string(dbc.version) + ",\"comment\":" + json_string(dbc.comment) +
+  std::string o = "{\"version\":" + betamu::json::quoted(dbc.version) + ",\"comment\":" + betamu::json::quoted(dbc.comment) +
                   ",\"nodes\":[";
-  for (std::size_t i = 0; i < dbc.nodes.size(); ++i) o += (i ? "," : "") + json_string(dbc.nodes[i]);
+  for (std::size_t i = 0; i < dbc.nodes.size(); ++i) o += (i ? "," : "") + betamu::json::quoted(dbc.nodes[i]);
   o += "],\"node_comments\":{";
   for (std::size_t i = 0; i < dbc.node_comments.size(); ++i) {
-    o += (i ? "," : "") + json_string(dbc.node_comments[i].first) + ":" + json_string(dbc.node_comments[i].second);
+    o += (i ? "," : "") + betamu::json::quoted(dbc.node_comments[i].first) + ":" + betamu::json::quoted(dbc.node_comments[i].second);
   }
   o += "},\"messages\":[";
   for (std::size_t m = 0; m < dbc.messages.size(); ++m) {
     const betamu::canlog::DbcMessage& msg = dbc.messages[m];
     o += std::string(m ? "," : "") + "{\"id\":" + std::to_string(msg.id) +
-         ",\"extended\":" + (msg.extended ? "true" : "false") + ",\"name\":" + json_string(msg.name) +
-         ",\"dlc\":" + std::to_string(msg.dlc) + ",\"transmitter\":" + json_string(msg.transmitter) +
-         ",\"comment\":" + json_string(msg.comment) + ",\"signals\":[";
+         ",\"extended\":" + (msg.extended ? "true" : "false") + ",\"name\":" + betamu::json::quoted(msg.name) +
+         ",\"dlc\":" + std::to_string(msg.dlc) + ",\"transmitter\":" + betamu::json::quoted(msg.transmitter) +
+         ",\"comment\":" + betamu::json::quoted(msg.comment) + ",\"signals\":[";
     for (std::size_t k = 0; k < msg.signals.size(); ++k) {
       const betamu::canlog::DbcSignal& s = msg.signals[k];
-      o += std::string(k ? "," : "") + "{\"name\":" + json_string(s.name) +
-           ",\"multiplex\":" + json_string(s.multiplex) + ",\"start_bit\":" + std::to_string(s.start_bit) +
+      o += std::string(k ? "," : "") + "{\"name\":" + betamu::json::quoted(s.name) +
+           ",\"multiplex\":" + betamu::json::quoted(s.multiplex) + ",\"start_bit\":" + std::to_string(s.start_bit) +
            ",\"length\":" + std::to_string(s.length) +
            ",\"little_endian\":" + (s.little_endian ? "true" : "false") +
            ",\"signed\":" + (s.is_signed ? "true" : "false") + ",\"factor\":" + number(s.factor) +
            ",\"offset\":" + number(s.offset) + ",\"minimum\":" + number(s.minimum) +
-           ",\"maximum\":" + number(s.maximum) + ",\"unit\":" + json_string(s.unit) + ",\"receivers\":[";
-      for (std::size_t r = 0; r < s.receivers.size(); ++r) o += (r ? "," : "") + json_string(s.receivers[r]);
-      o += "],\"comment\":" + json_string(s.comment) + ",\"values\":{";
+           ",\"maximum\":" + number(s.maximum) + ",\"unit\":" + betamu::json::quoted(s.unit) + ",\"receivers\":[";
+      for (std::size_t r = 0; r < s.receivers.size(); ++r) o += (r ? "," : "") + betamu::json::quoted(s.receivers[r]);
+      o += "],\"comment\":" + betamu::json::quoted(s.comment) + ",\"values\":{";
       for (std::size_t v = 0; v < s.values.size(); ++v) {
-        o += (v ? "," : "") + json_string(std::to_string(s.values[v].first)) + ":" + json_string(s.values[v].second);
+        o += (v ? "," : "") + betamu::json::quoted(std::to_string(s.values[v].first)) + ":" + betamu::json::quoted(s.values[v].second);
       }
       o += "}}";
     }

@@ -35,6 +35,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "betamu/json/json.hpp"
 #include "betamu/version/version.hpp"
 
 namespace {
@@ -63,25 +64,6 @@ std::string log_name(const std::string& path) {
   return n;
 }
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += ch;
-    } else if (c == '\n') {
-      o += "\\n";
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      o += buf;
-    } else {
-      o += ch;
-    }
-  }
-  return o + "\"";
-}
 
 std::string read_file(const std::string& path, bool& ok) {
   std::ifstream f(path, std::ios::binary);
@@ -240,9 +222,9 @@ int main(int argc, char** argv) {
       ++failed;
       std::cerr << "betamu-batch: " << j.log << ": exit status " << j.status << "\n" << err;
     }
-    sj << "{\"log\":" << json_string(j.log) << ",\"name\":" << json_string(j.name)
+    sj << "{\"log\":" << betamu::json::quoted(j.log) << ",\"name\":" << betamu::json::quoted(j.name)
        << ",\"exit_status\":" << j.status << ",\"summary\":" << (have_summary ? summary : "null")
-       << ",\"stderr\":" << (j.status != 0 ? json_string(err) : std::string("null")) << "}\n";
+       << ",\"stderr\":" << (j.status != 0 ? betamu::json::quoted(err) : std::string("null")) << "}\n";
     std::remove(j.summary_tmp.c_str());
     std::remove(j.stderr_tmp.c_str());
   }

@@ -3,6 +3,7 @@
 #include <cinttypes>
 #include <cstdio>
 
+#include "betamu/json/json.hpp"
 #include "betamu/params_hash.hpp"
 
 namespace betamu::replay {
@@ -11,23 +12,6 @@ namespace {
 
 constexpr int kFaultCodes = 16;  ///< FaultCode is a 4-bit signal: 0..15
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (const char ch : s) {
-    const auto u = static_cast<unsigned char>(ch);
-    if (ch == '"' || ch == '\\') {
-      o += '\\';
-      o += ch;
-    } else if (u < 0x20u) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", u);
-      o += buf;
-    } else {
-      o += ch;
-    }
-  }
-  return o + "\"";
-}
 
 std::string hex_id(std::uint32_t id, bool extended) {
   char buf[16];
@@ -86,15 +70,15 @@ std::string summary_json(const ReplayResult& r, const Params& p, const SummaryCo
   const TickCounts tc = count_ticks(r);
   std::string o = "{";
   o += "\"schema\":" + std::to_string(kSummarySchema);
-  o += ",\"program\":" + json_string(c.program);
-  o += ",\"software\":{\"version\":" + json_string(c.version) +
-       ",\"git_revision\":" + json_string(c.git_revision) + "}";
-  o += ",\"configuration\":{\"vehicle\":" + json_string(p.name) +
-       ",\"hash_algorithm\":" + json_string(kConfigHashAlgorithm) +
-       ",\"hash\":" + json_string(hash_hex(config_hash(p))) +
+  o += ",\"program\":" + betamu::json::quoted(c.program);
+  o += ",\"software\":{\"version\":" + betamu::json::quoted(c.version) +
+       ",\"git_revision\":" + betamu::json::quoted(c.git_revision) + "}";
+  o += ",\"configuration\":{\"vehicle\":" + betamu::json::quoted(p.name) +
+       ",\"hash_algorithm\":" + betamu::json::quoted(kConfigHashAlgorithm) +
+       ",\"hash\":" + betamu::json::quoted(hash_hex(config_hash(p))) +
        ",\"period_ms\":" + std::to_string(p.observer.period_ms) + "}";
-  o += ",\"log\":{\"path\":" + json_string(c.log_path) + ",\"interface\":" +
-       (c.interface.empty() ? std::string("null") : json_string(c.interface)) + "}";
+  o += ",\"log\":{\"path\":" + betamu::json::quoted(c.log_path) + ",\"interface\":" +
+       (c.interface.empty() ? std::string("null") : betamu::json::quoted(c.interface)) + "}";
   o += ",\"ticks\":" + u64(tc.ticks);
   o += ",\"frames\":{\"delivered\":" + u64(r.delivered) + ",\"skipped_fd\":" + u64(r.skipped_fd) +
        ",\"skipped_error\":" + u64(r.skipped_error) + ",\"other_events\":" + u64(c.other_events) +
@@ -104,8 +88,8 @@ std::string summary_json(const ReplayResult& r, const Params& p, const SummaryCo
     const auto m = static_cast<protocol::RxMsg>(i);
     const protocol::RxCheckEntry& e = r.rx.entry(m);
     if (i > 0) o += ',';
-    o += "{\"name\":" + json_string(rx_msg_name(m)) +
-         ",\"id\":" + json_string(hex_id(protocol::rx_id_of(m), false)) +
+    o += "{\"name\":" + betamu::json::quoted(rx_msg_name(m)) +
+         ",\"id\":" + betamu::json::quoted(hex_id(protocol::rx_id_of(m), false)) +
          ",\"expected\":" + (r.expected[i] ? "true" : "false") +
          ",\"ignored\":" + u64(r.stats.ignored[i]);
     if (r.expected[i]) {
@@ -127,7 +111,7 @@ std::string summary_json(const ReplayResult& r, const Params& p, const SummaryCo
     const std::uint32_t key = r.unknown_ids[k].first;
     const bool ext = (key & 0x80000000u) != 0u;
     if (k > 0) o += ',';
-    o += "{\"id\":" + json_string(hex_id(key & 0x1FFFFFFFu, ext)) +
+    o += "{\"id\":" + betamu::json::quoted(hex_id(key & 0x1FFFFFFFu, ext)) +
          ",\"extended\":" + (ext ? "true" : "false") +
          ",\"frames\":" + u64(r.unknown_ids[k].second) + "}";
   }
