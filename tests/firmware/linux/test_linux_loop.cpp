@@ -1,5 +1,6 @@
-// Tests of betamu-linux's loop (firmware/linux) on the HAL loopback backend:
-// a manual clock and tick, a sensor node on the same in-memory bus. The
+// Tests of betamu-linux's loop (firmware/linux) on the host's test backends:
+// a manual clock and tick (hal/loopback), a sensor node on the same in-memory
+// bus (drivers/loopback). The
 // schedule, the frames-before-the-deadline rule (a frame that arrives during
 // the wake-up latency waits for the next tick), the statistics, the stop flag.
 #include <csignal>
