@@ -364,6 +364,52 @@ TEST(eval_metrics, robustness_metrics_count_the_identified_ticks_and_time_from_t
   CHECK(std::isnan(m.lower_bound_peak_ratio));
 }
 
+// Past a force peak: an axle's mean peak ratio >= 1 starts the peak metrics; one wheel
+// past its peak alone does not; the ticks after the peak count until the hold ends.
+TEST(eval_metrics, peak_metrics_time_from_an_axle_past_its_peak_until_the_hold_ends) {
+  // Truth, 3 s at 1 ms, mu 1.0: the front wheels at peak ratio 1.2 on [0.5, 0.7) (the
+  // front axle past its peak); the rear-left alone at 1.5 on [0.2, 0.3) (the rear axle's
+  // mean 0.8: not past).
+  std::string tcsv = "t,beta,mu,lat_accel,vx,u,peak_ratio_fl,peak_ratio_fr,peak_ratio_rl,peak_ratio_rr\n";
+  for (int i = 0; i <= 3000; ++i) {
+    const double t = i * 0.001;
+    const bool front = t >= 0.5 - 1e-9 && t < 0.7 - 1e-9;
+    const bool rear = t >= 0.2 - 1e-9 && t < 0.3 - 1e-9;
+    const char* pf = front ? "1.2" : "0.1";
+    tcsv += std::to_string(t) + ",0,1,0,20,0.5," + pf + "," + pf + "," + (rear ? "1.5" : "0.1") + ",0.1\n";
+  }
+  // Replay, 300 ticks at 10 ms: MuIdentified on [0.8, 2.0), MuUncertainty 0.05;
+  // RoadFriction 1.0, but 1.2 on [1.0, 1.1).
+  std::string csv = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation,mu_uncertainty\n";
+  for (int k = 0; k < 300; ++k) {
+    const double t = k * 0.01;
+    const bool mi = t >= 0.8 - 1e-9 && t < 2.0 - 1e-9;
+    csv += std::to_string(t) + ",0," + (t >= 1.0 - 1e-9 && t < 1.1 - 1e-9 ? "1.2" : "1.0") + ",1," +
+           (mi ? "1" : "0") + ",0,0,0.05\n";
+  }
+  betamu::eval::EvalOptions opt;
+  opt.mu_hold_s = 1.0;  // the hold ends 1 s after the last tick past the peak (0.699 s)
+  Metrics m;
+  std::string error;
+  CHECK_TEXT(betamu::eval::evaluate(make(csv), make(tcsv), opt, m, error), error.c_str());
+  DOUBLES_EQUAL(0.5, m.peak_start_s, 1e-9);
+  DOUBLES_EQUAL(0.3, m.time_to_identify_peak_s, 1e-9);
+  // Ticks 0.50 .. 1.69 (120), identified from 0.80 (90).
+  DOUBLES_EQUAL(90.0 / 120.0, m.share_identified_after_peak, 1e-12);
+  // 120 identified ticks, 10 of them 0.2 off with 2 sigma 0.1.
+  DOUBLES_EQUAL(110.0 / 120.0, m.share_within_2_uncertainty_identified, 1e-12);
+  DOUBLES_EQUAL(290.0 / 300.0, m.share_within_2_uncertainty, 1e-12);
+  // Without the peak-ratio columns: NaN; with them but never past: -1.
+  CHECK(betamu::eval::evaluate(make(csv), truth(), opt, m, error));
+  CHECK(std::isnan(m.peak_start_s));
+  CHECK(std::isnan(m.time_to_identify_peak_s));
+  std::string flat = "t,beta,mu,lat_accel,vx,peak_ratio_fl,peak_ratio_fr,peak_ratio_rl,peak_ratio_rr\n"
+                     "0,0,1,0,20,0.9,0.9,0.9,0.9\n3,0,1,0,20,0.9,0.9,0.9,0.9\n";
+  CHECK(betamu::eval::evaluate(make(csv), make(flat), opt, m, error));
+  DOUBLES_EQUAL(-1.0, m.peak_start_s, 0.0);
+  CHECK(std::isnan(m.share_identified_after_peak));
+}
+
 // A recorded drive: the window, the optional columns (n/a when absent), the
 // high-g ticks and the scale's settling time, against hand-computed answers.
 TEST(eval_metrics, recorded_drive_window_flags_and_scale) {

@@ -390,6 +390,49 @@ TEST(sim_realism, reach_scales_the_excitation_to_the_asked_utilisation) {
   }
 }
 
+// axle_peak_ratio is the larger axle's mean of its wheels' peak ratios; the sustained
+// peak ratio the largest level it holds for the window.
+TEST(sim_realism, sustained_peak_ratio_is_the_axle_mean_held_for_the_window) {
+  std::vector<TruthRow> rows;
+  for (int i = 0; i <= 2000; ++i) {
+    TruthRow r;
+    r.t_us = static_cast<std::uint64_t>(i) * 1000u;
+    const double t = i * 1e-3;
+    const double tri = 2.0 * (t < 1.0 ? t : 2.0 - t);  // 0 -> 2 -> 0
+    r.peak_ratio = {tri, 0.5 * tri, 3.0, 0.0};         // front mean 0.75 tri, rear 1.5
+    rows.push_back(r);
+  }
+  DOUBLES_EQUAL(1.5, axle_peak_ratio(rows[0]), 1e-12);      // the rear
+  DOUBLES_EQUAL(1.5, axle_peak_ratio(rows[1000]), 1e-12);   // front 0.75 x 2 = 1.5
+  // With the rear at 1.5 throughout the larger axle's ratio never falls below 1.5; the
+  // front alone (0.75 tri, up to 1.5) holds 0.9 x 1.5 = 1.35 for 0.2 s.
+  DOUBLES_EQUAL(1.5, sustained_peak_ratio(rows, 0.2), 1e-3);
+  for (auto& r : rows) r.peak_ratio[2] = 0.0;  // the front alone
+  DOUBLES_EQUAL(1.35, sustained_peak_ratio(rows, 0.2), 1e-3);
+}
+
+// The excitation search can level the peak ratio: a traction phase past the slip peak.
+TEST(sim_realism, reach_peak_scales_the_torque_past_the_slip_peak) {
+  Scenario torque;
+  torque.name = torque.path = "traction";
+  torque.duration_s = 6.0;
+  torque.initial_speed_mps = 10.0;
+  torque.drive.mode = DriveMode::Torque;
+  Segment tq = step(300.0, 2.0, 0.2);
+  tq.end_s = 4.0;
+  torque.drive.torque_all_nm.segments.push_back(tq);
+  ReachResult rr;
+  std::string error;
+  SimOptions opt;
+  CHECK_TEXT(reach_utilisation(torque, betamu::default_params(), opt, 1.3, 0.1, 0.2, rr, error,
+                               ReachMeasure::PeakRatio),
+             error.c_str());
+  DOUBLES_EQUAL(1.3, rr.achieved, 0.1);
+  SimResult r;
+  CHECK(simulate(torque, betamu::default_params(), opt, r, error));
+  DOUBLES_EQUAL(rr.achieved, sustained_peak_ratio(r.truth, 0.2), 1e-12);
+}
+
 // The new scenario keys load, and out-of-range values are refused naming the key.
 TEST(sim_realism, the_new_keys_load_and_bad_values_are_refused) {
   const std::string dir = std::string(BETAMU_BINARY_DIR) + "/test_sim_realism";

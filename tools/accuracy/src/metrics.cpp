@@ -286,6 +286,20 @@ void robustness_metrics(const Table& replay, const Table& truth, const EvalOptio
       }
     }
   }
+  // Past a force peak: an axle's mean peak ratio >= 1 (the first and the last such row).
+  double t_peak = -1.0, t_peak_last = -1.0;
+  if (tpeak.size() == 4) {
+    for (const auto& row : truth.rows) {
+      const double front = 0.5 * (row[T(tpeak[0])] + row[T(tpeak[1])]);
+      const double rear = 0.5 * (row[T(tpeak[2])] + row[T(tpeak[3])]);
+      if (front >= 1.0 || rear >= 1.0) {
+        if (t_peak < 0.0) t_peak = row[T(tt)];
+        t_peak_last = row[T(tt)];
+      }
+    }
+  }
+  std::size_t n_after = 0, n_after_mi = 0, n_mi_unc = 0, n_mi_unc_within = 0;
+  double t_first_mi_peak = -1.0;
   std::size_t n_mi = 0, n_mi_within = 0, n_unc = 0, n_unc_within = 0;
   double overshoot = -std::numeric_limits<double>::infinity();
   double t_first_mi_after = -1.0;
@@ -300,10 +314,20 @@ void robustness_metrics(const Table& replay, const Table& truth, const EvalOptio
       n_mi_within += std::fabs(err) <= opt.mu_tolerance ? 1 : 0;
       overshoot = std::max(overshoot, err);
       if (t_evidence >= 0.0 && t_first_mi_after < 0.0 && t >= t_evidence) t_first_mi_after = t;
+      if (t_peak >= 0.0 && t_first_mi_peak < 0.0 && t >= t_peak) t_first_mi_peak = t;
+    }
+    if (t_peak >= 0.0 && t >= t_peak && t <= t_peak_last + opt.mu_hold_s) {
+      ++n_after;
+      n_after_mi += mi ? 1 : 0;
     }
     if (runc >= 0 && std::isfinite(row[T(runc)])) {
+      const bool in = std::fabs(err) <= 2.0 * row[T(runc)];
       ++n_unc;
-      n_unc_within += std::fabs(err) <= 2.0 * row[T(runc)] ? 1 : 0;
+      n_unc_within += in ? 1 : 0;
+      if (mi) {
+        ++n_mi_unc;
+        n_mi_unc_within += in ? 1 : 0;
+      }
     }
   }
   if (n_mi > 0) {
@@ -311,6 +335,18 @@ void robustness_metrics(const Table& replay, const Table& truth, const EvalOptio
     m.mu_overshoot_identified = overshoot;
   }
   if (runc >= 0) m.share_within_2_uncertainty = n_unc > 0 ? static_cast<double>(n_unc_within) / static_cast<double>(n_unc) : nan;
+  if (n_mi_unc > 0) {
+    m.share_within_2_uncertainty_identified =
+        static_cast<double>(n_mi_unc_within) / static_cast<double>(n_mi_unc);
+  }
+  if (tpeak.size() == 4) {
+    m.peak_start_s = t_peak >= 0.0 ? t_peak - t0 : -1.0;
+    if (t_peak >= 0.0) {
+      m.time_to_identify_peak_s = t_first_mi_peak >= 0.0 ? t_first_mi_peak - t_peak : -1.0;
+      m.share_identified_after_peak =
+          n_after > 0 ? static_cast<double>(n_after_mi) / static_cast<double>(n_after) : nan;
+    }
+  }
   // MuLowerBound against the road and against the friction the truth used.
   const int rlb = replay.column("mu_lower_bound");
   if (rlb >= 0) {

@@ -114,6 +114,12 @@ int main(int argc, char** argv) {
                  "scale the excitation so that the truth's utilisation u, sustained for 0.2 s, "
                  "reaches this level (prints the factor)")
       ->check(CLI::Range(0.05, 1.0));
+  double reach_peak = -1.0;
+  app.add_option("--reach-peak", reach_peak,
+                 "scale the excitation so that the larger axle's peak ratio (the mean of its wheels' "
+                 "slip over their force-peak slip, truth CSV peak_ratio_*), sustained for 0.2 s, "
+                 "reaches this level: a run past the force peak (prints the factor)")
+      ->check(CLI::Range(0.05, 10.0));
   app.add_option("--reach-tolerance", reach_tolerance, "accepted |sustained u - level| (default 0.02)")
       ->check(CLI::Range(0.001, 0.5));
   app.add_option("SCENARIO", scenario, "scenario name (config/scenarios/NAME.toml) or path");
@@ -147,14 +153,21 @@ int main(int argc, char** argv) {
     std::cerr << error << "\n";
     return kExitBad;
   }
-  if (reach > 0.0) {
+  if (reach > 0.0 && reach_peak > 0.0) {
+    std::cerr << "betamu-sim: give --reach or --reach-peak, not both\n";
+    return kExitBad;
+  }
+  if (reach > 0.0 || reach_peak > 0.0) {
+    const bool peak = reach_peak > 0.0;
     betamu::sim::ReachResult rr;
-    if (!betamu::sim::reach_utilisation(sc, params, opt, reach, reach_tolerance, 0.2, rr, error)) {
+    if (!betamu::sim::reach_utilisation(sc, params, opt, peak ? reach_peak : reach, reach_tolerance, 0.2, rr,
+                                        error, peak ? betamu::sim::ReachMeasure::PeakRatio
+                                                    : betamu::sim::ReachMeasure::Utilisation)) {
       std::cerr << error << "\n";
       return kExitBad;
     }
-    std::printf("reach %.3f: excitation x %.6g, sustained u %.4f (%d runs)\n", reach,
-                rr.scale * excitation_scale, rr.achieved, rr.runs);
+    std::printf("reach %.3f: excitation x %.6g, sustained %s %.4f (%d runs)\n", peak ? reach_peak : reach,
+                rr.scale * excitation_scale, peak ? "peak ratio" : "u", rr.achieved, rr.runs);
   }
   betamu::sim::SimResult result;
   if (!betamu::sim::simulate(sc, params, opt, result, error)) {

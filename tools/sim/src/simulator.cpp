@@ -139,7 +139,11 @@ struct Sender {
 
 }  // namespace
 
-double sustained_utilisation(const std::vector<TruthRow>& truth, double window_s) {
+namespace {
+
+/// The largest over all windows of at least window_s of the window's minimum of value(row).
+template <typename Value>
+double sustained_level(const std::vector<TruthRow>& truth, double window_s, Value value) {
   // Largest U with u >= U for window_s without a break = the largest over all
   // windows of the window's minimum. A monotonic deque over the rows, O(n).
   if (truth.size() < 2) return 0.0;
@@ -149,13 +153,13 @@ double sustained_utilisation(const std::vector<TruthRow>& truth, double window_s
   std::size_t head = 0;
   std::size_t start = 0;
   for (std::size_t i = 0; i < truth.size(); ++i) {
-    while (dq.size() > head && truth[dq.back()].u >= truth[i].u) dq.pop_back();
+    while (dq.size() > head && value(truth[dq.back()]) >= value(truth[i])) dq.pop_back();
     dq.push_back(i);
     // The shortest window ending at i that spans at least window_s.
     while (start + 1 <= i && truth[i].t_us - truth[start + 1].t_us >= window_us) ++start;
     while (dq[head] < start) ++head;
     if (truth[i].t_us - truth[start].t_us >= window_us) {
-      best = std::max(best, truth[dq[head]].u);
+      best = std::max(best, value(truth[dq[head]]));
     }
     if (head > 4096) {  // compact
       dq.erase(dq.begin(), dq.begin() + static_cast<std::ptrdiff_t>(head));
@@ -163,6 +167,22 @@ double sustained_utilisation(const std::vector<TruthRow>& truth, double window_s
     }
   }
   return best;
+}
+
+}  // namespace
+
+double sustained_utilisation(const std::vector<TruthRow>& truth, double window_s) {
+  return sustained_level(truth, window_s, [](const TruthRow& r) { return r.u; });
+}
+
+double axle_peak_ratio(const TruthRow& row) {
+  const double front = 0.5 * (row.peak_ratio[0] + row.peak_ratio[1]);
+  const double rear = 0.5 * (row.peak_ratio[2] + row.peak_ratio[3]);
+  return std::max(front, rear);
+}
+
+double sustained_peak_ratio(const std::vector<TruthRow>& truth, double window_s) {
+  return sustained_level(truth, window_s, [](const TruthRow& r) { return axle_peak_ratio(r); });
 }
 
 bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, SimResult& out,
@@ -495,7 +515,8 @@ bool scale_excitation(Scenario& sc, double k, std::string& error) {
 }
 
 bool reach_utilisation(Scenario& sc, const Params& vehicle, const SimOptions& opt, double target,
-                       double tolerance, double window_s, ReachResult& out, std::string& error) {
+                       double tolerance, double window_s, ReachResult& out, std::string& error,
+                       ReachMeasure measure) {
   out = ReachResult{};
   const Scenario base = sc;
   // Bracketing steps of 1.25: u need not grow monotonically with the excitation (past a
@@ -511,7 +532,12 @@ bool reach_utilisation(Scenario& sc, const Params& vehicle, const SimOptions& op
     SimResult r;
     ++out.runs;
     // A run that diverges (a spin far past the limit) counts as "too much".
-    u = simulate(trial, vehicle, opt, r, error) ? sustained_utilisation(r.truth, window_s) : 2.0;
+    if (!simulate(trial, vehicle, opt, r, error)) {
+      u = measure == ReachMeasure::PeakRatio ? 1.0e3 : 2.0;
+    } else {
+      u = measure == ReachMeasure::PeakRatio ? sustained_peak_ratio(r.truth, window_s)
+                                              : sustained_utilisation(r.truth, window_s);
+    }
     error.clear();
     return true;
   };
@@ -554,8 +580,9 @@ bool reach_utilisation(Scenario& sc, const Params& vehicle, const SimOptions& op
       if (u >= target) hi = k;
     }
     if (hi == 0.0) {
-      error = sc.path + ": no excitation between 1.25^-32 and 1.25^32 times the scenario's reaches a "
-              "sustained utilisation of " + std::to_string(target) + " (best " + std::to_string(best_u) + ")";
+      error = sc.path + ": no excitation between 1.25^-32 and 1.25^32 times the scenario's reaches a " +
+              (measure == ReachMeasure::PeakRatio ? "sustained axle peak ratio of " : "sustained utilisation of ") +
+              std::to_string(target) + " (best " + std::to_string(best_u) + ")";
       return false;
     }
   }

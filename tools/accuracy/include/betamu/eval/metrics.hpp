@@ -81,6 +81,18 @@ struct Metrics {
   double evidence_start_s = std::numeric_limits<double>::quiet_NaN();
   /// From evidence_start_s to the first MuIdentified tick at or after it, s (-1: never).
   double time_to_identify_evidence_s = std::numeric_limits<double>::quiet_NaN();
+  /// Share of the MuIdentified ticks with |mu - road mu| <= 2 mu_uncertainty: the rating
+  /// where it claims something (NaN: none identified, or no column mu_uncertainty).
+  double share_within_2_uncertainty_identified = std::numeric_limits<double>::quiet_NaN();
+  /// First tick past a force peak: an axle's peak ratio (the mean of its two wheels'
+  /// truth peak_ratio_*) >= 1, i.e. a traction phase's wheel pair past its slip peak or
+  /// an axle past its lateral peak, s from start (-1: none; NaN: no peak_ratio columns).
+  double peak_start_s = std::numeric_limits<double>::quiet_NaN();
+  /// From peak_start_s to the first MuIdentified tick at or after it, s (-1: never; NaN: no peak).
+  double time_to_identify_peak_s = std::numeric_limits<double>::quiet_NaN();
+  /// Share of the ticks from peak_start_s until the hold ends (mu_hold_s after the last
+  /// tick past a peak, or the run's end) with MuIdentified (NaN: no peak).
+  double share_identified_after_peak = std::numeric_limits<double>::quiet_NaN();
   /// Largest MuLowerBound - road mu over all ticks (NaN: no column mu_lower_bound).
   double lower_bound_excess = std::numeric_limits<double>::quiet_NaN();
   /// The same without the ticks from a drop of the road's mu until lower_bound_memory_s
@@ -101,6 +113,9 @@ struct EvalOptions {
   double excitation_share = 0.5;      ///< a traction phase uses at least this share of mu g, 1
   double utilisation_window_s = 0.2;  ///< u_sustained: u held for at least this long, s
   double evidence_utilisation = 0.9;  ///< evidence_start_s: the truth's u at least this, 1
+  /// share_identified_after_peak: how long evidence holds MuIdentified (observer.mu_hold_s,
+  /// its default; the replay CSV does not carry the vehicle file), s
+  double mu_hold_s = 30.0;
   /// lower_bound_peak_ratio: the window whose peak the bound must keep (docs/observer.md,
   /// "mu: what is published"), s
   double lower_bound_window_s = 2.0;

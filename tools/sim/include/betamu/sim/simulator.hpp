@@ -79,6 +79,15 @@ struct TruthRow {
 /// when this is >= x / 100 with window_s = 0.2 s.
 double sustained_utilisation(const std::vector<TruthRow>& truth, double window_s);
 
+/// An axle's peak ratio: the mean of its two wheels' peak_ratio (>= 1: the axle's
+/// slip past the slip of its force peak); a row's is the larger axle's, 1.
+double axle_peak_ratio(const TruthRow& row);
+
+/// The largest level P that axle_peak_ratio stays at or above for at least
+/// window_s without a break (0 when it never does): a run "passes its peak by
+/// x %" when this is >= 1 + x / 100.
+double sustained_peak_ratio(const std::vector<TruthRow>& truth, double window_s);
+
 struct SimOptions {
   std::uint64_t seed = 1;
   std::uint64_t step_us = 1000;     ///< integration step, us
@@ -112,9 +121,13 @@ struct SimResult {
 /// when it has neither.
 bool scale_excitation(Scenario& sc, double k, std::string& error);
 
+/// What reach_utilisation levels: the sustained utilisation u, or the sustained
+/// axle peak ratio (a run past its force peak: u cannot exceed 1 there).
+enum class ReachMeasure { Utilisation, PeakRatio };
+
 struct ReachResult {
   double scale = 1.0;      ///< factor applied to the excitation
-  double achieved = 0.0;   ///< sustained_utilisation of the run with it (0.2 s window)
+  double achieved = 0.0;   ///< the sustained measure of the run with it (window_s)
   int runs = 0;            ///< simulations it took
 };
 
@@ -123,8 +136,10 @@ struct ReachResult {
 /// of target: steps by factors of 1.25 from k = 1 until the target is bracketed,
 /// then bisects geometrically (at most 40 more runs). sc is left scaled by the
 /// factor found. False with error when no factor up to 1.25^32 reaches the target.
+/// measure PeakRatio levels sustained_peak_ratio instead of the utilisation.
 bool reach_utilisation(Scenario& sc, const Params& vehicle, const SimOptions& opt, double target,
-                       double tolerance, double window_s, ReachResult& out, std::string& error);
+                       double tolerance, double window_s, ReachResult& out, std::string& error,
+                       ReachMeasure measure = ReachMeasure::Utilisation);
 
 /// Runs a scenario on a vehicle. False with error on an inconsistent setup.
 bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, SimResult& out,
