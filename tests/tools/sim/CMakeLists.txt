@@ -27,10 +27,12 @@ if(Python3_Interpreter_FOUND)
   set(_bin $<TARGET_FILE_DIR:betamu-sim>)
   add_test(NAME eval_matrix_expands COMMAND sh -c
     "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --list > ${_out}/matrix_list.txt && \
-     test $(wc -l < ${_out}/matrix_list.txt) -eq 203 && \
-     test $(sort -u ${_out}/matrix_list.txt | wc -l) -eq 203 && \
+     test $(wc -l < ${_out}/matrix_list.txt) -eq 224 && \
+     test $(sort -u ${_out}/matrix_list.txt | wc -l) -eq 224 && \
      grep -qx 'mf_c17_e05/0.3/circle@70' ${_out}/matrix_list.txt && \
-     grep -qx 'brush/0.6/circle@70+lf_m05' ${_out}/matrix_list.txt")
+     grep -qx 'brush/0.6/circle@70+lf_m05' ${_out}/matrix_list.txt && \
+     grep -qx 'mf_c17_e05/0.6/traction@p130' ${_out}/matrix_list.txt && \
+     grep -qx 'mf/1.0/circle@p130' ${_out}/matrix_list.txt")
   add_test(NAME eval_matrix_subset_reaches_its_levels COMMAND sh -c
     "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-reach --jobs 2 --out ${_out}/matrix_subset \
      --select '^(brush/0[.]3/(lane_change@90|slalom_step_up@70)|mf/1[.]2/(sine_dwell@70|traction@70)|mf/0[.]6/slalom_step_down@70|mf_c17_e05/0[.]3/circle@70|(brush_qmu02/1[.]0/lane_change|mf/0[.]3/lane_change)@(50|70)|brush/0[.]6/circle@70[+](bank_p3|lf_m05|roll_tilt)|mf/1[.]0/traction@70[+]grade_m5|brush/1[.]0/lane_change@70[+]latency_20ms)$' \
@@ -47,4 +49,18 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME eval_matrix_lower_bound COMMAND sh -c
     "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-lower-bound --lower-bound-ratio-min 0.84      --jobs 2 --out ${_out}/matrix_lower_bound > ${_out}/matrix_lower_bound.md")
   set_tests_properties(eval_matrix_lower_bound PROPERTIES LABELS slow TIMEOUT 1800)
+  # mu identified at the force peak (docs/observer.md, "mu: what is published"), on a subset
+  # of the past-peak runs (every tire shape's extreme, mu 0.3 / 0.6 / 1.0, a traction phase
+  # past the wheels' slip peak and a circle past the front axle's lateral peak): MuIdentified
+  # within 1 s of the first tick past the peak and on >= 80 % of the ticks after it until the
+  # hold ends, >= 90 % of the MuIdentified ticks within 0.1 of the road and none more than
+  # 0.15 above it, |RoadFriction - mu| <= 2 MuUncertainty on >= 95 % of all ticks and of the
+  # MuIdentified ticks. Not in it: the traction runs on the simulator's default magic formula
+  # (C_x 1.65), whose wheels creep past the peak on the force's flat top and identify 2.0 s
+  # after it (docs/results.md, "Robustness matrix").
+  add_test(NAME eval_matrix_peak COMMAND sh -c
+    "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-peak --jobs 2 --out ${_out}/matrix_peak \
+     --select '^(brush/0[.]3/traction|mf_c12_em15/1[.]0/traction|mf_c17_e05/0[.]6/traction|brush_qmu02/1[.]0/traction|mf/1[.]0/circle|brush/0[.]6/circle)@p130$' \
+     > ${_out}/matrix_peak.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_peak.md) -eq 6")
+  set_tests_properties(eval_matrix_peak PROPERTIES LABELS slow TIMEOUT 900)
 endif()
