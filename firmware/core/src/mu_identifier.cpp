@@ -27,12 +27,28 @@ constexpr float kLatLowerBand = 0.05f; ///< a lateral solution this far below th
 constexpr float kIdentifiedBand = 0.1f;
 /// MuUncertainty while nothing but the default is known (can-matrix.md), 1.
 constexpr float kSigmaUnknown = 2.0f;
-/// 1 sigma of one period's peak evidence from the tire's unknown shape: a
-/// tire's force at the secant 1/3 (the criterion) lies between a few percent
-/// below its peak (a magic-formula tire whose peak slip is smaller, read past
-/// the peak on its falling side) and its peak (brush): 0.03 of a dry road's
-/// mu. It does not average out over periods (a floor on the fused variance).
-constexpr float kEvidenceShapeSigma = 0.03f;
+/// 1 sigma of one period's peak evidence from the tire's unknown shape,
+/// relative to the value: when the criterion first holds, the largest force
+/// share lies between 0.926 and 1.0 of the peak over the shapes of
+/// kPeakSecantLongitudinal's comment (one-sided, 7.4 % below at most); 2 sigma
+/// = 0.074 covers it. The lateral solution's value at an axle's secant 1/3 is
+/// rated alike (the law's conversion to a physical peak assumes one shape). It
+/// does not average out over periods (a floor on the fused variance).
+constexpr float kEvidenceShapeSigmaRel = 0.037f;
+/// The nominal 1 sigma that the hold's random walk starts from (docs/observer.md):
+/// evidence rated this reaches 2 sigma = 0.1 when the hold expires, 1.
+constexpr float kEvidenceSigmaNominal = 0.03f;
+/// The peak mu's load sensitivity: mu(F_z) = mu0 (1 - q_mu (F_z / F_z0 - 1)) with
+/// q_mu of passenger-car tires between 0 and 0.2 (the matrix's truth tires span it).
+/// Evidence is read at the tires' loads, RoadFriction is mu0 at the nominal (static)
+/// load; the vehicle file states no q_mu, so the evidence is converted with the
+/// span's middle, 0.1 (0.3 g of longitudinal transfer unloads a front wheel by about
+/// 30 %: 3 % of mu), and rated with its half-width: 2 sigma = 0.1 |F_z / F_z0 - 1| mu.
+constexpr float kMuLoadSensitivityNominal = 0.1f;
+constexpr float kMuLoadSensitivityHalfSpread = 0.05f;
+/// A wheel's load deviation |F_z / F_z0 - 1| assumed without an acceleration to
+/// estimate the loads from: 0.3, about 1 g of longitudinal transfer, 1.
+constexpr float kLoadDeviationUnknown = 0.3f;
 /// Agreement of longitudinal and lateral evidence: both within this of each
 /// other are fused; otherwise the lower one is kept and its sigma is half
 /// the disagreement (2 sigma = the difference: not identified beyond 0.1), 1.
@@ -51,6 +67,18 @@ constexpr std::uint64_t kLbBinUs = 250000u;
 /// 10 Hz: 5 time constants = 80 ms) lags a fast slip rise, which would read
 /// as a high slip at a low force, i.e. a low peak.
 constexpr float kPeakPersist_s = 0.1f;
+/// The longitudinal "at or past the peak" secant rho / (k s). The longitudinal
+/// value is model-free (the largest force share of the excitation), so the
+/// criterion only has to establish that this largest share is the peak, not
+/// that the law fits: at a secant of 0.4 a brush tire is at 99.5 % of its peak
+/// (rho / mu = 3 y (0.4) with y^2 - 3 y + 1.8 = 0), the magic-formula shapes of
+/// the matrix (C 1.2-1.7, E -1.5..0.5) at 92.6-100 % (C 1.2 E 0.5, whose own peak
+/// lies at the secant 0.14, the lowest; it reads 95.5 % at 1/3 as well) or past
+/// their peak. kPeakSecant (1/3) would wait for a C 1.65 tire to reach 1.27 times
+/// its peak slip; a wheel held just past its peak (a traction control's slip
+/// target, a driver at the limit) may never get there, and 0.4 is reached at 1.08
+/// times the peak slip. A tire that peaks later is read low: the safe side.
+constexpr float kPeakSecantLongitudinal = 0.4f;
 }  // namespace
 
 float slip_ratio(float wheel_mps, float ground_mps) {
@@ -533,8 +561,43 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   //    falling side) for tires that peak earlier; a tire that peaks later
   //    is read low (the safe side).
   //    Longitudinal: a driven wheel's own force share rho at slip s with
-  //    rho <= (1/3) k s. The value is the largest rho of the excitation (model-free: the peak).
+  //    rho <= kPeakSecantLongitudinal k s (0.4: the value is model-free, the
+  //    largest rho of the excitation, i.e. the peak once the wheel is there).
+  //    MuUncertainty (sigma) from what the evidence cannot resolve, per source:
+  //    the shape band (kEvidenceShapeSigmaRel x the value) and the load it was
+  //    read at (kMuLoadSensitivityHalfSpread x |F_z / F_z0 - 1| x the value);
+  //    both systematic (they do not average over periods or wheels).
+  float fz[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  bool loads_known = false;
+  if (axles != nullptr && axles->valid) {
+    for (int i = 0; i < 4; ++i) fz[i] = axles->fz_n[i];
+    loads_known = true;
+  } else if (accel_valid && finite(ax) && finite(ay)) {
+    wheel_loads(p_, ax, ay, fz);
+    loads_known = true;
+  }
+  const float fz0[2] = {static_load_front_n(p_), static_load_rear_n(p_)};
+  auto load_dev = [&](int i) {
+    const float f0 = fz0[i < 2 ? 0 : 1];
+    if (!loads_known || !(f0 > 0.0f) || !finite(fz[i])) return kLoadDeviationUnknown;
+    return minf(absf(fz[i] / f0 - 1.0f), 1.0f);
+  };
+  //    The reading at relative load deviation n - 1 converted to the nominal load.
+  auto to_nominal = [](float value, float signed_dev) {
+    return value / maxf(1.0f - kMuLoadSensitivityNominal * clampf(signed_dev, -1.0f, 1.0f), 0.5f);
+  };
+  auto signed_load_dev = [&](int i) {
+    const float f0 = fz0[i < 2 ? 0 : 1];
+    if (!loads_known || !(f0 > 0.0f) || !finite(fz[i])) return 0.0f;
+    return clampf(fz[i] / f0 - 1.0f, -1.0f, 1.0f);
+  };
+  auto sys_var = [](float value, float dev) {
+    const float a = kEvidenceShapeSigmaRel * value;
+    const float b = kMuLoadSensitivityHalfSpread * dev * value;
+    return a * a + b * b;
+  };
   float m_l = 0.0f;
+  float var_l = 0.0f;
   int n_l = 0;
   if (p_.observer.mu_identification) {
     const float k = p_.tire.longitudinal_stiffness;
@@ -551,10 +614,12 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
       // C 1.65 falls to 0.8 of its peak by the secant 1/3, which read 0.80 on
       // a 1.0 road).
       peak_rho_[i] = maxf(peak_rho_[i], minf(absf(sm.rho), kMuMax));
-      if (absf(sm.rho) <= kPeakSecant * k * absf(sm.slip)) {
+      if (absf(sm.rho) <= kPeakSecantLongitudinal * k * absf(sm.slip)) {
         peak_s_[i] = minf(peak_s_[i] + dt_, 1.0f);
         if (peak_s_[i] >= kPeakPersist_s) {
-          m_l += peak_rho_[i];
+          const float mu_i = to_nominal(peak_rho_[i], signed_load_dev(i));
+          m_l += mu_i;
+          var_l += sys_var(mu_i, load_dev(i));
           ++n_l;
         }
       } else {
@@ -569,46 +634,74 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
     }
   }
   const bool ev_l = n_l > 0;
-  if (ev_l) m_l /= static_cast<float>(n_l);
-  const float var_l = kEvidenceShapeSigma * kEvidenceShapeSigma;
+  if (ev_l) {
+    // The wheels' systematic errors are alike (one tire type, one road): the
+    // mean's variance is their mean variance, not divided by n.
+    m_l /= static_cast<float>(n_l);
+    var_l /= static_cast<float>(n_l);
+  }
   //    Lateral: the axle-force solution, adopted by the model's rules (not
   //    the saturated low branch of a corner below the limit), informative,
   //    with an axle at or past its peak. The value converted to a physical
   //    peak; its sigma the solution's (Schur complement) and the shape's.
   const bool ev_y = lat_adopted && lat.valid && finite(lat.mu) && finite(lat.sigma_mu) &&
                     minf(lat.secant_front, lat.secant_rear) <= kPeakSecant;
-  const float m_y = ev_y ? tire_physical_mu(law, clampf(lat.mu, kMuMin, kMuMax)) : 0.0f;
+  float m_y = ev_y ? tire_physical_mu(law, clampf(lat.mu, kMuMin, kMuMax)) : 0.0f;
   const float s_y = ev_y ? tire_physical_mu(law, lat.sigma_mu) : 0.0f;
-  const float var_y = s_y * s_y + kEvidenceShapeSigma * kEvidenceShapeSigma;
-  float m = 0.0f, var = 0.0f;
+  //    The saturated axle's effective load deviation: its two tires' sum
+  //    mu(F_z) F_z over mu0 sum F_z differs from 1 by q_mu sum F_z (F_z / F_z0 - 1)
+  //    / sum F_z (the lateral transfer enters squared, the longitudinal linearly).
+  float dev_y = kLoadDeviationUnknown;
+  float dev_y_signed = 0.0f;
+  if (ev_y && loads_known) {
+    const int a = lat.secant_front <= lat.secant_rear ? 0 : 1;
+    const float f0 = fz0[a];
+    const float sum = fz[2 * a] + fz[2 * a + 1];
+    if (f0 > 0.0f && sum > 0.0f && finite(sum)) {
+      const float w = (fz[2 * a] * (fz[2 * a] / f0 - 1.0f) + fz[2 * a + 1] * (fz[2 * a + 1] / f0 - 1.0f)) / sum;
+      dev_y = minf(absf(w), 1.0f);
+      dev_y_signed = clampf(w, -1.0f, 1.0f);
+    }
+  }
+  if (ev_y) m_y = to_nominal(m_y, dev_y_signed);
+  const float var_y_sys = ev_y ? sys_var(m_y, dev_y) : 0.0f;
+  const float var_y = s_y * s_y + var_y_sys;
+  float m = 0.0f, var = 0.0f, var_sys = 0.0f;
   if (ev_l && ev_y) {
     if (absf(m_l - m_y) <= kEvidenceAgreement) {
       m = (m_l * var_y + m_y * var_l) / (var_l + var_y);
-      var = maxf(var_l * var_y / (var_l + var_y), var_l);
+      // Two sources that agree: their shape errors are independent (a model-free
+      // peak and a law's fit), their load errors alike; never below the better.
+      var = maxf(var_l * var_y / (var_l + var_y), minf(var_l, var_y_sys));
+      var_sys = var;
     } else {
       // Disagreement: keep the lower (an overestimate is the dangerous side),
       // rated by the disagreement.
       m = minf(m_l, m_y);
       const float d = 0.5f * absf(m_l - m_y);
-      var = d * d;
+      var = maxf(d * d, m_l <= m_y ? var_l : var_y);
+      var_sys = var;
     }
   } else if (ev_l) {
     m = m_l;
     var = var_l;
+    var_sys = var_l;
   } else if (ev_y) {
     m = m_y;
     var = var_y;
+    var_sys = var_y_sys;
   }
   const bool ev = ev_l || ev_y;
   o.from_longitudinal = ev_l;
   o.from_lateral = ev_y;
 
   // 3. Fusion with the held evidence: a random walk whose variance grows so
-  //    that evidence rated kEvidenceShapeSigma reaches 2 sigma = 0.1 when the
-  //    hold expires (the road may change meanwhile).
+  //    that evidence rated kEvidenceSigmaNominal reaches 2 sigma = 0.1 when
+  //    the hold expires (the road may change meanwhile). The fused variance
+  //    never falls below the newest evidence's systematic part.
   const float hold_s = maxf(p_.observer.mu_hold_s, dt_);
   const float s_lim = 0.5f * kIdentifiedBand;
-  const float q = (s_lim * s_lim - kEvidenceShapeSigma * kEvidenceShapeSigma) / hold_s;
+  const float q = (s_lim * s_lim - kEvidenceSigmaNominal * kEvidenceSigmaNominal) / hold_s;
   const float hold_us = p_.observer.mu_hold_s * 1.0e6f;
   bool fresh = have_ev_ && static_cast<float>(t - last_ev_us_) <= hold_us;
   if (fresh) {
@@ -623,7 +716,7 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
     } else {
       const float g = ev_var_ / (ev_var_ + var);
       ev_mu_ += g * (m - ev_mu_);
-      ev_var_ = maxf((1.0f - g) * ev_var_, kEvidenceShapeSigma * kEvidenceShapeSigma);
+      ev_var_ = maxf((1.0f - g) * ev_var_, var_sys);
       if (var > ev_var_ && m < ev_mu_) {
         // Never above what the newest evidence supports within its rating.
         ev_mu_ = maxf(m, ev_mu_ - std::sqrt(var));
