@@ -31,12 +31,15 @@ constexpr float kSigmaUnknown = 2.0f;
 /// relative to the value: when the criterion first holds, the largest force
 /// share lies between 0.926 and 1.0 of the peak over the shapes of
 /// kPeakSecantLongitudinal's comment (one-sided, 7.4 % below at most); 2 sigma
-/// = 0.074 covers it. The lateral solution's value at an axle's secant 1/3 is
-/// rated alike (the law's conversion to a physical peak assumes one shape). It
-/// does not average out over periods (a floor on the fused variance).
+/// = 0.074 covers it. It does not average out over periods (a floor on the
+/// fused variance).
 constexpr float kEvidenceShapeSigmaRel = 0.037f;
-/// The nominal 1 sigma that the hold's random walk starts from (docs/observer.md):
-/// evidence rated this reaches 2 sigma = 0.1 when the hold expires, 1.
+/// 1 sigma of the lateral solution's value from the tire's unknown shape, 1: the
+/// law's fit to the axle forces at an axle's secant 1/3, converted to a physical
+/// peak, read the matrix's circles past the front axle's peak (brush, magic
+/// formula, mu 0.3-1.0) 0.00-0.025 below the road; also the nominal 1 sigma the
+/// hold's random walk starts from (evidence rated this reaches 2 sigma = 0.1 when
+/// the hold expires). Systematic: a floor on the fused variance.
 constexpr float kEvidenceSigmaNominal = 0.03f;
 /// The peak mu's load sensitivity: mu(F_z) = mu0 (1 - q_mu (F_z / F_z0 - 1)) with
 /// q_mu of passenger-car tires between 0 and 0.2 (the matrix's truth tires span it).
@@ -564,9 +567,12 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   //    rho <= kPeakSecantLongitudinal k s (0.4: the value is model-free, the
   //    largest rho of the excitation, i.e. the peak once the wheel is there).
   //    MuUncertainty (sigma) from what the evidence cannot resolve, per source:
-  //    the shape band (kEvidenceShapeSigmaRel x the value) and the load it was
-  //    read at (kMuLoadSensitivityHalfSpread x |F_z / F_z0 - 1| x the value);
-  //    both systematic (they do not average over periods or wheels).
+  //    the shape band (longitudinal: kEvidenceShapeSigmaRel x the value, the
+  //    model-free peak's one-sided deficit; lateral: kEvidenceSigmaNominal, the
+  //    law's fit) and the load it was read at (kMuLoadSensitivityHalfSpread x
+  //    |F_z / F_z0 - 1| x the value, longitudinal only); both systematic (they
+  //    do not average over periods or wheels); the lateral solution's own noise
+  //    (Schur) on top.
   float fz[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   bool loads_known = false;
   if (axles != nullptr && axles->valid) {
@@ -646,25 +652,13 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   //    peak; its sigma the solution's (Schur complement) and the shape's.
   const bool ev_y = lat_adopted && lat.valid && finite(lat.mu) && finite(lat.sigma_mu) &&
                     minf(lat.secant_front, lat.secant_rear) <= kPeakSecant;
-  float m_y = ev_y ? tire_physical_mu(law, clampf(lat.mu, kMuMin, kMuMax)) : 0.0f;
+  const float m_y = ev_y ? tire_physical_mu(law, clampf(lat.mu, kMuMin, kMuMax)) : 0.0f;
   const float s_y = ev_y ? tire_physical_mu(law, lat.sigma_mu) : 0.0f;
-  //    The saturated axle's effective load deviation: its two tires' sum
-  //    mu(F_z) F_z over mu0 sum F_z differs from 1 by q_mu sum F_z (F_z / F_z0 - 1)
-  //    / sum F_z (the lateral transfer enters squared, the longitudinal linearly).
-  float dev_y = kLoadDeviationUnknown;
-  float dev_y_signed = 0.0f;
-  if (ev_y && loads_known) {
-    const int a = lat.secant_front <= lat.secant_rear ? 0 : 1;
-    const float f0 = fz0[a];
-    const float sum = fz[2 * a] + fz[2 * a + 1];
-    if (f0 > 0.0f && sum > 0.0f && finite(sum)) {
-      const float w = (fz[2 * a] * (fz[2 * a] / f0 - 1.0f) + fz[2 * a + 1] * (fz[2 * a + 1] / f0 - 1.0f)) / sum;
-      dev_y = minf(absf(w), 1.0f);
-      dev_y_signed = clampf(w, -1.0f, 1.0f);
-    }
-  }
-  if (ev_y) m_y = to_nominal(m_y, dev_y_signed);
-  const float var_y_sys = ev_y ? sys_var(m_y, dev_y) : 0.0f;
+  //    The lateral evidence is not converted to the nominal load: an axle's
+  //    effective peak at a lateral transfer d (loads 1 +- d) is mu0 (1 - q_mu d^2),
+  //    up to 8 % below mu0 at 1.2 g with q_mu 0.1, and whether the tires have
+  //    that sensitivity the vehicle file does not say (docs/observer.md, "Open").
+  const float var_y_sys = ev_y ? kEvidenceSigmaNominal * kEvidenceSigmaNominal : 0.0f;
   const float var_y = s_y * s_y + var_y_sys;
   float m = 0.0f, var = 0.0f, var_sys = 0.0f;
   if (ev_l && ev_y) {
