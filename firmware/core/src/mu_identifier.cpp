@@ -570,9 +570,9 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   //    the shape band (longitudinal: kEvidenceShapeSigmaRel x the value, the
   //    model-free peak's one-sided deficit; lateral: kEvidenceSigmaNominal, the
   //    law's fit) and the load it was read at (kMuLoadSensitivityHalfSpread x
-  //    |F_z / F_z0 - 1| x the value, longitudinal only); both systematic (they
-  //    do not average over periods or wheels); the lateral solution's own noise
-  //    (Schur) on top.
+  //    |F_z / F_z0 - 1| x the value; an axle's load-weighted deviation for the
+  //    lateral); both systematic (they do not average over periods or wheels);
+  //    the lateral solution's own noise (Schur) on top.
   float fz[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   bool loads_known = false;
   if (axles != nullptr && axles->valid) {
@@ -652,13 +652,30 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   //    peak; its sigma the solution's (Schur complement) and the shape's.
   const bool ev_y = lat_adopted && lat.valid && finite(lat.mu) && finite(lat.sigma_mu) &&
                     minf(lat.secant_front, lat.secant_rear) <= kPeakSecant;
-  const float m_y = ev_y ? tire_physical_mu(law, clampf(lat.mu, kMuMin, kMuMax)) : 0.0f;
+  float m_y = ev_y ? tire_physical_mu(law, clampf(lat.mu, kMuMin, kMuMax)) : 0.0f;
   const float s_y = ev_y ? tire_physical_mu(law, lat.sigma_mu) : 0.0f;
-  //    The lateral evidence is not converted to the nominal load: an axle's
-  //    effective peak at a lateral transfer d (loads 1 +- d) is mu0 (1 - q_mu d^2),
-  //    up to 8 % below mu0 at 1.2 g with q_mu 0.1, and whether the tires have
-  //    that sensitivity the vehicle file does not say (docs/observer.md, "Open").
-  const float var_y_sys = ev_y ? kEvidenceSigmaNominal * kEvidenceSigmaNominal : 0.0f;
+  //    The saturated axle's effective load deviation: its two tires' sum
+  //    mu(F_z) F_z over mu0 sum F_z differs from 1 by -q_mu w with w = sum F_z
+  //    (F_z / F_z0 - 1) / sum F_z (a lateral transfer d, loads 1 +- d, enters as
+  //    d^2: up to 8 % of mu at 1.2 g with q_mu 0.1; the longitudinal transfer
+  //    linearly). Converted with the nominal q_mu and rated with the half-spread,
+  //    as the longitudinal evidence.
+  float dev_y = kLoadDeviationUnknown;
+  float dev_y_signed = 0.0f;
+  if (ev_y && loads_known) {
+    const int a = lat.secant_front <= lat.secant_rear ? 0 : 1;
+    const float f0 = fz0[a];
+    const float sum = fz[2 * a] + fz[2 * a + 1];
+    if (f0 > 0.0f && sum > 0.0f && finite(sum)) {
+      const float w =
+          (fz[2 * a] * (fz[2 * a] / f0 - 1.0f) + fz[2 * a + 1] * (fz[2 * a + 1] / f0 - 1.0f)) / sum;
+      dev_y = minf(absf(w), 1.0f);
+      dev_y_signed = clampf(w, -1.0f, 1.0f);
+    }
+  }
+  if (ev_y) m_y = to_nominal(m_y, dev_y_signed);
+  const float load_y = kMuLoadSensitivityHalfSpread * dev_y * m_y;
+  const float var_y_sys = ev_y ? kEvidenceSigmaNominal * kEvidenceSigmaNominal + load_y * load_y : 0.0f;
   const float var_y = s_y * s_y + var_y_sys;
   float m = 0.0f, var = 0.0f, var_sys = 0.0f;
   if (ev_l && ev_y) {

@@ -440,7 +440,7 @@ CornerResult corner(Params p, double mu_true, double ay_target, double cs_scale)
 }
 }  // namespace
 
-// Also the lateral peak evidence: RoadFriction identified from the axle forces.
+// Also the lateral peak evidence, from the axle forces, with its load rating.
 // The default vehicle's arctan tires (C = 35/42 kN/rad) cannot hold 1.2 g
 // in a steady corner (the curve approaches mu F_z too slowly); the test
 // vehicle for this case has tires twice as stiff, given to the observer too.
@@ -455,12 +455,15 @@ TEST(mu_lateral, high_grip_road_with_a_low_default) {
   CHECK(r.t_reach > 0.0);
   CHECK(r.mu_at_reach_1s > 1.2);
   // The axles at 1.2 g of an arctan truth with model mu 1.5 are past the
-  // secant 1/3 (the brush-equivalent peak): lateral peak evidence, published
-  // as the physical peak 1.5 / 1.18623 = 1.265, identified on >= 80 % of the
-  // corner's ticks (3.85 s = 385 ticks).
+  // secant 1/3 (the brush-equivalent peak): lateral peak evidence. But at
+  // 1.2 g the inner wheels carry almost nothing (lateral transfer d near 0.9),
+  // and an axle's peak at loads 1 +- d is mu0 (1 - q_mu d^2): with the tires'
+  // load sensitivity q_mu unknown (0-0.2, docs/observer.md), the evidence
+  // pins mu0 only within about +-8 % of 1.3, 2 MuUncertainty > 0.1: not
+  // identified (this truth has q_mu = 0; the conversion with the nominal 0.1
+  // would read it 9 % high).
   CHECK(r.any_lateral);
-  CHECK(r.share_identified >= 0.8 * 385.0);
-  DOUBLES_EQUAL(1.5 / kArctanPeakRatio, r.mu_pub_end, 0.02);
+  DOUBLES_EQUAL(0.0, r.share_identified, 0.0);
   // What the tires demonstrably transmit: in a steady corner at constant
   // speed each axle carries m a_y l_other / L on the static load
   // m g l_other / L, so both axles are at a_y / g = 1.2 (MuLowerBound's
@@ -470,9 +473,11 @@ TEST(mu_lateral, high_grip_road_with_a_low_default) {
   // demonstrated 1.2 would be contradicted by the car itself.
   std::printf("  MuLowerBound at the end %.3f\n", r.lb_end);
   DOUBLES_EQUAL(1.2, r.lb_end, 0.03);
+  // RoadFriction: the demonstrated grip (the default raised to the bound),
+  // not above the truth's physical peak 1.5 / 1.18623 = 1.265.
   CHECK(r.mu_pub_end >= r.lb_end - 1e-6);
-  CHECK(r.mu_pub_end <= 1.5);
-  CHECK(r.sigma_end <= 0.05);
+  CHECK(r.mu_pub_end <= 1.5 / kArctanPeakRatio);
+  DOUBLES_EQUAL(2.0, r.sigma_end, 0.0);
   CHECK(r.max_err_hold_deg < 0.5);
   CHECK(r.max_err_deg < 0.5);
 }
