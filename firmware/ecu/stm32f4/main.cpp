@@ -26,6 +26,7 @@
 #include "betamu/protocol/frame_table.hpp"
 #include "betamu/task/bus_adapters.hpp"
 #include "betamu/task/control_task.hpp"
+#include "betamu/task/tick_loop.hpp"
 #include "fault_record.hpp"
 
 namespace {
@@ -44,8 +45,29 @@ static_assert(kPeriodUs * (f4::kSysclkHz / 1000000u) <= 0x01000000u,
 constexpr std::uint32_t kWatchdogMs =
     kBuildParams.observer.period_ms * 5u > 20u ? kBuildParams.observer.period_ms * 5u : 20u;
 
+/// The CAN matrix's bit rate (docs/can-matrix.md: 500 kbit/s), bit/s.
+constexpr std::uint32_t kCanBitrate = 500000u;
+/// CAN1's timing: the HAL's calculator over the bxCAN's limits, from the
+/// board's APB1 clock (42 MHz). 42 MHz / 500 kbit/s = 84 clocks per bit; no tq
+/// count in 8..25 that divides 84 is a multiple of 8, so 87.5 % itself is not
+/// reachable: 14 tq (BRP 6, BS1 11, BS2 2) give 85.7 %, the nearest below.
+/// CiA's tolerance window for 500 kbit/s is 85..90 %.
+constexpr bx::BitTiming kCan1Timing = bx::compute_bit_timing(f4::kApb1Hz, kCanBitrate);
+static_assert(bx::timing_valid(kCan1Timing), "no bxCAN bit timing for 500 kbit/s from APB1");
+static_assert(kCan1Timing.exact(kCanBitrate), "500 kbit/s must be exact, not rounded");
+static_assert(kCan1Timing.sample_point_permille() >= 850u &&
+                  kCan1Timing.sample_point_permille() <= 900u,
+              "sample point outside 85..90 %");
+static_assert(bx::btr(kCan1Timing) == 0x011A0005u, "CAN_BTR: SJW 2, BS2 2, BS1 11, prescaler 6");
+
+constexpr bx::Config can1_config() {
+  bx::Config c;
+  c.timing = kCan1Timing;
+  return c;
+}
+
 betamu::hal::cortexm::SysTickTimebase g_timebase(f4::kSysclkHz);
-bx::BxCan g_can(reinterpret_cast<bx::Registers*>(bx::kCan1Base), g_timebase);
+bx::BxCan g_can(reinterpret_cast<bx::Registers*>(bx::kCan1Base), g_timebase, can1_config());
 betamu::task::ControlTask g_task;
 
 constexpr std::uint32_t kInputCount = betamu::protocol::kRxMsgCount;  ///< the frame table's inputs
@@ -91,9 +113,7 @@ int main() {
   for (;;) {
     betamu::hal::TickInfo info;
     if (g_timebase.wait(info) != betamu::hal::TickStatus::Ok) continue;
-    if (info.missed > 0u) g_task.note_missed_deadlines(info.missed, info.woke_us);
-    source.limit_us = info.deadline_us;
-    g_task.tick(info.deadline_us, source, sink, &exec_clock);
+    betamu::task::run_tick(g_task, info, source, sink, &exec_clock);  // the body every loop shares
     f4::iwdg_kick();
   }
 }
