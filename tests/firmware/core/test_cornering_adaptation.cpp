@@ -216,3 +216,54 @@ TEST(cornering_adaptation, holds_the_configured_stiffness_without_information) {
   for (int k = 0; k < 1000; ++k) CHECK_TRUE(ca.step(in, 0.9f));  // the same data inform the nonlinear model
   CHECK(ca.information() > 0.0f);
 }
+
+// A front/rear stiffness ratio error of the vehicle file (+-15 %) in a steady
+// corner: both axle forces follow l_r / l_f, so the slip difference is one
+// equation for the two axles' stiffnesses, and the one scale fitted to it
+// (the truth's tires of the model's family, C right on average) moves by
+// (rho / k - k) / (rho - 1), k = sqrt(ratio), rho = alpha_f / alpha_r of the
+// model: a 15 % ratio error becomes a 35-45 % scale error and a rear-slip
+// (beta) error of about 2 rho / (rho - 1) times ln k (docs/observer.md, "The
+// matrix runs above 0.5 deg"). A regression marker of a known limitation: a
+// fix that identifies the ratio must change this expectation on purpose.
+TEST(cornering_adaptation, a_front_rear_ratio_error_is_amplified_in_a_steady_corner) {
+  for (double ratio : {1.15, 0.85}) {
+    const double k = std::sqrt(ratio);
+    Params p = testveh::params();
+    p.tire.mu_default = 0.9f / kArctanPeakRatio;
+    testveh::Vehicle car(p, 0.9);
+    car.vx = 20.0;
+    const float ay = 3.0f;
+    car.delta = testveh::steady_corner_delta(p, 0.9, 20.0, ay);
+    car.settle(6.0);
+    // The model's slip ratio for the steady forces at the truth's C.
+    const float m = p.vehicle.mass_kg, lf = p.vehicle.cg_to_front_axle_m, lr = p.vehicle.cg_to_rear_axle_m;
+    const double af = tire_slip_for_force(p.tire.law, m * ay * lr / (lf + lr), 2.0f * p.tire.cornering_stiffness_front_n_per_rad,
+                                          0.9f, static_load_front_n(p), 1.0f);
+    const double ar = tire_slip_for_force(p.tire.law, m * ay * lf / (lf + lr), 2.0f * p.tire.cornering_stiffness_rear_n_per_rad,
+                                          0.9f, static_load_rear_n(p), 1.0f);
+    const double rho = af / ar;
+    const double predicted = (rho / k - k) / (rho - 1.0);
+    p.tire.cornering_stiffness_front_n_per_rad *= static_cast<float>(k);
+    p.tire.cornering_stiffness_rear_n_per_rad /= static_cast<float>(k);
+    CorneringAdaptation ca;
+    ca.init(p, 0.01f);
+    for (int n = 0; n < 1200; ++n) {  // 12 s
+      for (int j = 0; j < 10; ++j) car.step(0.001);
+      LateralMuInput in;
+      in.valid = true;
+      in.speed_mps = static_cast<float>(car.vx);
+      in.lat_accel_mps2 = static_cast<float>(car.ay);
+      in.yaw_rate_radps = static_cast<float>(car.r);
+      in.yaw_accel_radps2 = static_cast<float>(car.rdot);
+      in.delta_rad = static_cast<float>(car.delta);
+      for (int i = 0; i < 4; ++i) in.fz_n[i] = static_cast<float>(car.fz[i]);
+      ca.step(in, 0.9f);
+    }
+    std::printf("\n  ratio x%.2f in a steady corner: scale %.4f (predicted %.4f, rho %.3f), consistency %.3f", ratio,
+                double(ca.scale()), predicted, rho, double(ca.consistency()));
+    DOUBLES_EQUAL(1.0, ca.consistency(), 0.0);  // one operating point: nothing contradicts one scale
+    DOUBLES_EQUAL(predicted, ca.scale(), 0.03 * predicted);
+    CHECK(std::fabs(std::log(ca.scale())) > 2.0 * std::fabs(std::log(ratio)));  // the amplification itself
+  }
+}
