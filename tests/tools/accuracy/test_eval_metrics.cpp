@@ -84,6 +84,23 @@ TEST(eval_metrics, rms_and_max_split_by_region) {
   DOUBLES_EQUAL(0.0, m.share_mu_identified, 1e-12);
 }
 
+// plausibility_ticks counts the ticks with a plausibility FaultCode (10..15)
+// only, and is NaN without a fault_code column.
+TEST(eval_metrics, plausibility_ticks_count_fault_codes_10_to_15) {
+  std::string csv = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation,fault_code\n";
+  const int codes[] = {0, 1, 9, 10, 13, 15, 0, 5, 14, 0};
+  for (int k = 0; k < 100; ++k) {
+    csv += std::to_string(k * 0.01) + ",0,1,1,0,0,0," + std::to_string(codes[k % 10]) + "\n";
+  }
+  Metrics m;
+  std::string error;
+  CHECK_TEXT(betamu::eval::evaluate(make(csv), truth(), {}, m, error), error.c_str());
+  DOUBLES_EQUAL(40.0, m.plausibility_ticks, 0.0);
+  std::string without = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation\n0,0,1,1,0,0,0\n";
+  CHECK_TEXT(betamu::eval::evaluate(make(without), truth(), {}, m, error), error.c_str());
+  CHECK_TRUE(std::isnan(m.plausibility_ticks));
+}
+
 TEST(eval_metrics, invalid_ticks_are_not_scored_but_lower_coverage) {
   std::string csv = "t,beta,mu,beta_valid,mu_identified,degraded,tire_saturation\n";
   for (int k = 0; k < 100; ++k) {

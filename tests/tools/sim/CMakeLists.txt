@@ -32,10 +32,12 @@ if(Python3_Interpreter_FOUND)
      grep -qx 'mf_c17_e05/0.3/circle@70' ${_out}/matrix_list.txt && \
      grep -qx 'brush/0.6/circle@70+lf_m05' ${_out}/matrix_list.txt")
   add_test(NAME eval_matrix_subset_reaches_its_levels COMMAND sh -c
-    "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-reach --jobs 2 --out ${_out}/matrix_subset \
+    "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-reach --check-plausibility --jobs 2 --out ${_out}/matrix_subset \
      --select '^(brush/0[.]3/(lane_change@90|slalom_step_up@70)|mf/1[.]2/(sine_dwell@70|traction@70)|mf/0[.]6/slalom_step_down@70|mf_c17_e05/0[.]3/circle@70|(brush_qmu02/1[.]0/lane_change|mf/0[.]3/lane_change)@(50|70)|brush/0[.]6/circle@70[+](bank_p3|lf_m05|roll_tilt)|mf/1[.]0/traction@70[+]grade_m5|brush/1[.]0/lane_change@70[+]latency_20ms)$' \
      > ${_out}/matrix_subset.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_subset.md) -eq 14")
   set_tests_properties(eval_matrix_subset_reaches_its_levels PROPERTIES LABELS slow TIMEOUT 900)
+  # No plausibility FaultCode (10..15, docs/plausibility.md) on any tick of any matrix run (both tests:
+  # --check-plausibility, from betamu-eval's plausibility_ticks).
   # MuLowerBound over the whole matrix (docs/observer.md, "mu: what is published"): never more
   # than 0.05 above the road's mu in any run (bank, grade, roll tilt, sensor and vehicle-file
   # errors included; in the mu-step-down runs without the 2.35 s after the drop, which the
@@ -45,6 +47,6 @@ if(Python3_Interpreter_FOUND)
   # (mf/1.0/traction@70+lf_m05), listed in docs/results.md; 0.84 is asserted so that the test
   # passes while they stay open, and fails on any regression below it.
   add_test(NAME eval_matrix_lower_bound COMMAND sh -c
-    "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-lower-bound --lower-bound-ratio-min 0.84      --jobs 2 --out ${_out}/matrix_lower_bound > ${_out}/matrix_lower_bound.md")
+    "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-plausibility --check-lower-bound --lower-bound-ratio-min 0.84     --jobs 2 --out ${_out}/matrix_lower_bound > ${_out}/matrix_lower_bound.md")
   set_tests_properties(eval_matrix_lower_bound PROPERTIES LABELS slow TIMEOUT 1800)
 endif()

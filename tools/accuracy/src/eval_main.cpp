@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
         "excitation_start_s,time_to_identify_after_excitation_s,mu_abs_error_1p5s,"
         "u_sustained,share_identified_within,mu_overshoot_identified,share_within_2_uncertainty,"
         "evidence_start_s,time_to_identify_evidence_s,lower_bound_excess,lower_bound_excess_steady,"
-        "lower_bound_peak_ratio\n");
+        "lower_bound_peak_ratio,plausibility_ticks\n");
   }
   for (std::size_t k = 0; k < columns.size(); ++k) {
     opt.beta_column = columns[k];
@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
     }
     std::printf(
         "%s,%s,%zu,%.4f,%.4f,%.4f,%.4f,%zu,%.4f,%.4f,%zu,%.4f,%.4f,%.4f,%.3f,%.4f,%.4f,%.4f,%.4f,"
-        "%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%.4f,%.4f\n",
+        "%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%.4f,%.4f,%.0f\n",
         label.c_str(), opt.beta_column.c_str(), m.ticks, m.beta_all.rms_deg, m.beta_all.max_deg,
         m.beta_linear.rms_deg, m.beta_linear.max_deg, m.beta_linear.n, m.beta_nonlinear.rms_deg,
         m.beta_nonlinear.max_deg, m.beta_nonlinear.n, m.coverage, m.mu_rms, m.mu_final_error,
@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
         m.share_tire_saturation, m.excitation_start_s, m.time_to_identify_after_excitation_s,
         m.mu_abs_error_1p5s, m.u_sustained, m.share_identified_within, m.mu_overshoot_identified,
         m.share_within_2_uncertainty, m.evidence_start_s, m.time_to_identify_evidence_s,
-        m.lower_bound_excess, m.lower_bound_excess_steady, m.lower_bound_peak_ratio);
+        m.lower_bound_excess, m.lower_bound_excess_steady, m.lower_bound_peak_ratio, m.plausibility_ticks);
   }
   if (!series_path.empty()) {
     std::vector<std::string> rcols;

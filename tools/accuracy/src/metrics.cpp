@@ -376,7 +376,8 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
   Metrics m;
   double sq_all = 0, sq_lin = 0, sq_non = 0, sq_mu = 0;
   std::size_t fast = 0, fast_valid = 0;
-  std::size_t n_valid = 0, n_mi = 0, n_dg = 0, n_ts = 0;
+  std::size_t n_valid = 0, n_mi = 0, n_dg = 0, n_ts = 0, n_plaus = 0;
+  const int rfc = replay.column("fault_code");
   double t_start = 0.0, last_bad_t = -1.0;
   bool first = true, any_bad = false;
   double last_mu_err = 0.0;
@@ -399,6 +400,10 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
     n_mi += row[static_cast<std::size_t>(rmi)] != 0.0 ? 1 : 0;
     n_dg += row[static_cast<std::size_t>(rdg)] != 0.0 ? 1 : 0;
     n_ts += row[static_cast<std::size_t>(rts)] != 0.0 ? 1 : 0;
+    if (rfc >= 0) {
+      const double fc = row[static_cast<std::size_t>(rfc)];
+      n_plaus += fc >= 10.0 && fc <= 15.0 ? 1 : 0;  // the plausibility codes
+    }
     if (std::fabs(vx) >= opt.min_speed_mps) {
       ++fast;
       fast_valid += valid ? 1 : 0;
@@ -457,6 +462,7 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
   m.share_mu_identified = static_cast<double>(n_mi) / n;
   m.share_degraded = static_cast<double>(n_dg) / n;
   m.share_tire_saturation = static_cast<double>(n_ts) / n;
+  if (rfc >= 0) m.plausibility_ticks = static_cast<double>(n_plaus);
   out = m;
   return true;
 }

@@ -55,6 +55,9 @@ struct Metrics {
   double share_mu_identified = 0.0;
   double share_degraded = 0.0;
   double share_tire_saturation = 0.0;
+  /// Ticks whose FaultCode is a plausibility code, 10..15 (docs/plausibility.md, "Codes"):
+  /// an input excluded as implausible. NaN: the replay has no column fault_code.
+  double plausibility_ticks = std::numeric_limits<double>::quiet_NaN();
   std::size_t ticks = 0;
   /// Start of the first traction phase: the first tick whose truth a_x >= excitation_share * mu g,
   /// s from start (-1: none, or the truth has no long_accel column).
