@@ -35,7 +35,8 @@ constexpr float kAccelBand_mps2 = 0.5f;
 // Yaw acceleration: the tire forces' yaw moment is at most
 // kMuMax g m (max(l_f, l_r) + t/2) (lateral forces at the longer lever arm,
 // longitudinal ones at half the track), so |d r/dt| <= that / I_z (computed
-// in init from the vehicle; about 32 rad/s^2 for the default car).
+// in init from the vehicle; about 28 rad/s^2 for the default car: a one-period
+// step above 0.30 rad/s fails).
 constexpr float kYawBand_radps = 0.02f;  ///< noise band of one yaw-rate step, rad/s
 // Steering: a steering robot's top handwheel rate is about 25 rad/s
 // (1400 deg/s); a driver reaches 15 rad/s. Divided by the steering ratio.

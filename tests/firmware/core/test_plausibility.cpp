@@ -306,3 +306,38 @@ TEST(plausibility, a_slalom_at_large_slip_stays_inside_the_lateral_velocity_boun
     }
   }
 }
+
+// The one-period spike thresholds docs/plausibility.md ("Detection limits")
+// states for the default car: yaw rate 0.30 rad/s (28 rad/s^2 x 10 ms +
+// 0.02), steering 0.33 rad at the handwheel (25 rad/s / 15 x 10 ms + 0.005 rad
+// at the road wheel), LongAccel 4.5 m/s^2 (400 m/s^3 x 10 ms + 0.5): a step
+// just below passes, one just above is excluded in the same period.
+TEST(plausibility, one_period_spike_thresholds_of_the_default_car) {
+  const float ratio = betamu::default_params().vehicle.steering_ratio;
+  struct Case {
+    std::uint16_t bit;
+    float below, above;
+  };
+  const Case cases[] = {{kExYawRate, 0.295f, 0.31f},
+                        {kExSteering, 0.32f / ratio, 0.335f / ratio},
+                        {kExLongAccel, 4.45f, 4.55f}};
+  for (const Case& c : cases) {
+    for (bool big : {false, true}) {
+      Drive d;
+      // Every signal changes each period (a held value's allowance grows with
+      // the periods since its last change).
+      for (int i = 0; i < 20; ++i) {
+        PlausibilityInputs w = d.clean();
+        w.delta_rad = 0.0001f * static_cast<float>(i % 2);
+        LONGS_EQUAL(0, d.step(w));
+      }
+      PlausibilityInputs in = d.clean();
+      in.delta_rad = 0.0001f;  // the last was 0 (i = 19)
+      const float s = big ? c.above : c.below;
+      if (c.bit == kExYawRate) in.yaw_rate_radps += s;
+      if (c.bit == kExSteering) in.delta_rad += s;
+      if (c.bit == kExLongAccel) in.long_accel_mps2 += s;
+      LONGS_EQUAL(big ? c.bit : 0, d.step(in) & c.bit);
+    }
+  }
+}
