@@ -415,6 +415,7 @@ TEST(eval_metrics, recorded_drive_window_flags_and_scale) {
   DOUBLES_EQUAL(0.5, m.share_mu_identified, 1e-12);
   CHECK_TRUE(std::isnan(m.share_mu_from_lateral));  // no such column: n/a
   CHECK_TRUE(std::isnan(m.share_mu_held));
+  CHECK_TRUE(std::isnan(m.plausibility_ticks));  // no fault_code column
   DOUBLES_EQUAL(0.8, m.scale_min, 1e-9);
   DOUBLES_EQUAL(1.0, m.scale_max, 1e-9);
   DOUBLES_EQUAL(1.0, m.scale_final, 1e-9);
@@ -436,4 +437,20 @@ TEST(eval_metrics, recorded_drive_window_flags_and_scale) {
   opt.from_s = 5.0;
   CHECK_FALSE(betamu::eval::evaluate_recorded(replay, truth(), opt, m, error));
   STRCMP_EQUAL("no replay tick in the window", error.c_str());
+}
+
+// A recorded drive's plausibility_ticks: the ticks of the window whose
+// FaultCode is 10..15, not those with 1..9.
+TEST(eval_metrics, recorded_drive_counts_plausibility_codes_in_the_window) {
+  std::string csv = "t,beta,beta_valid,mu,fault_code\n";
+  const int codes[] = {13, 0, 2, 10, 0, 15, 9, 0, 11, 14};
+  for (int i = 0; i < 10; ++i) csv += std::to_string(0.1 * i) + ",0,1,1," + std::to_string(codes[i]) + "\n";
+  betamu::eval::RecordedOptions opt;
+  betamu::eval::RecordedMetrics m;
+  std::string error;
+  CHECK_TEXT(betamu::eval::evaluate_recorded(make(csv), truth(), opt, m, error), error.c_str());
+  DOUBLES_EQUAL(5.0, m.plausibility_ticks, 0.0);
+  opt.from_s = 0.45;  // t = 0.5 .. 0.9: 15, 11, 14
+  CHECK_TEXT(betamu::eval::evaluate_recorded(make(csv), truth(), opt, m, error), error.c_str());
+  DOUBLES_EQUAL(3.0, m.plausibility_ticks, 0.0);
 }

@@ -83,7 +83,8 @@ int main(int argc, char** argv) {
       std::printf(
           "label,ticks,beta_rms_deg,beta_max_deg,beta_n,coverage,mu_min,mu_max,mu_clamp_distance,"
           "high_g_ticks,lower_bound_min_high_g,lower_bound_mean_high_g,share_mu_identified,"
-          "share_mu_from_lateral,share_mu_held,scale_min,scale_max,scale_final,scale_settle_s\n");
+          "share_mu_from_lateral,share_mu_held,scale_min,scale_max,scale_final,scale_settle_s,"
+          "plausibility_ticks\n");
     }
     const auto f = [](double x) {
       char b[32];
@@ -94,13 +95,13 @@ int main(int argc, char** argv) {
       }
       return std::string(b);
     };
-    std::printf("%s,%zu,%s,%s,%zu,%s,%s,%s,%s,%zu,%s,%s,%s,%s,%s,%s,%s,%s,%s\n", labels[0].c_str(), m.ticks,
+    std::printf("%s,%zu,%s,%s,%zu,%s,%s,%s,%s,%zu,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s\n", labels[0].c_str(), m.ticks,
                 f(m.beta.rms_deg).c_str(), f(m.beta.max_deg).c_str(), m.beta.n, f(m.coverage).c_str(),
                 f(m.mu_min).c_str(), f(m.mu_max).c_str(), f(m.mu_clamp_distance).c_str(), m.high_g_ticks,
                 f(m.lower_bound_min_high_g).c_str(), f(m.lower_bound_mean_high_g).c_str(),
                 f(m.share_mu_identified).c_str(), f(m.share_mu_from_lateral).c_str(), f(m.share_mu_held).c_str(),
                 f(m.scale_min).c_str(), f(m.scale_max).c_str(), f(m.scale_final).c_str(),
-                f(m.scale_settle_s).c_str());
+                f(m.scale_settle_s).c_str(), f(m.plausibility_ticks).c_str());
     return 0;
   }
   for (const auto& c : columns) {

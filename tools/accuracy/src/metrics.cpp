@@ -485,7 +485,7 @@ bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOp
   // Optional columns: absent -> NaN (n/a).
   const int rmi = replay.column("mu_identified"), rml = replay.column("mu_from_lateral");
   const int rmh = replay.column("mu_held"), rlb = replay.column("mu_lower_bound");
-  const int rcs = replay.column("cornering_scale");
+  const int rcs = replay.column("cornering_scale"), rfc = replay.column("fault_code");
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto at = [](const std::vector<double>& row, int c) { return row[static_cast<std::size_t>(c)]; };
   RecordedMetrics m;
@@ -493,7 +493,7 @@ bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOp
   m.mu_max = m.scale_max = -std::numeric_limits<double>::infinity();
   m.lower_bound_min_high_g = std::numeric_limits<double>::infinity();
   double sq = 0.0, lb_sum = 0.0;
-  std::size_t fast = 0, fast_valid = 0, n_mi = 0, n_ml = 0, n_mh = 0;
+  std::size_t fast = 0, fast_valid = 0, n_mi = 0, n_ml = 0, n_mh = 0, n_plaus = 0;
   std::vector<std::pair<double, double>> scale;  // (t, scale) in the window
   // The truth's a_y averaged over [t - high_g_window_s, t] (prefix sums of the
   // trapezoids over the truth rows).
@@ -535,6 +535,7 @@ bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOp
     if (rmi >= 0 && at(row, rmi) != 0.0) ++n_mi;
     if (rml >= 0 && at(row, rml) != 0.0) ++n_ml;
     if (rmh >= 0 && at(row, rmh) != 0.0) ++n_mh;
+    if (rfc >= 0 && at(row, rfc) >= 10.0 && at(row, rfc) <= 15.0) ++n_plaus;  // the plausibility codes
     if (std::fabs(sustained_ay(t)) >= opt.high_g_g * kG) {
       ++m.high_g_ticks;
       if (rlb >= 0) {
@@ -549,6 +550,7 @@ bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOp
     return false;
   }
   finish(m.beta, sq);
+  m.plausibility_ticks = rfc >= 0 ? static_cast<double>(n_plaus) : nan;
   const double n = static_cast<double>(m.ticks);
   m.coverage = fast > 0 ? static_cast<double>(fast_valid) / static_cast<double>(fast) : 0.0;
   m.mu_clamp_distance = std::min(m.mu_min - opt.mu_clamp_lo, opt.mu_clamp_hi - m.mu_max);

@@ -170,6 +170,8 @@ struct RecordedMetrics {
   double scale_min = 0.0, scale_max = 0.0, scale_final = 0.0;  ///< cornering_scale over the window
   double scale_settle_s = 0.0;  ///< from the window's first tick to the first tick after which
                                 ///< |scale - final| <= scale_settle_band * final holds to the end, s
+  /// Ticks whose FaultCode is a plausibility code, 10..15 (NaN: no column fault_code).
+  double plausibility_ticks = 0.0;
 };
 
 struct RecordedOptions {
