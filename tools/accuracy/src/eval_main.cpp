@@ -83,7 +83,8 @@ int main(int argc, char** argv) {
       std::printf(
           "label,ticks,beta_rms_deg,beta_max_deg,beta_n,coverage,mu_min,mu_max,mu_clamp_distance,"
           "high_g_ticks,lower_bound_min_high_g,lower_bound_mean_high_g,share_mu_identified,"
-          "share_mu_from_lateral,share_mu_held,scale_min,scale_max,scale_final,scale_settle_s\n");
+          "share_mu_from_lateral,share_mu_held,scale_min,scale_max,scale_final,scale_settle_s,"
+          "plausibility_ticks\n");
     }
     const auto f = [](double x) {
       char b[32];
@@ -94,13 +95,13 @@ int main(int argc, char** argv) {
       }
       return std::string(b);
     };
-    std::printf("%s,%zu,%s,%s,%zu,%s,%s,%s,%s,%zu,%s,%s,%s,%s,%s,%s,%s,%s,%s\n", labels[0].c_str(), m.ticks,
+    std::printf("%s,%zu,%s,%s,%zu,%s,%s,%s,%s,%zu,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s\n", labels[0].c_str(), m.ticks,
                 f(m.beta.rms_deg).c_str(), f(m.beta.max_deg).c_str(), m.beta.n, f(m.coverage).c_str(),
                 f(m.mu_min).c_str(), f(m.mu_max).c_str(), f(m.mu_clamp_distance).c_str(), m.high_g_ticks,
                 f(m.lower_bound_min_high_g).c_str(), f(m.lower_bound_mean_high_g).c_str(),
                 f(m.share_mu_identified).c_str(), f(m.share_mu_from_lateral).c_str(), f(m.share_mu_held).c_str(),
                 f(m.scale_min).c_str(), f(m.scale_max).c_str(), f(m.scale_final).c_str(),
-                f(m.scale_settle_s).c_str());
+                f(m.scale_settle_s).c_str(), f(m.plausibility_ticks).c_str());
     return 0;
   }
   for (const auto& c : columns) {
@@ -118,7 +119,7 @@ int main(int argc, char** argv) {
         "u_sustained,share_identified_within,mu_overshoot_identified,share_within_2_uncertainty,"
         "evidence_start_s,time_to_identify_evidence_s,lower_bound_excess,lower_bound_excess_steady,"
         "lower_bound_peak_ratio,share_within_2_uncertainty_identified,peak_start_s,"
-        "time_to_identify_peak_s,share_identified_after_peak\n");
+        "time_to_identify_peak_s,share_identified_after_peak,plausibility_ticks\n");
   }
   for (std::size_t k = 0; k < columns.size(); ++k) {
     opt.beta_column = columns[k];
@@ -133,7 +134,7 @@ int main(int argc, char** argv) {
     }
     std::printf(
         "%s,%s,%zu,%.4f,%.4f,%.4f,%.4f,%zu,%.4f,%.4f,%zu,%.4f,%.4f,%.4f,%.3f,%.4f,%.4f,%.4f,%.4f,"
-        "%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f\n",
+        "%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.4f,%.0f\n",
         label.c_str(), opt.beta_column.c_str(), m.ticks, m.beta_all.rms_deg, m.beta_all.max_deg,
         m.beta_linear.rms_deg, m.beta_linear.max_deg, m.beta_linear.n, m.beta_nonlinear.rms_deg,
         m.beta_nonlinear.max_deg, m.beta_nonlinear.n, m.coverage, m.mu_rms, m.mu_final_error,
@@ -143,7 +144,7 @@ int main(int argc, char** argv) {
         m.share_within_2_uncertainty, m.evidence_start_s, m.time_to_identify_evidence_s,
         m.lower_bound_excess, m.lower_bound_excess_steady, m.lower_bound_peak_ratio,
         m.share_within_2_uncertainty_identified, m.peak_start_s, m.time_to_identify_peak_s,
-        m.share_identified_after_peak);
+        m.share_identified_after_peak, m.plausibility_ticks);
   }
   if (!series_path.empty()) {
     std::vector<std::string> rcols;

@@ -412,7 +412,8 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
   Metrics m;
   double sq_all = 0, sq_lin = 0, sq_non = 0, sq_mu = 0;
   std::size_t fast = 0, fast_valid = 0;
-  std::size_t n_valid = 0, n_mi = 0, n_dg = 0, n_ts = 0;
+  std::size_t n_valid = 0, n_mi = 0, n_dg = 0, n_ts = 0, n_plaus = 0;
+  const int rfc = replay.column("fault_code");
   double t_start = 0.0, last_bad_t = -1.0;
   bool first = true, any_bad = false;
   double last_mu_err = 0.0;
@@ -435,6 +436,10 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
     n_mi += row[static_cast<std::size_t>(rmi)] != 0.0 ? 1 : 0;
     n_dg += row[static_cast<std::size_t>(rdg)] != 0.0 ? 1 : 0;
     n_ts += row[static_cast<std::size_t>(rts)] != 0.0 ? 1 : 0;
+    if (rfc >= 0) {
+      const double fc = row[static_cast<std::size_t>(rfc)];
+      n_plaus += fc >= 10.0 && fc <= 15.0 ? 1 : 0;  // the plausibility codes
+    }
     if (std::fabs(vx) >= opt.min_speed_mps) {
       ++fast;
       fast_valid += valid ? 1 : 0;
@@ -493,6 +498,7 @@ bool evaluate(const Table& replay, const Table& truth, const EvalOptions& opt, M
   m.share_mu_identified = static_cast<double>(n_mi) / n;
   m.share_degraded = static_cast<double>(n_dg) / n;
   m.share_tire_saturation = static_cast<double>(n_ts) / n;
+  if (rfc >= 0) m.plausibility_ticks = static_cast<double>(n_plaus);
   out = m;
   return true;
 }
@@ -515,7 +521,7 @@ bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOp
   // Optional columns: absent -> NaN (n/a).
   const int rmi = replay.column("mu_identified"), rml = replay.column("mu_from_lateral");
   const int rmh = replay.column("mu_held"), rlb = replay.column("mu_lower_bound");
-  const int rcs = replay.column("cornering_scale");
+  const int rcs = replay.column("cornering_scale"), rfc = replay.column("fault_code");
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto at = [](const std::vector<double>& row, int c) { return row[static_cast<std::size_t>(c)]; };
   RecordedMetrics m;
@@ -523,7 +529,7 @@ bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOp
   m.mu_max = m.scale_max = -std::numeric_limits<double>::infinity();
   m.lower_bound_min_high_g = std::numeric_limits<double>::infinity();
   double sq = 0.0, lb_sum = 0.0;
-  std::size_t fast = 0, fast_valid = 0, n_mi = 0, n_ml = 0, n_mh = 0;
+  std::size_t fast = 0, fast_valid = 0, n_mi = 0, n_ml = 0, n_mh = 0, n_plaus = 0;
   std::vector<std::pair<double, double>> scale;  // (t, scale) in the window
   // The truth's a_y averaged over [t - high_g_window_s, t] (prefix sums of the
   // trapezoids over the truth rows).
@@ -565,6 +571,7 @@ bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOp
     if (rmi >= 0 && at(row, rmi) != 0.0) ++n_mi;
     if (rml >= 0 && at(row, rml) != 0.0) ++n_ml;
     if (rmh >= 0 && at(row, rmh) != 0.0) ++n_mh;
+    if (rfc >= 0 && at(row, rfc) >= 10.0 && at(row, rfc) <= 15.0) ++n_plaus;  // the plausibility codes
     if (std::fabs(sustained_ay(t)) >= opt.high_g_g * kG) {
       ++m.high_g_ticks;
       if (rlb >= 0) {
@@ -579,6 +586,7 @@ bool evaluate_recorded(const Table& replay, const Table& truth, const RecordedOp
     return false;
   }
   finish(m.beta, sq);
+  m.plausibility_ticks = rfc >= 0 ? static_cast<double>(n_plaus) : nan;
   const double n = static_cast<double>(m.ticks);
   m.coverage = fast > 0 ? static_cast<double>(fast_valid) / static_cast<double>(fast) : 0.0;
   m.mu_clamp_distance = std::min(m.mu_min - opt.mu_clamp_lo, opt.mu_clamp_hi - m.mu_max);

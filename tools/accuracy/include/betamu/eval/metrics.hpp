@@ -55,6 +55,9 @@ struct Metrics {
   double share_mu_identified = 0.0;
   double share_degraded = 0.0;
   double share_tire_saturation = 0.0;
+  /// Ticks whose FaultCode is a plausibility code, 10..15 (docs/plausibility.md, "Codes"):
+  /// an input excluded as implausible. NaN: the replay has no column fault_code.
+  double plausibility_ticks = std::numeric_limits<double>::quiet_NaN();
   std::size_t ticks = 0;
   /// Start of the first traction phase: the first tick whose truth a_x >= excitation_share * mu g,
   /// s from start (-1: none, or the truth has no long_accel column).
@@ -182,6 +185,8 @@ struct RecordedMetrics {
   double scale_min = 0.0, scale_max = 0.0, scale_final = 0.0;  ///< cornering_scale over the window
   double scale_settle_s = 0.0;  ///< from the window's first tick to the first tick after which
                                 ///< |scale - final| <= scale_settle_band * final holds to the end, s
+  /// Ticks whose FaultCode is a plausibility code, 10..15 (NaN: no column fault_code).
+  double plausibility_ticks = 0.0;
 };
 
 struct RecordedOptions {
