@@ -125,26 +125,7 @@ void Estimator::step(const EstimatorInputs& in, EstimatorOutputs& out) {
 
 Signals Estimator::exclude_implausible(const Signals& validated) {
   Signals s = validated;
-  PlausibilityInputs pi;
-  pi.yaw_rate_radps = s.yaw_rate_radps;
-  pi.yaw_rate_ok = s.yaw_rate_ok;
-  pi.lat_accel_mps2 = s.lat_accel_mps2;
-  pi.lat_accel_ok = s.lat_accel_ok;
-  pi.long_accel_mps2 = s.long_accel_mps2;
-  pi.long_accel_ok = s.long_accel_ok;
-  pi.delta_rad = s.delta_rad;
-  pi.steering_ok = s.steering_ok;
-  for (int i = 0; i < 4; ++i) {
-    pi.wheel_speed_radps[i] = s.wheel_speed_radps[i];
-    pi.wheel_speed_ok[i] = s.wheel_speed_ok[i];
-    pi.wheel_torque_nm[i] = params_.wheel.motor_torque_constant_nm_per_a * s.motor_current_a[i];
-    pi.wheel_torque_ok[i] = s.motor_current_ok[i];
-  }
-  pi.ground_speed_mps = s.ground_speed_mps;
-  pi.ground_speed_ok = s.ground_speed_ok;
-  pi.speed_mps = speed_.speed_mps();
-  pi.speed_ok = speed_.valid();
-  const std::uint16_t ex = plaus_.step(pi);
+  const std::uint16_t ex = plaus_.step(validated, speed_.speed_mps(), speed_.valid());
   s.excluded_inputs = ex;
   s.yaw_rate_ok = s.yaw_rate_ok && (ex & kExYawRate) == 0u;
   s.lat_accel_ok = s.lat_accel_ok && (ex & kExLatAccel) == 0u;
@@ -173,29 +154,11 @@ void Estimator::loads_and_forces(const Signals& s, StageValues& d) {
 }
 
 void Estimator::estimate_speed(const Signals& s, StageValues& d) {
-  const Params& p = params_;
-  SpeedInputs si;
-  for (int i = 0; i < 4; ++i) {
-    si.wheel_speed_radps[i] = s.wheel_speed_radps[i];
-    si.wheel_speed_valid[i] = s.wheel_speed_ok[i];
-    si.wheel_torque_nm[i] =
-        s.motor_current_ok[i] ? p.wheel.motor_torque_constant_nm_per_a * s.motor_current_a[i] : 0.0f;
-    si.wheel_load_n[i] = s.motor_current_ok[i] ? d.fz_n[i] : 0.0f;  // no slope-slip correction without torque
-  }
-  si.ground_speed_mps = s.ground_speed_mps;
-  si.ground_speed_valid = s.ground_speed_ok;
-  si.long_accel_mps2 = d.long_accel_mps2;
-  si.long_accel_valid = s.long_accel_ok;
-  si.yaw_rate_radps = d.yaw_rate_radps;
-  si.yaw_rate_valid = s.yaw_rate_ok;
-  si.delta_rad = s.delta_rad;
-  si.steering_valid = s.steering_ok;
-  si.lateral_speed_mps = running_ ? speed_.speed_mps() * observer_.beta_rad() : 0.0f;
-  speed_.step(si);
+  speed_.step(s, d, running_ ? speed_.speed_mps() * observer_.beta_rad() : 0.0f);  // v_y = v beta_hat
   d.speed_mps = speed_.speed_mps();
   d.speed_ok = speed_.valid();
   d.beta_observable = d.speed_ok && s.yaw_rate_ok && s.lat_accel_ok && s.steering_ok &&
-                      d.speed_mps >= p.observer.min_speed_mps;
+                      d.speed_mps >= params_.observer.min_speed_mps;
 }
 
 void Estimator::longitudinal_evidence(const Signals& s, const StageValues& d, MuSample samples[4]) const {
@@ -248,35 +211,24 @@ void Estimator::filter_lateral_inputs(const Signals& s, const StageValues& d) {
   yaw_prev_radps_ = gamma;
   // The lateral mu solution's inputs, all through one first-order low-pass
   // (observer.mu_lateral_filter_hz; estimator.hpp), restarted from the
-  // present values whenever the solution cannot run.
-  LateralMuInput now;
-  now.valid = d.beta_observable && running_ && params_.observer.model == ObserverModel::Nonlinear;
-  now.speed_mps = d.speed_mps;
-  now.yaw_rate_radps = gamma;
-  now.yaw_accel_radps2 = yaw_accel_raw;
-  now.delta_rad = s.delta_rad;
-  now.lat_accel_mps2 = d.lat_accel_mps2;
-  now.yaw_moment_nm = d.yaw_moment_nm;
-  for (int i = 0; i < 4; ++i) {
-    now.fx_n[i] = d.fx_n[i];
-    now.fz_n[i] = d.fz_n[i];
-  }
+  // present values whenever the solution cannot run (the yaw acceleration
+  // then starts from the last raw derivative, 0 without one).
+  const bool valid = d.beta_observable && running_ && params_.observer.model == ObserverModel::Nonlinear;
   LateralMuInput& f = lat_filter_;
-  if (!now.valid || !f.valid) {
-    f = now;  // (re)primed; the yaw acceleration starts from the last raw derivative (0 without one)
-    return;
-  }
+  const bool prime = !valid || !f.valid;
+  if (prime) f = LateralMuInput{};
+  f.valid = valid;
   const float a = lat_filter_a_;
-  auto lp = [a](float& y, float x) { y += a * (x - y); };
-  lp(f.speed_mps, now.speed_mps);
-  lp(f.yaw_rate_radps, now.yaw_rate_radps);
-  lp(f.yaw_accel_radps2, now.yaw_accel_radps2);
-  lp(f.delta_rad, now.delta_rad);
-  lp(f.lat_accel_mps2, now.lat_accel_mps2);
-  lp(f.yaw_moment_nm, now.yaw_moment_nm);
+  auto lp = [prime, a](float& y, float x) { y = prime ? x : y + a * (x - y); };
+  lp(f.speed_mps, d.speed_mps);
+  lp(f.yaw_rate_radps, gamma);
+  lp(f.yaw_accel_radps2, yaw_accel_raw);
+  lp(f.delta_rad, s.delta_rad);
+  lp(f.lat_accel_mps2, d.lat_accel_mps2);
+  lp(f.yaw_moment_nm, d.yaw_moment_nm);
   for (int i = 0; i < 4; ++i) {
-    lp(f.fx_n[i], now.fx_n[i]);
-    lp(f.fz_n[i], now.fz_n[i]);
+    lp(f.fx_n[i], d.fx_n[i]);
+    lp(f.fz_n[i], d.fz_n[i]);
   }
 }
 
@@ -324,18 +276,7 @@ bool Estimator::run_observer(const Signals& s, const StageValues& d, EstimatorOu
     observer_.reset(start_beta(gamma, ay, v, d.fz_n, d.fx_n), gamma);
     beta_kin_rad_ = 0.0f;
   }
-  ObserverInput obs;
-  obs.speed_mps = v;
-  obs.delta_rad = s.delta_rad;
-  obs.yaw_moment_nm = d.yaw_moment_nm;
-  obs.yaw_rate_radps = gamma;
-  obs.lat_accel_mps2 = ay;
-  obs.mu = model_mu_.mu();
-  for (int i = 0; i < 4; ++i) {
-    obs.fz_n[i] = d.fz_n[i];
-    obs.fx_n[i] = d.fx_n[i];
-  }
-  observer_.step(obs);
+  observer_.step(s, d, model_mu_.mu());
   running_ = true;
   const ObserverDiagnostics& dg = observer_.diagnostics();
   beta_hold_rad_ = observer_.beta_rad();

@@ -165,27 +165,27 @@ void Observer::reset(float beta_rad, float yaw_rate_radps) {
   diag_ = ObserverDiagnostics{};
 }
 
-void Observer::step(const ObserverInput& in) {
+void Observer::step(const Signals& s, const StageValues& d, float tire_mu) {
   diag_.state_clamped = false;
   diag_.neutral_regularised = false;
   diag_.coupling_clamped = false;
-  for (std::uint32_t s = 0; s < substeps_; ++s) {
-    substep(in, s + 1u == substeps_);
+  for (std::uint32_t k = 0; k < substeps_; ++k) {
+    substep(s, d, tire_mu, k + 1u == substeps_);
   }
 }
 
-void Observer::substep(const ObserverInput& in, bool last) {
-  const float v = clampf(in.speed_mps, kObserverSpeedMin_mps, kObserverSpeedMax_mps);
+void Observer::substep(const Signals& s, const StageValues& d, float tire_mu, bool last) {
+  const float v = clampf(d.speed_mps, kObserverSpeedMin_mps, kObserverSpeedMax_mps);
   const float lf = p_.vehicle.cg_to_front_axle_m;
   const float lr = p_.vehicle.cg_to_rear_axle_m;
   const float m = p_.vehicle.mass_kg;
   const float beta = x_(0);
   const float gamma = x_(1);
-  const float af = beta + lf * gamma / v - in.delta_rad;
+  const float af = beta + lf * gamma / v - s.delta_rad;
   const float ar = beta - lr * gamma / v;
   float cp[4];
   float sens[4];
-  cornering_powers(p_, af, ar, in.fz_n, in.fx_n, in.mu, cp, sens);
+  cornering_powers(p_, af, ar, d.fz_n, d.fx_n, tire_mu, cp, sens);
   const float cf_nl = cp[0] + cp[1];
   const float cr_nl = cp[2] + cp[3];
   float cf = cf_nl;
@@ -196,8 +196,8 @@ void Observer::substep(const ObserverInput& in, bool last) {
   }
   // The front tires' lateral forces act on the body turned by delta_f: the
   // plant sees Cf cos(delta) (docs/observer.md).
-  const float cosd = std::cos(clampf(in.delta_rad, -1.0f, 1.0f));
-  const float sind = std::sin(clampf(in.delta_rad, -1.0f, 1.0f));
+  const float cosd = std::cos(clampf(s.delta_rad, -1.0f, 1.0f));
+  const float sind = std::sin(clampf(s.delta_rad, -1.0f, 1.0f));
   const float cfe = cf * cosd;
   // Yaw arm of the front lateral forces: l_f cos(d) on their sum plus
   // (t_f/2) sin(d) on their difference (F_FL - F_FR), per unit of Cf cos(d).
@@ -213,13 +213,13 @@ void Observer::substep(const ObserverInput& in, bool last) {
   diag_.coupling_clamped = diag_.coupling_clamped || g.coupling_clamped;
 
   // x_dot = M x + w,  w = B u - K (D u - y)  (D u: the a_y feed-through).
-  Eigen::Vector2f y(in.yaw_rate_radps, in.lat_accel_mps2);
+  Eigen::Vector2f y(d.yaw_rate_radps, d.lat_accel_mps2);
   // Known lateral force of the front driving forces, (F_FL + F_FR) sin(delta).
-  const float fext = (in.fx_n[0] + in.fx_n[1]) * sind;
-  Eigen::Vector2f dff(0.0f, pm.d_ay_delta * in.delta_rad + fext / m);
-  Eigen::Vector2f w = pm.b_delta * in.delta_rad;
+  const float fext = (d.fx_n[0] + d.fx_n[1]) * sind;
+  Eigen::Vector2f dff(0.0f, pm.d_ay_delta * s.delta_rad + fext / m);
+  Eigen::Vector2f w = pm.b_delta * s.delta_rad;
   w(0) += fext / (m * v);
-  w(1) += pm.b_yaw_moment * in.yaw_moment_nm;
+  w(1) += pm.b_yaw_moment * d.yaw_moment_nm;
   w.noalias() -= g.K * (dff - y);
   // Exact ZOH step: x+ = Phi x + Gamma w, Phi = a0 I + a1 M,
   // Gamma = M^-1 (Phi - I) = (a0 - 1) M^-1 + a1 I, det M = l1 l2.
@@ -235,7 +235,7 @@ void Observer::substep(const ObserverInput& in, bool last) {
     // Cannot happen with finite inputs (every division is bounded); guard
     // anyway: restart from the measurement.
     xn(0) = 0.0f;
-    xn(1) = finite(in.yaw_rate_radps) ? in.yaw_rate_radps : 0.0f;
+    xn(1) = finite(d.yaw_rate_radps) ? d.yaw_rate_radps : 0.0f;
     diag_.state_clamped = true;
   }
   if (absf(xn(0)) > kObserverBetaMax_rad) {
@@ -252,9 +252,9 @@ void Observer::substep(const ObserverInput& in, bool last) {
     // Diagnostics at the new state (slip angles, c'_p, residuals).
     const float b2 = x_(0);
     const float g2 = x_(1);
-    const float af2 = b2 + lf * g2 / v - in.delta_rad;
+    const float af2 = b2 + lf * g2 / v - s.delta_rad;
     const float ar2 = b2 - lr * g2 / v;
-    cornering_powers(p_, af2, ar2, in.fz_n, in.fx_n, in.mu, cp, sens);
+    cornering_powers(p_, af2, ar2, d.fz_n, d.fx_n, tire_mu, cp, sens);
     diag_.alpha_front_rad = af2;
     diag_.alpha_rear_rad = ar2;
     for (int i = 0; i < 4; ++i) {
@@ -274,14 +274,14 @@ void Observer::substep(const ObserverInput& in, bool last) {
     const float cfm = model_ == ObserverModel::Linear ? cf : diag_.cf_arctan;
     const float crm = model_ == ObserverModel::Linear ? cr : diag_.cr_arctan;
     diag_.ay_hat_mps2 = (-(cfm * cosd * af2 + crm * ar2) + fext) / m;
-    diag_.ay_residual_mps2 = diag_.ay_hat_mps2 - in.lat_accel_mps2;
-    diag_.yaw_rate_residual_radps = g2 - in.yaw_rate_radps;
+    diag_.ay_residual_mps2 = diag_.ay_hat_mps2 - d.lat_accel_mps2;
+    diag_.yaw_rate_residual_radps = g2 - d.yaw_rate_radps;
     // d a_y_hat / d mu: F_y,i = -sign(alpha) |F|(mu).
     const float sf = (sens[0] + sens[1]) * signf(af2);
     const float sr = (sens[2] + sens[3]) * signf(ar2);
     diag_.ay_mu_sensitivity = -(sf + sr) / m;
     const float fabs_sum = diag_.cf_arctan * absf(af2) + diag_.cr_arctan * absf(ar2);
-    const float mu = clampf(in.mu, kTireMuMin, kTireMuMax);
+    const float mu = clampf(tire_mu, kTireMuMin, kTireMuMax);
     // sum(mu d|F|/dmu) / sum |F|: 0 in the linear region, -> 1 at the peak.
     const float num = mu * (sens[0] + sens[1] + sens[2] + sens[3]);
     diag_.mu_nonlinearity = fabs_sum > 1.0f ? clampf(num / fabs_sum, 0.0f, 1.0f) : 0.0f;

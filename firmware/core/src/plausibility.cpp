@@ -220,7 +220,7 @@ void Plausibility::fail(int channel) {
   failed_ever_[channel] = true;
 }
 
-std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
+std::uint16_t Plausibility::step(const Signals& in, float speed_mps, bool speed_ok) {
   for (int c = 0; c < kChannels; ++c) {
     if (since_fail_[c] < kTickMax) ++since_fail_[c];
   }
@@ -244,11 +244,11 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
   }
   const float jw = maxf(p_.wheel.inertia_kgm2, 1.0e-3f);
   for (int i = 0; i < 4; ++i) {
-    const float tm = in.wheel_torque_ok[i] ? absf(in.wheel_torque_nm[i]) : 0.0f;
+    const float tm = in.motor_current_ok[i] ? absf(wheel_torque_nm(in, i)) : 0.0f;
     // Without a measured motor torque the motor's share is bounded by the
     // same friction torque (a motor cannot turn a loaded wheel faster than
     // its grip lets it without the wheel spinning up freely at T/J): x2.
-    const float rate = (in.wheel_torque_ok[i] ? wheel_rate_base_ + tm : 2.0f * wheel_rate_base_) / jw;
+    const float rate = (in.motor_current_ok[i] ? wheel_rate_base_ + tm : 2.0f * wheel_rate_base_) / jw;
     if (rate_fails(r_wheel_[i], in.wheel_speed_radps[i], in.wheel_speed_ok[i], rate, kWheelBand_radps)) {
       fail(kChWheel0 + i);
     }
@@ -268,7 +268,7 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
   // integrated LongAccel changes by kStuckSpeed_mps. The steering angle
   // legitimately holds on a straight and in a steady corner and LongAccel
   // is checked against the wheels instead.
-  const bool moving = in.speed_ok && finite(in.speed_mps) && absf(in.speed_mps) > kMinCheckSpeed_mps;
+  const bool moving = speed_ok && finite(speed_mps) && absf(speed_mps) > kMinCheckSpeed_mps;
   if (in.long_accel_ok) {
     ax_int_ = clampf(ax_int_ + in.long_accel_mps2 * dt_, -1.0e4f, 1.0e4f);
   }
@@ -303,7 +303,7 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
     fail(kChAy);
   }
   for (int i = 0; i < 4; ++i) {
-    if (stuck(s_wheel_[i], in.wheel_speed_radps[i], in.wheel_speed_ok[i], kStuckTicks, in.speed_mps, true,
+    if (stuck(s_wheel_[i], in.wheel_speed_radps[i], in.wheel_speed_ok[i], kStuckTicks, speed_mps, true,
               kStuckSpeed_mps)) {
       fail(kChWheel0 + i);
     }
@@ -341,10 +341,10 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
   bool torque_known = true;
   bool wheel_free[4];
   for (int i = 0; i < 4; ++i) {
-    const float t = in.wheel_torque_ok[i] ? in.wheel_torque_nm[i] : 0.0f;
-    torque_known = torque_known && in.wheel_torque_ok[i];
+    const float t = in.motor_current_ok[i] ? wheel_torque_nm(in, i) : 0.0f;
+    torque_known = torque_known && in.motor_current_ok[i];
     drive_n += absf(t) / R;
-    wheel_free[i] = in.wheel_torque_ok[i] && absf(t) / R < kFreeWheelShare * 0.25f * weight_n;
+    wheel_free[i] = in.motor_current_ok[i] && absf(t) / R < kFreeWheelShare * 0.25f * weight_n;
   }
   const bool ax_good = in.long_accel_ok && good(kChAx);
   const bool ax_quiet = ax_good && absf(in.long_accel_mps2) < kSlipForceShare * kGravity_mps2;
@@ -430,8 +430,8 @@ std::uint16_t Plausibility::step(const PlausibilityInputs& in) {
     if (n_ax_ >= kPersistTicks) fail(kChAx);
   }
   // Yaw rate against both axles' kinematic yaw rates (which agree).
-  const float v = in.speed_mps;
-  const bool v_good = in.speed_ok && finite(v) && v > kMinCheckSpeed_mps;
+  const float v = speed_mps;
+  const bool v_good = speed_ok && finite(v) && v > kMinCheckSpeed_mps;
   bool yaw_confirmed = false;
   {
     const bool front = w_good[0] && w_good[1] && wheel_free[0] && wheel_free[1];

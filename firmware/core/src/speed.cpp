@@ -46,25 +46,23 @@ void SpeedEstimator::reset() {
   lock_s_ = 0.0f;
 }
 
-void SpeedEstimator::step(const SpeedInputs& in) {
-  // The estimator hands over validated signals (signals.hpp); the range checks
-  // here (the bounds of input_limits.hpp) guard this class's own interface,
-  // which its tests feed directly, and the offset-corrected gamma and a_x.
-  const bool ax_ok = in.long_accel_valid && usable(in.long_accel_mps2, kAccelMax_mps2);
-  const bool r_ok = in.yaw_rate_valid && usable(in.yaw_rate_radps, kYawRateMax_radps);
-  const bool d_ok = in.steering_valid && usable(in.delta_rad, kRoadWheelMax_rad);
-  const float r = r_ok ? in.yaw_rate_radps : 0.0f;
-  const float delta = d_ok ? in.delta_rad : 0.0f;
-  const float vy = usable(in.lateral_speed_mps, kLateralSpeedMax_mps) ? in.lateral_speed_mps : 0.0f;
+void SpeedEstimator::step(const Signals& s, const StageValues& d, float lateral_speed_mps) {
+  // The Signals are validated (signals.hpp: configured, flagged valid,
+  // finite, within input_limits.hpp). The range checks here are on what the
+  // stages derived: the offset-corrected gamma and a_x and the v_y estimate.
+  const bool ax_ok = s.long_accel_ok && usable(d.long_accel_mps2, kAccelMax_mps2);
+  const bool r_ok = s.yaw_rate_ok && usable(d.yaw_rate_radps, kYawRateMax_radps);
+  const float r = r_ok ? d.yaw_rate_radps : 0.0f;
+  const float delta = s.steering_ok ? s.delta_rad : 0.0f;
+  const float vy = usable(lateral_speed_mps, kLateralSpeedMax_mps) ? lateral_speed_mps : 0.0f;
   slipping_ = false;
-  const float acc = ax_ok ? in.long_accel_mps2 + vy * r : 0.0f;  // dv_x/dt, m/s^2
+  const float acc = ax_ok ? d.long_accel_mps2 + vy * r : 0.0f;  // dv_x/dt, m/s^2
   const float acc_before = acc_ok_ ? acc_prev_ : acc;
   acc_prev_ = acc;
   acc_ok_ = ax_ok;
 
-  if (p_.inputs.ground_speed && in.ground_speed_valid &&
-      usable(in.ground_speed_mps, kGroundSpeedMax_mps)) {
-    v_ = in.ground_speed_mps;
+  if (s.ground_speed_ok) {
+    v_ = s.ground_speed_mps;
     init_ = true;
     valid_ = true;
     from_ground_ = true;
@@ -73,7 +71,7 @@ void SpeedEstimator::step(const SpeedInputs& in) {
   from_ground_ = false;
 
   WheelReference w;
-  wheel_cg_speeds(in, r, delta, vy, w);
+  wheel_cg_speeds(s, d, r, delta, vy, w);
   if (w.n == 0) {
     valid_ = false;
     init_ = false;
@@ -99,28 +97,30 @@ void SpeedEstimator::step(const SpeedInputs& in) {
   valid_ = true;
 }
 
-void SpeedEstimator::wheel_cg_speeds(const SpeedInputs& in, float r, float delta, float vy,
-                                     WheelReference& w) const {
+void SpeedEstimator::wheel_cg_speeds(const Signals& s, const StageValues& d, float r, float delta,
+                                     float vy, WheelReference& w) const {
   // CG speeds from the valid wheels.
   float* cand = w.cand;
   int& n = w.n;
   float& drive_nm = w.drive_nm;
   for (int i = 0; i < 4; ++i) {
-    if (!p_.inputs.wheel_speeds || !in.wheel_speed_valid[i] ||
-        !usable(in.wheel_speed_radps[i], kWheelSpeedMax_radps)) {
+    if (!s.wheel_speed_ok[i]) {
       continue;
     }
-    float vw = in.wheel_speed_radps[i] * p_.wheel.radius_m;
+    // K_t i, and the load for the slope-slip correction, where the motor current is known.
+    const float torque_nm =
+        s.motor_current_ok[i] ? p_.wheel.motor_torque_constant_nm_per_a * s.motor_current_a[i] : 0.0f;
+    const float load_n = s.motor_current_ok[i] ? d.fz_n[i] : 0.0f;
+    float vw = s.wheel_speed_radps[i] * p_.wheel.radius_m;
     // The slip of the tire's linear slope for this wheel's torque: the
     // wheel's ground speed is r omega (1 - s) driving, r omega / (1 - |s|)
     // braking (the slip ratio's definition: (r omega - V) / max(r omega, V)),
     // s = rho / k. A wheel whose torque is unknown gets no correction (load 0).
-    if (usable(in.wheel_torque_nm[i], kWheelTorqueMax_nm) && in.wheel_load_n[i] > 1.0f &&
-        p_.tire.longitudinal_stiffness > 0.0f) {
-      const float rho = in.wheel_torque_nm[i] / (p_.wheel.radius_m * in.wheel_load_n[i]) -
-                        rolling_resistance_share(p_, in.wheel_speed_radps[i]);
-      const float s = clampf(rho / p_.tire.longitudinal_stiffness, -kSlopeSlipMax, kSlopeSlipMax);
-      const float drive = in.wheel_speed_radps[i] >= 0.0f ? s : -s;  // > 0: driving
+    if (usable(torque_nm, kWheelTorqueMax_nm) && load_n > 1.0f && p_.tire.longitudinal_stiffness > 0.0f) {
+      const float rho =
+          torque_nm / (p_.wheel.radius_m * load_n) - rolling_resistance_share(p_, s.wheel_speed_radps[i]);
+      const float slip = clampf(rho / p_.tire.longitudinal_stiffness, -kSlopeSlipMax, kSlopeSlipMax);
+      const float drive = s.wheel_speed_radps[i] >= 0.0f ? slip : -slip;  // > 0: driving
       vw = drive >= 0.0f ? vw * (1.0f - drive) : vw / (1.0f + drive);
     }
     const float y = wheel_y(p_, i);
@@ -140,8 +140,8 @@ void SpeedEstimator::wheel_cg_speeds(const SpeedInputs& in, float r, float delta
     }
     cand[k] = v_i;
     ++n;
-    if (usable(in.wheel_torque_nm[i], kWheelTorqueMax_nm)) {
-      drive_nm += in.wheel_torque_nm[i];
+    if (usable(torque_nm, kWheelTorqueMax_nm)) {
+      drive_nm += torque_nm;
     }
   }
 }

@@ -230,16 +230,16 @@ void run_observer(const Params& p, const testveh::Vehicle& car, double t, double
   Observer obs;
   obs.init(p);
   obs.reset(float(car.beta() + 5.0 / kDeg), float(car.r));
-  ObserverInput in;
-  in.speed_mps = float(car.vx);
-  in.delta_rad = float(car.delta);
-  in.yaw_rate_radps = float(car.r);
-  in.lat_accel_mps2 = float(car.ay);
-  in.mu = float(car.mu);
-  wheel_loads(p, float(car.ax), float(car.ay), in.fz_n);
+  Signals s;
+  s.delta_rad = float(car.delta);
+  StageValues d;
+  d.speed_mps = float(car.vx);
+  d.yaw_rate_radps = float(car.r);
+  d.lat_accel_mps2 = float(car.ay);
+  wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
   const int steps = int(t / (p.observer.period_ms * 1e-3) + 0.5);
   for (int k = 0; k < steps; ++k) {
-    obs.step(in);
+    obs.step(s, d, float(car.mu));
     if (k < n_out) beta_out[k] = obs.beta_rad();
   }
 }

@@ -19,6 +19,13 @@ using namespace betamu::core;
 namespace {
 constexpr float kV = 20.0f;  ///< straight driving speed, m/s
 
+/// One period's inputs of Plausibility::step: the validated signals and
+/// the previous period's speed estimate.
+struct Period : Signals {
+  float speed_mps = 0.0f;  ///< the speed estimate of the previous period, m/s
+  bool speed_ok = false;
+};
+
 struct Drive {
   betamu::Params p = betamu::default_params();
   Plausibility pl;
@@ -26,9 +33,9 @@ struct Drive {
   Drive() { pl.init(p, 0.01f); }
   /// Straight driving at kV with a small deterministic dither on every
   /// sensor (a real sensor's noise: no value repeats).
-  PlausibilityInputs clean() {
+  Period clean() {
     const float d = 0.001f * static_cast<float>((k * 7u) % 11u);  // 0 .. 0.01
-    PlausibilityInputs in;
+    Period in;
     in.yaw_rate_radps = 0.1f * d;
     in.yaw_rate_ok = true;
     in.lat_accel_mps2 = d;
@@ -40,8 +47,8 @@ struct Drive {
     for (int i = 0; i < 4; ++i) {
       in.wheel_speed_radps[i] = kV / p.wheel.radius_m + d;
       in.wheel_speed_ok[i] = true;
-      in.wheel_torque_nm[i] = 10.0f;
-      in.wheel_torque_ok[i] = true;
+      in.motor_current_a[i] = 10.0f / p.wheel.motor_torque_constant_nm_per_a;  // 10 N m
+      in.motor_current_ok[i] = true;
     }
     in.ground_speed_mps = kV + d;
     in.ground_speed_ok = true;
@@ -49,9 +56,9 @@ struct Drive {
     in.speed_ok = true;
     return in;
   }
-  std::uint16_t step(const PlausibilityInputs& in) {
+  std::uint16_t step(const Period& in) {
     ++k;
-    return pl.step(in);
+    return pl.step(in, in.speed_mps, in.speed_ok);
   }
   void run_clean(int n) {
     for (int i = 0; i < n; ++i) LONGS_EQUAL(0, step(clean()));
@@ -70,7 +77,7 @@ TEST(plausibility, long_accel_beyond_mu_max_g_is_excluded_at_once_and_returns_af
   Drive d;
   d.run_clean(100);
   for (int i = 0; i < 30; ++i) {  // 32.767 m/s^2 for 0.3 s (the audit's case)
-    PlausibilityInputs in = d.clean();
+    Period in = d.clean();
     in.long_accel_mps2 = 32.767f;
     LONGS_EQUAL(kExLongAccel, d.step(in));
   }
@@ -87,7 +94,7 @@ TEST(plausibility, long_accel_beyond_mu_max_g_is_excluded_at_once_and_returns_af
 TEST(plausibility, a_wheel_jumping_to_zero_is_a_rate_violation) {
   Drive d;
   d.run_clean(100);
-  PlausibilityInputs in = d.clean();
+  Period in = d.clean();
   in.wheel_speed_radps[0] = 0.0f;  // FL from 71 rad/s to 0 in 10 ms
   LONGS_EQUAL(kExWheel(0), d.step(in) & kExWheelAny);
 }
@@ -97,7 +104,7 @@ TEST(plausibility, ground_speed_off_the_four_free_rolling_wheels_is_excluded_aft
   d.run_clean(100);
   int first = -1;
   for (int i = 0; i < 40; ++i) {
-    PlausibilityInputs in = d.clean();
+    Period in = d.clean();
     // Ramp off slowly (0.2 m/s per period: no rate violation) to 1.2 x the wheels.
     in.ground_speed_mps = kV * (1.0f + 0.01f * static_cast<float>(i < 20 ? i : 20));
     if ((d.step(in) & kExGroundSpeed) != 0u && first < 0) first = i;
@@ -112,7 +119,7 @@ TEST(plausibility, a_value_that_repeats_while_the_steering_moves_is_stuck) {
   d.run_clean(100);
   int first = -1;
   for (int i = 0; i < 30; ++i) {
-    PlausibilityInputs in = d.clean();
+    Period in = d.clean();
     in.delta_rad = 0.002f * static_cast<float>(i);  // steering: 0.01 rad after 5 periods
     in.yaw_rate_radps = 0.0123f;
     if ((d.step(in) & kExYawRate) != 0u && first < 0) first = i;
@@ -122,14 +129,14 @@ TEST(plausibility, a_value_that_repeats_while_the_steering_moves_is_stuck) {
   Drive h;
   h.run_clean(100);
   for (int i = 0; i < 100; ++i) {
-    PlausibilityInputs in = h.clean();
+    Period in = h.clean();
     in.yaw_rate_radps = 0.0123f;
     LONGS_EQUAL(0, h.step(in));
   }
   // At standstill a repeated value is no fault.
   Drive s;
   for (int i = 0; i < 100; ++i) {
-    PlausibilityInputs in = s.clean();
+    Period in = s.clean();
     in.speed_mps = 0.0f;
     in.yaw_rate_radps = 0.0f;
     for (int w = 0; w < 4; ++w) in.wheel_speed_radps[w] = 0.0f;
@@ -234,11 +241,11 @@ namespace {
 // Straight driving while accelerating at 1.5 m/s^2 with driven wheels: the
 // quasi-steady a_y = v r rule (|a_x| < 1 m/s^2) and the wheel cross-checks
 // stay out, only the lateral-velocity bound sees an a_y bias.
-PlausibilityInputs accelerating(Drive& d, float ay_bias) {
-  PlausibilityInputs in = d.clean();
+Period accelerating(Drive& d, float ay_bias) {
+  Period in = d.clean();
   in.lat_accel_mps2 += ay_bias;
   in.long_accel_mps2 += 1.5f;
-  for (int k = 0; k < 4; ++k) in.wheel_torque_nm[k] = 400.0f;
+  for (int k = 0; k < 4; ++k) in.motor_current_a[k] = 400.0f / d.p.wheel.motor_torque_constant_nm_per_a;  // 400 N m
   return in;
 }
 double vy_detect_time_s(double bias, double v) {
@@ -284,7 +291,7 @@ TEST(plausibility, a_slalom_at_large_slip_stays_inside_the_lateral_velocity_boun
     int first = -1;
     for (int i = 0; i < 2000; ++i) {
       const float t = 0.01f * static_cast<float>(i);
-      PlausibilityInputs in = d.clean();
+      Period in = d.clean();
       const float r = 0.2f * std::sin(w * t);
       const float beta_dot = 0.2f * w * std::cos(w * t + 1.0f);  // beta = 0.2 sin(w t + 1)
       in.yaw_rate_radps = r + 0.001f * static_cast<float>(i % 3);
@@ -292,7 +299,7 @@ TEST(plausibility, a_slalom_at_large_slip_stays_inside_the_lateral_velocity_boun
       in.delta_rad = L * r / kV + 0.0001f * static_cast<float>(i % 2);
       // Driven wheels (400 N m each, above the free-rolling share): the
       // wheel cross-checks stay out of this test.
-      for (int k = 0; k < 4; ++k) in.wheel_torque_nm[k] = 400.0f;
+      for (int k = 0; k < 4; ++k) in.motor_current_a[k] = 400.0f / d.p.wheel.motor_torque_constant_nm_per_a;  // 400 N m
       const std::uint16_t m = d.step(in);
       if (bias == 0.0f) {
         LONGS_EQUAL(0, m);

@@ -14,8 +14,26 @@ namespace {
 constexpr float kR = 0.28f;
 constexpr float kDt = 0.01f;
 
-SpeedInputs rolling(float v, float torque_each, float yaw = 0.0f) {
-  SpeedInputs in;
+/// One period's raw inputs of the speed stage with their valid flags: step()
+/// validates them as the estimator does (validate_inputs) and derives the
+/// stage values (no offsets) before SpeedEstimator::step.
+struct SpeedCase {
+  float wheel_speed_radps[4] = {};
+  bool wheel_speed_valid[4] = {};
+  float wheel_torque_nm[4] = {};  ///< K_t i per wheel (sent as the motor current), N m
+  float wheel_load_n[4] = {};     ///< vertical load per wheel (0: no slope-slip correction), N
+  float ground_speed_mps = 0.0f;
+  bool ground_speed_valid = false;
+  float long_accel_mps2 = 0.0f;
+  bool long_accel_valid = false;
+  float yaw_rate_radps = 0.0f;
+  bool yaw_rate_valid = false;
+  float delta_rad = 0.0f;
+  bool steering_valid = false;
+};
+
+SpeedCase rolling(float v, float torque_each, float yaw = 0.0f) {
+  SpeedCase in;
   const float y[4] = {0.7f, -0.7f, 0.69f, -0.69f};
   for (int i = 0; i < 4; ++i) {
     in.wheel_speed_radps[i] = (v - yaw * y[i]) / kR;
@@ -34,21 +52,45 @@ TEST_GROUP(speed) {
   Params p = default_params();
   SpeedEstimator se;
   void setup() override { se.init(p, kDt); }
+  void step(const SpeedCase& c) {
+    EstimatorInputs in;
+    for (int i = 0; i < 4; ++i) {
+      in.wheel_speed_radps[i] = c.wheel_speed_radps[i];
+      in.wheel_speed_valid[i] = c.wheel_speed_valid[i];
+      in.motor_current_a[i] = c.wheel_torque_nm[i] / p.wheel.motor_torque_constant_nm_per_a;
+      in.motor_current_valid[i] = true;
+    }
+    in.ground_speed_mps = c.ground_speed_mps;
+    in.ground_speed_valid = c.ground_speed_valid;
+    in.long_accel_mps2 = c.long_accel_mps2;
+    in.long_accel_valid = c.long_accel_valid;
+    in.yaw_rate_radps = c.yaw_rate_radps;
+    in.yaw_rate_valid = c.yaw_rate_valid;
+    in.road_wheel_angle_rad = c.delta_rad;
+    in.steering_valid = c.steering_valid;
+    Signals s = validate_inputs(in, p);
+    zero_rejected(s);
+    StageValues d;
+    d.yaw_rate_radps = s.yaw_rate_radps;
+    d.long_accel_mps2 = s.long_accel_mps2;
+    for (int i = 0; i < 4; ++i) d.fz_n[i] = c.wheel_load_n[i];
+    se.step(s, d, 0.0f);
+  }
 };
 
 TEST(speed, ground_speed_present_and_absent) {
   p.inputs.ground_speed = true;
   se.init(p, kDt);
-  SpeedInputs in = rolling(20.0f, 0.0f);
+  SpeedCase in = rolling(20.0f, 0.0f);
   in.wheel_speed_radps[0] *= 1.2f;  // wheels disagree: GROUND_SPEED wins
   in.ground_speed_mps = 19.5f;
   in.ground_speed_valid = true;
-  se.step(in);
+  step(in);
   DOUBLES_EQUAL(19.5, se.speed_mps(), 0.0);
   CHECK(se.from_ground() && se.valid());
   // GROUND_SPEED lost: the wheels take over, without a jump.
   in = rolling(19.5f, 0.0f);
-  for (int k = 0; k < 100; ++k) se.step(in);
+  for (int k = 0; k < 100; ++k) step(in);
   CHECK_FALSE(se.from_ground());
   CHECK(se.valid());
   DOUBLES_EQUAL(19.5, se.speed_mps(), 0.02);
@@ -58,14 +100,14 @@ TEST(speed, ground_speed_present_and_absent) {
   in = rolling(10.0f, 0.0f);
   in.ground_speed_mps = 30.0f;
   in.ground_speed_valid = true;
-  for (int k = 0; k < 10; ++k) se.step(in);
+  for (int k = 0; k < 10; ++k) step(in);
   DOUBLES_EQUAL(10.0, se.speed_mps(), 0.01);
   CHECK_FALSE(se.from_ground());
 }
 
 TEST(speed, cornering_wheels_map_to_the_cg) {
-  SpeedInputs in = rolling(15.0f, 0.0f, 0.5f);
-  for (int k = 0; k < 50; ++k) se.step(in);
+  SpeedCase in = rolling(15.0f, 0.0f, 0.5f);
+  for (int k = 0; k < 50; ++k) step(in);
   DOUBLES_EQUAL(15.0, se.speed_mps(), 0.01);
 }
 
@@ -74,10 +116,10 @@ TEST(speed, one_wheel_spinning_under_traction) {
   double worst = 0.0;
   for (int k = 0; k < 300; ++k) {
     v += 2.0f * kDt;
-    SpeedInputs in = rolling(v, 300.0f);
+    SpeedCase in = rolling(v, 300.0f);
     in.long_accel_mps2 = 2.0f;
     if (k > 50) in.wheel_speed_radps[kRL] = v * (1.0f + 0.003f * float(k - 50)) / kR;  // up to +75 %
-    se.step(in);
+    step(in);
     worst = std::fmax(worst, std::fabs(se.speed_mps() - v));
   }
   CHECK(worst < 0.1);
@@ -88,10 +130,10 @@ TEST(speed, one_wheel_locked_under_braking) {
   double worst = 0.0;
   for (int k = 0; k < 300; ++k) {
     v -= 5.0f * kDt;
-    SpeedInputs in = rolling(v, -250.0f);
+    SpeedCase in = rolling(v, -250.0f);
     in.long_accel_mps2 = -5.0f;
     if (k > 30) in.wheel_speed_radps[kFR] = 0.0f;  // locked
-    se.step(in);
+    step(in);
     worst = std::fmax(worst, std::fabs(se.speed_mps() - v));
   }
   CHECK(worst < 0.1);
@@ -101,10 +143,10 @@ TEST(speed, one_wheel_locked_under_braking) {
   worst = 0.0;
   for (int k = 0; k < 200; ++k) {
     v -= 3.0f * kDt;
-    SpeedInputs in = rolling(v, 0.0f);
+    SpeedCase in = rolling(v, 0.0f);
     in.long_accel_mps2 = -3.0f;
     if (k > 30) in.wheel_speed_radps[kRR] = 0.0f;
-    se.step(in);
+    step(in);
     worst = std::fmax(worst, std::fabs(se.speed_mps() - v));
   }
   CHECK(worst < 0.1);
@@ -118,12 +160,12 @@ TEST(speed, all_wheels_slipping_under_traction) {
   int slipping = 0;
   for (int k = 0; k < 200; ++k) {
     v += 3.0f * kDt;
-    SpeedInputs in = rolling(v, 400.0f);
+    SpeedCase in = rolling(v, 400.0f);
     in.long_accel_mps2 = 3.0f;
     if (k > 20) {
       for (int i = 0; i < 4; ++i) in.wheel_speed_radps[i] *= 1.15f + 0.001f * float(k);
     }
-    se.step(in);
+    step(in);
     worst = std::fmax(worst, std::fabs(se.speed_mps() - v));
     wheel_err = std::fmax(wheel_err, std::fabs(in.wheel_speed_radps[0] * kR - v));
     slipping += se.wheels_slipping() ? 1 : 0;
@@ -137,26 +179,26 @@ TEST(speed, all_wheels_slipping_under_traction) {
 
 TEST(speed, reversing_is_negative) {
   for (int k = 0; k < 100; ++k) {
-    SpeedInputs in = rolling(-3.0f, -50.0f);
-    se.step(in);
+    SpeedCase in = rolling(-3.0f, -50.0f);
+    step(in);
   }
   DOUBLES_EQUAL(-3.0, se.speed_mps(), 0.01);
   CHECK(se.valid());
 }
 
 TEST(speed, no_source_is_invalid_and_nan_is_ignored) {
-  SpeedInputs in = rolling(10.0f, 0.0f);
-  se.step(in);
+  SpeedCase in = rolling(10.0f, 0.0f);
+  step(in);
   CHECK(se.valid());
   for (int i = 0; i < 4; ++i) in.wheel_speed_valid[i] = false;
-  se.step(in);
+  step(in);
   CHECK_FALSE(se.valid());
   in = rolling(10.0f, 0.0f);
   in.wheel_speed_radps[0] = NAN;
   in.wheel_speed_radps[1] = INFINITY;
   in.long_accel_mps2 = NAN;
   in.yaw_rate_radps = NAN;
-  for (int k = 0; k < 20; ++k) se.step(in);
+  for (int k = 0; k < 20; ++k) step(in);
   CHECK(se.valid());
   CHECK(std::isfinite(se.speed_mps()));
   DOUBLES_EQUAL(10.0, se.speed_mps(), 0.05);
@@ -183,12 +225,12 @@ TEST(speed, slope_slip_of_the_wheel_torque_is_removed_driving_and_braking) {
     const double s = rho_tire / double(p.tire.longitudinal_stiffness);
     const double v = 20.0;
     const double rw = s >= 0.0 ? v / (1.0 - s) : v * (1.0 + s);
-    SpeedInputs in = rolling(float(v), float(rho * fz * kR));
+    SpeedCase in = rolling(float(v), float(rho * fz * kR));
     for (int i = 0; i < 4; ++i) {
       in.wheel_speed_radps[i] = float(rw / kR);
       in.wheel_load_n[i] = float(fz);
     }
-    for (int k = 0; k < 200; ++k) se.step(in);
+    for (int k = 0; k < 200; ++k) step(in);
     DOUBLES_EQUAL(v, se.speed_mps(), 2e-4 * v);
     CHECK(std::fabs(rw - v) > 0.0015 * v);  // the case needs the correction (10 x the tolerance)
   }
@@ -201,24 +243,24 @@ TEST(speed, slope_slip_of_the_wheel_torque_is_removed_driving_and_braking) {
 // free-rolling wheels are the speed: within 10 % + 0.5 m/s 0.3 s after the
 // spike ends, within 0.05 m/s after 1 s.
 TEST(speed, four_agreeing_free_rolling_wheels_are_never_locked_out) {
-  SpeedInputs in = rolling(20.0f, 0.0f);
-  for (int k = 0; k < 100; ++k) se.step(in);
+  SpeedCase in = rolling(20.0f, 0.0f);
+  for (int k = 0; k < 100; ++k) step(in);
   for (int k = 0; k < 30; ++k) {
     in.long_accel_mps2 = 15.0f;
-    se.step(in);
+    step(in);
   }
   in.long_accel_mps2 = 0.0f;
-  for (int k = 0; k < 30; ++k) se.step(in);
+  for (int k = 0; k < 30; ++k) step(in);
   CHECK(std::fabs(se.speed_mps() - 20.0f) < 0.1f * 20.0f + 0.5f);
-  for (int k = 0; k < 70; ++k) se.step(in);
+  for (int k = 0; k < 70; ++k) step(in);
   DOUBLES_EQUAL(20.0, se.speed_mps(), 0.05);
   // Wheel speeds reading 0 at power-up (the first 50 ms), then 13.86 m/s:
   // the speed is 13.86 within 1 s (before: 3.35 m/s).
   se.init(p, kDt);
   in = rolling(0.0f, 0.0f);
-  for (int k = 0; k < 5; ++k) se.step(in);
+  for (int k = 0; k < 5; ++k) step(in);
   in = rolling(13.86f, 0.0f);
-  for (int k = 0; k < 100; ++k) se.step(in);
+  for (int k = 0; k < 100; ++k) step(in);
   DOUBLES_EQUAL(13.86, se.speed_mps(), 0.05);
 }
 
@@ -227,8 +269,8 @@ TEST(speed, four_agreeing_free_rolling_wheels_are_never_locked_out) {
 // falling behind four wheels that all drive with 10 % of the weight).
 TEST(speed, under_traction_the_integration_is_followed_for_at_most_t_lock) {
   const float torque = 0.1f * p.vehicle.mass_kg * 9.80665f * p.wheel.radius_m / 4.0f;
-  SpeedInputs in = rolling(20.0f, torque);
-  for (int k = 0; k < 100; ++k) se.step(in);
+  SpeedCase in = rolling(20.0f, torque);
+  for (int k = 0; k < 100; ++k) step(in);
   in.long_accel_mps2 = -2.0f;  // the car holds 20 m/s, LongAccel says it slows
   // The integration leaves the tolerance (0.3 + 3 % = 0.9 m/s) after about
   // 0.45 s, is followed for T_lock more (to about 20 - 4.9 m/s), then the
@@ -236,7 +278,7 @@ TEST(speed, under_traction_the_integration_is_followed_for_at_most_t_lock) {
   // drift: at most 3 s off by more than 1 m/s, never again after.
   float worst_after = 0.0f;
   for (int k = 0; k < 1000; ++k) {
-    se.step(in);
+    step(in);
     if (static_cast<float>(k) * kDt > 0.45f + kSpeedLockMax_s + 0.5f) {
       worst_after = std::fmax(worst_after, std::fabs(se.speed_mps() - 20.0f));
     }

@@ -92,20 +92,6 @@ struct EstimatorOutputs {
 #undef BETAMU_DIAG_DECLARE_MATRIX
 };
 
-/// What the stages of one period derive from the Signals, each stage filling
-/// its part in order (offsets, then loads and forces, then speed).
-struct StageValues {
-  float yaw_rate_radps = 0.0f;   ///< gamma, offset removed (0 when not ok), rad/s
-  float lat_accel_mps2 = 0.0f;   ///< a_y, offset removed (0 when not ok), m/s^2
-  float long_accel_mps2 = 0.0f;  ///< a_x, offset removed (0 when not ok), m/s^2
-  float fz_n[4] = {};            ///< vertical load per wheel, N
-  float fx_n[4] = {};            ///< driving force per wheel, N
-  float yaw_moment_nm = 0.0f;    ///< direct yaw moment of the F_x, N m
-  float speed_mps = 0.0f;        ///< the speed estimate of this period, m/s
-  bool speed_ok = false;         ///< a speed source exists
-  bool beta_observable = false;  ///< speed, yaw rate, a_y and steering usable, v >= observer.min_speed
-};
-
 /// The estimation core: offsets, loads, driving forces, speed, mu and the
 /// beta observer (nonlinear or linear by observer.model).
 class Estimator {

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "betamu/core/mu_identifier.hpp"
+#include "betamu/core/signals.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
@@ -62,17 +63,6 @@ void observer_gain(const Params& p, const PlantModel& pm, float cf_n_per_rad, fl
 void cornering_powers(const Params& p, float alpha_f_rad, float alpha_r_rad, const float fz_n[4],
                       const float fx_n[4], float mu, float cp_n_per_rad[4], float sens_n[4]);
 
-struct ObserverInput {
-  float speed_mps = 0.0f;        ///< v, > 0 (clamped to the model range)
-  float delta_rad = 0.0f;        ///< front road-wheel angle
-  float yaw_moment_nm = 0.0f;    ///< direct yaw moment N
-  float yaw_rate_radps = 0.0f;   ///< measured gamma (offset removed)
-  float lat_accel_mps2 = 0.0f;   ///< measured a_y (offset removed)
-  float mu = 0.9f;               ///< peak friction for the tire model
-  float fz_n[4] = {};
-  float fx_n[4] = {};
-};
-
 struct ObserverDiagnostics {
   float alpha_front_rad = 0.0f, alpha_rear_rad = 0.0f;
   float cp_n_per_rad[4] = {};      ///< arctan c'_p per tire (after the floor), both models
@@ -96,8 +86,12 @@ class Observer {
   void init(const Params& p);
   void reset(float beta_rad, float yaw_rate_radps);
   /// One control period: observer.substeps exact zero-order-hold steps of the
-  /// error dynamics with A, B, K re-evaluated at the start of each.
-  void step(const ObserverInput& in);
+  /// error dynamics with A, B, K re-evaluated at the start of each. Inputs:
+  /// the road-wheel angle delta_f of the Signals; from the stage values the
+  /// speed v (> 0, clamped to the model range), the measured gamma and a_y
+  /// (offsets removed), the direct yaw moment N and the wheel loads and
+  /// driving forces; tire_mu: the tire model's peak friction (law units).
+  void step(const Signals& s, const StageValues& d, float tire_mu);
   float beta_rad() const { return x_(0); }
   float yaw_rate_radps() const { return x_(1); }
   const ObserverDiagnostics& diagnostics() const { return diag_; }
@@ -111,7 +105,7 @@ class Observer {
   }
 
  private:
-  void substep(const ObserverInput& in, bool last);
+  void substep(const Signals& s, const StageValues& d, float tire_mu, bool last);
   Params p_ = default_params();
   ObserverModel model_ = ObserverModel::Nonlinear;
   GainStructure gain_ = GainStructure::Paper;

@@ -19,6 +19,7 @@
 
 #include <cstdint>
 
+#include "betamu/core/signals.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
@@ -40,33 +41,16 @@ inline constexpr std::uint16_t kExWheel(int i) { return static_cast<std::uint16_
 /// count is derived from observer.period_ms in init()).
 inline constexpr float kReturn_s = 0.5f;
 
-/// One period's range-checked inputs (the *_ok flags already include the
-/// Valid bit, freshness and the range checks of input_limits.hpp).
-struct PlausibilityInputs {
-  float yaw_rate_radps = 0.0f;
-  bool yaw_rate_ok = false;
-  float lat_accel_mps2 = 0.0f;
-  bool lat_accel_ok = false;
-  float long_accel_mps2 = 0.0f;
-  bool long_accel_ok = false;
-  float delta_rad = 0.0f;  ///< road-wheel angle, rad
-  bool steering_ok = false;
-  float wheel_speed_radps[4] = {};
-  bool wheel_speed_ok[4] = {};
-  float wheel_torque_nm[4] = {};  ///< K_t i per wheel, N m
-  bool wheel_torque_ok[4] = {};
-  float ground_speed_mps = 0.0f;
-  bool ground_speed_ok = false;
-  float speed_mps = 0.0f;  ///< the speed estimate of the previous period, m/s
-  bool speed_ok = false;
-};
-
 class Plausibility {
  public:
   void init(const Params& p, float dt_s);
   void reset();
-  /// One period; returns the excluded-input mask (ExcludedInput bits).
-  std::uint16_t step(const PlausibilityInputs& in);
+  /// One period on the validated signals (signals.hpp: the *_ok flags
+  /// include the Valid bit, freshness and the range checks of
+  /// input_limits.hpp) and the speed estimate of the previous period (m/s,
+  /// whether it is valid); returns the excluded-input mask (ExcludedInput
+  /// bits). The wheel torques are K_t times the motor currents.
+  std::uint16_t step(const Signals& in, float speed_mps, bool speed_ok);
   std::uint16_t excluded() const { return excluded_; }
 
  private:
@@ -89,6 +73,10 @@ class Plausibility {
   Stuck s_yaw_, s_ay_, s_ground_, s_wheel_[4];
   float ax_int_ = 0.0f;  ///< running integral of LongAccel (the GROUND_SPEED witness), m/s
   bool rate_fails(Rate& s, float x, bool ok, float rate_max, float band) const;
+  /// Wheel i's motor torque K_t i, N m (meaningful where in.motor_current_ok[i]).
+  float wheel_torque_nm(const Signals& in, int i) const {
+    return p_.wheel.motor_torque_constant_nm_per_a * in.motor_current_a[i];
+  }
   void fail(int channel);
 
   Params p_ = default_params();

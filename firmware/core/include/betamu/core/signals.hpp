@@ -60,6 +60,22 @@ struct Signals {
   std::uint16_t excluded_inputs = 0;  ///< the plausibility stage's ExcludedInput bits (plausibility.hpp)
 };
 
+/// What the stages of one period derive from the Signals, each stage filling
+/// its part in order (offsets, then loads and forces, then speed). The later
+/// stages (speed, the observer) read it by const reference beside the
+/// Signals: their inputs are these two and a few stage-specific values.
+struct StageValues {
+  float yaw_rate_radps = 0.0f;   ///< gamma, offset removed (0 when not ok), rad/s
+  float lat_accel_mps2 = 0.0f;   ///< a_y, offset removed (0 when not ok), m/s^2
+  float long_accel_mps2 = 0.0f;  ///< a_x, offset removed (0 when not ok), m/s^2
+  float fz_n[4] = {};            ///< vertical load per wheel, N
+  float fx_n[4] = {};            ///< driving force per wheel, N
+  float yaw_moment_nm = 0.0f;    ///< direct yaw moment of the F_x, N m
+  float speed_mps = 0.0f;        ///< the speed estimate of this period, m/s
+  bool speed_ok = false;         ///< a speed source exists
+  bool beta_observable = false;  ///< speed, yaw rate, a_y and steering usable, v >= observer.min_speed
+};
+
 /// The validation stage: the values of in, each flagged ok only if the
 /// vehicle has the input (p.inputs.*), its *_valid flag is set, and it is
 /// finite and within its bound of input_limits.hpp. Values are copied

@@ -12,6 +12,7 @@
 // speed, and the mu identification read the slip that much low.
 #pragma once
 
+#include "betamu/core/signals.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
@@ -24,27 +25,17 @@ inline constexpr float kSlipForceShare = 0.08f;
 /// (T_lock, docs/observer.md "Vehicle speed"), s.
 inline constexpr float kSpeedLockMax_s = 2.0f;
 
-struct SpeedInputs {
-  float wheel_speed_radps[4] = {};
-  bool wheel_speed_valid[4] = {};
-  float wheel_torque_nm[4] = {};  ///< K_t i per wheel, 0 when unknown
-  float wheel_load_n[4] = {};     ///< vertical load per wheel, N (0: no slip correction)
-  float ground_speed_mps = 0.0f;
-  bool ground_speed_valid = false;
-  float long_accel_mps2 = 0.0f;   ///< measured (offset removed)
-  bool long_accel_valid = false;
-  float yaw_rate_radps = 0.0f;
-  bool yaw_rate_valid = false;
-  float delta_rad = 0.0f;
-  bool steering_valid = false;
-  float lateral_speed_mps = 0.0f;  ///< v_y estimate (v beta_hat) for a_x = dv_x/dt - v_y r
-};
-
 class SpeedEstimator {
  public:
   void init(const Params& p, float dt_s);
   void reset();
-  void step(const SpeedInputs& in);
+  /// One period on the validated signals (signals.hpp; wheel speeds,
+  /// GROUND_SPEED, steering, and the motor currents as K_t i) and this
+  /// period's stage values so far (d: the offset-removed yaw rate and a_x,
+  /// the wheel loads for the slope-slip correction of a wheel whose torque
+  /// is known). lateral_speed_mps: the v_y estimate (v beta_hat) for
+  /// a_x = dv_x/dt - v_y r, m/s.
+  void step(const Signals& s, const StageValues& d, float lateral_speed_mps);
   float speed_mps() const { return v_; }
   bool valid() const { return valid_; }
   bool from_ground() const { return from_ground_; }
@@ -65,8 +56,8 @@ class SpeedEstimator {
     float ref = 0.0f;       ///< the reference speed, m/s
   };
   /// Fills cand, n and drive_nm from the valid wheels (slope-slip corrected).
-  void wheel_cg_speeds(const SpeedInputs& in, float r_radps, float delta_rad, float vy_mps,
-                       WheelReference& w) const;
+  void wheel_cg_speeds(const Signals& s, const StageValues& d, float r_radps, float delta_rad,
+                       float vy_mps, WheelReference& w) const;
   /// Fills median, dir, drive_n, mode and ref.
   void choose_reference(WheelReference& w) const;
   /// The gain pulling the integrated speed toward the reference (error e,
