@@ -219,6 +219,36 @@ TEST(replay_lib, csv_ends_with_each_diagnostic_once_with_its_value) {
   CHECK(o.cp_front_n_per_rad > 1000.0f);  // the observer ran: the values are not all 0
 }
 
+// active_codes: every FaultCode active at the tick (StatusDecision), the
+// column after the published ones. Without the STEERING frame code 2
+// (SteeringMissing) is active at every tick.
+TEST(replay_lib, csv_logs_the_active_codes) {
+  std::vector<LogRecord> log;
+  for (const LogRecord& r : good_log(1000000, 300)) {
+    if (r.frame.id != protocol::kIdSteering) log.push_back(r);
+  }
+  betamu::replay::ReplayOptions opt;
+  betamu::replay::ReplayResult res;
+  std::string err;
+  CHECK_TRUE(betamu::replay::run_replay(log, opt, res, err));
+  std::vector<std::string> header;
+  {
+    std::istringstream in(betamu::replay::csv_header());
+    std::string x;
+    while (std::getline(in, x, ',')) header.push_back(x);
+  }
+  const auto col = std::find(header.begin(), header.end(), std::string("active_codes")) - header.begin();
+  CHECK(static_cast<std::size_t>(col) < header.size());
+  CHECK(!res.ticks.empty());
+  for (const betamu::replay::ReplayTick& tick : res.ticks) {
+    std::istringstream in(betamu::replay::csv_row(tick));
+    std::string x;
+    for (long i = 0; i <= col; ++i) std::getline(in, x, ',');
+    UNSIGNED_LONGS_EQUAL(tick.report.decision.active_codes, std::strtoul(x.c_str(), nullptr, 10));
+    CHECK((tick.report.decision.active_codes & (1u << 2)) != 0u);
+  }
+}
+
 TEST(replay_lib, period_from_the_options) {
   const std::uint64_t t0 = 1000000;
   std::vector<LogRecord> log = good_log(t0, 500);

@@ -330,7 +330,7 @@ std::string csv_header() {
          "tire_saturation,fault_code,beta_linear_valid,mu_confidence,numeric_guard,"
          "yaw_rate_meas,lat_accel_meas,long_accel_meas,road_wheel_angle,yaw_moment,"
          "imu_age,steering_age,cornering_scale,mu_model,mu_lower_bound,mu_uncertainty,"
-         "lower_bound_valid,mu_from_longitudinal,mu_from_lateral,mu_held" +
+         "lower_bound_valid,mu_from_longitudinal,mu_from_lateral,mu_held,active_codes" +
          diagnostic_columns();
 }
 
@@ -363,11 +363,12 @@ std::string csv_row(const ReplayTick& tick) {
   // (values as the estimator computed them, bits as published).
   const protocol::FrictionDetailSignals& fd = r.friction_detail;
   char tail[160];
-  std::snprintf(tail, sizeof tail, ",%.5g,%.6g,%.6g,%.6g,%d,%d,%d,%d",
+  std::snprintf(tail, sizeof tail, ",%.5g,%.6g,%.6g,%.6g,%d,%d,%d,%d,%u",
                 static_cast<double>(o.cornering_scale), static_cast<double>(o.mu_model),
                 static_cast<double>(o.mu_lower_bound), static_cast<double>(o.mu_uncertainty),
                 fd.lower_bound_valid ? 1 : 0, fd.mu_from_longitudinal ? 1 : 0,
-                fd.mu_from_lateral ? 1 : 0, fd.mu_held ? 1 : 0);
+                fd.mu_from_lateral ? 1 : 0, fd.mu_held ? 1 : 0,
+                static_cast<unsigned>(r.decision.active_codes));
   s += tail;
   s += diagnostic_values(o);
   return s;
