@@ -21,7 +21,53 @@ float pub(float x, float lim, bool& guard) {
   }
   return x;
 }
+/// MuUncertainty while nothing but the configured default is known (the CAN
+/// matrix's value for that case, docs/can-protocol.md), 1.
+constexpr float kMuUncertaintyUnknown = 2.0f;
 }  // namespace
+
+bool guard_outputs(EstimatorOutputs& o, float mu_default) {
+  bool clamped = false;
+  auto fix = [&clamped](float& x, float safe) {
+    if (!finite(x)) {
+      x = safe;
+      clamped = true;
+    }
+  };
+  fix(o.beta_rad, 0.0f);
+  fix(o.yaw_rate_est_radps, 0.0f);
+  fix(o.alpha_front_rad, 0.0f);
+  fix(o.alpha_rear_rad, 0.0f);
+  fix(o.mu, mu_default);
+  fix(o.mu_model, mu_default);
+  fix(o.mu_confidence, 0.0f);
+  fix(o.speed_mps, 0.0f);
+  fix(o.yaw_moment_nm, 0.0f);
+  for (int i = 0; i < 4; ++i) {
+    fix(o.fx_n[i], 0.0f);
+    fix(o.fz_n[i], 0.0f);
+  }
+  if (clamped) {
+    o.beta_valid = false;
+  }
+  // FRICTION_DETAIL's values: finite and inside their unsigned raw range.
+  // The safe value of each says "nothing known": no demonstrated grip, the
+  // largest uncertainty the matrix names (2.0), the configured stiffnesses.
+  auto fix_detail = [&clamped](float& x, float safe, bool ok) {
+    if (!finite(x) || !ok) {
+      x = safe;
+      clamped = true;
+      return false;
+    }
+    return true;
+  };
+  if (!fix_detail(o.mu_lower_bound, 0.0f, o.mu_lower_bound >= 0.0f)) {
+    o.lower_bound_valid = false;
+  }
+  (void)fix_detail(o.mu_uncertainty, kMuUncertaintyUnknown, o.mu_uncertainty >= 0.0f);
+  (void)fix_detail(o.cornering_scale, 1.0f, o.cornering_scale > 0.0f);
+  return clamped;
+}
 
 void Estimator::init(const Params& p) {
   params_ = p;
@@ -347,7 +393,9 @@ void Estimator::publish(const Signals& s, const StageValues& d, const LateralMuR
   out.mu_from_lateral = mp.from_lateral;
   out.mu_held = mp.held;
   publish_diagnostics(lat, out, guard);
-  out.numeric_guard = guard;
+  // The one output guard, last (also FRICTION_DETAIL's ranges).
+  const bool replaced = guard_outputs(out, p.tire.mu_default);
+  out.numeric_guard = guard || replaced;
 }
 
 void Estimator::publish_diagnostics(const LateralMuResult& lat, EstimatorOutputs& out,

@@ -50,54 +50,6 @@ static_assert(rx_rows_fit_slots(), "every row's signals are sample slots");
 
 bool finite(float x) { return std::isfinite(x); }
 
-/// MuUncertainty while nothing but the configured default is known (the CAN
-/// matrix's value for that case, docs/can-protocol.md), 1.
-constexpr float kMuUncertaintyUnknown = 2.0f;
-
-/// Replaces every non-finite float of the estimator's outputs; true when one was.
-bool guard_outputs(core::EstimatorOutputs& o, float mu_default) {
-  bool clamped = false;
-  auto fix = [&clamped](float& x, float safe) {
-    if (!finite(x)) {
-      x = safe;
-      clamped = true;
-    }
-  };
-  fix(o.beta_rad, 0.0f);
-  fix(o.yaw_rate_est_radps, 0.0f);
-  fix(o.alpha_front_rad, 0.0f);
-  fix(o.alpha_rear_rad, 0.0f);
-  fix(o.mu, mu_default);
-  fix(o.mu_model, mu_default);
-  fix(o.mu_confidence, 0.0f);
-  fix(o.speed_mps, 0.0f);
-  fix(o.yaw_moment_nm, 0.0f);
-  for (int i = 0; i < 4; ++i) {
-    fix(o.fx_n[i], 0.0f);
-    fix(o.fz_n[i], 0.0f);
-  }
-  if (clamped) {
-    o.beta_valid = false;
-  }
-  // FRICTION_DETAIL's values: finite and inside their unsigned raw range.
-  // The safe value of each says "nothing known": no demonstrated grip, the
-  // largest uncertainty the matrix names (2.0), the configured stiffnesses.
-  auto fix_detail = [&clamped](float& x, float safe, bool ok) {
-    if (!finite(x) || !ok) {
-      x = safe;
-      clamped = true;
-      return false;
-    }
-    return true;
-  };
-  if (!fix_detail(o.mu_lower_bound, 0.0f, o.mu_lower_bound >= 0.0f)) {
-    o.lower_bound_valid = false;
-  }
-  (void)fix_detail(o.mu_uncertainty, kMuUncertaintyUnknown, o.mu_uncertainty >= 0.0f);
-  (void)fix_detail(o.cornering_scale, 1.0f, o.cornering_scale > 0.0f);
-  return clamped;
-}
-
 void clear_sample(Sample& s) { s = Sample{}; }
 
 /// A newly accepted sample: the last one becomes the previous one (kept for
@@ -130,10 +82,6 @@ float aligned_value(const Sample& s, std::uint64_t tick_us) {
 }
 
 }  // namespace
-
-bool guard_estimator_outputs(core::EstimatorOutputs& o, float mu_default) {
-  return guard_outputs(o, mu_default);
-}
 
 protocol::FrictionDetailSignals friction_detail_signals(const core::EstimatorOutputs& o,
                                                         bool mu_identified) {
@@ -419,7 +367,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
 
   // Re-initialise the observer when its inputs return after a long outage:
   // its states were not propagated meanwhile and are worth nothing.
-  const bool beta_ok = decide_status(c).beta_inputs_ok;
+  const bool beta_ok = beta_inputs_present(c);
   if (!beta_ok) {
     if (!beta_inputs_missing_) {
       beta_inputs_missing_ = true;
@@ -439,9 +387,8 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   }
 
   core::EstimatorOutputs& out = report_.outputs;
-  estimator_.step(in, out);
-  const bool task_guard = guard_outputs(out, params_.tire.mu_default);
-  c.numeric_guard = out.numeric_guard || task_guard;
+  estimator_.step(in, out);  // its outputs guarded (core::guard_outputs)
+  c.numeric_guard = out.numeric_guard;
   set_implausible(out.excluded_inputs);
 
   report_.has_linear = (linear_ != nullptr);
@@ -450,7 +397,6 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   if (linear_ != nullptr) {
     core::EstimatorOutputs lo;
     linear_->step(in, lo);
-    guard_outputs(lo, params_.tire.mu_default);
     report_.beta_linear_rad = lo.beta_rad;
     report_.beta_linear_valid = lo.beta_valid && beta_ok;
   }

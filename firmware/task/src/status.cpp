@@ -8,12 +8,19 @@ std::uint16_t bit(FaultCode code) {
 }
 }  // namespace
 
+bool no_speed_source(const StatusConditions& c) {
+  const bool ground_usable = c.ground_speed_expected && !c.ground_speed_missing;
+  return !ground_usable && !c.any_wheel_speed;
+}
+
+bool beta_inputs_present(const StatusConditions& c) {
+  return !c.imu_missing && !c.steering_missing && !no_speed_source(c);
+}
+
 StatusDecision decide_status(const StatusConditions& c) {
   StatusDecision d{};
-  // "no speed source": the expected GROUND_SPEED (if the vehicle has it) and
-  // every expected wheel speed are missing.
   const bool ground_usable = c.ground_speed_expected && !c.ground_speed_missing;
-  d.no_speed_source = !ground_usable && !c.any_wheel_speed;
+  d.no_speed_source = no_speed_source(c);
 
   std::uint16_t codes = 0;
   if (c.imu_missing) codes |= bit(FaultCode::ImuMissing);

@@ -9,6 +9,7 @@
 // speed stage takes GROUND_SPEED when configured and valid.
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "betamu/core/estimator.hpp"
 #include "betamu/core/input_limits.hpp"
@@ -241,4 +242,57 @@ TEST(estimator_stages, an_implausible_input_is_excluded_and_no_stage_reads_it) {
   for (int i = 0; i < 4; ++i) DOUBLES_EQUAL(level[i], out.fz_n[i], 0.0);
   CHECK(std::fabs(pitched[0] - out.fz_n[0]) > 1000.0f);
   CHECK(out.beta_valid);  // beta does not need LongAccel
+}
+
+// The one output guard (guard_outputs, the last act of Estimator::step).
+TEST(estimator_stages, the_output_guard_keeps_friction_detail_finite_and_in_range) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  EstimatorOutputs o;
+  o.mu = 1.0f;
+  o.mu_model = 1.2f;
+  o.mu_lower_bound = 0.7f;
+  o.mu_uncertainty = 0.04f;
+  o.cornering_scale = 0.9f;
+  o.lower_bound_valid = true;
+  o.beta_valid = true;
+  CHECK_FALSE(guard_outputs(o, 0.9f));
+  DOUBLES_EQUAL(1.2f, o.mu_model, 0.0);
+  DOUBLES_EQUAL(0.7f, o.mu_lower_bound, 0.0);
+  DOUBLES_EQUAL(0.04f, o.mu_uncertainty, 0.0);
+  DOUBLES_EQUAL(0.9f, o.cornering_scale, 0.0);
+  CHECK_TRUE(o.lower_bound_valid);
+
+  EstimatorOutputs bad = o;
+  bad.mu_lower_bound = nan;
+  CHECK_TRUE(guard_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(0.0, bad.mu_lower_bound, 0.0);
+  CHECK_FALSE(bad.lower_bound_valid);
+  CHECK_TRUE(bad.beta_valid);  // a bad friction detail says nothing about beta
+  bad = o;
+  bad.mu_lower_bound = -0.1f;
+  CHECK_TRUE(guard_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(0.0, bad.mu_lower_bound, 0.0);
+  CHECK_FALSE(bad.lower_bound_valid);
+  bad = o;
+  bad.mu_uncertainty = inf;
+  CHECK_TRUE(guard_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(2.0, bad.mu_uncertainty, 0.0);
+  bad = o;
+  bad.mu_uncertainty = -1.0f;
+  CHECK_TRUE(guard_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(2.0, bad.mu_uncertainty, 0.0);
+  bad = o;
+  bad.cornering_scale = -inf;
+  CHECK_TRUE(guard_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(1.0, bad.cornering_scale, 0.0);
+  bad = o;
+  bad.cornering_scale = 0.0f;
+  CHECK_TRUE(guard_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(1.0, bad.cornering_scale, 0.0);
+  bad = o;
+  bad.mu_model = nan;
+  CHECK_TRUE(guard_outputs(bad, 0.9f));
+  DOUBLES_EQUAL(0.9f, bad.mu_model, 0.0);
+  CHECK_FALSE(bad.beta_valid);  // the observer's own parameter: beta is suspect
 }

@@ -137,58 +137,6 @@ TEST(control_task, friction_detail_signals_map_each_output_to_its_own_signal) {
 // The guard replaces non-finite and out-of-range FRICTION_DETAIL values by
 // the "nothing known" values and reports it (FaultCode 6); values in range
 // pass untouched.
-TEST(control_task, guard_keeps_friction_detail_finite_and_in_range) {
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  const float inf = std::numeric_limits<float>::infinity();
-  betamu::core::EstimatorOutputs o;
-  o.mu = 1.0f;
-  o.mu_model = 1.2f;
-  o.mu_lower_bound = 0.7f;
-  o.mu_uncertainty = 0.04f;
-  o.cornering_scale = 0.9f;
-  o.lower_bound_valid = true;
-  o.beta_valid = true;
-  CHECK_FALSE(betamu::task::guard_estimator_outputs(o, 0.9f));
-  DOUBLES_EQUAL(1.2f, o.mu_model, 0.0);
-  DOUBLES_EQUAL(0.7f, o.mu_lower_bound, 0.0);
-  DOUBLES_EQUAL(0.04f, o.mu_uncertainty, 0.0);
-  DOUBLES_EQUAL(0.9f, o.cornering_scale, 0.0);
-  CHECK_TRUE(o.lower_bound_valid);
-
-  betamu::core::EstimatorOutputs bad = o;
-  bad.mu_lower_bound = nan;
-  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
-  DOUBLES_EQUAL(0.0, bad.mu_lower_bound, 0.0);
-  CHECK_FALSE(bad.lower_bound_valid);
-  CHECK_TRUE(bad.beta_valid);  // a bad friction detail says nothing about beta
-  bad = o;
-  bad.mu_lower_bound = -0.1f;
-  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
-  DOUBLES_EQUAL(0.0, bad.mu_lower_bound, 0.0);
-  CHECK_FALSE(bad.lower_bound_valid);
-  bad = o;
-  bad.mu_uncertainty = inf;
-  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
-  DOUBLES_EQUAL(2.0, bad.mu_uncertainty, 0.0);
-  bad = o;
-  bad.mu_uncertainty = -1.0f;
-  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
-  DOUBLES_EQUAL(2.0, bad.mu_uncertainty, 0.0);
-  bad = o;
-  bad.cornering_scale = -inf;
-  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
-  DOUBLES_EQUAL(1.0, bad.cornering_scale, 0.0);
-  bad = o;
-  bad.cornering_scale = 0.0f;
-  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
-  DOUBLES_EQUAL(1.0, bad.cornering_scale, 0.0);
-  bad = o;
-  bad.mu_model = nan;
-  CHECK_TRUE(betamu::task::guard_estimator_outputs(bad, 0.9f));
-  DOUBLES_EQUAL(0.9f, bad.mu_model, 0.0);
-  CHECK_FALSE(bad.beta_valid);  // the observer's own parameter: beta is suspect
-}
-
 TEST(control_task, healthy_inputs_clear_every_condition) {
   Harness h(betamu::default_params());
   settle(h);

@@ -5,7 +5,10 @@
 
 #include <CppUTest/TestHarness.h>
 
+using betamu::task::beta_inputs_present;
 using betamu::task::decide_status;
+using betamu::task::kImplYawRate;
+using betamu::task::no_speed_source;
 using betamu::task::FaultCode;
 using betamu::task::StatusConditions;
 using betamu::task::StatusDecision;
@@ -248,4 +251,27 @@ TEST(status, implausible_inputs_raise_10_to_15_and_count_as_missing) {
   d = decide_status(c);
   UNSIGNED_LONGS_EQUAL(5, code(d));
   UNSIGNED_LONGS_EQUAL((1u << 5) | (1u << 10) | (1u << 15), d.active_codes);
+}
+
+// The re-initialisation rule's beta_inputs_present is decide_status's
+// beta_inputs_ok without the plausibility exclusions, so the control task
+// decides the status once per tick, after the estimator.
+TEST(status, beta_inputs_present_ignores_the_exclusions_only) {
+  StatusConditions c = healthy();
+  CHECK_TRUE(beta_inputs_present(c));
+  CHECK_TRUE(decide_status(c).beta_inputs_ok);
+  c.implausible = kImplYawRate;
+  CHECK_TRUE(beta_inputs_present(c));
+  CHECK_FALSE(decide_status(c).beta_inputs_ok);
+  c = healthy();
+  c.imu_missing = true;
+  CHECK_FALSE(beta_inputs_present(c));
+  c = healthy();
+  c.steering_missing = true;
+  CHECK_FALSE(beta_inputs_present(c));
+  c = healthy();
+  c.any_wheel_speed = false;
+  c.ground_speed_expected = false;
+  CHECK_TRUE(no_speed_source(c));
+  CHECK_FALSE(beta_inputs_present(c));
 }

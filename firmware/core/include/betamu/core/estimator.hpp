@@ -92,6 +92,15 @@ struct EstimatorOutputs {
 #undef BETAMU_DIAG_DECLARE_MATRIX
 };
 
+/// The one output guard, the last act of Estimator::step: every float of o
+/// finite (a non-finite one replaced by a safe value: beta and the slip
+/// angles 0, mu and mu_model mu_default, ...; BetaValid then 0), and
+/// FRICTION_DETAIL's values finite and inside their unsigned range
+/// (MuLowerBound 0 with LowerBoundValid 0, MuUncertainty 2.0, CorneringScale
+/// 1.0: "nothing known"). Returns true when a value was replaced (it then
+/// raises numeric_guard, FaultCode 6). No other code guards the outputs.
+bool guard_outputs(EstimatorOutputs& o, float mu_default);
+
 /// The estimation core: offsets, loads, driving forces, speed, mu and the
 /// beta observer (nonlinear or linear by observer.model).
 class Estimator {

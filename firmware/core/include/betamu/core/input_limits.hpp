@@ -1,6 +1,7 @@
 // The range check of every estimator input, in one place: a value beyond its
-// bound (or not finite) is invalid wherever it is used (estimator.cpp,
-// speed.cpp, offsets.cpp). These are representation bounds (what no sensor of
+// bound (or not finite) is invalid for every stage (validate_inputs,
+// signals.cpp; the speed stage also bounds the values it is handed derived:
+// the offset-corrected gamma and a_x, v_y, K_t i). These are representation bounds (what no sensor of
 // a road vehicle can ever read), not plausibility bounds; the physical
 // cross-checks and rate limits are in plausibility.hpp (docs/plausibility.md).
 #pragma once

@@ -157,14 +157,6 @@ struct TickReport {
   std::uint32_t frame_count = 0;        ///< kTxFramesPerTick, or + 1 with BETAMU_INFO
 };
 
-/// The task's guard on the estimator's outputs, applied every tick before
-/// publishing: every non-finite float is replaced by a safe value (beta and
-/// the slip angles 0, mu and mu_model tire.mu_default, ...; BetaValid then 0),
-/// and FRICTION_DETAIL's values are kept finite and inside their unsigned
-/// range (MuLowerBound 0 with LowerBoundValid 0, MuUncertainty 2.0,
-/// CorneringScale 1.0). Returns true when a value was replaced (FaultCode 6).
-bool guard_estimator_outputs(core::EstimatorOutputs& o, float mu_default);
-
 /// FRICTION_DETAIL's signals from the (guarded) estimator outputs: the values
 /// and bits as they are, except MuHeld, which is 1 only while the published
 /// MuIdentified (mu_identified) is 1.

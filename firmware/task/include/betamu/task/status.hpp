@@ -75,7 +75,19 @@ struct StatusDecision {
   std::uint16_t active_codes = 0; ///< bit n set when code n is active (n = 1..15)
 };
 
-/// The status table of can-matrix.md.
+/// The status table of can-matrix.md. The control task decides once per
+/// tick, after the estimator's step (whose exclusions and numeric guard are
+/// conditions).
 StatusDecision decide_status(const StatusConditions& c);
+
+/// FaultCode 3's condition: the expected GROUND_SPEED (if the vehicle has it)
+/// and every expected wheel speed are missing.
+bool no_speed_source(const StatusConditions& c);
+
+/// The beta inputs are present: IMU, steering and a speed source usable,
+/// the plausibility exclusions not counted (decide_status's beta_inputs_ok
+/// before the estimator has run). The control task's re-initialisation rule
+/// and the shadow estimator's BetaValid use it.
+bool beta_inputs_present(const StatusConditions& c);
 
 }  // namespace betamu::task
