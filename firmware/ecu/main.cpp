@@ -56,6 +56,9 @@ Cost g_cost;
 
 betamu::core::Estimator g_estimator;
 
+/// The self-test's check of what the one output guard (core::guard_outputs,
+/// the last act of Estimator::step) promises: every float finite. A check,
+/// not a guard: nothing is replaced.
 bool all_finite(const betamu::core::EstimatorOutputs& o) {
   bool ok = std::isfinite(o.beta_rad) && std::isfinite(o.yaw_rate_est_radps) &&
             std::isfinite(o.alpha_front_rad) && std::isfinite(o.alpha_rear_rad) &&
