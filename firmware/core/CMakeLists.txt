@@ -6,7 +6,7 @@ add_library(betamu_core STATIC
   src/loads.cpp
   src/drive_force.cpp
   src/speed.cpp
-  src/mu_identifier.cpp
+  src/mu_estimator.cpp
   src/cornering_adaptation.cpp
   src/plausibility.cpp
   src/signals.cpp

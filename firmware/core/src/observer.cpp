@@ -296,7 +296,7 @@ namespace {
 /// the other side).
 constexpr float kBelowPeakSecant = 1.0f / 3.0f;
 /// Below this |a_y| the lateral solution does not run its adaptation either
-/// (mu_identifier.cpp): the axle forces are then as small as their noise, m/s^2.
+/// (mu_estimator.cpp): the axle forces are then as small as their noise, m/s^2.
 constexpr float kFollowMinAy_mps2 = 1.0f;
 /// Time constant of following the solution, s: several of the input filter's
 /// correlation times (2 tau = 0.16 s at 2 Hz), so that a corner's entry, whose

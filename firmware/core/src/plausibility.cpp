@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "betamu/core/math.hpp"
-#include "betamu/core/mu_identifier.hpp"
+#include "betamu/core/mu_estimator.hpp"
 #include "betamu/core/speed.hpp"
 
 namespace betamu::core {

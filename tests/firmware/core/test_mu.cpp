@@ -7,7 +7,7 @@
 #include "betamu/core/estimator.hpp"
 #include "betamu/core/loads.hpp"
 #include "betamu/core/math.hpp"
-#include "betamu/core/mu_identifier.hpp"
+#include "betamu/core/mu_estimator.hpp"
 #include "betamu/core/tire.hpp"
 #include "betamu/params.hpp"
 #include "test_vehicle.hpp"

@@ -23,7 +23,7 @@
 // No heap, single precision.
 #pragma once
 
-#include "betamu/core/mu_identifier.hpp"
+#include "betamu/core/mu_estimator.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {

@@ -11,7 +11,7 @@
 
 #include "betamu/core/cornering_adaptation.hpp"
 #include "betamu/core/drive_force.hpp"
-#include "betamu/core/mu_identifier.hpp"
+#include "betamu/core/mu_estimator.hpp"
 #include "betamu/core/observer.hpp"
 #include "betamu/core/offsets.hpp"
 #include "betamu/core/plausibility.hpp"

@@ -14,7 +14,7 @@
 
 #include <Eigen/Core>
 
-#include "betamu/core/mu_identifier.hpp"
+#include "betamu/core/mu_estimator.hpp"
 #include "betamu/core/signals.hpp"
 #include "betamu/params.hpp"
 

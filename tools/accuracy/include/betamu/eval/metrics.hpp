@@ -180,7 +180,7 @@ struct RecordedOptions {
   /// time a 1 Hz steering input needs to build up the force) has shown the grip, a single
   /// 1 g sample has not.
   double high_g_window_s = 0.5;
-  double mu_clamp_lo = 0.05;       ///< RoadFriction's clamps (mu_identifier.hpp kMuMin / kMuMax)
+  double mu_clamp_lo = 0.05;       ///< RoadFriction's clamps (mu_estimator.hpp kMuMin / kMuMax)
   double mu_clamp_hi = 2.0;
   double scale_settle_band = 0.02; ///< settled: within this share of the final scale
 };

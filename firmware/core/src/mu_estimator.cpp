@@ -1,4 +1,4 @@
-#include "betamu/core/mu_identifier.hpp"
+#include "betamu/core/mu_estimator.hpp"
 
 #include <cmath>
 
@@ -82,7 +82,7 @@ void MuRls::init(const Params& p) {
 
 void MuRls::reset(float mu0) {
   mu_ = clampf(finite(mu0) ? mu0 : 0.9f, kMuMin, kMuMax);
-  p_ = kRlsP0;
+  var_ = kRlsP0;
   accepted_ = 0;
 }
 
@@ -90,7 +90,7 @@ float MuRls::confidence() const {
   if (accepted_ < kRlsMinAccepted) {
     return 0.0f;
   }
-  return clampf(1.0f - p_ / kRlsP0, 0.0f, 1.0f);
+  return clampf(1.0f - var_ / kRlsP0, 0.0f, 1.0f);
 }
 
 bool MuRls::excited(float slip, float rho) const {
@@ -136,10 +136,10 @@ bool MuRls::update(float slip, float rho) {
   // Its information is that of the linearised regressor at mu_s.
   const float h = mu_slip_sensitivity(s, mu_s, k_, curve_);  // d rho / d mu
   const float w = h * h;
-  const float g = p_ * w / (forget_ + p_ * w);
+  const float g = var_ * w / (forget_ + var_ * w);
   const float dmu = clampf(g * (mu_s - mu_), -kRlsMaxStep, kRlsMaxStep);
   mu_ = clampf(mu_ + dmu, kMuMin, kMuMax);
-  p_ = minf((p_ - g * p_) / forget_, kRlsPMax);
+  var_ = minf((var_ - g * var_) / forget_, kRlsPMax);
   if (accepted_ < 0xFFFFFFFFu) {
     ++accepted_;
   }

@@ -59,7 +59,7 @@ class MuRls {
   float forget_ = 0.995f;
   float min_rho_ = 0.1f, min_slip_ = 0.01f, max_lin_ = 0.9f;
   float mu_ = 0.9f;
-  float p_ = 0.25f;
+  float var_ = 0.25f;  ///< variance of mu_ (the RLS covariance), 1
   std::uint32_t accepted_ = 0;
 };
 
@@ -175,7 +175,7 @@ class MuEstimator {
   float axle_a_ = 1.0f;      ///< low-pass coefficient of the lateral solution's inputs (mu_lateral_filter_hz)
   float axle_ax_ = 0.0f;     ///< a_x through that low-pass, m/s^2
   bool axle_ax_ok_ = false;  ///< axle_ax_ primed
-  static constexpr int kLbBins = 9;  ///< MuLowerBound's memory: bins of kLbBinUs (mu_identifier.cpp)
+  static constexpr int kLbBins = 9;  ///< MuLowerBound's memory: bins of kLbBinUs (mu_estimator.cpp)
   float lb_bin_[kLbBins] = {};  ///< largest demonstrated utilisation per bin, 1
   int lb_bin_i_ = 0;            ///< the current bin
   std::uint64_t lb_bin_end_us_ = 0;  ///< end of the current bin, us (0: not started)
