@@ -230,16 +230,16 @@ void run_observer(const Params& p, const testveh::Vehicle& car, double t, double
   Observer obs;
   obs.init(p);
   obs.reset(float(car.beta() + 5.0 / kDeg), float(car.r));
-  ObserverInput in;
-  in.speed_mps = float(car.vx);
-  in.delta_rad = float(car.delta);
-  in.yaw_rate_radps = float(car.r);
-  in.lat_accel_mps2 = float(car.ay);
-  in.mu = float(car.mu);
-  wheel_loads(p, float(car.ax), float(car.ay), in.fz_n);
+  Signals s;
+  s.delta_rad = float(car.delta);
+  StageValues d;
+  d.speed_mps = float(car.vx);
+  d.yaw_rate_radps = float(car.r);
+  d.lat_accel_mps2 = float(car.ay);
+  wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
   const int steps = int(t / (p.observer.period_ms * 1e-3) + 0.5);
   for (int k = 0; k < steps; ++k) {
-    obs.step(in);
+    obs.step(s, d, float(car.mu));
     if (k < n_out) beta_out[k] = obs.beta_rad();
   }
 }
@@ -429,19 +429,17 @@ TEST(observer_cornering_scale, the_input_scale_equals_scaled_parameters) {
     by_input.init(p);
     by_params.init(p2);
     nominal.init(p);
-    ObserverInput in;
-    in.speed_mps = float(car.vx);
-    in.delta_rad = float(car.delta);
-    in.yaw_rate_radps = float(car.r);
-    in.lat_accel_mps2 = float(car.ay);
-    in.mu = float(car.mu);
-    wheel_loads(p, float(car.ax), float(car.ay), in.fz_n);
-    ObserverInput in2 = in;
-    in2.cornering_scale = 2.0f;
+    Signals s;
+    s.delta_rad = float(car.delta);
+    StageValues dv;
+    dv.speed_mps = float(car.vx);
+    dv.yaw_rate_radps = float(car.r);
+    dv.lat_accel_mps2 = float(car.ay);
+    wheel_loads(p, float(car.ax), float(car.ay), dv.fz_n);
     for (int k = 0; k < 200; ++k) {
-      by_input.step(in2);
-      by_params.step(in);
-      nominal.step(in);
+      by_input.step(s, dv, float(car.mu), 2.0f);
+      by_params.step(s, dv, float(car.mu), 1.0f);
+      nominal.step(s, dv, float(car.mu), 1.0f);
       CHECK_EQUAL(by_params.beta_rad(), by_input.beta_rad());
       CHECK_EQUAL(by_params.yaw_rate_radps(), by_input.yaw_rate_radps());
     }

@@ -11,7 +11,7 @@
 
 #include "betamu/core/cornering_adaptation.hpp"
 #include "betamu/core/drive_force.hpp"
-#include "betamu/core/mu_identifier.hpp"
+#include "betamu/core/mu_estimator.hpp"
 #include "betamu/core/observer.hpp"
 #include "betamu/core/offsets.hpp"
 #include "betamu/core/plausibility.hpp"
@@ -92,19 +92,14 @@ struct EstimatorOutputs {
 #undef BETAMU_DIAG_DECLARE_MATRIX
 };
 
-/// What the stages of one period derive from the Signals, each stage filling
-/// its part in order (offsets, then loads and forces, then speed).
-struct StageValues {
-  float yaw_rate_radps = 0.0f;   ///< gamma, offset removed (0 when not ok), rad/s
-  float lat_accel_mps2 = 0.0f;   ///< a_y, offset removed (0 when not ok), m/s^2
-  float long_accel_mps2 = 0.0f;  ///< a_x, offset removed (0 when not ok), m/s^2
-  float fz_n[4] = {};            ///< vertical load per wheel, N
-  float fx_n[4] = {};            ///< driving force per wheel, N
-  float yaw_moment_nm = 0.0f;    ///< direct yaw moment of the F_x, N m
-  float speed_mps = 0.0f;        ///< the speed estimate of this period, m/s
-  bool speed_ok = false;         ///< a speed source exists
-  bool beta_observable = false;  ///< speed, yaw rate, a_y and steering usable, v >= observer.min_speed
-};
+/// The one output guard, the last act of Estimator::step: every float of o
+/// finite (a non-finite one replaced by a safe value: beta and the slip
+/// angles 0, mu and mu_model mu_default, ...; BetaValid then 0), and
+/// FRICTION_DETAIL's values finite and inside their unsigned range
+/// (MuLowerBound 0 with LowerBoundValid 0, MuUncertainty 2.0, CorneringScale
+/// 1.0: "nothing known"). Returns true when a value was replaced (it then
+/// raises numeric_guard, FaultCode 6). No other code guards the outputs.
+bool guard_outputs(EstimatorOutputs& o, float mu_default);
 
 /// The estimation core: offsets, loads, driving forces, speed, mu and the
 /// beta observer (nonlinear or linear by observer.model).
