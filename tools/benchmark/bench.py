@@ -168,6 +168,59 @@ def replay_figures(bin_dir, root, out, full):
     return res
 
 
+SHIM_SECS = 5  # seconds of the fig5 log canplayer plays (about 700 ticks with start and stop)
+SHIM_RUNS = 2  # runs of shim-syscalls.sh: the execution time varies with the machine's load
+
+
+def shim_figures(bin_dir, out):
+    """betamu-linux over the vcan shim (tools/benchmark/shim-syscalls.sh): system
+    calls per tick (strace -c -f) and the execution time per tick it prints
+    (median, p99; a run without strace). None when a tool is missing."""
+    lib = os.path.join(os.path.dirname(bin_dir), "lib", "libvcanshim.so")
+    need = [os.path.join(bin_dir, "betamu-linux"), os.path.join(bin_dir, "betamu-sim"), lib]
+    if any(not os.path.exists(p) for p in need) or any(
+            subprocess.run(["sh", "-c", "command -v " + t], capture_output=True).returncode != 0
+            for t in ("strace", "canplayer")):
+        return None
+    runs = []
+    for i in range(SHIM_RUNS):
+        d = os.path.join(out, "shim%d" % (i + 1))
+        env = dict(os.environ, BETAMU_BIN=bin_dir)
+        r = subprocess.run([os.path.join(HERE, "shim-syscalls.sh"), lib, d, str(SHIM_SECS)],
+                           capture_output=True, text=True, env=env)
+        if r.returncode != 0:
+            sys.exit("tools/bench: shim-syscalls.sh failed:\n%s" % (r.stdout + r.stderr)[-2000:])
+        with open(os.path.join(d, "stats-strace.txt")) as f:
+            cycles = int(re.search(r"^  cycles: (\d+)", f.read(), re.M).group(1))
+        calls = {}
+        with open(os.path.join(d, "strace.txt")) as f:
+            for line in f:  # % time, seconds, usecs/call, calls, [errors], syscall
+                w = line.split()
+                if len(w) >= 5 and re.match(r"^[0-9.]+$", w[0]) and w[-1] != "total":
+                    calls[w[-1]] = int(w[3])
+        with open(os.path.join(d, "stats.txt")) as f:
+            m = re.search(r"per tick median (\d+) us, p99 (\d+) us", f.read())
+        run = {"cycles": cycles, "per_tick": {k: v / cycles for k, v in calls.items()},
+               "exec_median_us": int(m.group(1)), "exec_p99_us": int(m.group(2))}
+        # the tick's own calls: everything betamu-linux makes in its loop (start-up
+        # and exit calls are a few hundred over the run: under 0.5 per tick)
+        run["all_per_tick"] = sum(calls.values()) / cycles
+        runs.append(run)
+    return runs
+
+
+def shim_table(runs):
+    L = ["| betamu-linux over the shim | SO_MEMINFO (getsockopt) per tick | recvmsg per tick "
+         "| sendto per tick | all system calls per tick | execution per tick, median / p99 |",
+         "|---|---:|---:|---:|---:|---:|"]
+    for i, r in enumerate(runs):
+        t = r["per_tick"]
+        L.append("| run %d (%d ticks) | %.2f | %.2f | %.2f | %.2f | %d / %d us |"
+                 % (i + 1, r["cycles"], t.get("getsockopt", 0.0), t.get("recvmsg", 0.0),
+                    t.get("sendto", 0.0), r["all_per_tick"], r["exec_median_us"], r["exec_p99_us"]))
+    return "\n".join(L) + "\n"
+
+
 def replay_table(rep, per_tick):
     L = ["| replay, fig5 log concatenated | value |", "|---|---:|"]
     if per_tick:
@@ -214,6 +267,16 @@ def main():
             f.write(text)
         with open(os.path.join(a.out, "replay.json"), "w") as f:
             json.dump(rep, f, indent=1)
+        sys.stdout.write(text)
+        return 0
+
+    if a.mode == "shim":
+        runs = shim_figures(a.bin, a.out)
+        if runs is None:
+            sys.exit("tools/bench: --shim needs betamu-linux, betamu-sim, libvcanshim.so, strace and canplayer")
+        text = shim_table(runs)
+        with open(os.path.join(a.out, "shim.md"), "w") as f:
+            f.write(text)
         sys.stdout.write(text)
         return 0
 
@@ -273,6 +336,10 @@ def main():
     if "hour_wall_s" in rep:
         L.append("")
         L.append(replay_table(rep, per_tick=False).rstrip("\n"))
+    shim = shim_figures(a.bin, a.out) if a.mode == "full" else None
+    if shim is not None:
+        L.append("")
+        L.append(shim_table(shim).rstrip("\n"))
     budgets = read_budgets()["budget"]
     L.append("")
     L.append("Budget (asserted by ctest bench_step_budget): step_default <= %d instructions."
@@ -281,7 +348,8 @@ def main():
     with open(os.path.join(a.out, "results.md"), "w") as f:
         f.write(text)
     with open(os.path.join(a.out, "results.json"), "w") as f:
-        json.dump({"instructions": ir, "ns": ns, "minimum": minimum, "libm": libm_cost, "replay": rep}, f,
+        json.dump({"instructions": ir, "ns": ns, "minimum": minimum, "libm": libm_cost, "replay": rep,
+                   "shim": shim}, f,
                   indent=1)
     sys.stdout.write(text)
     return 0
