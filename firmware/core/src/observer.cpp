@@ -185,7 +185,9 @@ void Observer::substep(const ObserverInput& in, bool last) {
   const float ar = beta - lr * gamma / v;
   float cp[4];
   float sens[4];
-  cornering_powers(p_, af, ar, in.fz_n, in.fx_n, in.mu, cp, sens);
+  // The mu sensitivities are read only by the diagnostics below, at the new
+  // state (their own call): none here.
+  cornering_powers(p_, af, ar, in.fz_n, in.fx_n, in.mu, cp, nullptr);
   const float cf_nl = cp[0] + cp[1];
   const float cr_nl = cp[2] + cp[3];
   float cf = cf_nl;
