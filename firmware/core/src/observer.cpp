@@ -185,16 +185,14 @@ void Observer::substep(const ObserverInput& in, bool last) {
   const float ar = beta - lr * gamma / v;
   float cp[4];
   float sens[4];
-  // The mu sensitivities are read only by the diagnostics below, at the new
-  // state (their own call): none here.
-  cornering_powers(p_, af, ar, in.fz_n, in.fx_n, in.mu, cp, nullptr);
-  const float cf_nl = cp[0] + cp[1];
-  const float cr_nl = cp[2] + cp[3];
-  float cf = cf_nl;
-  float cr = cr_nl;
-  if (model_ == ObserverModel::Linear) {
-    cf = 2.0f * p_.tire.cornering_stiffness_front_n_per_rad;
-    cr = 2.0f * p_.tire.cornering_stiffness_rear_n_per_rad;
+  float cf = 2.0f * p_.tire.cornering_stiffness_front_n_per_rad;
+  float cr = 2.0f * p_.tire.cornering_stiffness_rear_n_per_rad;
+  if (model_ != ObserverModel::Linear) {
+    // The mu sensitivities are read only by the diagnostics below, at the new
+    // state (their own call): none here. The linear model needs no tire curve.
+    cornering_powers(p_, af, ar, in.fz_n, in.fx_n, in.mu, cp, nullptr);
+    cf = cp[0] + cp[1];
+    cr = cp[2] + cp[3];
   }
   // The front tires' lateral forces act on the body turned by delta_f: the
   // plant sees Cf cos(delta) (docs/observer.md).
