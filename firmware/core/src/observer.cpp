@@ -96,15 +96,17 @@ void observer_gain(const Params& p, const PlantModel& pm, float cf, float cr,
   out.K.noalias() = (pm.A - out.M) * cinv;
 }
 
-void cornering_powers(const Params& p, float alpha_f, float alpha_r, const float fz_n[4],
-                      const float fx_n[4], float mu, float cp[4], float sens[4]) {
+namespace {
+/// cornering_powers with each tire's stiffness at load c_n_per_rad and
+/// friction-ellipse factor kx given (they depend on the period's inputs only,
+/// not on the state: computed once per period).
+void cornering_powers_of(const Params& p, float alpha_f, float alpha_r, const float c_n_per_rad[4],
+                         const float kx[4], const float fz_n[4], float mu, float cp[4], float sens[4]) {
   for (int i = 0; i < 4; ++i) {
-    const float c = tire_stiffness_at_load(p, i, fz_n[i]);
     const float a = i < 2 ? alpha_f : alpha_r;
-    const float kx = friction_ellipse_factor(fx_n[i], mu, fz_n[i]);
-    cp[i] = tire_cornering_power(p.tire.law, a, c, mu, fz_n[i], kx);
+    cp[i] = tire_cornering_power(p.tire.law, a, c_n_per_rad[i], mu, fz_n[i], kx[i]);
     if (sens != nullptr) {
-      sens[i] = absf(tire_force(p.tire.law, a, c, mu, fz_n[i], kx).dfdmu_n);
+      sens[i] = absf(tire_force(p.tire.law, a, c_n_per_rad[i], mu, fz_n[i], kx[i]).dfdmu_n);
     }
   }
   // Floor per axle (not per tire: a lightly loaded inner tire may be far
@@ -127,6 +129,22 @@ void cornering_powers(const Params& p, float alpha_f, float alpha_r, const float
       }
     }
   }
+}
+
+void tire_factors(const Params& p, const float fz_n[4], const float fx_n[4], float mu, float c_n_per_rad[4],
+                  float kx[4]) {
+  for (int i = 0; i < 4; ++i) {
+    c_n_per_rad[i] = tire_stiffness_at_load(p, i, fz_n[i]);
+    kx[i] = friction_ellipse_factor(fx_n[i], mu, fz_n[i]);
+  }
+}
+}  // namespace
+
+void cornering_powers(const Params& p, float alpha_f, float alpha_r, const float fz_n[4],
+                      const float fx_n[4], float mu, float cp[4], float sens[4]) {
+  float c[4], kx[4];
+  tire_factors(p, fz_n, fx_n, mu, c, kx);
+  cornering_powers_of(p, alpha_f, alpha_r, c, kx, fz_n, mu, cp, sens);
 }
 
 void Observer::init(const Params& p) {
@@ -169,12 +187,18 @@ void Observer::step(const ObserverInput& in) {
   diag_.state_clamped = false;
   diag_.neutral_regularised = false;
   diag_.coupling_clamped = false;
+  // What the sub-steps share (the period's inputs, not the state): each
+  // tire's stiffness at load and friction-ellipse factor, cos and sin of delta.
+  PeriodTerms t;
+  tire_factors(p_, in.fz_n, in.fx_n, in.mu, t.c_n_per_rad, t.kx);
+  t.cosd = std::cos(clampf(in.delta_rad, -1.0f, 1.0f));
+  t.sind = std::sin(clampf(in.delta_rad, -1.0f, 1.0f));
   for (std::uint32_t s = 0; s < substeps_; ++s) {
-    substep(in, s + 1u == substeps_);
+    substep(in, t, s + 1u == substeps_);
   }
 }
 
-void Observer::substep(const ObserverInput& in, bool last) {
+void Observer::substep(const ObserverInput& in, const PeriodTerms& t, bool last) {
   const float v = clampf(in.speed_mps, kObserverSpeedMin_mps, kObserverSpeedMax_mps);
   const float lf = p_.vehicle.cg_to_front_axle_m;
   const float lr = p_.vehicle.cg_to_rear_axle_m;
@@ -190,14 +214,14 @@ void Observer::substep(const ObserverInput& in, bool last) {
   if (model_ != ObserverModel::Linear) {
     // The mu sensitivities are read only by the diagnostics below, at the new
     // state (their own call): none here. The linear model needs no tire curve.
-    cornering_powers(p_, af, ar, in.fz_n, in.fx_n, in.mu, cp, nullptr);
+    cornering_powers_of(p_, af, ar, t.c_n_per_rad, t.kx, in.fz_n, in.mu, cp, nullptr);
     cf = cp[0] + cp[1];
     cr = cp[2] + cp[3];
   }
   // The front tires' lateral forces act on the body turned by delta_f: the
   // plant sees Cf cos(delta) (docs/observer.md).
-  const float cosd = std::cos(clampf(in.delta_rad, -1.0f, 1.0f));
-  const float sind = std::sin(clampf(in.delta_rad, -1.0f, 1.0f));
+  const float cosd = t.cosd;
+  const float sind = t.sind;
   const float cfe = cf * cosd;
   // Yaw arm of the front lateral forces: l_f cos(d) on their sum plus
   // (t_f/2) sin(d) on their difference (F_FL - F_FR), per unit of Cf cos(d).
@@ -254,7 +278,7 @@ void Observer::substep(const ObserverInput& in, bool last) {
     const float g2 = x_(1);
     const float af2 = b2 + lf * g2 / v - in.delta_rad;
     const float ar2 = b2 - lr * g2 / v;
-    cornering_powers(p_, af2, ar2, in.fz_n, in.fx_n, in.mu, cp, sens);
+    cornering_powers_of(p_, af2, ar2, t.c_n_per_rad, t.kx, in.fz_n, in.mu, cp, sens);
     diag_.alpha_front_rad = af2;
     diag_.alpha_rear_rad = ar2;
     for (int i = 0; i < 4; ++i) {

@@ -111,7 +111,13 @@ class Observer {
   }
 
  private:
-  void substep(const ObserverInput& in, bool last);
+  /// The sub-steps' common terms: the period's inputs only, not the state.
+  struct PeriodTerms {
+    float c_n_per_rad[4];  ///< each tire's cornering stiffness at its load, N/rad
+    float kx[4];           ///< each tire's friction-ellipse factor, 1
+    float cosd, sind;      ///< cos and sin of the (clamped) road-wheel angle, 1
+  };
+  void substep(const ObserverInput& in, const PeriodTerms& t, bool last);
   Params p_ = default_params();
   ObserverModel model_ = ObserverModel::Nonlinear;
   GainStructure gain_ = GainStructure::Paper;
