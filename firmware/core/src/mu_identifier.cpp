@@ -170,6 +170,12 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
   const float kf = cd, km = lf * cd;
   const float kd = hf * sd;  // on (F_FL - F_FR)
   const float sigma_f = kLatForceNoise * m * kGravity_mps2;
+  // Each tire's cornering stiffness at its load: fixed by the inputs, the
+  // same in every iteration of both solutions below.
+  float c_t[4];
+  for (int i = 0; i < 4; ++i) {
+    c_t[i] = tire_stiffness_at_load(p, i, in.fz_n[i]);
+  }
   // Hypothesis test first: can the mu in use reproduce both forces with some
   // alpha_r? (1-D Gauss-Newton in alpha_r.) The two-unknown system has two
   // solution branches in a corner well below the limit (the true one, and a
@@ -179,14 +185,16 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
     const float mu_c = clampf(finite(in.mu_current) ? in.mu_current : in.mu, kMuMin, kMuMax);
     float arc = clampf(in.alpha_rear_rad, -0.5f, 0.5f);
     float rc0 = 0.0f, rc1 = 0.0f;
+    float kx_c[4];  // the friction-ellipse factors at mu_c: fixed here too
+    for (int i = 0; i < 4; ++i) {
+      kx_c[i] = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
+    }
     for (int it = 0; it <= kLatIterations; ++it) {
       const float afc = arc + dalpha;
       float f[4], t[4];
       for (int i = 0; i < 4; ++i) {
         const float a = i < 2 ? afc : arc;
-        const float c = tire_stiffness_at_load(p, i, in.fz_n[i]);
-        const float kx = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
-        const TireForce tf = tire_force(p.tire.law, a, c, mu_c, in.fz_n[i], kx);
+        const TireForce tf = tire_force(p.tire.law, a, c_t[i], mu_c, in.fz_n[i], kx_c[i]);
         f[i] = -tf.force_n;
         t[i] = -tf.dfdalpha_n;
       }
@@ -210,7 +218,7 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
     float f[4], t[4], s[4], c0[4];
     for (int i = 0; i < 4; ++i) {
       const float a = i < 2 ? af : ar;
-      const float c = tire_stiffness_at_load(p, i, in.fz_n[i]);
+      const float c = c_t[i];
       const float kx = friction_ellipse_factor(in.fx_n[i], mu, in.fz_n[i]);
       const TireForce tf = tire_force(p.tire.law, a, c, mu, in.fz_n[i], kx);
       f[i] = -tf.force_n;
