@@ -106,7 +106,14 @@ class Observer {
   void set_gain_structure(GainStructure g) { gain_ = g; }
 
  private:
-  void substep(const Signals& s, const StageValues& d, float tire_mu, float c_scale, bool last);
+  /// The sub-steps' common terms: the period's inputs only, not the state.
+  struct PeriodTerms {
+    float c_n_per_rad[4];  ///< each tire's cornering stiffness at its load, N/rad
+    float kx[4];           ///< each tire's friction-ellipse factor, 1
+    float cosd, sind;      ///< cos and sin of the (clamped) road-wheel angle, 1
+  };
+  void substep(const Signals& s, const StageValues& d, float tire_mu, float c_scale, const PeriodTerms& t,
+               bool last);
   const Params* p_ = nullptr;  ///< the parameters given to init (not owned, never written)
   ObserverModel model_ = ObserverModel::Nonlinear;
   GainStructure gain_ = GainStructure::Paper;
