@@ -239,7 +239,7 @@ void run_observer(const Params& p, const testveh::Vehicle& car, double t, double
   wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
   const int steps = int(t / (p.observer.period_ms * 1e-3) + 0.5);
   for (int k = 0; k < steps; ++k) {
-    obs.step(s, d, float(car.mu));
+    obs.step(s, d, float(car.mu), 1.0f);
     if (k < n_out) beta_out[k] = obs.beta_rad();
   }
 }

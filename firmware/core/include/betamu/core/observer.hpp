@@ -98,7 +98,7 @@ class Observer {
   /// driving forces; tire_mu: the tire model's peak friction (law units);
   /// c_scale: the identified scale on both configured C
   /// (cornering_adaptation.hpp), 1.
-  void step(const Signals& s, const StageValues& d, float tire_mu, float c_scale = 1.0f);
+  void step(const Signals& s, const StageValues& d, float tire_mu, float c_scale);
   float beta_rad() const { return x_(0); }
   float yaw_rate_radps() const { return x_(1); }
   const ObserverDiagnostics& diagnostics() const { return diag_; }
