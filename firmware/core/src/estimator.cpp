@@ -21,9 +21,6 @@ float pub(float x, float lim, bool& guard) {
   }
   return x;
 }
-/// MuUncertainty while nothing but the configured default is known (the CAN
-/// matrix's value for that case, docs/can-protocol.md), 1.
-constexpr float kMuUncertaintyUnknown = 2.0f;
 }  // namespace
 
 bool guard_outputs(EstimatorOutputs& o, float mu_default) {

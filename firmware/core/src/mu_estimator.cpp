@@ -25,8 +25,6 @@ constexpr float kLatLowerBand = 0.05f; ///< a lateral solution this far below th
 // Published mu (docs/observer.md "mu: what is published").
 /// MuIdentified needs 2 sigma within this (can-matrix.md: "pins RoadFriction within 0.1"), 1.
 constexpr float kIdentifiedBand = 0.1f;
-/// MuUncertainty while nothing but the default is known (can-matrix.md), 1.
-constexpr float kSigmaUnknown = 2.0f;
 /// 1 sigma of one period's peak evidence from the tire's unknown shape,
 /// relative to the value: when the criterion first holds, the largest force
 /// share lies between 0.926 and 1.0 of the peak over the shapes of
@@ -338,7 +336,7 @@ void MuEstimator::reset() {
   reject_s_ = 0.0f;
   pub_ = MuPublished{};
   pub_.mu = p_->tire.mu_default;
-  pub_.sigma = kSigmaUnknown;
+  pub_.sigma = kMuUncertaintyUnknown;
   lb_util_ = 0.0f;
   axle_ax_ = 0.0f;
   axle_ax_ok_ = false;
@@ -346,7 +344,7 @@ void MuEstimator::reset() {
   lb_bin_i_ = 0;
   lb_bin_end_us_ = 0u;
   ev_mu_ = 0.0f;
-  ev_var_ = kSigmaUnknown * kSigmaUnknown;
+  ev_var_ = kMuUncertaintyUnknown * kMuUncertaintyUnknown;
   last_ev_us_ = 0;
   have_ev_ = false;
   return_mu_ = p_->tire.mu_default;
@@ -724,7 +722,7 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   const float hold_us = p_->observer.mu_hold_s * 1.0e6f;
   bool fresh = have_ev_ && static_cast<float>(t - last_ev_us_) <= hold_us;
   if (fresh) {
-    ev_var_ = minf(ev_var_ + q * dt_, kSigmaUnknown * kSigmaUnknown);
+    ev_var_ = minf(ev_var_ + q * dt_, kMuUncertaintyUnknown * kMuUncertaintyUnknown);
   }
   if (ev) {
     if (!fresh || m + 2.0f * std::sqrt(var) < ev_mu_) {
@@ -762,7 +760,7 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
     const float dm = p_->observer.mu_return_rate_per_s * dt_;
     return_mu_ += clampf(p_->tire.mu_default - return_mu_, -dm, dm);
     o.mu = clampf(maxf(return_mu_, o.lower_bound), kMuMin, kMuMax);
-    o.sigma = kSigmaUnknown;
+    o.sigma = kMuUncertaintyUnknown;
   }
   if (!finite(o.mu)) o.mu = p_->tire.mu_default;
   o.held = o.identified && !o.from_longitudinal && !o.from_lateral;

@@ -30,6 +30,9 @@ namespace betamu::core {
 
 inline constexpr float kMuMin = 0.05f;
 inline constexpr float kMuMax = 2.0f;
+/// MuUncertainty while nothing but the configured default is known (the CAN
+/// matrix's value for that case, docs/can-protocol.md), 1.
+inline constexpr float kMuUncertaintyUnknown = 2.0f;
 
 /// Slip ratio (r omega - V) / max(|r omega|, |V|, 1 m/s), 1, bounded to +-1.
 float slip_ratio(float wheel_speed_mps, float ground_speed_mps);
@@ -111,7 +114,7 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in);
 /// independent of the tire law inside.
 struct MuPublished {
   float mu = 0.9f;              ///< RoadFriction: the road's physical peak |F|/F_z, 1
-  float sigma = 2.0f;           ///< MuUncertainty: 1 sigma of mu's error as rated, 1
+  float sigma = kMuUncertaintyUnknown;  ///< MuUncertainty: 1 sigma of mu's error as rated, 1
   float lower_bound = 0.0f;     ///< MuLowerBound: demonstrated friction, 1
   bool lower_bound_valid = false;  ///< the vehicle has moved
   bool identified = false;      ///< MuIdentified: peak evidence younger than the hold, 2 sigma <= 0.1
