@@ -39,6 +39,46 @@ constexpr float kConsistencySigmas = 3.0f;
 
 /// 0 below lo, 1 above hi, linear between.
 float ramp(float x, float lo, float hi) { return clampf((x - lo) / (hi - lo), 0.0f, 1.0f); }
+
+/// The model's slip difference X = alpha_f - alpha_r (rad, into x_rad) for
+/// the measured axle lateral forces at the configured C (s = 1) and the model
+/// mu (law units), d the clamped road-wheel angle, cd its cosine floored at
+/// 0.5. False when the axle split is singular or X is not finite.
+bool model_slip_difference(const Params& p, const LateralMuInput& in, float mu, float d, float cd,
+                           float& x_rad) {
+  const float m = p.vehicle.mass_kg;
+  const float lf = p.vehicle.cg_to_front_axle_m;
+  const float lr = p.vehicle.cg_to_rear_axle_m;
+  // Measured axle lateral forces (ISO 8855), as in solve_lateral_mu.
+  const float y_meas = m * in.lat_accel_mps2 - (in.fx_n[0] + in.fx_n[1]) * std::sin(d);
+  const float mz_meas = p.vehicle.yaw_inertia_kgm2 * in.yaw_accel_radps2 - in.yaw_moment_nm;
+  // Split over the axles, with the front track's moment of the steered
+  // wheels' forces (h_f sin(delta) (F_FL - F_FR)): the model shares an
+  // axle's force in proportion to the loads (C and the peak both scale with
+  // F_z). Without that term the split was 0.2 % off at 0.3 g, which the
+  // difference alpha_f - alpha_r (a third of alpha_f) amplifies to 1.5 % in s.
+  const float fzf = maxf(in.fz_n[0] + in.fz_n[1], kTireFzMin_n);
+  const float share = (in.fz_n[0] - in.fz_n[1]) / fzf;  // (F_FL - F_FR) / (F_FL + F_FR)
+  const float kd = 0.5f * p.vehicle.track_front_m * std::sin(d);
+  const float den = (lf + lr) * cd + kd * share;
+  if (!(absf(den) > 0.1f)) {
+    return false;
+  }
+  const float f_front = (mz_meas + lr * y_meas) / den;
+  const float f_rear = y_meas - cd * f_front;
+  // The model's axle slip angles for those forces at the configured C (s = 1).
+  float c_ax[2] = {0.0f, 0.0f}, fz_ax[2] = {0.0f, 0.0f}, kx_ax[2] = {0.0f, 0.0f};
+  for (int i = 0; i < 4; ++i) {
+    const int a = i < 2 ? 0 : 1;
+    c_ax[a] += tire_stiffness_at_load(p, i, in.fz_n[i]);
+    fz_ax[a] += in.fz_n[i];
+    kx_ax[a] += 0.5f * friction_ellipse_factor(in.fx_n[i], mu, in.fz_n[i]);
+  }
+  const float af = tire_slip_for_force(p.tire.law, f_front, c_ax[0], mu, fz_ax[0], kx_ax[0]);
+  const float ar = tire_slip_for_force(p.tire.law, f_rear, c_ax[1], mu, fz_ax[1], kx_ax[1]);
+  x_rad = af - ar;
+  return finite(x_rad);
+}
 }  // namespace
 
 void CorneringAdaptation::init(const Params& p, float dt_s) {
@@ -101,35 +141,8 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
   if (!(w > 0.0f)) {
     return false;
   }
-  // Measured axle lateral forces (ISO 8855), as in solve_lateral_mu.
-  const float y_meas = m * in.lat_accel_mps2 - (in.fx_n[0] + in.fx_n[1]) * std::sin(d);
-  const float mz_meas = p_->vehicle.yaw_inertia_kgm2 * in.yaw_accel_radps2 - in.yaw_moment_nm;
-  // Split over the axles, with the front track's moment of the steered
-  // wheels' forces (h_f sin(delta) (F_FL - F_FR)): the model shares an
-  // axle's force in proportion to the loads (C and the peak both scale with
-  // F_z). Without that term the split was 0.2 % off at 0.3 g, which the
-  // difference alpha_f - alpha_r (a third of alpha_f) amplifies to 1.5 % in s.
-  const float fzf = maxf(in.fz_n[0] + in.fz_n[1], kTireFzMin_n);
-  const float share = (in.fz_n[0] - in.fz_n[1]) / fzf;  // (F_FL - F_FR) / (F_FL + F_FR)
-  const float kd = 0.5f * p_->vehicle.track_front_m * std::sin(d);
-  const float den = (lf + lr) * cd + kd * share;
-  if (!(absf(den) > 0.1f)) {
-    return false;
-  }
-  const float f_front = (mz_meas + lr * y_meas) / den;
-  const float f_rear = y_meas - cd * f_front;
-  // The model's axle slip angles for those forces at the configured C (s = 1).
-  float c_ax[2] = {0.0f, 0.0f}, fz_ax[2] = {0.0f, 0.0f}, kx_ax[2] = {0.0f, 0.0f};
-  for (int i = 0; i < 4; ++i) {
-    const int a = i < 2 ? 0 : 1;
-    c_ax[a] += tire_stiffness_at_load(*p_, i, in.fz_n[i]);
-    fz_ax[a] += in.fz_n[i];
-    kx_ax[a] += 0.5f * friction_ellipse_factor(in.fx_n[i], mu, in.fz_n[i]);
-  }
-  const float af = tire_slip_for_force(p_->tire.law, f_front, c_ax[0], mu, fz_ax[0], kx_ax[0]);
-  const float ar = tire_slip_for_force(p_->tire.law, f_rear, c_ax[1], mu, fz_ax[1], kx_ax[1]);
-  const float x = af - ar;
-  if (!finite(x)) {
+  float x = 0.0f;
+  if (!model_slip_difference(*p_, in, mu, d, cd, x)) {
     return false;
   }
   // Weighted least squares X = s dalpha through the origin, recursively
@@ -148,6 +161,13 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
     info_[b] = forget_ * info_[b] + wband[b] * dalpha * dalpha;
     sxx_[b] = forget_ * sxx_[b] + wband[b] * x * x;
   }
+  update_fit();
+  // Not informed or not determined by the data: the configured C (s = 1).
+  scale_ = 1.0f + consistency_ * (fit_ - 1.0f);
+  return true;
+}
+
+void CorneringAdaptation::update_fit() {
   const float info = info_[0] + info_[1];
   if (info >= kMinInfo_rad2) {
     const float sxy = sxy_[0] + sxy_[1];
@@ -193,9 +213,6 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
   } else {
     consistency_ = 0.0f;
   }
-  // Not informed or not determined by the data: the configured C (s = 1).
-  scale_ = 1.0f + consistency_ * (fit_ - 1.0f);
-  return true;
 }
 
 }  // namespace betamu::core

@@ -148,6 +148,31 @@ void cornering_powers(const Params& p, float alpha_f, float alpha_r, const float
   cornering_powers_of(p, alpha_f, alpha_r, c, kx, fz_n, mu, c_scale, cp, sens);
 }
 
+namespace {
+/// The numeric guard on a new state xn (updated): a non-finite state restarts
+/// from the measurement (beta 0, the measured yaw rate), a state outside the
+/// bounds is clamped to them. Returns whether it acted.
+bool guard_state(Eigen::Vector2f& xn, float yaw_rate_radps) {
+  bool clamped = false;
+  if (!finite(xn(0)) || !finite(xn(1))) {
+    // Cannot happen with finite inputs (every division is bounded); guard
+    // anyway: restart from the measurement.
+    xn(0) = 0.0f;
+    xn(1) = finite(yaw_rate_radps) ? yaw_rate_radps : 0.0f;
+    clamped = true;
+  }
+  if (absf(xn(0)) > kObserverBetaMax_rad) {
+    xn(0) = clampf(xn(0), -kObserverBetaMax_rad, kObserverBetaMax_rad);
+    clamped = true;
+  }
+  if (absf(xn(1)) > kObserverYawRateMax_radps) {
+    xn(1) = clampf(xn(1), -kObserverYawRateMax_radps, kObserverYawRateMax_radps);
+    clamped = true;
+  }
+  return clamped;
+}
+}  // namespace
+
 void Observer::init(const Params& p) {
   p_ = &p;
   model_ = p.observer.model;
@@ -212,7 +237,6 @@ void Observer::substep(const Signals& s, const StageValues& d, float tire_mu, fl
   const float af = beta + lf * gamma / v - s.delta_rad;
   const float ar = beta - lr * gamma / v;
   float cp[4];
-  float sens[4];
   float cf = 2.0f * (c_scale * p_->tire.cornering_stiffness_front_n_per_rad);
   float cr = 2.0f * (c_scale * p_->tire.cornering_stiffness_rear_n_per_rad);
   if (model_ != ObserverModel::Linear) {
@@ -258,62 +282,59 @@ void Observer::substep(const Signals& s, const StageValues& d, float tire_mu, fl
   const Eigen::Matrix2f phi = a0_ * Eigen::Matrix2f::Identity() + a1_ * M;
   const Eigen::Matrix2f gam = (a0_ - 1.0f) * minv + a1_ * Eigen::Matrix2f::Identity();
   Eigen::Vector2f xn = phi * x_ + gam * w;
-
-  if (!finite(xn(0)) || !finite(xn(1))) {
-    // Cannot happen with finite inputs (every division is bounded); guard
-    // anyway: restart from the measurement.
-    xn(0) = 0.0f;
-    xn(1) = finite(d.yaw_rate_radps) ? d.yaw_rate_radps : 0.0f;
-    diag_.state_clamped = true;
-  }
-  if (absf(xn(0)) > kObserverBetaMax_rad) {
-    xn(0) = clampf(xn(0), -kObserverBetaMax_rad, kObserverBetaMax_rad);
-    diag_.state_clamped = true;
-  }
-  if (absf(xn(1)) > kObserverYawRateMax_radps) {
-    xn(1) = clampf(xn(1), -kObserverYawRateMax_radps, kObserverYawRateMax_radps);
+  if (guard_state(xn, d.yaw_rate_radps)) {
     diag_.state_clamped = true;
   }
   x_ = xn;
-
   if (last) {
-    // Diagnostics at the new state (slip angles, c'_p, residuals).
-    const float b2 = x_(0);
-    const float g2 = x_(1);
-    const float af2 = b2 + lf * g2 / v - s.delta_rad;
-    const float ar2 = b2 - lr * g2 / v;
-    cornering_powers_of(*p_, af2, ar2, t.c_n_per_rad, t.kx, d.fz_n, tire_mu, c_scale, cp, sens);
-    diag_.alpha_front_rad = af2;
-    diag_.alpha_rear_rad = ar2;
-    for (int i = 0; i < 4; ++i) {
-      diag_.cp_n_per_rad[i] = cp[i];
-    }
-    diag_.cf_arctan = cp[0] + cp[1];
-    diag_.cr_arctan = cp[2] + cp[3];
-    diag_.cf_model = cf;
-    diag_.cr_model = cr;
-    for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 2; ++c) {
-        diag_.K[r][c] = g.K(r, c);
-      }
-    }
-    diag_.coupling = g.coupling;
-    // a_y_hat = sum F_y / m with F_y = -c'_p alpha, the model's own tires.
-    const float cfm = model_ == ObserverModel::Linear ? cf : diag_.cf_arctan;
-    const float crm = model_ == ObserverModel::Linear ? cr : diag_.cr_arctan;
-    diag_.ay_hat_mps2 = (-(cfm * cosd * af2 + crm * ar2) + fext) / m;
-    diag_.ay_residual_mps2 = diag_.ay_hat_mps2 - d.lat_accel_mps2;
-    diag_.yaw_rate_residual_radps = g2 - d.yaw_rate_radps;
-    // d a_y_hat / d mu: F_y,i = -sign(alpha) |F|(mu).
-    const float sf = (sens[0] + sens[1]) * signf(af2);
-    const float sr = (sens[2] + sens[3]) * signf(ar2);
-    diag_.ay_mu_sensitivity = -(sf + sr) / m;
-    const float fabs_sum = diag_.cf_arctan * absf(af2) + diag_.cr_arctan * absf(ar2);
-    const float mu = clampf(tire_mu, kTireMuMin, kTireMuMax);
-    // sum(mu d|F|/dmu) / sum |F|: 0 in the linear region, -> 1 at the peak.
-    const float num = mu * (sens[0] + sens[1] + sens[2] + sens[3]);
-    diag_.mu_nonlinearity = fabs_sum > 1.0f ? clampf(num / fabs_sum, 0.0f, 1.0f) : 0.0f;
+    diagnose(s, d, tire_mu, c_scale, t, v, cf, cr, fext, g);
   }
+}
+
+void Observer::diagnose(const Signals& s, const StageValues& d, float tire_mu, float c_scale,
+                        const PeriodTerms& t, float v, float cf, float cr, float fext, const ObserverGain& g) {
+  // Diagnostics at the new state (slip angles, c'_p, residuals).
+  const float lf = p_->vehicle.cg_to_front_axle_m;
+  const float lr = p_->vehicle.cg_to_rear_axle_m;
+  const float m = p_->vehicle.mass_kg;
+  const float cosd = t.cosd;
+  float cp[4];
+  float sens[4];
+  const float b2 = x_(0);
+  const float g2 = x_(1);
+  const float af2 = b2 + lf * g2 / v - s.delta_rad;
+  const float ar2 = b2 - lr * g2 / v;
+  cornering_powers_of(*p_, af2, ar2, t.c_n_per_rad, t.kx, d.fz_n, tire_mu, c_scale, cp, sens);
+  diag_.alpha_front_rad = af2;
+  diag_.alpha_rear_rad = ar2;
+  for (int i = 0; i < 4; ++i) {
+    diag_.cp_n_per_rad[i] = cp[i];
+  }
+  diag_.cf_arctan = cp[0] + cp[1];
+  diag_.cr_arctan = cp[2] + cp[3];
+  diag_.cf_model = cf;
+  diag_.cr_model = cr;
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) {
+      diag_.K[r][c] = g.K(r, c);
+    }
+  }
+  diag_.coupling = g.coupling;
+  // a_y_hat = sum F_y / m with F_y = -c'_p alpha, the model's own tires.
+  const float cfm = model_ == ObserverModel::Linear ? cf : diag_.cf_arctan;
+  const float crm = model_ == ObserverModel::Linear ? cr : diag_.cr_arctan;
+  diag_.ay_hat_mps2 = (-(cfm * cosd * af2 + crm * ar2) + fext) / m;
+  diag_.ay_residual_mps2 = diag_.ay_hat_mps2 - d.lat_accel_mps2;
+  diag_.yaw_rate_residual_radps = g2 - d.yaw_rate_radps;
+  // d a_y_hat / d mu: F_y,i = -sign(alpha) |F|(mu).
+  const float sf = (sens[0] + sens[1]) * signf(af2);
+  const float sr = (sens[2] + sens[3]) * signf(ar2);
+  diag_.ay_mu_sensitivity = -(sf + sr) / m;
+  const float fabs_sum = diag_.cf_arctan * absf(af2) + diag_.cr_arctan * absf(ar2);
+  const float mu = clampf(tire_mu, kTireMuMin, kTireMuMax);
+  // sum(mu d|F|/dmu) / sum |F|: 0 in the linear region, -> 1 at the peak.
+  const float num = mu * (sens[0] + sens[1] + sens[2] + sens[3]);
+  diag_.mu_nonlinearity = fabs_sum > 1.0f ? clampf(num / fabs_sum, 0.0f, 1.0f) : 0.0f;
 }
 
 namespace {

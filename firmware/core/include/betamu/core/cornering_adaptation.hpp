@@ -59,6 +59,9 @@ class CorneringAdaptation {
   float structure_consistency() const { return structure_; }
 
  private:
+  /// The pooled fit, its standard error and the bands' agreement from the
+  /// sums (fit_, sigma_ln_, band_ln_, structure_, consistency_).
+  void update_fit();
   const Params* p_ = nullptr;  ///< the parameters given to init (not owned, never written)
   float forget_ = 1.0f;
   float samples_per_independent_ = 1.0f;  ///< correlation of consecutive samples, 1

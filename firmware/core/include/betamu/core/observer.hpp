@@ -114,6 +114,11 @@ class Observer {
   };
   void substep(const Signals& s, const StageValues& d, float tire_mu, float c_scale, const PeriodTerms& t,
                bool last);
+  /// The diagnostics at the new state after the period's last sub-step: v
+  /// the model speed, cf and cr the axle powers and fext the front driving
+  /// forces' lateral component that sub-step used, g its gain.
+  void diagnose(const Signals& s, const StageValues& d, float tire_mu, float c_scale, const PeriodTerms& t,
+                float v, float cf, float cr, float fext, const ObserverGain& g);
   const Params* p_ = nullptr;  ///< the parameters given to init (not owned, never written)
   ObserverModel model_ = ObserverModel::Nonlinear;
   GainStructure gain_ = GainStructure::Paper;
