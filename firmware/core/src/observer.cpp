@@ -105,9 +105,10 @@ void cornering_powers_of(const Params& p, float alpha_f, float alpha_r, const fl
                          float sens[4]) {
   for (int i = 0; i < 4; ++i) {
     const float a = i < 2 ? alpha_f : alpha_r;
-    cp[i] = tire_cornering_power(p.tire.law, a, c_n_per_rad[i], mu, fz_n[i], kx[i]);
     if (sens != nullptr) {
-      sens[i] = absf(tire_force(p.tire.law, a, c_n_per_rad[i], mu, fz_n[i], kx[i]).dfdmu_n);
+      cp[i] = tire_cornering_power(p.tire.law, a, c_n_per_rad[i], mu, fz_n[i], kx[i], sens[i]);
+    } else {
+      cp[i] = tire_cornering_power(p.tire.law, a, c_n_per_rad[i], mu, fz_n[i], kx[i]);
     }
   }
   // Floor per axle (not per tire: a lightly loaded inner tire may be far

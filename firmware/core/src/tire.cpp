@@ -5,6 +5,28 @@
 #include "betamu/core/math.hpp"
 
 namespace betamu::core {
+
+float atan_approx(float z) {
+  // atan|z| = off + atan r with |r| <= tan(pi/8) (one division, no branch):
+  // r = -1/|z|, off = pi/2 above tan(3 pi/8); r = (|z| - 1)/(|z| + 1),
+  // off = pi/4 above tan(pi/8); else r = |z|, off = 0. On |r| <= tan(pi/8)
+  // atan r = r + r^3 q(r^2), q the degree-3 Chebyshev fit of
+  // (atan x - x)/x^3 in t = x^2 over [0, tan^2(pi/8)] (max deviation
+  // 4.6e-7 in q, 7.9e-8 relative in atan r); the rest is float rounding.
+  // Bound in kAtanApproxMaxError (tire.hpp).
+  const float a = absf(z);
+  const bool big = a > 2.41421356f;   // tan(3 pi / 8)
+  const bool mid = a > 0.414213562f;  // tan(pi / 8)
+  const float num = big ? -1.0f : (mid ? a - 1.0f : a);
+  const float den = big ? a : (mid ? a + 1.0f : 1.0f);
+  const float off = big ? 0.5f * kPi : (mid ? 0.25f * kPi : 0.0f);
+  const float r = num / den;
+  const float t = r * r;
+  const float q = ((0.0852049204f * t - 0.140241428f) * t + 0.199912377f) * t - 0.333332866f;
+  const float y = off + (r + r * t * q);
+  return z < 0.0f ? -y : y;
+}
+
 namespace {
 struct Clean {
   float c, mu, fz, kx;
@@ -44,7 +66,7 @@ Shape shape(TireLaw law, float w) {
     return r;
   }
   const float z = 0.5f * kPi * w;
-  const float at = std::atan(z);
+  const float at = atan_approx(z);
   r.s = kTwoOverPi * at;
   r.ds = 1.0f / (1.0f + z * z);
   // s - w s' = (2/pi)(atan z - z/(1+z^2)); ~ (2/pi)(2/3) z^3 near 0 (cancellation).
@@ -109,7 +131,30 @@ float tire_cornering_power(TireLaw law, float alpha_rad, float c_n_per_rad, floa
     // atan(z)/z = 1 - z^2/3 + O(z^4): the 0/0 at alpha = 0 has limit k_x C.
     return k.kx * k.c * (1.0f - z * z / 3.0f);
   }
-  return k.kx * k.c * std::atan(z) / z;
+  return k.kx * k.c * atan_approx(z) / z;
+}
+
+float tire_cornering_power(TireLaw law, float alpha_rad, float c_n_per_rad, float mu, float fz_n,
+                           float kx, float& dfdmu_abs_n) {
+  if (law == TireLaw::Brush) {
+    dfdmu_abs_n = absf(tire_force(law, alpha_rad, c_n_per_rad, mu, fz_n, kx).dfdmu_n);
+    return tire_cornering_power(law, alpha_rad, c_n_per_rad, mu, fz_n, kx);
+  }
+  const Clean k = clean(c_n_per_rad, mu, fz_n, kx);
+  const float a = absf(clean_alpha(alpha_rad));
+  const float peak = k.mu * k.fz;
+  // z as tire_force's shape() forms it: |dF/dmu| = k_x F_z m(z) is then
+  // tire_force's to the bit, c'_p tire_cornering_power's to its rounding.
+  const float z = 0.5f * kPi * (k.c * a / peak);
+  const float series_m = kTwoOverPi * ((2.0f / 3.0f) * z * z * z);  // m(z) below z = 1e-2 (shape())
+  if (z < 1.0e-3f) {
+    dfdmu_abs_n = k.kx * k.fz * series_m;
+    return k.kx * k.c * (1.0f - z * z / 3.0f);
+  }
+  const float at = atan_approx(z);
+  const float ds = 1.0f / (1.0f + z * z);
+  dfdmu_abs_n = k.kx * k.fz * (z < 1.0e-2f ? series_m : kTwoOverPi * maxf(at - z * ds, 0.0f));
+  return k.kx * k.c * at / z;
 }
 
 float tire_slip_for_force(TireLaw law, float f_n, float c_n_per_rad, float mu, float fz_n, float kx) {
@@ -119,7 +164,7 @@ float tire_slip_for_force(TireLaw law, float f_n, float c_n_per_rad, float mu, f
   if (law == TireLaw::Brush) {
     // 1 - (1 - t)^3 = |u|  ->  t = 1 - cbrt(1 - |u|); tan(alpha) = 3 P t / C.
     const float t = 1.0f - std::cbrt(1.0f - absf(u));
-    return -signf(u) * std::atan(3.0f * peak * t / k.c);
+    return -signf(u) * atan_approx(3.0f * peak * t / k.c);
   }
   return -(2.0f * peak / (kPi * k.c)) * std::tan(0.5f * kPi * u);
 }

@@ -1,6 +1,7 @@
 // Tests of the tire model, the load transfer and the driving-force observer.
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "betamu/core/drive_force.hpp"
 #include "betamu/core/loads.hpp"
@@ -337,4 +338,66 @@ TEST(tire, arctan_peak_ratio_is_the_brush_sliding_point) {
   }
   DOUBLES_EQUAL(1.0, tire_law_peak_ratio(TireLaw::Brush), 0.0);
   DOUBLES_EQUAL(0.7, tire_physical_mu(TireLaw::Arctan, tire_model_mu(TireLaw::Arctan, 0.7f)), 1e-6);
+}
+
+TEST(tire, atan_approx_error_bound) {
+  // Every float magnitude from 1e-30 to 1e30 in 2^-14 relative steps (about
+  // 2.2 million points) plus a uniform grid over [0, 4], where the tire laws
+  // evaluate it most: the relative error against double atan within the
+  // stated bound, monotone, odd.
+  double worst = 0.0;
+  float worst_z = 0.0f;
+  float prev = 0.0f;
+  bool monotone = true;
+  for (double z = 1e-30; z < 1e30; z *= 1.0 + 1.0 / 16384.0) {
+    const float zf = static_cast<float>(z);
+    const float y = atan_approx(zf);
+    const double ref = std::atan(static_cast<double>(zf));
+    const double e = std::fabs(static_cast<double>(y) - ref) / ref;
+    if (e > worst) {
+      worst = e;
+      worst_z = zf;
+    }
+    if (y < prev) monotone = false;
+    prev = y;
+    if (atan_approx(-zf) != -y) monotone = false;  // odd, exactly
+  }
+  for (int i = 1; i <= 400000; ++i) {
+    const float zf = 4.0f * static_cast<float>(i) / 400000.0f;
+    const double ref = std::atan(static_cast<double>(zf));
+    const double e = std::fabs(static_cast<double>(atan_approx(zf)) - ref) / ref;
+    if (e > worst) {
+      worst = e;
+      worst_z = zf;
+    }
+  }
+  std::printf("\n  atan_approx: max relative error %.3g at z = %.6g (bound %.3g)\n", worst,
+              static_cast<double>(worst_z), static_cast<double>(kAtanApproxMaxError));
+  CHECK(worst <= kAtanApproxMaxError);
+  CHECK(worst > 0.0);  // it is an approximation: a zero means the comparison ran on nothing
+  CHECK(monotone);
+  CHECK_EQUAL(0.0f, atan_approx(0.0f));
+  DOUBLES_EQUAL(1.5707963267948966, atan_approx(std::numeric_limits<float>::infinity()), 2e-7);
+  DOUBLES_EQUAL(-1.5707963267948966, atan_approx(-std::numeric_limits<float>::infinity()), 2e-7);
+  CHECK(std::isnan(atan_approx(std::numeric_limits<float>::quiet_NaN())));
+}
+
+TEST(tire, cornering_power_with_sensitivity_is_the_two_evaluations) {
+  // The one-evaluation overload (the observer's diagnostics) against
+  // tire_cornering_power and |tire_force().dfdmu_n|, both laws, from the
+  // series region at alpha ~ 0 to full sliding.
+  const float c = 60000.0f, fz = 4000.0f, kx = 0.9f;
+  for (TireLaw law : {TireLaw::Arctan, TireLaw::Brush}) {
+    for (float mu : {0.3f, 1.0f}) {
+      for (float a : {0.0f, 1e-6f, -2e-5f, 1e-4f, 3e-4f, 0.002f, -0.01f, 0.03f, 0.1f, -0.3f, 0.6f}) {
+        float sens = -1.0f;
+        const float cp = tire_cornering_power(law, a, c, mu, fz, kx, sens);
+        const float cp_ref = tire_cornering_power(law, a, c, mu, fz, kx);
+        const float s_ref = std::fabs(tire_force(law, a, c, mu, fz, kx).dfdmu_n);
+        DOUBLES_EQUAL(cp_ref, cp, 1e-6 * cp_ref);
+        DOUBLES_EQUAL(s_ref, sens, 1e-6 * s_ref);
+        CHECK(sens >= 0.0f);
+      }
+    }
+  }
 }

@@ -40,6 +40,17 @@ inline constexpr float kArctanPeakRatio = 1.18623f;
 /// the model-independent "at or past the peak" criterion (docs/observer.md).
 inline constexpr float kPeakSecant = 1.0f / 3.0f;
 
+/// atan(z) in single precision without libm (the tire laws' one
+/// transcendental, several dozen calls per period): a range reduction to
+/// |r| <= tan(pi/8) and a degree-7 odd polynomial. Over all finite z,
+/// |atan_approx(z) - atan(z)| <= kAtanApproxMaxError * |atan(z)|
+/// (test tire.atan_approx_error_bound, against double atan); odd, exactly 0
+/// at 0, monotone to the test's resolution, pi/2 at +inf, NaN for NaN.
+float atan_approx(float z);
+/// The relative error bound of atan_approx, 1: 2.5 float epsilons (the
+/// polynomial's 7.9e-8 plus the rounding of its evaluation and reduction).
+inline constexpr float kAtanApproxMaxError = 3.0e-7f;
+
 /// One evaluation of the law.
 struct TireForce {
   float force_n = 0.0f;      ///< F(alpha), N (odd in alpha)
@@ -62,6 +73,10 @@ TireForce tire_force(TireLaw law, float alpha_rad, float c_n_per_rad, float mu, 
 /// Extended cornering power c'_p = F / alpha, N/rad, > 0; k_x C at alpha = 0.
 float tire_cornering_power(TireLaw law, float alpha_rad, float c_n_per_rad, float mu, float fz_n,
                            float kx);
+/// tire_cornering_power and |dF/dmu| (N, into dfdmu_abs_n) from one
+/// evaluation (one atan for the arctan law instead of two calls' two).
+float tire_cornering_power(TireLaw law, float alpha_rad, float c_n_per_rad, float mu, float fz_n,
+                           float kx, float& dfdmu_abs_n);
 
 /// The inverse: the slip angle (rad, ISO sign: the force on the car opposes
 /// it) at which the law gives the force f_n on the car, |f| held below
