@@ -23,6 +23,7 @@
 // initial slope and the same force at the sliding slip.)
 #pragma once
 
+#include "betamu/core/math.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
@@ -46,7 +47,26 @@ inline constexpr float kPeakSecant = 1.0f / 3.0f;
 /// |atan_approx(z) - atan(z)| <= kAtanApproxMaxError * |atan(z)|
 /// (test tire.atan_approx_error_bound, against double atan); odd, exactly 0
 /// at 0, monotone to the test's resolution, pi/2 at +inf, NaN for NaN.
-float atan_approx(float z);
+inline float atan_approx(float z) {
+  // atan|z| = off + atan r with |r| <= tan(pi/8) (one division, no branch):
+  // r = -1/|z|, off = pi/2 above tan(3 pi/8); r = (|z| - 1)/(|z| + 1),
+  // off = pi/4 above tan(pi/8); else r = |z|, off = 0. On |r| <= tan(pi/8)
+  // atan r = r + r^3 q(r^2), q the degree-3 Chebyshev fit of
+  // (atan x - x)/x^3 in t = x^2 over [0, tan^2(pi/8)] (max deviation
+  // 4.6e-7 in q, 7.9e-8 relative in atan r); the rest is float rounding.
+  // Bound: kAtanApproxMaxError below.
+  const float a = absf(z);
+  const bool big = a > 2.41421356f;   // tan(3 pi / 8)
+  const bool mid = a > 0.414213562f;  // tan(pi / 8)
+  const float num = big ? -1.0f : (mid ? a - 1.0f : a);
+  const float den = big ? a : (mid ? a + 1.0f : 1.0f);
+  const float off = big ? 0.5f * kPi : (mid ? 0.25f * kPi : 0.0f);
+  const float r = num / den;
+  const float t = r * r;
+  const float q = ((0.0852049204f * t - 0.140241428f) * t + 0.199912377f) * t - 0.333332866f;
+  const float y = off + (r + r * t * q);
+  return z < 0.0f ? -y : y;
+}
 /// The relative error bound of atan_approx, 1: 2.5 float epsilons (the
 /// polynomial's 7.9e-8 plus the rounding of its evaluation and reduction).
 inline constexpr float kAtanApproxMaxError = 3.0e-7f;
@@ -64,11 +84,89 @@ float tire_law_peak_ratio(TireLaw law);
 float tire_model_mu(TireLaw law, float mu_physical);
 float tire_physical_mu(TireLaw law, float mu_model);
 
-/// Friction-ellipse factor k_x in [kTireKxMin, 1].
-float friction_ellipse_factor(float fx_n, float mu, float fz_n);
+
+/// The evaluation's parts (inline, for tire_force below; not an interface).
+namespace tire_detail {
+/// The inputs held to the model's domain (non-finite: the bound).
+struct Clean {
+  float c, mu, fz, kx;
+};
+inline Clean clean(float c, float mu, float fz, float kx) {
+  Clean r{};
+  r.c = finite(c) ? maxf(c, 1.0f) : 1.0f;
+  r.mu = finite(mu) ? clampf(mu, kTireMuMin, kTireMuMax) : kTireMuMin;
+  r.fz = finite(fz) ? maxf(fz, kTireFzMin_n) : kTireFzMin_n;
+  r.kx = finite(kx) ? clampf(kx, kTireKxMin, 1.0f) : kTireKxMin;
+  return r;
+}
+/// Slip angles beyond +-1.5 rad (86 deg) are clamped: tan(alpha) of the
+/// brush law stays finite, and no tire model is meant for them.
+constexpr float kAlphaMax_rad = 1.5f;
+inline float clean_alpha(float a) { return finite(a) ? clampf(a, -kAlphaMax_rad, kAlphaMax_rad) : 0.0f; }
+
+/// The law's shape s(w), w = C x / P >= 0, with s(0) = 0, s'(0) = 1, and
+/// m(w) = s - w s' (d F / d P per k_x at fixed x: the mu sensitivity).
+struct Shape {
+  float s, ds, m;
+};
+inline Shape shape(TireLaw law, float w) {
+  Shape r{};
+  if (law == TireLaw::Brush) {
+    const float t = w * (1.0f / 3.0f);
+    if (t >= 1.0f) {
+      r.s = 1.0f;
+      r.ds = 0.0f;
+      r.m = 1.0f;
+      return r;
+    }
+    const float u = 1.0f - t;
+    r.s = t * (3.0f - 3.0f * t + t * t);  // 3t - 3t^2 + t^3 = 1 - (1-t)^3 (no cancellation)
+    r.ds = u * u;                    // d/dw: 3 (1-t)^2 / 3
+    r.m = t * t * (3.0f - 2.0f * t);  // s - w s' = 3t^2 - 2t^3
+    return r;
+  }
+  const float z = 0.5f * kPi * w;
+  const float at = atan_approx(z);
+  r.s = kTwoOverPi * at;
+  r.ds = 1.0f / (1.0f + z * z);
+  // s - w s' = (2/pi)(atan z - z/(1+z^2)); ~ (2/pi)(2/3) z^3 near 0 (cancellation).
+  r.m = kTwoOverPi * (z < 1.0e-2f ? (2.0f / 3.0f) * z * z * z : maxf(at - z * r.ds, 0.0f));
+  return r;
+}
+}  // namespace tire_detail
+
+/// Friction-ellipse factor k_x in [kTireKxMin, 1]. Inline: the lateral mu
+/// solution calls it per tire per Gauss-Newton iteration.
+inline float friction_ellipse_factor(float fx_n, float mu, float fz_n) {
+  const tire_detail::Clean k = tire_detail::clean(1.0f, mu, fz_n, 1.0f);
+  if (!finite(fx_n)) {
+    return kTireKxMin;
+  }
+  const float u = clampf(absf(fx_n) / (k.mu * k.fz), 0.0f, 1.0f);
+  return clampf(std::sqrt(1.0f - u * u), kTireKxMin, 1.0f);
+}
 
 /// The lateral law at slip angle alpha: force, tangent and mu sensitivity.
-TireForce tire_force(TireLaw law, float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx);
+/// Inline: the lateral mu solution calls it per tire per Gauss-Newton
+/// iteration (its law, stiffness and load then stay in registers).
+inline TireForce tire_force(TireLaw law, float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx) {
+  const tire_detail::Clean k = tire_detail::clean(c_n_per_rad, mu, fz_n, kx);
+  const float a = tire_detail::clean_alpha(alpha_rad);
+  float x = a;
+  float dxda = 1.0f;
+  if (law == TireLaw::Brush) {
+    x = std::tan(a);
+    dxda = 1.0f + x * x;
+  }
+  const float peak = k.mu * k.fz;
+  const tire_detail::Shape sh = tire_detail::shape(law, k.c * absf(x) / peak);
+  const float sg = signf(a);
+  TireForce r;
+  r.force_n = sg * k.kx * peak * sh.s;
+  r.dfdalpha_n = k.kx * k.c * sh.ds * dxda;
+  r.dfdmu_n = sg * k.kx * k.fz * sh.m;
+  return r;
+}
 
 /// Extended cornering power c'_p = F / alpha, N/rad, > 0; k_x C at alpha = 0.
 float tire_cornering_power(TireLaw law, float alpha_rad, float c_n_per_rad, float mu, float fz_n,
