@@ -12,7 +12,8 @@
 // encode (pack_beta_mu), logline (canlog::parse_line of one candump -L line),
 // their hand-written minimal references ref_decode, ref_encode, ref_logline,
 // and the libm calls the minimum table counts (atanf, sinf, cosf, tanf,
-// sqrtf, expf). Inputs are deterministic (a fixed linear congruential
+// sqrtf, expf; atan_approx: the tire laws' own atan, tire.hpp, counted as
+// one of them). Inputs are deterministic (a fixed linear congruential
 // sequence); every result feeds a sink so that nothing is optimised away.
 #include <benchmark/benchmark.h>
 
@@ -29,6 +30,7 @@
 
 #include "betamu/canlog/candump_log.hpp"
 #include "betamu/core/estimator.hpp"
+#include "betamu/core/tire.hpp"
 #include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 #include "betamu/protocol/can_matrix.hpp"
@@ -382,6 +384,8 @@ struct LibmKernel {
   }
 };
 float f_atan(float x) { return atanf(x); }
+// The estimator's own atan (tire.hpp): what its tire laws call instead of atanf.
+float f_atan_approx(float x) { return betamu::core::atan_approx(x); }
 float f_sin(float x) { return sinf(x); }
 float f_cos(float x) { return cosf(x); }
 float f_tan(float x) { return tanf(x); }
@@ -392,6 +396,7 @@ float f_none(float x) { return x; }
 
 using LibmNone = LibmKernel<f_none, -20, 20>;
 using LibmAtan = LibmKernel<f_atan, -20, 20>;
+using LibmAtanApprox = LibmKernel<f_atan_approx, -20, 20>;
 using LibmSin = LibmKernel<f_sin, -10, 10>;
 using LibmCos = LibmKernel<f_cos, -10, 10>;
 using LibmTan = LibmKernel<f_tan, -10, 10>;
@@ -438,6 +443,7 @@ const Entry kEntries[] = {
     ENTRY("ref_logline", RefLogLineKernel),
     ENTRY("libm_none", LibmNone),
     ENTRY("atanf", LibmAtan),
+    ENTRY("atan_approx", LibmAtanApprox),
     ENTRY("sinf", LibmSin),
     ENTRY("cosf", LibmCos),
     ENTRY("tanf", LibmTan),

@@ -27,10 +27,10 @@ KERNELS = {
     "step_traction": STEP_N, "step_hostile": STEP_N, "tick": STEP_N,
     "decode": 20000, "ref_decode": 20000, "encode": 20000, "ref_encode": 20000,
     "logline": 20000, "ref_logline": 20000,
-    "libm_none": 20000, "atanf": 20000, "sinf": 20000, "cosf": 20000, "tanf": 20000,
+    "libm_none": 20000, "atanf": 20000, "atan_approx": 20000, "sinf": 20000, "cosf": 20000, "tanf": 20000,
     "sqrtf": 20000, "expf": 20000,
 }
-LIBM = ["atanf", "sinf", "cosf", "tanf", "sqrtf", "expf"]
+LIBM = ["atanf", "atan_approx", "sinf", "cosf", "tanf", "sqrtf", "expf"]
 
 
 def callgrind_total(cmd):
