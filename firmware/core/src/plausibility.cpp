@@ -221,14 +221,57 @@ void Plausibility::fail(int channel) {
   failed_ever_[channel] = true;
 }
 
+// What the cross-checks of one period share: the inputs in good standing,
+// the wheels' CG speeds and whether the wheels roll free.
+struct Plausibility::Cross {
+  bool r_good = false, d_good = false;  ///< yaw rate, steering present and in good standing
+  float r = 0.0f;                       ///< yaw rate if r_good, else 0, rad/s
+  float delta = 0.0f;                   ///< road-wheel angle if d_good, else 0, rad
+  float vcg[4] = {};                    ///< each good wheel's speed moved to the CG, m/s
+  bool w_good[4] = {};                  ///< wheel present and in good standing
+  int n_good = 0;                       ///< how many wheels are good
+  float weight_n = 0.0f;                ///< m g, N
+  float drive_n = 0.0f;                 ///< sum of |K_t i| / r over the wheels, N
+  bool torque_known = true;             ///< every motor current present
+  bool wheel_free[4] = {};              ///< the wheel's torque below kFreeWheelShare of its load
+  bool ax_good = false, ax_quiet = false, free_rolling = false;
+  bool four_agree = false;              ///< four good wheels agreeing
+  float wheel_ref = 0.0f;               ///< their mean CG speed, m/s
+  float v = 0.0f;                       ///< speed estimate, m/s
+  bool v_good = false;                  ///< it is valid and above kMinCheckSpeed_mps
+};
+
+bool Plausibility::good(int c) const { return !failed_ever_[c] || since_fail_[c] >= return_ticks_; }
+
 std::uint16_t Plausibility::step(const Signals& in, float speed_mps, bool speed_ok) {
   for (int c = 0; c < kChannels; ++c) {
     if (since_fail_[c] < kTickMax) ++since_fail_[c];
   }
-  // Which inputs were excluded before this period's checks (cross-checks
-  // use only inputs in good standing).
-  auto good = [this](int c) { return !failed_ever_[c] || since_fail_[c] >= return_ticks_; };
+  // Which inputs were excluded before this period's checks (good(): the
+  // cross-checks use only inputs in good standing).
+  check_magnitudes_and_rates(in);
+  check_stuck(in, speed_mps, speed_ok);
+  Cross x;
+  cross_inputs(in, speed_mps, speed_ok, x);
+  check_ground_speed(in, x);
+  check_one_wheel(in, x);
+  check_long_accel(in, x);
+  const bool yaw_confirmed = check_yaw_axles(in, x);
+  check_ay_steady(in, x, yaw_confirmed);
+  check_lateral_velocity(in, x);
+  check_steering_yaw(in, x);
 
+  std::uint16_t mask = 0;
+  for (int c = 0; c < kChannels; ++c) {
+    if (failed_ever_[c] && since_fail_[c] < return_ticks_) {
+      mask = static_cast<std::uint16_t>(mask | (1u << c));
+    }
+  }
+  excluded_ = mask;
+  return mask;
+}
+
+void Plausibility::check_magnitudes_and_rates(const Signals& in) {
   // 1. Magnitudes.
   if (in.long_accel_ok && absf(in.long_accel_mps2) > kAccelAbsMax_mps2) fail(kChAx);
   if (in.lat_accel_ok && absf(in.lat_accel_mps2) > kAccelAbsMax_mps2) fail(kChAy);
@@ -254,7 +297,41 @@ std::uint16_t Plausibility::step(const Signals& in, float speed_mps, bool speed_
       fail(kChWheel0 + i);
     }
   }
+}
 
+namespace {
+
+// One stuck-value test (Plausibility::check_stuck): the value repeats bit for
+// bit for `limit` periods while the witness moved by more than
+// witness_change.
+template <typename Stuck>
+bool stuck_fails(Stuck& s, bool moving, float x, bool ok, std::uint32_t limit, float witness, bool witness_ok,
+                 float witness_change) {
+  if (!ok || !moving || !witness_ok) {
+    s.n = 0;
+    s.have = false;
+    return false;
+  }
+  if (s.have && x == s.value) {
+    if (s.n < kTickMax) ++s.n;
+  } else {
+    s.n = 0;
+    s.witness = witness;
+  }
+  s.value = x;
+  s.have = true;
+  // Once it fails, the witness is re-armed: the value fails again only if
+  // the witness moves once more while it still repeats. (Kept at the
+  // repeat's start, a witness that moved once and then held -- a clean,
+  // noise-free input after garbage -- excluded the input forever.)
+  const bool bad = s.n + 1u >= limit && absf(witness - s.witness) > witness_change;
+  if (bad) s.witness = witness;
+  return bad;
+}
+
+}  // namespace
+
+void Plausibility::check_stuck(const Signals& in, float speed_mps, bool speed_ok) {
   // 2b. Stuck values: a sensor whose value repeats bit for bit for
   // kStuckTicks periods while a witness shows that it must have changed (a
   // sender that holds its value with a live counter). The witnesses are
@@ -273,289 +350,269 @@ std::uint16_t Plausibility::step(const Signals& in, float speed_mps, bool speed_
   if (in.long_accel_ok) {
     ax_int_ = clampf(ax_int_ + in.long_accel_mps2 * dt_, -1.0e4f, 1.0e4f);
   }
-  auto stuck = [moving](Stuck& s, float x, bool ok, std::uint32_t limit, float witness, bool witness_ok,
-                        float witness_change) {
-    if (!ok || !moving || !witness_ok) {
-      s.n = 0;
-      s.have = false;
-      return false;
-    }
-    if (s.have && x == s.value) {
-      if (s.n < kTickMax) ++s.n;
-    } else {
-      s.n = 0;
-      s.witness = witness;
-    }
-    s.value = x;
-    s.have = true;
-    // Once it fails, the witness is re-armed: the value fails again only if
-    // the witness moves once more while it still repeats. (Kept at the
-    // repeat's start, a witness that moved once and then held -- a clean,
-    // noise-free input after garbage -- excluded the input forever.)
-    const bool bad = s.n + 1u >= limit && absf(witness - s.witness) > witness_change;
-    if (bad) s.witness = witness;
-    return bad;
-  };
   const float delta_w = in.delta_rad;
-  if (stuck(s_yaw_, in.yaw_rate_radps, in.yaw_rate_ok, kStuckTicks, delta_w, in.steering_ok, kStuckSteer_rad)) {
+  if (stuck_fails(s_yaw_, moving, in.yaw_rate_radps, in.yaw_rate_ok, kStuckTicks, delta_w, in.steering_ok,
+                  kStuckSteer_rad)) {
     fail(kChYaw);
   }
-  if (stuck(s_ay_, in.lat_accel_mps2, in.lat_accel_ok, kStuckTicks, delta_w, in.steering_ok, kStuckSteer_rad)) {
+  if (stuck_fails(s_ay_, moving, in.lat_accel_mps2, in.lat_accel_ok, kStuckTicks, delta_w, in.steering_ok,
+                  kStuckSteer_rad)) {
     fail(kChAy);
   }
   for (int i = 0; i < 4; ++i) {
-    if (stuck(s_wheel_[i], in.wheel_speed_radps[i], in.wheel_speed_ok[i], kStuckTicks, speed_mps, true,
-              kStuckSpeed_mps)) {
+    if (stuck_fails(s_wheel_[i], moving, in.wheel_speed_radps[i], in.wheel_speed_ok[i], kStuckTicks, speed_mps,
+                    true, kStuckSpeed_mps)) {
       fail(kChWheel0 + i);
     }
   }
-  if (stuck(s_ground_, in.ground_speed_mps, in.ground_speed_ok, kStuckTicksGround, ax_int_, in.long_accel_ok,
-            kStuckSpeed_mps)) {
+  if (stuck_fails(s_ground_, moving, in.ground_speed_mps, in.ground_speed_ok, kStuckTicksGround, ax_int_,
+                  in.long_accel_ok, kStuckSpeed_mps)) {
     fail(kChGround);
   }
+}
 
+void Plausibility::cross_inputs(const Signals& in, float speed_mps, bool speed_ok, Cross& x) const {
   // 3. Cross-checks between the speed sources, with the wheels' CG speeds.
-  const bool r_good = in.yaw_rate_ok && good(kChYaw);
-  const bool d_good = in.steering_ok && good(kChSteer);
-  const float r = r_good ? in.yaw_rate_radps : 0.0f;
-  const float delta = d_good ? in.delta_rad : 0.0f;
+  x.r_good = in.yaw_rate_ok && good(kChYaw);
+  x.d_good = in.steering_ok && good(kChSteer);
+  const float r = x.r_good ? in.yaw_rate_radps : 0.0f;
+  const float delta = x.d_good ? in.delta_rad : 0.0f;
+  x.r = r;
+  x.delta = delta;
   const float R = p_->wheel.radius_m;
-  float vcg[4] = {};
-  bool w_good[4];
-  int n_good = 0;
   for (int i = 0; i < 4; ++i) {
-    w_good[i] = in.wheel_speed_ok[i] && good(kChWheel0 + i);
-    if (!w_good[i]) continue;
-    ++n_good;
+    x.w_good[i] = in.wheel_speed_ok[i] && good(kChWheel0 + i);
+    if (!x.w_good[i]) continue;
+    ++x.n_good;
     const float vw = in.wheel_speed_radps[i] * R;
     if (i < 2) {
       const float cd = maxf(std::cos(delta), 0.5f);
-      vcg[i] = (vw - r * p_->vehicle.cg_to_front_axle_m * std::sin(delta)) / cd + r * wheel_y(*p_, i);
+      x.vcg[i] = (vw - r * p_->vehicle.cg_to_front_axle_m * std::sin(delta)) / cd + r * wheel_y(*p_, i);
     } else {
-      vcg[i] = vw + r * wheel_y(*p_, i);
+      x.vcg[i] = vw + r * wheel_y(*p_, i);
     }
   }
   // Free rolling: the measured drive force below the slip threshold and no
   // braking or driving the accelerometer sees.
-  const float weight_n = p_->vehicle.mass_kg * kGravity_mps2;
-  float drive_n = 0.0f;
-  bool torque_known = true;
-  bool wheel_free[4];
+  x.weight_n = p_->vehicle.mass_kg * kGravity_mps2;
   for (int i = 0; i < 4; ++i) {
     const float t = in.motor_current_ok[i] ? wheel_torque_nm(in, i) : 0.0f;
-    torque_known = torque_known && in.motor_current_ok[i];
-    drive_n += absf(t) / R;
-    wheel_free[i] = in.motor_current_ok[i] && absf(t) / R < kFreeWheelShare * 0.25f * weight_n;
+    x.torque_known = x.torque_known && in.motor_current_ok[i];
+    x.drive_n += absf(t) / R;
+    x.wheel_free[i] = in.motor_current_ok[i] && absf(t) / R < kFreeWheelShare * 0.25f * x.weight_n;
   }
-  const bool ax_good = in.long_accel_ok && good(kChAx);
-  const bool ax_quiet = ax_good && absf(in.long_accel_mps2) < kSlipForceShare * kGravity_mps2;
-  const bool free_rolling = ax_quiet && (!torque_known || drive_n < kSlipForceShare * weight_n);
+  x.ax_good = in.long_accel_ok && good(kChAx);
+  x.ax_quiet = x.ax_good && absf(in.long_accel_mps2) < kSlipForceShare * kGravity_mps2;
+  x.free_rolling = x.ax_quiet && (!x.torque_known || x.drive_n < kSlipForceShare * x.weight_n);
 
-  bool four_agree = false;
-  float wheel_ref = 0.0f;
-  if (n_good == 4) {
-    float lo = vcg[0], hi = vcg[0];
+  if (x.n_good == 4) {
+    float lo = x.vcg[0], hi = x.vcg[0];
     for (int i = 1; i < 4; ++i) {
-      lo = minf(lo, vcg[i]);
-      hi = maxf(hi, vcg[i]);
+      lo = minf(lo, x.vcg[i]);
+      hi = maxf(hi, x.vcg[i]);
     }
-    wheel_ref = 0.25f * (vcg[0] + vcg[1] + vcg[2] + vcg[3]);
-    four_agree = hi - lo <= kAgreeAbs_mps + kAgreeRel * absf(wheel_ref);
+    x.wheel_ref = 0.25f * (x.vcg[0] + x.vcg[1] + x.vcg[2] + x.vcg[3]);
+    x.four_agree = hi - lo <= kAgreeAbs_mps + kAgreeRel * absf(x.wheel_ref);
   }
+  x.v = speed_mps;
+  x.v_good = speed_ok && finite(x.v) && x.v > kMinCheckSpeed_mps;
+}
+
+void Plausibility::check_ground_speed(const Signals& in, const Cross& x) {
   // GROUND_SPEED against four agreeing free-rolling wheels.
-  {
-    const bool active = free_rolling && four_agree && in.ground_speed_ok && good(kChGround);
-    const bool bad = active && absf(in.ground_speed_mps - wheel_ref) >
-                                   kDisagreeAbs_mps + kDisagreeRel * absf(wheel_ref);
-    count(n_ground_, bad);
-    if (n_ground_ >= kPersistTicks) fail(kChGround);
-  }
+  const bool active = x.free_rolling && x.four_agree && in.ground_speed_ok && good(kChGround);
+  const bool bad = active && absf(in.ground_speed_mps - x.wheel_ref) >
+                                 kDisagreeAbs_mps + kDisagreeRel * absf(x.wheel_ref);
+  count(n_ground_, bad);
+  if (n_ground_ >= kPersistTicks) fail(kChGround);
+}
+
+void Plausibility::check_one_wheel(const Signals& in, const Cross& x) {
   // One wheel against the three others that agree with each other.
-  if (n_good >= 3 && free_rolling) {
-    for (int i = 0; i < 4; ++i) {
-      float o[3];
-      int k = 0;
-      bool all = true;
-      for (int j = 0; j < 4; ++j) {
-        if (j == i) continue;
-        all = all && w_good[j];
-        o[k++] = vcg[j];
-      }
-      bool bad = false;
-      if (all && in.wheel_speed_ok[i]) {
-        const float lo = minf(o[0], minf(o[1], o[2]));
-        const float hi = maxf(o[0], maxf(o[1], o[2]));
-        const float med = median3(o[0], o[1], o[2]);
-        const float vi = w_good[i] ? vcg[i]
-                                   : in.wheel_speed_radps[i] * R + r * wheel_y(*p_, i);
-        bad = hi - lo <= kAgreeAbs_mps + kAgreeRel * absf(med) &&
-              absf(vi - med) > kDisagreeAbs_mps + kDisagreeRel * absf(med);
-      }
-      count(n_wheel_[i], bad);
-      if (n_wheel_[i] >= kPersistTicks) fail(kChWheel0 + i);
-    }
-  } else {
+  if (!(x.n_good >= 3 && x.free_rolling)) {
     for (std::uint32_t& n : n_wheel_) n = 0;
+    return;
   }
-  // LongAccel against the change of the four agreeing wheels' speed.
-  {
-    const bool active = four_agree && torque_known && drive_n < kSlipForceShare * weight_n &&
-                        in.long_accel_ok && good(kChAx);
-    if (!active) {
-      ax_n_ = 0;
-      ax_pos_ = 0;
-      count(n_ax_, false);
-    } else {
-      // Ring of the last kAxWindow + 1 wheel speeds and accelerations.
-      ax_v_[ax_pos_] = wheel_ref;
-      ax_a_[ax_pos_] = in.long_accel_mps2;
-      const int newest = ax_pos_;
-      ax_pos_ = (ax_pos_ + 1) % (kAxWindow + 1);
-      if (ax_n_ < kAxWindow + 1) ++ax_n_;
-      bool bad = false;
-      if (ax_n_ == kAxWindow + 1) {
-        const int oldest = ax_pos_;  // the slot written kAxWindow periods ago
-        // Trapezoidal integral of a_x over the window.
-        float integral = 0.0f;
-        for (int k = 0; k < kAxWindow; ++k) {
-          const int i0 = (oldest + k) % (kAxWindow + 1);
-          const int i1 = (oldest + k + 1) % (kAxWindow + 1);
-          integral += 0.5f * (ax_a_[i0] + ax_a_[i1]) * dt_;
-        }
-        const float dv = ax_v_[newest] - ax_v_[oldest];
-        const float window_s = static_cast<float>(kAxWindow) * dt_;
-        bad = absf(integral - dv) > kAxWheelTol_mps2 * window_s;
-      }
-      count(n_ax_, bad);
+  const float R = p_->wheel.radius_m;
+  for (int i = 0; i < 4; ++i) {
+    float o[3];
+    int k = 0;
+    bool all = true;
+    for (int j = 0; j < 4; ++j) {
+      if (j == i) continue;
+      all = all && x.w_good[j];
+      o[k++] = x.vcg[j];
     }
-    if (n_ax_ >= kPersistTicks) fail(kChAx);
-  }
-  // Yaw rate against both axles' kinematic yaw rates (which agree).
-  const float v = speed_mps;
-  const bool v_good = speed_ok && finite(v) && v > kMinCheckSpeed_mps;
-  bool yaw_confirmed = false;
-  {
-    const bool front = w_good[0] && w_good[1] && wheel_free[0] && wheel_free[1];
-    const bool rear = w_good[2] && w_good[3] && wheel_free[2] && wheel_free[3];
     bool bad = false;
-    if (front && rear && v_good && in.yaw_rate_ok && ax_quiet) {
-      const float tf = maxf(p_->vehicle.track_front_m, 0.1f);
-      const float tr = maxf(p_->vehicle.track_rear_m, 0.1f);
-      const float cd = maxf(std::cos(delta), 0.5f);
-      const float rk_f = (in.wheel_speed_radps[1] - in.wheel_speed_radps[0]) * R / (tf * cd);
-      const float rk_r = (in.wheel_speed_radps[3] - in.wheel_speed_radps[2]) * R / tr;
-      const float tol = kYawKinAbs_radps + kYawKinRel * absf(v) / minf(tf, tr);
-      const bool axles_agree = absf(rk_f - rk_r) <= tol;
-      const float g = in.yaw_rate_radps;
-      bad = axles_agree && absf(g - rk_f) > tol && absf(g - rk_r) > tol;
-      yaw_confirmed = axles_agree && !bad && absf(g - rk_r) <= tol;
+    if (all && in.wheel_speed_ok[i]) {
+      const float lo = minf(o[0], minf(o[1], o[2]));
+      const float hi = maxf(o[0], maxf(o[1], o[2]));
+      const float med = median3(o[0], o[1], o[2]);
+      const float vi = x.w_good[i] ? x.vcg[i] : in.wheel_speed_radps[i] * R + x.r * wheel_y(*p_, i);
+      bad = hi - lo <= kAgreeAbs_mps + kAgreeRel * absf(med) &&
+            absf(vi - med) > kDisagreeAbs_mps + kDisagreeRel * absf(med);
     }
-    count(n_yaw_, bad);
-    if (n_yaw_ >= kPersistTicks) fail(kChYaw);
+    count(n_wheel_[i], bad);
+    if (n_wheel_[i] >= kPersistTicks) fail(kChWheel0 + i);
   }
-  // a_y against v r in a quasi-steady state.
-  {
-    const bool ay_good = in.lat_accel_ok && good(kChAy);
-    const bool have = v_good && r_good && ay_good && d_good;
-    if (have) {
-      const float k = tau_coeff(kSteadyLpTau_s, dt_);
-      if (!lp_init_) {
-        r_lp_ = r;
-        d_lp_ = delta;
-        v_lp_ = v;
-        lp_init_ = true;
+}
+
+void Plausibility::check_long_accel(const Signals& in, const Cross& x) {
+  // LongAccel against the change of the four agreeing wheels' speed.
+  const bool active = x.four_agree && x.torque_known && x.drive_n < kSlipForceShare * x.weight_n &&
+                      in.long_accel_ok && good(kChAx);
+  if (!active) {
+    ax_n_ = 0;
+    ax_pos_ = 0;
+    count(n_ax_, false);
+  } else {
+    // Ring of the last kAxWindow + 1 wheel speeds and accelerations.
+    ax_v_[ax_pos_] = x.wheel_ref;
+    ax_a_[ax_pos_] = in.long_accel_mps2;
+    const int newest = ax_pos_;
+    ax_pos_ = (ax_pos_ + 1) % (kAxWindow + 1);
+    if (ax_n_ < kAxWindow + 1) ++ax_n_;
+    bool bad = false;
+    if (ax_n_ == kAxWindow + 1) {
+      const int oldest = ax_pos_;  // the slot written kAxWindow periods ago
+      // Trapezoidal integral of a_x over the window.
+      float integral = 0.0f;
+      for (int k = 0; k < kAxWindow; ++k) {
+        const int i0 = (oldest + k) % (kAxWindow + 1);
+        const int i1 = (oldest + k + 1) % (kAxWindow + 1);
+        integral += 0.5f * (ax_a_[i0] + ax_a_[i1]) * dt_;
       }
-      r_lp_ += k * (r - r_lp_);
-      d_lp_ += k * (delta - d_lp_);
-      v_lp_ += k * (v - v_lp_);
-      const bool steady_now = absf(r - r_lp_) < kSteadyYaw_radps && absf(delta - d_lp_) < kSteadyDelta_rad &&
-                              absf(v - v_lp_) < kSteadySpeed_mps &&
-                              (!ax_good || absf(in.long_accel_mps2) < kSteadyAx_mps2);
-      steady_s_ = steady_now ? minf(steady_s_ + dt_, 100.0f) : 0.0f;
-    } else {
-      lp_init_ = false;
-      steady_s_ = 0.0f;
+      const float dv = ax_v_[newest] - ax_v_[oldest];
+      const float window_s = static_cast<float>(kAxWindow) * dt_;
+      bad = absf(integral - dv) > kAxWheelTol_mps2 * window_s;
     }
-    const bool bad = have && steady_s_ >= kSteadyTime_s &&
-                     absf(in.lat_accel_mps2 - v * r) > kSteadyAyAbs_mps2 + kSteadyAyRel * absf(v * r);
-    count(n_ay_, bad);
-    if (n_ay_ >= kPersistSteadyTicks) {
-      // The yaw rate confirmed by the wheels: the accelerometer is wrong;
-      // otherwise the two cannot be told apart and both are excluded.
-      fail(kChAy);
-      if (!yaw_confirmed) fail(kChYaw);
-      n_ay_ = 0;
-    }
+    count(n_ax_, bad);
   }
+  if (n_ax_ >= kPersistTicks) fail(kChAx);
+}
+
+bool Plausibility::check_yaw_axles(const Signals& in, const Cross& x) {
+  // Yaw rate against both axles' kinematic yaw rates (which agree). Returns
+  // whether the axles confirm the yaw rate.
+  bool yaw_confirmed = false;
+  const bool front = x.w_good[0] && x.w_good[1] && x.wheel_free[0] && x.wheel_free[1];
+  const bool rear = x.w_good[2] && x.w_good[3] && x.wheel_free[2] && x.wheel_free[3];
+  bool bad = false;
+  if (front && rear && x.v_good && in.yaw_rate_ok && x.ax_quiet) {
+    const float R = p_->wheel.radius_m;
+    const float tf = maxf(p_->vehicle.track_front_m, 0.1f);
+    const float tr = maxf(p_->vehicle.track_rear_m, 0.1f);
+    const float cd = maxf(std::cos(x.delta), 0.5f);
+    const float rk_f = (in.wheel_speed_radps[1] - in.wheel_speed_radps[0]) * R / (tf * cd);
+    const float rk_r = (in.wheel_speed_radps[3] - in.wheel_speed_radps[2]) * R / tr;
+    const float tol = kYawKinAbs_radps + kYawKinRel * absf(x.v) / minf(tf, tr);
+    const bool axles_agree = absf(rk_f - rk_r) <= tol;
+    const float g = in.yaw_rate_radps;
+    bad = axles_agree && absf(g - rk_f) > tol && absf(g - rk_r) > tol;
+    yaw_confirmed = axles_agree && !bad && absf(g - rk_r) <= tol;
+  }
+  count(n_yaw_, bad);
+  if (n_yaw_ >= kPersistTicks) fail(kChYaw);
+  return yaw_confirmed;
+}
+
+void Plausibility::check_ay_steady(const Signals& in, const Cross& x, bool yaw_confirmed) {
+  // a_y against v r in a quasi-steady state.
+  const float v = x.v, r = x.r, delta = x.delta;
+  const bool ay_good = in.lat_accel_ok && good(kChAy);
+  const bool have = x.v_good && x.r_good && ay_good && x.d_good;
+  if (have) {
+    const float k = tau_coeff(kSteadyLpTau_s, dt_);
+    if (!lp_init_) {
+      r_lp_ = r;
+      d_lp_ = delta;
+      v_lp_ = v;
+      lp_init_ = true;
+    }
+    r_lp_ += k * (r - r_lp_);
+    d_lp_ += k * (delta - d_lp_);
+    v_lp_ += k * (v - v_lp_);
+    const bool steady_now = absf(r - r_lp_) < kSteadyYaw_radps && absf(delta - d_lp_) < kSteadyDelta_rad &&
+                            absf(v - v_lp_) < kSteadySpeed_mps &&
+                            (!x.ax_good || absf(in.long_accel_mps2) < kSteadyAx_mps2);
+    steady_s_ = steady_now ? minf(steady_s_ + dt_, 100.0f) : 0.0f;
+  } else {
+    lp_init_ = false;
+    steady_s_ = 0.0f;
+  }
+  const bool bad = have && steady_s_ >= kSteadyTime_s &&
+                   absf(in.lat_accel_mps2 - v * r) > kSteadyAyAbs_mps2 + kSteadyAyRel * absf(v * r);
+  count(n_ay_, bad);
+  if (n_ay_ >= kPersistSteadyTicks) {
+    // The yaw rate confirmed by the wheels: the accelerometer is wrong;
+    // otherwise the two cannot be told apart and both are excluded.
+    fail(kChAy);
+    if (!yaw_confirmed) fail(kChYaw);
+    n_ay_ = 0;
+  }
+}
+
+void Plausibility::check_lateral_velocity(const Signals& in, const Cross& x) {
   // a_y against v r integrated: the lateral-velocity bound (derived at
   // kVyAbs_mps2). Any window ending now that starts at a block boundary of
   // the last kVyBlocks blocks.
-  {
-    const bool ay_good = in.lat_accel_ok && good(kChAy);
-    const bool have = v_good && r_good && ay_good;
-    bool bad = false;
-    if (!have) {
-      vy_n_ = vy_pos_ = vy_cur_ticks_ = 0;
-      vy_cur_ = VyBlock{};
-    } else {
-      const float ay = in.lat_accel_mps2;
-      const float vr = v * r;
-      const float end = std::tan(kSlipAngleRange_rad) * v + p_->vehicle.cg_to_rear_axle_m * absf(r) +
-                        kVyLatency_s * (absf(ay) + absf(vr));
-      // (The block's first period lies inside its integral: its start bound
-      // adds that period's |a_y - v r| dt.)
-      if (vy_cur_ticks_ == 0) vy_cur_.start = end + absf(ay - vr) * dt_;
-      vy_cur_.res += (ay - vr) * dt_;
-      vy_cur_.dist += (kVyAbs_mps2 + kVyRelAy * absf(ay) + kVyRelVr * absf(vr)) * dt_;
-      ++vy_cur_ticks_;
-      // Windows from the start of each stored block (newest first) and of
-      // the current one to now.
-      float res = vy_cur_.res, dist = vy_cur_.dist;
-      bad = absf(res) > vy_cur_.start + end + dist;
-      for (int k = 0; k < vy_n_ && !bad; ++k) {
-        const VyBlock& b = vy_[(vy_pos_ + kVyBlocks - 1 - k) % kVyBlocks];
-        res += b.res;
-        dist += b.dist;
-        bad = absf(res) > b.start + end + dist;
-      }
-      if (vy_cur_ticks_ >= kVyBlockTicks) {
-        vy_[vy_pos_] = vy_cur_;
-        vy_pos_ = (vy_pos_ + 1) % kVyBlocks;
-        if (vy_n_ < kVyBlocks) ++vy_n_;
-        vy_cur_ = VyBlock{};
-        vy_cur_ticks_ = 0;
-      }
+  const float v = x.v, r = x.r;
+  const bool ay_good = in.lat_accel_ok && good(kChAy);
+  const bool have = x.v_good && x.r_good && ay_good;
+  bool bad = false;
+  if (!have) {
+    vy_n_ = vy_pos_ = vy_cur_ticks_ = 0;
+    vy_cur_ = VyBlock{};
+  } else {
+    const float ay = in.lat_accel_mps2;
+    const float vr = v * r;
+    const float end = std::tan(kSlipAngleRange_rad) * v + p_->vehicle.cg_to_rear_axle_m * absf(r) +
+                      kVyLatency_s * (absf(ay) + absf(vr));
+    // (The block's first period lies inside its integral: its start bound
+    // adds that period's |a_y - v r| dt.)
+    if (vy_cur_ticks_ == 0) vy_cur_.start = end + absf(ay - vr) * dt_;
+    vy_cur_.res += (ay - vr) * dt_;
+    vy_cur_.dist += (kVyAbs_mps2 + kVyRelAy * absf(ay) + kVyRelVr * absf(vr)) * dt_;
+    ++vy_cur_ticks_;
+    // Windows from the start of each stored block (newest first) and of
+    // the current one to now.
+    float res = vy_cur_.res, dist = vy_cur_.dist;
+    bad = absf(res) > vy_cur_.start + end + dist;
+    for (int k = 0; k < vy_n_ && !bad; ++k) {
+      const VyBlock& b = vy_[(vy_pos_ + kVyBlocks - 1 - k) % kVyBlocks];
+      res += b.res;
+      dist += b.dist;
+      bad = absf(res) > b.start + end + dist;
     }
-    count(n_vy_, bad);
-    if (n_vy_ >= kPersistTicks) {
-      // A bias b of a_y and one of b / v of the yaw rate integrate alike, and
-      // the axles confirm the yaw rate only to within their tolerance (0.3
-      // rad/s at 80 km/h, v times that is more than any bias this rule
-      // sees): the two cannot be told apart, both are excluded.
-      fail(kChAy);
-      fail(kChYaw);
-      n_vy_ = 0;
-      vy_n_ = vy_pos_ = vy_cur_ticks_ = 0;
+    if (vy_cur_ticks_ >= kVyBlockTicks) {
+      vy_[vy_pos_] = vy_cur_;
+      vy_pos_ = (vy_pos_ + 1) % kVyBlocks;
+      if (vy_n_ < kVyBlocks) ++vy_n_;
       vy_cur_ = VyBlock{};
+      vy_cur_ticks_ = 0;
     }
   }
-  // Steering against yaw rate.
-  {
-    const float L = p_->vehicle.cg_to_front_axle_m + p_->vehicle.cg_to_rear_axle_m;
-    const bool bad = v_good && r_good && in.steering_ok && good(kChSteer) &&
-                     absf(in.delta_rad - L * r / v) > kSlipAngleRange_rad;
-    count(n_steer_, bad);
-    if (n_steer_ >= kPersistSteadyTicks) fail(kChSteer);
+  count(n_vy_, bad);
+  if (n_vy_ >= kPersistTicks) {
+    // A bias b of a_y and one of b / v of the yaw rate integrate alike, and
+    // the axles confirm the yaw rate only to within their tolerance (0.3
+    // rad/s at 80 km/h, v times that is more than any bias this rule
+    // sees): the two cannot be told apart, both are excluded.
+    fail(kChAy);
+    fail(kChYaw);
+    n_vy_ = 0;
+    vy_n_ = vy_pos_ = vy_cur_ticks_ = 0;
+    vy_cur_ = VyBlock{};
   }
+}
 
-  std::uint16_t mask = 0;
-  for (int c = 0; c < kChannels; ++c) {
-    if (failed_ever_[c] && since_fail_[c] < return_ticks_) {
-      mask = static_cast<std::uint16_t>(mask | (1u << c));
-    }
-  }
-  excluded_ = mask;
-  return mask;
+void Plausibility::check_steering_yaw(const Signals& in, const Cross& x) {
+  // Steering against yaw rate.
+  const float L = p_->vehicle.cg_to_front_axle_m + p_->vehicle.cg_to_rear_axle_m;
+  const bool bad = x.v_good && x.r_good && in.steering_ok && good(kChSteer) &&
+                   absf(in.delta_rad - L * x.r / x.v) > kSlipAngleRange_rad;
+  count(n_steer_, bad);
+  if (n_steer_ >= kPersistSteadyTicks) fail(kChSteer);
 }
 
 }  // namespace betamu::core

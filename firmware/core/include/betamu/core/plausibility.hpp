@@ -81,6 +81,23 @@ class Plausibility {
     return p_->wheel.motor_torque_constant_nm_per_a * in.motor_current_a[i];
   }
   void fail(int channel);
+  /// Not excluded before this point of the period (the cross-checks use
+  /// only inputs in good standing).
+  bool good(int channel) const;
+
+  // The checks of one period, in the order step() runs them (each group of
+  // docs/plausibility.md, "Rules and their bounds").
+  struct Cross;  ///< what the cross-checks share (plausibility.cpp)
+  void check_magnitudes_and_rates(const Signals& in);
+  void check_stuck(const Signals& in, float speed_mps, bool speed_ok);
+  void cross_inputs(const Signals& in, float speed_mps, bool speed_ok, Cross& x) const;
+  void check_ground_speed(const Signals& in, const Cross& x);
+  void check_one_wheel(const Signals& in, const Cross& x);
+  void check_long_accel(const Signals& in, const Cross& x);
+  bool check_yaw_axles(const Signals& in, const Cross& x);  ///< returns: the axles confirm the yaw rate
+  void check_ay_steady(const Signals& in, const Cross& x, bool yaw_confirmed);
+  void check_lateral_velocity(const Signals& in, const Cross& x);
+  void check_steering_yaw(const Signals& in, const Cross& x);
 
   const Params* p_ = nullptr;  ///< the parameters given to init (not owned, never written)
   float dt_ = 0.01f;
