@@ -41,7 +41,7 @@ constexpr float kEvidenceShapeSigmaRel = 0.037f;
 constexpr float kEvidenceSigmaNominal = 0.03f;
 /// The peak mu's load sensitivity: mu(F_z) = mu0 (1 - q_mu (F_z / F_z0 - 1)) with
 /// q_mu of passenger-car tires between 0 and 0.2 (the matrix's truth tires span it).
-/// Evidence is read at the tires' loads, RoadFriction is mu0 at the nominal (static)
+/// MuEvidence is read at the tires' loads, RoadFriction is mu0 at the nominal (static)
 /// load; the vehicle file states no q_mu, so the evidence is converted with the
 /// span's middle, 0.1 (0.3 g of longitudinal transfer unloads a front wheel by about
 /// 30 %: 3 % of mu), and rated with its half-width: 2 sigma = 0.1 |F_z / F_z0 - 1| mu.
@@ -175,16 +175,27 @@ bool MuRls::update(float slip, float rho) {
   return true;
 }
 
-LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
-  LateralMuResult res;
-  if (!in.valid) {
-    return res;
-  }
+namespace {
+/// The single-track quantities of one lateral solution, fixed by its inputs.
+struct LatGeometry {
+  float kf = 1.0f;       ///< cos(delta): the front tires' share of the lateral force, 1
+  float km = 0.0f;       ///< lf cos(delta): their lever in the yaw moment, m
+  float kd = 0.0f;       ///< half front track x sin(delta): lever of (F_FL - F_FR), m
+  float lr = 0.0f;       ///< rear lever, m
+  float wb = 1.0f;       ///< wheelbase, m
+  float dalpha = 0.0f;   ///< alpha_f - alpha_r, rad
+  float y_meas = 0.0f;   ///< measured lateral force of the tires, N
+  float mz_meas = 0.0f;  ///< measured yaw moment of the tires' lateral forces, N m
+  float sigma_f = 1.0f;  ///< nominal force noise, N
+};
+
+LatGeometry lat_geometry(const Params& p, const LateralMuInput& in) {
+  LatGeometry g;
   const float m = p.vehicle.mass_kg;
   const float iz = p.vehicle.yaw_inertia_kgm2;
   const float lf = p.vehicle.cg_to_front_axle_m;
-  const float lr = p.vehicle.cg_to_rear_axle_m;
-  const float wb = lf + lr;
+  g.lr = p.vehicle.cg_to_rear_axle_m;
+  g.wb = lf + g.lr;
   const float v = maxf(in.speed_mps, 1.0f);
   const float d = clampf(in.delta_rad, -1.0f, 1.0f);
   const float cd = maxf(std::cos(d), 0.5f);
@@ -193,56 +204,93 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
   const float hf = 0.5f * p.vehicle.track_front_m;
   // Measured lateral force and yaw moment of the tires' lateral forces
   // (ISO 8855): m a_y - (F_FL + F_FR) sin d and Iz gamma_dot - N.
-  const float y_meas = m * in.lat_accel_mps2 - fxf * sd;
-  const float mz_meas = iz * in.yaw_accel_radps2 - in.yaw_moment_nm;
-  const float dalpha = wb * in.yaw_rate_radps / v - d;  // alpha_f - alpha_r
-  const float kf = cd, km = lf * cd;
-  const float kd = hf * sd;  // on (F_FL - F_FR)
-  const float sigma_f = kLatForceNoise * m * kGravity_mps2;
+  g.y_meas = m * in.lat_accel_mps2 - fxf * sd;
+  g.mz_meas = iz * in.yaw_accel_radps2 - in.yaw_moment_nm;
+  g.dalpha = g.wb * in.yaw_rate_radps / v - d;  // alpha_f - alpha_r
+  g.kf = cd;
+  g.km = lf * cd;
+  g.kd = hf * sd;  // on (F_FL - F_FR)
+  g.sigma_f = kLatForceNoise * m * kGravity_mps2;
+  return g;
+}
+
+/// The tires' lateral force sum (per-tire x: forces or their derivatives), N.
+float lat_sum(const LatGeometry& g, const float x[4]) {
+  return g.kf * (x[0] + x[1]) + x[2] + x[3];
+}
+
+/// The tires' yaw moment (per-tire x as in lat_sum), N m.
+float yaw_sum(const LatGeometry& g, const float x[4]) {
+  return g.km * (x[0] + x[1]) + g.kd * (x[0] - x[1]) - g.lr * (x[2] + x[3]);
+}
+
+/// Hypothesis test: can the mu in use reproduce both forces with some
+/// alpha_r? (1-D Gauss-Newton in alpha_r.) The two-unknown system has two
+/// solution branches in a corner well below the limit (the true one, and a
+/// saturated one with mu near the utilised friction): the data only justify
+/// moving mu when they reject the current value. Sets res.current_fits and
+/// res.current_residual_n.
+void test_current_mu(const Params& p, const LateralMuInput& in, const LatGeometry& g,
+                     const float c_t[4], LateralMuResult& res) {
+  const float mu_c = clampf(finite(in.mu_current) ? in.mu_current : in.mu, kMuMin, kMuMax);
+  float arc = clampf(in.alpha_rear_rad, -0.5f, 0.5f);
+  float rc0 = 0.0f, rc1 = 0.0f;
+  float kx_c[4];  // the friction-ellipse factors at mu_c: fixed here too
+  for (int i = 0; i < 4; ++i) {
+    kx_c[i] = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
+  }
+  for (int it = 0; it <= kLatIterations; ++it) {
+    const float afc = arc + g.dalpha;
+    float f[4], t[4];
+    for (int i = 0; i < 4; ++i) {
+      const float a = i < 2 ? afc : arc;
+      const TireForce tf = tire_force(p.tire.law, a, c_t[i], mu_c, in.fz_n[i], kx_c[i]);
+      f[i] = -tf.force_n;
+      t[i] = -tf.dfdalpha_n;
+    }
+    rc0 = lat_sum(g, f) - g.y_meas;
+    rc1 = (yaw_sum(g, f) - g.mz_meas) / g.wb;
+    if (it == kLatIterations) break;
+    const float jc0 = lat_sum(g, t);
+    const float jc1 = yaw_sum(g, t) / g.wb;
+    const float h = jc0 * jc0 + jc1 * jc1 + 1.0f;
+    arc = clampf(arc - clampf((jc0 * rc0 + jc1 * rc1) / h, -0.05f, 0.05f), -0.5f, 0.5f);
+  }
+  res.current_fits = absf(rc0) < 3.0f * g.sigma_f && absf(rc1) < 3.0f * g.sigma_f;
+  res.current_residual_n = maxf(absf(rc0), absf(rc1));
+}
+
+/// Each axle's secant |F| / (initial slope |alpha|) at the solution: at or
+/// below kPeakSecant the axle is at (brush) or near its peak.
+void axle_secants(float af, float ar, const float f[4], const float c0[4], LateralMuResult& res) {
+  for (int axle = 0; axle < 2; ++axle) {
+    const float a = absf(axle == 0 ? af : ar);
+    const float fa = absf(f[2 * axle] + f[2 * axle + 1]);
+    const float ca = c0[2 * axle] + c0[2 * axle + 1];
+    const float q = a > 1.0e-4f ? fa / maxf(ca * a, 1.0e-3f) : 1.0f;
+    (axle == 0 ? res.secant_front : res.secant_rear) = clampf(q, 0.0f, 1.0f);
+  }
+}
+}  // namespace
+
+LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
+  LateralMuResult res;
+  if (!in.valid) {
+    return res;
+  }
+  const LatGeometry g = lat_geometry(p, in);
   // Each tire's cornering stiffness at its load: fixed by the inputs, the
   // same in every iteration of both solutions below.
   float c_t[4];
   for (int i = 0; i < 4; ++i) {
     c_t[i] = tire_stiffness_at_load(p, i, in.fz_n[i], in.cornering_scale);
   }
-  // Hypothesis test first: can the mu in use reproduce both forces with some
-  // alpha_r? (1-D Gauss-Newton in alpha_r.) The two-unknown system has two
-  // solution branches in a corner well below the limit (the true one, and a
-  // saturated one with mu near the utilised friction): the data only justify
-  // moving mu when they reject the current value.
-  {
-    const float mu_c = clampf(finite(in.mu_current) ? in.mu_current : in.mu, kMuMin, kMuMax);
-    float arc = clampf(in.alpha_rear_rad, -0.5f, 0.5f);
-    float rc0 = 0.0f, rc1 = 0.0f;
-    float kx_c[4];  // the friction-ellipse factors at mu_c: fixed here too
-    for (int i = 0; i < 4; ++i) {
-      kx_c[i] = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
-    }
-    for (int it = 0; it <= kLatIterations; ++it) {
-      const float afc = arc + dalpha;
-      float f[4], t[4];
-      for (int i = 0; i < 4; ++i) {
-        const float a = i < 2 ? afc : arc;
-        const TireForce tf = tire_force(p.tire.law, a, c_t[i], mu_c, in.fz_n[i], kx_c[i]);
-        f[i] = -tf.force_n;
-        t[i] = -tf.dfdalpha_n;
-      }
-      rc0 = kf * (f[0] + f[1]) + f[2] + f[3] - y_meas;
-      rc1 = (km * (f[0] + f[1]) + kd * (f[0] - f[1]) - lr * (f[2] + f[3]) - mz_meas) / wb;
-      if (it == kLatIterations) break;
-      const float jc0 = kf * (t[0] + t[1]) + t[2] + t[3];
-      const float jc1 = (km * (t[0] + t[1]) + kd * (t[0] - t[1]) - lr * (t[2] + t[3])) / wb;
-      const float h = jc0 * jc0 + jc1 * jc1 + 1.0f;
-      arc = clampf(arc - clampf((jc0 * rc0 + jc1 * rc1) / h, -0.05f, 0.05f), -0.5f, 0.5f);
-    }
-    res.current_fits = absf(rc0) < 3.0f * sigma_f && absf(rc1) < 3.0f * sigma_f;
-    res.current_residual_n = maxf(absf(rc0), absf(rc1));
-  }
+  test_current_mu(p, in, g, c_t, res);
   float ar = clampf(in.alpha_rear_rad, -0.5f, 0.5f);
   float mu = clampf(in.mu, kMuMin, kMuMax);
   float j00 = 0.0f, j01 = 0.0f, j10 = 0.0f, j11 = 0.0f, r0 = 0.0f, r1 = 0.0f;
   for (int it = 0; it <= kLatIterations; ++it) {
-    const float af = ar + dalpha;
+    const float af = ar + g.dalpha;
     // Per tire: force F_i = -F(alpha) (ISO), d F_i/d alpha_r, d F_i/d mu.
     float f[4], t[4], s[4], c0[4];
     for (int i = 0; i < 4; ++i) {
@@ -256,23 +304,15 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
       c0[i] = kx * c;  // the law's initial slope
     }
     if (it == kLatIterations) {
-      // Each axle's secant |F| / (initial slope |alpha|) at the solution: at
-      // or below kPeakSecant the axle is at (brush) or near its peak.
-      for (int axle = 0; axle < 2; ++axle) {
-        const float a = absf(axle == 0 ? af : ar);
-        const float fa = absf(f[2 * axle] + f[2 * axle + 1]);
-        const float ca = c0[2 * axle] + c0[2 * axle + 1];
-        const float q = a > 1.0e-4f ? fa / maxf(ca * a, 1.0e-3f) : 1.0f;
-        (axle == 0 ? res.secant_front : res.secant_rear) = clampf(q, 0.0f, 1.0f);
-      }
+      axle_secants(af, ar, f, c0, res);
     }
     // Residuals: lateral force (N) and yaw moment / L (N).
-    r0 = kf * (f[0] + f[1]) + f[2] + f[3] - y_meas;
-    r1 = (km * (f[0] + f[1]) + kd * (f[0] - f[1]) - lr * (f[2] + f[3]) - mz_meas) / wb;
-    j00 = kf * (t[0] + t[1]) + t[2] + t[3];
-    j01 = kf * (s[0] + s[1]) + s[2] + s[3];
-    j10 = (km * (t[0] + t[1]) + kd * (t[0] - t[1]) - lr * (t[2] + t[3])) / wb;
-    j11 = (km * (s[0] + s[1]) + kd * (s[0] - s[1]) - lr * (s[2] + s[3])) / wb;
+    r0 = lat_sum(g, f) - g.y_meas;
+    r1 = (yaw_sum(g, f) - g.mz_meas) / g.wb;
+    j00 = lat_sum(g, t);
+    j01 = lat_sum(g, s);
+    j10 = yaw_sum(g, t) / g.wb;
+    j11 = yaw_sum(g, s) / g.wb;
     if (it == kLatIterations) {
       break;
     }
@@ -300,14 +340,13 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
   const float info = h00 > 0.0f ? h11 - h01 * h01 / h00 : 0.0f;
   res.mu = mu;
   res.alpha_rear_rad = ar;
-  res.sigma_mu = info > 0.0f ? minf(sigma_f / std::sqrt(info), 1.0e3f) : 1.0e3f;
-  const bool fits = absf(r0) < 3.0f * sigma_f && absf(r1) < 3.0f * sigma_f;
+  res.sigma_mu = info > 0.0f ? minf(g.sigma_f / std::sqrt(info), 1.0e3f) : 1.0e3f;
+  const bool fits = absf(r0) < 3.0f * g.sigma_f && absf(r1) < 3.0f * g.sigma_f;
   res.fits = fits && finite(mu) && finite(ar);
   res.valid = fits && finite(res.sigma_mu) && res.sigma_mu < p.observer.mu_lateral_max_sigma &&
               finite(mu) && finite(ar);
   return res;
 }
-
 void MuEstimator::init(const Params& p, float dt_s) {
   p_ = &p;
   dt_ = dt_s;
@@ -357,33 +396,45 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
                        bool speed_valid, const LateralMuInput* axles) {
   long_active_ = false;
   lat_active_ = false;
-  bool event = false;
-
-  // 1. Longitudinal identification.
-  if (p_->observer.mu_identification) {
-    bool any = false;
-    for (int i = 0; i < 4; ++i) {
-      if (!samples[i].valid || !rls_.excited(samples[i].slip, samples[i].rho)) {
-        continue;
-      }
-      if (!any && (!have_long_ || t - last_long_us_ > kReseedUs)) {
-        rls_.reset(state_);  // a new excitation phase starts from the value in use
-      }
-      any = rls_.update(samples[i].slip, samples[i].rho) || any;
-    }
-    if (any) {
-      have_long_ = true;
-      last_long_us_ = t;
-      if (rls_.accepted() >= kRlsMinAccepted) {
-        state_ = rls_.mu();
-        long_active_ = true;
-        event = true;
-        event_conf_ = rls_.confidence();
-      }
-    }
-  }
+  bool event = identify_longitudinal(t, samples);
   const bool long_recent = have_long_ && t - last_long_us_ <= kLongBlocksLateralUs;
+  event = update_model_bound(ax, ay, accel_valid) || event;
+  bool lat_adopted = false;
+  event = follow_lateral(lat, ay, accel_valid, long_recent, lat_adopted) || event;
+  hold_model(t, event);
+  publish(t, samples, ax, ay, accel_valid, lat, lat_adopted, speed_mps, speed_valid, axles);
+}
 
+bool MuEstimator::identify_longitudinal(std::uint64_t t, const MuSample samples[4]) {
+  // 1. Longitudinal identification.
+  if (!p_->observer.mu_identification) {
+    return false;
+  }
+  bool any = false;
+  for (int i = 0; i < 4; ++i) {
+    if (!samples[i].valid || !rls_.excited(samples[i].slip, samples[i].rho)) {
+      continue;
+    }
+    if (!any && (!have_long_ || t - last_long_us_ > kReseedUs)) {
+      rls_.reset(state_);  // a new excitation phase starts from the value in use
+    }
+    any = rls_.update(samples[i].slip, samples[i].rho) || any;
+  }
+  if (!any) {
+    return false;
+  }
+  have_long_ = true;
+  last_long_us_ = t;
+  if (rls_.accepted() < kRlsMinAccepted) {
+    return false;
+  }
+  state_ = rls_.mu();
+  long_active_ = true;
+  event_conf_ = rls_.confidence();
+  return true;
+}
+
+bool MuEstimator::update_model_bound(float ax, float ay, bool accel_valid) {
   // 2. Utilised-friction lower bound (decaying at mu_bound_decay).
   float util_now = 0.0f;
   if (accel_valid && finite(ax) && finite(ay)) {
@@ -396,10 +447,14 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
   bound_ = clampf(bound_, 0.0f, kMuMax);
   if (p_->observer.mu_lateral && b_now > state_) {
     state_ = b_now;
-    event = true;
     event_conf_ = maxf(event_conf_, 0.5f);
+    return true;
   }
+  return false;
+}
 
+bool MuEstimator::follow_lateral(const LateralMuResult& lat, float ay, bool accel_valid,
+                                 bool long_recent, bool& lat_adopted) {
   // 3. Lateral: follow the axle-force solution while it is informative and
   //    the longitudinal identification is not excited.
   //    Raising mu is always allowed (a higher mu only makes the model more
@@ -418,21 +473,26 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
     reject_s_ = maxf(reject_s_ - kLatRejectLeak * dt_, 0.0f);
   }
   const bool lowering = lat_usable && lat.mu < state_ - kLatLowerBand;
-  const bool lat_adopted = lat_usable && (!lowering || reject_s_ >= kLatRejectS);
-  if (lat_adopted && !long_recent) {
-    const float gate = p_->observer.mu_lateral_max_sigma;
-    const float w = clampf(2.0f * (1.0f - lat.sigma_mu / gate), 0.0f, 1.0f);
-    if (w > 0.0f) {
-      const float k = clampf(p_->observer.mu_lateral_gain_per_s * w * dt_, 0.0f, 1.0f);
-      state_ += k * (clampf(lat.mu, kMuMin, kMuMax) - state_);
-      lat_active_ = true;
-      if (w >= 0.5f) {
-        event = true;
-        event_conf_ = maxf(event_conf_, clampf(1.0f - lat.sigma_mu / gate, 0.0f, 1.0f));
-      }
-    }
+  lat_adopted = lat_usable && (!lowering || reject_s_ >= kLatRejectS);
+  if (!lat_adopted || long_recent) {
+    return false;
   }
+  const float gate = p_->observer.mu_lateral_max_sigma;
+  const float w = clampf(2.0f * (1.0f - lat.sigma_mu / gate), 0.0f, 1.0f);
+  if (!(w > 0.0f)) {
+    return false;
+  }
+  const float k = clampf(p_->observer.mu_lateral_gain_per_s * w * dt_, 0.0f, 1.0f);
+  state_ += k * (clampf(lat.mu, kMuMin, kMuMax) - state_);
+  lat_active_ = true;
+  if (w >= 0.5f) {
+    event_conf_ = maxf(event_conf_, clampf(1.0f - lat.sigma_mu / gate, 0.0f, 1.0f));
+    return true;
+  }
+  return false;
+}
 
+void MuEstimator::hold_model(std::uint64_t t, bool event) {
   // 4. Hold and fallback.
   if (event) {
     have_event_ = true;
@@ -451,9 +511,7 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
   confidence_ = model_identified_
                     ? clampf(event_conf_ * (1.0f - age_us / maxf(hold_us, 1.0f)), 0.0f, 1.0f)
                     : 0.0f;
-  publish(t, samples, ax, ay, accel_valid, lat, lat_adopted, speed_mps, speed_valid, axles);
 }
-
 float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
   // The axle forces the measurements imply (single track, ISO 8855): the
   // tires' lateral force m a_y - F_x,front sin(delta) and their yaw moment
@@ -504,14 +562,175 @@ float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
   return minf(best, kMuMax);
 }
 
+/// The wheel loads the evidence is read at, and the nominal (static) ones.
+struct MuEvidenceLoads {
+  float fz[4] = {0.0f, 0.0f, 0.0f, 0.0f};  ///< N
+  bool known = false;
+  float fz0[2] = {0.0f, 0.0f};  ///< static axle-wheel loads front, rear, N
+  /// |F_z / F_z0 - 1| of wheel i (kLoadDeviationUnknown without loads), 1.
+  float dev(int i) const {
+    const float f0 = fz0[i < 2 ? 0 : 1];
+    if (!known || !(f0 > 0.0f) || !finite(fz[i])) return kLoadDeviationUnknown;
+    return minf(absf(fz[i] / f0 - 1.0f), 1.0f);
+  }
+  /// F_z / F_z0 - 1 of wheel i (0 without loads), 1.
+  float signed_dev(int i) const {
+    const float f0 = fz0[i < 2 ? 0 : 1];
+    if (!known || !(f0 > 0.0f) || !finite(fz[i])) return 0.0f;
+    return clampf(fz[i] / f0 - 1.0f, -1.0f, 1.0f);
+  }
+};
+
+namespace {
+MuEvidenceLoads evidence_loads(const Params& p, float ax, float ay, bool accel_valid,
+                             const LateralMuInput* axles) {
+  MuEvidenceLoads l;
+  if (axles != nullptr && axles->valid) {
+    for (int i = 0; i < 4; ++i) l.fz[i] = axles->fz_n[i];
+    l.known = true;
+  } else if (accel_valid && finite(ax) && finite(ay)) {
+    wheel_loads(p, ax, ay, l.fz);
+    l.known = true;
+  }
+  l.fz0[0] = static_load_front_n(p);
+  l.fz0[1] = static_load_rear_n(p);
+  return l;
+}
+
+/// The reading at relative load deviation n - 1 converted to the nominal load.
+float to_nominal(float value, float signed_dev) {
+  return value / maxf(1.0f - kMuLoadSensitivityNominal * clampf(signed_dev, -1.0f, 1.0f), 0.5f);
+}
+
+/// The longitudinal evidence's systematic variance: shape band and load, 1.
+float sys_var(float value, float dev) {
+  const float a = kEvidenceShapeSigmaRel * value;
+  const float b = kMuLoadSensitivityHalfSpread * dev * value;
+  return a * a + b * b;
+}
+
+}  // namespace
+
+/// One period's peak evidence of one source (or their fusion).
+struct MuEvidence {
+  float m = 0.0f;        ///< physical peak mu at the nominal load, 1
+  float var = 0.0f;      ///< its variance, 1
+  float var_sys = 0.0f;  ///< its systematic part (does not average out), 1
+  bool ok = false;       ///< evidence this period
+};
+
+namespace {
+
+/// Lateral: the axle-force solution, adopted by the model's rules (not the
+/// saturated low branch of a corner below the limit), informative, with an
+/// axle at or past its peak. The value converted to a physical peak; its
+/// sigma the solution's (Schur complement) and the shape's.
+MuEvidence lateral_evidence(TireLaw law, const LateralMuResult& lat, bool lat_adopted,
+                          const MuEvidenceLoads& loads) {
+  MuEvidence e;
+  const bool ev_y = lat_adopted && lat.valid && finite(lat.mu) && finite(lat.sigma_mu) &&
+                    minf(lat.secant_front, lat.secant_rear) <= kPeakSecant;
+  float m_y = ev_y ? tire_physical_mu(law, clampf(lat.mu, kMuMin, kMuMax)) : 0.0f;
+  const float s_y = ev_y ? tire_physical_mu(law, lat.sigma_mu) : 0.0f;
+  //    The saturated axle's effective load deviation: its two tires' sum
+  //    mu(F_z) F_z over mu0 sum F_z differs from 1 by -q_mu w with w = sum F_z
+  //    (F_z / F_z0 - 1) / sum F_z (a lateral transfer d, loads 1 +- d, enters as
+  //    d^2: up to 8 % of mu at 1.2 g with q_mu 0.1; the longitudinal transfer
+  //    linearly). Converted with the nominal q_mu and rated with the half-spread,
+  //    as the longitudinal evidence.
+  float dev_y = kLoadDeviationUnknown;
+  float dev_y_signed = 0.0f;
+  if (ev_y && loads.known) {
+    const int a = lat.secant_front <= lat.secant_rear ? 0 : 1;
+    const float f0 = loads.fz0[a];
+    const float* fz = loads.fz;
+    const float sum = fz[2 * a] + fz[2 * a + 1];
+    if (f0 > 0.0f && sum > 0.0f && finite(sum)) {
+      const float w =
+          (fz[2 * a] * (fz[2 * a] / f0 - 1.0f) + fz[2 * a + 1] * (fz[2 * a + 1] / f0 - 1.0f)) / sum;
+      dev_y = minf(absf(w), 1.0f);
+      dev_y_signed = clampf(w, -1.0f, 1.0f);
+    }
+  }
+  if (ev_y) m_y = to_nominal(m_y, dev_y_signed);
+  const float load_y = kMuLoadSensitivityHalfSpread * dev_y * m_y;
+  const float var_y_sys = ev_y ? kEvidenceSigmaNominal * kEvidenceSigmaNominal + load_y * load_y : 0.0f;
+  e.m = m_y;
+  e.var = s_y * s_y + var_y_sys;
+  e.var_sys = var_y_sys;
+  e.ok = ev_y;
+  return e;
+}
+
+/// The period's evidence from the longitudinal (l) and lateral (y) sources.
+MuEvidence combine_evidence(const MuEvidence& l, const MuEvidence& y) {
+  MuEvidence e;
+  e.ok = l.ok || y.ok;
+  if (l.ok && y.ok) {
+    if (absf(l.m - y.m) <= kEvidenceAgreement) {
+      e.m = (l.m * y.var + y.m * l.var) / (l.var + y.var);
+      // Two sources that agree: their shape errors are independent (a model-free
+      // peak and a law's fit), their load errors alike; never below the better.
+      e.var = maxf(l.var * y.var / (l.var + y.var), minf(l.var, y.var_sys));
+      e.var_sys = e.var;
+    } else {
+      // Disagreement: keep the lower (an overestimate is the dangerous side),
+      // rated by the disagreement.
+      e.m = minf(l.m, y.m);
+      const float d = 0.5f * absf(l.m - y.m);
+      e.var = maxf(d * d, l.m <= y.m ? l.var : y.var);
+      e.var_sys = e.var;
+    }
+  } else if (l.ok) {
+    e.m = l.m;
+    e.var = l.var;
+    e.var_sys = l.var;
+  } else if (y.ok) {
+    e.m = y.m;
+    e.var = y.var;
+    e.var_sys = y.var_sys;
+  }
+  return e;
+}
+}  // namespace
+
 void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, float ay,
                           bool accel_valid, const LateralMuResult& lat, bool lat_adopted,
                           float speed_mps, bool speed_valid, const LateralMuInput* axles) {
-  const TireLaw law = p_->tire.law;
   MuPublished& o = pub_;
-  o.from_longitudinal = false;
-  o.from_lateral = false;
+  update_published_bound(t, ax, ay, accel_valid, speed_mps, speed_valid, axles);
+  // 2. MuEvidence this period. Only data at or past a force peak pin the peak:
+  //    below it, mu follows from the curvature the law assumes, and tires of
+  //    other shapes (magic formula C 1.2-1.7, E -1.5..0.5, brush) read
+  //    5-30 % apart at 50-90 % utilisation (docs/observer.md, the q table).
+  //    The criterion is the secant F / (initial slope x slip) at or below
+  //    kPeakSecant = 1/3, the brush law's sliding point: the force there is
+  //    the peak for a brush tire and within a few percent of it (on the
+  //    falling side) for tires that peak earlier; a tire that peaks later
+  //    is read low (the safe side).
+  //    Longitudinal: a driven wheel's own force share rho at slip s with
+  //    rho <= kPeakSecantLongitudinal k s (0.4: the value is model-free, the
+  //    largest rho of the excitation, i.e. the peak once the wheel is there).
+  //    MuUncertainty (sigma) from what the evidence cannot resolve, per source:
+  //    the shape band (longitudinal: kEvidenceShapeSigmaRel x the value, the
+  //    model-free peak's one-sided deficit; lateral: kEvidenceSigmaNominal, the
+  //    law's fit) and the load it was read at (kMuLoadSensitivityHalfSpread x
+  //    |F_z / F_z0 - 1| x the value; an axle's load-weighted deviation for the
+  //    lateral); both systematic (they do not average over periods or wheels);
+  //    the lateral solution's own noise (Schur) on top.
+  const MuEvidenceLoads loads = evidence_loads(*p_, ax, ay, accel_valid, axles);
+  const MuEvidence l = longitudinal_evidence(samples, loads);
+  const MuEvidence y = lateral_evidence(p_->tire.law, lat, lat_adopted, loads);
+  const MuEvidence e = combine_evidence(l, y);
+  o.from_longitudinal = l.ok;
+  o.from_lateral = y.ok;
+  fuse_and_publish(t, e);
+}
 
+void MuEstimator::update_published_bound(std::uint64_t t, float ax, float ay, bool accel_valid,
+                                         float speed_mps, bool speed_valid,
+                                         const LateralMuInput* axles) {
+  MuPublished& o = pub_;
   // 1. MuLowerBound: the in-plane force the tires demonstrably transmit over
   //    the normal load (m g on a flat road). The measured specific force less
   //    what is not tire friction: the rolling resistance f_r g
@@ -559,55 +778,11 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
   float held = 0.0f;
   for (float b : lb_bin_) held = maxf(held, b);
   o.lower_bound = o.lower_bound_valid ? clampf(held, 0.0f, kMuMax) : 0.0f;
+}
 
-  // 2. Evidence this period. Only data at or past a force peak pin the peak:
-  //    below it, mu follows from the curvature the law assumes, and tires of
-  //    other shapes (magic formula C 1.2-1.7, E -1.5..0.5, brush) read
-  //    5-30 % apart at 50-90 % utilisation (docs/observer.md, the q table).
-  //    The criterion is the secant F / (initial slope x slip) at or below
-  //    kPeakSecant = 1/3, the brush law's sliding point: the force there is
-  //    the peak for a brush tire and within a few percent of it (on the
-  //    falling side) for tires that peak earlier; a tire that peaks later
-  //    is read low (the safe side).
-  //    Longitudinal: a driven wheel's own force share rho at slip s with
-  //    rho <= kPeakSecantLongitudinal k s (0.4: the value is model-free, the
-  //    largest rho of the excitation, i.e. the peak once the wheel is there).
-  //    MuUncertainty (sigma) from what the evidence cannot resolve, per source:
-  //    the shape band (longitudinal: kEvidenceShapeSigmaRel x the value, the
-  //    model-free peak's one-sided deficit; lateral: kEvidenceSigmaNominal, the
-  //    law's fit) and the load it was read at (kMuLoadSensitivityHalfSpread x
-  //    |F_z / F_z0 - 1| x the value; an axle's load-weighted deviation for the
-  //    lateral); both systematic (they do not average over periods or wheels);
-  //    the lateral solution's own noise (Schur) on top.
-  float fz[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-  bool loads_known = false;
-  if (axles != nullptr && axles->valid) {
-    for (int i = 0; i < 4; ++i) fz[i] = axles->fz_n[i];
-    loads_known = true;
-  } else if (accel_valid && finite(ax) && finite(ay)) {
-    wheel_loads(*p_, ax, ay, fz);
-    loads_known = true;
-  }
-  const float fz0[2] = {static_load_front_n(*p_), static_load_rear_n(*p_)};
-  auto load_dev = [&](int i) {
-    const float f0 = fz0[i < 2 ? 0 : 1];
-    if (!loads_known || !(f0 > 0.0f) || !finite(fz[i])) return kLoadDeviationUnknown;
-    return minf(absf(fz[i] / f0 - 1.0f), 1.0f);
-  };
-  //    The reading at relative load deviation n - 1 converted to the nominal load.
-  auto to_nominal = [](float value, float signed_dev) {
-    return value / maxf(1.0f - kMuLoadSensitivityNominal * clampf(signed_dev, -1.0f, 1.0f), 0.5f);
-  };
-  auto signed_load_dev = [&](int i) {
-    const float f0 = fz0[i < 2 ? 0 : 1];
-    if (!loads_known || !(f0 > 0.0f) || !finite(fz[i])) return 0.0f;
-    return clampf(fz[i] / f0 - 1.0f, -1.0f, 1.0f);
-  };
-  auto sys_var = [](float value, float dev) {
-    const float a = kEvidenceShapeSigmaRel * value;
-    const float b = kMuLoadSensitivityHalfSpread * dev * value;
-    return a * a + b * b;
-  };
+MuEvidence MuEstimator::longitudinal_evidence(const MuSample samples[4], const MuEvidenceLoads& loads) {
+  // Longitudinal: each wheel at or past its peak for kPeakPersist_s.
+  MuEvidence e;
   float m_l = 0.0f;
   float var_l = 0.0f;
   int n_l = 0;
@@ -629,9 +804,9 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
       if (absf(sm.rho) <= kPeakSecantLongitudinal * k * absf(sm.slip)) {
         peak_s_[i] = minf(peak_s_[i] + dt_, 1.0f);
         if (peak_s_[i] >= kPeakPersist_s) {
-          const float mu_i = to_nominal(peak_rho_[i], signed_load_dev(i));
+          const float mu_i = to_nominal(peak_rho_[i], loads.signed_dev(i));
           m_l += mu_i;
-          var_l += sys_var(mu_i, load_dev(i));
+          var_l += sys_var(mu_i, loads.dev(i));
           ++n_l;
         }
       } else {
@@ -645,73 +820,23 @@ void MuEstimator::publish(std::uint64_t t, const MuSample samples[4], float ax, 
       peak_rho_[i] = 0.0f;
     }
   }
-  const bool ev_l = n_l > 0;
-  if (ev_l) {
+  e.ok = n_l > 0;
+  if (e.ok) {
     // The wheels' systematic errors are alike (one tire type, one road): the
     // mean's variance is their mean variance, not divided by n.
     m_l /= static_cast<float>(n_l);
     var_l /= static_cast<float>(n_l);
   }
-  //    Lateral: the axle-force solution, adopted by the model's rules (not
-  //    the saturated low branch of a corner below the limit), informative,
-  //    with an axle at or past its peak. The value converted to a physical
-  //    peak; its sigma the solution's (Schur complement) and the shape's.
-  const bool ev_y = lat_adopted && lat.valid && finite(lat.mu) && finite(lat.sigma_mu) &&
-                    minf(lat.secant_front, lat.secant_rear) <= kPeakSecant;
-  float m_y = ev_y ? tire_physical_mu(law, clampf(lat.mu, kMuMin, kMuMax)) : 0.0f;
-  const float s_y = ev_y ? tire_physical_mu(law, lat.sigma_mu) : 0.0f;
-  //    The saturated axle's effective load deviation: its two tires' sum
-  //    mu(F_z) F_z over mu0 sum F_z differs from 1 by -q_mu w with w = sum F_z
-  //    (F_z / F_z0 - 1) / sum F_z (a lateral transfer d, loads 1 +- d, enters as
-  //    d^2: up to 8 % of mu at 1.2 g with q_mu 0.1; the longitudinal transfer
-  //    linearly). Converted with the nominal q_mu and rated with the half-spread,
-  //    as the longitudinal evidence.
-  float dev_y = kLoadDeviationUnknown;
-  float dev_y_signed = 0.0f;
-  if (ev_y && loads_known) {
-    const int a = lat.secant_front <= lat.secant_rear ? 0 : 1;
-    const float f0 = fz0[a];
-    const float sum = fz[2 * a] + fz[2 * a + 1];
-    if (f0 > 0.0f && sum > 0.0f && finite(sum)) {
-      const float w =
-          (fz[2 * a] * (fz[2 * a] / f0 - 1.0f) + fz[2 * a + 1] * (fz[2 * a + 1] / f0 - 1.0f)) / sum;
-      dev_y = minf(absf(w), 1.0f);
-      dev_y_signed = clampf(w, -1.0f, 1.0f);
-    }
-  }
-  if (ev_y) m_y = to_nominal(m_y, dev_y_signed);
-  const float load_y = kMuLoadSensitivityHalfSpread * dev_y * m_y;
-  const float var_y_sys = ev_y ? kEvidenceSigmaNominal * kEvidenceSigmaNominal + load_y * load_y : 0.0f;
-  const float var_y = s_y * s_y + var_y_sys;
-  float m = 0.0f, var = 0.0f, var_sys = 0.0f;
-  if (ev_l && ev_y) {
-    if (absf(m_l - m_y) <= kEvidenceAgreement) {
-      m = (m_l * var_y + m_y * var_l) / (var_l + var_y);
-      // Two sources that agree: their shape errors are independent (a model-free
-      // peak and a law's fit), their load errors alike; never below the better.
-      var = maxf(var_l * var_y / (var_l + var_y), minf(var_l, var_y_sys));
-      var_sys = var;
-    } else {
-      // Disagreement: keep the lower (an overestimate is the dangerous side),
-      // rated by the disagreement.
-      m = minf(m_l, m_y);
-      const float d = 0.5f * absf(m_l - m_y);
-      var = maxf(d * d, m_l <= m_y ? var_l : var_y);
-      var_sys = var;
-    }
-  } else if (ev_l) {
-    m = m_l;
-    var = var_l;
-    var_sys = var_l;
-  } else if (ev_y) {
-    m = m_y;
-    var = var_y;
-    var_sys = var_y_sys;
-  }
-  const bool ev = ev_l || ev_y;
-  o.from_longitudinal = ev_l;
-  o.from_lateral = ev_y;
+  e.m = m_l;
+  e.var = var_l;
+  e.var_sys = var_l;
+  return e;
+}
 
+void MuEstimator::fuse_and_publish(std::uint64_t t, const MuEvidence& e) {
+  MuPublished& o = pub_;
+  const float m = e.m, var = e.var, var_sys = e.var_sys;
+  const bool ev = e.ok;
   // 3. Fusion with the held evidence: a random walk whose variance grows so
   //    that evidence rated kEvidenceSigmaNominal reaches 2 sigma = 0.1 when
   //    the hold expires (the road may change meanwhile). The fused variance

@@ -123,6 +123,9 @@ struct MuPublished {
   bool held = false;            ///< identified, no source this period
 };
 
+struct MuEvidence;       // one period's peak evidence (mu_estimator.cpp)
+struct MuEvidenceLoads;  // the loads it is read at (mu_estimator.cpp)
+
 class MuEstimator {
  public:
   /// p is referenced, not copied: it must outlive this object (the
@@ -154,6 +157,23 @@ class MuEstimator {
   void publish(std::uint64_t t, const MuSample samples[4], float ax, float ay, bool accel_valid,
                const LateralMuResult& lat, bool lat_adopted, float speed_mps, bool speed_valid,
                const LateralMuInput* axles);
+  /// Section 1 of step: the longitudinal RLS; true: an identification event.
+  bool identify_longitudinal(std::uint64_t t, const MuSample samples[4]);
+  /// Section 2: the utilised-friction floor of the model mu; true: it raised mu.
+  bool update_model_bound(float ax_mps2, float ay_mps2, bool accel_valid);
+  /// Section 3: the model mu follows the lateral solution; lat_adopted: the
+  /// solution passed the adoption rules; true: an identification event.
+  bool follow_lateral(const LateralMuResult& lat, float ay_mps2, bool accel_valid,
+                      bool long_recent, bool& lat_adopted);
+  /// Section 4: the model mu's hold and its return to the default.
+  void hold_model(std::uint64_t t, bool event);
+  /// MuLowerBound and LowerBoundValid.
+  void update_published_bound(std::uint64_t t, float ax_mps2, float ay_mps2, bool accel_valid,
+                              float speed_mps, bool speed_valid, const LateralMuInput* axles);
+  /// The wheels at or past their longitudinal peak this period.
+  MuEvidence longitudinal_evidence(const MuSample samples[4], const MuEvidenceLoads& loads);
+  /// Fusion with the held evidence; MuIdentified, RoadFriction, MuUncertainty.
+  void fuse_and_publish(std::uint64_t t, const MuEvidence& e);
   /// The larger axle's demonstrated |F| / F_z from the single-track equations, 1 (0: no data).
   /// ax_mps2: the measured a_x through the same low-pass as in.
   float axle_utilisation(const LateralMuInput& in, float ax_mps2) const;
