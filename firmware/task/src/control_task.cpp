@@ -299,20 +299,7 @@ void ControlTask::build_conditions(std::uint64_t t) {
   c.overrun = have_overrun_ && t >= last_overrun_us_ && (t - last_overrun_us_) < kConditionHoldUs;
 }
 
-void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& tx,
-                       const ExecClock* clock) {
-  const std::uint64_t start_us = (clock != nullptr) ? clock->now_us() : 0u;
-  const std::uint64_t t = tick_time_us;
-  report_.tick_time_us = t;
-  if (started_ && t < last_tick_us_) {
-    restart_after_time_jump(t);
-  }
-  last_tick_us_ = t;
-
-  drain(t, rx);
-  refresh_samples(t);
-  build_conditions(t);
-  StatusConditions& c = report_.conditions;
+void ControlTask::note_can_faults(std::uint64_t t, const FrameSink& tx) {
   // A bus-off counts as a CAN fault event at every tick that sees it, and at
   // the tick after one that began and ended in between (the next received
   // frame ends it): FaultCode 9 is then held 100 ms, as for a transmit failure.
@@ -322,10 +309,11 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
     last_tx_failure_us_ = t;
   }
   bus_off_events_seen_ = bus_off_events;
-  c.can_fault = have_tx_failure_ && t >= last_tx_failure_us_ &&
-                (t - last_tx_failure_us_) < kConditionHoldUs;
+  report_.conditions.can_fault = have_tx_failure_ && t >= last_tx_failure_us_ &&
+                                 (t - last_tx_failure_us_) < kConditionHoldUs;
+}
 
-  // Estimator inputs.
+void ControlTask::build_inputs(std::uint64_t t) {
   core::EstimatorInputs& in = report_.inputs;
   in = core::EstimatorInputs{};
   in.time_us = t;
@@ -347,26 +335,12 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   }
   in.ground_speed_mps = ground_speed().aligned;
   in.ground_speed_valid = ground_speed().usable;
+}
 
-  // Inputs excluded as implausible (this period's, from the estimator) count
-  // as missing for the published status. They do not count for the
-  // re-initialisation rule below: the estimator keeps propagating what it
-  // can without them (its observer restarts by itself when they return), and
-  // its identified states (offsets, mu, cornering stiffness) do not depend
-  // on an excluded input's values. (Counting them re-initialised the
-  // estimator after the recorded drive's one steering spike, and the
-  // re-identified cornering stiffness then left beta 16 deg off.)
-  auto set_implausible = [this, &c](std::uint16_t mask) {
-    c.implausible = mask;
-    c.any_wheel_plausible = false;
-    for (int i = 0; i < 4; ++i) {
-      if (wheel_speed(i).usable && (mask & core::kExWheel(i)) == 0u) c.any_wheel_plausible = true;
-    }
-  };
-
+bool ControlTask::update_reinit(std::uint64_t t) {
   // Re-initialise the observer when its inputs return after a long outage:
   // its states were not propagated meanwhile and are worth nothing.
-  const bool beta_ok = beta_inputs_present(c);
+  const bool beta_ok = beta_inputs_present(report_.conditions);
   if (!beta_ok) {
     if (!beta_inputs_missing_) {
       beta_inputs_missing_ = true;
@@ -384,11 +358,29 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
     started_ = true;
     beta_inputs_missing_since_us_ = t;
   }
+  return beta_ok;
+}
 
+void ControlTask::run_estimators(bool beta_ok) {
+  StatusConditions& c = report_.conditions;
+  const core::EstimatorInputs& in = report_.inputs;
   core::EstimatorOutputs& out = report_.outputs;
   estimator_.step(in, out);  // its outputs guarded (core::guard_outputs)
   c.numeric_guard = out.numeric_guard;
-  set_implausible(out.excluded_inputs);
+  // Inputs excluded as implausible (this period's, from the estimator) count
+  // as missing for the published status. They do not count for the
+  // re-initialisation rule (update_reinit): the estimator keeps propagating
+  // what it can without them (its observer restarts by itself when they
+  // return), and its identified states (offsets, mu, cornering stiffness) do
+  // not depend on an excluded input's values. (Counting them re-initialised
+  // the estimator after the recorded drive's one steering spike, and the
+  // re-identified cornering stiffness then left beta 16 deg off.)
+  const std::uint16_t mask = out.excluded_inputs;
+  c.implausible = mask;
+  c.any_wheel_plausible = false;
+  for (int i = 0; i < 4; ++i) {
+    if (wheel_speed(i).usable && (mask & core::kExWheel(i)) == 0u) c.any_wheel_plausible = true;
+  }
 
   report_.has_linear = (linear_ != nullptr);
   report_.beta_linear_rad = 0.0f;
@@ -399,10 +391,9 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
     report_.beta_linear_rad = lo.beta_rad;
     report_.beta_linear_valid = lo.beta_valid && beta_ok;
   }
+}
 
-  report_.decision = decide_status(c);
-  publish(t, tx);
-
+void ControlTask::account_exec_time(std::uint64_t t, std::uint64_t start_us, const ExecClock* clock) {
   ++stats_.cycles;
   const std::uint64_t end_us = (clock != nullptr) ? clock->now_us() : 0u;
   const std::uint64_t exec_us = (end_us >= start_us) ? end_us - start_us : 0u;
@@ -413,6 +404,28 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
     have_overrun_ = true;
     last_overrun_us_ = t;
   }
+}
+
+void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& tx,
+                       const ExecClock* clock) {
+  const std::uint64_t start_us = (clock != nullptr) ? clock->now_us() : 0u;
+  const std::uint64_t t = tick_time_us;
+  report_.tick_time_us = t;
+  if (started_ && t < last_tick_us_) {
+    restart_after_time_jump(t);
+  }
+  last_tick_us_ = t;
+
+  drain(t, rx);
+  refresh_samples(t);
+  build_conditions(t);
+  note_can_faults(t, tx);
+  build_inputs(t);
+  const bool beta_ok = update_reinit(t);
+  run_estimators(beta_ok);
+  report_.decision = decide_status(report_.conditions);
+  publish(t, tx);
+  account_exec_time(t, start_us, clock);
 }
 
 void ControlTask::publish(std::uint64_t t, FrameSink& tx) {

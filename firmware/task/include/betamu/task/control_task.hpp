@@ -235,6 +235,18 @@ class ControlTask {
   void accept(const hal::CanFrame& frame, protocol::RxMsg msg, std::uint64_t rx_time_us);
   void refresh_samples(std::uint64_t tick_time_us);
   void build_conditions(std::uint64_t tick_time_us);
+  /// Bus-off and transmit failures: the CAN fault condition (code 9, held).
+  void note_can_faults(std::uint64_t tick_time_us, const FrameSink& tx);
+  /// The estimator's inputs from this tick's aligned samples (report_.inputs).
+  void build_inputs(std::uint64_t tick_time_us);
+  /// The re-initialisation after a long outage of IMU, steering or speed;
+  /// returns beta_inputs_present of this tick's conditions.
+  bool update_reinit(std::uint64_t tick_time_us);
+  /// Steps the estimator (and the shadow) on report_.inputs; the numeric
+  /// guard and the implausible inputs into the conditions.
+  void run_estimators(bool beta_ok);
+  /// Execution time and overrun accounting at the end of a tick.
+  void account_exec_time(std::uint64_t tick_time_us, std::uint64_t start_us, const ExecClock* clock);
   void publish(std::uint64_t tick_time_us, FrameSink& tx);
   void restart_after_time_jump(std::uint64_t tick_time_us);
 
