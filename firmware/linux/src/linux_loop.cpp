@@ -45,6 +45,10 @@ int LinuxLoop::run(hal::CanBus& bus, hal::PeriodicTick& tick, const hal::Clock& 
 
     task::run_tick(task_, info, src, sink, &exec_clock);  // the body every loop shares
     stats_.exec.add(task_.stats().exec_time_last_us);
+    if (task_.last().data_age_valid) {
+      const std::uint64_t late_us = info.woke_us >= info.deadline_us ? info.woke_us - info.deadline_us : 0u;
+      stats_.data_age.add(task_.last().data_age_us + late_us);
+    }
     ++stats_.cycles;
     if (duration_us > 0u && info.deadline_us >= start_us + duration_us) {
       break;
@@ -69,6 +73,13 @@ void LinuxLoop::print_statistics(std::FILE* out, const hal::CanBus& bus) const {
                " us); per tick median %" PRIu64 " us, p99 %" PRIu64 " us\n",
                ts.exec_time_max_us, ts.exec_time_last_us, period_us(task_.params()),
                stats_.exec.quantile_us(500), stats_.exec.quantile_us(990));
+  std::fprintf(out,
+               "  data age (BETA_MU send time minus the instant its inputs describe): median %" PRIu64
+               " us, p99 %" PRIu64 " us, max %" PRIu64 " us; alignment delay %" PRIu64
+               " us (chosen from the measured sender phases: %" PRIu64 " us%s)\n",
+               stats_.data_age.quantile_us(500), stats_.data_age.quantile_us(990),
+               stats_.data_age.max_us(), ts.align_delay_us, ts.align_delay_chosen_us,
+               ts.align_chosen ? "" : ", not chosen yet");
   std::fprintf(out, "  frames per ID: accepted rejected ignored\n");
   for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
     const auto m = static_cast<protocol::RxMsg>(i);

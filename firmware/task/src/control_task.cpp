@@ -63,20 +63,26 @@ void set_sample(Sample& s, float value, bool valid_bit, std::uint64_t rx_us) {
   s.rx_us = rx_us;
 }
 
-/// The sample's value at tick - kAlignDelayUs, interpolated between the last
-/// two samples (never extrapolated: held at either end).
-float aligned_value(const Sample& s, std::uint64_t tick_us) {
+/// The sample's value at tick - delay_us, interpolated between the last
+/// two samples (never extrapolated: held at either end); instant_us is the
+/// instant the value describes (tick - delay_us when interpolated, else the
+/// held sample's receive time).
+float aligned_value(const Sample& s, std::uint64_t tick_us, std::uint64_t delay_us,
+                    std::uint64_t& instant_us) {
+  instant_us = s.rx_us;
   if (!s.have_prev || s.rx_us <= s.prev_rx_us || s.rx_us - s.prev_rx_us > kAlignMaxGapUs ||
       !finite(s.prev_value) || !finite(s.value)) {
     return s.value;
   }
-  const std::uint64_t t_ref = tick_us > kAlignDelayUs ? tick_us - kAlignDelayUs : 0u;
+  const std::uint64_t t_ref = tick_us > delay_us ? tick_us - delay_us : 0u;
   if (t_ref >= s.rx_us) {
     return s.value;
   }
   if (t_ref <= s.prev_rx_us) {
+    instant_us = s.prev_rx_us;
     return s.prev_value;
   }
+  instant_us = t_ref;
   const float w = static_cast<float>(t_ref - s.prev_rx_us) / static_cast<float>(s.rx_us - s.prev_rx_us);
   return s.prev_value + w * (s.value - s.prev_value);
 }
@@ -141,6 +147,9 @@ void ControlTask::init(const Params& p, core::Estimator* shadow_linear, std::uin
   beta_inputs_missing_ = true;
   beta_inputs_missing_since_us_ = 0;
   started_ = false;
+  align_delay_us_ = kAlignDelayMaxUs;
+  align_window_started_ = false;
+  align_window_start_us_ = 0;
   report_ = TickReport{};
   stats_ = TaskStatistics{};
 }
@@ -241,7 +250,7 @@ void ControlTask::refresh_samples(std::uint64_t tick_time_us) {
     s.age_us = (frame_seen_[i] && tick_time_us >= frame_rx_us_[i]) ? tick_time_us - frame_rx_us_[i]
                                                                    : 0u;
     s.usable = expected(msg) && frame_seen_[i] && !rx_.missing(msg, tick_time_us) && s.valid_bit;
-    s.aligned = aligned_value(s, tick_time_us);
+    s.aligned = aligned_value(s, tick_time_us, align_delay_us_, s.instant_us);
   };
   for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
     const protocol::RxFrameRow& row = protocol::kRxFrames[i];
@@ -250,11 +259,60 @@ void ControlTask::refresh_samples(std::uint64_t tick_time_us) {
       refresh(samples_[first + k], static_cast<RxMsg>(i));
     }
   }
+  report_.align_delay_us = align_delay_us_;
   for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
     report_.frame_seen[i] = frame_seen_[i];
     report_.frame_age_us[i] =
         (frame_seen_[i] && tick_time_us >= frame_rx_us_[i]) ? tick_time_us - frame_rx_us_[i] : 0u;
   }
+}
+
+void ControlTask::measure_phases(std::uint64_t t) {
+  if (stats_.align_chosen) {
+    return;
+  }
+  if (align_window_started_ && t < align_window_start_us_) {
+    align_window_started_ = false;  // the tick time went back: the window starts again
+  }
+  bool all_fresh = true;
+  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+    const RxMsg m = static_cast<RxMsg>(i);
+    if (expected(m) && (!frame_seen_[i] || frame_rx_us_[i] > t || rx_.stale(m, t))) {
+      all_fresh = false;
+    }
+  }
+  if (!align_window_started_) {
+    if (!all_fresh) {
+      return;
+    }
+    align_window_started_ = true;
+    align_window_start_us_ = t;
+    for (std::uint64_t& a : stats_.align_phase_max_us) a = 0;
+  }
+  if (all_fresh) {
+    for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+      if (!expected(static_cast<RxMsg>(i))) continue;
+      const std::uint64_t age = t - frame_rx_us_[i];
+      if (age <= kAlignPhaseMaxUs && age > stats_.align_phase_max_us[i]) {
+        stats_.align_phase_max_us[i] = age;
+      }
+    }
+  }
+  if (t - align_window_start_us_ < kAlignWindowUs) {
+    return;
+  }
+  // The smallest D that covers every expected sender's latest measured phase
+  // plus the margin, at most one sender period.
+  std::uint64_t latest = 0;
+  for (std::uint64_t a : stats_.align_phase_max_us) {
+    if (a > latest) latest = a;
+  }
+  const std::uint64_t d = latest + kAlignMarginUs;
+  stats_.align_delay_chosen_us = d < kAlignDelayMaxUs ? d : kAlignDelayMaxUs;
+  if (kAlignUseMeasuredDelay) align_delay_us_ = stats_.align_delay_chosen_us;
+  stats_.align_delay_us = align_delay_us_;
+  stats_.align_chosen = true;
+  stats_.align_chosen_at_us = t;
 }
 
 void ControlTask::build_conditions(std::uint64_t t) {
@@ -399,11 +457,34 @@ void ControlTask::account_exec_time(std::uint64_t t, std::uint64_t start_us, con
   const std::uint64_t exec_us = (end_us >= start_us) ? end_us - start_us : 0u;
   stats_.exec_time_last_us = exec_us;
   if (exec_us > stats_.exec_time_max_us) stats_.exec_time_max_us = exec_us;
+  account_data_age(t, exec_us);
   if (exec_us > period_us(params())) {
     ++stats_.overruns;
     have_overrun_ = true;
     last_overrun_us_ = t;
   }
+}
+
+void ControlTask::account_data_age(std::uint64_t t, std::uint64_t exec_us) {
+  // The oldest instant among the usable inputs (of the expected frames: an
+  // input the vehicle does not have is never usable).
+  bool any = false;
+  bool held = false;
+  std::uint64_t oldest = 0;
+  const std::uint64_t t_ref = t > align_delay_us_ ? t - align_delay_us_ : 0u;
+  for (const Sample& s : samples_) {
+    if (!s.usable) continue;
+    if (!any || s.instant_us < oldest) oldest = s.instant_us;
+    if (s.instant_us < t_ref) held = true;
+    any = true;
+  }
+  if (held) ++stats_.align_held_ticks;
+  const std::uint64_t send_us = t + exec_us;  // the frames are sent within the execution time
+  report_.data_age_valid = any;
+  report_.data_age_us = (any && send_us >= oldest) ? send_us - oldest : 0u;
+  if (!any) return;
+  stats_.data_age_last_us = report_.data_age_us;
+  if (report_.data_age_us > stats_.data_age_max_us) stats_.data_age_max_us = report_.data_age_us;
 }
 
 void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& tx,
@@ -417,6 +498,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
   last_tick_us_ = t;
 
   drain(t, rx);
+  measure_phases(t);
   refresh_samples(t);
   build_conditions(t);
   note_can_faults(t, tx);

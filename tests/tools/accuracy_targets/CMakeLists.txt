@@ -19,3 +19,6 @@ betamu_add_cpputest(test_core_accuracy_targets_slow SOURCES test_accuracy_target
 add_executable(accuracy-phase-sweep phase_sweep_main.cpp)
 target_link_libraries(accuracy-phase-sweep PRIVATE betamu_scenario_run CLI11::CLI11 betamu_version betamu_host_flags)
 set_target_properties(accuracy-phase-sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# Data age: the alignment delay chosen from the measured sender phases (docs/performance.md).
+betamu_add_cpputest(test_data_age SOURCES test_data_age.cpp LIBS betamu_scenario_run)

@@ -15,10 +15,9 @@ bool default_vehicle(Params& out, std::string& error) {
                                    out, error);
 }
 
-bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, std::string& error,
-                  long tick_shift_us, const Params* observer) {
-  sim::Scenario sc;
-  if (!sim::load_scenario(name, sc, error)) return false;
+namespace {
+bool run(const sim::Scenario& sc, const std::string& name, const Params& p, ScenarioRun& out,
+         std::string& error, long tick_shift_us, const Params* observer, bool ticks_on_the_clock) {
   sim::SimOptions so;
   so.seed = 1;
   if (!sim::simulate(sc, p, so, out.sim, error)) return false;
@@ -42,6 +41,12 @@ bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, st
       log.insert(log.begin(), r);
     }
   }
+  if (ticks_on_the_clock && !log.empty()) {
+    canlog::LogRecord r = log.front();
+    r.time_us = sim::kEpochUs;  // simulation time 0 (a multiple of 10 ms)
+    r.frame.id = 0x7F0;
+    log.insert(log.begin(), r);
+  }
   replay::ReplayOptions ro;
   ro.params = observer != nullptr ? *observer : p;
   ro.linear_baseline = true;
@@ -57,6 +62,19 @@ bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, st
   if (!eval::evaluate(out.estimate, out.truth, eo, out.nonlinear, error)) return false;
   eo.beta_column = "beta_linear";
   return eval::evaluate(out.estimate, out.truth, eo, out.linear, error);
+}
+}  // namespace
+
+bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, std::string& error,
+                  long tick_shift_us, const Params* observer) {
+  sim::Scenario sc;
+  if (!sim::load_scenario(name, sc, error)) return false;
+  return run(sc, name, p, out, error, tick_shift_us, observer, false);
+}
+
+bool run_scenario_on_the_clock(const sim::Scenario& sc, const std::string& name, const Params& p,
+                               ScenarioRun& out, std::string& error) {
+  return run(sc, name, p, out, error, 0, nullptr, true);
 }
 
 std::size_t truth_row_at(const ScenarioRun& r, double t_s) {

@@ -8,6 +8,7 @@
 #include "betamu/eval/metrics.hpp"
 #include "betamu/params.hpp"
 #include "betamu/replay/replay.hpp"
+#include "betamu/sim/scenario.hpp"
 #include "betamu/sim/simulator.hpp"
 
 namespace betamu::accuracy {
@@ -32,6 +33,14 @@ bool default_vehicle(Params& out, std::string& error);
 /// simulated vehicle): a mistuned observer on the true vehicle.
 bool run_scenario(const std::string& name, const Params& p, ScenarioRun& out, std::string& error,
                   long tick_shift_us = 0, const Params* observer = nullptr);
+
+/// The same on a scenario already loaded (and edited, e.g. its sender
+/// phases), with the replay's ticks on the simulator's clock at multiples of
+/// 10 ms (a frame no one decodes, ID 0x7F0, at simulation time 0 starts the grid): a
+/// sender of phase P (s) then arrives P after the tick before the one that
+/// takes it.
+bool run_scenario_on_the_clock(const sim::Scenario& sc, const std::string& name, const Params& p,
+                               ScenarioRun& out, std::string& error);
 
 /// Time of the truth row closest to simulation time t_s, as a row index.
 std::size_t truth_row_at(const ScenarioRun& r, double t_s);

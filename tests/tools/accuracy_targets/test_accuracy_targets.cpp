@@ -106,18 +106,26 @@ TEST(accuracy_targets, start_at_speed_in_a_corner) {
 
 namespace {
 // Largest |difference| of the published beta (deg) and mu of run b against
-// run a, b's ticks compared with a's linearly interpolated at the same time.
+// run a, b's ticks compared with a's linearly interpolated at the same
+// instant described: a tick's outputs describe its time minus the alignment
+// delay D its task chose from the sender phases it measured
+// (docs/control-task.md, "Input alignment"), and another tick phase is
+// another D.
 void phase_difference(const ScenarioRun& a, const ScenarioRun& b, double& dbeta_deg, double& dmu) {
   dbeta_deg = 0.0;
   dmu = 0.0;
+  auto instant = [](const betamu::replay::ReplayTick& t) {
+    return t.time_us - t.report.align_delay_us;
+  };
   std::size_t j = 1;
   for (const auto& tb : b.replay.ticks) {
-    while (j < a.replay.ticks.size() && a.replay.ticks[j].time_us < tb.time_us) ++j;
+    const std::uint64_t ib = instant(tb);
+    while (j < a.replay.ticks.size() && instant(a.replay.ticks[j]) < ib) ++j;
     if (j >= a.replay.ticks.size()) break;
     const auto& t0 = a.replay.ticks[j - 1];
     const auto& t1 = a.replay.ticks[j];
-    if (t0.time_us > tb.time_us) continue;
-    const double w = double(tb.time_us - t0.time_us) / double(t1.time_us - t0.time_us);
+    if (instant(t0) > ib) continue;
+    const double w = double(ib - instant(t0)) / double(instant(t1) - instant(t0));
     const auto& o0 = t0.report.outputs;
     const auto& o1 = t1.report.outputs;
     const auto& ob = tb.report.outputs;
@@ -155,8 +163,10 @@ TEST(accuracy_targets, beta_and_mu_independent_of_tick_phase) {
       if (!betamu::accuracy::run_scenario(name, p, r, err, shift_us)) FAIL(err.c_str());
       double dbeta = 0.0, dmu = 0.0;
       phase_difference(base, r, dbeta, dmu);
-      std::printf("\n  %s tick phase +%ld us: beta differs by at most %.4f deg, mu by %.4f", name,
-                  shift_us, dbeta, dmu);
+      std::printf("\n  %s tick phase +%ld us (D %llu us, unshifted %llu us): beta differs by at most "
+                  "%.4f deg, mu by %.4f",
+                  name, shift_us, static_cast<unsigned long long>(r.replay.stats.align_delay_us),
+                  static_cast<unsigned long long>(base.replay.stats.align_delay_us), dbeta, dmu);
       CHECK(dbeta <= 0.03);
       CHECK(dmu <= 0.05);
     }

@@ -149,6 +149,16 @@ std::string summary_text(const ReplayResult& r, const Params& p, const SummaryCo
     std::snprintf(buf, sizeof buf, "  ticks: 0\n");
   }
   o += buf;
+  // The control task's input alignment (docs/control-task.md, "Input
+  // alignment"): the replay's execution time is 0, so the data age is D but
+  // on the ticks that held an input.
+  std::snprintf(buf, sizeof buf,
+                "  input alignment: delay %" PRIu64 " us (chosen from the measured sender phases: %"
+                PRIu64 " us%s); data age max %" PRIu64 " us; ticks holding an input %" PRIu64 "\n",
+                r.stats.align_delay_us, r.stats.align_delay_chosen_us,
+                r.stats.align_chosen ? "" : ", not chosen",
+                r.stats.data_age_max_us, r.stats.align_held_ticks);
+  o += buf;
   o += "  frames per ID: accepted rejected ignored\n";
   for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
     const auto m = static_cast<protocol::RxMsg>(i);

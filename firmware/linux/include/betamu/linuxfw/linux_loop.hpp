@@ -25,6 +25,11 @@ struct LoopStatistics {
   std::uint64_t tick_errors = 0;        ///< wait() failures other than Interrupted
   LatencyHistogram latency;             ///< wake-up time minus deadline, us
   LatencyHistogram exec;                ///< each tick's execution time (ControlTask's ExecClock), us
+  /// Each tick's data age (docs/performance.md, "Data age"): the wake-up
+  /// latency plus the task's data age (TickReport::data_age_us, which counts
+  /// from the tick's deadline), i.e. the BETA_MU send time minus the instant
+  /// its inputs describe, us; ticks without a usable input are not counted.
+  LatencyHistogram data_age;
 };
 
 class LinuxLoop {

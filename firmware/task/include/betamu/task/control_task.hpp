@@ -90,15 +90,60 @@ inline constexpr std::uint64_t kConditionHoldUs = 100000;  ///< codes 5, 7, 9 st
 /// after IMU, steering or speed were missing for at least this long, us.
 inline constexpr std::uint64_t kReinitAfterMissingUs = 500000;
 
-/// The estimator sees every signal as it was kAlignDelayUs before the tick,
+/// Input alignment (docs/control-task.md, "Input alignment"). The estimator
+/// sees every signal as it was a constant alignment delay D before the tick,
 /// linearly interpolated between its last two accepted samples: all signals
-/// then refer to the same instant whichever 10 ms sender phase they have, and
-/// a frame that arrives just after a tick instead of just before it changes
-/// the input by the jitter's share of one sample step, not by a whole step
-/// (the live chain ticks at another phase than the replay). One
-/// period of delay is the least that interpolates (rather than extrapolates)
-/// every signal sent each period.
-inline constexpr std::uint64_t kAlignDelayUs = 10000;
+/// then refer to the same instant whichever sender phase they have, and a
+/// frame that arrives just after a tick instead of just before it changes the
+/// input by the jitter's share of one sample step, not by a whole step (the
+/// live chain ticks at another phase than the replay). D interpolates (rather
+/// than holds) a signal while D is at least the age of its newest sample at
+/// the tick; the smallest such D is the oldest sender's phase behind the tick
+/// plus its jitter, which the task measures at start-up (kAlignWindowUs) and
+/// then keeps for the task's life, so the estimator's step stays one period.
+///
+/// D before it is chosen, and its largest value, us: one sender period (the
+/// CAN matrix's 10 ms cycle of every input frame). A sender whose frames
+/// straddle the tick (some just before it, some just after) has newest
+/// samples aged about 0 or about one period; no D covers both, and one period
+/// holds either kind by at most its jitter (the behaviour before D was
+/// measured, when it was always this value).
+inline constexpr std::uint64_t kAlignDelayMaxUs = 10000;
+/// The start-up window, us of tick time: from the first tick at which every
+/// expected input frame is fresh (seen and at most 30 ms old), the age of each
+/// one's newest sample is measured at every tick at which they all are, and D
+/// is chosen at the first tick this long after the window began. One second
+/// is 100 samples of each 10 ms sender: its jitter is uniform-like (task
+/// scheduling, arbitration), so the largest of 100 ages lies within about 1 %
+/// of the jitter range of its true largest value; and the start of a drive
+/// (the car standing or rolling off) is where a one-time change of D, which
+/// moves the inputs' instant forward once by kAlignDelayMaxUs - D, costs
+/// least.
+inline constexpr std::uint64_t kAlignWindowUs = 1000000;
+/// The margin added to the largest measured age, us: 1 ms is about four
+/// frame times at the matrix's 500 kbit/s (a DLC-8 standard frame is at most
+/// 135 bits with stuffing, 270 us), i.e. one frame's wait for the frame on the
+/// bus and three more higher-priority frames than the window saw, or a
+/// sender's task jitter 1 ms beyond what it showed in the window. A frame
+/// later than D is not lost: it is held at its newest sample, off by its
+/// lateness beyond D (counted in TaskStatistics::align_held_ticks), as any
+/// late frame was with D = one period. With it the data age is the oldest
+/// sender's phase plus its jitter plus 1 ms, within the target of the phase
+/// spread + 2 ms (docs/performance.md, "Data age").
+inline constexpr std::uint64_t kAlignMarginUs = 1000;
+/// Use the delay chosen from the measured phases (true), or keep one sender
+/// period (false: the data age stays 10 ms; the phases are still measured
+/// and the chosen value reported in TaskStatistics::align_delay_chosen_us).
+/// The trade, measured (docs/performance.md, "Data age"): a shorter D is a
+/// younger estimate but interpolates each signal at another weight between
+/// its samples, i.e. filters it differently; the recorded drive's beta RMS is
+/// 0.350 deg at D = 10 ms and 0.395 deg at its chosen 9 ms.
+inline constexpr bool kAlignUseMeasuredDelay = false;
+/// A newest sample older than this at a tick of the window is a lost frame
+/// (or a sender slower than the matrix's 10 ms), not a phase: it is not
+/// measured, us (one period plus the margin: a straddling sender's newest
+/// sample is at most one period plus its jitter old, and is measured).
+inline constexpr std::uint64_t kAlignPhaseMaxUs = kAlignDelayMaxUs + kAlignMarginUs;
 /// Two samples further apart than this are not interpolated (a gap): the
 /// latest one is used as it is, us.
 inline constexpr std::uint64_t kAlignMaxGapUs = 30000;
@@ -113,7 +158,10 @@ struct Sample {
   float prev_value = 0.0f;   ///< the accepted sample before it, SI units
   std::uint64_t prev_rx_us = 0;  ///< its receive time, us
   bool have_prev = false;    ///< prev_value holds a sample with Valid bit 1
-  float aligned = 0.0f;      ///< this tick: the value at tick - kAlignDelayUs (see above), SI units
+  float aligned = 0.0f;      ///< this tick: the value at tick - D (see above), SI units
+  /// This tick: the instant `aligned` describes, us: tick - D when it is
+  /// interpolated, else the receive time of the sample it holds.
+  std::uint64_t instant_us = 0;
 };
 
 /// Statistics since init(). Counters wrap at their type's limit.
@@ -132,6 +180,16 @@ struct TaskStatistics {
   std::uint32_t tx_failures = 0;        ///< frames the sink refused
   std::uint32_t estimator_resets = 0;   ///< observer re-initialisations after long outages (and time jumps back)
   std::uint32_t time_jumps_back = 0;    ///< ticks whose time was before the previous tick's (receive state restarted)
+  std::uint64_t align_delay_us = kAlignDelayMaxUs;  ///< the alignment delay D in use, us
+  bool align_chosen = false;            ///< D has been chosen from the measured phases
+  std::uint64_t align_delay_chosen_us = 0;  ///< the D chosen (in use when kAlignUseMeasuredDelay), us
+  std::uint64_t align_chosen_at_us = 0; ///< the tick time it was chosen at, us
+  /// Per input frame: the largest age of its newest sample at the start-up
+  /// window's ticks, us (0: not measured).
+  std::uint64_t align_phase_max_us[protocol::kRxMsgCount] = {};
+  std::uint64_t align_held_ticks = 0;   ///< ticks at which a usable input was held, not interpolated at tick - D
+  std::uint64_t data_age_last_us = 0;   ///< the last tick's data age (TickReport::data_age_us), us
+  std::uint64_t data_age_max_us = 0;    ///< the largest data age, us
 };
 
 /// What one tick computed and published.
@@ -144,6 +202,12 @@ struct TickReport {
   bool beta_linear_valid = false;       ///< its BetaValid (with the same input gating)
   std::uint64_t frame_age_us[protocol::kRxMsgCount] = {};  ///< age of each input's last accepted frame, us
   bool frame_seen[protocol::kRxMsgCount] = {};             ///< a frame of that input was accepted
+  std::uint64_t align_delay_us = 0;     ///< the alignment delay D of this tick, us
+  /// The data age: the BETA_MU send time (tick time + execution time) minus
+  /// the oldest instant the estimator's usable inputs describe, us (D when
+  /// every one is interpolated; 0 when none is usable, data_age_valid 0).
+  std::uint64_t data_age_us = 0;
+  bool data_age_valid = false;          ///< some input was usable, data_age_us is one
   StatusConditions conditions;          ///< the status table's inputs
   StatusDecision decision;              ///< the status table's result
   protocol::BetaMuSignals beta_mu;      ///< published BETA_MU signals
@@ -234,6 +298,8 @@ class ControlTask {
   void drain(std::uint64_t tick_time_us, FrameSource& rx);
   void accept(const hal::CanFrame& frame, protocol::RxMsg msg, std::uint64_t rx_time_us);
   void refresh_samples(std::uint64_t tick_time_us);
+  /// The start-up window: each expected frame's newest-sample age, and D at its end.
+  void measure_phases(std::uint64_t tick_time_us);
   void build_conditions(std::uint64_t tick_time_us);
   /// Bus-off and transmit failures: the CAN fault condition (code 9, held).
   void note_can_faults(std::uint64_t tick_time_us, const FrameSink& tx);
@@ -247,6 +313,8 @@ class ControlTask {
   void run_estimators(bool beta_ok);
   /// Execution time and overrun accounting at the end of a tick.
   void account_exec_time(std::uint64_t tick_time_us, std::uint64_t start_us, const ExecClock* clock);
+  /// This tick's data age from the oldest described instant and the execution time.
+  void account_data_age(std::uint64_t tick_time_us, std::uint64_t exec_us);
   void publish(std::uint64_t tick_time_us, FrameSink& tx);
   void restart_after_time_jump(std::uint64_t tick_time_us);
 
@@ -282,6 +350,10 @@ class ControlTask {
   std::uint64_t last_tx_failure_us_ = 0;  ///< last transmit failure or bus-off seen, us
   std::uint32_t bus_off_events_seen_ = 0;  ///< the sink's bus-off count at the last tick
   std::uint64_t last_tick_us_ = 0;         ///< the previous tick's time, us
+
+  std::uint64_t align_delay_us_ = kAlignDelayMaxUs;  ///< D, us
+  bool align_window_started_ = false;     ///< the start-up window is under way
+  std::uint64_t align_window_start_us_ = 0;  ///< its first tick, us
 
   bool beta_inputs_missing_ = true;
   std::uint64_t beta_inputs_missing_since_us_ = 0;
