@@ -25,6 +25,8 @@ grep -q 'period jitter (wake-up after deadline): median [0-9]* us, p99 [0-9]* us
   || fail "no jitter line"
 grep -q '^  execution time: max [0-9]* us, last [0-9]* us (period [0-9]* us); per tick median [0-9]* us, p99 [0-9]* us$' "$out" \
   || fail "no execution time line with the median and p99 per tick"
+grep -q '^  data age (BETA_MU send time minus the instant its inputs describe): median [0-9]* us, p99 [0-9]* us, max [0-9]* us; alignment delay [0-9]* us (chosen from the measured sender phases: [0-9]* us.*)$' "$out" \
+  || fail "no data age line with the median, p99 and the alignment delay"
 grep -q '^    0x100: [0-9]* [0-9]* [0-9]* ' "$out" || fail "no per-ID frame table"
 grep -q 'until SIGINT/SIGTERM' "$err" || fail "no start-up line on stderr"
 exit 0
