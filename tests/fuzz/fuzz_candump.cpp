@@ -5,6 +5,7 @@
 // - every record is well-formed: 11-bit id <= 0x7FF, 29-bit id <= 0x1FFFFFFF,
 //   len <= 8 (classic) or 64 (FD), remote frames classic with len <= 8, an
 //   interface name of 1..15 characters, an error frame never extended;
+// - the grammar's fast path gives what its general parser gives;
 // - round trip: format_line(record) parses back to the same record, and
 //   format_frame / parse_frame agree with it (the writer and the reader are
 //   each other's inverse on everything the reader accepts).
@@ -27,7 +28,31 @@ bool same_frame(const CanFrame& a, const CanFrame& b) {
   return std::memcmp(a.data, b.data, a.len) == 0;
 }
 
+/// The grammar's fast path (the lines betamu and candump -L write) agrees
+/// with its general parser: whatever parse_line_fast accepts, the general
+/// parser accepts with the same fields.
+void check_fast_path(std::string_view line) {
+  namespace candump = betamu::candump;
+  if (line.size() > 0xFFFFFFFFu) return;
+  const auto n = static_cast<std::uint32_t>(line.size());
+  candump::Line fast;
+  if (!candump::detail::parse_line_fast(line.data(), n, fast)) return;
+  candump::Line general;
+  FUZZ_CHECK(candump::parse_line_general(line.data(), n, general) == candump::Status::Record,
+             "fast path accepts a line the general parser does not");
+  FUZZ_CHECK(fast.time_us == general.time_us && fast.iface == general.iface &&
+                 fast.iface_len == general.iface_len && fast.direction == general.direction &&
+                 fast.error_frame == general.error_frame,
+             "fast path: other time, interface, direction or error flag");
+  const CanFrame& a = fast.frame;
+  const CanFrame& b = general.frame;
+  FUZZ_CHECK(a.id == b.id && a.len == b.len && a.extended == b.extended && a.remote == b.remote &&
+                 a.fd == b.fd && a.flags == b.flags && std::memcmp(a.data, b.data, sizeof a.data) == 0,
+             "fast path: other frame");
+}
+
 void check_line(std::string_view line) {
+  check_fast_path(line);
   LogRecord r;
   bool is_record = false;
   std::string reason;

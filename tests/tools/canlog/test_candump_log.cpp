@@ -555,3 +555,108 @@ TEST(candump_robustness, corrupted_lines_are_rejected_or_consistent) {
   CHECK(accepted > 1000);  // the corruptions are not all fatal ...
   CHECK(rejected > 1000);  // ... nor all harmless
 }
+
+TEST_GROUP(candump_fast_path){};
+
+namespace {
+
+namespace candump = betamu::candump;
+
+/// The fast path's result on line equals the general parser's: when
+/// parse_line_fast accepts a line, parse_line_general gives a record with
+/// the same fields (the whole frame, bytes beyond the length included).
+/// Returns whether the fast path took it.
+bool fast_agrees(const std::string& line) {
+  candump::Line fast;
+  candump::Line general;
+  const auto n = static_cast<std::uint32_t>(line.size());
+  const bool took = candump::detail::parse_line_fast(line.data(), n, fast);
+  const candump::Status st = candump::parse_line_general(line.data(), n, general);
+  candump::Line via;
+  const candump::Status st_via = candump::parse_line(line.data(), n, via);
+  CHECK_TEXT(st_via == st, line.c_str());  // parse_line: the general parser's status
+  if (!took) return false;
+  CHECK_TEXT(st == candump::Status::Record, line.c_str());
+  CHECK_TEXT(fast.time_us == general.time_us, line.c_str());
+  CHECK_TEXT(fast.iface == general.iface && fast.iface_len == general.iface_len, line.c_str());
+  CHECK_TEXT(fast.direction == general.direction, line.c_str());
+  CHECK_TEXT(fast.error_frame == general.error_frame, line.c_str());
+  const CanFrame& a = fast.frame;
+  const CanFrame& b = general.frame;
+  CHECK_TEXT(a.id == b.id && a.len == b.len && a.extended == b.extended && a.remote == b.remote &&
+                 a.fd == b.fd && a.flags == b.flags && std::memcmp(a.data, b.data, sizeof a.data) == 0,
+             line.c_str());
+  return true;
+}
+
+}  // namespace
+
+// The lines betamu and candump -L write take the fast path.
+TEST(candump_fast_path, takes_the_canonical_lines) {
+  CHECK(fast_agrees("(1700000000.000533) vcan0 120#710167010000308E"));
+  CHECK(fast_agrees("(1700000000.000533) vcan0 120#710167010000308E\r"));
+  CHECK(fast_agrees("(0000000001.999999) can1 7FF#"));
+  CHECK(fast_agrees("(9999999999.000000) vcan0 1FFFFFFF#aaBBccDD"));
+  CHECK(fast_agrees("(1700000000.123456) abcdefghijklmno 000#00112233445566"));
+  CHECK(fast_agrees("(1700000000.123456) v 001#ff  "));
+}
+
+// Every line the general parser handles differently (other digit counts,
+// separators, remote, FD and error frames, directions, errors) leaves the
+// fast path, and around the canonical lines every single edit either keeps
+// the general parser's result or leaves the fast path: all
+// substitutions, insertions and deletions of one character, exhaustively.
+TEST(candump_fast_path, agrees_with_the_general_parser_on_every_single_edit) {
+  const char* other[] = {
+      "(1.000000) vcan0 123#11", "(17000000000.000000) vcan0 123#11",
+      "(1700000000.12345) vcan0 123#11", "(1700000000.1234567) vcan0 123#11",
+      "(1700000000.123456)  vcan0 123#11", "(1700000000.123456)\tvcan0 123#11",
+      "(1700000000.123456) vcan0  123#11", " (1700000000.123456) vcan0 123#11",
+      "(1700000000.123456) vcan0 123#11.22", "(1700000000.123456) vcan0 123#R",
+      "(1700000000.123456) vcan0 123##1AABB", "(1700000000.123456) vcan0 20000004#0004000000000000",
+      "(1700000000.123456) vcan0 123#11 R", "(1700000000.123456) vcan0 800#11",
+      "(1700000000.123456) vcan0 3FFFFFFF#11", "(1700000000.123456) abcdefghijklmnop 123#11",
+      "(1700000000.123456) vcan0 123#112233445566778899", "(1700000000.123456) vcan0 123#1",
+      "(1700000000.123456) vc#n0 123#11", "(1700000000.123456) vcan0 12#11",
+  };
+  for (const char* line : other) CHECK_FALSE_TEXT(fast_agrees(line), line);
+
+  const char* seeds[] = {
+      "(1700000000.000533) vcan0 120#710167010000308E",
+      "(1700000000.123456) can1 1ABCDEF0#0011",
+      "(0000000000.000000) v 7FF#",
+  };
+  // Characters at the grammar's boundaries: digits, hex letters of both
+  // cases, the next letters, the separators, white space, NUL and bytes >= 0x80.
+  const char alphabet[] = "0189:/AFGafg@`#.()RrT \t\r\n\x7f\x80\xff";
+  std::size_t fast = 0;
+  std::size_t edits = 0;
+  for (const char* seed : seeds) {
+    const std::string base = seed;
+    for (std::size_t pos = 0; pos <= base.size(); ++pos) {
+      std::vector<std::string> lines;
+      for (std::size_t c = 0; c < sizeof alphabet - 1; ++c) {
+        const char ch = alphabet[c];
+        if (pos < base.size()) {
+          std::string s = base;
+          s[pos] = ch;
+          lines.push_back(s);
+        }
+        std::string ins = base;
+        ins.insert(ins.begin() + static_cast<long>(pos), ch);
+        lines.push_back(ins);
+      }
+      lines.push_back(std::string(1, '\0') + base);
+      if (pos < base.size()) lines.push_back(std::string(base).erase(pos, 1));
+      lines.push_back(base.substr(0, pos));  // truncations
+      for (const std::string& s : lines) {
+        ++edits;
+        if (fast_agrees(s)) ++fast;
+      }
+    }
+  }
+  // Both sides are exercised: many edits keep a canonical line (a digit for
+  // a digit, a hex digit for a hex digit), most leave it.
+  CHECK(fast > 300);
+  CHECK(edits - fast > 2000);
+}

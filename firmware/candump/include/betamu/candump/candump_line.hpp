@@ -277,10 +277,9 @@ inline Status parse_frame(const char* s, std::uint32_t n, Line& out) {
   return Status::Record;
 }
 
-/// Parses one line of n characters (a trailing "\r" or "\n" and surrounding
-/// white space are ignored). Record: out holds the frame; Blank: a blank or
-/// comment line; anything else: the line is malformed.
-inline Status parse_line(const char* s, std::uint32_t n, Line& out) {
+/// The general parser of parse_line (below): every line of the grammar, and
+/// the first error of a malformed one. parse_line tries the fast path first.
+inline Status parse_line_general(const char* s, std::uint32_t n, Line& out) {
   using namespace detail;
   std::uint32_t b = 0;
   while (b < n && is_space(s[b])) ++b;
@@ -362,6 +361,175 @@ inline Status parse_line(const char* s, std::uint32_t n, Line& out) {
 
 namespace detail {
 
+/// Character class of the fast path: 1 for a character an interface name may
+/// hold (0x21..0x7E except '#', '(' and ')', as parse_line_general checks).
+struct IfaceTable {
+  unsigned char v[256];
+  constexpr IfaceTable() : v() {
+    for (int i = 0; i < 256; ++i) v[i] = (i >= 0x21 && i <= 0x7E && i != '#' && i != '(' && i != ')') ? 1u : 0u;
+  }
+};
+inline constexpr IfaceTable kIfaceTable{};
+
+/// 8 characters as one word, the first in the low byte, whatever the byte
+/// order (compilers turn this into one load on a little-endian machine).
+inline std::uint64_t load8_le(const char* p) {
+  const auto b = [p](int k) { return static_cast<std::uint64_t>(static_cast<unsigned char>(p[k])); };
+  return b(0) | (b(1) << 8) | (b(2) << 16) | (b(3) << 24) | (b(4) << 32) | (b(5) << 40) |
+         (b(6) << 48) | (b(7) << 56);
+}
+
+/// All 8 characters of w (load8_le) are '0'..'9': each byte's high nibble is
+/// 3 and adding 6 keeps it 3 (no byte carries into the next: each is at most
+/// 0x3F + 6 when the first test holds).
+inline bool all_digits8(std::uint64_t w) {
+  constexpr std::uint64_t kHigh = 0xF0F0F0F0F0F0F0F0ull;
+  constexpr std::uint64_t kThrees = 0x3030303030303030ull;
+  return (w & kHigh) == kThrees && ((w + 0x0606060606060606ull) & kHigh) == kThrees;
+}
+
+/// The value of 8 decimal digits (all_digits8(w)), the first the most
+/// significant: pairs, then quadruples, then the two halves, by multiplies
+/// whose partial products do not overlap (each lane holds at most 9999).
+inline std::uint32_t value_digits8(std::uint64_t w) {
+  w -= 0x3030303030303030ull;
+  w = (w * 10u) + (w >> 8);  // each 16-bit lane's low byte: 10 * first + second digit
+  w = (((w & 0x000000FF000000FFull) * 0x000F424000000064ull) +   // 100 and 10^6
+       (((w >> 16) & 0x000000FF000000FFull) * 0x0000271000000001ull)) >> 32;  // 1 and 10^4
+  return static_cast<std::uint32_t>(w);
+}
+
+/// Clears f field by field: the stores compile to a few wide ones (a value
+/// initialisation of a partly written frame can become a byte-wise string
+/// instruction, several times slower).
+inline void clear_frame(hal::CanFrame& f) {
+  f.id = 0;
+  f.len = 0;
+  f.extended = false;
+  f.remote = false;
+  f.fd = false;
+  f.flags = 0;
+  for (std::uint8_t& b : f.data) b = 0;
+}
+
+/// 8 hex digits (load8_le) as 4 bytes, the first two digits the first byte
+/// (its low byte); false when a character is not a hex digit. Per byte x,
+/// ge(x, c) = bit 7 of x + 0x80 - c (exact while x < 0x80: no carry reaches
+/// the next byte), so a digit is ge(x, '0') and not ge(x, '9' + 1), a letter
+/// the same on x | 0x20 with 'a' and 'f' + 1.
+inline bool hex_bytes8(std::uint64_t w, std::uint32_t& out) {
+  constexpr std::uint64_t kOnes = 0x0101010101010101ull;
+  constexpr std::uint64_t kHigh = 0x8080808080808080ull;
+  if ((w & kHigh) != 0u) return false;
+  const std::uint64_t digit = (w + (0x80u - 0x30u) * kOnes) & ~(w + (0x80u - 0x3Au) * kOnes) & kHigh;
+  const std::uint64_t y = w | 0x20u * kOnes;
+  const std::uint64_t letter = (y + (0x80u - 0x61u) * kOnes) & ~(y + (0x80u - 0x67u) * kOnes) & kHigh;
+  if ((digit | letter) != kHigh) return false;
+  // Digit values: the low nibble ('a' and 'A' have 1, so letters add 9).
+  const std::uint64_t v = (w & 0x0F0F0F0F0F0F0F0Full) + (letter >> 7) * 9u;
+  // Byte 2k becomes digit 2k << 4 | digit 2k + 1; then bytes 0, 2, 4, 6 packed.
+  std::uint64_t t = ((v << 4) | (v >> 8)) & 0x00FF00FF00FF00FFull;
+  t = (t | (t >> 8)) & 0x0000FFFF0000FFFFull;
+  t = (t | (t >> 16)) & 0x00000000FFFFFFFFull;
+  out = static_cast<std::uint32_t>(t);
+  return true;
+}
+
+/// A classic data frame's part ("123#11223344", "12345678#", no separators,
+/// 11-bit or 29-bit identifier in range, no error flag) into f; false for
+/// anything else (which parse_frame then handles, errors included), f
+/// clobbered then.
+inline bool parse_frame_fast(const char* s, std::uint32_t n, hal::CanFrame& f) {
+  std::uint32_t hash = 0;
+  if (n >= 4u && s[3] == '#') {
+    hash = 3u;
+  } else if (n >= 9u && s[8] == '#') {
+    hash = 8u;
+  } else {
+    return false;
+  }
+  const std::uint32_t m = n - hash - 1u;
+  if ((m & 1u) != 0u || m > 16u) return false;  // odd, too long, or 'R' / '#' forms
+  std::uint32_t id = 0;
+  int bad = 0;
+  for (std::uint32_t i = 0; i < hash; ++i) {
+    const int v = hex_value(s[i]);
+    bad |= v;
+    id = (id << 4) | (static_cast<std::uint32_t>(v) & 0xFu);
+  }
+  if (bad < 0) return false;
+  if (hash == 3u ? id > kSffMask : id > kEffMask) return false;  // range errors, error frames
+  // The 8 classic bytes, zero beyond the length: 4 bytes per 8 digits, then pairs.
+  const char* d = s + hash + 1u;
+  std::uint32_t bytes[2] = {0u, 0u};
+  std::uint32_t k = 0;
+  for (; k + 8u <= m; k += 8u) {
+    if (!hex_bytes8(load8_le(d + k), bytes[k / 8u])) return false;
+  }
+  for (; k < m; k += 2u) {
+    const int hi = hex_value(d[k]);
+    const int lo = hex_value(d[k + 1u]);
+    bad |= hi | lo;
+    bytes[k / 8u] |= ((static_cast<std::uint32_t>(hi) & 0xFu) << 4 | (static_cast<std::uint32_t>(lo) & 0xFu))
+                     << (4u * (k % 8u));
+  }
+  if (bad < 0) return false;
+  f.id = id;
+  f.len = static_cast<std::uint8_t>(m / 2u);
+  f.extended = hash == 8u;
+  f.remote = false;
+  f.fd = false;
+  f.flags = 0;
+  for (std::uint32_t b = 0; b < 8u; ++b) f.data[b] = static_cast<std::uint8_t>(bytes[b / 4u] >> (8u * (b % 4u)));
+  for (std::uint32_t b = 8; b < sizeof f.data; ++b) f.data[b] = 0;
+  return true;
+}
+
+/// The fast path of parse_line: the lines candump -L and betamu write,
+/// "(" 10 digits "." 6 digits ") " IFACE " " classic data frame, then only
+/// white space. True with out set as parse_line_general would; false for
+/// any other line (parse_line_general then decides; out.frame may be
+/// clobbered then, the general parser sets it again).
+inline bool parse_line_fast(const char* s, std::uint32_t n, Line& out) {
+  // The shortest such line: "(" 10 "." 6 ")" " " 1 " " "123#" = 25 characters.
+  if (n < 25u || s[0] != '(' || s[11] != '.' || s[18] != ')' || s[19] != ' ') return false;
+  const std::uint64_t sec_hi = load8_le(s + 1);  // the first 8 of the 10 digits of seconds
+  // The 6 digits of microseconds behind two '0's (the word of s[12..19] moved up 2 bytes).
+  const std::uint64_t usec_w = (load8_le(s + 12) << 16) | 0x3030u;
+  const unsigned d9 = static_cast<unsigned>(static_cast<unsigned char>(s[9])) - '0';
+  const unsigned d10 = static_cast<unsigned>(static_cast<unsigned char>(s[10])) - '0';
+  if (!all_digits8(sec_hi) || !all_digits8(usec_w) || d9 > 9u || d10 > 9u) return false;
+  std::uint32_t k = 20;
+  while (k < n && k < 20u + kMaxIfaceLen + 1u && kIfaceTable.v[static_cast<unsigned char>(s[k])] != 0u) ++k;
+  const std::uint32_t iface_len = k - 20u;
+  if (iface_len == 0u || iface_len > kMaxIfaceLen || k + 1u >= n || s[k] != ' ') return false;
+  const std::uint32_t frame_b = k + 1u;
+  std::uint32_t e = n;
+  while (e > frame_b && is_space(s[e - 1u])) --e;
+  if (!parse_frame_fast(s + frame_b, e - frame_b, out.frame)) return false;
+  out.error_frame = false;
+  out.time_us = (static_cast<std::uint64_t>(value_digits8(sec_hi)) * 100u + d9 * 10u + d10) * 1000000u +
+                value_digits8(usec_w);
+  out.iface = s + 20;
+  out.iface_len = iface_len;
+  out.direction = '\0';
+  return true;
+}
+
+}  // namespace detail
+
+/// Parses one line of n characters (a trailing "\r" or "\n" and surrounding
+/// white space are ignored). Record: out holds the frame; Blank: a blank or
+/// comment line; anything else: the line is malformed. The lines betamu and
+/// candump -L write take a fast path (detail::parse_line_fast, the same
+/// result); every other line, and every error, parse_line_general.
+inline Status parse_line(const char* s, std::uint32_t n, Line& out) {
+  if (detail::parse_line_fast(s, n, out)) return Status::Record;
+  return parse_line_general(s, n, out);
+}
+
+namespace detail {
+
 /// Unchecked writers for the fast path (the caller guarantees the room).
 inline char* put_hex_fast(char* p, std::uint32_t v, int digits) {
   for (int i = digits - 1; i >= 0; --i) *p++ = kHexUpper[(v >> (4 * i)) & 0xFu];
@@ -402,6 +570,64 @@ inline char* put_decimal_fast(char* p, std::uint64_t v, int min_digits) {
   return p;
 }
 
+/// v (0..99) as two digits.
+inline char* put_pair_fast(char* p, std::uint32_t v) {
+  p[0] = kDecPairs.c[2u * v];
+  p[1] = kDecPairs.c[2u * v + 1u];
+  return p + 2;
+}
+
+/// v (below 10^8) as exactly 8 digits: four pairs from 32-bit divisions by
+/// constants (multiplications), no 64-bit division loop.
+inline char* put_digits8_fast(char* p, std::uint32_t v) {
+  const std::uint32_t hi = v / 10000u;
+  const std::uint32_t lo = v % 10000u;
+  p = put_pair_fast(p, hi / 100u);
+  p = put_pair_fast(p, hi % 100u);
+  p = put_pair_fast(p, lo / 100u);
+  return put_pair_fast(p, lo % 100u);
+}
+
+/// "(SECONDS.MICROS)" of time_us: the seconds in at least 10 digits
+/// (zero-padded), the microseconds in 6, as put_decimal_fast writes them;
+/// room for 1 + 14 + 1 + 6 + 1 characters. Returns the end.
+inline char* put_time_fast(char* p, std::uint64_t time_us) {
+  const std::uint64_t sec = time_us / 1000000u;
+  const auto usec = static_cast<std::uint32_t>(time_us % 1000000u);
+  *p++ = '(';
+  if (sec < 10000000000ull) {  // 10 digits: every date from 1970 to 2286
+    p = put_pair_fast(p, static_cast<std::uint32_t>(sec / 100000000u));
+    p = put_digits8_fast(p, static_cast<std::uint32_t>(sec % 100000000u));
+  } else {
+    p = put_decimal_fast(p, sec, 10);
+  }
+  *p++ = '.';
+  p = put_pair_fast(p, usec / 10000u);
+  p = put_pair_fast(p, usec / 100u % 100u);
+  p = put_pair_fast(p, usec % 100u);
+  *p++ = ')';
+  return p;
+}
+
+/// 4 bytes (b's low byte the first) as 8 upper-case hex digits, the first
+/// byte's high nibble in the result's low byte: the bytes spread to every
+/// other byte, the nibbles split into the two halves of each, then '0' added
+/// to each and 7 more where the nibble is 10 or above (bit 4 of nibble + 6).
+inline std::uint64_t hex_chars8(std::uint32_t b) {
+  std::uint64_t y = b;
+  y = (y | (y << 16)) & 0x0000FFFF0000FFFFull;
+  y = (y | (y << 8)) & 0x00FF00FF00FF00FFull;  // byte k of b in byte 2k
+  const std::uint64_t n = ((y >> 4) & 0x000F000F000F000Full) | ((y & 0x000F000F000F000Full) << 8);
+  const std::uint64_t letters = ((n + 0x0606060606060606ull) >> 4) & 0x0101010101010101ull;
+  return n + 0x3030303030303030ull + letters * 7u;
+}
+
+/// w's 8 bytes to p, the low byte first (one store on a little-endian machine).
+inline char* store8_le(char* p, std::uint64_t w) {
+  for (int k = 0; k < 8; ++k) p[k] = static_cast<char>((w >> (8 * k)) & 0xFFu);
+  return p + 8;
+}
+
 /// The frame part into p (room for 8 + 2 + 1 + 128 characters); returns the end.
 inline char* put_frame_fast(char* p, const hal::CanFrame& f, bool error_frame) {
   if (error_frame) {
@@ -425,7 +651,14 @@ inline char* put_frame_fast(char* p, const hal::CanFrame& f, bool error_frame) {
   } else if (len > 8u) {
     len = 8u;
   }
-  for (std::uint32_t k = 0; k < len; ++k) {
+  std::uint32_t k = 0;
+  for (; k + 4u <= len; k += 4u) {
+    const std::uint8_t* d = f.data + k;  // constant offsets: one load on a little-endian machine
+    const std::uint32_t b = static_cast<std::uint32_t>(d[0]) | static_cast<std::uint32_t>(d[1]) << 8 |
+                            static_cast<std::uint32_t>(d[2]) << 16 | static_cast<std::uint32_t>(d[3]) << 24;
+    p = store8_le(p, hex_chars8(b));
+  }
+  for (; k < len; ++k) {
     *p++ = kHexPairs.c[2u * f.data[k]];
     *p++ = kHexPairs.c[2u * f.data[k] + 1u];
   }
@@ -447,7 +680,11 @@ inline std::uint32_t copy_out(const char* tmp, std::uint32_t n, char* out, std::
 /// characters are written (a return value above cap: it did not fit).
 inline std::uint32_t format_frame(const hal::CanFrame& f, bool error_frame, char* out,
                                   std::uint32_t cap) {
-  char tmp[8u + 2u + 1u + 128u];
+  constexpr std::uint32_t kMaxFrame = 8u + 2u + 1u + 128u;
+  if (cap >= kMaxFrame) {  // straight into out when it surely fits
+    return static_cast<std::uint32_t>(detail::put_frame_fast(out, f, error_frame) - out);
+  }
+  char tmp[kMaxFrame];
   const char* end = detail::put_frame_fast(tmp, f, error_frame);
   return detail::copy_out(tmp, static_cast<std::uint32_t>(end - tmp), out, cap);
 }
@@ -466,11 +703,7 @@ inline std::uint32_t format_line(std::uint64_t time_us, const char* iface, std::
   // name is then cut at 15 characters in tmp and the rest written after it).
   char* p = cap >= need ? out : tmp;
   char* const begin = p;
-  *p++ = '(';
-  p = put_decimal_fast(p, time_us / 1000000u, 10);
-  *p++ = '.';
-  p = put_decimal_fast(p, time_us % 1000000u, 6);
-  *p++ = ')';
+  p = put_time_fast(p, time_us);
   *p++ = ' ';
   if (begin == out) {
     for (std::uint32_t k = 0; k < iface_len; ++k) *p++ = iface[k];
@@ -487,6 +720,22 @@ inline std::uint32_t format_line(std::uint64_t time_us, const char* iface, std::
   const char* fend = put_frame_fast(ftmp, f, error_frame);
   const auto m = static_cast<std::uint32_t>(fend - ftmp);
   for (std::uint32_t k = 0; k < m; ++k) put(out, cap, n, ftmp[k]);
+  return n;
+}
+
+/// The part of format_line before the frame, "(1700000000.123456) vcan0 ":
+/// format_line is this followed by format_frame (a writer of several frames
+/// of one time formats it once). Returns the length; at most cap characters
+/// are written (a return value above cap: it did not fit).
+inline std::uint32_t format_line_prefix(std::uint64_t time_us, const char* iface,
+                                        std::uint32_t iface_len, char* out, std::uint32_t cap) {
+  using namespace detail;
+  char tmp[1u + 14u + 1u + 6u + 1u + 1u];
+  char* p = put_time_fast(tmp, time_us);
+  *p++ = ' ';
+  std::uint32_t n = copy_out(tmp, static_cast<std::uint32_t>(p - tmp), out, cap);
+  for (std::uint32_t k = 0; k < iface_len; ++k) put(out, cap, n, iface[k]);
+  put(out, cap, n, ' ');
   return n;
 }
 
