@@ -270,6 +270,7 @@ struct LogReader::Impl {
   std::uint64_t asc_last_us = 0;
   std::string asc_iface;       ///< "ch<N>" of the last ASC record (capacity reused)
   std::string last_iface;      ///< the interface of the last record (the fast path)
+  candump::Line parsed;        ///< the candump grammar's result (reused: no initialisation per line)
   bool finished = false;       ///< the end-of-log check ran
   std::string error;
   std::string reason;          ///< scratch for parse errors (capacity reused)
@@ -485,7 +486,13 @@ struct LogReader::Impl {
   }
 
   void note_interface(std::string_view iface) {
-    if (iface == last_iface) return;
+    // The same as the last record's (nearly every record): compared in line,
+    // names are at most a few characters (a library memcmp call costs more).
+    if (iface.size() == last_iface.size()) {
+      std::size_t k = 0;
+      while (k < iface.size() && iface[k] == last_iface[k]) ++k;
+      if (k == iface.size()) return;
+    }
     last_iface.assign(iface.data(), iface.size());
     for (const std::string& i : info.interfaces) {
       if (i == iface) return;
@@ -511,7 +518,7 @@ struct LogReader::Impl {
         format_known = true;
       }
       if (info.format == LogFormat::Candump) {
-        candump::Line l;
+        candump::Line& l = parsed;
         const candump::Status st =
             candump::parse_line(line.data(), static_cast<std::uint32_t>(line.size()), l);
         if (st == candump::Status::Blank) continue;
