@@ -16,6 +16,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -134,6 +135,8 @@ class WriteSink : public betamu::replay::TickSink {
   /// Opens every output (after the log was checked, before the first tick).
   bool begin(std::string_view iface) override {
     iface_.assign(iface.data(), iface.size());
+    // "(" up to 20 digits "." 6 digits ") " IFACE " ".
+    prefix_.assign(std::max<std::size_t>(kPrefixCopy, 1u + 20u + 1u + 6u + 2u + iface_.size() + 1u), '\0');
     if (!out.open(output_path_)) return fail_open(output_path_);
     if (!csv_path_.empty()) {
       if (!csv.open(csv_path_)) return fail_open(csv_path_);
@@ -147,15 +150,26 @@ class WriteSink : public betamu::replay::TickSink {
   bool on_tick(const betamu::replay::ReplayTick& tick, const betamu::hal::CanFrame* sent,
                std::size_t n) override {
     namespace candump = betamu::candump;
-    const auto iface_len = static_cast<std::uint32_t>(iface_.size());
-    const std::size_t room = candump::kMaxFormattedLine + iface_.size() + 1u;
-    for (std::size_t i = 0; i < n; ++i) {
-      char* p = out.reserve(room);
-      if (p == nullptr) return fail_write(out);
-      const std::uint32_t len = candump::format_line(tick.time_us, iface_.data(), iface_len, sent[i],
-                                                     false, p, static_cast<std::uint32_t>(room - 1u));
-      p[len] = '\n';
-      out.commit(len + 1u);
+    if (n > 0) {
+      // "(SECONDS.MICROS) IFACE " once per tick (candump::format_line_prefix;
+      // prefix_ has room for any interface name), then each frame after it.
+      const auto iface_len = static_cast<std::uint32_t>(iface_.size());
+      const std::uint32_t plen = candump::format_line_prefix(
+          tick.time_us, iface_.data(), iface_len, prefix_.data(), static_cast<std::uint32_t>(prefix_.size()));
+      const std::size_t room = prefix_.size() + candump::kMaxFormattedLine + 1u;
+      for (std::size_t i = 0; i < n; ++i) {
+        char* p = out.reserve(room);
+        if (p == nullptr) return fail_write(out);
+        if (plen <= kPrefixCopy) {
+          std::memcpy(p, prefix_.data(), kPrefixCopy);  // a fixed copy (prefix_ and room hold it)
+        } else {
+          std::memcpy(p, prefix_.data(), plen);
+        }
+        const std::uint32_t len =
+            plen + candump::format_frame(sent[i], false, p + plen, candump::kMaxFormattedLine);
+        p[len] = '\n';
+        out.commit(len + 1u);
+      }
     }
     if (csv.is_open()) {
       row_ = betamu::replay::csv_row(tick);
@@ -182,6 +196,11 @@ class WriteSink : public betamu::replay::TickSink {
   }
   std::string output_path_, csv_path_, summary_path_;
   std::string iface_;
+  /// Bytes of the prefix copied at once when it is no longer (21 + an
+  /// interface name of up to 11 characters, at 10 digits of seconds): one
+  /// fixed copy instead of a library call per line.
+  static constexpr std::uint32_t kPrefixCopy = 32u;
+  std::vector<char> prefix_;  ///< the current tick's line prefix (sized in begin)
   std::string row_;
 };
 
