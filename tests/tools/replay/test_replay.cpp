@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -701,4 +702,133 @@ TEST(replay_cli, a_gap_of_days_exits_0_and_names_the_gap_on_stderr) {
   const std::size_t summary = r.err.find("betamu-replay summary\n");
   CHECK_TEXT(summary != std::string::npos, r.err.c_str());
   UNSIGNED_LONGS_EQUAL(1, count_lines(r.err.substr(0, summary)));
+}
+
+TEST_GROUP(replay_spool){};
+
+namespace {
+
+bool same_view(const betamu::canlog::RecordView& a, const betamu::canlog::RecordView& b) {
+  const betamu::hal::CanFrame& f = a.frame;
+  const betamu::hal::CanFrame& g = b.frame;
+  return a.time_us == b.time_us && a.iface == b.iface && a.direction == b.direction &&
+         a.error_frame == b.error_frame && f.id == g.id && f.len == g.len && f.extended == g.extended &&
+         f.remote == g.remote && f.fd == g.fd && f.flags == g.flags &&
+         std::memcmp(f.data, g.data, sizeof f.data) == 0;
+}
+
+}  // namespace
+
+// The spool gives back every record as the first pass read it: classic,
+// extended, remote, FD (64 bytes) and error frames, directions, and the
+// interface whenever it changes (a name of 255 characters too); then the
+// second pass reads the file, not the input; a third pass reads it again.
+TEST(replay_spool, second_pass_returns_the_first_pass_records_exactly) {
+  std::vector<LogRecord> log;
+  for (int i = 0; i < 5000; ++i) {
+    LogRecord r;
+    r.time_us = 1700000000000000ull + static_cast<std::uint64_t>(i) * 997u;
+    r.iface = i < 4000 ? "vcan0" : (i < 4500 ? std::string(255, 'x') : "can1");
+    r.frame.id = static_cast<std::uint32_t>(i * 7919) & 0x7FFu;
+    r.frame.len = static_cast<std::uint8_t>(i % 9);
+    for (int b = 0; b < r.frame.len; ++b) r.frame.data[b] = static_cast<std::uint8_t>(i * 31 + b);
+    if (i % 11 == 0) {
+      r.frame.extended = true;
+      r.frame.id = static_cast<std::uint32_t>(i) * 104729u & 0x1FFFFFFFu;
+    }
+    if (i % 13 == 0) {
+      r.frame.remote = true;
+      std::memset(r.frame.data, 0, sizeof r.frame.data);
+    }
+    if (i % 17 == 0) {
+      r.frame.fd = true;
+      r.frame.remote = false;
+      r.frame.flags = static_cast<std::uint8_t>(i & 3);
+      r.frame.len = static_cast<std::uint8_t>(i % 65);
+      std::memset(r.frame.data, 0, sizeof r.frame.data);  // an FD frame's bytes beyond len are 0
+      for (int b = 0; b < r.frame.len; ++b) r.frame.data[b] = static_cast<std::uint8_t>(i + b);
+    }
+    if (i % 19 == 0) {
+      r.error_frame = true;
+      r.frame = betamu::hal::CanFrame{};
+      r.frame.id = 4;
+      r.frame.len = 8;
+      r.frame.data[1] = 4;
+    }
+    r.direction = i % 3 == 0 ? 'R' : (i % 3 == 1 ? 'T' : '\0');
+    log.push_back(r);
+  }
+  betamu::canlog::VectorRecordSource vec(log);
+  betamu::replay::SpooledSource spool(vec);
+  betamu::canlog::RecordView v;
+  std::vector<betamu::canlog::RecordView> views;
+  std::vector<std::string> names;
+  while (spool.next(v)) {
+    views.push_back(v);
+    names.emplace_back(v.iface);
+  }
+  UNSIGNED_LONGS_EQUAL(log.size(), views.size());
+  for (int pass = 2; pass <= 3; ++pass) {
+    CHECK_TRUE(spool.rewind());
+    CHECK_TRUE(spool.replaying());
+    std::size_t k = 0;
+    while (spool.next(v)) {
+      CHECK_TRUE(k < views.size());
+      betamu::canlog::RecordView expect = views[k];
+      expect.iface = names[k];
+      CHECK_TEXT(same_view(v, expect), std::to_string(k).c_str());
+      ++k;
+    }
+    STRCMP_EQUAL("", spool.error().c_str());
+    UNSIGNED_LONGS_EQUAL(log.size(), k);
+  }
+}
+
+// A rewind before the first pass reached the end reads the input again.
+TEST(replay_spool, rewind_before_the_end_reads_the_input_again) {
+  const std::vector<LogRecord> log = good_log(1700000000000000ull, 200);
+  betamu::canlog::VectorRecordSource vec(log);
+  betamu::replay::SpooledSource spool(vec);
+  betamu::canlog::RecordView v;
+  CHECK_TRUE(spool.next(v));
+  CHECK_TRUE(spool.rewind());
+  CHECK_FALSE(spool.replaying());
+  std::size_t n = 0;
+  while (spool.next(v)) ++n;
+  UNSIGNED_LONGS_EQUAL(log.size(), n);
+}
+
+// The replay through the spool is the replay of the records themselves:
+// every tick's report and sent frame.
+TEST(replay_spool, replay_through_the_spool_equals_the_replay_of_the_records) {
+  const std::vector<LogRecord> log = good_log(1700000000000000ull, 3000);
+  betamu::replay::ReplayOptions opt;
+  betamu::replay::ReplayResult direct;
+  std::string err;
+  CHECK_TRUE(betamu::replay::run_replay(log, opt, direct, err));
+
+  struct Collect : betamu::replay::TickSink {
+    std::vector<std::uint64_t> times;
+    std::vector<betamu::hal::CanFrame> sent;
+    bool on_tick(const betamu::replay::ReplayTick& t, const betamu::hal::CanFrame* f, std::size_t n) override {
+      times.push_back(t.time_us);
+      sent.insert(sent.end(), f, f + n);
+      return true;
+    }
+  } sink;
+  betamu::canlog::VectorRecordSource vec(log);
+  betamu::replay::SpooledSource spool(vec);
+  betamu::replay::ReplayResult via;
+  CHECK_TRUE(betamu::replay::replay_stream(spool, opt, &sink, via, err));
+  CHECK_TRUE(spool.replaying());
+  UNSIGNED_LONGS_EQUAL(direct.ticks.size(), sink.times.size());
+  UNSIGNED_LONGS_EQUAL(direct.sent.size(), sink.sent.size());
+  for (std::size_t k = 0; k < sink.sent.size(); ++k) {
+    const betamu::hal::CanFrame& a = direct.sent[k].frame;
+    const betamu::hal::CanFrame& b = sink.sent[k];
+    CHECK_TEXT(a.id == b.id && a.len == b.len && std::memcmp(a.data, b.data, 8) == 0,
+               std::to_string(k).c_str());
+  }
+  UNSIGNED_LONGS_EQUAL(direct.delivered, via.delivered);
+  UNSIGNED_LONGS_EQUAL(direct.records, via.records);
 }

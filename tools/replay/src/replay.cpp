@@ -1,8 +1,14 @@
 #include "betamu/replay/replay.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 
@@ -144,6 +150,222 @@ class VectorSink : public TickSink {
 };
 
 }  // namespace
+
+namespace {
+
+/// The spool's buffer, bytes: one write(2) or read(2) per this many (about
+/// 40 000 records of 8 bytes), a small share of the replay's memory.
+constexpr std::size_t kSpoolBuffer = 1u << 20;
+/// One record in the spool: time_us (8 bytes), id (4), len,
+/// bits (extended 1, remote 2, fd 4, error frame 8, an interface name
+/// follows 16), FD flags, direction; then the name's length and bytes when
+/// bit 16 is set (a record whose interface differs from the record before;
+/// before the first, the name is empty), then the data: a classic frame's 8
+/// bytes (len of them count; the rest as the source had them), an FD frame's len.
+constexpr std::size_t kSpoolHeader = 8u + 4u + 4u;
+/// The most one record takes: header, a name's length byte and up to 255
+/// bytes of name, 64 data bytes.
+constexpr std::size_t kSpoolMaxRecord = kSpoolHeader + 1u + 255u + 64u;
+
+/// Fixed-size copies in the machine's byte order (the file is read back by
+/// the same process): one load or store each.
+template <typename T>
+void put_raw(char* p, T v) {
+  std::memcpy(p, &v, sizeof v);
+}
+template <typename T>
+T get_raw(const char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+}  // namespace
+
+SpooledSource::SpooledSource(canlog::RecordSource& in) : in_(in) {
+  const char* dir = std::getenv("TMPDIR");
+  std::string tmpl = std::string(dir != nullptr && *dir != '\0' ? dir : "/tmp") + "/betamu-spool-XXXXXX";
+  fd_ = ::mkstemp(tmpl.data());
+  if (fd_ < 0) {
+    mode_ = Mode::Pass;  // no temporary file: the log is read twice
+    return;
+  }
+  ::unlink(tmpl.c_str());
+  buf_.resize(kSpoolBuffer);
+}
+
+SpooledSource::~SpooledSource() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void SpooledSource::stop_spooling() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  mode_ = Mode::Pass;
+  buf_.clear();
+  buf_.shrink_to_fit();
+}
+
+bool SpooledSource::flush() {
+  std::size_t done = 0;
+  while (done < len_) {
+    const ssize_t w = ::write(fd_, buf_.data() + done, len_ - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    done += static_cast<std::size_t>(w);
+  }
+  len_ = 0;
+  return true;
+}
+
+bool SpooledSource::put(const canlog::RecordView& r) {
+  if (len_ + kSpoolMaxRecord > buf_.size() && !flush()) return false;
+  const hal::CanFrame& f = r.frame;
+  const std::size_t name_len = r.iface.size();
+  // The interface as the record before's (nearly always): compared in line,
+  // a name is a few characters.
+  bool new_iface = name_len != iface_.size();
+  for (std::size_t k = 0; k < name_len && !new_iface; ++k) new_iface = r.iface[k] != iface_[k];
+  if (new_iface && name_len > 255u) return false;  // not kept: the log is read again
+  const std::uint32_t n = f.len <= 64u ? f.len : 64u;
+  char* p = buf_.data() + len_;
+  put_raw(p, r.time_us);
+  put_raw(p + 8, f.id);
+  p[12] = static_cast<char>(n);
+  p[13] = static_cast<char>((f.extended ? 1 : 0) | (f.remote ? 2 : 0) | (f.fd ? 4 : 0) |
+                            (r.error_frame ? 8 : 0) | (new_iface ? 16 : 0));
+  p[14] = static_cast<char>(f.flags);
+  p[15] = r.direction;
+  p += kSpoolHeader;
+  if (new_iface) {
+    *p++ = static_cast<char>(name_len);
+    std::memcpy(p, r.iface.data(), name_len);
+    p += name_len;
+    iface_.assign(r.iface.data(), name_len);
+  }
+  // A classic frame's 8 bytes whatever its length (one fixed copy each way),
+  // an FD frame's len.
+  const std::uint32_t stored = n <= 8u ? 8u : n;
+  if (n <= 8u) {
+    std::memcpy(p, f.data, 8);
+  } else {
+    std::memcpy(p, f.data, n);
+  }
+  p += stored;
+  len_ = static_cast<std::size_t>(p - buf_.data());
+  return true;
+}
+
+bool SpooledSource::refill(std::size_t need) {
+  // Moves what is left to the front and reads until need bytes are there
+  // or the file ends.
+  if (pos_ > 0) {
+    std::memmove(buf_.data(), buf_.data() + pos_, len_ - pos_);
+    len_ -= pos_;
+    pos_ = 0;
+  }
+  while (len_ < need && !file_eof_) {
+    const ssize_t n = ::read(fd_, buf_.data() + len_, buf_.size() - len_);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      error_ = std::string("temporary copy of the records: read error: ") + std::strerror(errno);
+      return false;
+    }
+    if (n == 0) file_eof_ = true;
+    len_ += static_cast<std::size_t>(n);
+  }
+  return len_ >= need;
+}
+
+bool SpooledSource::next(canlog::RecordView& out) {
+  if (mode_ == Mode::Pass) return in_.next(out);
+  if (mode_ == Mode::Record) {
+    if (!in_.next(out)) {
+      at_end_ = in_.error().empty();
+      return false;
+    }
+    if (!put(out)) stop_spooling();
+    return true;
+  }
+  // Replay.
+  if (!error_.empty()) return false;
+  if (len_ - pos_ < kSpoolMaxRecord && !file_eof_) {
+    if (!refill(kSpoolMaxRecord) && !error_.empty()) return false;
+  }
+  if (len_ == pos_) return false;  // the end
+  const std::size_t have = len_ - pos_;
+  const char* p = buf_.data() + pos_;
+  if (have < kSpoolHeader) {
+    error_ = "temporary copy of the records: truncated";
+    return false;
+  }
+  const auto n = static_cast<std::uint32_t>(static_cast<unsigned char>(p[12]));
+  const auto bits = static_cast<unsigned>(static_cast<unsigned char>(p[13]));
+  std::size_t used = kSpoolHeader;
+  if ((bits & 16u) != 0u) {
+    if (have < used + 1u || have < used + 1u + static_cast<unsigned char>(p[used])) {
+      error_ = "temporary copy of the records: truncated";
+      return false;
+    }
+    const std::size_t name_len = static_cast<unsigned char>(p[used]);
+    iface_.assign(p + used + 1u, name_len);
+    used += 1u + name_len;
+  }
+  const std::uint32_t stored = n <= 8u ? 8u : n;
+  if (n > 64u || have < used + stored) {
+    error_ = "temporary copy of the records: truncated";
+    return false;
+  }
+  hal::CanFrame& f = out.frame;
+  f.id = get_raw<std::uint32_t>(p + 8);
+  f.len = static_cast<std::uint8_t>(n);
+  f.extended = (bits & 1u) != 0u;
+  f.remote = (bits & 2u) != 0u;
+  f.fd = (bits & 4u) != 0u;
+  f.flags = static_cast<std::uint8_t>(p[14]);
+  if (n <= 8u) {
+    std::memcpy(f.data, p + used, 8);
+    for (std::uint32_t k = 8; k < sizeof f.data; ++k) f.data[k] = 0;
+  } else {
+    for (std::uint8_t& b : f.data) b = 0;
+    std::memcpy(f.data, p + used, n);
+  }
+  out.time_us = get_raw<std::uint64_t>(p);
+  out.error_frame = (bits & 8u) != 0u;
+  out.direction = p[15];
+  out.iface = iface_;
+  pos_ += used + stored;
+  return true;
+}
+
+bool SpooledSource::rewind() {
+  if (mode_ == Mode::Record && at_end_ && flush() && ::lseek(fd_, 0, SEEK_SET) == 0) {
+    mode_ = Mode::Replay;
+    pos_ = len_ = 0;
+    file_eof_ = false;
+    iface_.clear();
+    error_.clear();
+    return true;
+  }
+  if (mode_ == Mode::Replay) {
+    if (::lseek(fd_, 0, SEEK_SET) != 0) {
+      error_ = std::string("temporary copy of the records: cannot rewind: ") + std::strerror(errno);
+      return false;
+    }
+    pos_ = len_ = 0;
+    file_eof_ = false;
+    iface_.clear();
+    error_.clear();
+    return true;
+  }
+  // Not a whole first pass, or the file failed: read the input again.
+  stop_spooling();
+  return in_.rewind();
+}
+
+const std::string& SpooledSource::error() const {
+  return mode_ == Mode::Replay ? error_ : in_.error();
+}
 
 bool replay_stream(canlog::RecordSource& records, const ReplayOptions& options, TickSink* sink,
                    ReplayResult& out, std::string& error) {

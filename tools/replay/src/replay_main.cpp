@@ -261,7 +261,9 @@ int main(int argc, char** argv) {
   if (csv.empty()) opt.linear_baseline = false;
   WriteSink sink(output, csv, summary_json);
   betamu::replay::ReplayResult result;
-  if (!betamu::replay::replay_stream(reader, opt, &sink, result, error)) {
+  // The log is parsed once: the second pass reads the first's records back.
+  betamu::replay::SpooledSource spooled(reader);
+  if (!betamu::replay::replay_stream(spooled, opt, &sink, result, error)) {
     sink.discard();
     if (!reader.error().empty()) return fail(reader.error());
     if (!sink.error.empty()) return fail(sink.error);

@@ -105,6 +105,45 @@ struct ReplayResult {
   std::vector<ReplayGap> gaps;          ///< gaps replayed as restarts, in log order
 };
 
+/// A record source parsed once: the first pass's records (as next() returns
+/// them) are kept in binary, 24 bytes a classic frame, in an
+/// unlinked temporary file ($TMPDIR, else /tmp), and rewind() after a whole
+/// first pass reads them back from there instead of parsing the log again
+/// (docs/performance.md). The memory stays one buffer; the file, smaller
+/// than a candump log of the same records, goes when the source does. When
+/// the file cannot be made or written, or rewind() comes before the end,
+/// the input itself is rewound and read again (as without the spool).
+class SpooledSource final : public canlog::RecordSource {
+ public:
+  explicit SpooledSource(canlog::RecordSource& in);
+  ~SpooledSource() override;
+  SpooledSource(const SpooledSource&) = delete;
+  SpooledSource& operator=(const SpooledSource&) = delete;
+  bool next(canlog::RecordView& out) override;
+  bool rewind() override;
+  const std::string& error() const override;
+  /// The records come from the temporary file (after a rewind).
+  bool replaying() const { return mode_ == Mode::Replay; }
+
+ private:
+  enum class Mode { Record, Pass, Replay };
+  bool put(const canlog::RecordView& r);
+  bool flush();
+  bool refill(std::size_t need);
+  void stop_spooling();
+
+  canlog::RecordSource& in_;
+  Mode mode_ = Mode::Record;  ///< Record: reading in_, writing the file; Pass: in_ only
+  int fd_ = -1;
+  bool at_end_ = false;       ///< the first pass read in_ to its end without error
+  std::vector<char> buf_;     ///< write or read buffer
+  std::size_t pos_ = 0;       ///< read position in buf_
+  std::size_t len_ = 0;       ///< bytes in buf_
+  bool file_eof_ = false;
+  std::string iface_;         ///< the interface of the last record written or read
+  std::string error_;
+};
+
 /// Replays a record stream (see above): each tick goes to `sink` (may be
 /// null); out gets the counts, not the ticks. Returns false with error set
 /// when the log is bad (the source's error: nothing was given to the sink
