@@ -33,8 +33,8 @@ KERNELS = {
 LIBM = ["atanf", "sinf", "cosf", "tanf", "sqrtf", "expf"]
 
 
-def callgrind_total(cmd):
-    r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null"] + cmd,
+def callgrind_total(cmd, out_file="/dev/null"):
+    r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=" + out_file] + cmd,
                        capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit("tools/bench: %s failed:\n%s" % (" ".join(cmd), r.stderr[-2000:]))
@@ -114,6 +114,56 @@ def write_copies(recs, copies, path):
     return shift
 
 
+# The replay tick's parts (docs/performance.md, "Replay reader and writer"):
+# inclusive callgrind costs of these functions (regular expressions on the
+# demangled names). "reader": every record read, both passes (through the
+# spool); "source": the control task's frame source (its reads included);
+# "writer": the --output candump lines.
+SPLIT = {
+    "reader": r"^betamu::replay::SpooledSource::next\(",
+    "tick": r"^betamu::task::ControlTask::tick\(",
+    "source": r"^betamu::replay::\(anonymous namespace\)::StreamSource::next\(",
+    "estimator": r"^betamu::core::Estimator::step\(",
+    "writer": r"WriteSink::on_tick\(",
+}
+
+
+def inclusive(path):
+    """{function: inclusive instructions} of a callgrind output file."""
+    r = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", path],
+                       capture_output=True, text=True)
+    d = {}
+    for line in r.stdout.splitlines():
+        m = re.match(r"\s*([\d,]+) \([^)]*\)\s+(?:\?\?\?|[^:]*):(.*?) \[", line)
+        if m:
+            d[m.group(2)] = d.get(m.group(2), 0) + int(m.group(1).replace(",", ""))
+    return d
+
+
+def replay_split(cg1, cg3, ticks):
+    """Per added tick: reader, task (ControlTask::tick without its frame
+    source's reads), estimator, writer and the rest; None without
+    callgrind_annotate."""
+    try:
+        a, b = inclusive(cg1), inclusive(cg3)
+    except OSError:
+        return None
+
+    pats = dict(SPLIT)
+
+    def per(key):
+        pat = re.compile(pats[key])
+        return (sum(v for k, v in b.items() if pat.search(k)) -
+                sum(v for k, v in a.items() if pat.search(k))) / ticks
+
+    parts = {k: per(k) for k in SPLIT}
+    if parts["reader"] == 0:  # a replay without the spool (a build before it): the log reader
+        pats["reader"] = r"^betamu::canlog::LogReader::next\("
+        parts["reader"] = per("reader")
+    return {"reader": parts["reader"], "task": parts["tick"] - parts["source"],
+            "estimator": parts["estimator"], "writer": parts["writer"]}
+
+
 def replay_cmd(bin_dir, root, log, output):
     return [os.path.join(bin_dir, "betamu-replay"), log, "--vehicle",
             os.path.join(root, "config/vehicles/compact-4wm-ev.toml"), "--output", output]
@@ -128,9 +178,14 @@ def replay_figures(bin_dir, root, out, full):
     shift = write_copies(recs, 3, log3)
     added_ticks = 2 * shift / 10000.0
     sink = os.path.join(out, "replay-out.log")
-    i1 = callgrind_total(replay_cmd(bin_dir, root, log1, sink))
-    i3 = callgrind_total(replay_cmd(bin_dir, root, log3, sink))
+    cg1, cg3 = os.path.join(out, "replay-1x.callgrind"), os.path.join(out, "replay-3x.callgrind")
+    i1 = callgrind_total(replay_cmd(bin_dir, root, log1, sink), cg1)
+    i3 = callgrind_total(replay_cmd(bin_dir, root, log3, sink), cg3)
     res = {"log_s": shift / 1e6, "frames": len(recs), "instr_per_tick": (i3 - i1) / added_ticks}
+    split = replay_split(cg1, cg3, added_ticks)
+    if split:
+        split["rest"] = res["instr_per_tick"] - split["reader"] - split["task"] - split["writer"]
+        res["split"] = split
     if not full:
         return res
 
@@ -226,6 +281,13 @@ def replay_table(rep, per_tick):
     if per_tick:
         L.append("| instructions per 10 ms tick (3x minus 1x copy, callgrind) | %.0f |" % rep["instr_per_tick"])
         L.append("| ns per 10 ms tick (3x minus 1x copy, best of 5) | %.0f |" % rep["ns_per_tick"])
+    sp = rep.get("split")
+    if sp:
+        L.append("| ... reader, both passes (instructions per tick) | %.0f |" % sp["reader"])
+        L.append("| ... control task (ControlTask::tick without its frame reads) | %.0f |" % sp["task"])
+        L.append("| ... ... of which Estimator::step | %.0f |" % sp["estimator"])
+        L.append("| ... writer (--output candump lines) | %.0f |" % sp["writer"])
+        L.append("| ... rest (replay loop, dispatch) | %.0f |" % sp["rest"])
     L.append("| one-hour log: %.0f s, %d frames: wall time, best of 3 | %.3f s |"
              % (rep["hour_s"], rep["hour_frames"], rep["hour_wall_s"]))
     L.append("| x real time | %.0f |" % rep["hour_x_real_time"])
