@@ -149,7 +149,7 @@ void Estimator::step(const EstimatorInputs& in, EstimatorOutputs& out) {
   cornering_.step(lat_filter_, model_mu_.mu());
   const LateralMuResult lat = lateral_evidence();
   mu_.step(s.time_us, samples, d.long_accel_mps2, d.lat_accel_mps2, s.long_accel_ok && s.lat_accel_ok,
-           lat, d.speed_mps, d.speed_ok, &lat_filter_);
+           lat, d.speed_mps, d.speed_ok, &lat_filter_, speed_.wheels_slipping());
   // The observer's model mu: the identification's, or below the peak the
   // axle-force solution's (observer.below_peak_mu, off by default; observer.hpp).
   model_mu_.step(mu_.mu(), mu_.lower_bound(), mu_.published().identified, lat, d.lat_accel_mps2, s.lat_accel_ok,

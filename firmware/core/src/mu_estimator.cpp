@@ -80,6 +80,38 @@ constexpr float kPeakPersist_s = 0.1f;
 /// target, a driver at the limit) may never get there, and 0.4 is reached at 1.08
 /// times the peak slip. A tire that peaks later is read low: the safe side.
 constexpr float kPeakSecantLongitudinal = 0.4f;
+/// The slope test (a wheel on its force's flat top or past it): the local
+/// slope d rho / d slip, bounded from above at 2 sigma of its noise, at or below
+/// kPeakSlopeShare x k. Over the matrix's shapes (brush; magic formula C 1.2-1.7,
+/// E -1.5..0.5) the force where the slope first falls to 0.05 k is 0.3-5.4 %
+/// below its peak (C 1.2 E 0.5 the lowest; brush 1.1 %, C 1.65 E 0 0.7 %):
+/// inside the shape band kEvidenceShapeSigmaRel rates (2 sigma = 7.4 %), 1.
+constexpr float kPeakSlopeShare = 0.05f;
+/// The wheel-speed noise the force observer's wheel acceleration is rated with,
+/// rad/s: two steps of the CAN signal's 0.01 rad/s resolution (sensor jitter and
+/// quantisation; docs/can-protocol.md).
+constexpr float kWheelSpeedNoise_radps = 0.02f;
+/// The motor-current noise, A: five steps of the 0.02 A resolution.
+constexpr float kMotorCurrentNoise_a = 0.1f;
+/// The speed's missing acceleration (grade and LongAccel bias) is measured as
+/// dv/dt - a_x of one period while the speed follows the wheels. Its noise: the
+/// speed moves towards the reference wheel by the blend's share
+/// (speed_wheel_tau_s) of that wheel's noise (kWheelSpeedNoise_radps x r) per
+/// period, and LongAccel's noise, this value, m/s^2 (a MEMS accelerometer's
+/// white noise at 100 Hz, 0.05 m/s^2 = 5 mg: the sensor-noise figure an ESC
+/// cluster's datasheet states, rounded up).
+constexpr float kLongAccelNoise_mps2 = 0.05f;
+/// Its random walk, (m/s^2)^2 per s: a road's grade changes at most along a
+/// vertical curve, 1 % per 30 m for the flattest crest designs; at 20 m/s that is
+/// 0.67 %/s, 0.065 m/s^2 per s of g sin(theta); a random walk of that rate over
+/// 1 s: q = 0.065^2.
+constexpr float kMissingAccelWalk_m2ps5 = 0.0042f;
+/// Its variance before any measurement: a grade of 10 % (g sin = 0.98 m/s^2)
+/// at 1 sigma, (m/s^2)^2.
+constexpr float kMissingAccelVar0_m2ps4 = 0.96f;
+/// The missing acceleration is measured only with |a_y| below this, m/s^2 (0.1 g,
+/// as the longitudinal identification: in a corner dv/dt = a_x + v_y r).
+constexpr float kMissingAccelMaxAy_mps2 = 0.98f;
 }  // namespace
 
 float slip_ratio(float wheel_mps, float ground_mps) {
@@ -354,6 +386,22 @@ void MuEstimator::init(const Params& p, float dt_s) {
   axle_a_ = lowpass_coeff(p.observer.mu_lateral_filter_hz, dt_s);
   model_default_ = tire_model_mu(p.tire.law, p.tire.mu_default);
   rls_.init(p);
+  // The force share's noise: the driving-force observer's (K_t i - J w') / r
+  // through its first-order low-pass (coefficient a: a white input's variance
+  // times a / (2 - a)); w' is the wheel speed's difference over one period.
+  const float a = lowpass_coeff(p.observer.force_filter_hz, dt_s);
+  const float r = maxf(p.wheel.radius_m, 0.05f);
+  const float f_acc = p.wheel.inertia_kgm2 * 1.41421356f * kWheelSpeedNoise_radps / maxf(dt_s, 1.0e-4f) / r;
+  const float f_cur = p.wheel.motor_torque_constant_nm_per_a * kMotorCurrentNoise_a / r;
+  const float sd_f = std::sqrt((f_acc * f_acc + f_cur * f_cur) * a / maxf(2.0f - a, 1.0f));
+  const float blend = tau_coeff(maxf(p.observer.speed_wheel_tau_s, dt_s), dt_s);
+  const float sd_v = blend * kWheelSpeedNoise_radps * r / maxf(dt_s, 1.0e-4f);
+  gx_meas_var_ = sd_v * sd_v + kLongAccelNoise_mps2 * kLongAccelNoise_mps2;
+  const float fz0[2] = {static_load_front_n(p), static_load_rear_n(p)};
+  for (int i = 0; i < 4; ++i) {
+    const float fz = fz0[i < 2 ? 0 : 1];
+    sigma_rho_[i] = fz > 1.0f && finite(sd_f) ? sd_f / fz : 1.0f;
+  }
   reset();
 }
 
@@ -389,11 +437,82 @@ void MuEstimator::reset() {
   return_mu_ = p_->tire.mu_default;
   for (float& x : peak_s_) x = 0.0f;
   for (float& x : peak_rho_) x = 0.0f;
+  for (int i = 0; i < 4; ++i) {
+    top_rho_[i] = 0.0f;
+    top_s_[i] = 0.0f;
+    top_ok_[i] = false;
+  }
+  speed_now_ = 0.0f;
+  gx_ = 0.0f;
+  gx_var_ = kMissingAccelVar0_m2ps4;
+  v_prev_ = 0.0f;
+  ax_prev_ = 0.0f;
+  prev_ok_ = false;
+  dv_ = 0.0f;
+  dv_sd_ = 0.0f;
+  integ_s_ = 0.0f;
+  integ_var0_ = 0.0f;
+}
+
+float MuEstimator::missing_accel_sigma_mps2() const { return std::sqrt(gx_var_); }
+
+void MuEstimator::track_speed_error(const MuSample samples[4], float ax, float ay, bool accel_valid,
+                                    float speed_mps, bool speed_valid, bool speed_integrated) {
+  // While the wheels slip, the speed estimate is LongAccel integrated
+  // (docs/observer.md, "Speed"). An accelerometer measures the specific force:
+  // on a grade theta it reads dv/dt - g sin(theta) (downhill: less than dv/dt),
+  // so the integration misses g sin(theta), and a LongAccel bias likewise. The
+  // speed then falls behind by that times the integration's duration, and the
+  // slips read high by it over v: 0.5 m/s^2 for 1.4 s at 20 m/s on a 5 %
+  // downhill is 0.035 of slip, which put a wheel at 0.4 of its slip peak past the
+  // secant 0.4. While the speed follows the wheels, the missing acceleration is
+  // measured, dv/dt - a_x (trapezoidal, as the speed's integration), and
+  // estimated with a scalar Kalman filter (a random walk, the road's grade
+  // changing; kMissingAccel*); during the integration the correction grows by
+  // the estimate per period and its sigma by the estimate's sigma times the
+  // duration and by the random walk's.
+  speed_now_ = speed_valid && finite(speed_mps) ? speed_mps : 0.0f;
+  const bool ok = speed_valid && accel_valid && finite(speed_mps) && finite(ax) && finite(ay);
+  gx_var_ = minf(gx_var_ + kMissingAccelWalk_m2ps5 * dt_, kMissingAccelVar0_m2ps4);
+  bool quiet = true;  // no wheel excited: the speed's reference wheel rolls
+  for (int i = 0; i < 4; ++i) {
+    if (samples[i].valid && rls_.excited(samples[i].slip, samples[i].rho)) quiet = false;
+  }
+  if (ok && prev_ok_ && !speed_integrated && quiet && absf(ay) <= kMissingAccelMaxAy_mps2 &&
+      absf(speed_mps) >= p_->observer.min_speed_mps) {
+    const float raw = (speed_mps - v_prev_) / dt_ - 0.5f * (ax + ax_prev_);
+    const float rv = gx_meas_var_;
+    const float g = gx_var_ / (gx_var_ + rv);
+    gx_ += g * (clampf(raw, -20.0f, 20.0f) - gx_);
+    gx_var_ = (1.0f - g) * gx_var_;
+  }
+  if (ok && speed_integrated) {
+    if (integ_s_ <= 0.0f) integ_var0_ = gx_var_;
+    integ_s_ = minf(integ_s_ + dt_, 100.0f);
+    dv_ += gx_ * dt_;
+    const float t = integ_s_;
+    dv_sd_ = std::sqrt(integ_var0_) * t + std::sqrt(kMissingAccelWalk_m2ps5 * t * t * t / 3.0f);
+  } else {
+    integ_s_ = 0.0f;
+    dv_ = 0.0f;
+    dv_sd_ = 0.0f;
+  }
+  if (!finite(gx_) || !finite(gx_var_)) {
+    gx_ = 0.0f;
+    gx_var_ = kMissingAccelVar0_m2ps4;
+  }
+  if (!finite(dv_) || !finite(dv_sd_)) {
+    dv_ = 0.0f;
+    dv_sd_ = 0.0f;
+  }
+  prev_ok_ = ok;
+  v_prev_ = ok ? speed_mps : 0.0f;
+  ax_prev_ = ok ? ax : 0.0f;
 }
 
 void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, float ay,
                        bool accel_valid, const LateralMuResult& lat, float speed_mps,
-                       bool speed_valid, const LateralMuInput* axles) {
+                       bool speed_valid, const LateralMuInput* axles, bool speed_integrated) {
   long_active_ = false;
   lat_active_ = false;
   bool event = identify_longitudinal(t, samples);
@@ -402,6 +521,7 @@ void MuEstimator::step(std::uint64_t t, const MuSample samples[4], float ax, flo
   bool lat_adopted = false;
   event = follow_lateral(lat, ay, accel_valid, long_recent, lat_adopted) || event;
   hold_model(t, event);
+  track_speed_error(samples, ax, ay, accel_valid, speed_mps, speed_valid, speed_integrated);
   publish(t, samples, ax, ay, accel_valid, lat, lat_adopted, speed_mps, speed_valid, axles);
 }
 
@@ -597,6 +717,14 @@ MuEvidenceLoads evidence_loads(const Params& p, float ax, float ay, bool accel_v
   return l;
 }
 
+/// A slip ratio read against the speed v, had the speed been v + dv (the
+/// wheel's speed recovered from the ratio's definition), 1.
+float slip_at_speed(float slip, float v, float dv) {
+  if (!(v >= 1.0f) || dv == 0.0f || !finite(dv)) return slip;
+  const float vw = slip > 0.0f ? v / maxf(1.0f - slip, 0.05f) : v * (1.0f + slip);
+  return slip_ratio(vw, v + dv);
+}
+
 /// The reading at relative load deviation n - 1 converted to the nominal load.
 float to_nominal(float value, float signed_dev) {
   return value / maxf(1.0f - kMuLoadSensitivityNominal * clampf(signed_dev, -1.0f, 1.0f), 0.5f);
@@ -780,6 +908,36 @@ void MuEstimator::update_published_bound(std::uint64_t t, float ax, float ay, bo
   o.lower_bound = o.lower_bound_valid ? clampf(held, 0.0f, kMuMax) : 0.0f;
 }
 
+bool MuEstimator::at_or_past_peak(int i, const MuSample& sm, float k) {
+  // The slip against the corrected speed (track_speed_error) and the
+  // correction's 1 sigma as slip.
+  const float s_c = absf(slip_at_speed(sm.slip, speed_now_, dv_));
+  const float s_sd = dv_sd_ / maxf(absf(speed_now_), 1.0f);
+  const float r = absf(sm.rho);
+  // Secant: rho <= kPeakSecantLongitudinal k s, on the corrected slip (its
+  // error moves the criterion's point along the curve; the shape band rates
+  // the force there).
+  const bool secant = r <= kPeakSecantLongitudinal * k * s_c;
+  // Slope: since the force share last rose significantly (by more than 2 sigma
+  // of the difference of two readings, 2 sqrt(2) sigma_rho), the slip has grown
+  // by ds (less the correction's 2 sigma: a drifting speed alone makes the slip
+  // grow at a constant force, the very signature of a flat top): the slope (the rise since, plus its
+  // 2 sigma, over ds) at or below kPeakSlopeShare k the wheel is on
+  // its force's flat top or past it. A falling slip restarts the interval (the
+  // least slip since the rise).
+  const float rise = 2.0f * 1.41421356f * sigma_rho_[i];
+  if (!top_ok_[i] || r > top_rho_[i] + rise) {
+    top_rho_[i] = r;
+    top_s_[i] = s_c;
+    top_ok_[i] = true;
+  } else if (s_c < top_s_[i]) {
+    top_s_[i] = s_c;
+  }
+  const float ds = s_c - top_s_[i] - 2.0f * s_sd;
+  const bool flat = ds > 0.0f && (r - top_rho_[i]) + rise <= kPeakSlopeShare * k * ds;
+  return secant || flat;
+}
+
 MuEvidence MuEstimator::longitudinal_evidence(const MuSample samples[4], const MuEvidenceLoads& loads) {
   // Longitudinal: each wheel at or past its peak for kPeakPersist_s.
   MuEvidence e;
@@ -793,6 +951,7 @@ MuEvidence MuEstimator::longitudinal_evidence(const MuSample samples[4], const M
       if (!sm.valid || !rls_.excited(sm.slip, sm.rho)) {
         peak_s_[i] = 0.0f;
         peak_rho_[i] = 0.0f;
+        top_ok_[i] = false;
         continue;
       }
       // The largest force share of this excitation: once the wheel is past
@@ -801,7 +960,7 @@ MuEvidence MuEstimator::longitudinal_evidence(const MuSample samples[4], const M
       // C 1.65 falls to 0.8 of its peak by the secant 1/3, which read 0.80 on
       // a 1.0 road).
       peak_rho_[i] = maxf(peak_rho_[i], minf(absf(sm.rho), kMuMax));
-      if (absf(sm.rho) <= kPeakSecantLongitudinal * k * absf(sm.slip)) {
+      if (at_or_past_peak(i, sm, k)) {
         peak_s_[i] = minf(peak_s_[i] + dt_, 1.0f);
         if (peak_s_[i] >= kPeakPersist_s) {
           const float mu_i = to_nominal(peak_rho_[i], loads.signed_dev(i));
@@ -818,6 +977,7 @@ MuEvidence MuEstimator::longitudinal_evidence(const MuSample samples[4], const M
     if (!samples[i].valid) {
       peak_s_[i] = 0.0f;
       peak_rho_[i] = 0.0f;
+      top_ok_[i] = false;
     }
   }
   e.ok = n_l > 0;

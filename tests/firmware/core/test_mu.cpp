@@ -496,3 +496,120 @@ TEST(mu_lateral, low_grip_road_with_a_high_default) {
     CHECK(r.mu_at_steer_2s < 0.6);
   }
 }
+
+// The published longitudinal evidence's corrections (docs/observer.md "mu:
+// what is published"): the speed's missing acceleration and the slope test.
+TEST_GROUP(mu_peak_evidence){};
+
+namespace {
+void set_all(MuSample ex[4], float slip, float rho, bool valid) {
+  for (int w = 0; w < 4; ++w) {
+    ex[w].slip = slip;
+    ex[w].rho = rho;
+    ex[w].valid = valid;
+  }
+}
+}  // namespace
+
+// A speed rising 0.8 m/s^2 while LongAccel reads 0.3 (a 5 % downhill: g sin
+// = 0.49): the missing acceleration is measured as 0.5; while the speed then
+// integrates LongAccel for 1 s, the correction grows to 0.5 m/s, and it ends
+// with the integration.
+TEST(mu_peak_evidence, missing_acceleration_is_measured_and_integrated) {
+  Params p = default_params();
+  MuEstimator me;
+  me.init(p, 0.01f);
+  const LateralMuResult none;
+  MuSample ex[4];
+  set_all(ex, 0.0f, 0.0f, false);
+  std::uint64_t t = 0;
+  double v = 15.0;
+  for (int i = 0; i < 300; ++i) {
+    t += 10000;
+    v += 0.8 * 0.01;
+    me.step(t, ex, 0.3f, 0.0f, true, none, float(v), true, nullptr, false);
+  }
+  DOUBLES_EQUAL(0.5, me.missing_accel_mps2(), 0.01);
+  CHECK(me.missing_accel_sigma_mps2() < 0.05f);
+  DOUBLES_EQUAL(0.0, me.speed_correction_mps(), 0.0);
+  for (int i = 0; i < 100; ++i) {
+    t += 10000;
+    v += 0.3 * 0.01;  // the integrated LongAccel
+    me.step(t, ex, 0.3f, 0.0f, true, none, float(v), true, nullptr, true);
+  }
+  DOUBLES_EQUAL(0.5, me.speed_correction_mps(), 0.01);
+  CHECK(me.speed_correction_sigma_mps() > 0.0f && me.speed_correction_sigma_mps() < 0.1f);
+  t += 10000;
+  me.step(t, ex, 0.3f, 0.0f, true, none, float(v), true, nullptr, false);
+  DOUBLES_EQUAL(0.0, me.speed_correction_mps(), 0.0);
+}
+
+// A traction phase below the peak (true slip 0.04 at rho 0.6, secant 0.75) on
+// a 5 % downhill: the integrated speed falls behind by 0.49 m/s per s and the
+// slips read high, past the secant 0.4 after about 1.5 s. With the missing
+// acceleration measured before the phase the evidence is never identified; an
+// estimator that did not see the grade (a level road before) is, wrongly.
+TEST(mu_peak_evidence, downhill_integration_error_is_not_peak_evidence) {
+  Params p = default_params();
+  for (int seen = 1; seen >= 0; --seen) {
+    MuEstimator me;
+    me.init(p, 0.01f);
+    const LateralMuResult none;
+    MuSample ex[4];
+    set_all(ex, 0.0f, 0.0f, false);
+    std::uint64_t t = 0;
+    double v = 15.0;
+    const double g_sin = seen ? 0.49 : 0.0;
+    for (int i = 0; i < 200; ++i) {
+      t += 10000;
+      v += g_sin * 0.01;  // LongAccel 0 (coasting balances drag), the speed from the wheels
+      me.step(t, ex, 0.0f, 0.0f, true, none, float(v), true, nullptr, false);
+    }
+    double v_hat = v;
+    bool identified = false;
+    for (int i = 0; i < 300; ++i) {
+      t += 10000;
+      v += (5.9 + 0.49) * 0.01;  // the truth gains gravity's share too
+      v_hat += 5.9 * 0.01;       // the speed integrates LongAccel
+      const double vw = v / (1.0 - 0.04);
+      set_all(ex, float(1.0 - v_hat / vw), 0.6f, true);
+      me.step(t, ex, 5.9f, 0.0f, true, none, float(v_hat), true, nullptr, true);
+      identified = identified || me.identified();
+    }
+    if (seen) {
+      CHECK_FALSE(identified);
+    } else {
+      CHECK(identified);  // the case the correction exists for
+    }
+  }
+}
+
+// A wheel creeping over a flat force top (rho 0.98 constant while its slip
+// grows from 0.10 by 0.01 per s: secant 0.49 to 0.45, never 0.4): the slope
+// test identifies it within 1 s at the force's value; a wheel whose force
+// still rises with half the initial slope (below its peak) is not identified.
+TEST(mu_peak_evidence, flat_force_top_is_identified_by_its_slope) {
+  Params p = default_params();
+  for (int flat = 1; flat >= 0; --flat) {
+    MuEstimator me;
+    me.init(p, 0.01f);
+    const LateralMuResult none;
+    MuSample ex[4];
+    std::uint64_t t = 0;
+    int first = -1;
+    for (int i = 0; i < 200; ++i) {
+      t += 10000;
+      const float ds = 0.0001f * float(i);
+      const float rho = flat ? 0.98f : 0.8f + 10.0f * ds;
+      set_all(ex, 0.10f + ds, rho, true);
+      me.step(t, ex, 0.0f, 0.0f, true, none, 20.0f, true, nullptr, false);
+      if (me.identified() && first < 0) first = i;
+    }
+    if (flat) {
+      CHECK(first >= 0 && first <= 100);
+      DOUBLES_EQUAL(0.98, me.published().mu, 0.03);
+    } else {
+      CHECK_EQUAL(-1, first);
+    }
+  }
+}

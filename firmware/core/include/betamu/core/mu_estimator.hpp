@@ -137,9 +137,14 @@ class MuEstimator {
   /// rolling-resistance sign and LowerBoundValid). axles: the filtered inputs
   /// of the lateral solution (axle forces and loads for MuLowerBound's
   /// per-axle term; nullptr or not valid: the vehicle's specific force only).
+  /// speed_integrated: the speed follows the integrated LongAccel, not the
+  /// wheels (SpeedEstimator::wheels_slipping): it then misses the acceleration
+  /// LongAccel does not measure (the grade's g sin), which the published
+  /// longitudinal evidence corrects the slips for (missing_accel_mps2).
   void step(std::uint64_t time_us, const MuSample samples[4], float ax_mps2, float ay_mps2,
             bool accel_valid, const LateralMuResult& lat, float speed_mps = 0.0f,
-            bool speed_valid = false, const LateralMuInput* axles = nullptr);
+            bool speed_valid = false, const LateralMuInput* axles = nullptr,
+            bool speed_integrated = false);
   /// The model mu the observer uses (the tire law's own parameter), 1.
   float mu() const { return used_; }
   /// MuIdentified (the published rule).
@@ -152,11 +157,23 @@ class MuEstimator {
   bool longitudinal_active() const { return long_active_; }
   bool lateral_active() const { return lat_active_; }
   const MuRls& rls() const { return rls_; }
+  /// The acceleration the speed's integration misses, dv/dt - a_x (g sin of a
+  /// downhill grade, a LongAccel bias), measured while the speed follows the
+  /// wheels, m/s^2; and its 1 sigma, m/s^2.
+  float missing_accel_mps2() const { return gx_; }
+  float missing_accel_sigma_mps2() const;
+  /// The speed error the integration has accumulated since it took over
+  /// (missing_accel x its duration), m/s, and its 1 sigma, m/s.
+  float speed_correction_mps() const { return dv_; }
+  float speed_correction_sigma_mps() const { return dv_sd_; }
 
  private:
   void publish(std::uint64_t t, const MuSample samples[4], float ax, float ay, bool accel_valid,
                const LateralMuResult& lat, bool lat_adopted, float speed_mps, bool speed_valid,
                const LateralMuInput* axles);
+  /// The missing acceleration and the speed correction (speed_correction_mps).
+  void track_speed_error(const MuSample samples[4], float ax_mps2, float ay_mps2, bool accel_valid,
+                         float speed_mps, bool speed_valid, bool speed_integrated);
   /// Section 1 of step: the longitudinal RLS; true: an identification event.
   bool identify_longitudinal(std::uint64_t t, const MuSample samples[4]);
   /// Section 2: the utilised-friction floor of the model mu; true: it raised mu.
@@ -170,6 +187,10 @@ class MuEstimator {
   /// MuLowerBound and LowerBoundValid.
   void update_published_bound(std::uint64_t t, float ax_mps2, float ay_mps2, bool accel_valid,
                               float speed_mps, bool speed_valid, const LateralMuInput* axles);
+  /// Wheel i at or past its longitudinal force peak: the secant or the slope
+  /// test on the corrected slip (mu_estimator.cpp, kPeakSlopeShare). k: the
+  /// longitudinal stiffness, 1.
+  bool at_or_past_peak(int i, const MuSample& sm, float k);
   /// The wheels at or past their longitudinal peak this period.
   MuEvidence longitudinal_evidence(const MuSample samples[4], const MuEvidenceLoads& loads);
   /// Fusion with the held evidence; MuIdentified, RoadFriction, MuUncertainty.
@@ -213,6 +234,22 @@ class MuEstimator {
   float return_mu_ = 0.9f;   ///< RoadFriction's value on its way back to the default, 1
   float peak_s_[4] = {};     ///< how long each wheel has been at or past its peak, s
   float peak_rho_[4] = {};   ///< largest |rho| of each wheel's current excitation, 1
+  float top_rho_[4] = {};    ///< slope test: |rho| at the last significant rise, 1
+  float top_s_[4] = {};      ///< slope test: the corrected |slip| there (or the least since), 1
+  bool top_ok_[4] = {};      ///< slope test: a top is set in this excitation
+  float sigma_rho_[4] = {};  ///< 1 sigma of a wheel's force share from the force observer's noise, 1
+  float speed_now_ = 0.0f;   ///< this period's speed (for the slip correction), m/s
+  // The speed's missing acceleration (track_speed_error).
+  float gx_ = 0.0f;          ///< dv/dt - a_x estimate, m/s^2
+  float gx_var_ = 0.96f;     ///< its variance, (m/s^2)^2
+  float gx_meas_var_ = 1.0f; ///< variance of one period's measurement dv/dt - a_x, (m/s^2)^2
+  float v_prev_ = 0.0f;      ///< the previous period's speed, m/s
+  float ax_prev_ = 0.0f;     ///< the previous period's a_x, m/s^2
+  bool prev_ok_ = false;     ///< v_prev_ and ax_prev_ valid
+  float dv_ = 0.0f;          ///< speed correction accumulated while integrating, m/s
+  float dv_sd_ = 0.0f;       ///< its 1 sigma, m/s
+  float integ_s_ = 0.0f;     ///< how long the speed has been integrating, s
+  float integ_var0_ = 0.0f;  ///< gx_var_ when the integration took over, (m/s^2)^2
 };
 
 }  // namespace betamu::core
