@@ -57,12 +57,14 @@ if(Python3_Interpreter_FOUND)
   # within 1 s of the first tick past the peak and on >= 80 % of the ticks after it until the
   # hold ends, >= 90 % of the MuIdentified ticks within 0.1 of the road and none more than
   # 0.15 above it, |RoadFriction - mu| <= 2 MuUncertainty on >= 95 % of all ticks and of the
-  # MuIdentified ticks. Not in it: the traction runs on the simulator's default magic formula
-  # (C_x 1.65), whose wheels creep past the peak on the force's flat top and identify 2.0 s
-  # after it (docs/results.md, "Robustness matrix").
+  # MuIdentified ticks. Also the default magic formula (C_x 1.65) on mu 1.0, whose wheels
+  # creep over the force's flat top (the slope test identifies it; the secant alone took
+  # 2.06 s), and the 5 % downhill traction run below the peak (the speed correction: its
+  # evidence was identified 0.26 low). Not in it: that tire's traction runs on mu 0.3 and 0.6,
+  # identified about 2 s after the peak (docs/results.md, "Robustness matrix").
   add_test(NAME eval_matrix_peak COMMAND sh -c
     "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-peak --jobs 2 --out ${_out}/matrix_peak \
-     --select '^(brush/0[.]3/traction|mf_c12_em15/1[.]0/traction|mf_c17_e05/0[.]6/traction|brush_qmu02/1[.]0/traction|mf/1[.]0/circle|brush/0[.]6/circle)@p130$' \
-     > ${_out}/matrix_peak.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_peak.md) -eq 6")
+     --select '^(brush/0[.]3/traction|mf_c12_em15/1[.]0/traction|mf_c17_e05/0[.]6/traction|brush_qmu02/1[.]0/traction|mf/1[.]0/circle|brush/0[.]6/circle|mf/1[.]0/traction)@p130$|^mf/1[.]0/traction@70[+]grade_m5$' \
+     > ${_out}/matrix_peak.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_peak.md) -eq 8")
   set_tests_properties(eval_matrix_peak PROPERTIES LABELS slow TIMEOUT 900)
 endif()
