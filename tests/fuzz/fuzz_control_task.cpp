@@ -291,15 +291,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (sink.sent.size() > 4096u) sink.sent.clear();
     if (k + 1 == kSettleTicks) {
       const betamu::core::EstimatorOutputs& o = t.last().outputs;
-      v0 = o.speed_valid ? o.speed_mps : fuzz::kCleanSpeed_mps;
+      v0 = o.status.flags.speed_valid ? o.speed_mps : fuzz::kCleanSpeed_mps;
       bound = kSettleTicks + fuzz::recovery_bound_periods(v0, p);
       horizon = g_report ? kReportTicks : (bound < kCleanTicks ? bound : kCleanTicks);
     }
     if (g_report && std::getenv("FUZZ_TASK_TRACE") != nullptr && (k < 5 || k % 100 == 0)) {
       const task::TickReport& r = t.last();
       std::printf("clean %d: code %u degraded %d BetaValid(estimator) %d speed %.2f\n", k,
-                  r.observer_state.fault_code, r.beta_mu.degraded, r.outputs.beta_valid,
-                  static_cast<double>(r.outputs.speed_mps));
+                  r.observer_state.fault_code, r.beta_mu.degraded,
+                  r.outputs.status.flags.beta_valid, static_cast<double>(r.outputs.speed_mps));
     }
     if (t.last().beta_mu.beta_valid && regained < 0) regained = k + 1;
     if (regained > 0 && k + 1 >= kSettleTicks) break;

@@ -63,14 +63,15 @@ void check_outputs(const core::EstimatorInputs& in, const core::EstimatorOutputs
                           o.lat_accel_offset_mps2, o.long_accel_offset_mps2, o.mu_lateral,
                           o.mu_lateral_sigma, o.cornering_scale};
   for (float x : others) FUZZ_CHECK(std::isfinite(x), "a diagnostic output is %g", static_cast<double>(x));
-  if (o.beta_valid) {
+  if (o.status.flags.beta_valid) {
     FUZZ_CHECK(in.yaw_rate_valid && std::isfinite(in.yaw_rate_radps), "BetaValid without yaw rate");
     FUZZ_CHECK(in.lat_accel_valid && std::isfinite(in.lat_accel_mps2), "BetaValid without a_y");
     FUZZ_CHECK(in.steering_valid && std::isfinite(in.road_wheel_angle_rad), "BetaValid without steering");
-    FUZZ_CHECK(o.speed_valid && o.speed_mps >= p.observer.min_speed_mps, "BetaValid at speed %g",
-               static_cast<double>(o.speed_mps));
+    FUZZ_CHECK(o.status.flags.speed_valid && o.speed_mps >= p.observer.min_speed_mps,
+               "BetaValid at speed %g", static_cast<double>(o.speed_mps));
   }
-  FUZZ_CHECK(!o.mu_held || o.mu_identified, "mu_held without MuIdentified");
+  FUZZ_CHECK(!o.status.flags.mu_held || o.status.flags.mu_identified,
+             "mu_held without MuIdentified");
 }
 
 core::EstimatorInputs clean_input(std::uint64_t t_us, const betamu::Params& p) {
@@ -139,7 +140,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     ++steps;
   }
   // The speed the clean sequence starts from (none: it starts at the wheels').
-  const float v0 = out.speed_valid ? out.speed_mps : fuzz::kCleanSpeed_mps;
+  const float v0 = out.status.flags.speed_valid ? out.speed_mps : fuzz::kCleanSpeed_mps;
   const int bound = fuzz::recovery_bound_periods(v0, p);
   int regained = -1;     // clean periods until BetaValid = 1
   int speed_right = -1;  // ... until BetaValid = 1 with the speed within 10 % + 0.5 m/s of 20 m/s
@@ -149,8 +150,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     est.step(in, out);
     check_outputs(in, out, p);
     t_us += period_us;
-    if (out.beta_valid && regained < 0) regained = k + 1;
-    if (out.beta_valid && std::fabs(out.speed_mps - fuzz::kCleanSpeed_mps) <= 2.5f) {
+    if (out.status.flags.beta_valid && regained < 0) regained = k + 1;
+    if (out.status.flags.beta_valid && std::fabs(out.speed_mps - fuzz::kCleanSpeed_mps) <= 2.5f) {
       speed_right = k + 1;
       break;
     }
@@ -169,7 +170,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const float left = (fuzz::kCleanSpeed_mps - v0) *
                        std::exp(-static_cast<float>(kCleanPeriods) * dt_s / p.observer.speed_slip_tau_s);
     const float tol = 0.3f + 0.03f * fuzz::kCleanSpeed_mps;  // the speed estimator's tolerance
-    FUZZ_CHECK(out.speed_valid && std::fabs(fuzz::kCleanSpeed_mps - out.speed_mps) <= std::fabs(left) + tol + 0.1f,
+    FUZZ_CHECK(out.status.flags.speed_valid &&
+                   std::fabs(fuzz::kCleanSpeed_mps - out.speed_mps) <= std::fabs(left) + tol + 0.1f,
                "speed %g m/s after %d clean periods from v0 %g m/s: slower than speed_slip_tau",
                static_cast<double>(out.speed_mps), kCleanPeriods, static_cast<double>(v0));
   }

@@ -71,6 +71,10 @@ struct Column {
 #define BETAMU_B(field) \
   {#field, [](const ReplayTick& t) { return std::string(t.report.outputs.field ? "1" : "0"); }}
 
+// A status flag (EstimatorOutputs::status), named by the flag alone.
+#define BETAMU_S(flag) \
+  {#flag, [](const ReplayTick& t) { return std::string(t.report.outputs.status.flags.flag ? "1" : "0"); }}
+
 #define BETAMU_DIAG_F(field, init, doc) BETAMU_F(field),
 #define BETAMU_DIAG_B(field, doc) BETAMU_B(field),
 #define BETAMU_DIAG_K(field, doc) \
@@ -78,15 +82,17 @@ struct Column {
 
 std::vector<Column> columns() {
   std::vector<Column> c = {
-      // EstimatorOutputs, in declaration order.
+      // EstimatorOutputs, in declaration order; the status flags where the
+      // recorded files have them (before the word, status.hpp, replaced
+      // the loose flags).
       BETAMU_F(beta_rad), BETAMU_F(yaw_rate_est_radps), BETAMU_F(alpha_front_rad),
       BETAMU_F(alpha_rear_rad), BETAMU_F(mu), BETAMU_F(mu_model), BETAMU_F(mu_uncertainty),
-      BETAMU_B(lower_bound_valid), BETAMU_B(mu_from_longitudinal), BETAMU_B(mu_from_lateral),
-      BETAMU_B(mu_held), BETAMU_F(mu_confidence), BETAMU_F(speed_mps), BETAMU_F(yaw_moment_nm),
+      BETAMU_S(lower_bound_valid), BETAMU_S(mu_from_longitudinal), BETAMU_S(mu_from_lateral),
+      BETAMU_S(mu_held), BETAMU_F(mu_confidence), BETAMU_F(speed_mps), BETAMU_F(yaw_moment_nm),
       BETAMU_F(fx_n[0]), BETAMU_F(fx_n[1]), BETAMU_F(fx_n[2]), BETAMU_F(fx_n[3]),
       BETAMU_F(fz_n[0]), BETAMU_F(fz_n[1]), BETAMU_F(fz_n[2]), BETAMU_F(fz_n[3]),
-      BETAMU_B(beta_valid), BETAMU_B(mu_identified), BETAMU_B(tire_saturation),
-      BETAMU_B(numeric_guard), BETAMU_B(speed_valid), BETAMU_B(speed_from_ground),
+      BETAMU_S(beta_valid), BETAMU_S(mu_identified), BETAMU_S(tire_saturation),
+      BETAMU_S(numeric_guard), BETAMU_S(speed_valid), BETAMU_S(speed_from_ground),
       // The diagnostics, from their one declaration (estimator.hpp).
       BETAMU_ESTIMATOR_DIAGNOSTICS(BETAMU_DIAG_F, BETAMU_DIAG_F, BETAMU_DIAG_B, BETAMU_DIAG_K)
       // The replay CSV's other columns (docs/control-task.md, betamu-replay).

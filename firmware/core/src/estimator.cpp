@@ -45,7 +45,7 @@ bool guard_outputs(EstimatorOutputs& o, float mu_default) {
     fix(o.fz_n[i], 0.0f);
   }
   if (clamped) {
-    o.beta_valid = false;
+    o.status.flags.beta_valid = false;
   }
   // FRICTION_DETAIL's values: finite and inside their unsigned raw range.
   // The safe value of each says "nothing known": no demonstrated grip, the
@@ -59,7 +59,7 @@ bool guard_outputs(EstimatorOutputs& o, float mu_default) {
     return true;
   };
   if (!fix_detail(o.mu_lower_bound, 0.0f, o.mu_lower_bound >= 0.0f)) {
-    o.lower_bound_valid = false;
+    o.status.flags.lower_bound_valid = false;
   }
   (void)fix_detail(o.mu_uncertainty, kMuUncertaintyUnknown, o.mu_uncertainty >= 0.0f);
   (void)fix_detail(o.cornering_scale, 1.0f, o.cornering_scale > 0.0f);
@@ -332,7 +332,7 @@ bool Estimator::run_observer(const Signals& s, const StageValues& d, EstimatorOu
   out.yaw_rate_est_radps = observer_.yaw_rate_radps();
   const float cf_nom = 2.0f * (cornering_.scale() * params_.tire.cornering_stiffness_front_n_per_rad);
   const float cr_nom = 2.0f * (cornering_.scale() * params_.tire.cornering_stiffness_rear_n_per_rad);
-  out.tire_saturation = dg.cf_arctan < 0.7f * cf_nom || dg.cr_arctan < 0.7f * cr_nom;
+  out.status.flags.tire_saturation = dg.cf_arctan < 0.7f * cf_nom || dg.cr_arctan < 0.7f * cr_nom;
   return dg.state_clamped;
 }
 
@@ -362,9 +362,9 @@ void Estimator::publish(const Signals& s, const StageValues& d, const LateralMuR
   const bool beta_guard_cleared = beta_guard_active_ && !beta_guard;
   beta_guard_active_ = beta_guard;
   if (beta_guard_cleared) running_ = false;
-  out.beta_valid = d.beta_observable && !beta_guard && !beta_guard_cleared;
-  out.speed_valid = d.speed_ok;
-  out.speed_from_ground = speed_.from_ground();
+  out.status.flags.beta_valid = d.beta_observable && !beta_guard && !beta_guard_cleared;
+  out.status.flags.speed_valid = d.speed_ok;
+  out.status.flags.speed_from_ground = speed_.from_ground();
   out.excluded_inputs = s.excluded_inputs;
   // RoadFriction is the published physical peak (MuEstimator::published);
   // the observer's own law parameter is mu_model. Friction detail
@@ -377,15 +377,15 @@ void Estimator::publish(const Signals& s, const StageValues& d, const LateralMuR
   out.mu_confidence = finite(mu_.confidence()) ? clampf(mu_.confidence(), 0.0f, 1.0f) : 0.0f;
   out.mu_lower_bound = finite(mp.lower_bound) ? clampf(mp.lower_bound, 0.0f, kMuMax) : 0.0f;
   out.mu_uncertainty = finite(mp.sigma) ? clampf(mp.sigma, 0.0f, 2.0f) : 2.0f;
-  out.lower_bound_valid = mp.lower_bound_valid;
-  out.mu_identified = mp.identified;
-  out.mu_from_longitudinal = mp.from_longitudinal;
-  out.mu_from_lateral = mp.from_lateral;
-  out.mu_held = mp.held;
+  out.status.flags.lower_bound_valid = mp.lower_bound_valid;
+  out.status.flags.mu_identified = mp.identified;
+  out.status.flags.mu_from_longitudinal = mp.from_longitudinal;
+  out.status.flags.mu_from_lateral = mp.from_lateral;
+  out.status.flags.mu_held = mp.held;
   publish_diagnostics(lat, out, guard);
   // The one output guard, last (also FRICTION_DETAIL's ranges).
   const bool replaced = guard_outputs(out, p.tire.mu_default);
-  out.numeric_guard = guard || replaced;
+  out.status.flags.numeric_guard = guard || replaced;
 }
 
 void Estimator::publish_diagnostics(const LateralMuResult& lat, EstimatorOutputs& out,

@@ -406,7 +406,7 @@ void test_estimator_drive(Context& ctx) {
     // The same estimator on the same inputs: the task's own, bit for bit.
     const betamu::core::EstimatorOutputs& task_out = g_task.last().outputs;
     if (!(out.beta_rad == task_out.beta_rad && out.mu == task_out.mu &&
-          out.beta_valid == task_out.beta_valid)) {
+          out.status.flags.beta_valid == task_out.status.flags.beta_valid)) {
       ++differ_from_task;
     }
     if (!all_finite(out)) {
@@ -422,7 +422,7 @@ void test_estimator_drive(Context& ctx) {
       ++settled_steps;
       const float bt = std::fabs(drive.truth().beta_rad);
       max_abs_beta_true = bt > max_abs_beta_true ? bt : max_abs_beta_true;
-      if (out.beta_valid) {
+      if (out.status.flags.beta_valid) {
         ++valid_steps;
         const float e = std::fabs(out.beta_rad - drive.truth().beta_rad);
         max_beta_error = e > max_beta_error ? e : max_beta_error;
@@ -440,7 +440,7 @@ void test_estimator_drive(Context& ctx) {
                      tx.bad_order_ == 0u && tx.bad_info_ == 0u && tx.info_ == info_frames_in(kSteps));
   Line().str("RESULT steps=").u64(kSteps).str(" beta_rad=").fixed(out.beta_rad, 5)
       .str(" beta_true_rad=").fixed(drive.truth().beta_rad, 5).str(" mu=").fixed(out.mu, 3)
-      .str(" beta_valid=").u64(out.beta_valid ? 1u : 0u).str(" max_abs_beta_rad=")
+      .str(" beta_valid=").u64(out.status.flags.beta_valid ? 1u : 0u).str(" max_abs_beta_rad=")
       .fixed(max_abs_beta, 5).flush();
   const float mean_beta_error =
       valid_steps > 0u ? sum_beta_error / static_cast<float>(valid_steps) : 0.0f;

@@ -89,10 +89,11 @@ protocol::FrictionDetailSignals friction_detail_signals(const core::EstimatorOut
   fd.mu_lower_bound = o.mu_lower_bound;
   fd.mu_uncertainty = o.mu_uncertainty;
   fd.cornering_scale = o.cornering_scale;
-  fd.lower_bound_valid = o.lower_bound_valid;
-  fd.mu_from_longitudinal = o.mu_from_longitudinal;
-  fd.mu_from_lateral = o.mu_from_lateral;
-  fd.mu_held = o.mu_held && mu_identified;  // MuHeld only under the published MuIdentified
+  fd.lower_bound_valid = o.status.flags.lower_bound_valid;
+  fd.mu_from_longitudinal = o.status.flags.mu_from_longitudinal;
+  fd.mu_from_lateral = o.status.flags.mu_from_lateral;
+  fd.mu_held =
+      o.status.flags.mu_held && mu_identified;  // MuHeld only under the published MuIdentified
   return fd;
 }
 
@@ -387,7 +388,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
 
   core::EstimatorOutputs& out = report_.outputs;
   estimator_.step(in, out);  // its outputs guarded (core::guard_outputs)
-  c.numeric_guard = out.numeric_guard;
+  c.numeric_guard = out.status.flags.numeric_guard;
   set_implausible(out.excluded_inputs);
 
   report_.has_linear = (linear_ != nullptr);
@@ -397,7 +398,7 @@ void ControlTask::tick(std::uint64_t tick_time_us, FrameSource& rx, FrameSink& t
     core::EstimatorOutputs lo;
     linear_->step(in, lo);
     report_.beta_linear_rad = lo.beta_rad;
-    report_.beta_linear_valid = lo.beta_valid && beta_ok;
+    report_.beta_linear_valid = lo.status.flags.beta_valid && beta_ok;
   }
 
   report_.decision = decide_status(c);
@@ -423,10 +424,10 @@ void ControlTask::publish(std::uint64_t t, FrameSink& tx) {
   bm.body_slip_angle_rad = out.beta_rad;
   bm.road_friction = out.mu;
   bm.vehicle_speed_mps = out.speed_mps;
-  bm.beta_valid = out.beta_valid && d.beta_inputs_ok;
-  bm.mu_identified = out.mu_identified;
+  bm.beta_valid = out.status.flags.beta_valid && d.beta_inputs_ok;
+  bm.mu_identified = out.status.flags.mu_identified;
   bm.degraded = d.degraded;
-  bm.tire_saturation = out.tire_saturation;
+  bm.tire_saturation = out.status.flags.tire_saturation;
 
   protocol::ObserverStateSignals& os = report_.observer_state;
   os.yaw_rate_estimate_radps = out.yaw_rate_est_radps;

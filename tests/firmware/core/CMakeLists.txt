@@ -8,6 +8,7 @@ betamu_add_cpputest(test_core_cornering_adaptation SOURCES test_cornering_adapta
 betamu_add_cpputest(test_core_offsets SOURCES test_offsets.cpp LIBS betamu_core)
 betamu_add_cpputest(test_core_plausibility SOURCES test_plausibility.cpp LIBS betamu_core)
 betamu_add_cpputest(test_core_robustness SOURCES test_robustness.cpp LIBS betamu_core)
+betamu_add_cpputest(test_core_status SOURCES test_status.cpp LIBS betamu_core)
 # No allocation in a step: the core's sources compiled with Eigen's runtime
 # malloc guard, a counting operator new and malloc, no CppUTest, no sanitizer.
 get_target_property(_core_sources betamu_core SOURCES)

@@ -160,22 +160,22 @@ TEST(estimator_stages, a_non_finite_input_is_missing_not_excluded) {
   Run r(default_params());
   const EstimatorOutputs& out = r.out;
   r.straight_for(300, 20.0f);
-  CHECK(out.beta_valid);
-  CHECK(out.speed_valid);
+  CHECK(out.status.flags.beta_valid);
+  CHECK(out.status.flags.speed_valid);
   CHECK_EQUAL(0u, out.excluded_inputs);
 
   EstimatorInputs bad = straight(r.p, 20.0f, r.t);
   bad.yaw_rate_radps = std::nanf("");
   r.step(bad);
-  CHECK_FALSE(out.beta_valid);
+  CHECK_FALSE(out.status.flags.beta_valid);
   CHECK_EQUAL(0u, out.excluded_inputs);
-  CHECK_FALSE(out.numeric_guard);
+  CHECK_FALSE(out.status.flags.numeric_guard);
   CHECK(all_finite(out));
   DOUBLES_EQUAL(0.0, out.yaw_rate_est_radps, 0.0);
-  CHECK(out.speed_valid);  // the speed stage does not need the yaw rate
+  CHECK(out.status.flags.speed_valid);  // the speed stage does not need the yaw rate
 
   r.straight_for(1, 20.0f);
-  CHECK(out.beta_valid);
+  CHECK(out.status.flags.beta_valid);
 }
 
 // At standstill the offset stage learns the accelerometers' offsets, and the
@@ -199,7 +199,7 @@ TEST(estimator_stages, offsets_are_removed_before_the_loads) {
   wheel_loads(p, 0.2f, 0.3f, fz_raw);
   for (int i = 0; i < 4; ++i) DOUBLES_EQUAL(fz[i], out.fz_n[i], 0.0);
   CHECK(std::fabs(fz_raw[1] - out.fz_n[1]) > 50.0f);
-  CHECK_FALSE(out.beta_valid);  // below observer.min_speed
+  CHECK_FALSE(out.status.flags.beta_valid);  // below observer.min_speed
 }
 
 // The speed stage: GROUND_SPEED when configured and valid, exactly; when it
@@ -210,13 +210,13 @@ TEST(estimator_stages, the_speed_stage_prefers_ground_speed) {
   Run r(p);
   const EstimatorOutputs& out = r.out;
   r.straight_for(100, 15.0f);
-  CHECK(out.speed_from_ground);
+  CHECK(out.status.flags.speed_from_ground);
   DOUBLES_EQUAL(15.0, out.speed_mps, 0.0);
   EstimatorInputs in = straight(p, 15.0f, r.t);
   in.ground_speed_mps = INFINITY;
   r.step(in);
-  CHECK_FALSE(out.speed_from_ground);
-  CHECK(out.speed_valid);
+  CHECK_FALSE(out.status.flags.speed_from_ground);
+  CHECK(out.status.flags.speed_valid);
   DOUBLES_EQUAL(15.0, out.speed_mps, 0.05);
   CHECK_EQUAL(0u, out.excluded_inputs);
 }
@@ -242,7 +242,7 @@ TEST(estimator_stages, an_implausible_input_is_excluded_and_no_stage_reads_it) {
   wheel_loads(p, 32.767f, 0.0f, pitched);
   for (int i = 0; i < 4; ++i) DOUBLES_EQUAL(level[i], out.fz_n[i], 0.0);
   CHECK(std::fabs(pitched[0] - out.fz_n[0]) > 1000.0f);
-  CHECK(out.beta_valid);  // beta does not need LongAccel
+  CHECK(out.status.flags.beta_valid);  // beta does not need LongAccel
 }
 
 // The one output guard (guard_outputs, the last act of Estimator::step).
@@ -255,26 +255,26 @@ TEST(estimator_stages, the_output_guard_keeps_friction_detail_finite_and_in_rang
   o.mu_lower_bound = 0.7f;
   o.mu_uncertainty = 0.04f;
   o.cornering_scale = 0.9f;
-  o.lower_bound_valid = true;
-  o.beta_valid = true;
+  o.status.flags.lower_bound_valid = true;
+  o.status.flags.beta_valid = true;
   CHECK_FALSE(guard_outputs(o, 0.9f));
   DOUBLES_EQUAL(1.2f, o.mu_model, 0.0);
   DOUBLES_EQUAL(0.7f, o.mu_lower_bound, 0.0);
   DOUBLES_EQUAL(0.04f, o.mu_uncertainty, 0.0);
   DOUBLES_EQUAL(0.9f, o.cornering_scale, 0.0);
-  CHECK_TRUE(o.lower_bound_valid);
+  CHECK_TRUE(o.status.flags.lower_bound_valid);
 
   EstimatorOutputs bad = o;
   bad.mu_lower_bound = nan;
   CHECK_TRUE(guard_outputs(bad, 0.9f));
   DOUBLES_EQUAL(0.0, bad.mu_lower_bound, 0.0);
-  CHECK_FALSE(bad.lower_bound_valid);
-  CHECK_TRUE(bad.beta_valid);  // a bad friction detail says nothing about beta
+  CHECK_FALSE(bad.status.flags.lower_bound_valid);
+  CHECK_TRUE(bad.status.flags.beta_valid);  // a bad friction detail says nothing about beta
   bad = o;
   bad.mu_lower_bound = -0.1f;
   CHECK_TRUE(guard_outputs(bad, 0.9f));
   DOUBLES_EQUAL(0.0, bad.mu_lower_bound, 0.0);
-  CHECK_FALSE(bad.lower_bound_valid);
+  CHECK_FALSE(bad.status.flags.lower_bound_valid);
   bad = o;
   bad.mu_uncertainty = inf;
   CHECK_TRUE(guard_outputs(bad, 0.9f));
@@ -295,5 +295,5 @@ TEST(estimator_stages, the_output_guard_keeps_friction_detail_finite_and_in_rang
   bad.mu_model = nan;
   CHECK_TRUE(guard_outputs(bad, 0.9f));
   DOUBLES_EQUAL(0.9f, bad.mu_model, 0.0);
-  CHECK_FALSE(bad.beta_valid);  // the observer's own parameter: beta is suspect
+  CHECK_FALSE(bad.status.flags.beta_valid);  // the observer's own parameter: beta is suspect
 }

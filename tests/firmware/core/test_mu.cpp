@@ -308,7 +308,7 @@ TEST(mu_longitudinal_estimator, traction_phase_through_the_estimator) {
       if (t_id < 0.0 && std::fabs(out.mu_model - mu) < 0.1) t_id = (k - 50) * 0.01;
       // 70 % of the friction is not peak evidence: never MuIdentified, and
       // RoadFriction is the default raised to the bound.
-      CHECK_FALSE(out.mu_identified);
+      CHECK_FALSE(out.status.flags.mu_identified);
       CHECK(out.mu <= std::fmax(p.tire.mu_default, out.mu_lower_bound) + 1e-6);
     }
     std::printf("\n  %s mu %.1f through the estimator: model mu %.3f, within 0.1 after %.2f s; "
@@ -374,17 +374,19 @@ TEST(mu_longitudinal_estimator, traction_past_the_slip_peak_identifies_within_1_
         w_prev[i] = w;
       }
       est.step(in, out);
-      if (!traction) CHECK_FALSE(out.mu_identified);
-      if (t_id < 0.0 && out.mu_identified && std::fabs(out.mu - mu) <= 0.1) t_id = (k - 50) * 0.01;
-      if (out.mu_identified) max_over = std::fmax(max_over, double(out.mu) - mu);
-      if (out.mu_identified) CHECK(std::fabs(out.mu - mu) <= 2.0 * out.mu_uncertainty + 1e-6);
+      if (!traction) CHECK_FALSE(out.status.flags.mu_identified);
+      if (t_id < 0.0 && out.status.flags.mu_identified && std::fabs(out.mu - mu) <= 0.1)
+        t_id = (k - 50) * 0.01;
+      if (out.status.flags.mu_identified) max_over = std::fmax(max_over, double(out.mu) - mu);
+      if (out.status.flags.mu_identified)
+        CHECK(std::fabs(out.mu - mu) <= 2.0 * out.mu_uncertainty + 1e-6);
     }
     std::printf("\n  %s law, past the peak on mu %.1f: identified within 0.1 after %.2f s, RoadFriction %.3f "
                 "(sigma %.3f), largest overestimate while identified %.3f",
                 curve_name(law), mu, t_id, out.mu, out.mu_uncertainty, max_over);
     CHECK(t_id >= 0.0 && t_id <= 1.0);
-    CHECK(out.mu_identified);
-    CHECK(out.mu_from_longitudinal);
+    CHECK(out.status.flags.mu_identified);
+    CHECK(out.status.flags.mu_from_longitudinal);
     DOUBLES_EQUAL(mu, out.mu, 0.1);
     CHECK(max_over <= 0.05);
   }
@@ -431,8 +433,8 @@ CornerResult corner(Params p, double mu_true, double ay_target, double cs_scale)
     if (r.t_reach > 0.0 && tk <= r.t_reach + 1.0) r.mu_at_reach_1s = out.mu_model;
     if (tk <= 3.0) r.mu_at_steer_2s = out.mu_model;
     if (r.t_below_06 < 0.0 && out.mu_model < 0.6) r.t_below_06 = tk - 1.0;
-    if (r.t_reach > 0.0) r.share_identified += out.mu_identified ? 1.0 : 0.0;
-    r.any_lateral = r.any_lateral || out.mu_from_lateral;
+    if (r.t_reach > 0.0) r.share_identified += out.status.flags.mu_identified ? 1.0 : 0.0;
+    r.any_lateral = r.any_lateral || out.status.flags.mu_from_lateral;
     r.mu_pub_end = out.mu;
     r.sigma_end = out.mu_uncertainty;
     r.lb_end = out.mu_lower_bound;

@@ -47,7 +47,7 @@ DriftResult drive_with_offsets(bool compensate) {
     in.yaw_rate_radps += float(kGyroBias);
     in.lat_accel_mps2 += float(kLatBias);
     est.step(in, out);
-    if (out.beta_valid && car.vx > 5.0) {
+    if (out.status.flags.beta_valid && car.vx > 5.0) {
       r.kin_drift_deg = std::fmax(r.kin_drift_deg, std::fabs(out.beta_kinematic_rad - car.beta()) * kDeg);
       r.obs_err_deg = std::fmax(r.obs_err_deg, std::fabs(out.beta_rad - car.beta()) * kDeg);
     }

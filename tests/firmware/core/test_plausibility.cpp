@@ -221,8 +221,8 @@ TEST(plausibility, beta_valid_returns_after_garbage_input) {
         in.motor_current_valid[i] = true;
       }
       est.step(in, out);
-      if (out.beta_valid && first_valid < 0) first_valid = k;
-      if (first_valid >= 0) CHECK_TEXT(out.beta_valid, "BetaValid dropped again");
+      if (out.status.flags.beta_valid && first_valid < 0) first_valid = k;
+      if (first_valid >= 0) CHECK_TEXT(out.status.flags.beta_valid, "BetaValid dropped again");
     }
     CHECK_TEXT(first_valid >= 0 && first_valid <= 70, std::to_string(seed).c_str());
     worst_ticks = first_valid > worst_ticks ? first_valid : worst_ticks;

@@ -219,8 +219,8 @@ TEST(core_robustness, beta_is_not_valid_while_the_numeric_guard_clamps_it) {
     est.step(in, out);
   };
   for (int k = 0; k < 200; ++k) step();
-  CHECK_TRUE(out.beta_valid);
-  CHECK_FALSE(out.numeric_guard);
+  CHECK_TRUE(out.status.flags.beta_valid);
+  CHECK_FALSE(out.status.flags.numeric_guard);
   in.lat_accel_mps2 = 20.0f;
   in.road_wheel_angle_rad = -0.99f;
   int clamped_ticks = 0;
@@ -228,33 +228,36 @@ TEST(core_robustness, beta_is_not_valid_while_the_numeric_guard_clamps_it) {
   int valid_while_clamped = 0;
   for (int k = 0; k < 300; ++k) {
     step();
-    if (out.numeric_guard && std::fabs(out.beta_rad) >= kObserverBetaMax_rad - 1.0e-6f) {
+    if (out.status.flags.numeric_guard &&
+        std::fabs(out.beta_rad) >= kObserverBetaMax_rad - 1.0e-6f) {
       ++clamped_ticks;
-      if (out.beta_valid) ++valid_while_clamped;
+      if (out.status.flags.beta_valid) ++valid_while_clamped;
     } else if (out.excluded_inputs != 0u) {
       ++excluded_ticks;  // the plausibility checks exclude such inputs first
-      if (out.beta_valid) ++valid_while_clamped;
+      if (out.status.flags.beta_valid) ++valid_while_clamped;
     }
   }
   // The guard on beta's path, or (since docs/plausibility.md's checks) the
   // exclusion of the inputs that cause it, is active.
   CHECK(clamped_ticks + excluded_ticks >= 100);
   LONGS_EQUAL(0, valid_while_clamped);
-  CHECK_FALSE(out.beta_valid);
+  CHECK_FALSE(out.status.flags.beta_valid);
   in.lat_accel_mps2 = 0.0f;
   in.road_wheel_angle_rad = 0.0f;
   const std::uint64_t clear_us = t;
   // (Wait up to 1 s; the bound asserted is below: the yaw rate here repeats
   // bit for bit while the steering moves back, a stuck-check failure at the
   // clearing period itself, so its 0.5 s hysteresis counts from then.)
-  while (!(out.beta_valid && !out.numeric_guard) && t - clear_us < 1000000) step();
-  CHECK_TRUE(out.beta_valid);
+  while (!(out.status.flags.beta_valid && !out.status.flags.numeric_guard) &&
+         t - clear_us < 1000000)
+    step();
+  CHECK_TRUE(out.status.flags.beta_valid);
   // 200 ms after the guard clears; an excluded input returns after its 0.5 s
   // hysteresis first (docs/plausibility.md).
   CHECK(t - clear_us <= (excluded_ticks > 0 ? 700000u : 200000u));
   for (int k = 0; k < 20; ++k) {
     step();
-    CHECK_TRUE(out.beta_valid);
+    CHECK_TRUE(out.status.flags.beta_valid);
   }
   DOUBLES_EQUAL(0.0, out.beta_rad, 0.0175);  // within 1 deg of the truth by then
 }

@@ -76,10 +76,10 @@ TEST(control_task, friction_detail_carries_the_estimator_outputs_every_tick) {
     DOUBLES_EQUAL(r.outputs.mu_lower_bound, fd.mu_lower_bound, 0.5001e-3);
     DOUBLES_EQUAL(r.outputs.mu_uncertainty, fd.mu_uncertainty, 0.5001e-3);
     DOUBLES_EQUAL(r.outputs.cornering_scale, fd.cornering_scale, 0.5001e-3);
-    CHECK_EQUAL(r.outputs.lower_bound_valid, fd.lower_bound_valid);
-    CHECK_EQUAL(r.outputs.mu_from_longitudinal, fd.mu_from_longitudinal);
-    CHECK_EQUAL(r.outputs.mu_from_lateral, fd.mu_from_lateral);
-    CHECK_EQUAL(r.outputs.mu_held && r.beta_mu.mu_identified, fd.mu_held);
+    CHECK_EQUAL(r.outputs.status.flags.lower_bound_valid, fd.lower_bound_valid);
+    CHECK_EQUAL(r.outputs.status.flags.mu_from_longitudinal, fd.mu_from_longitudinal);
+    CHECK_EQUAL(r.outputs.status.flags.mu_from_lateral, fd.mu_from_lateral);
+    CHECK_EQUAL(r.outputs.status.flags.mu_held && r.beta_mu.mu_identified, fd.mu_held);
     CHECK(!fd.mu_held || r.beta_mu.mu_identified);
     CHECK_EQUAL(fd.lower_bound_valid, r.friction_detail.lower_bound_valid);
     CHECK_EQUAL(fd.mu_held, r.friction_detail.mu_held);
@@ -105,17 +105,18 @@ TEST(control_task, friction_detail_signals_map_each_output_to_its_own_signal) {
   o.mu_lower_bound = 0.61f;
   o.mu_uncertainty = 0.07f;
   o.cornering_scale = 1.15f;
-  o.lower_bound_valid = o.mu_from_longitudinal = o.mu_from_lateral = o.mu_held = false;
+  o.status.flags.lower_bound_valid = o.status.flags.mu_from_longitudinal =
+      o.status.flags.mu_from_lateral = o.status.flags.mu_held = false;
   protocol::FrictionDetailSignals fd = betamu::task::friction_detail_signals(o, true);
   DOUBLES_EQUAL(0.61f, fd.mu_lower_bound, 0.0);
   DOUBLES_EQUAL(0.07f, fd.mu_uncertainty, 0.0);
   DOUBLES_EQUAL(1.15f, fd.cornering_scale, 0.0);
   for (int b = 0; b < 4; ++b) {
     betamu::core::EstimatorOutputs one = o;
-    one.lower_bound_valid = (b == 0);
-    one.mu_from_longitudinal = (b == 1);
-    one.mu_from_lateral = (b == 2);
-    one.mu_held = (b == 3);
+    one.status.flags.lower_bound_valid = (b == 0);
+    one.status.flags.mu_from_longitudinal = (b == 1);
+    one.status.flags.mu_from_lateral = (b == 2);
+    one.status.flags.mu_held = (b == 3);
     fd = betamu::task::friction_detail_signals(one, true);
     CHECK_EQUAL(b == 0, fd.lower_bound_valid);
     CHECK_EQUAL(b == 1, fd.mu_from_longitudinal);
@@ -130,7 +131,7 @@ TEST(control_task, friction_detail_signals_map_each_output_to_its_own_signal) {
     UNSIGNED_LONGS_EQUAL(0u, f.data[6]);
   }
   betamu::core::EstimatorOutputs held = o;
-  held.mu_held = true;
+  held.status.flags.mu_held = true;
   CHECK_TRUE(betamu::task::friction_detail_signals(held, true).mu_held);
   CHECK_FALSE(betamu::task::friction_detail_signals(held, false).mu_held);
 }

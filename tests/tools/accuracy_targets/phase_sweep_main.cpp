@@ -35,7 +35,7 @@ const Probe kProbes[] = {
     {"fx_fl", 30.0, [](const betamu::core::EstimatorOutputs& o) { return double(o.fx_n[0]); }},
     {"fx_rl", 30.0, [](const betamu::core::EstimatorOutputs& o) { return double(o.fx_n[2]); }},
     {"yawmom", 30.0, [](const betamu::core::EstimatorOutputs& o) { return double(o.yaw_moment_nm); }},
-    {"identified", 0.5, [](const betamu::core::EstimatorOutputs& o) { return o.mu_identified ? 1.0 : 0.0; }},
+    {"identified", 0.5, [](const betamu::core::EstimatorOutputs& o) { return o.status.flags.mu_identified ? 1.0 : 0.0; }},
     {"lon_active", 0.5, [](const betamu::core::EstimatorOutputs& o) { return o.mu_longitudinal_active ? 1.0 : 0.0; }},
     {"c_scale", 0.005, [](const betamu::core::EstimatorOutputs& o) { return double(o.cornering_scale); }},
     {"lat_active", 0.5, [](const betamu::core::EstimatorOutputs& o) { return o.mu_lateral_active ? 1.0 : 0.0; }},
@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
         if (std::isnan(first[q]) && std::fabs(kProbes[q].get(o) - kProbes[q].get(ob)) > kProbes[q].tol)
           first[q] = ts;
       }
-      if (!ob.beta_valid || !o.beta_valid) continue;
+      if (!ob.status.flags.beta_valid || !o.status.flags.beta_valid) continue;
       ++n;
       const double d = std::fabs(double(o.beta_rad - ob.beta_rad)) * 57.29578;
       const double per = std::fabs(double(bt[j + 1].report.outputs.beta_rad - ob.beta_rad)) * 57.29578;

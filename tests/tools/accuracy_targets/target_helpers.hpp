@@ -89,14 +89,15 @@ struct MuTicks {
       }
       while (!win.empty() && win.front().first < ts - 2.0) win.pop_front();
       const double peak = win.empty() ? 0.0 : win.front().second;
-      if (peak >= 0.2 && o.lower_bound_valid && double(o.mu_lower_bound) / peak < m.min_lb_ratio) {
+      if (peak >= 0.2 && o.status.flags.lower_bound_valid &&
+          double(o.mu_lower_bound) / peak < m.min_lb_ratio) {
         m.min_lb_ratio = double(o.mu_lower_bound) / peak;
         m.min_lb_ratio_t_s = ts;
       }
     }
     if (std::fabs(e) <= 2.0 * double(o.mu_uncertainty)) ++m.n_covered;
     m.max_lb_over = std::fmax(m.max_lb_over, double(o.mu_lower_bound) - row.mu);
-    if (o.mu_identified) {
+    if (o.status.flags.mu_identified) {
       ++m.n_id;
       if (std::fabs(e) <= 0.1) ++m.n_id_within;
       m.max_over_id = std::fmax(m.max_over_id, e);
@@ -105,7 +106,7 @@ struct MuTicks {
       m.max_over_fallback = std::fmax(m.max_over_fallback,
                                       double(o.mu) - std::fmax(mu_default, double(o.mu_lower_bound)));
     }
-    if (o.beta_valid && tr >= beta_from_s) {
+    if (o.status.flags.beta_valid && tr >= beta_from_s) {
       m.max_beta_err_deg = std::fmax(m.max_beta_err_deg, std::fabs(double(o.beta_rad) - row.beta) * 57.29578);
     }
   }

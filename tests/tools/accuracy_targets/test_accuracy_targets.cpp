@@ -121,7 +121,8 @@ void phase_difference(const ScenarioRun& a, const ScenarioRun& b, double& dbeta_
     const auto& o0 = t0.report.outputs;
     const auto& o1 = t1.report.outputs;
     const auto& ob = tb.report.outputs;
-    if (!o0.beta_valid || !o1.beta_valid || !ob.beta_valid) continue;
+    if (!o0.status.flags.beta_valid || !o1.status.flags.beta_valid || !ob.status.flags.beta_valid)
+      continue;
     const double beta = double(o0.beta_rad) + w * double(o1.beta_rad - o0.beta_rad);
     const double mu = double(o0.mu) + w * double(o1.mu - o0.mu);
     dbeta_deg = std::fmax(dbeta_deg, std::fabs(double(ob.beta_rad) - beta) * 57.29578);

@@ -63,10 +63,10 @@ int main(int argc, char** argv) {
     std::printf("%5.2f %7.3f %7.3f %7.3f %5.2f %5.2f %5.2f %5.2f %5.2f %5.2f %d %d %d %d %6.2f %6.2f %6.2f %6.2f %6.2f %6.2f %6.0f %6.0f %6.3f %6.3f %7.3f %7.3f %7.3f %6.3f %7.4f %d %6.3f %7.4f %7.4f %6.3f %5.2f %5.3f %d%d%d\n",
                 ts, tr.beta * d, o.beta_rad * d, tk.report.beta_linear_rad * d, tr.mu, o.mu,
                 o.mu_longitudinal, o.mu_lateral, o.mu_lateral_sigma, o.mu_lower_bound,
-                o.mu_identified, o.tire_saturation, o.mu_longitudinal_active, o.mu_lateral_active,
+                o.status.flags.mu_identified, o.status.flags.tire_saturation, o.mu_longitudinal_active, o.mu_lateral_active,
                 tr.lat_accel, tr.long_accel, o.alpha_front_rad * d, o.alpha_rear_rad * d,
                 tr.alpha_f * d, tr.alpha_r * d, o.cp_front_n_per_rad, o.cp_rear_n_per_rad,
-                tr.slip[0], tr.slip[2], tr.vx, o.speed_mps, tk.report.inputs.wheel_speed_radps[1] * p.wheel.radius_m, o.fx_n[1] / o.fz_n[1], (tk.report.inputs.wheel_speed_radps[1] * p.wheel.radius_m - o.speed_mps) / o.speed_mps, o.wheels_slipping, tr.fx[1] / tr.fz[1], tr.slip[1], o.long_accel_offset_mps2, o.cornering_scale, o.mu_model, o.mu_uncertainty, o.mu_from_longitudinal, o.mu_from_lateral, o.mu_held);
+                tr.slip[0], tr.slip[2], tr.vx, o.speed_mps, tk.report.inputs.wheel_speed_radps[1] * p.wheel.radius_m, o.fx_n[1] / o.fz_n[1], (tk.report.inputs.wheel_speed_radps[1] * p.wheel.radius_m - o.speed_mps) / o.speed_mps, o.wheels_slipping, tr.fx[1] / tr.fz[1], tr.slip[1], o.long_accel_offset_mps2, o.cornering_scale, o.mu_model, o.mu_uncertainty, o.status.flags.mu_from_longitudinal, o.status.flags.mu_from_lateral, o.status.flags.mu_held);
   }
   return 0;
 }

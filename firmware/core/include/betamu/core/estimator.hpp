@@ -17,6 +17,7 @@
 #include "betamu/core/plausibility.hpp"
 #include "betamu/core/signals.hpp"
 #include "betamu/core/speed.hpp"
+#include "betamu/core/status.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
@@ -64,21 +65,12 @@ struct EstimatorOutputs {
   float mu_model = 0.0f;              ///< the observer tire law's own mu parameter (equal to mu
                                       ///< for a law that peaks at mu F_z), 1
   float mu_uncertainty = 2.0f;        ///< MuUncertainty: one standard deviation of mu's error, 1
-  bool lower_bound_valid = false;     ///< LowerBoundValid: the vehicle has moved
-  bool mu_from_longitudinal = false;  ///< MuFromLongitudinal: slip evidence contributed this period
-  bool mu_from_lateral = false;       ///< MuFromLateral: axle-force evidence contributed this period
-  bool mu_held = false;               ///< MuHeld: identified, but no source contributed this period
   float mu_confidence = 0.0f;         ///< 0..1
   float speed_mps = 0.0f;             ///< longitudinal speed used, m/s (negative reversing)
   float yaw_moment_nm = 0.0f;         ///< direct yaw moment N from the wheel forces, N m
   float fx_n[4] = {};                 ///< driving force per wheel, N
   float fz_n[4] = {};                 ///< vertical load per wheel, N
-  bool beta_valid = false;            ///< BetaValid
-  bool mu_identified = false;         ///< MuIdentified
-  bool tire_saturation = false;       ///< TireSaturation
-  bool numeric_guard = false;         ///< a state or output had to be clamped (FaultCode 6)
-  bool speed_valid = false;           ///< a usable speed source exists
-  bool speed_from_ground = false;     ///< speed came from GROUND_SPEED
+  EstimatorStatus status{};           ///< BetaValid, MuIdentified, ... as one word (status.hpp)
   std::uint16_t excluded_inputs = 0;  ///< inputs excluded as implausible (ExcludedInput bits;
                                       ///< FaultCodes 10..15, docs/plausibility.md)
   // Diagnostics (added by the core), declared once below.
