@@ -128,14 +128,16 @@ struct Checker {
                    "RoadFriction %g", static_cast<double>(s.road_friction));
         FUZZ_CHECK(std::fabs(s.vehicle_speed_mps) <= 150.0f + protocol::kScaleVehicleSpeed, "VehicleSpeed %g",
                    static_cast<double>(s.vehicle_speed_mps));
-        FUZZ_CHECK(s.beta_valid == r.beta_mu.beta_valid && s.mu_identified == r.beta_mu.mu_identified &&
-                       s.degraded == r.beta_mu.degraded && s.tire_saturation == r.beta_mu.tire_saturation,
+        FUZZ_CHECK(s.status.flags.beta_valid == r.beta_mu.status.flags.beta_valid &&
+                       s.status.flags.mu_identified == r.beta_mu.status.flags.mu_identified &&
+                       s.status.flags.degraded == r.beta_mu.status.flags.degraded &&
+                       s.status.flags.tire_saturation == r.beta_mu.status.flags.tire_saturation,
                    "BETA_MU bits differ from the report");
         FUZZ_CHECK(std::fabs(s.body_slip_angle_rad - r.beta_mu.body_slip_angle_rad) <= protocol::kScaleSlipAngle &&
                        std::fabs(s.road_friction - r.beta_mu.road_friction) <= protocol::kScaleFriction &&
                        std::fabs(s.vehicle_speed_mps - r.beta_mu.vehicle_speed_mps) <= protocol::kScaleVehicleSpeed,
                    "BETA_MU values differ from the report");
-        if (s.beta_valid) check_beta_valid(t);
+        if (s.status.flags.beta_valid) check_beta_valid(t);
       } else if (f.id == protocol::kIdObserverState) {
         k = 1;
         ++n_os;
@@ -149,7 +151,7 @@ struct Checker {
                    static_cast<double>(s.rear_slip_angle_rad));
         FUZZ_CHECK(s.fault_code == r.observer_state.fault_code && s.fault_code <= 15u, "FaultCode %u",
                    s.fault_code);
-        if (r.beta_mu.beta_valid) {
+        if (r.beta_mu.status.flags.beta_valid) {
           FUZZ_CHECK(s.fault_code != 1u && s.fault_code != 2u && s.fault_code != 3u,
                      "BetaValid with FaultCode %u", s.fault_code);
         }
@@ -298,10 +300,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (g_report && std::getenv("FUZZ_TASK_TRACE") != nullptr && (k < 5 || k % 100 == 0)) {
       const task::TickReport& r = t.last();
       std::printf("clean %d: code %u degraded %d BetaValid(estimator) %d speed %.2f\n", k,
-                  r.observer_state.fault_code, r.beta_mu.degraded,
+                  r.observer_state.fault_code, r.beta_mu.status.flags.degraded,
                   r.outputs.status.flags.beta_valid, static_cast<double>(r.outputs.speed_mps));
     }
-    if (t.last().beta_mu.beta_valid && regained < 0) regained = k + 1;
+    if (t.last().beta_mu.status.flags.beta_valid && regained < 0) regained = k + 1;
     if (regained > 0 && k + 1 >= kSettleTicks) break;
   }
   if (g_report) {

@@ -223,7 +223,7 @@ struct EncodeKernel {
     s.body_slip_angle_rad = (unit(seed) - 0.5f) * 0.2f;
     s.road_friction = unit(seed);
     s.vehicle_speed_mps = 20.0f;
-    s.beta_valid = s.mu_identified = true;
+    s.status.flags.beta_valid = s.status.flags.mu_identified = true;
     protocol::pack_beta_mu(s, c, out);
     c = protocol::next_counter(c);
     g_sink_u = out.data[7];

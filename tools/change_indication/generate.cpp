@@ -100,9 +100,13 @@ std::vector<Column> columns() {
       {"beta_linear_valid",
        [](const ReplayTick& t) { return std::string(t.report.beta_linear_valid ? "1" : "0"); }},
       {"published_beta_valid",
-       [](const ReplayTick& t) { return std::string(t.report.beta_mu.beta_valid ? "1" : "0"); }},
+       [](const ReplayTick& t) {
+         return std::string(t.report.beta_mu.status.flags.beta_valid ? "1" : "0");
+       }},
       {"degraded",
-       [](const ReplayTick& t) { return std::string(t.report.beta_mu.degraded ? "1" : "0"); }},
+       [](const ReplayTick& t) {
+         return std::string(t.report.beta_mu.status.flags.degraded ? "1" : "0");
+       }},
       {"fault_code",
        [](const ReplayTick& t) { return std::to_string(t.report.observer_state.fault_code); }},
       {"task_numeric_guard",

@@ -272,7 +272,7 @@ class CheckingFrameSink final : public betamu::task::FrameSink {
       slot = 2u;
       ++friction_detail_;
       if (!proto::unpack_friction_detail(f, last_detail_) ||
-          (last_detail_.mu_held && !last_.mu_identified)) {
+          (last_detail_.status.flags.mu_held && !last_.status.flags.mu_identified)) {
         ++bad_;
       }
     } else {
@@ -605,7 +605,7 @@ void test_control_task_drive(Context& ctx) {
     ++g_task_cost.n;
     if (raw.time_us > 3000000u) {
       ++late_ticks;
-      if (tx.last_.beta_valid) {
+      if (tx.last_.status.flags.beta_valid) {
         ++beta_valid_late;
         const float e = std::fabs(tx.last_.body_slip_angle_rad - drive.truth().beta_rad);
         max_beta_error = e > max_beta_error ? e : max_beta_error;

@@ -175,9 +175,7 @@ void pack_beta_mu(const BetaMuSignals& s, std::uint8_t counter, CanFrame& out) {
   put_i16(&out.data[0], encode_int16(s.body_slip_angle_rad, kScaleSlipAngle));
   put_u16(&out.data[2], encode_uint16(s.road_friction, kScaleFriction));
   put_i16(&out.data[4], encode_int16(s.vehicle_speed_mps, kScaleVehicleSpeed));
-  finish(static_cast<std::uint8_t>(bit(s.beta_valid, 0) | bit(s.mu_identified, 1) |
-                                   bit(s.degraded, 2) | bit(s.tire_saturation, 3)),
-         counter, out);
+  finish(static_cast<std::uint8_t>(s.status.value & 0x0Fu), counter, out);
 }
 
 void pack_observer_state(const ObserverStateSignals& s, std::uint8_t counter, CanFrame& out) {
@@ -205,9 +203,7 @@ void pack_friction_detail(const FrictionDetailSignals& s, std::uint8_t counter, 
   put_u16(&out.data[0], encode_uint16(s.mu_lower_bound, kScaleMuLowerBound));
   put_u16(&out.data[2], encode_uint16(s.mu_uncertainty, kScaleMuUncertainty));
   put_u16(&out.data[4], encode_uint16(s.cornering_scale, kScaleCorneringScale));
-  finish(static_cast<std::uint8_t>(bit(s.lower_bound_valid, 0) | bit(s.mu_from_longitudinal, 1) |
-                                   bit(s.mu_from_lateral, 2) | bit(s.mu_held, 3)),
-         counter, out);
+  finish(static_cast<std::uint8_t>(s.status.value & 0x0Fu), counter, out);
 }
 
 // ---------------------------------------------------------------- unpack
@@ -261,10 +257,7 @@ bool unpack_beta_mu(const CanFrame& f, BetaMuSignals& out) {
   out.body_slip_angle_rad = decode_i16(&f.data[0], kScaleSlipAngle);
   out.road_friction = decode_u16(&f.data[2], kScaleFriction);
   out.vehicle_speed_mps = decode_i16(&f.data[4], kScaleVehicleSpeed);
-  out.beta_valid = has_bit(f.data[6], 4);
-  out.mu_identified = has_bit(f.data[6], 5);
-  out.degraded = has_bit(f.data[6], 6);
-  out.tire_saturation = has_bit(f.data[6], 7);
+  out.status.value = static_cast<std::uint8_t>((f.data[6] >> 4) & 0x0Fu);
   return true;
 }
 
@@ -293,10 +286,7 @@ bool unpack_friction_detail(const CanFrame& f, FrictionDetailSignals& out) {
   out.mu_lower_bound = decode_u16(&f.data[0], kScaleMuLowerBound);
   out.mu_uncertainty = decode_u16(&f.data[2], kScaleMuUncertainty);
   out.cornering_scale = decode_u16(&f.data[4], kScaleCorneringScale);
-  out.lower_bound_valid = has_bit(f.data[6], 4);
-  out.mu_from_longitudinal = has_bit(f.data[6], 5);
-  out.mu_from_lateral = has_bit(f.data[6], 6);
-  out.mu_held = has_bit(f.data[6], 7);
+  out.status.value = static_cast<std::uint8_t>((f.data[6] >> 4) & 0x0Fu);
   return true;
 }
 

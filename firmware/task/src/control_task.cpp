@@ -89,10 +89,10 @@ protocol::FrictionDetailSignals friction_detail_signals(const core::EstimatorOut
   fd.mu_lower_bound = o.mu_lower_bound;
   fd.mu_uncertainty = o.mu_uncertainty;
   fd.cornering_scale = o.cornering_scale;
-  fd.lower_bound_valid = o.status.flags.lower_bound_valid;
-  fd.mu_from_longitudinal = o.status.flags.mu_from_longitudinal;
-  fd.mu_from_lateral = o.status.flags.mu_from_lateral;
-  fd.mu_held = o.status.flags.mu_held && mu_identified;  // MuHeld only under the published MuIdentified
+  // The estimator's FRICTION_DETAIL bits as they are (core/status.hpp);
+  // MuHeld only under the published MuIdentified.
+  fd.status.value = core::frame_status_bits(o.status.value, core::kFrictionDetailShift);
+  fd.status.flags.mu_held = fd.status.flags.mu_held && mu_identified;
   return fd;
 }
 
@@ -436,10 +436,11 @@ void ControlTask::publish(std::uint64_t t, FrameSink& tx) {
   bm.body_slip_angle_rad = out.beta_rad;
   bm.road_friction = out.mu;
   bm.vehicle_speed_mps = out.speed_mps;
-  bm.beta_valid = out.status.flags.beta_valid && d.beta_inputs_ok;
-  bm.mu_identified = out.status.flags.mu_identified;
-  bm.degraded = d.degraded;
-  bm.tire_saturation = out.status.flags.tire_saturation;
+  // The estimator's BETA_MU bits (core/status.hpp); BetaValid also needs the
+  // inputs, Degraded is the task's.
+  bm.status.value = core::frame_status_bits(out.status.value, core::kBetaMuShift);
+  bm.status.flags.beta_valid = bm.status.flags.beta_valid && d.beta_inputs_ok;
+  bm.status.flags.degraded = d.degraded;
 
   protocol::ObserverStateSignals& os = report_.observer_state;
   os.yaw_rate_estimate_radps = out.yaw_rate_est_radps;
@@ -448,7 +449,7 @@ void ControlTask::publish(std::uint64_t t, FrameSink& tx) {
   os.fault_code = static_cast<std::uint8_t>(d.fault_code);
 
   protocol::FrictionDetailSignals& fd = report_.friction_detail;
-  fd = friction_detail_signals(out, bm.mu_identified);
+  fd = friction_detail_signals(out, bm.status.flags.mu_identified);
 
   protocol::pack_beta_mu(bm, counter_beta_mu_, report_.frames[0]);
   counter_beta_mu_ = protocol::next_counter(counter_beta_mu_);

@@ -131,7 +131,7 @@ TEST(BxCanTask, control_task_over_the_bxcan_driver_and_a_bus_off) {
   UNSIGNED_LONGS_EQUAL(1, can.tx_queue_peak());  // BETAMU_INFO waited for a mailbox
   UNSIGNED_LONGS_EQUAL(0, can.tx_queue_overflows());
   UNSIGNED_LONGS_EQUAL(0, can.stats().tx_dropped_full);
-  CHECK(fd.lower_bound_valid);  // it has moved (10 m/s from the first frame)
+  CHECK(fd.status.flags.lower_bound_valid);  // it has moved (10 m/s from the first frame)
   const auto& st = task.stats();
   std::uint32_t accepted = 0;
   std::uint32_t rejected = 0;
@@ -144,7 +144,7 @@ TEST(BxCanTask, control_task_over_the_bxcan_driver_and_a_bus_off) {
   UNSIGNED_LONGS_EQUAL(0, rejected);
   UNSIGNED_LONGS_EQUAL(0, st.tx_failures);
   UNSIGNED_LONGS_EQUAL(0, os.fault_code);
-  CHECK(bm.beta_valid);
+  CHECK(bm.status.flags.beta_valid);
   DOUBLES_EQUAL(0.0, bm.body_slip_angle_rad, 0.001);
   DOUBLES_EQUAL(10.0, bm.vehicle_speed_mps, 0.05);
 

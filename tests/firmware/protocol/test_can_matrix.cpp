@@ -92,8 +92,8 @@ TEST(frames, beta_mu_by_hand) {
   s.body_slip_angle_rad = -0.05f;
   s.road_friction = 0.9f;
   s.vehicle_speed_mps = 20.0f;
-  s.beta_valid = true;
-  s.mu_identified = true;
+  s.status.flags.beta_valid = true;
+  s.status.flags.mu_identified = true;
   CanFrame f;
   pack_beta_mu(s, 15, f);
   UNSIGNED_LONGS_EQUAL(0x200u, f.id);
@@ -127,8 +127,8 @@ TEST(frames, friction_detail_by_hand) {
   s.mu_lower_bound = 0.85f;
   s.mu_uncertainty = 0.05f;
   s.cornering_scale = 1.0f;
-  s.lower_bound_valid = true;
-  s.mu_from_lateral = true;
+  s.status.flags.lower_bound_valid = true;
+  s.status.flags.mu_from_lateral = true;
   CanFrame f;
   pack_friction_detail(s, 7, f);
   UNSIGNED_LONGS_EQUAL(0x203u, f.id);
@@ -140,17 +140,18 @@ TEST(frames, friction_detail_by_hand) {
   DOUBLES_EQUAL(0.85, d.mu_lower_bound, 1e-6);
   DOUBLES_EQUAL(0.05, d.mu_uncertainty, 1e-6);
   DOUBLES_EQUAL(1.0, d.cornering_scale, 1e-6);
-  CHECK_TRUE(d.lower_bound_valid);
-  CHECK_FALSE(d.mu_from_longitudinal);
-  CHECK_TRUE(d.mu_from_lateral);
-  CHECK_FALSE(d.mu_held);
+  CHECK_TRUE(d.status.flags.lower_bound_valid);
+  CHECK_FALSE(d.status.flags.mu_from_longitudinal);
+  CHECK_TRUE(d.status.flags.mu_from_lateral);
+  CHECK_FALSE(d.status.flags.mu_held);
 
   // Every bit set, counter 15: MuUncertainty 2.0 (nothing known) = 2000 =
   // 0x07D0, CorneringScale 0.5 = 500 = 0x01F4, byte 6 = 0xFF.
   s = FrictionDetailSignals{};
   s.mu_uncertainty = 2.0f;
   s.cornering_scale = 0.5f;
-  s.lower_bound_valid = s.mu_from_longitudinal = s.mu_from_lateral = s.mu_held = true;
+  s.status.flags.lower_bound_valid = s.status.flags.mu_from_longitudinal =
+      s.status.flags.mu_from_lateral = s.status.flags.mu_held = true;
   pack_friction_detail(s, 15, f);
   const std::uint8_t all_set[8] = {0x00, 0x00, 0xD0, 0x07, 0xF4, 0x01, 0xFF, 0xCD};
   check_bytes(all_set, f);
@@ -167,7 +168,7 @@ TEST(frames, friction_detail_by_hand) {
   s.mu_lower_bound = 70.0f;
   s.mu_uncertainty = -0.3f;
   s.cornering_scale = 1.2344f;
-  s.mu_from_longitudinal = true;
+  s.status.flags.mu_from_longitudinal = true;
   pack_friction_detail(s, 17, f);
   const std::uint8_t saturated[8] = {0xFF, 0xFF, 0x00, 0x00, 0xD2, 0x04, 0x21, 0x9D};
   check_bytes(saturated, f);
@@ -204,26 +205,28 @@ TEST(frames, friction_detail_every_bit_set_and_cleared) {
   for (int b = 0; b < 4; ++b) {
     FrictionDetailSignals s;
     s.mu_uncertainty = 2.0f;
-    s.lower_bound_valid = (b == 0);
-    s.mu_from_longitudinal = (b == 1);
-    s.mu_from_lateral = (b == 2);
-    s.mu_held = (b == 3);
+    s.status.flags.lower_bound_valid = (b == 0);
+    s.status.flags.mu_from_longitudinal = (b == 1);
+    s.status.flags.mu_from_lateral = (b == 2);
+    s.status.flags.mu_held = (b == 3);
     CanFrame f;
     pack_friction_detail(s, 9, f);
     UNSIGNED_LONGS_EQUAL((1u << (4 + b)) | 9u, f.data[6]);
     UNSIGNED_LONGS_EQUAL(frame_crc(0x203, f.data), f.data[7]);
     FrictionDetailSignals d;
     CHECK_TRUE(unpack_friction_detail(f, d));
-    CHECK_EQUAL(b == 0, d.lower_bound_valid);
-    CHECK_EQUAL(b == 1, d.mu_from_longitudinal);
-    CHECK_EQUAL(b == 2, d.mu_from_lateral);
-    CHECK_EQUAL(b == 3, d.mu_held);
+    CHECK_EQUAL(b == 0, d.status.flags.lower_bound_valid);
+    CHECK_EQUAL(b == 1, d.status.flags.mu_from_longitudinal);
+    CHECK_EQUAL(b == 2, d.status.flags.mu_from_lateral);
+    CHECK_EQUAL(b == 3, d.status.flags.mu_held);
     // Cleared again: byte 6 is the counter alone.
-    s.lower_bound_valid = s.mu_from_longitudinal = s.mu_from_lateral = s.mu_held = false;
+    s.status.flags.lower_bound_valid = s.status.flags.mu_from_longitudinal =
+        s.status.flags.mu_from_lateral = s.status.flags.mu_held = false;
     pack_friction_detail(s, 9, f);
     UNSIGNED_LONGS_EQUAL(9u, f.data[6]);
     CHECK_TRUE(unpack_friction_detail(f, d));
-    CHECK_FALSE(d.lower_bound_valid || d.mu_from_longitudinal || d.mu_from_lateral || d.mu_held);
+    CHECK_FALSE(d.status.flags.lower_bound_valid || d.status.flags.mu_from_longitudinal ||
+                d.status.flags.mu_from_lateral || d.status.flags.mu_held);
   }
 }
 
@@ -555,18 +558,18 @@ TEST(round_trip, frames_with_limits_negatives_and_flags) {
   b.body_slip_angle_rad = 3.2767f;
   b.road_friction = 65.535f;
   b.vehicle_speed_mps = -1.0f;
-  b.degraded = true;
-  b.tire_saturation = true;
+  b.status.flags.degraded = true;
+  b.status.flags.tire_saturation = true;
   pack_beta_mu(b, 0, f);
   BetaMuSignals b2;
   CHECK_TRUE(unpack_beta_mu(f, b2));
   DOUBLES_EQUAL(3.2767, b2.body_slip_angle_rad, 1e-6);
   DOUBLES_EQUAL(65.535, b2.road_friction, 1e-4);
   DOUBLES_EQUAL(-1.0, b2.vehicle_speed_mps, 1e-6);
-  CHECK_FALSE(b2.beta_valid);
-  CHECK_FALSE(b2.mu_identified);
-  CHECK_TRUE(b2.degraded);
-  CHECK_TRUE(b2.tire_saturation);
+  CHECK_FALSE(b2.status.flags.beta_valid);
+  CHECK_FALSE(b2.status.flags.mu_identified);
+  CHECK_TRUE(b2.status.flags.degraded);
+  CHECK_TRUE(b2.status.flags.tire_saturation);
 
   ObserverStateSignals o;
   o.yaw_rate_estimate_radps = -0.0001f;

@@ -221,10 +221,10 @@ std::vector<CodecMessage> codec_messages() {
                  s.body_slip_angle_rad = f32(v, "BodySlipAngle");
                  s.road_friction = f32(v, "RoadFriction");
                  s.vehicle_speed_mps = f32(v, "VehicleSpeed");
-                 s.beta_valid = flag(v, "BetaValid");
-                 s.mu_identified = flag(v, "MuIdentified");
-                 s.degraded = flag(v, "Degraded");
-                 s.tire_saturation = flag(v, "TireSaturation");
+                 s.status.flags.beta_valid = flag(v, "BetaValid");
+                 s.status.flags.mu_identified = flag(v, "MuIdentified");
+                 s.status.flags.degraded = flag(v, "Degraded");
+                 s.status.flags.tire_saturation = flag(v, "TireSaturation");
                  pack_beta_mu(s, k, f);
                },
                [](const CanFrame& f, std::map<std::string, double>& v) {
@@ -233,10 +233,10 @@ std::vector<CodecMessage> codec_messages() {
                  v["BodySlipAngle"] = s.body_slip_angle_rad;
                  v["RoadFriction"] = s.road_friction;
                  v["VehicleSpeed"] = s.vehicle_speed_mps;
-                 v["BetaValid"] = b2d(s.beta_valid);
-                 v["MuIdentified"] = b2d(s.mu_identified);
-                 v["Degraded"] = b2d(s.degraded);
-                 v["TireSaturation"] = b2d(s.tire_saturation);
+                 v["BetaValid"] = b2d(s.status.flags.beta_valid);
+                 v["MuIdentified"] = b2d(s.status.flags.mu_identified);
+                 v["Degraded"] = b2d(s.status.flags.degraded);
+                 v["TireSaturation"] = b2d(s.status.flags.tire_saturation);
                  return true;
                }});
   c.push_back({kIdObserverState, "OBSERVER_STATE",
@@ -285,10 +285,10 @@ std::vector<CodecMessage> codec_messages() {
                  s.mu_lower_bound = f32(v, "MuLowerBound");
                  s.mu_uncertainty = f32(v, "MuUncertainty");
                  s.cornering_scale = f32(v, "CorneringScale");
-                 s.lower_bound_valid = flag(v, "LowerBoundValid");
-                 s.mu_from_longitudinal = flag(v, "MuFromLongitudinal");
-                 s.mu_from_lateral = flag(v, "MuFromLateral");
-                 s.mu_held = flag(v, "MuHeld");
+                 s.status.flags.lower_bound_valid = flag(v, "LowerBoundValid");
+                 s.status.flags.mu_from_longitudinal = flag(v, "MuFromLongitudinal");
+                 s.status.flags.mu_from_lateral = flag(v, "MuFromLateral");
+                 s.status.flags.mu_held = flag(v, "MuHeld");
                  pack_friction_detail(s, k, f);
                },
                [](const CanFrame& f, std::map<std::string, double>& v) {
@@ -297,10 +297,10 @@ std::vector<CodecMessage> codec_messages() {
                  v["MuLowerBound"] = s.mu_lower_bound;
                  v["MuUncertainty"] = s.mu_uncertainty;
                  v["CorneringScale"] = s.cornering_scale;
-                 v["LowerBoundValid"] = b2d(s.lower_bound_valid);
-                 v["MuFromLongitudinal"] = b2d(s.mu_from_longitudinal);
-                 v["MuFromLateral"] = b2d(s.mu_from_lateral);
-                 v["MuHeld"] = b2d(s.mu_held);
+                 v["LowerBoundValid"] = b2d(s.status.flags.lower_bound_valid);
+                 v["MuFromLongitudinal"] = b2d(s.status.flags.mu_from_longitudinal);
+                 v["MuFromLateral"] = b2d(s.status.flags.mu_from_lateral);
+                 v["MuHeld"] = b2d(s.status.flags.mu_held);
                  return true;
                }});
   return c;

@@ -162,8 +162,8 @@ struct Harness {
     for (unsigned i = 0; i < ticks; ++i) step();
   }
   unsigned code() const { return task.last().observer_state.fault_code; }
-  bool degraded() const { return task.last().beta_mu.degraded; }
-  bool beta_valid() const { return task.last().beta_mu.beta_valid; }
+  bool degraded() const { return task.last().beta_mu.status.flags.degraded; }
+  bool beta_valid() const { return task.last().beta_mu.status.flags.beta_valid; }
 };
 
 /// Independent CRC-8/SAE-J1850 (poly 0x1D, init 0xFF, xorout 0xFF), bitwise.

@@ -44,18 +44,18 @@ TEST(control_task, first_tick_publishes_all_three_frames_with_beta_invalid_and_c
   CHECK_TRUE(protocol::unpack_beta_mu(h.sink.sent[0], bm));
   CHECK_TRUE(protocol::unpack_observer_state(h.sink.sent[1], os));
   CHECK_TRUE(protocol::unpack_friction_detail(h.sink.sent[2], fd));
-  CHECK_FALSE(bm.beta_valid);
-  CHECK_TRUE(bm.degraded);
+  CHECK_FALSE(bm.status.flags.beta_valid);
+  CHECK_TRUE(bm.status.flags.degraded);
   UNSIGNED_LONGS_EQUAL(1, os.fault_code);
   DOUBLES_EQUAL(0.9, bm.road_friction, 0.0005);  // mu_default until identified
   // Nothing known yet (the matrix's values for that case): no lower bound,
   // MuUncertainty 2.000, CorneringScale 1.000, no evidence, nothing held.
-  CHECK_FALSE(fd.lower_bound_valid);
+  CHECK_FALSE(fd.status.flags.lower_bound_valid);
   DOUBLES_EQUAL(2.0, fd.mu_uncertainty, 0.0005);
   DOUBLES_EQUAL(1.0, fd.cornering_scale, 0.0005);
-  CHECK_FALSE(fd.mu_from_longitudinal);
-  CHECK_FALSE(fd.mu_from_lateral);
-  CHECK_FALSE(fd.mu_held);
+  CHECK_FALSE(fd.status.flags.mu_from_longitudinal);
+  CHECK_FALSE(fd.status.flags.mu_from_lateral);
+  CHECK_FALSE(fd.status.flags.mu_held);
 }
 
 // FRICTION_DETAIL says what the estimator's outputs (after the task's guard)
@@ -76,15 +76,17 @@ TEST(control_task, friction_detail_carries_the_estimator_outputs_every_tick) {
     DOUBLES_EQUAL(r.outputs.mu_lower_bound, fd.mu_lower_bound, 0.5001e-3);
     DOUBLES_EQUAL(r.outputs.mu_uncertainty, fd.mu_uncertainty, 0.5001e-3);
     DOUBLES_EQUAL(r.outputs.cornering_scale, fd.cornering_scale, 0.5001e-3);
-    CHECK_EQUAL(r.outputs.status.flags.lower_bound_valid, fd.lower_bound_valid);
-    CHECK_EQUAL(r.outputs.status.flags.mu_from_longitudinal, fd.mu_from_longitudinal);
-    CHECK_EQUAL(r.outputs.status.flags.mu_from_lateral, fd.mu_from_lateral);
-    CHECK_EQUAL(r.outputs.status.flags.mu_held && r.beta_mu.mu_identified, fd.mu_held);
-    CHECK(!fd.mu_held || r.beta_mu.mu_identified);
-    CHECK_EQUAL(fd.lower_bound_valid, r.friction_detail.lower_bound_valid);
-    CHECK_EQUAL(fd.mu_held, r.friction_detail.mu_held);
-    if (k == 0) CHECK_FALSE(fd.lower_bound_valid);
-    lower_bound_seen = lower_bound_seen || fd.lower_bound_valid;
+    CHECK_EQUAL(r.outputs.status.flags.lower_bound_valid, fd.status.flags.lower_bound_valid);
+    CHECK_EQUAL(r.outputs.status.flags.mu_from_longitudinal, fd.status.flags.mu_from_longitudinal);
+    CHECK_EQUAL(r.outputs.status.flags.mu_from_lateral, fd.status.flags.mu_from_lateral);
+    CHECK_EQUAL(r.outputs.status.flags.mu_held && r.beta_mu.status.flags.mu_identified,
+                fd.status.flags.mu_held);
+    CHECK(!fd.status.flags.mu_held || r.beta_mu.status.flags.mu_identified);
+    CHECK_EQUAL(fd.status.flags.lower_bound_valid,
+                r.friction_detail.status.flags.lower_bound_valid);
+    CHECK_EQUAL(fd.status.flags.mu_held, r.friction_detail.status.flags.mu_held);
+    if (k == 0) CHECK_FALSE(fd.status.flags.lower_bound_valid);
+    lower_bound_seen = lower_bound_seen || fd.status.flags.lower_bound_valid;
     // The report's frames are the ones sent, in order (BETAMU_INFO on tick 0 only).
     UNSIGNED_LONGS_EQUAL(k == 0 ? 4u : 3u, r.frame_count);
     for (unsigned i = 0; i < r.frame_count; ++i) {
@@ -94,7 +96,7 @@ TEST(control_task, friction_detail_carries_the_estimator_outputs_every_tick) {
     }
   }
   CHECK_TRUE(lower_bound_seen);
-  CHECK_TRUE(h.task.last().friction_detail.lower_bound_valid);
+  CHECK_TRUE(h.task.last().friction_detail.status.flags.lower_bound_valid);
 }
 
 // Each 0x203 value and bit comes from its own estimator output: set alone, it
@@ -118,10 +120,10 @@ TEST(control_task, friction_detail_signals_map_each_output_to_its_own_signal) {
     one.status.flags.mu_from_lateral = (b == 2);
     one.status.flags.mu_held = (b == 3);
     fd = betamu::task::friction_detail_signals(one, true);
-    CHECK_EQUAL(b == 0, fd.lower_bound_valid);
-    CHECK_EQUAL(b == 1, fd.mu_from_longitudinal);
-    CHECK_EQUAL(b == 2, fd.mu_from_lateral);
-    CHECK_EQUAL(b == 3, fd.mu_held);
+    CHECK_EQUAL(b == 0, fd.status.flags.lower_bound_valid);
+    CHECK_EQUAL(b == 1, fd.status.flags.mu_from_longitudinal);
+    CHECK_EQUAL(b == 2, fd.status.flags.mu_from_lateral);
+    CHECK_EQUAL(b == 3, fd.status.flags.mu_held);
     CanFrame f;
     protocol::pack_friction_detail(fd, 0, f);
     UNSIGNED_LONGS_EQUAL(1u << (4 + b), f.data[6]);
@@ -132,8 +134,38 @@ TEST(control_task, friction_detail_signals_map_each_output_to_its_own_signal) {
   }
   betamu::core::EstimatorOutputs held = o;
   held.status.flags.mu_held = true;
-  CHECK_TRUE(betamu::task::friction_detail_signals(held, true).mu_held);
-  CHECK_FALSE(betamu::task::friction_detail_signals(held, false).mu_held);
+  CHECK_TRUE(betamu::task::friction_detail_signals(held, true).status.flags.mu_held);
+  CHECK_FALSE(betamu::task::friction_detail_signals(held, false).status.flags.mu_held);
+}
+
+// The estimator's status word has each frame's status bits where the frame
+// has them (core/status.hpp): each of the estimator's BETA_MU flags, alone,
+// is the same-named flag of the frame's nibble and goes out as byte 6 bit
+// 4 + n (test_dbc_agreement holds those to the DBC's start bits).
+TEST(control_task, each_estimator_beta_mu_flag_is_its_frame_bit) {
+  using betamu::core::EstimatorStatus;
+  for (int b = 0; b < 4; ++b) {
+    if (b == 2) continue;  // Degraded: the task's (StatusDecision), no estimator flag
+    EstimatorStatus st;
+    st.flags.beta_valid = (b == 0);
+    st.flags.mu_identified = (b == 1);
+    st.flags.tire_saturation = (b == 3);
+    st.flags.lower_bound_valid = st.flags.mu_held = true;  // FRICTION_DETAIL's: not BETA_MU's
+    protocol::BetaMuSignals bm;
+    bm.status.value = betamu::core::frame_status_bits(st.value, betamu::core::kBetaMuShift);
+    CHECK_EQUAL(b == 0, bm.status.flags.beta_valid);
+    CHECK_EQUAL(b == 1, bm.status.flags.mu_identified);
+    CHECK_FALSE(bm.status.flags.degraded);
+    CHECK_EQUAL(b == 3, bm.status.flags.tire_saturation);
+    CanFrame f;
+    protocol::pack_beta_mu(bm, 0, f);
+    UNSIGNED_LONGS_EQUAL(1u << (4 + b), f.data[6]);
+  }
+  protocol::BetaMuSignals bm;
+  bm.status.flags.degraded = true;
+  CanFrame f;
+  protocol::pack_beta_mu(bm, 0, f);
+  UNSIGNED_LONGS_EQUAL(1u << 6, f.data[6]);
 }
 
 // The guard replaces non-finite and out-of-range FRICTION_DETAIL values by

@@ -118,8 +118,8 @@ std::vector<TickRow> run(const betamu::Params& p, const Frames& frames, const Ti
     row.t_us = t0 + k * period;
     row.beta_rad = rep.beta_mu.body_slip_angle_rad;
     row.speed_mps = rep.beta_mu.vehicle_speed_mps;
-    row.beta_valid = rep.beta_mu.beta_valid;
-    row.degraded = rep.beta_mu.degraded;
+    row.beta_valid = rep.beta_mu.status.flags.beta_valid;
+    row.degraded = rep.beta_mu.status.flags.degraded;
     row.code = rep.observer_state.fault_code;
     row.active = rep.decision.active_codes;
     row.excluded = rep.outputs.excluded_inputs;

@@ -341,10 +341,10 @@ TEST(replay_lib, decoder_reads_back_the_published_ticks) {
     DOUBLES_EQUAL(want.mu_lower_bound, got.mu_lower_bound, 0.5001e-3);
     DOUBLES_EQUAL(want.mu_uncertainty, got.mu_uncertainty, 0.5001e-3);
     DOUBLES_EQUAL(want.cornering_scale, got.cornering_scale, 0.5001e-3);
-    CHECK_EQUAL(want.lower_bound_valid, got.lower_bound_valid);
-    CHECK_EQUAL(want.mu_from_longitudinal, got.mu_from_longitudinal);
-    CHECK_EQUAL(want.mu_from_lateral, got.mu_from_lateral);
-    CHECK_EQUAL(want.mu_held, got.mu_held);
+    CHECK_EQUAL(want.status.flags.lower_bound_valid, got.status.flags.lower_bound_valid);
+    CHECK_EQUAL(want.status.flags.mu_from_longitudinal, got.status.flags.mu_from_longitudinal);
+    CHECK_EQUAL(want.status.flags.mu_from_lateral, got.status.flags.mu_from_lateral);
+    CHECK_EQUAL(want.status.flags.mu_held, got.status.flags.mu_held);
   }
   // The CSV row of a decoded tick: every column of the header filled.
   const std::string header = betamu::replay::decoded_csv_header();
@@ -617,14 +617,14 @@ TEST(replay_lib, a_gap_of_days_is_a_restart_without_ticks_inside_and_the_observe
   // (the gap is an outage: without it the 50 ms of missing steering would
   // continue with the states of two days ago) and BetaValid is back within
   // the matrix's 200 ms.
-  CHECK_TRUE(res.ticks[199].report.beta_mu.beta_valid);
+  CHECK_TRUE(res.ticks[199].report.beta_mu.status.flags.beta_valid);
   for (std::size_t k = 200; k < 205; ++k) {
-    CHECK_FALSE(res.ticks[k].report.beta_mu.beta_valid);
+    CHECK_FALSE(res.ticks[k].report.beta_mu.status.flags.beta_valid);
     UNSIGNED_LONGS_EQUAL(2, res.ticks[k].report.observer_state.fault_code);
   }
   UNSIGNED_LONGS_EQUAL(1, res.stats.estimator_resets);
   std::size_t back = 205;
-  while (back < res.ticks.size() && !res.ticks[back].report.beta_mu.beta_valid) ++back;
+  while (back < res.ticks.size() && !res.ticks[back].report.beta_mu.status.flags.beta_valid) ++back;
   CHECK_TEXT(back <= 225, std::to_string(back).c_str());
   // The second recording ends as it does on its own from a fresh task: the
   // restart leaves nothing of the first recording behind.
@@ -667,8 +667,8 @@ TEST(replay_lib, a_jump_back_of_days_is_a_restart_too) {
   UNSIGNED_LONGS_EQUAL(1, res.stats.time_jumps_back);
   // Every frame was delivered (none left behind by the jump) and accepted.
   UNSIGNED_LONGS_EQUAL(log.size(), res.delivered);
-  CHECK_TRUE(res.ticks[199].report.beta_mu.beta_valid);
-  CHECK_TRUE(res.ticks[399].report.beta_mu.beta_valid);
+  CHECK_TRUE(res.ticks[199].report.beta_mu.status.flags.beta_valid);
+  CHECK_TRUE(res.ticks[399].report.beta_mu.status.flags.beta_valid);
 }
 
 TEST(replay_lib, a_gap_of_exactly_60_s_is_ticked_through) {

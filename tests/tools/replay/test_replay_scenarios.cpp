@@ -212,10 +212,11 @@ void check_frames_and_ranges(const std::string& name, const Simulated& s) {
     CHECK_TRUE_TEXT(protocol::unpack_observer_state(os.frame, o), where.c_str());
     const auto& rb = tk.report.beta_mu;
     const auto& ro = tk.report.observer_state;
-    CHECK_EQUAL_TEXT(rb.beta_valid, b.beta_valid, where.c_str());
-    CHECK_EQUAL_TEXT(rb.mu_identified, b.mu_identified, where.c_str());
-    CHECK_EQUAL_TEXT(rb.degraded, b.degraded, where.c_str());
-    CHECK_EQUAL_TEXT(rb.tire_saturation, b.tire_saturation, where.c_str());
+    CHECK_EQUAL_TEXT(rb.status.flags.beta_valid, b.status.flags.beta_valid, where.c_str());
+    CHECK_EQUAL_TEXT(rb.status.flags.mu_identified, b.status.flags.mu_identified, where.c_str());
+    CHECK_EQUAL_TEXT(rb.status.flags.degraded, b.status.flags.degraded, where.c_str());
+    CHECK_EQUAL_TEXT(rb.status.flags.tire_saturation, b.status.flags.tire_saturation,
+                     where.c_str());
     UNSIGNED_LONGS_EQUAL_TEXT(ro.fault_code, o.fault_code, where.c_str());
     DOUBLES_EQUAL_TEXT(rb.body_slip_angle_rad, b.body_slip_angle_rad, 0.51e-4, where.c_str());
     DOUBLES_EQUAL_TEXT(rb.road_friction, b.road_friction, 0.51e-3, where.c_str());
@@ -225,11 +226,15 @@ void check_frames_and_ranges(const std::string& name, const Simulated& s) {
     DOUBLES_EQUAL_TEXT(rd.mu_lower_bound, d.mu_lower_bound, 0.51e-3, where.c_str());
     DOUBLES_EQUAL_TEXT(rd.mu_uncertainty, d.mu_uncertainty, 0.51e-3, where.c_str());
     DOUBLES_EQUAL_TEXT(rd.cornering_scale, d.cornering_scale, 0.51e-3, where.c_str());
-    CHECK_EQUAL_TEXT(rd.lower_bound_valid, d.lower_bound_valid, where.c_str());
-    CHECK_EQUAL_TEXT(rd.mu_from_longitudinal, d.mu_from_longitudinal, where.c_str());
-    CHECK_EQUAL_TEXT(rd.mu_from_lateral, d.mu_from_lateral, where.c_str());
-    CHECK_EQUAL_TEXT(rd.mu_held, d.mu_held, where.c_str());
-    CHECK_TEXT(!d.mu_held || b.mu_identified, where.c_str());  // held only while identified
+    CHECK_EQUAL_TEXT(rd.status.flags.lower_bound_valid, d.status.flags.lower_bound_valid,
+                     where.c_str());
+    CHECK_EQUAL_TEXT(rd.status.flags.mu_from_longitudinal, d.status.flags.mu_from_longitudinal,
+                     where.c_str());
+    CHECK_EQUAL_TEXT(rd.status.flags.mu_from_lateral, d.status.flags.mu_from_lateral,
+                     where.c_str());
+    CHECK_EQUAL_TEXT(rd.status.flags.mu_held, d.status.flags.mu_held, where.c_str());
+    CHECK_TEXT(!d.status.flags.mu_held || b.status.flags.mu_identified,
+               where.c_str());  // held only while identified
 
     // Ranges (finite behind BetaValid = 0 too).
     const auto& out = tk.report.outputs;
@@ -262,7 +267,8 @@ BetaError beta_error(const Simulated& s, bool linear) {
   BetaError e;
   double sum = 0.0;
   for (const auto& tk : s.replay.ticks) {
-    const bool valid = linear ? tk.report.beta_linear_valid : tk.report.beta_mu.beta_valid;
+    const bool valid =
+        linear ? tk.report.beta_linear_valid : tk.report.beta_mu.status.flags.beta_valid;
     if (!valid) continue;
     const double beta = linear ? tk.report.beta_linear_rad : tk.report.outputs.beta_rad;
     const double d = deg(beta - truth_beta(s, tk.time_us));
@@ -360,7 +366,7 @@ void check_faults(const std::string& name, const Simulated& s) {
     for (std::size_t k = a; k < b; ++k) {
       const auto& r = s.replay.ticks[k].report;
       const std::string where = tag + " tick " + std::to_string(k);
-      CHECK_TRUE_TEXT(r.beta_mu.degraded, (where + ": Degraded").c_str());
+      CHECK_TRUE_TEXT(r.beta_mu.status.flags.degraded, (where + ": Degraded").c_str());
       if (ex.code != 0) {
         // The published code is the smallest active one: ours or a smaller one.
         const unsigned fc = r.observer_state.fault_code;
@@ -368,7 +374,8 @@ void check_faults(const std::string& name, const Simulated& s) {
         CHECK_TEXT(r.decision.active_codes & (1u << ex.code),
                    (where + ": code " + std::to_string(ex.code) + " not active").c_str());
       }
-      if (ex.beta_invalid) CHECK_FALSE_TEXT(r.beta_mu.beta_valid, (where + ": BetaValid").c_str());
+      if (ex.beta_invalid)
+        CHECK_FALSE_TEXT(r.beta_mu.status.flags.beta_valid, (where + ": BetaValid").c_str());
     }
     // Recovery: from 200 ms after the end (code 5: after its 100 ms hold) for
     // 100 ms, or until the next fault starts.
@@ -383,8 +390,8 @@ void check_faults(const std::string& name, const Simulated& s) {
     for (std::size_t k = a; k < b; ++k) {
       const auto& r = s.replay.ticks[k].report;
       const std::string where = tag + " recovery tick " + std::to_string(k);
-      CHECK_FALSE_TEXT(r.beta_mu.degraded, (where + ": still Degraded").c_str());
-      CHECK_TRUE_TEXT(r.beta_mu.beta_valid, (where + ": BetaValid not back").c_str());
+      CHECK_FALSE_TEXT(r.beta_mu.status.flags.degraded, (where + ": still Degraded").c_str());
+      CHECK_TRUE_TEXT(r.beta_mu.status.flags.beta_valid, (where + ": BetaValid not back").c_str());
       if (ex.code != 0) {
         CHECK_FALSE_TEXT(r.decision.active_codes & (1u << ex.code),
                          (where + ": code " + std::to_string(ex.code) + " still active").c_str());

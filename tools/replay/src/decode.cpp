@@ -155,25 +155,26 @@ std::string decoded_csv_row(const PublishedTick& t, std::int64_t offset_us) {
     time_text = "-" + format_time_s(off_mag - t.time_us);
   }
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%s,%.5g,%.4g,%.5g,%.5g,%.5g,%.5g,%d,%d,%d,%d,%d,%d",
-                time_text.c_str(), static_cast<double>(t.beta_mu.body_slip_angle_rad),
-                static_cast<double>(t.beta_mu.road_friction),
-                static_cast<double>(t.beta_mu.vehicle_speed_mps),
-                static_cast<double>(t.observer_state.yaw_rate_estimate_radps),
-                static_cast<double>(t.observer_state.front_slip_angle_rad),
-                static_cast<double>(t.observer_state.rear_slip_angle_rad),
-                t.beta_mu.beta_valid ? 1 : 0, t.beta_mu.mu_identified ? 1 : 0,
-                t.beta_mu.degraded ? 1 : 0, t.beta_mu.tire_saturation ? 1 : 0,
-                t.has_observer_state ? static_cast<int>(t.observer_state.fault_code) : 15,
-                t.crc_ok ? 1 : 0);
+  std::snprintf(
+      buf, sizeof buf, "%s,%.5g,%.4g,%.5g,%.5g,%.5g,%.5g,%d,%d,%d,%d,%d,%d", time_text.c_str(),
+      static_cast<double>(t.beta_mu.body_slip_angle_rad),
+      static_cast<double>(t.beta_mu.road_friction),
+      static_cast<double>(t.beta_mu.vehicle_speed_mps),
+      static_cast<double>(t.observer_state.yaw_rate_estimate_radps),
+      static_cast<double>(t.observer_state.front_slip_angle_rad),
+      static_cast<double>(t.observer_state.rear_slip_angle_rad),
+      t.beta_mu.status.flags.beta_valid ? 1 : 0, t.beta_mu.status.flags.mu_identified ? 1 : 0,
+      t.beta_mu.status.flags.degraded ? 1 : 0, t.beta_mu.status.flags.tire_saturation ? 1 : 0,
+      t.has_observer_state ? static_cast<int>(t.observer_state.fault_code) : 15, t.crc_ok ? 1 : 0);
   std::string s = buf;
   // FRICTION_DETAIL: empty cells when the tick had none.
   if (t.has_friction_detail) {
     const protocol::FrictionDetailSignals& d = t.friction_detail;
     std::snprintf(buf, sizeof buf, ",%.4g,%.4g,%.4g,%d,%d,%d,%d",
                   static_cast<double>(d.mu_lower_bound), static_cast<double>(d.mu_uncertainty),
-                  static_cast<double>(d.cornering_scale), d.lower_bound_valid ? 1 : 0,
-                  d.mu_from_longitudinal ? 1 : 0, d.mu_from_lateral ? 1 : 0, d.mu_held ? 1 : 0);
+                  static_cast<double>(d.cornering_scale), d.status.flags.lower_bound_valid ? 1 : 0,
+                  d.status.flags.mu_from_longitudinal ? 1 : 0,
+                  d.status.flags.mu_from_lateral ? 1 : 0, d.status.flags.mu_held ? 1 : 0);
     s += buf;
   } else {
     s += ",,,,,,,";

@@ -232,8 +232,8 @@ bool replay_stream(canlog::RecordSource& records, const ReplayOptions& options, 
       rt.time_us = t;
       rt.report = task->last();
       ++out.tick_count;
-      if (rt.report.beta_mu.beta_valid) ++out.beta_valid_ticks;
-      if (rt.report.beta_mu.mu_identified) ++out.mu_identified_ticks;
+      if (rt.report.beta_mu.status.flags.beta_valid) ++out.beta_valid_ticks;
+      if (rt.report.beta_mu.status.flags.mu_identified) ++out.mu_identified_ticks;
       ++out.fault_code_ticks[static_cast<unsigned>(rt.report.observer_state.fault_code) & 0x0Fu];
       if (sink != nullptr && !sink->on_tick(rt, frames.frames, frames.n)) {
         error = "output error";
@@ -346,8 +346,9 @@ std::string csv_row(const ReplayTick& tick) {
       static_cast<double>(r.beta_linear_rad), static_cast<double>(o.mu),
       static_cast<double>(o.speed_mps), static_cast<double>(o.yaw_rate_est_radps),
       static_cast<double>(o.alpha_front_rad), static_cast<double>(o.alpha_rear_rad),
-      r.beta_mu.beta_valid ? 1 : 0, r.beta_mu.mu_identified ? 1 : 0, r.beta_mu.degraded ? 1 : 0,
-      r.beta_mu.tire_saturation ? 1 : 0, static_cast<unsigned>(r.observer_state.fault_code),
+      r.beta_mu.status.flags.beta_valid ? 1 : 0, r.beta_mu.status.flags.mu_identified ? 1 : 0,
+      r.beta_mu.status.flags.degraded ? 1 : 0, r.beta_mu.status.flags.tire_saturation ? 1 : 0,
+      static_cast<unsigned>(r.observer_state.fault_code),
       r.beta_linear_valid ? 1 : 0, static_cast<double>(o.mu_confidence),
       r.conditions.numeric_guard ? 1 : 0, static_cast<double>(in.yaw_rate_radps),
       static_cast<double>(in.lat_accel_mps2), static_cast<double>(in.long_accel_mps2),
@@ -366,8 +367,8 @@ std::string csv_row(const ReplayTick& tick) {
   std::snprintf(tail, sizeof tail, ",%.5g,%.6g,%.6g,%.6g,%d,%d,%d,%d,%u",
                 static_cast<double>(o.cornering_scale), static_cast<double>(o.mu_model),
                 static_cast<double>(o.mu_lower_bound), static_cast<double>(o.mu_uncertainty),
-                fd.lower_bound_valid ? 1 : 0, fd.mu_from_longitudinal ? 1 : 0,
-                fd.mu_from_lateral ? 1 : 0, fd.mu_held ? 1 : 0,
+                fd.status.flags.lower_bound_valid ? 1 : 0, fd.status.flags.mu_from_longitudinal ? 1 : 0,
+                fd.status.flags.mu_from_lateral ? 1 : 0, fd.status.flags.mu_held ? 1 : 0,
                 static_cast<unsigned>(r.decision.active_codes));
   s += tail;
   s += diagnostic_values(o);

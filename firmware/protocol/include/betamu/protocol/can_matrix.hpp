@@ -86,15 +86,37 @@ struct GroundSpeedSignals {
   bool valid = false;
 };
 
+/// BETA_MU's four status bits (byte 6 bits 4..7) as one word: value bit n is
+/// byte 6 bit 4 + n, so pack and unpack copy the bits. The estimator's status
+/// word (core::EstimatorStatus) has the same bits at kBetaMuShift.
+union BetaMuStatus {
+  struct Flags {
+    bool beta_valid : 1;       ///< bit 0: BetaValid (byte 6 bit 4)
+    bool mu_identified : 1;    ///< bit 1: MuIdentified (byte 6 bit 5)
+    bool degraded : 1;         ///< bit 2: Degraded (byte 6 bit 6)
+    bool tire_saturation : 1;  ///< bit 3: TireSaturation (byte 6 bit 7)
+  } flags;
+  std::uint8_t value = 0;  ///< the four bits, bit 0 first; bits 4..7 always 0
+};
+
+/// FRICTION_DETAIL's four status bits (byte 6 bits 4..7) as one word, as
+/// BetaMuStatus (core::EstimatorStatus has them at kFrictionDetailShift).
+union FrictionDetailStatus {
+  struct Flags {
+    bool lower_bound_valid : 1;     ///< bit 0: LowerBoundValid (byte 6 bit 4)
+    bool mu_from_longitudinal : 1;  ///< bit 1: MuFromLongitudinal (byte 6 bit 5)
+    bool mu_from_lateral : 1;       ///< bit 2: MuFromLateral (byte 6 bit 6)
+    bool mu_held : 1;               ///< bit 3: MuHeld (byte 6 bit 7)
+  } flags;
+  std::uint8_t value = 0;  ///< the four bits, bit 0 first; bits 4..7 always 0
+};
+
 /// 0x200 BETA_MU.
 struct BetaMuSignals {
   float body_slip_angle_rad = 0.0f;  ///< BodySlipAngle, rad, + left
   float road_friction = 0.0f;        ///< RoadFriction, 1 (uint16)
   float vehicle_speed_mps = 0.0f;    ///< VehicleSpeed, m/s, negative when reversing
-  bool beta_valid = false;
-  bool mu_identified = false;
-  bool degraded = false;
-  bool tire_saturation = false;
+  BetaMuStatus status{};             ///< BetaValid, MuIdentified, Degraded, TireSaturation
 };
 
 /// 0x201 OBSERVER_STATE.
@@ -110,10 +132,7 @@ struct FrictionDetailSignals {
   float mu_lower_bound = 0.0f;    ///< MuLowerBound: demonstrated friction, 1 (uint16)
   float mu_uncertainty = 0.0f;    ///< MuUncertainty: one standard deviation of RoadFriction, 1 (uint16)
   float cornering_scale = 0.0f;   ///< CorneringScale: identified factor on the cornering stiffnesses, 1 (uint16)
-  bool lower_bound_valid = false;     ///< LowerBoundValid
-  bool mu_from_longitudinal = false;  ///< MuFromLongitudinal
-  bool mu_from_lateral = false;       ///< MuFromLateral
-  bool mu_held = false;               ///< MuHeld
+  FrictionDetailStatus status{};  ///< LowerBoundValid, MuFromLongitudinal, MuFromLateral, MuHeld
 };
 
 /// 0x202 BETAMU_INFO (optional identity frame, once a second).
