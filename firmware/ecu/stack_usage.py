@@ -200,6 +200,11 @@ def main():
                     su.setdefault(fn, set()).add(int(parts[1]))
         checked = mismatch = 0
         for f in frame:
+            # A partial-inlining clone ("[clone .part.N]") has its own frame, but GCC's
+            # -fstack-usage names it by the bare clone number ("file:line:col:0(args)"), so the
+            # entry under the function's name is the inlined wrapper's: not comparable.
+            if '[clone .part.' in names.get(f, f):
+                continue
             key = names.get(f, f).split('(')[0]
             if key in su and len(su[key]) == 1 and f not in dynamic:
                 checked += 1
