@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 #include <string_view>
+#include <vector>
 
 #include <toml++/toml.h>
 
@@ -170,14 +171,17 @@ bool is_known_key(const std::string& full) {
 #define BETAMU_KEY_U(s, key, m, req, def, lo, hi, unit, doc) if (full == #s "." #key) return true;
 #define BETAMU_KEY_B(s, key, m, req, def, doc) if (full == #s "." #key) return true;
 #define BETAMU_KEY_E(s, key, m, def, names, doc) if (full == #s "." #key) return true;
+#define BETAMU_KEY_A(s, key, m, fallback, doc) if (full == #s "." #key) return true;
   BETAMU_FLOAT_PARAMS(BETAMU_KEY_F)
   BETAMU_UINT_PARAMS(BETAMU_KEY_U)
   BETAMU_BOOL_PARAMS(BETAMU_KEY_B)
   BETAMU_ENUM_PARAMS(BETAMU_KEY_E)
+  BETAMU_AXLE_PARAMS(BETAMU_KEY_A)
 #undef BETAMU_KEY_F
 #undef BETAMU_KEY_U
 #undef BETAMU_KEY_B
 #undef BETAMU_KEY_E
+#undef BETAMU_KEY_A
   return false;
 }
 
@@ -185,7 +189,7 @@ bool check_unknown(Ctx& c, const toml::table& root) {
   for (const auto& [sk, sv] : root) {
     const std::string sec(sk.str());
     if (sec != "vehicle" && sec != "wheel" && sec != "tire" && sec != "inputs" &&
-        sec != "observer") {
+        sec != "observer" && sec != "mu" && sec != "speed" && sec != "offsets") {
       return c.fail(sec, "unknown section or key");
     }
     if (!sv.is_table()) {
@@ -202,8 +206,79 @@ bool check_unknown(Ctx& c, const toml::table& root) {
   return true;
 }
 
-bool load_table(const toml::table& root, const std::string& file, Params& out, std::string& error) {
+/// Whether two scalar values are the same (an integer equals the float of
+/// its value; tables and arrays never match: no key of the schema is one).
+bool same_scalar(const toml::node& a, const toml::node& b) {
+  const auto number = [](const toml::node& n, double& v) {
+    if (const auto* i = n.as_integer()) {
+      v = static_cast<double>(i->get());
+      return true;
+    }
+    if (const auto* f = n.as_floating_point()) {
+      v = f->get();
+      return true;
+    }
+    return false;
+  };
+  double x = 0.0, y = 0.0;
+  if (number(a, x) && number(b, y)) return x == y;
+  if (a.is_boolean() && b.is_boolean()) return a.as_boolean()->get() == b.as_boolean()->get();
+  if (a.is_string() && b.is_string()) return a.as_string()->get() == b.as_string()->get();
+  return false;
+}
+
+/// Deprecated names (BETAMU_DEPRECATED_KEYS): each one given is read as its
+/// new key (moved there in root) with a one-line warning; given beside its
+/// new key it must agree with it.
+bool migrate_deprecated(Ctx& c, toml::table& root, std::vector<std::string>& warnings) {
+  struct Alias {
+    const char* old_section;
+    const char* old_key;
+    const char* section;
+    const char* key;
+  };
+  static constexpr Alias kAliases[] = {
+#define BETAMU_ALIAS_ROW(os, ok, s, k) {#os, #ok, #s, #k},
+      BETAMU_DEPRECATED_KEYS(BETAMU_ALIAS_ROW)
+#undef BETAMU_ALIAS_ROW
+  };
+  for (const Alias& a : kAliases) {
+    toml::table* old_sec = root.get_as<toml::table>(a.old_section);
+    if (old_sec == nullptr) continue;
+    const toml::node* old_node = old_sec->get(a.old_key);
+    if (old_node == nullptr) continue;
+    const std::string old_name = std::string(a.old_section) + "." + a.old_key;
+    const std::string new_name = std::string(a.section) + "." + a.key;
+    toml::node* sec_node = root.get(a.section);
+    if (sec_node != nullptr && !sec_node->is_table()) {
+      return c.fail(a.section, std::string("expected a table [") + a.section + "]");
+    }
+    if (sec_node == nullptr) {
+      root.insert(a.section, toml::table{});
+      sec_node = root.get(a.section);
+    }
+    toml::table& sec = *sec_node->as_table();
+    if (const toml::node* given = sec.get(a.key)) {
+      if (!same_scalar(*given, *old_node)) {
+        return c.fail(old_name, "is the deprecated name of " + new_name +
+                                    " and disagrees with it (give one of them)");
+      }
+    } else {
+      old_node->visit([&](const auto& v) { sec.insert(a.key, v); });
+    }
+    old_sec->erase(a.old_key);
+    warnings.push_back(c.file + ": warning: " + old_name + " is deprecated, read as " + new_name);
+  }
+  return true;
+}
+
+bool load_table(toml::table& root, const std::string& file, Params& out, std::string& error,
+                std::vector<std::string>& warnings) {
   Ctx c{file, error};
+  std::vector<std::string> found;
+  if (!migrate_deprecated(c, root, found)) {
+    return false;
+  }
   if (!check_unknown(c, root)) {
     return false;
   }
@@ -232,36 +307,32 @@ bool load_table(const toml::table& root, const std::string& file, Params& out, s
   if (!read_bool(c, root, #s, #key, req, p.m)) return false;
 #define BETAMU_READ_E(s, key, m, def, names, doc) \
   if (!read_enum(c, root, #s, #key, p.m, names)) return false;
+  // An axle input key: absent leaves AsMotorCurrents (its fallback decides).
+#define BETAMU_READ_A(s, key, m, fallback, doc)                                      \
+  if (lookup(root, #s, #key) != nullptr) {                                           \
+    bool sent = false;                                                               \
+    if (!read_bool(c, root, #s, #key, false, sent)) return false;                    \
+    p.m = sent ? ::betamu::AxleInput::Sent : ::betamu::AxleInput::NotSent;          \
+  }
   BETAMU_FLOAT_PARAMS(BETAMU_READ_F)
   BETAMU_UINT_PARAMS(BETAMU_READ_U)
   BETAMU_BOOL_PARAMS(BETAMU_READ_B)
   BETAMU_ENUM_PARAMS(BETAMU_READ_E)
+  BETAMU_AXLE_PARAMS(BETAMU_READ_A)
 #undef BETAMU_READ_F
 #undef BETAMU_READ_U
 #undef BETAMU_READ_B
 #undef BETAMU_READ_E
+#undef BETAMU_READ_A
 
   // Rules across keys.
-  // observer.mu_id_curve is the former name of the longitudinal curve's
-  // choice, now an alias of tire.law (one law for every use of the tire).
-  {
-    const bool has_law = lookup(root, "tire", "law") != nullptr;
-    const bool has_alias = lookup(root, "observer", "mu_id_curve") != nullptr;
-    if (has_law && has_alias && p.tire.law != p.observer.mu_id_curve) {
-      return c.fail("observer.mu_id_curve",
-                    "is an alias of tire.law and disagrees with it (give one of them)");
-    }
-    if (has_alias && !has_law) {
-      p.tire.law = p.observer.mu_id_curve;
-    }
-    p.observer.mu_id_curve = p.tire.law;
-  }
   if (!p.inputs.ground_speed && !p.inputs.wheel_speeds) {
     return c.fail("inputs.wheel_speeds",
                   "a vehicle without GROUND_SPEED (inputs.ground_speed = false) must have wheel "
                   "speeds");
   }
   out = p;
+  warnings.insert(warnings.end(), found.begin(), found.end());
   return true;
 }
 
@@ -536,7 +607,7 @@ const char* default_vehicle_path() {
 }
 
 bool load_vehicle_string(const std::string& text, const std::string& file, Params& out,
-                         std::string& error) {
+                         std::string& error, std::vector<std::string>* warnings) {
   if (!check_text(text, file, error)) {
     return false;
   }
@@ -548,10 +619,20 @@ bool load_vehicle_string(const std::string& text, const std::string& file, Param
             std::string(e.description());
     return false;
   }
-  return load_table(root, file, out, error);
+  std::vector<std::string> found;
+  if (!load_table(root, file, out, error, found)) {
+    return false;
+  }
+  if (warnings != nullptr) {
+    warnings->insert(warnings->end(), found.begin(), found.end());
+  } else {
+    for (const std::string& w : found) std::fprintf(stderr, "%s\n", w.c_str());
+  }
+  return true;
 }
 
-bool load_vehicle_file(const std::string& path, Params& out, std::string& error) {
+bool load_vehicle_file(const std::string& path, Params& out, std::string& error,
+                       std::vector<std::string>* warnings) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     error = path + ": cannot open file: " + std::strerror(errno);
@@ -563,7 +644,7 @@ bool load_vehicle_file(const std::string& path, Params& out, std::string& error)
     error = path + ": read error";
     return false;
   }
-  return load_vehicle_string(buf.str(), path, out, error);
+  return load_vehicle_string(buf.str(), path, out, error, warnings);
 }
 
 

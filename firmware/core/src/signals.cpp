@@ -21,7 +21,7 @@ Signals validate_inputs(const EstimatorInputs& in, const Params& p) {
     s.wheel_speed_ok[i] = p.inputs.wheel_speeds && in.wheel_speed_valid[i] &&
                           usable(in.wheel_speed_radps[i], kWheelSpeedMax_radps);
     s.motor_current_a[i] = in.motor_current_a[i];
-    s.motor_current_ok[i] = p.inputs.motor_currents && in.motor_current_valid[i] &&
+    s.motor_current_ok[i] = wheel_motor_current_sent(p.inputs, i) && in.motor_current_valid[i] &&
                             usable(in.motor_current_a[i], kCurrentMax_a);
   }
   s.ground_speed_mps = in.ground_speed_mps;

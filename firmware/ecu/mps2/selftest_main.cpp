@@ -204,8 +204,8 @@ std::uint32_t pack_input_frames(const betamu::core::EstimatorInputs& s, const be
                               ws, counter, out[n++]);
     }
   }
-  if (p.inputs.motor_currents) {
-    for (int axle = 0; axle < 2; ++axle) {
+  for (int axle = 0; axle < 2; ++axle) {
+    if (motor_currents_sent(p.inputs, axle)) {
       proto::MotorCurrentSignals mc;
       mc.left_a = s.motor_current_a[2 * axle];
       mc.right_a = s.motor_current_a[2 * axle + 1];

@@ -78,7 +78,7 @@ void SyntheticDrive::next(core::EstimatorInputs& in) {
     in.wheel_speed_radps[w] = wheel_radps + noise(0.05f);
     in.wheel_speed_valid[w] = p_.inputs.wheel_speeds;
     in.motor_current_a[w] = 5.0f + noise(0.5f);
-    in.motor_current_valid[w] = p_.inputs.motor_currents;
+    in.motor_current_valid[w] = wheel_motor_current_sent(p_.inputs, w);
   }
   in.ground_speed_mps = v;
   in.ground_speed_valid = p_.inputs.ground_speed;

@@ -276,10 +276,12 @@ void ControlTask::build_conditions(std::uint64_t t) {
       }
     }
   }
-  if (params().inputs.motor_currents) {
-    c.motor_current_stale =
-        rx_.stale(RxMsg::MotorCurrentFront, t) || rx_.stale(RxMsg::MotorCurrentRear, t);
-    for (int i = 0; i < 4; ++i) {
+  // Per axle (inputs.motor_currents_front / _rear, default inputs.motor_currents).
+  for (int axle = 0; axle < 2; ++axle) {
+    if (!motor_currents_sent(params().inputs, axle)) continue;
+    c.motor_current_stale = c.motor_current_stale ||
+                            rx_.stale(axle == 0 ? RxMsg::MotorCurrentFront : RxMsg::MotorCurrentRear, t);
+    for (int i = 2 * axle; i < 2 * axle + 2; ++i) {
       if (!motor_current(i).usable) {
         c.motor_current_missing = true;
       }

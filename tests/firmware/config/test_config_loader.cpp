@@ -140,6 +140,7 @@ TEST(config_loader, integers_accepted_for_floats_and_optional_keys_read) {
   betamu::Params p{};
   std::string error;
   std::string text = edit("mass =", "mass = 1500");
+  text = text.substr(0, text.find("[speed]"));  // ends in [observer]
   text += "pole1 = -7.5\nmodel = \"linear\"\ngain = \"decoupled\"\nperiod_ms = 5\n";
   CHECK_TEXT(betamu::config::load_vehicle_string(text, "ok.toml", p, error), error.c_str());
   DOUBLES_EQUAL(1500.0, p.vehicle.mass_kg, 0.0);
@@ -187,9 +188,9 @@ TEST(config_loader, wrong_type_refused) {
   expect_refused(edit("name =", "name = 7"), "vehicle.name", "expected a string");
   expect_refused(edit("ground_speed =", "ground_speed = 1"), "inputs.ground_speed",
                  "expected a boolean");
-  expect_refused(shipped_text() + "period_ms = 10.0\n", "observer.period_ms",
+  expect_refused(edit("[observer]", "[observer]\nperiod_ms = 10.0"), "observer.period_ms",
                  "expected an integer");
-  expect_refused(shipped_text() + "model = \"quadratic\"\n", "observer.model", "unknown value");
+  expect_refused(edit("[observer]", "[observer]\nmodel = \"quadratic\""), "observer.model", "unknown value");
   // A section given as a value.
   std::string no_observer = shipped_text();
   no_observer = no_observer.substr(0, no_observer.find("[observer]"));
@@ -217,7 +218,7 @@ TEST(config_loader, out_of_physical_range_refused) {
   expect_refused(edit("motor_torque_constant =", "motor_torque_constant = 0"),
                  "wheel.motor_torque_constant", "out of range");
   expect_refused(edit("min_speed =", "min_speed = 5.5"), "observer.min_speed", "out of range");
-  expect_refused(shipped_text() + "pole1 = 3.0\n", "observer.pole1", "out of range");
+  expect_refused(edit("[observer]", "[observer]\npole1 = 3.0"), "observer.pole1", "out of range");
 }
 
 TEST(config_loader, bounds_hold_for_the_stored_float) {
@@ -306,7 +307,7 @@ std::string literal_text(const char* lit) {
 std::string schema_document(const std::string& section, const std::string& key,
                             const std::string& value) {
   const betamu::Params d = betamu::default_params();
-  const char* const sections[] = {"vehicle", "wheel", "tire", "inputs", "observer"};
+  const char* const sections[] = {"vehicle", "wheel", "tire", "inputs", "observer", "mu", "speed", "offsets"};
   std::string doc;
   bool found = false;
   for (const char* sec : sections) {
@@ -416,25 +417,28 @@ TEST(config_loader, every_documented_integer_bound_of_the_schema) {
 }
 
 // tire.law is the one tire law; observer.mu_id_curve (the former name of the
-// longitudinal curve's choice) is accepted as its alias, and both together
-// must agree.
-TEST(config_loader, mu_id_curve_is_an_alias_of_tire_law) {
+// longitudinal curve's choice) is a deprecated alias of it: read as tire.law
+// with a warning, and beside it accepted only when they agree.
+TEST(config_loader, mu_id_curve_is_a_deprecated_alias_of_tire_law) {
   betamu::Params p{};
   std::string error;
-  CHECK_TEXT(betamu::config::load_vehicle_string(shipped_text(), "a", p, error), error.c_str());
-  CHECK(p.tire.law == betamu::TireLaw::Arctan);
-  CHECK(p.observer.mu_id_curve == p.tire.law);
+  std::vector<std::string> warnings;
   const std::string no_law = edit("law =", "");
-  CHECK_TEXT(betamu::config::load_vehicle_string(no_law + "mu_id_curve = \"brush\"\n", "b", p, error),
-             error.c_str());
-  CHECK(p.tire.law == betamu::TireLaw::Brush);
-  CHECK(p.observer.mu_id_curve == betamu::TireLaw::Brush);
-  CHECK_TEXT(betamu::config::load_vehicle_string(no_law, "c", p, error), error.c_str());
+  const std::string alias = edit("[observer]", "[observer]\nmu_id_curve = \"brush\"");
+  CHECK_TEXT(betamu::config::load_vehicle_string(edit("law =", ""), "c", p, error, &warnings), error.c_str());
   CHECK(p.tire.law == betamu::TireLaw::Arctan);  // the default
-  CHECK_TEXT(betamu::config::load_vehicle_string(shipped_text() + "mu_id_curve = \"arctan\"\n", "d", p,
-                                                 error),
+  CHECK(warnings.empty());
+  const std::string alias_no_law = no_law.substr(0, no_law.find("[observer]")) +
+                                   "[observer]\nmu_id_curve = \"brush\"\n";
+  CHECK_TEXT(betamu::config::load_vehicle_string(alias_no_law, "b", p, error, &warnings), error.c_str());
+  CHECK(p.tire.law == betamu::TireLaw::Brush);
+  LONGS_EQUAL(1, warnings.size());
+  STRCMP_EQUAL("b: warning: observer.mu_id_curve is deprecated, read as tire.law", warnings[0].c_str());
+  CHECK_TEXT(betamu::config::load_vehicle_string(edit("[observer]", "[observer]\nmu_id_curve = \"arctan\""), "d",
+                                                 p, error, &warnings),
              error.c_str());
-  expect_refused(shipped_text() + "mu_id_curve = \"brush\"\n", "observer.mu_id_curve", "alias of tire.law");
+  CHECK(p.tire.law == betamu::TireLaw::Arctan);
+  expect_refused(alias, "observer.mu_id_curve", "deprecated name of tire.law and disagrees with it");
 }
 
 // The raw text is checked before toml++ parses it (loader.cpp, check_text):
@@ -585,4 +589,164 @@ TEST(config_loader, valid_multibyte_utf8_accepted_in_comments_and_strings) {
   const std::string esc = edit("name =", "name = \"a\\\"\xce\x8a\"");
   CHECK_TEXT(betamu::config::load_vehicle_string(esc, "ok.toml", p, error), error.c_str());
   STRCMP_EQUAL("a\"\xce\x8a", p.name);
+}
+
+namespace {
+
+/// A valid value other than its default for section.key, as TOML text
+/// (floats: halfway from the default to a bound; bools: the other one;
+/// enumerations: the next name); empty when the key is none of the schema's.
+std::string non_default_text(const std::string& section, const std::string& key) {
+  char buf[64];
+#define ND_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc)                             \
+  if (section == #s && key == #k) {                                                     \
+    const double d = static_cast<double>(def), h = static_cast<double>(hi);             \
+    const double v = d != h ? 0.5 * (d + h) : 0.5 * (d + static_cast<double>(lo));      \
+    std::snprintf(buf, sizeof buf, "%.9g", v);                                         \
+    return buf;                                                                         \
+  }
+#define ND_U(s, k, m, req, def, lo, hi, unit, doc) \
+  if (section == #s && key == #k) return std::to_string((def) < (hi) ? (def) + 1u : (def) - 1u);
+#define ND_B(s, k, m, req, def, doc) \
+  if (section == #s && key == #k) return (def) ? "false" : "true";
+#define ND_E(s, k, m, def, names, doc) \
+  if (section == #s && key == #k)      \
+    return std::string("\"") + names[(static_cast<unsigned>(def) + 1u) % (sizeof names / sizeof names[0])] + "\"";
+#define ND_A(s, k, m, fallback, doc) \
+  if (section == #s && key == #k) return "false";
+  BETAMU_FLOAT_PARAMS(ND_F)
+  BETAMU_UINT_PARAMS(ND_U)
+  BETAMU_BOOL_PARAMS(ND_B)
+  BETAMU_ENUM_PARAMS(ND_E)
+  BETAMU_AXLE_PARAMS(ND_A)
+#undef ND_F
+#undef ND_U
+#undef ND_B
+#undef ND_E
+#undef ND_A
+  return "";
+}
+
+/// The shipped file up to its [inputs] section (so it ends inside [tire]),
+/// without the optional [tire] keys that moved or have aliases.
+std::string required_part() {
+  std::string t = shipped_text();
+  t = t.substr(0, t.find("[inputs]"));
+  std::istringstream in(t);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    if (line.rfind("law =", 0) == 0 || line.rfind("rolling_resistance =", 0) == 0) continue;
+    out += line + "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+// Keys moved out of [observer] into the sections by subject: a file that
+// still uses every old name loads to the same parameters (and the same
+// configuration hash) as one written with the new names, each with a
+// non-default value, with one warning line per old name and none for the new.
+TEST(config_loader, deprecated_names_load_the_same_as_the_new_ones_and_hash_equal) {
+  struct Alias {
+    const char* old_section;
+    const char* old_key;
+    const char* section;
+    const char* key;
+  };
+  const Alias aliases[] = {
+#define ALIAS_ROW(os, ok, s, k) {#os, #ok, #s, #k},
+      BETAMU_DEPRECATED_KEYS(ALIAS_ROW)
+#undef ALIAS_ROW
+  };
+  const std::string sections[] = {"tire", "observer", "mu", "speed", "offsets"};
+  std::string old_text = required_part() + "[observer]\n";
+  std::string new_text = required_part();
+  for (const std::string& sec : sections) {
+    if (sec != "tire") new_text += "[" + sec + "]\n";
+    for (const Alias& a : aliases) {
+      if (sec != a.section) continue;
+      const std::string v = non_default_text(a.section, a.key);
+      CHECK_TEXT(!v.empty(), a.key);
+      new_text += std::string(a.key) + " = " + v + "\n";
+      old_text += std::string(a.old_key) + " = " + v + "\n";
+    }
+  }
+  betamu::Params from_old{}, from_new{}, plain{};
+  std::string error;
+  std::vector<std::string> w_old, w_new, w_plain;
+  CHECK_TEXT(betamu::config::load_vehicle_string(new_text, "new.toml", from_new, error, &w_new), error.c_str());
+  CHECK_TEXT(betamu::config::load_vehicle_string(old_text, "old.toml", from_old, error, &w_old), error.c_str());
+  CHECK_TEXT(betamu::config::load_vehicle_string(required_part(), "plain.toml", plain, error, &w_plain),
+             error.c_str());
+  CHECK(w_new.empty());
+  CHECK(w_plain.empty());
+  UNSIGNED_LONGS_EQUAL(sizeof aliases / sizeof aliases[0], w_old.size());
+  for (std::size_t i = 0; i < w_old.size(); ++i) {
+    const std::string want = std::string("old.toml: warning: ") + aliases[i].old_section + "." +
+                             aliases[i].old_key + " is deprecated, read as " + aliases[i].section + "." +
+                             aliases[i].key;
+    STRCMP_EQUAL(want.c_str(), w_old[i].c_str());
+    CHECK(w_old[i].find('\n') == std::string::npos);  // one line
+  }
+  CHECK(betamu::config_hash(from_old) == betamu::config_hash(from_new));
+  CHECK(betamu::config_hash(from_new) != betamu::config_hash(plain));  // the values took effect
+  // Member by member (the hash is no proof of equality).
+#define SAME_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) \
+  CHECK_TEXT(std::memcmp(&from_old.m, &from_new.m, sizeof from_old.m) == 0, #s "." #k);
+#define SAME_U(s, k, m, req, def, lo, hi, unit, doc) CHECK_TEXT(from_old.m == from_new.m, #s "." #k);
+#define SAME_B(s, k, m, req, def, doc) CHECK_TEXT(from_old.m == from_new.m, #s "." #k);
+#define SAME_E(s, k, m, def, names, doc) CHECK_TEXT(from_old.m == from_new.m, #s "." #k);
+#define SAME_A(s, k, m, fallback, doc) CHECK_TEXT(from_old.m == from_new.m, #s "." #k);
+  BETAMU_FLOAT_PARAMS(SAME_F)
+  BETAMU_UINT_PARAMS(SAME_U)
+  BETAMU_BOOL_PARAMS(SAME_B)
+  BETAMU_ENUM_PARAMS(SAME_E)
+  BETAMU_AXLE_PARAMS(SAME_A)
+#undef SAME_F
+#undef SAME_U
+#undef SAME_B
+#undef SAME_E
+#undef SAME_A
+  // An old name beside its new one: accepted when they agree, refused when not.
+  const std::string both_agree =
+      edit("[observer]", "[observer]\nspeed_slip_tau = 100.0");  // = speed.slip_tau of the file
+  CHECK_TEXT(betamu::config::load_vehicle_string(both_agree, "agree.toml", from_new, error, &w_new), error.c_str());
+  expect_refused(edit("[observer]", "[observer]\nspeed_slip_tau = 10.0"), "observer.speed_slip_tau",
+                 "is the deprecated name of speed.slip_tau and disagrees with it");
+}
+
+// The two-motor keys: absent they mean inputs.motor_currents (the shipped
+// file's hash is unchanged by writing them at that value); given, they
+// decide per axle.
+TEST(config_loader, axle_motor_current_keys_default_to_motor_currents) {
+  betamu::Params base{}, same{}, front_only{}, none{}, rear_again{};
+  std::string error;
+  CHECK_TEXT(betamu::config::load_vehicle_string(shipped_text(), "a", base, error), error.c_str());
+  CHECK(base.inputs.motor_currents_front == betamu::AxleInput::AsMotorCurrents);
+  CHECK_TRUE(betamu::motor_currents_sent(base.inputs, 0));
+  CHECK_TRUE(betamu::motor_currents_sent(base.inputs, 1));
+  CHECK_TEXT(betamu::config::load_vehicle_string(
+                 edit("motor_currents =", "motor_currents = true\nmotor_currents_front = true\nmotor_currents_rear = true"),
+                 "b", same, error),
+             error.c_str());
+  CHECK(betamu::config_hash(same) == betamu::config_hash(base));
+  CHECK(betamu::config_hash(same) == 0x549e5fa72a81c707ull);
+  CHECK_TEXT(betamu::config::load_vehicle_string(
+                 edit("motor_currents =", "motor_currents = true\nmotor_currents_rear = false"), "c", front_only, error),
+             error.c_str());
+  CHECK_TRUE(betamu::motor_currents_sent(front_only.inputs, 0));
+  CHECK_FALSE(betamu::motor_currents_sent(front_only.inputs, 1));
+  CHECK(betamu::config_hash(front_only) != betamu::config_hash(base));
+  CHECK_TEXT(betamu::config::load_vehicle_string(edit("motor_currents =", "motor_currents = false"), "d", none, error),
+             error.c_str());
+  CHECK_FALSE(betamu::motor_currents_sent(none.inputs, 0));
+  CHECK_FALSE(betamu::motor_currents_sent(none.inputs, 1));
+  CHECK_TEXT(betamu::config::load_vehicle_string(
+                 edit("motor_currents =", "motor_currents = false\nmotor_currents_rear = true"), "e", rear_again, error),
+             error.c_str());
+  CHECK_FALSE(betamu::motor_currents_sent(rear_again.inputs, 0));
+  CHECK_TRUE(betamu::motor_currents_sent(rear_again.inputs, 1));
+  expect_refused(edit("motor_currents =", "motor_currents = true\nmotor_currents_front = 1"),
+                 "inputs.motor_currents_front", "expected a boolean");
 }

@@ -62,10 +62,15 @@ TEST(params, every_key_has_one_tier) {
 #define TIER_E(s, k, m, def, names, doc) \
   ++keys;                                 \
   CHECK_TEXT(betamu::key_tier(#s, #k, t), #s "." #k);
+#define TIER_A(s, k, m, fallback, doc) \
+  ++keys;                               \
+  CHECK_TEXT(betamu::key_tier(#s, #k, t), #s "." #k);
   BETAMU_FLOAT_PARAMS(TIER_F)
   BETAMU_UINT_PARAMS(TIER_U)
   BETAMU_BOOL_PARAMS(TIER_B)
   BETAMU_ENUM_PARAMS(TIER_E)
+  BETAMU_AXLE_PARAMS(TIER_A)
+#undef TIER_A
 #undef TIER_F
 #undef TIER_U
 #undef TIER_B
@@ -76,6 +81,8 @@ TEST(params, every_key_has_one_tier) {
 #undef TIER_ROW
   CHECK_EQUAL(keys, rows);
   CHECK_FALSE(betamu::key_tier("observer", "no_such_key", t));
+  // A deprecated name is no key of its own (the loader reads it as its new one).
+  CHECK_FALSE(betamu::key_tier("observer", "rolling_resistance", t));
   // A tuning key and an expert one.
   CHECK_TRUE(betamu::key_tier("observer", "min_speed", t));
   CHECK(t == betamu::KeyTier::Tuning);

@@ -75,3 +75,97 @@ TEST(params_hash, every_parameter_counts_and_the_name_does_not) {
   q.name[0] = 'X';
   CHECK(betamu::config_hash(q) == h0);
 }
+
+// Every key of the schema reaches the hash: changed alone, from the default
+// vehicle, it changes the hash; and the frozen layout plus the added keys are
+// exactly the schema's keys (plus the version-1 row of the alias
+// observer.mu_id_curve, which hashes tire.law a second time).
+TEST(params_hash, every_key_of_the_schema_counts) {
+  const betamu::Params p = betamu::default_params();
+  const std::uint64_t h0 = betamu::config_hash(p);
+  int keys = 0;
+#define HASH_F(s, k, m, req, def, lo, lox, hi, hix, unit, doc) \
+  {                                                             \
+    ++keys;                                                     \
+    betamu::Params q = p;                                       \
+    q.m = q.m + 1.0f;                                           \
+    CHECK_TEXT(betamu::config_hash(q) != h0, #s "." #k);        \
+  }
+#define HASH_U(s, k, m, req, def, lo, hi, unit, doc)     \
+  {                                                      \
+    ++keys;                                              \
+    betamu::Params q = p;                                \
+    q.m = q.m + 1u;                                      \
+    CHECK_TEXT(betamu::config_hash(q) != h0, #s "." #k); \
+  }
+#define HASH_B(s, k, m, req, def, doc)                   \
+  {                                                      \
+    ++keys;                                              \
+    betamu::Params q = p;                                \
+    q.m = !q.m;                                          \
+    CHECK_TEXT(betamu::config_hash(q) != h0, #s "." #k); \
+  }
+#define HASH_E(s, k, m, def, names, doc)                                                   \
+  {                                                                                        \
+    ++keys;                                                                                \
+    betamu::Params q = p;                                                                  \
+    q.m = static_cast<decltype(q.m)>((static_cast<unsigned>(q.m) + 1u) % (sizeof names / sizeof names[0])); \
+    CHECK_TEXT(betamu::config_hash(q) != h0, #s "." #k);                                   \
+  }
+#define HASH_A(s, k, m, fallback, doc)                   \
+  {                                                      \
+    ++keys;                                              \
+    betamu::Params q = p;                                \
+    q.m = betamu::AxleInput::NotSent;                    \
+    CHECK_TEXT(betamu::config_hash(q) != h0, #s "." #k); \
+  }
+  BETAMU_FLOAT_PARAMS(HASH_F)
+  BETAMU_UINT_PARAMS(HASH_U)
+  BETAMU_BOOL_PARAMS(HASH_B)
+  BETAMU_ENUM_PARAMS(HASH_E)
+  BETAMU_AXLE_PARAMS(HASH_A)
+#undef HASH_F
+#undef HASH_U
+#undef HASH_B
+#undef HASH_E
+#undef HASH_A
+  int rows = 0;
+#define ROW_V1(kind, id, m) ++rows;
+#define ROW_ADDED(kind, id, m, fb) ++rows;
+  BETAMU_HASH_LAYOUT_V1(ROW_V1)
+  BETAMU_HASH_ADDED(ROW_ADDED)
+#undef ROW_V1
+#undef ROW_ADDED
+  LONGS_EQUAL(keys + 1, rows);
+}
+
+// A key added since layout 1 at its default leaves the hash as it was before
+// the key existed (a two-motor key that says what inputs.motor_currents says
+// is its default); set otherwise it counts.
+TEST(params_hash, an_added_key_at_its_default_keeps_the_hash) {
+  const betamu::Params p = betamu::default_params();
+  const std::uint64_t h0 = betamu::config_hash(p);
+  betamu::Params q = p;
+  q.inputs.motor_currents_front = betamu::AxleInput::Sent;  // = inputs.motor_currents
+  q.inputs.motor_currents_rear = betamu::AxleInput::Sent;
+  CHECK(betamu::config_hash(q) == h0);
+  q.inputs.motor_currents_rear = betamu::AxleInput::NotSent;
+  const std::uint64_t h_front = betamu::config_hash(q);
+  CHECK(h_front != h0);
+  // All four not sent, by the old key or by the two new ones: one meaning, one hash.
+  betamu::Params by_old = p;
+  by_old.inputs.motor_currents = false;
+  betamu::Params by_axle = by_old;
+  by_axle.inputs.motor_currents_front = betamu::AxleInput::NotSent;
+  by_axle.inputs.motor_currents_rear = betamu::AxleInput::NotSent;
+  CHECK(betamu::config_hash(by_old) == betamu::config_hash(by_axle));
+  // The added key's bytes follow the version-1 layout: its id, NUL, one byte.
+  const std::size_t n0 = betamu::canonical_param_bytes(p, nullptr, 0);
+  const std::size_t n = betamu::canonical_param_bytes(q, nullptr, 0);
+  std::vector<std::uint8_t> b(n);
+  betamu::canonical_param_bytes(q, b.data(), b.size());
+  const char id[] = "inputs.motor_currents_rear";
+  UNSIGNED_LONGS_EQUAL(n0 + sizeof id + 1u, n);
+  MEMCMP_EQUAL(id, b.data() + n0, sizeof id);
+  BYTES_EQUAL(0u, b[n - 1]);
+}

@@ -20,6 +20,8 @@ using betamu::hal::CanFilter;
 
 namespace {
 
+constexpr betamu::AxleInput kAsAll = betamu::AxleInput::AsMotorCurrents;  ///< axle keys unset
+
 constexpr std::uint32_t kIdExtra = 0x140;  // an identifier no row of the matrix uses
 constexpr std::uint64_t kT0 = 1700000000000000ull;  // us
 
@@ -47,7 +49,7 @@ CanFrame extra_frame(std::int16_t raw, std::uint8_t counter) {
 constexpr RxFrameRow kExtended[] = {
     kRxFrames[0], kRxFrames[1], kRxFrames[2], kRxFrames[3], kRxFrames[4], kRxFrames[5],
     kRxFrames[6],
-    {"TEST_EXTRA", kIdExtra, 8, 20000, 60000, 200000, &InputsConfig::ground_speed, unpack_extra,
+    {"TEST_EXTRA", kIdExtra, 8, 20000, 60000, 200000, sends_ground_speed, unpack_extra,
      RxSignal::GroundSpeed, 1},
 };
 constexpr std::uint32_t kExtendedCount = sizeof kExtended / sizeof kExtended[0];
@@ -92,14 +94,14 @@ TEST(frame_table, an_added_row_appears_in_the_receive_filters) {
 
 TEST(frame_table, an_added_row_appears_in_the_expected_inputs_under_its_flag) {
   std::uint32_t ids[kExtendedCount] = {};
-  const InputsConfig with{true, false, false};  // ground_speed only
+  const InputsConfig with{true, false, false, kAsAll, kAsAll};  // ground_speed only
   const std::uint32_t n_with = expected_rx_ids(kExtended, with, ids);
   UNSIGNED_LONGS_EQUAL(4u, n_with);  // IMU, STEERING, GROUND_SPEED, TEST_EXTRA
   CHECK_TRUE(contains(ids, n_with, kIdExtra));
   CHECK_TRUE(contains(ids, n_with, kIdGroundSpeed));
   CHECK_FALSE(contains(ids, n_with, kIdWheelSpeedFront));
 
-  const InputsConfig without{false, true, true};  // everything but ground_speed
+  const InputsConfig without{false, true, true, kAsAll, kAsAll};  // everything but ground_speed
   const std::uint32_t n_without = expected_rx_ids(kExtended, without, ids);
   UNSIGNED_LONGS_EQUAL(6u, n_without);
   CHECK_FALSE(contains(ids, n_without, kIdExtra));
@@ -160,16 +162,25 @@ TEST(frame_table, the_production_rows_are_the_matrix_inputs_in_rxmsg_order) {
   }
   UNSIGNED_LONGS_EQUAL(kRxSignalCount, slots);
   // The enabling flags: IMU and steering always; the others by inputs.*.
-  const InputsConfig none{false, false, false};
-  const InputsConfig all{true, true, true};
+  const InputsConfig none{false, false, false, kAsAll, kAsAll};
+  const InputsConfig all{true, true, true, kAsAll, kAsAll};
   for (std::uint32_t i = 0; i < kRxMsgCount; ++i) {
     CHECK_TRUE(rx_expected(kRxFrames[i], all));
     CHECK_EQUAL(i < 2u, rx_expected(kRxFrames[i], none));
   }
-  CHECK_TRUE(rx_expected(kRxFrames[2], InputsConfig{false, true, false}));   // wheel_speeds
-  CHECK_FALSE(rx_expected(kRxFrames[4], InputsConfig{false, true, false}));  // motor_currents
-  CHECK_TRUE(rx_expected(kRxFrames[5], InputsConfig{false, false, true}));
-  CHECK_TRUE(rx_expected(kRxFrames[6], InputsConfig{true, false, false}));   // ground_speed
+  CHECK_TRUE(rx_expected(kRxFrames[2], InputsConfig{false, true, false, kAsAll, kAsAll}));   // wheel_speeds
+  CHECK_FALSE(rx_expected(kRxFrames[4], InputsConfig{false, true, false, kAsAll, kAsAll}));  // motor_currents
+  CHECK_TRUE(rx_expected(kRxFrames[5], InputsConfig{false, false, true, kAsAll, kAsAll}));
+  CHECK_TRUE(rx_expected(kRxFrames[6], InputsConfig{true, false, false, kAsAll, kAsAll}));   // ground_speed
+  // A two-motor car: inputs.motor_currents_front / _rear override
+  // inputs.motor_currents per axle (MOTOR_CURRENT_FRONT is row 4, _REAR row 5).
+  const InputsConfig front_only{false, true, true, betamu::AxleInput::AsMotorCurrents,
+                                betamu::AxleInput::NotSent};
+  CHECK_TRUE(rx_expected(kRxFrames[4], front_only));
+  CHECK_FALSE(rx_expected(kRxFrames[5], front_only));
+  const InputsConfig rear_only{false, true, false, betamu::AxleInput::NotSent, betamu::AxleInput::Sent};
+  CHECK_FALSE(rx_expected(kRxFrames[4], rear_only));
+  CHECK_TRUE(rx_expected(kRxFrames[5], rear_only));
 }
 
 TEST(frame_table, the_output_rows_are_the_three_per_tick_frames_and_the_info_frame) {

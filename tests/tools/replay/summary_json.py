@@ -52,33 +52,53 @@ def fnv1a64(data):
 
 
 def independent_config_hash():
-    """Canonical bytes (docs/configuration.md) from the schema rows and the default vehicle file."""
-    text = open(os.path.join(src, "firmware/params/include/betamu/params.hpp")).read()
-    text = text.replace("\\\n", " ")
+    """Canonical bytes (docs/configuration.md) from the schema rows, the frozen hash layout and the default vehicle file."""
+    text = open(os.path.join(src, "firmware/params/include/betamu/params.hpp")).read().replace("\\\n", " ")
+    htext = open(os.path.join(src, "firmware/params/include/betamu/params_hash.hpp")).read().replace("\\\n", " ")
     vehicle = tomllib.load(open(os.path.join(src, "config/vehicles/compact-4wm-ev.toml"), "rb"))
 
-    def macro_rows(name):
-        m = re.search(r"#define %s\(X\)(.*)" % name, text)
-        return re.findall(r"X\(\s*(\w+)\s*,\s*(\w+)\s*,\s*[\w.]+\s*,\s*([^,]+?)\s*,\s*([^,]+?)\s*,", m.group(1))
+    def macro_body(src_text, name):
+        return re.search(r"#define %s\(X\)(.*)" % name, src_text).group(1).split("#define")[0]
+
+    # member -> (section, key, kind, default)
+    by_member = {}
+    for name, kind in (("BETAMU_FLOAT_PARAMS", "F"), ("BETAMU_UINT_PARAMS", "U"), ("BETAMU_BOOL_PARAMS", "B")):
+        for s, k, m, _req, d in re.findall(r"X\(\s*(\w+)\s*,\s*(\w+)\s*,\s*([\w.]+)\s*,\s*([^,]+?)\s*,\s*([^,]+?)\s*,",
+                                           macro_body(text, name)):
+            by_member[m] = (s, k, kind, d)
+    for s, k, m, d, names in re.findall(r"X\(\s*(\w+)\s*,\s*(\w+)\s*,\s*([\w.]+)\s*,\s*::betamu::\w+::(\w+)\s*,\s*::betamu::(\w+)",
+                                        macro_body(text, "BETAMU_ENUM_PARAMS")):
+        by_member[m] = (s, k, "E", (d, names))
 
     def value(section, key, default):
         return vehicle.get(section, {}).get(key, default)
 
     out = b""
-    for s, k, _req, d in macro_rows("BETAMU_FLOAT_PARAMS"):
-        v = float(value(s, k, float(d.rstrip("f"))))
-        out += ("%s.%s" % (s, k)).encode() + b"\0" + struct.pack("<f", v)
-    for s, k, _req, d in macro_rows("BETAMU_UINT_PARAMS"):
-        v = int(value(s, k, int(d.rstrip("u"))))
-        out += ("%s.%s" % (s, k)).encode() + b"\0" + struct.pack("<I", v)
-    for s, k, _req, d in macro_rows("BETAMU_BOOL_PARAMS"):
-        v = bool(value(s, k, d == "true"))
-        out += ("%s.%s" % (s, k)).encode() + b"\0" + bytes([1 if v else 0])
-    m = re.search(r"#define BETAMU_ENUM_PARAMS\(X\)(.*)", text)
-    for s, k, d, names in re.findall(r"X\(\s*(\w+)\s*,\s*(\w+)\s*,\s*[\w.]+\s*,\s*::betamu::\w+::(\w+)\s*,\s*::betamu::(\w+)", m.group(1)):
-        lst = re.findall(r'"(\w+)"', re.search(r"%s\[\] = \{([^}]*)\}" % names, text).group(1))
-        v = value(s, k, d.lower())
-        out += ("%s.%s" % (s, k)).encode() + b"\0" + bytes([lst.index(v)])
+    for kind, ident, m in re.findall(r"X\(\s*([FUBE])\s*,\s*\"([\w.]+)\"\s*,\s*([\w.]+)\s*\)",
+                                     macro_body(htext, "BETAMU_HASH_LAYOUT_V1")):
+        s, k, kind2, d = by_member[m]
+        if kind != kind2:
+            fail("hash layout row %s: kind %s, schema %s" % (ident, kind, kind2))
+        out += ident.encode() + b"\0"
+        if kind == "F":
+            out += struct.pack("<f", float(value(s, k, float(d.rstrip("f")))))
+        elif kind == "U":
+            out += struct.pack("<I", int(value(s, k, int(d.rstrip("u")))))
+        elif kind == "B":
+            out += bytes([1 if value(s, k, d == "true") else 0])
+        else:
+            dname, names = d
+            lst = re.findall(r'"(\w+)"', re.search(r"%s\[\] = \{([^}]*)\}" % names, text).group(1))
+            out += bytes([lst.index(value(s, k, dname.lower()))])
+    # Keys added since layout 1: only when they differ from their default (the
+    # axle input keys: from inputs.motor_currents).
+    for _kind, ident, _m, _fb in re.findall(r"X\(\s*(A)\s*,\s*\"([\w.]+)\"\s*,\s*([\w.]+)\s*,\s*([\w.]+)\s*\)",
+                                           macro_body(htext, "BETAMU_HASH_ADDED")):
+        s, k = ident.split(".")
+        fallback = bool(value("inputs", "motor_currents", True))
+        sent = bool(value(s, k, fallback))
+        if sent != fallback:
+            out += ident.encode() + b"\0" + bytes([1 if sent else 0])
     return fnv1a64(out)
 
 

@@ -50,33 +50,59 @@ const char* tier(const char* section, const char* key) {
 
 }  // namespace
 
-/// The key table of docs/configuration.md, from the schema itself.
+/// The sections of the vehicle file, in the order the documentation lists them.
+const char* const kSections[] = {"vehicle", "wheel", "tire", "inputs", "observer", "mu", "speed", "offsets"};
+
+/// The key table of docs/configuration.md, from the schema itself, section by
+/// section (within one: float, integer, bool, string keys, each in row order).
 void print_markdown() {
   std::cout << "| key | tier | type | required | default | range | unit | meaning |\n"
             << "|---|---|---|---|---|---|---|---|\n"
             << "| vehicle.name | " << tier("vehicle", "name")
             << " | string | yes | | 1 to 31 characters | | short identifier |\n";
+  for (const std::string sec : kSections) {
 #define MD_F(s, key, m, req, def, lo, lox, hi, hix, unit, doc)                                  \
-  std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | float | " << (req ? "yes" : "no") << " | "                 \
-            << (req ? std::string() : decf(def)) << " | " << (lox ? "(" : "[") << decf(lo) << ", " \
-            << decf(hi) << (hix ? ")" : "]") << " | " unit " | " doc " |\n";
+  if (sec == #s)                                                                                \
+    std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | float | " << (req ? "yes" : "no") << " | "                 \
+              << (req ? std::string() : decf(def)) << " | " << (lox ? "(" : "[") << decf(lo) << ", " \
+              << decf(hi) << (hix ? ")" : "]") << " | " unit " | " doc " |\n";
 #define MD_U(s, key, m, req, def, lo, hi, unit, doc)                                        \
-  std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | integer | " << (req ? "yes" : "no") << " | " << def       \
-            << " | [" << lo << ", " << hi << "] | " unit " | " doc " |\n";
+  if (sec == #s)                                                                            \
+    std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | integer | " << (req ? "yes" : "no") << " | " << def       \
+              << " | [" << lo << ", " << hi << "] | " unit " | " doc " |\n";
 #define MD_B(s, key, m, req, def, doc)                                                      \
-  std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | bool | " << (req ? "yes" : "no") << " | "                \
-            << (def ? "true" : "false") << " | | | " doc " |\n";
+  if (sec == #s)                                                                            \
+    std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | bool | " << (req ? "yes" : "no") << " | "                \
+              << (def ? "true" : "false") << " | | | " doc " |\n";
+#define MD_A(s, key, m, fallback, doc)                                                      \
+  if (sec == #s)                                                                            \
+    std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | bool | no | " #s "." #fallback " | | | " doc " |\n";
 #define MD_E(s, key, m, def, names, doc)                                                    \
-  {                                                                                         \
+  if (sec == #s) {                                                                          \
     std::string all;                                                                        \
     for (const char* n : names) all += (all.empty() ? "" : ", ") + std::string("\"") + n + "\""; \
     std::cout << "| " #s "." #key " | " << tier(#s, #key) << " | string | no | \"" << names[static_cast<unsigned>(def)]  \
               << "\" | " << all << " | | " doc " |\n";                                      \
   }
-  BETAMU_FLOAT_PARAMS(MD_F)
-  BETAMU_UINT_PARAMS(MD_U)
-  BETAMU_BOOL_PARAMS(MD_B)
-  BETAMU_ENUM_PARAMS(MD_E)
+    BETAMU_FLOAT_PARAMS(MD_F)
+    BETAMU_UINT_PARAMS(MD_U)
+    BETAMU_BOOL_PARAMS(MD_B)
+    BETAMU_AXLE_PARAMS(MD_A)
+    BETAMU_ENUM_PARAMS(MD_E)
+#undef MD_F
+#undef MD_U
+#undef MD_B
+#undef MD_A
+#undef MD_E
+  }
+}
+
+/// The deprecated names (the loader still reads them, with a warning).
+void print_deprecated_markdown() {
+  std::cout << "| deprecated name | read as |\n|---|---|\n";
+#define MD_D(os, ok, s, k) std::cout << "| " #os "." #ok " | " #s "." #k " |\n";
+  BETAMU_DEPRECATED_KEYS(MD_D)
+#undef MD_D
 }
 
 int main(int argc, char** argv) {
@@ -88,7 +114,8 @@ int main(int argc, char** argv) {
                "parameters as constant data (floats as exact hexadecimal literals)."};
   app.add_option("VEHICLE", vehicle_path, "vehicle file (.toml)");
   app.add_option("OUT", out_path, "header to write (unchanged when its content would be)");
-  app.add_flag("--markdown", markdown, "print the key table of docs/configuration.md and exit");
+  app.add_flag("--markdown", markdown,
+               "print the key table and the deprecated names of docs/configuration.md and exit");
   app.add_flag("--default-vehicle", default_vehicle,
                "name the constants kDefaultVehicle and kDefaultVehicleConfigHash and define "
                "default_params() (the host build's default vehicle) instead of kBuildParams");
@@ -100,6 +127,8 @@ int main(int argc, char** argv) {
       return betamu::version::kExitBadArguments;
     }
     print_markdown();
+    std::cout << "\n";
+    print_deprecated_markdown();
     return 0;
   }
   if (out_path.empty()) {
@@ -128,6 +157,8 @@ int main(int argc, char** argv) {
   o << "  p." #m " = " << hexf(p.m) << ";  // " << decf(p.m) << " " unit "\n";
 #define GEN_U(s, key, m, req, def, lo, hi, unit, doc) o << "  p." #m " = " << p.m << "u;\n";
 #define GEN_B(s, key, m, req, def, doc) o << "  p." #m " = " << (p.m ? "true" : "false") << ";\n";
+#define GEN_A(s, key, m, fallback, doc)                                                      \
+  o << "  p." #m " = static_cast<::betamu::AxleInput>(" << static_cast<unsigned>(p.m) << ");\n";
 #define GEN_E(s, key, m, def, names, doc)                                                    \
   o << "  p." #m " = static_cast<decltype(p." #m ")>(" << static_cast<unsigned>(p.m) << ");  // " \
     << names[static_cast<unsigned>(p.m)] << "\n";
@@ -135,6 +166,7 @@ int main(int argc, char** argv) {
   BETAMU_UINT_PARAMS(GEN_U)
   BETAMU_BOOL_PARAMS(GEN_B)
   BETAMU_ENUM_PARAMS(GEN_E)
+  BETAMU_AXLE_PARAMS(GEN_A)
   o << "  return p;\n}\n\n"
     << (default_vehicle ? "/// The default vehicle (its file, as loaded by the host loader).\n"
                         : "/// The parameters compiled into this build.\n")

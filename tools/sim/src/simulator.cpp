@@ -210,12 +210,15 @@ bool simulate(const Scenario& sc, const Params& vehicle, const SimOptions& opt, 
   sent[static_cast<std::size_t>(SensorFrame::Imu)] = true;
   sent[static_cast<std::size_t>(SensorFrame::Steering)] = true;
   const bool wheel = sc.sensors.wheel_speeds.value_or(vehicle.inputs.wheel_speeds);
-  const bool current = sc.sensors.motor_currents.value_or(vehicle.inputs.motor_currents);
+  // A scenario's sensors.motor_currents sets both axles; else the vehicle's
+  // inputs.motor_currents_front / _rear (default inputs.motor_currents).
+  const bool current_front = sc.sensors.motor_currents.value_or(motor_currents_sent(vehicle.inputs, 0));
+  const bool current_rear = sc.sensors.motor_currents.value_or(motor_currents_sent(vehicle.inputs, 1));
   const bool ground = sc.sensors.ground_speed.value_or(vehicle.inputs.ground_speed);
   sent[static_cast<std::size_t>(SensorFrame::WheelSpeedFront)] = wheel;
   sent[static_cast<std::size_t>(SensorFrame::WheelSpeedRear)] = wheel;
-  sent[static_cast<std::size_t>(SensorFrame::MotorCurrentFront)] = current;
-  sent[static_cast<std::size_t>(SensorFrame::MotorCurrentRear)] = current;
+  sent[static_cast<std::size_t>(SensorFrame::MotorCurrentFront)] = current_front;
+  sent[static_cast<std::size_t>(SensorFrame::MotorCurrentRear)] = current_rear;
   sent[static_cast<std::size_t>(SensorFrame::GroundSpeed)] = ground;
   out.sent = sent;
 

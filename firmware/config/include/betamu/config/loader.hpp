@@ -9,6 +9,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "betamu/params.hpp"
 
@@ -24,11 +25,15 @@ const char* default_vehicle_path();
 /// Loads the vehicle file at path into out. Returns true on success. On
 /// failure returns false, leaves out untouched and sets error to
 /// "FILE: KEY: reason" (or "FILE:LINE: reason" for a TOML syntax error, or
-/// "FILE: reason" when the file cannot be read).
-bool load_vehicle_file(const std::string& path, Params& out, std::string& error);
+/// "FILE: reason" when the file cannot be read). A deprecated key name
+/// (BETAMU_DEPRECATED_KEYS in params.hpp) is read as its new name with one
+/// warning line "FILE: warning: OLD is deprecated, read as NEW": appended to
+/// *warnings when given, else printed on stderr.
+bool load_vehicle_file(const std::string& path, Params& out, std::string& error,
+                       std::vector<std::string>* warnings = nullptr);
 
 /// The same for a document held in memory; file names it in messages.
 bool load_vehicle_string(const std::string& text, const std::string& file, Params& out,
-                         std::string& error);
+                         std::string& error, std::vector<std::string>* warnings = nullptr);
 
 }  // namespace betamu::config

@@ -70,6 +70,15 @@ struct RxSignals {
 /// untouched) for a frame the codec refuses (wrong id or length).
 using RxUnpackFn = bool (*)(const CanFrame& frame, RxSignals& out);
 
+/// Whether a vehicle's inputs.* keys enable a frame.
+using InputFlagFn = bool (*)(const InputsConfig& inputs);
+constexpr bool sends_wheel_speeds(const InputsConfig& in) { return in.wheel_speeds; }
+constexpr bool sends_ground_speed(const InputsConfig& in) { return in.ground_speed; }
+/// inputs.motor_currents_front (default inputs.motor_currents).
+constexpr bool sends_motor_currents_front(const InputsConfig& in) { return motor_currents_sent(in, 0); }
+/// inputs.motor_currents_rear (default inputs.motor_currents).
+constexpr bool sends_motor_currents_rear(const InputsConfig& in) { return motor_currents_sent(in, 1); }
+
 /// One input frame of the matrix.
 struct RxFrameRow {
   const char* name;                 ///< the DBC's message name
@@ -78,7 +87,7 @@ struct RxFrameRow {
   std::uint64_t period_us;          ///< send period, us (the DBC's GenMsgCycleTime)
   std::uint64_t stale_after_us;     ///< stale: no accepted frame for longer, us
   std::uint64_t missing_after_us;   ///< missing: no accepted frame for longer (or never), us
-  bool InputsConfig::*enabled_by;   ///< the inputs.* flag that enables it; null: always expected
+  InputFlagFn enabled_by;           ///< whether the inputs.* keys enable it; null: always expected
   RxUnpackFn unpack;                ///< codec adapter
   RxSignal first_signal;            ///< its first sample slot
   std::uint8_t signal_count;        ///< its number of slots (<= kMaxSignalsPerFrame)
@@ -115,17 +124,17 @@ inline constexpr RxFrameRow kRxFrames[] = {
     {"STEERING", kIdSteering, kDlc, kRxPeriodUs, kStaleAfterUs, kMissingAfterUs, nullptr,
      unpack_steering_signals, RxSignal::SteeringWheelAngle, 1},
     {"WHEEL_SPEED_FRONT", kIdWheelSpeedFront, kDlc, kRxPeriodUs, kStaleAfterUs, kMissingAfterUs,
-     &InputsConfig::wheel_speeds, unpack_wheel_speed_signals, RxSignal::WheelSpeedFL, 2},
+     sends_wheel_speeds, unpack_wheel_speed_signals, RxSignal::WheelSpeedFL, 2},
     {"WHEEL_SPEED_REAR", kIdWheelSpeedRear, kDlc, kRxPeriodUs, kStaleAfterUs, kMissingAfterUs,
-     &InputsConfig::wheel_speeds, unpack_wheel_speed_signals, RxSignal::WheelSpeedRL, 2},
+     sends_wheel_speeds, unpack_wheel_speed_signals, RxSignal::WheelSpeedRL, 2},
     {"MOTOR_CURRENT_FRONT", kIdMotorCurrentFront, kDlc, kRxPeriodUs, kStaleAfterUs,
-     kMissingAfterUs, &InputsConfig::motor_currents, unpack_motor_current_signals,
+     kMissingAfterUs, sends_motor_currents_front, unpack_motor_current_signals,
      RxSignal::MotorCurrentFL, 2},
     {"MOTOR_CURRENT_REAR", kIdMotorCurrentRear, kDlc, kRxPeriodUs, kStaleAfterUs,
-     kMissingAfterUs, &InputsConfig::motor_currents, unpack_motor_current_signals,
+     kMissingAfterUs, sends_motor_currents_rear, unpack_motor_current_signals,
      RxSignal::MotorCurrentRL, 2},
     {"GROUND_SPEED", kIdGroundSpeed, kDlc, kRxPeriodUs, kStaleAfterUs, kMissingAfterUs,
-     &InputsConfig::ground_speed, unpack_ground_speed_signals, RxSignal::GroundSpeed, 1},
+     sends_ground_speed, unpack_ground_speed_signals, RxSignal::GroundSpeed, 1},
 };
 inline constexpr std::uint32_t kRxMsgCount =
     static_cast<std::uint32_t>(sizeof kRxFrames / sizeof kRxFrames[0]);
@@ -168,7 +177,7 @@ constexpr std::uint32_t tx_frames_per_tick() {
 
 /// The row is configured on this vehicle (its inputs.* flag set, or none).
 constexpr bool rx_expected(const RxFrameRow& row, const InputsConfig& inputs) {
-  return row.enabled_by == nullptr || inputs.*(row.enabled_by);
+  return row.enabled_by == nullptr || row.enabled_by(inputs);
 }
 
 /// Index of id among rows[0..n), or n when it is none of them.
