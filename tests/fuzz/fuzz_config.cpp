@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "betamu/config/loader.hpp"
 #include "fuzz_support.hpp"
@@ -82,11 +83,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   betamu::Params sentinel;
   std::memcpy(&sentinel, &p, sizeof p);
   std::string error;
-  if (!betamu::config::load_vehicle_string(text, kFile, p, error)) {
+  std::vector<std::string> warnings;  // deprecated names: collected, not printed per input
+  if (!betamu::config::load_vehicle_string(text, kFile, p, error, &warnings)) {
     check_error(error);
     FUZZ_CHECK(std::memcmp(&p, &sentinel, sizeof p) == 0, "refused file changed the parameters");
     return 0;
   }
   check_params(p);
+  for (const std::string& w : warnings) {
+    FUZZ_CHECK(w.rfind(std::string(kFile) + ": warning: ", 0) == 0 && w.find('\n') == std::string::npos,
+               "warning not one line naming the file: %s", w.c_str());
+  }
   return 0;
 }
