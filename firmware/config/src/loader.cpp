@@ -275,8 +275,10 @@ bool migrate_deprecated(Ctx& c, toml::table& root, std::vector<std::string>& war
 bool load_table(toml::table& root, const std::string& file, Params& out, std::string& error,
                 std::vector<std::string>& warnings) {
   Ctx c{file, error};
-  std::vector<std::string> found;
-  if (!migrate_deprecated(c, root, found)) {
+  // The warnings stand even when the file is then refused: an error about a
+  // key the file spelt by its old name is read with the warning before it.
+  const bool migrated = migrate_deprecated(c, root, warnings);
+  if (!migrated) {
     return false;
   }
   if (!check_unknown(c, root)) {
@@ -332,7 +334,6 @@ bool load_table(toml::table& root, const std::string& file, Params& out, std::st
                   "speeds");
   }
   out = p;
-  warnings.insert(warnings.end(), found.begin(), found.end());
   return true;
 }
 
@@ -620,15 +621,13 @@ bool load_vehicle_string(const std::string& text, const std::string& file, Param
     return false;
   }
   std::vector<std::string> found;
-  if (!load_table(root, file, out, error, found)) {
-    return false;
-  }
+  const bool ok = load_table(root, file, out, error, found);
   if (warnings != nullptr) {
     warnings->insert(warnings->end(), found.begin(), found.end());
   } else {
     for (const std::string& w : found) std::fprintf(stderr, "%s\n", w.c_str());
   }
-  return true;
+  return ok;
 }
 
 bool load_vehicle_file(const std::string& path, Params& out, std::string& error,

@@ -714,6 +714,15 @@ TEST(config_loader, deprecated_names_load_the_same_as_the_new_ones_and_hash_equa
   CHECK_TEXT(betamu::config::load_vehicle_string(both_agree, "agree.toml", from_new, error, &w_new), error.c_str());
   expect_refused(edit("[observer]", "[observer]\nspeed_slip_tau = 10.0"), "observer.speed_slip_tau",
                  "is the deprecated name of speed.slip_tau and disagrees with it");
+  // A refused value given by its old name: the warning says which key the error names.
+  std::vector<std::string> w_bad;
+  betamu::Params q = betamu::default_params();
+  const std::string bad = edit("slip_tau =", "").substr(0, edit("slip_tau =", "").find("[observer]")) +
+                          "[observer]\nspeed_slip_tau = \"slow\"\n";
+  CHECK_FALSE(betamu::config::load_vehicle_string(bad, "bad.toml", q, error, &w_bad));
+  STRCMP_CONTAINS("bad.toml: speed.slip_tau: expected a number", error.c_str());
+  LONGS_EQUAL(1, w_bad.size());
+  STRCMP_EQUAL("bad.toml: warning: observer.speed_slip_tau is deprecated, read as speed.slip_tau", w_bad[0].c_str());
 }
 
 // The two-motor keys: absent they mean inputs.motor_currents (the shipped

@@ -28,7 +28,8 @@ const char* default_vehicle_path();
 /// "FILE: reason" when the file cannot be read). A deprecated key name
 /// (BETAMU_DEPRECATED_KEYS in params.hpp) is read as its new name with one
 /// warning line "FILE: warning: OLD is deprecated, read as NEW": appended to
-/// *warnings when given, else printed on stderr.
+/// *warnings when given, else printed on stderr (also when the file is then
+/// refused: an error may name the new key of a value the file gave by its old name).
 bool load_vehicle_file(const std::string& path, Params& out, std::string& error,
                        std::vector<std::string>* warnings = nullptr);
 
