@@ -263,14 +263,14 @@ bool differs(const ReplayResult& a, const ReplayResult& b, Out out) {
     const auto& q = y.outputs;
     switch (out) {
       case Out::Beta:
-        if (o.beta_rad != q.beta_rad || o.beta_valid != q.beta_valid || o.alpha_front_rad != q.alpha_front_rad ||
+        if (o.beta_rad != q.beta_rad || o.status.flags.beta_valid != q.status.flags.beta_valid || o.alpha_front_rad != q.alpha_front_rad ||
             o.alpha_rear_rad != q.alpha_rear_rad || o.yaw_rate_est_radps != q.yaw_rate_est_radps)
           return true;
         break;
       case Out::Mu:
         if (o.mu != q.mu || o.mu_model != q.mu_model || o.mu_uncertainty != q.mu_uncertainty ||
-            o.mu_identified != q.mu_identified || o.mu_from_longitudinal != q.mu_from_longitudinal ||
-            o.mu_from_lateral != q.mu_from_lateral ||
+            o.status.flags.mu_identified != q.status.flags.mu_identified || o.status.flags.mu_from_longitudinal != q.status.flags.mu_from_longitudinal ||
+            o.status.flags.mu_from_lateral != q.status.flags.mu_from_lateral ||
             x.friction_detail.mu_lower_bound != y.friction_detail.mu_lower_bound)
           return true;
         break;
@@ -289,7 +289,7 @@ bool differs(const ReplayResult& a, const ReplayResult& b, Out out) {
         }
         break;
       case Out::Status:
-        if (x.beta_mu.degraded != y.beta_mu.degraded || x.observer_state.fault_code != y.observer_state.fault_code)
+        if (x.beta_mu.status.flags.degraded != y.beta_mu.status.flags.degraded || x.observer_state.fault_code != y.observer_state.fault_code)
           return true;
         break;
       case Out::Ticks:
@@ -430,7 +430,7 @@ TEST(param_effects, two_motor_car_uses_only_the_front_currents) {
     DOUBLES_EQUAL(0.0, o2.fx_n[3], 0.0);
     front_force = front_force || std::fabs(o2.fx_n[0]) > 100.0f;
     if (o2.fx_n[0] == o4.fx_n[0] && o2.fx_n[1] == o4.fx_n[1]) ++front_equal;
-    if (r2.beta_mu.degraded) ++degraded;
+    if (r2.beta_mu.status.flags.degraded) ++degraded;
   }
   CHECK_TRUE(front_force);                               // the front forces are there
   UNSIGNED_LONGS_EQUAL(two_run.ticks.size(), front_equal);  // and are the front currents' own
@@ -439,7 +439,7 @@ TEST(param_effects, two_motor_car_uses_only_the_front_currents) {
   LogCache cache;
   const ReplayResult own = replay(kDrive, d, cache);
   std::size_t own_degraded = 0;
-  for (const auto& tk : own.ticks) own_degraded += tk.report.beta_mu.degraded ? 1u : 0u;
+  for (const auto& tk : own.ticks) own_degraded += tk.report.beta_mu.status.flags.degraded ? 1u : 0u;
   UNSIGNED_LONGS_EQUAL(own_degraded, degraded);
   CHECK(own_degraded < 10u);
 }
