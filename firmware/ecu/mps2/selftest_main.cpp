@@ -105,8 +105,8 @@ void test_build_params_default_vehicle(Context& ctx) {
   ECU_CHECK(ctx, p.tire.cornering_stiffness_rear_n_per_rad == 42000.0f);
   // The default vehicle's configuration hash (docs/configuration.md), the
   // build-time value and the one the target computes.
-  ECU_CHECK(ctx, betamu::kBuildConfigHash == 0x549e5fa72a81c707ull);
-  ECU_CHECK(ctx, betamu::config_hash(p) == 0x549e5fa72a81c707ull);
+  ECU_CHECK(ctx, betamu::kBuildConfigHash == 0x20ad6af2f8d4caeeull);
+  ECU_CHECK(ctx, betamu::config_hash(p) == 0x20ad6af2f8d4caeeull);
 #else
   // Another vehicle file: only its consistency can be checked here.
   ECU_CHECK(ctx, kBuildParams.vehicle.cg_to_front_axle_m + kBuildParams.vehicle.cg_to_rear_axle_m >

@@ -121,7 +121,7 @@ TEST(BxCanTask, control_task_over_the_bxcan_driver_and_a_bus_off) {
       UNSIGNED_LONGS_EQUAL(proto::frame_crc(out[3].id, out[3].data), out[3].data[7]);
       proto::BetamuInfoSignals info;
       CHECK(proto::unpack_betamu_info(out[3], info));
-      UNSIGNED_LONGS_EQUAL(0x81c707u, info.config_hash24);  // the default vehicle's hash, low 24 bits
+      UNSIGNED_LONGS_EQUAL(0xd4caeeu, info.config_hash24);  // the default vehicle's hash, low 24 bits
     }
     if (k > 1) UNSIGNED_LONGS_EQUAL(proto::next_counter(last_counter), proto::frame_counter(out[0]));
     last_counter = proto::frame_counter(out[0]);

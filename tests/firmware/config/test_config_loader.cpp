@@ -740,7 +740,7 @@ TEST(config_loader, axle_motor_current_keys_default_to_motor_currents) {
                  "b", same, error),
              error.c_str());
   CHECK(betamu::config_hash(same) == betamu::config_hash(base));
-  CHECK(betamu::config_hash(same) == 0x549e5fa72a81c707ull);
+  CHECK(betamu::config_hash(same) == 0x20ad6af2f8d4caeeull);
   CHECK_TEXT(betamu::config::load_vehicle_string(
                  edit("motor_currents =", "motor_currents = true\nmotor_currents_rear = false"), "c", front_only, error),
              error.c_str());

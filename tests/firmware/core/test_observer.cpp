@@ -245,8 +245,14 @@ void run_observer(const Params& p, const testveh::Vehicle& car, double t, double
 }
 }  // namespace
 
+// The default (one sub-step per 10 ms period) against 64 sub-steps over a
+// 5 deg transient: the exact zero-order-hold step leaves only the error of
+// holding A and K over the period, first order in h; measured 0.0146 deg
+// with one sub-step and 0.0038 with four (docs/performance.md), two orders
+// below the 0.5 deg accuracy target, so the default takes one.
 TEST(observer_discretisation, substeps_against_a_fine_reference) {
   Params p = testveh::params();
+  UNSIGNED_LONGS_EQUAL(1u, p.observer.substeps);
   const double d = testveh::steady_corner_delta(p, 0.9, 20.0, 5.0);
   testveh::Vehicle car(p, 0.9);
   car.vx = 20.0;
@@ -258,17 +264,17 @@ TEST(observer_discretisation, substeps_against_a_fine_reference) {
   run_observer(q, car, 1.0, ref, 100);
   q.observer.substeps = 1;
   run_observer(q, car, 1.0, b1, 100);
-  q.observer.substeps = p.observer.substeps;
+  q.observer.substeps = 4;
   run_observer(q, car, 1.0, b4, 100);
   double e1 = 0.0, e4 = 0.0;
   for (int k = 0; k < 100; ++k) {
     e1 = std::fmax(e1, std::fabs(b1[k] - ref[k]));
     e4 = std::fmax(e4, std::fabs(b4[k] - ref[k]));
   }
-  std::printf("\n  discretisation: max |beta - beta_64| over a 5 deg transient: 1 sub-step %.4f deg, %u sub-steps %.4f deg\n",
-              e1 * kDeg, p.observer.substeps, e4 * kDeg);
-  CHECK(e4 * kDeg < 0.02);
-  CHECK(e1 * kDeg < 0.2);
+  std::printf("\n  discretisation: max |beta - beta_64| over a 5 deg transient: 1 sub-step (default) %.4f deg, 4 sub-steps %.4f deg\n",
+              e1 * kDeg, e4 * kDeg);
+  CHECK(e1 * kDeg < 0.02);
+  CHECK(e4 * kDeg < 0.005);
   CHECK(e4 <= e1);
 }
 

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # config_hash_agreement.sh SOURCE_DIR BIN_DIR WORK_DIR — one configuration
 # hash everywhere (docs/configuration.md, "Configuration hash"): for the
-# default vehicle, FNV-1a-64 0x549e5fa72a81c707 must be
+# default vehicle, FNV-1a-64 0x20ad6af2f8d4caee must be
 #   - the ECU's build-time value: kBuildConfigHash in the header that
 #     betamu-config-gen writes for the ECU build (build_params.hpp);
 #   - what betamu-linux prints (start-up line and statistics);
 #   - the configuration.hash of betamu-replay --summary-json;
-#   - in BETAMU_INFO (0x202, ConfigHash = the low 24 bits 0x81c707) of
+#   - in BETAMU_INFO (0x202, ConfigHash = the low 24 bits 0xd4caee) of
 #     betamu-linux on the bus and of betamu-replay's output;
 # and 0x202's software version bytes must be the version --version prints.
 # Runs through tests/drivers/socketcan/run-on-shim (betamu-linux and candump
@@ -18,7 +18,7 @@ work=$3
 rm -rf "$work"
 mkdir -p "$work"
 vehicle="$src/config/vehicles/compact-4wm-ev.toml"
-want=0x549e5fa72a81c707
+want=0x20ad6af2f8d4caee
 fail() { echo "config_hash_agreement: FAILED: $*" >&2; exit 1; }
 
 # The ECU's build-time value (the same generator the ecu preset runs).

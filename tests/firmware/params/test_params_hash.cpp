@@ -17,7 +17,7 @@ using betamu::kFnv1a64Offset;
 
 // constexpr: the compiler computes the default vehicle's hash (the ECU's
 // build checks its kBuildConfigHash the same way).
-static_assert(betamu::config_hash(betamu::default_params()) == 0x549e5fa72a81c707ull,
+static_assert(betamu::config_hash(betamu::default_params()) == 0x20ad6af2f8d4caeeull,
               "the default vehicle's configuration hash (docs/configuration.md)");
 
 TEST_GROUP(params_hash){};

@@ -459,10 +459,10 @@ TEST(control_task, published_counters_never_repeat_and_crcs_are_right) {
 
 // BETAMU_INFO: the software version of the build and the low 24 bits of the
 // configuration hash, whose value for the default vehicle is
-// 0x549e5fa72a81c707 (computed independently, docs/configuration.md).
+// 0x20ad6af2f8d4caee (computed independently, docs/configuration.md).
 TEST(control_task, info_frame_carries_the_version_and_the_configuration_hash) {
   Harness h(betamu::default_params());
-  CHECK(h.task.config_hash() == 0x549e5fa72a81c707ull);
+  CHECK(h.task.config_hash() == 0x20ad6af2f8d4caeeull);
   h.step();
   const auto& r = h.task.last();
   CHECK_TRUE(r.info_sent);
@@ -472,15 +472,15 @@ TEST(control_task, info_frame_carries_the_version_and_the_configuration_hash) {
   UNSIGNED_LONGS_EQUAL(betamu::task::kSwVersionMajor, f.data[0]);
   UNSIGNED_LONGS_EQUAL(betamu::task::kSwVersionMinor, f.data[1]);
   UNSIGNED_LONGS_EQUAL(betamu::task::kSwVersionPatch, f.data[2]);
-  UNSIGNED_LONGS_EQUAL(0x07, f.data[3]);
-  UNSIGNED_LONGS_EQUAL(0xC7, f.data[4]);
-  UNSIGNED_LONGS_EQUAL(0x81, f.data[5]);
+  UNSIGNED_LONGS_EQUAL(0xEE, f.data[3]);
+  UNSIGNED_LONGS_EQUAL(0xCA, f.data[4]);
+  UNSIGNED_LONGS_EQUAL(0xD4, f.data[5]);
   UNSIGNED_LONGS_EQUAL(0x00, f.data[6]);
   UNSIGNED_LONGS_EQUAL(ref_crc(f), f.data[7]);
   protocol::BetamuInfoSignals info;
   CHECK_TRUE(protocol::unpack_betamu_info(f, info));
-  UNSIGNED_LONGS_EQUAL(0x81c707u, info.config_hash24);
-  UNSIGNED_LONGS_EQUAL(0x81c707u, r.info.config_hash24);
+  UNSIGNED_LONGS_EQUAL(0xd4caeeu, info.config_hash24);
+  UNSIGNED_LONGS_EQUAL(0xd4caeeu, r.info.config_hash24);
   // Another configuration, another hash.
   betamu::Params q = betamu::default_params();
   q.observer.pole2_per_s = -13.0f;

@@ -99,7 +99,7 @@ const Effect kEffects[] = {
     {"observer.gain_coupling_min",    "5.0",     kDrive, Out::Beta, "observer.gain=\"paper\""},
     {"observer.residual_share",       "0.5",     kDrive, Out::Beta, "observer.gain=\"paper\""},
     {"observer.period_ms",            "20",      kDrive, Out::Ticks},
-    {"observer.substeps",             "1",       kDrive, Out::Beta},
+    {"observer.substeps",             "4",       kDrive, Out::Beta},
     {"observer.cornering_adaptation", "false",   kDrive, Out::Beta},
     {"observer.model",                "\"linear\"", kDrive, Out::Beta},
     {"observer.gain",                 "\"paper\"", kDrive, Out::Beta},

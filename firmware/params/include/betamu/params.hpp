@@ -209,7 +209,7 @@ struct Params {
 
 #define BETAMU_UINT_PARAMS(X) \
   X(observer, period_ms, observer.period_ms, false, 10u, 1u, 100u, "ms", "control period") \
-  X(observer, substeps, observer.substeps, false, 4u, 1u, 64u, "1", "integration sub-steps per control period")
+  X(observer, substeps, observer.substeps, false, 1u, 1u, 64u, "1", "integration sub-steps per control period")
 
 #define BETAMU_BOOL_PARAMS(X) \
   X(inputs, ground_speed, inputs.ground_speed, false, false, "the vehicle sends GROUND_SPEED") \
