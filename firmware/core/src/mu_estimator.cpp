@@ -11,7 +11,14 @@ namespace {
 constexpr float kRlsP0 = 0.25f;       ///< initial variance of mu, 1
 constexpr float kRlsPMax = 1.0f;      ///< bound on the variance, 1
 constexpr float kRlsMaxStep = 0.1f;   ///< largest change of mu per sample, 1
-constexpr int kInvertIterations = 16;  ///< bisection steps of a sample's mu (2^-16 of the range)
+/// A Newton step of a sample's mu below this share of mu ends the iteration
+/// (invert_mu_sample): the next one would be below float resolution
+/// (quadratic convergence: the error after a step ~ the step squared), 1.
+constexpr float kInvertTolerance = 1.0e-5f;
+/// Floor on d rho / d mu in the Newton step, 1: far above the root the curve
+/// is flat in mu (a sample on the linear slope, which the gate excludes); the
+/// floor only keeps the step finite, kMuMax then bounds it.
+constexpr float kInvertMinSlope = 1.0e-4f;
 constexpr std::uint32_t kRlsMinAccepted = 10u;  ///< samples before the value is used
 constexpr std::uint64_t kReseedUs = 1000000u;   ///< re-seed the RLS after 1 s without samples
 constexpr std::uint64_t kLongBlocksLateralUs = 500000u;
@@ -170,32 +177,49 @@ bool MuRls::excited(float slip, float rho) const {
   return r <= max_lin_ * k_ * s;
 }
 
+float invert_mu_sample(MuSlipCurve curve, float k, float slip, float rho, float mu_start, float& drho_dmu) {
+  // f(mu) = the curve's rho at slip s rises with mu (f' = d rho / d mu =
+  // s(w) - w s'(w) > 0, w = k s / mu) and is concave in mu (f'' = w^2 s''(w)
+  // / mu <= 0: both laws' shapes are concave). A concave function lies below
+  // its tangents, so from any start one Newton step lands at or left of the
+  // root, and from there the iterates rise monotonically to it, quadratically
+  // near it; the clamp to lo = max(r, mu_min) keeps them in range (f(r) =
+  // r s(k s / r) <= r: lo is never right of the root, unless the root lies
+  // below mu_min, where the clamp holds them at lo). Warm-started from the
+  // current estimate, a sample of the same road converges in two or three
+  // evaluations; the bound covers a start far from the root (test
+  // mu_rls.invert_mu_sample_converges_from_any_start). The 16 bisection steps
+  // this replaces resolved 2^-16 of [lo, mu_max], about 2.4e-5.
+  const float s = finite(slip) ? absf(slip) : 0.0f;
+  const float r = finite(rho) ? absf(rho) : 0.0f;
+  const float lo = maxf(r, kMuMin);
+  float mu = clampf(finite(mu_start) ? mu_start : lo, lo, kMuMax);
+  SlipCurvePoint pt = tire_slip_curve_point(curve, s, mu, k);
+  for (int it = 0; it < kMuInvertIterations; ++it) {
+    const float next = clampf(mu + (r - pt.rho) / maxf(pt.drho_dmu, kInvertMinSlope), lo, kMuMax);
+    const bool converged = absf(next - mu) <= kInvertTolerance * mu;
+    mu = next;
+    pt = tire_slip_curve_point(curve, s, mu, k);
+    if (converged) {
+      break;
+    }
+  }
+  drho_dmu = pt.drho_dmu;
+  return mu;
+}
+
 bool MuRls::update(float slip, float rho) {
   if (!excited(slip, rho)) {
     return false;
   }
   const float s = absf(slip);
   const float r = absf(rho);
-  // The sample's own peak mu: rho = (2/pi) mu atan(pi k s / (2 mu)), and the
-  // brush curve, rise monotonically in mu at a fixed slip (towards k s;
-  // d rho / d mu = mu_slip_sensitivity > 0), so bisection on
-  // [max(rho, mu_min), mu_max] finds it (the gate keeps rho < k s). A single
-  // linearised step from the current mu instead crept: d rho/d mu is small
-  // below the peak, so a phase started at mu_default 0.9 on a 0.5 road was
-  // still at 0.72 after 1.5 s.
-  float lo = maxf(r, kMuMin);
-  float hi = kMuMax;
-  for (int it = 0; it < kInvertIterations; ++it) {
-    const float mid = 0.5f * (lo + hi);
-    if (mu_slip_curve(s, mid, k_, curve_) < r) {
-      lo = mid;
-    } else {
-      hi = mid;
-    }
-  }
-  const float mu_s = 0.5f * (lo + hi);
-  // Its information is that of the linearised regressor at mu_s.
-  const float h = mu_slip_sensitivity(s, mu_s, k_, curve_);  // d rho / d mu
+  // The sample's own peak mu: the mu whose curve passes through (s, r).
+  // A single linearised step from the current mu instead crept: d rho/d mu
+  // is small below the peak, so a phase started at mu_default 0.9 on a 0.5
+  // road was still at 0.72 after 1.5 s.
+  float h = 0.0f;  // d rho / d mu at the sample's mu
+  const float mu_s = invert_mu_sample(curve_, k_, s, r, mu_, h);
   const float w = h * h;
   const float g = var_ * w / (forget_ + var_ * w);
   const float dmu = clampf(g * (mu_s - mu_), -kRlsMaxStep, kRlsMaxStep);

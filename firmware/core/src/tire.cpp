@@ -75,21 +75,11 @@ float tire_slip_for_force(TireLaw law, float f_n, float c_n_per_rad, float mu, f
 }
 
 float tire_slip_curve(TireLaw law, float slip, float mu, float k) {
-  if (!finite(slip)) {
-    return 0.0f;
-  }
-  const float m = finite(mu) ? clampf(mu, kTireMuMin, kTireMuMax) : kTireMuMin;
-  const float kk = finite(k) ? maxf(k, 1.0e-3f) : 1.0e-3f;
-  return signf(slip) * m * shape(law, kk * absf(slip) / m).s;
+  return tire_slip_curve_point(law, slip, mu, k).rho;
 }
 
 float tire_slip_curve_mu_sensitivity(TireLaw law, float slip, float mu, float k) {
-  if (!finite(slip)) {
-    return 0.0f;
-  }
-  const float m = finite(mu) ? clampf(mu, kTireMuMin, kTireMuMax) : kTireMuMin;
-  const float kk = finite(k) ? maxf(k, 1.0e-3f) : 1.0e-3f;
-  return shape(law, kk * absf(slip) / m).m;
+  return tire_slip_curve_point(law, slip, mu, k).drho_dmu;
 }
 
 float tire_lateral_force(float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx) {

@@ -92,6 +92,45 @@ TEST(mu_rls, brush_curve_known_points) {
   }
 }
 
+// A sample's mu (the Newton inversion of the curve) against the mu that made
+// it (slip_for, the independent inverse), from starts on both sides and far
+// from the root, over utilisations from 0.2 to 0.99 of the peak (the gate
+// admits rho up to 0.9 k s; at 0.2 of the peak the curve is nearly linear and
+// flat in mu, the hard end), for both laws.
+TEST(mu_rls, invert_mu_sample_converges_from_any_start) {
+  const float k = 20.0f;
+  double worst = 0.0;
+  for (MuSlipCurve c : kCurves) {
+    for (double mu : {0.1, 0.3, 0.6, 1.0, 1.5, 1.9}) {
+      for (double share : {0.2, 0.4, 0.7, 0.9, 0.99}) {
+        const float slip = float(slip_for(share * mu, mu, k, c));
+        const float rho = mu_slip_curve(slip, float(mu), k, c);  // the float curve's own point
+        for (float start : {0.05f, float(mu), 1.0f, 2.0f}) {
+          float h = -1.0f;
+          const float got = invert_mu_sample(c, k, slip, rho, start, h);
+          const double err = std::fabs(double(got) - mu) / mu;
+          worst = std::fmax(worst, err);
+          if (err > 1e-4) {
+            std::printf("\n  %s mu %.2f share %.2f start %.2f: %.6f\n", curve_name(c), mu, share, double(start),
+                        double(got));
+          }
+          CHECK(err <= 1e-4);
+          DOUBLES_EQUAL(mu_slip_sensitivity(slip, got, k, c), h, 1e-6);
+          // Odd in slip: the sample's magnitudes count.
+          float h2 = 0.0f;
+          DOUBLES_EQUAL(got, invert_mu_sample(c, k, -slip, -rho, start, h2), 1e-6);
+        }
+      }
+    }
+  }
+  std::printf("\n  invert_mu_sample: largest relative error %.2e\n", worst);
+  // Outside the range: the bounds.
+  float h = 0.0f;
+  DOUBLES_EQUAL(kMuMin, invert_mu_sample(MuSlipCurve::Arctan, k, 0.1f, 0.01f, 1.0f, h), 1e-7);
+  DOUBLES_EQUAL(kMuMax, invert_mu_sample(MuSlipCurve::Arctan, k, 0.2f, 3.9f, 1.0f, h), 1e-7);
+  CHECK(std::isfinite(invert_mu_sample(MuSlipCurve::Brush, k, NAN, 0.5f, NAN, h)));
+}
+
 TEST(mu_rls, gate_rejects_unexcited_samples) {
   const Params p = default_params();
   MuRls rls;

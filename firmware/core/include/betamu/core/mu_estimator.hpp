@@ -43,6 +43,16 @@ float mu_slip_curve(float slip, float mu, float k, MuSlipCurve curve = MuSlipCur
 /// d rho / d mu of that curve at |slip| (its sensitivity to the peak), 1.
 float mu_slip_sensitivity(float slip, float mu, float k, MuSlipCurve curve);
 
+/// The mu whose curve passes through the sample (|slip|, |rho|): Newton's
+/// method from mu_start (clamped to [max(|rho|, kMuMin), kMuMax]), at most
+/// kMuInvertIterations evaluations after the start's; the curve's d rho / d mu
+/// at the result into drho_dmu. kMuMin when the curve at kMuMin passes above
+/// the sample, kMuMax when the curve at kMuMax stays below it.
+float invert_mu_sample(MuSlipCurve curve, float k, float slip, float rho, float mu_start, float& drho_dmu);
+/// Newton steps at most: the test invert_mu_sample_converges_from_any_start
+/// (starts 0.05..2.0, 0.2..0.99 of the peak, both laws) needs 7; one spare.
+inline constexpr int kMuInvertIterations = 8;
+
 /// Recursive estimate of the peak mu from (slip, rho) samples.
 class MuRls {
  public:

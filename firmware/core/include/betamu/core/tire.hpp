@@ -188,6 +188,26 @@ float tire_slip_for_force(TireLaw law, float f_n, float c_n_per_rad, float mu, f
 float tire_slip_curve(TireLaw law, float slip, float mu, float k);
 float tire_slip_curve_mu_sensitivity(TireLaw law, float slip, float mu, float k);
 
+/// One point of the mu-slip curve: rho and d rho / d mu from one evaluation
+/// (tire_slip_curve and tire_slip_curve_mu_sensitivity are its two parts).
+struct SlipCurvePoint {
+  float rho = 0.0f;       ///< F_x / F_z, 1 (odd in slip)
+  float drho_dmu = 0.0f;  ///< d rho / d mu at fixed slip, 1 (>= 0)
+};
+/// Inline: the longitudinal identification iterates on it per wheel.
+inline SlipCurvePoint tire_slip_curve_point(TireLaw law, float slip, float mu, float k) {
+  SlipCurvePoint r;
+  if (!finite(slip)) {
+    return r;
+  }
+  const float m = finite(mu) ? clampf(mu, kTireMuMin, kTireMuMax) : kTireMuMin;
+  const float kk = finite(k) ? maxf(k, 1.0e-3f) : 1.0e-3f;
+  const tire_detail::Shape sh = tire_detail::shape(law, kk * absf(slip) / m);
+  r.rho = signf(slip) * m * sh.s;
+  r.drho_dmu = sh.m;
+  return r;
+}
+
 // The arctan law through the former interface (kept for callers not yet
 // passing a law).
 float tire_lateral_force(float alpha_rad, float c_n_per_rad, float mu, float fz_n, float kx);
