@@ -256,14 +256,30 @@ float yaw_sum(const LatGeometry& g, const float x[4]) {
   return g.km * (x[0] + x[1]) + g.kd * (x[0] - x[1]) - g.lr * (x[2] + x[3]);
 }
 
+/// The residuals of one evaluation and their derivatives by alpha_r, N and
+/// N/rad: what the hypothesis test needs of a point (alpha_r, mu).
+struct LatResidual {
+  float r0 = 0.0f;   ///< lateral force residual, N
+  float r1 = 0.0f;   ///< yaw moment residual / L, N
+  float j0 = 0.0f;   ///< d r0 / d alpha_r, N/rad
+  float j1 = 0.0f;   ///< d r1 / d alpha_r, N/rad
+};
+
+/// Both residuals within 3 sigma of the nominal force noise.
+bool lat_fits(const LatGeometry& g, float r0, float r1) {
+  return absf(r0) < 3.0f * g.sigma_f && absf(r1) < 3.0f * g.sigma_f;
+}
+
 /// Hypothesis test: can the mu in use reproduce both forces with some
 /// alpha_r? (1-D Gauss-Newton in alpha_r.) The two-unknown system has two
 /// solution branches in a corner well below the limit (the true one, and a
 /// saturated one with mu near the utilised friction): the data only justify
 /// moving mu when they reject the current value. Sets res.current_fits and
-/// res.current_residual_n.
-void test_current_mu(const Params& p, const LateralMuInput& in, const LatGeometry& g,
-                     const float c_t[4], LateralMuResult& res) {
+/// res.current_residual_n. first: the evaluation at its starting point
+/// (in.alpha_rear_rad, mu_c) when the main solution has made it (its mu was
+/// mu_c), else nullptr. Returns the tire evaluations it made.
+int test_current_mu(const Params& p, const LateralMuInput& in, const LatGeometry& g,
+                    const float c_t[4], const LatResidual* first, LateralMuResult& res) {
   const float mu_c = clampf(finite(in.mu_current) ? in.mu_current : in.mu, kMuMin, kMuMax);
   float arc = clampf(in.alpha_rear_rad, -0.5f, 0.5f);
   float rc0 = 0.0f, rc1 = 0.0f;
@@ -271,25 +287,38 @@ void test_current_mu(const Params& p, const LateralMuInput& in, const LatGeometr
   for (int i = 0; i < 4; ++i) {
     kx_c[i] = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
   }
+  int evals = 0;
   for (int it = 0; it <= kLatIterations; ++it) {
-    const float afc = arc + g.dalpha;
-    float f[4], t[4];
-    for (int i = 0; i < 4; ++i) {
-      const float a = i < 2 ? afc : arc;
-      const TireForce tf = tire_force(p.tire.law, a, c_t[i], mu_c, in.fz_n[i], kx_c[i]);
-      f[i] = -tf.force_n;
-      t[i] = -tf.dfdalpha_n;
+    float jc0 = 0.0f, jc1 = 0.0f;
+    if (it == 0 && first != nullptr) {
+      rc0 = first->r0;
+      rc1 = first->r1;
+      jc0 = first->j0;
+      jc1 = first->j1;
+    } else {
+      const float afc = arc + g.dalpha;
+      float f[4], t[4];
+      for (int i = 0; i < 4; ++i) {
+        const float a = i < 2 ? afc : arc;
+        const TireForce tf = tire_force(p.tire.law, a, c_t[i], mu_c, in.fz_n[i], kx_c[i]);
+        f[i] = -tf.force_n;
+        t[i] = -tf.dfdalpha_n;
+      }
+      ++evals;
+      rc0 = lat_sum(g, f) - g.y_meas;
+      rc1 = (yaw_sum(g, f) - g.mz_meas) / g.wb;
+      jc0 = lat_sum(g, t);
+      jc1 = yaw_sum(g, t) / g.wb;
     }
-    rc0 = lat_sum(g, f) - g.y_meas;
-    rc1 = (yaw_sum(g, f) - g.mz_meas) / g.wb;
     if (it == kLatIterations) break;
-    const float jc0 = lat_sum(g, t);
-    const float jc1 = yaw_sum(g, t) / g.wb;
     const float h = jc0 * jc0 + jc1 * jc1 + 1.0f;
-    arc = clampf(arc - clampf((jc0 * rc0 + jc1 * rc1) / h, -0.05f, 0.05f), -0.5f, 0.5f);
+    const float next = clampf(arc - clampf((jc0 * rc0 + jc1 * rc1) / h, -0.05f, 0.05f), -0.5f, 0.5f);
+    if (next == arc) break;  // a fixed point: every further iteration is this one
+    arc = next;
   }
-  res.current_fits = absf(rc0) < 3.0f * g.sigma_f && absf(rc1) < 3.0f * g.sigma_f;
+  res.current_fits = lat_fits(g, rc0, rc1);
   res.current_residual_n = maxf(absf(rc0), absf(rc1));
+  return evals;
 }
 
 /// Each axle's secant |F| / (initial slope |alpha|) at the solution: at or
@@ -302,6 +331,81 @@ void axle_secants(float af, float ar, const float f[4], const float c0[4], Later
     const float q = a > 1.0e-4f ? fa / maxf(ca * a, 1.0e-3f) : 1.0f;
     (axle == 0 ? res.secant_front : res.secant_rear) = clampf(q, 0.0f, 1.0f);
   }
+}
+
+/// The main solution's state: the point, and the residuals and Jacobian of
+/// its last evaluation.
+struct LatSolve {
+  float ar = 0.0f;  ///< alpha_r, rad
+  float mu = 0.0f;  ///< mu, 1
+  float r0 = 0.0f, r1 = 0.0f;  ///< residuals, N
+  float j00 = 0.0f, j01 = 0.0f, j10 = 0.0f, j11 = 0.0f;  ///< d r / d (alpha_r, mu), N/rad and N
+  LatResidual first;  ///< the first evaluation's residuals (at the starting point)
+  int evals = 0;      ///< tire evaluations made
+};
+
+/// The damped Gauss-Newton solution in (alpha_r, mu) from the starting point
+/// in s.ar, s.mu; the secants at its last evaluation into res. False: the
+/// normal equations were singular (s.first is set all the same).
+bool solve_alpha_mu(const Params& p, const LateralMuInput& in, const LatGeometry& g,
+                    const float c_t[4], LatSolve& s, LateralMuResult& res) {
+  float ar = s.ar, mu = s.mu;
+  for (int it = 0; it <= kLatIterations; ++it) {
+    const float af = ar + g.dalpha;
+    // Per tire: force F_i = -F(alpha) (ISO), d F_i/d alpha_r, d F_i/d mu.
+    float f[4], t[4], sm[4], c0[4];
+    for (int i = 0; i < 4; ++i) {
+      const float a = i < 2 ? af : ar;
+      const float c = c_t[i];
+      const float kx = friction_ellipse_factor(in.fx_n[i], mu, in.fz_n[i]);
+      const TireForce tf = tire_force(p.tire.law, a, c, mu, in.fz_n[i], kx);
+      f[i] = -tf.force_n;
+      t[i] = -tf.dfdalpha_n;
+      sm[i] = -tf.dfdmu_n;
+      c0[i] = kx * c;  // the law's initial slope
+    }
+    ++s.evals;
+    // Residuals: lateral force (N) and yaw moment / L (N).
+    s.r0 = lat_sum(g, f) - g.y_meas;
+    s.r1 = (yaw_sum(g, f) - g.mz_meas) / g.wb;
+    s.j00 = lat_sum(g, t);
+    s.j01 = lat_sum(g, sm);
+    s.j10 = yaw_sum(g, t) / g.wb;
+    s.j11 = yaw_sum(g, sm) / g.wb;
+    if (it == 0) {
+      s.first = LatResidual{s.r0, s.r1, s.j00, s.j10};
+    }
+    s.ar = ar;
+    s.mu = mu;
+    if (it == kLatIterations) {
+      axle_secants(af, ar, f, c0, res);
+      break;
+    }
+    // Damped Gauss-Newton: (J^T J + eps diag) dx = -J^T r.
+    const float h00 = s.j00 * s.j00 + s.j10 * s.j10;
+    const float h01 = s.j00 * s.j01 + s.j10 * s.j11;
+    const float h11 = s.j01 * s.j01 + s.j11 * s.j11;
+    const float g0 = s.j00 * s.r0 + s.j10 * s.r1;
+    const float g1 = s.j01 * s.r0 + s.j11 * s.r1;
+    const float a00 = h00 * (1.0f + 1.0e-4f) + 1.0f;
+    const float a11 = h11 * (1.0f + 1.0e-4f) + 1.0f;
+    const float det = a00 * a11 - h01 * h01;
+    if (!(det > 0.0f) || !finite(det)) {
+      return false;
+    }
+    const float dar = clampf(-(a11 * g0 - h01 * g1) / det, -0.05f, 0.05f);
+    const float dmu = clampf(-(-h01 * g0 + a00 * g1) / det, -0.2f, 0.2f);
+    const float ar_next = clampf(ar + dar, -0.5f, 0.5f);
+    const float mu_next = clampf(mu + dmu, kMuMin, kMuMax);
+    if (ar_next == ar && mu_next == mu) {
+      // A fixed point (on a bound, or no step): every further iteration is this one.
+      axle_secants(af, ar, f, c0, res);
+      break;
+    }
+    ar = ar_next;
+    mu = mu_next;
+  }
+  return true;
 }
 }  // namespace
 
@@ -317,63 +421,29 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
   for (int i = 0; i < 4; ++i) {
     c_t[i] = tire_stiffness_at_load(p, i, in.fz_n[i], in.cornering_scale);
   }
-  test_current_mu(p, in, g, c_t, res);
-  float ar = clampf(in.alpha_rear_rad, -0.5f, 0.5f);
-  float mu = clampf(in.mu, kMuMin, kMuMax);
-  float j00 = 0.0f, j01 = 0.0f, j10 = 0.0f, j11 = 0.0f, r0 = 0.0f, r1 = 0.0f;
-  for (int it = 0; it <= kLatIterations; ++it) {
-    const float af = ar + g.dalpha;
-    // Per tire: force F_i = -F(alpha) (ISO), d F_i/d alpha_r, d F_i/d mu.
-    float f[4], t[4], s[4], c0[4];
-    for (int i = 0; i < 4; ++i) {
-      const float a = i < 2 ? af : ar;
-      const float c = c_t[i];
-      const float kx = friction_ellipse_factor(in.fx_n[i], mu, in.fz_n[i]);
-      const TireForce tf = tire_force(p.tire.law, a, c, mu, in.fz_n[i], kx);
-      f[i] = -tf.force_n;
-      t[i] = -tf.dfdalpha_n;
-      s[i] = -tf.dfdmu_n;
-      c0[i] = kx * c;  // the law's initial slope
-    }
-    if (it == kLatIterations) {
-      axle_secants(af, ar, f, c0, res);
-    }
-    // Residuals: lateral force (N) and yaw moment / L (N).
-    r0 = lat_sum(g, f) - g.y_meas;
-    r1 = (yaw_sum(g, f) - g.mz_meas) / g.wb;
-    j00 = lat_sum(g, t);
-    j01 = lat_sum(g, s);
-    j10 = yaw_sum(g, t) / g.wb;
-    j11 = yaw_sum(g, s) / g.wb;
-    if (it == kLatIterations) {
-      break;
-    }
-    // Damped Gauss-Newton: (J^T J + eps diag) dx = -J^T r.
-    const float h00 = j00 * j00 + j10 * j10;
-    const float h01 = j00 * j01 + j10 * j11;
-    const float h11 = j01 * j01 + j11 * j11;
-    const float g0 = j00 * r0 + j10 * r1;
-    const float g1 = j01 * r0 + j11 * r1;
-    const float a00 = h00 * (1.0f + 1.0e-4f) + 1.0f;
-    const float a11 = h11 * (1.0f + 1.0e-4f) + 1.0f;
-    const float det = a00 * a11 - h01 * h01;
-    if (!(det > 0.0f) || !finite(det)) {
-      return res;
-    }
-    const float dar = clampf(-(a11 * g0 - h01 * g1) / det, -0.05f, 0.05f);
-    const float dmu = clampf(-(-h01 * g0 + a00 * g1) / det, -0.2f, 0.2f);
-    ar = clampf(ar + dar, -0.5f, 0.5f);
-    mu = clampf(mu + dmu, kMuMin, kMuMax);
+  LatSolve s;
+  s.ar = clampf(in.alpha_rear_rad, -0.5f, 0.5f);
+  s.mu = clampf(in.mu, kMuMin, kMuMax);
+  const float mu0 = s.mu;
+  const bool solved = solve_alpha_mu(p, in, g, c_t, s, res);
+  // The hypothesis test starts where the main solution did: with mu_c equal
+  // to its starting mu its first evaluation is the main solution's first.
+  const float mu_c = clampf(finite(in.mu_current) ? in.mu_current : in.mu, kMuMin, kMuMax);
+  const int test_evals = test_current_mu(p, in, g, c_t, mu_c == mu0 ? &s.first : nullptr, res);
+  res.tire_evaluations = static_cast<std::uint8_t>(s.evals + test_evals);
+  if (!solved) {
+    return res;
   }
+  const float mu = s.mu, ar = s.ar;
   // Information on mu once alpha_r is eliminated (Schur complement).
-  const float h00 = j00 * j00 + j10 * j10;
-  const float h01 = j00 * j01 + j10 * j11;
-  const float h11 = j01 * j01 + j11 * j11;
+  const float h00 = s.j00 * s.j00 + s.j10 * s.j10;
+  const float h01 = s.j00 * s.j01 + s.j10 * s.j11;
+  const float h11 = s.j01 * s.j01 + s.j11 * s.j11;
   const float info = h00 > 0.0f ? h11 - h01 * h01 / h00 : 0.0f;
   res.mu = mu;
   res.alpha_rear_rad = ar;
   res.sigma_mu = info > 0.0f ? minf(g.sigma_f / std::sqrt(info), 1.0e3f) : 1.0e3f;
-  const bool fits = absf(r0) < 3.0f * g.sigma_f && absf(r1) < 3.0f * g.sigma_f;
+  const bool fits = lat_fits(g, s.r0, s.r1);
   res.fits = fits && finite(mu) && finite(ar);
   res.valid = fits && finite(res.sigma_mu) && res.sigma_mu < p.observer.mu_lateral_max_sigma &&
               finite(mu) && finite(ar);
