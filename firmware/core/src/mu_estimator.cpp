@@ -16,7 +16,17 @@ constexpr std::uint32_t kRlsMinAccepted = 10u;  ///< samples before the value is
 constexpr std::uint64_t kReseedUs = 1000000u;   ///< re-seed the RLS after 1 s without samples
 constexpr std::uint64_t kLongBlocksLateralUs = 500000u;
 constexpr float kLatForceNoise = 0.007f;  ///< nominal error of the low-passed axle forces, fraction of m g
-constexpr int kLatIterations = 4;     ///< Gauss-Newton steps per period
+constexpr int kLatIterations = 4;     ///< Gauss-Newton steps per period, at most
+/// A Gauss-Newton step of the lateral solution below both of these has
+/// converged: the iteration stops (docs/performance.md "Lateral mu solution").
+/// alpha_r: 1e-5 rad (0.0006 deg) moves the four tires' lateral force by
+/// sum C x 1e-5, about 2 N on the test vehicles, 2 % of the nominal force noise
+/// (kLatForceNoise m g, about 100 N) the fit is judged by, rad.
+constexpr float kLatStepAlpha_rad = 1.0e-5f;
+/// mu: 1e-3, a thirtieth of the lateral value's own shape sigma
+/// (kEvidenceSigmaNominal 0.03) and a hundredth of the band MuIdentified
+/// needs (kIdentifiedBand), 1.
+constexpr float kLatStepMu = 1.0e-3f;
 constexpr float kLatMinAy = 1.0f;     ///< no lateral adaptation below this |a_y|, m/s^2
 constexpr float kLatRejectS = 0.15f;  ///< the mu in use rejected this long before it is lowered, s
 constexpr float kLatRejectLeak = 0.25f;
@@ -283,10 +293,7 @@ int test_current_mu(const Params& p, const LateralMuInput& in, const LatGeometry
   const float mu_c = clampf(finite(in.mu_current) ? in.mu_current : in.mu, kMuMin, kMuMax);
   float arc = clampf(in.alpha_rear_rad, -0.5f, 0.5f);
   float rc0 = 0.0f, rc1 = 0.0f;
-  float kx_c[4];  // the friction-ellipse factors at mu_c: fixed here too
-  for (int i = 0; i < 4; ++i) {
-    kx_c[i] = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
-  }
+  float kx_c[4];  // the friction-ellipse factors at mu_c: fixed here too (at the first own evaluation)
   int evals = 0;
   for (int it = 0; it <= kLatIterations; ++it) {
     float jc0 = 0.0f, jc1 = 0.0f;
@@ -298,6 +305,9 @@ int test_current_mu(const Params& p, const LateralMuInput& in, const LatGeometry
     } else {
       const float afc = arc + g.dalpha;
       float f[4], t[4];
+      for (int i = 0; i < 4 && evals == 0; ++i) {
+        kx_c[i] = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
+      }
       for (int i = 0; i < 4; ++i) {
         const float a = i < 2 ? afc : arc;
         const TireForce tf = tire_force(p.tire.law, a, c_t[i], mu_c, in.fz_n[i], kx_c[i]);
@@ -313,7 +323,8 @@ int test_current_mu(const Params& p, const LateralMuInput& in, const LatGeometry
     if (it == kLatIterations) break;
     const float h = jc0 * jc0 + jc1 * jc1 + 1.0f;
     const float next = clampf(arc - clampf((jc0 * rc0 + jc1 * rc1) / h, -0.05f, 0.05f), -0.5f, 0.5f);
-    if (next == arc) break;  // a fixed point: every further iteration is this one
+    // Converged (or on a bound): the residuals at arc are the test's.
+    if (absf(next - arc) <= kLatStepAlpha_rad) break;
     arc = next;
   }
   res.current_fits = lat_fits(g, rc0, rc1);
@@ -397,8 +408,10 @@ bool solve_alpha_mu(const Params& p, const LateralMuInput& in, const LatGeometry
     const float dmu = clampf(-(-h01 * g0 + a00 * g1) / det, -0.2f, 0.2f);
     const float ar_next = clampf(ar + dar, -0.5f, 0.5f);
     const float mu_next = clampf(mu + dmu, kMuMin, kMuMax);
-    if (ar_next == ar && mu_next == mu) {
-      // A fixed point (on a bound, or no step): every further iteration is this one.
+    if (absf(ar_next - ar) <= kLatStepAlpha_rad && absf(mu_next - mu) <= kLatStepMu) {
+      // Converged (or on a bound): the solution is this evaluation's point,
+      // with its residuals, Jacobian and secants (the step left out is below
+      // kLatStepAlpha_rad and kLatStepMu).
       axle_secants(af, ar, f, c0, res);
       break;
     }
