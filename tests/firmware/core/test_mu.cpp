@@ -615,3 +615,77 @@ TEST(mu_peak_evidence, flat_force_top_is_identified_by_its_slope) {
     }
   }
 }
+
+// The lateral solution's convergence test (docs/performance.md "Lateral mu
+// solution"): the axle forces of a known corner, made with the model itself
+// (tire_force at the tires' stiffness at load, alpha_r and mu known), so the
+// solution's limit is that corner exactly.
+TEST_GROUP(mu_lateral_solution){};
+
+namespace {
+constexpr double kTrueAlphaRear = -0.12;  // rad: both axles far into their nonlinear range
+constexpr double kTrueMu = 0.4;           // the arctan law's mu
+
+LateralMuInput known_corner(const Params& p) {
+  LateralMuInput in;
+  in.valid = true;
+  in.speed_mps = 15.0f;
+  in.yaw_rate_radps = 0.5f;
+  const float wb = p.vehicle.cg_to_front_axle_m + p.vehicle.cg_to_rear_axle_m;
+  const float dalpha = -0.01f;  // alpha_f - alpha_r, rad
+  in.delta_rad = wb * in.yaw_rate_radps / in.speed_mps - dalpha;
+  // Lateral load transfer: the outer wheels (1, 3) carry more.
+  const float fzf = static_load_front_n(p), fzr = static_load_rear_n(p);
+  const float fz[4] = {0.7f * fzf, 1.3f * fzf, 0.7f * fzr, 1.3f * fzr};
+  float f[4];
+  for (int i = 0; i < 4; ++i) {
+    in.fz_n[i] = fz[i];
+    const float a = float(kTrueAlphaRear) + (i < 2 ? dalpha : 0.0f);
+    const float c = tire_stiffness_at_load(p, i, fz[i], 1.0f);
+    f[i] = -tire_force(p.tire.law, a, c, float(kTrueMu), fz[i], 1.0f).force_n;  // ISO: against the slip
+  }
+  // The measurements these forces imply (no driving forces, no direct yaw moment).
+  const float cd = std::cos(in.delta_rad), sd = std::sin(in.delta_rad);
+  const float hf = 0.5f * p.vehicle.track_front_m;
+  const float y = cd * (f[0] + f[1]) + f[2] + f[3];
+  const float mz = p.vehicle.cg_to_front_axle_m * cd * (f[0] + f[1]) + hf * sd * (f[0] - f[1]) -
+                   p.vehicle.cg_to_rear_axle_m * (f[2] + f[3]);
+  in.lat_accel_mps2 = y / p.vehicle.mass_kg;
+  in.yaw_accel_radps2 = mz / p.vehicle.yaw_inertia_kgm2;
+  return in;
+}
+}  // namespace
+
+TEST(mu_lateral_solution, converged_warm_start_costs_one_evaluation_and_keeps_the_solution) {
+  const Params p = default_params();
+  LateralMuInput in = known_corner(p);
+  // Cold: 0.03 rad and 0.2 in mu off, mu_current elsewhere: the main solve and
+  // the hypothesis test iterate (nearly) to the bound.
+  in.alpha_rear_rad = float(kTrueAlphaRear) + 0.03f;
+  in.mu = float(kTrueMu) + 0.2f;
+  in.mu_current = 1.0f;
+  LateralMuResult r = solve_lateral_mu(p, in);
+  std::printf("\n  cold: mu %.6f alpha_r %.7f rad, %d evaluations\n", double(r.mu), double(r.alpha_rear_rad),
+              int(r.tire_evaluations));
+  CHECK(r.tire_evaluations >= 8);
+  CHECK(r.tire_evaluations <= 10);  // 2 x (4 Gauss-Newton steps + 1): bounded
+  // Warm-started from its own solution, period after period (as the
+  // estimator does): each converges within the step tolerances
+  // (kLatStepAlpha_rad 1e-5 rad, kLatStepMu 1e-3) of the corner, and once
+  // the start has converged a solve costs one evaluation, the hypothesis
+  // test (mu_current = the start's mu) none: it shares that evaluation.
+  for (int period = 0; period < 3; ++period) {
+    in.alpha_rear_rad = r.alpha_rear_rad;
+    in.mu = r.mu;
+    in.mu_current = r.mu;
+    r = solve_lateral_mu(p, in);
+    std::printf("  warm %d: mu %.6f alpha_r %.7f rad, %d evaluations\n", period, double(r.mu),
+                double(r.alpha_rear_rad), int(r.tire_evaluations));
+  }
+  DOUBLES_EQUAL(kTrueMu, r.mu, 1.0e-3);
+  DOUBLES_EQUAL(kTrueAlphaRear, r.alpha_rear_rad, 1.0e-5);
+  LONGS_EQUAL(1, r.tire_evaluations);  // 10 before the convergence test
+  CHECK(r.valid);  // fits, and sigma_mu below the gate: the corner is informative
+  CHECK(r.fits);
+  CHECK(r.current_fits);
+}
