@@ -17,11 +17,13 @@ constexpr std::uint64_t kReseedUs = 1000000u;   ///< re-seed the RLS after 1 s w
 constexpr std::uint64_t kLongBlocksLateralUs = 500000u;
 constexpr float kLatForceNoise = 0.007f;  ///< nominal error of the low-passed axle forces, fraction of m g
 constexpr int kLatIterations = 4;     ///< Gauss-Newton steps per period, at most
-/// A Gauss-Newton step of the lateral solution below both of these has
-/// converged: the iteration stops (docs/performance.md "Lateral mu solution").
+/// A Gauss-Newton step of the lateral solution within these (the hypothesis
+/// test's: alpha_r alone) has converged: the iteration stops at the evaluated
+/// point (docs/performance.md "Lateral mu solution").
 /// alpha_r: 1e-5 rad (0.0006 deg) moves the four tires' lateral force by
-/// sum C x 1e-5, about 2 N on the test vehicles, 2 % of the nominal force noise
-/// (kLatForceNoise m g, about 100 N) the fit is judged by, rad.
+/// sum C x 1e-5, 1.5-1.9 N on the shipped and the recorded vehicle, 2-3 % of
+/// the nominal force noise the fit is judged by (kLatForceNoise m g, 96 N and
+/// 67 N), rad.
 constexpr float kLatStepAlpha_rad = 1.0e-5f;
 /// mu: 1e-3, a thirtieth of the lateral value's own shape sigma
 /// (kEvidenceSigmaNominal 0.03) and a hundredth of the band MuIdentified

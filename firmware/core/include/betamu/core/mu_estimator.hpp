@@ -98,10 +98,10 @@ struct LateralMuResult {
                                ///< the data do not reject the mu in use
   float current_residual_n = 0.0f;  ///< the larger residual of that fit, N
   bool valid = false;          ///< solved, fits, and informative (sigma below the gate)
-  float secant_front = 1.0f;   ///< front axle |F| / (initial slope |alpha|) at the solution, 1
-  float secant_rear = 1.0f;    ///< rear axle likewise, 1 (1/3 at the brush law's sliding slip)
   std::uint8_t tire_evaluations = 0;  ///< evaluations of the four tires this solution made (both
                                       ///< solves), at most 2 x (Gauss-Newton steps + 1), 1
+  float secant_front = 1.0f;   ///< front axle |F| / (initial slope |alpha|) at the solution, 1
+  float secant_rear = 1.0f;    ///< rear axle likewise, 1 (1/3 at the brush law's sliding slip)
 };
 
 /// Axle forces from the measurements (m a_y and Iz gamma_dot - N split over
