@@ -15,9 +15,11 @@ rm -f in.log host.log target.log
 echo "replay_test: $(wc -l < in.log) input frames ($scenario, $seconds s)"
 "$host_bin/betamu-replay" --output host.log in.log
 # -icount shift=0: one instruction per ns of emulated time (repeatable
-# counts); sleep=off: WFI skips to the next SysTick at once.
+# counts); sleep=off: WFI skips to the next SysTick at once. BETAMU_QEMU_TRACE
+# (tools/ecu-profile): QEMU's translation-block trace into that file.
 "$qemu" -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none \
   -icount shift=0,sleep=off \
+  ${BETAMU_QEMU_TRACE:+-d in_asm,exec,nochain -D "$BETAMU_QEMU_TRACE"} \
   -semihosting-config enable=on,target=native,arg=replay,arg=in.log,arg=target.log \
   -kernel "$elf"
 # Every tick carries BETA_MU, OBSERVER_STATE and FRICTION_DETAIL, in that order,
