@@ -1,5 +1,7 @@
 #include "candump_reader.hpp"
 
+#include <cstring>
+
 #include "semihosting.hpp"
 
 namespace betamu::ecu {
@@ -50,7 +52,12 @@ bool SemihostLineReader::next(char* line, std::uint32_t cap, std::uint32_t& n) {
 
 void SemihostWriter::write(const char* s, std::uint32_t n) {
   if (len_ + n > sizeof(buf_)) ok_ = flush() && ok_;
-  for (std::uint32_t k = 0; k < n && len_ < sizeof(buf_); ++k) buf_[len_++] = s[k];
+  // One memcpy of what fits (a byte loop with the bound check cost about
+  // 8 instructions a byte, 1 200 per control step: tools/ecu-profile).
+  const std::uint32_t room = static_cast<std::uint32_t>(sizeof(buf_)) - len_;
+  const std::uint32_t m = n < room ? n : room;
+  std::memcpy(buf_ + len_, s, m);
+  len_ += m;
 }
 
 bool SemihostWriter::flush() {

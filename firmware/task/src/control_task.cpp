@@ -83,7 +83,11 @@ float aligned_value(const Sample& s, std::uint64_t tick_us, std::uint64_t delay_
     return s.prev_value;
   }
   instant_us = t_ref;
-  const float w = static_cast<float>(t_ref - s.prev_rx_us) / static_cast<float>(s.rx_us - s.prev_rx_us);
+  // Both spans are below kAlignMaxGapUs (checked above), so they convert
+  // through 32 bits: the same float (the same integer, rounded once), but one
+  // vcvt on the Cortex-M4F instead of libgcc's 64-bit __floatundisf.
+  const auto span = [](std::uint64_t d_us) { return static_cast<float>(static_cast<std::uint32_t>(d_us)); };
+  const float w = span(t_ref - s.prev_rx_us) / span(s.rx_us - s.prev_rx_us);
   return s.prev_value + w * (s.value - s.prev_value);
 }
 
