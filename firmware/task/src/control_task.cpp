@@ -211,8 +211,11 @@ void ControlTask::accept(const hal::CanFrame& frame, RxMsg msg, std::uint64_t rx
 
 void ControlTask::drain(std::uint64_t tick_time_us, FrameSource& rx) {
   std::uint32_t n = 0;
+  // One frame object for the whole drain: next() writes a whole frame, and
+  // constructing one per frame zeroed its 80 bytes every time (a memset of
+  // about 70 instructions a frame on the ECU, tools/ecu-profile).
+  hal::TimedCanFrame f;
   for (; n < kMaxFramesPerTick; ++n) {
-    hal::TimedCanFrame f;
     if (!rx.next(f)) {
       break;
     }

@@ -37,7 +37,8 @@ class FrameSource {
  public:
   /// Takes the next received frame that belongs to this tick (received no
   /// later than the tick's time). Non-blocking: returns false when none is
-  /// pending.
+  /// pending. On true, every member of `out` is written (the task reuses one
+  /// frame object for a tick's frames).
   virtual bool next(hal::TimedCanFrame& out) = 0;
 
  protected:
