@@ -380,14 +380,17 @@ void Plausibility::cross_inputs(const Signals& in, float speed_mps, bool speed_o
   x.r = r;
   x.delta = delta;
   const float R = p_->wheel.radius_m;
+  // cos and sin of the steering angle once for both front wheels (libm calls
+  // of about 30 instructions each on the ECU, tools/ecu-profile).
+  const float cd = maxf(std::cos(delta), 0.5f);
+  const float sd = std::sin(delta);
   for (int i = 0; i < 4; ++i) {
     x.w_good[i] = in.wheel_speed_ok[i] && good(kChWheel0 + i);
     if (!x.w_good[i]) continue;
     ++x.n_good;
     const float vw = in.wheel_speed_radps[i] * R;
     if (i < 2) {
-      const float cd = maxf(std::cos(delta), 0.5f);
-      x.vcg[i] = (vw - r * p_->vehicle.cg_to_front_axle_m * std::sin(delta)) / cd + r * wheel_y(*p_, i);
+      x.vcg[i] = (vw - r * p_->vehicle.cg_to_front_axle_m * sd) / cd + r * wheel_y(*p_, i);
     } else {
       x.vcg[i] = vw + r * wheel_y(*p_, i);
     }

@@ -103,6 +103,10 @@ void SpeedEstimator::wheel_cg_speeds(const Signals& s, const StageValues& d, flo
   float* cand = w.cand;
   int& n = w.n;
   float& drive_nm = w.drive_nm;
+  // cos and sin of the steering angle once for both front wheels (libm calls
+  // of about 30 instructions each on the ECU, tools/ecu-profile).
+  const float cd = maxf(std::cos(delta), 0.5f);
+  const float sd = std::sin(delta);
   for (int i = 0; i < 4; ++i) {
     if (!s.wheel_speed_ok[i]) {
       continue;
@@ -127,8 +131,7 @@ void SpeedEstimator::wheel_cg_speeds(const Signals& s, const StageValues& d, flo
     float v_i;
     if (i < 2) {
       // v_w = (v - r y) cos d + (v_y + r lf) sin d  ->  v
-      const float cd = maxf(std::cos(delta), 0.5f);
-      v_i = (vw - (vy + r * p_->vehicle.cg_to_front_axle_m) * std::sin(delta)) / cd + r * y;
+      v_i = (vw - (vy + r * p_->vehicle.cg_to_front_axle_m) * sd) / cd + r * y;
     } else {
       v_i = vw + r * y;
     }
