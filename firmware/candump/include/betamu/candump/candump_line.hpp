@@ -595,7 +595,12 @@ inline char* put_time_fast(char* p, std::uint64_t time_us) {
   const std::uint64_t sec = time_us / 1000000u;
   const auto usec = static_cast<std::uint32_t>(time_us % 1000000u);
   *p++ = '(';
-  if (sec < 10000000000ull) {  // 10 digits: every date from 1970 to 2286
+  if (sec <= 0xFFFFFFFFull) {  // every date to 2106: 32-bit division (one udiv on a
+    // Cortex-M, where the 64-bit one below is a libgcc call of about 50 instructions)
+    const auto sec32 = static_cast<std::uint32_t>(sec);
+    p = put_pair_fast(p, sec32 / 100000000u);
+    p = put_digits8_fast(p, sec32 % 100000000u);
+  } else if (sec < 10000000000ull) {  // 10 digits: every date from 1970 to 2286
     p = put_pair_fast(p, static_cast<std::uint32_t>(sec / 100000000u));
     p = put_digits8_fast(p, static_cast<std::uint32_t>(sec % 100000000u));
   } else {
