@@ -479,11 +479,18 @@ void Plausibility::check_long_accel(const Signals& in, const Cross& x) {
     if (ax_n_ == kAxWindow + 1) {
       const int oldest = ax_pos_;  // the slot written kAxWindow periods ago
       // Trapezoidal integral of a_x over the window.
+      // The ring index steps with a wrap instead of two divisions a sample
+      // (the sums are the same, term for term: about 270 instructions less
+      // per period on the ECU, tools/ecu-profile).
       float integral = 0.0f;
+      int i0 = oldest;
+      float a0 = ax_a_[i0];
       for (int k = 0; k < kAxWindow; ++k) {
-        const int i0 = (oldest + k) % (kAxWindow + 1);
-        const int i1 = (oldest + k + 1) % (kAxWindow + 1);
-        integral += 0.5f * (ax_a_[i0] + ax_a_[i1]) * dt_;
+        const int i1 = i0 == kAxWindow ? 0 : i0 + 1;  // (i0 + 1) mod (kAxWindow + 1)
+        const float a1 = ax_a_[i1];
+        integral += 0.5f * (a0 + a1) * dt_;
+        i0 = i1;
+        a0 = a1;
       }
       const float dv = ax_v_[newest] - ax_v_[oldest];
       const float window_s = static_cast<float>(kAxWindow) * dt_;
@@ -581,8 +588,10 @@ void Plausibility::check_lateral_velocity(const Signals& in, const Cross& x) {
     // the current one to now.
     float res = vy_cur_.res, dist = vy_cur_.dist;
     bad = absf(res) > vy_cur_.start + end + dist;
+    int j = vy_pos_;  // the ring index, stepped back with a wrap (no division a block)
     for (int k = 0; k < vy_n_ && !bad; ++k) {
-      const VyBlock& b = vy_[(vy_pos_ + kVyBlocks - 1 - k) % kVyBlocks];
+      j = j == 0 ? kVyBlocks - 1 : j - 1;  // (vy_pos_ + kVyBlocks - 1 - k) mod kVyBlocks
+      const VyBlock& b = vy_[j];
       res += b.res;
       dist += b.dist;
       bad = absf(res) > b.start + end + dist;
