@@ -172,6 +172,14 @@ foreach(_item IN LISTS BETAMU_ECU_REPLAY_SCENARIOS)
   set_tests_properties(ecu_replay_qemu_${_scenario} PROPERTIES TIMEOUT 300 LABELS "ecu;slow"
     FAIL_REGULAR_EXPRESSION "FAULT|REPLAY FAILED|compare_replay: FAILED")
 endforeach()
+# The per-function profile (tools/ecu-profile, docs/ecu.md): its control step,
+# rebuilt from QEMU's block trace and call stack, must equal the image's own
+# SysTick measurement within 1 % (mean and max), or the profile is wrong.
+add_test(NAME ecu_profile_matches_cost
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/ecu-profile --elf $<TARGET_FILE:betamu-ecu-replay>
+          --host-bin ${BETAMU_HOST_TOOLS_DIR} --qemu ${BETAMU_QEMU_ARM} --work ${CMAKE_CURRENT_BINARY_DIR}/profile --top 10
+          --check-cost 1)
+set_tests_properties(ecu_profile_matches_cost PROPERTIES TIMEOUT 300 LABELS "ecu;slow")
 # Worst-case stack of the production image from its code (frames checked
 # against -fstack-usage); fails on recursion or dynamic frames, or when the
 # worst case exceeds half of the reserved stack.
