@@ -331,8 +331,10 @@ int test_current_mu(const Params& p, const LateralMuInput& in, const LatGeometry
     } else {
       const float afc = arc + g.dalpha;
       float f[4], t[4];
-      for (int i = 0; i < 4 && evals == 0; ++i) {
-        kx_c[i] = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
+      if (evals == 0) {
+        for (int i = 0; i < 4; ++i) {
+          kx_c[i] = friction_ellipse_factor(in.fx_n[i], mu_c, in.fz_n[i]);
+        }
       }
       for (int i = 0; i < 4; ++i) {
         const float a = i < 2 ? afc : arc;

@@ -227,6 +227,7 @@ struct Plausibility::Cross {
   bool r_good = false, d_good = false;  ///< yaw rate, steering present and in good standing
   float r = 0.0f;                       ///< yaw rate if r_good, else 0, rad/s
   float delta = 0.0f;                   ///< road-wheel angle if d_good, else 0, rad
+  float cos_delta = 1.0f;               ///< max(cos(delta), 0.5): the front wheels' projection, 1
   float vcg[4] = {};                    ///< each good wheel's speed moved to the CG, m/s
   bool w_good[4] = {};                  ///< wheel present and in good standing
   int n_good = 0;                       ///< how many wheels are good
@@ -380,10 +381,12 @@ void Plausibility::cross_inputs(const Signals& in, float speed_mps, bool speed_o
   x.r = r;
   x.delta = delta;
   const float R = p_->wheel.radius_m;
-  // cos and sin of the steering angle once for both front wheels (libm calls
-  // of about 30 instructions each on the ECU, tools/ecu-profile).
+  // cos and sin of the steering angle once a period, for both front wheels
+  // and the yaw check (libm calls of about 30 instructions each on the ECU,
+  // tools/ecu-profile).
   const float cd = maxf(std::cos(delta), 0.5f);
   const float sd = std::sin(delta);
+  x.cos_delta = cd;
   for (int i = 0; i < 4; ++i) {
     x.w_good[i] = in.wheel_speed_ok[i] && good(kChWheel0 + i);
     if (!x.w_good[i]) continue;
@@ -512,8 +515,7 @@ bool Plausibility::check_yaw_axles(const Signals& in, const Cross& x) {
     const float R = p_->wheel.radius_m;
     const float tf = maxf(p_->vehicle.track_front_m, 0.1f);
     const float tr = maxf(p_->vehicle.track_rear_m, 0.1f);
-    const float cd = maxf(std::cos(x.delta), 0.5f);
-    const float rk_f = (in.wheel_speed_radps[1] - in.wheel_speed_radps[0]) * R / (tf * cd);
+    const float rk_f = (in.wheel_speed_radps[1] - in.wheel_speed_radps[0]) * R / (tf * x.cos_delta);
     const float rk_r = (in.wheel_speed_radps[3] - in.wheel_speed_radps[2]) * R / tr;
     const float tol = kYawKinAbs_radps + kYawKinRel * absf(x.v) / minf(tf, tr);
     const bool axles_agree = absf(rk_f - rk_r) <= tol;
