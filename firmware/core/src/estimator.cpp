@@ -312,7 +312,13 @@ bool Estimator::run_observer(const Signals& s, const StageValues& d, EstimatorOu
     observer_.reset(start_beta(gamma, ay, v, d.fz_n, d.fx_n), gamma);
     beta_kin_rad_ = 0.0f;
   }
-  observer_.step(s, d, model_mu_.mu(), cornering_.scale());
+  // Near the force peak the lateral forces say little about the slip angles
+  // (dF/dalpha -> 0), and the tire law's shape there is the model's least
+  // certain part: with peak evidence (MuIdentified) the beta pole is scaled by
+  // the information the law still has at the measured forces, and beta
+  // follows the kinematics a_y / v - gamma in its place (docs/observer.md).
+  // Without evidence the utilisation is unknown (mu is not pinned): the full pole.
+  observer_.step(s, d, model_mu_.mu(), cornering_.scale(), mu_.published().identified ? model_mu_.mu() : 0.0f);
   running_ = true;
   const ObserverDiagnostics& dg = observer_.diagnostics();
   beta_hold_rad_ = observer_.beta_rad();

@@ -174,6 +174,45 @@ bool guard_state(Eigen::Vector2f& xn, float yaw_rate_radps) {
 }
 }  // namespace
 
+namespace {
+/// Tangent and secant of the law per unit C at utilisation u = |F| / (k_x mu F_z).
+void law_slopes(TireLaw law, float u, float& tangent, float& secant) {
+  const float uc = clampf(u, 0.0f, 0.999f);
+  if (law == TireLaw::Brush) {
+    const float t = 1.0f - std::cbrt(1.0f - uc);
+    tangent = (1.0f - t) * (1.0f - t);
+    secant = t > 1.0e-6f ? uc / (3.0f * t) : 1.0f;
+    return;
+  }
+  const float h = 0.5f * kPi * uc;
+  const float c = std::cos(h);
+  tangent = c * c;
+  secant = h > 1.0e-4f ? h * c / std::sin(h) : 1.0f;
+}
+}  // namespace
+
+float beta_information(const Params& p, const StageValues& d, float mu, const float c_n_per_rad[4],
+                       const float kx[4]) {
+  const float m = p.vehicle.mass_kg;
+  const float lf = p.vehicle.cg_to_front_axle_m;
+  const float lr = p.vehicle.cg_to_rear_axle_m;
+  const float wb = lf + lr;
+  const float fy[2] = {m * d.lat_accel_mps2 * lr / wb, m * d.lat_accel_mps2 * lf / wb};
+  float num = 0.0f;
+  float den = 0.0f;
+  for (int axle = 0; axle < 2; ++axle) {
+    const int i0 = 2 * axle;
+    const float cap = mu * (kx[i0] * d.fz_n[i0] + kx[i0 + 1] * d.fz_n[i0 + 1]);
+    const float c = kx[i0] * c_n_per_rad[i0] + kx[i0 + 1] * c_n_per_rad[i0 + 1];
+    const float u = cap > 1.0f ? absf(fy[axle]) / cap : 0.0f;
+    float ta = 1.0f, se = 1.0f;
+    law_slopes(p.tire.law, u, ta, se);
+    num += c * ta;
+    den += c * se;
+  }
+  return den > 1.0f ? clampf(num / den, 0.0f, 1.0f) : 1.0f;
+}
+
 void Observer::init(const Params& p) {
   p_ = &p;
   model_ = p.observer.model;
@@ -182,6 +221,9 @@ void Observer::init(const Params& p) {
   l2_ = p.observer.pole2_per_s;
   substeps_ = p.observer.substeps < 1u ? 1u : p.observer.substeps;
   const float h = static_cast<float>(p.observer.period_ms) * 1.0e-3f / static_cast<float>(substeps_);
+  h_ = h;
+  e2_ = std::exp(l2_ * h);
+  g2_ = (e2_ - 1.0f) / l2_;
   // exp(M h) = a0 I + a1 M (Sylvester, eigenvalues l1, l2 of M known).
   const float e1 = std::exp(l1_ * h);
   const float e2 = std::exp(l2_ * h);
@@ -212,7 +254,7 @@ void Observer::reset(float beta_rad, float yaw_rate_radps) {
   diag_ = ObserverDiagnostics{};
 }
 
-void Observer::step(const Signals& s, const StageValues& d, float tire_mu, float c_scale) {
+void Observer::step(const Signals& s, const StageValues& d, float tire_mu, float c_scale, float peak_mu) {
   diag_.state_clamped = false;
   diag_.neutral_regularised = false;
   diag_.coupling_clamped = false;
@@ -222,6 +264,9 @@ void Observer::step(const Signals& s, const StageValues& d, float tire_mu, float
   tire_factors(*p_, d.fz_n, d.fx_n, tire_mu, c_scale, t.c_n_per_rad, t.kx);
   t.cosd = std::cos(clampf(s.delta_rad, -1.0f, 1.0f));
   t.sind = std::sin(clampf(s.delta_rad, -1.0f, 1.0f));
+  t.beta_weight = gain_ == GainStructure::Decoupled && peak_mu > 0.0f
+                      ? beta_information(*p_, d, peak_mu, t.c_n_per_rad, t.kx)
+                      : 1.0f;
   for (std::uint32_t k = 0; k < substeps_; ++k) {
     substep(s, d, tire_mu, c_scale, t, k + 1u == substeps_);
   }
@@ -260,8 +305,11 @@ void Observer::substep(const Signals& s, const StageValues& d, float tire_mu, fl
   }
   PlantModel pm;
   plant_model(*p_, v, cfe, cr, pm, arm);
+  // The beta pole: observer.pole1 scaled by the share the tire model
+  // supports (1 unless peak evidence rated it, decoupled gain only).
+  const float l1 = gain_ == GainStructure::Decoupled ? l1_ * t.beta_weight : l1_;
   ObserverGain g;
-  observer_gain(*p_, pm, cfe, cr, gain_, l1_, l2_, sign_memory_, g);
+  observer_gain(*p_, pm, cfe, cr, gain_, l1, l2_, sign_memory_, g);
   diag_.neutral_regularised = diag_.neutral_regularised || g.neutral_regularised;
   diag_.coupling_clamped = diag_.coupling_clamped || g.coupling_clamped;
 
@@ -274,15 +322,7 @@ void Observer::substep(const Signals& s, const StageValues& d, float tire_mu, fl
   w(0) += fext / (m * v);
   w(1) += pm.b_yaw_moment * d.yaw_moment_nm;
   w.noalias() -= g.K * (dff - y);
-  // Exact ZOH step: x+ = Phi x + Gamma w, Phi = a0 I + a1 M,
-  // Gamma = M^-1 (Phi - I) = (a0 - 1) M^-1 + a1 I, det M = l1 l2.
-  const Eigen::Matrix2f& M = g.M;
-  Eigen::Matrix2f minv;
-  minv << M(1, 1), -M(0, 1), -M(1, 0), M(0, 0);
-  minv /= (l1_ * l2_);
-  const Eigen::Matrix2f phi = a0_ * Eigen::Matrix2f::Identity() + a1_ * M;
-  const Eigen::Matrix2f gam = (a0_ - 1.0f) * minv + a1_ * Eigen::Matrix2f::Identity();
-  Eigen::Vector2f xn = phi * x_ + gam * w;
+  Eigen::Vector2f xn = zoh_step(g.M, l1, w);
   if (guard_state(xn, d.yaw_rate_radps)) {
     diag_.state_clamped = true;
   }
@@ -290,6 +330,26 @@ void Observer::substep(const Signals& s, const StageValues& d, float tire_mu, fl
   if (last) {
     diagnose(s, d, tire_mu, c_scale, t, v, cf, cr, fext, g);
   }
+}
+
+Eigen::Vector2f Observer::zoh_step(const Eigen::Matrix2f& M, float l1, const Eigen::Vector2f& w) const {
+  if (l1 != l1_) {
+    // The decoupled M = diag(l1, l2) with the beta pole reduced (the tire
+    // model's information, beta_information): exact ZOH of each row.
+    const float x1 = l1 * h_;
+    const float e1 = std::exp(x1);
+    // (e^x - 1) / l1 = h (1 + x/2 + ...): the series where l1 h is tiny.
+    const float g1 = absf(x1) > 1.0e-3f ? (e1 - 1.0f) / l1 : h_ * (1.0f + 0.5f * x1);
+    return Eigen::Vector2f(e1 * x_(0) + g1 * w(0), e2_ * x_(1) + g2_ * w(1));
+  }
+  // Exact ZOH step: x+ = Phi x + Gamma w, Phi = a0 I + a1 M,
+  // Gamma = M^-1 (Phi - I) = (a0 - 1) M^-1 + a1 I, det M = l1 l2.
+  Eigen::Matrix2f minv;
+  minv << M(1, 1), -M(0, 1), -M(1, 0), M(0, 0);
+  minv /= (l1_ * l2_);
+  const Eigen::Matrix2f phi = a0_ * Eigen::Matrix2f::Identity() + a1_ * M;
+  const Eigen::Matrix2f gam = (a0_ - 1.0f) * minv + a1_ * Eigen::Matrix2f::Identity();
+  return phi * x_ + gam * w;
 }
 
 void Observer::diagnose(const Signals& s, const StageValues& d, float tire_mu, float c_scale,

@@ -453,3 +453,102 @@ TEST(observer_cornering_scale, the_input_scale_equals_scaled_parameters) {
     CHECK(std::fabs(nominal.beta_rad() - by_input.beta_rad()) > 1.0e-4f);
   }
 }
+
+TEST_GROUP(observer_peak_information){};
+
+// beta_information against its closed forms: with both axles at the same
+// utilisation u (static axle loads in the l_r : l_f split, the lateral force
+// split likewise) the share is the law's tangent / secant at u whatever the
+// stiffnesses: sin(pi u) / (pi u) for the arctan law, 3 t (1 - t)^2 / u with
+// t = 1 - cbrt(1 - u) for the brush law; 1 at u = 0, near 0 at the peak.
+TEST(observer_peak_information, share_against_the_closed_forms) {
+  Params p = testveh::params();
+  const double m = p.vehicle.mass_kg, lf = p.vehicle.cg_to_front_axle_m, lr = p.vehicle.cg_to_rear_axle_m;
+  const double wb = lf + lr, g = 9.80665, mu = 0.8;
+  StageValues d;
+  d.fz_n[0] = d.fz_n[1] = float(m * g * lr / (2.0 * wb));
+  d.fz_n[2] = d.fz_n[3] = float(m * g * lf / (2.0 * wb));
+  const float c[4] = {42000.0f, 38000.0f, 55000.0f, 51000.0f};
+  const float kx1[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+  const float kxh[4] = {0.5f, 0.5f, 0.5f, 0.5f};
+  for (TireLaw law : {TireLaw::Arctan, TireLaw::Brush}) {
+    p.tire.law = law;
+    for (double u : {0.0, 0.1, 0.3, 0.5, 0.7, 0.9, 0.97}) {
+      d.lat_accel_mps2 = float(u * mu * g);
+      double expect = 1.0;
+      if (u > 0.0 && law == TireLaw::Arctan) expect = std::sin(M_PI * u) / (M_PI * u);
+      if (u > 0.0 && law == TireLaw::Brush) {
+        const double t = 1.0 - std::cbrt(1.0 - u);
+        expect = 3.0 * t * (1.0 - t) * (1.0 - t) / u;
+      }
+      const double w = beta_information(p, d, float(mu), c, kx1);
+      DOUBLES_EQUAL(expect, w, 2.0e-5);
+      // Negative a_y: the same share.
+      d.lat_accel_mps2 = -d.lat_accel_mps2;
+      DOUBLES_EQUAL(w, beta_information(p, d, float(mu), c, kx1), 1.0e-7);
+      // A friction-ellipse factor 0.5 on every tire halves the capacity: the
+      // share of twice the utilisation.
+      if (u <= 0.45) {
+        d.lat_accel_mps2 = float(0.5 * u * mu * g);
+        DOUBLES_EQUAL(w, beta_information(p, d, float(mu), c, kxh), 2.0e-5);
+      }
+    }
+    // At and past the peak (u clamped to 0.999): almost nothing left.
+    d.lat_accel_mps2 = float(1.3 * mu * g);
+    CHECK(beta_information(p, d, float(mu), c, kx1) < (law == TireLaw::Arctan ? 0.002 : 0.03));
+  }
+}
+
+// The beta pole scaled by the share: with no information the beta row is
+// the kinematics a_y / v - gamma (a steady corner keeps a start error), with
+// the full pole the error decays; in between, in between. The paper's gain
+// ignores peak_mu.
+TEST(observer_peak_information, beta_follows_the_kinematics_without_information) {
+  Params p = testveh::params();
+  p.observer.gain = GainStructure::Decoupled;
+  const double mu = 0.9, v = 20.0;
+  const double dl = testveh::steady_corner_delta(p, mu, v, 6.0);
+  testveh::Vehicle car(p, mu);
+  car.vx = v;
+  car.delta = dl;
+  car.settle(6.0);
+  Signals s;
+  s.delta_rad = float(car.delta);
+  StageValues d;
+  d.speed_mps = float(car.vx);
+  d.yaw_rate_radps = float(car.r);
+  d.lat_accel_mps2 = float(car.ay);
+  wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
+  const double e0 = 3.0 / kDeg;
+  // peak_mu 0 (no evidence): the full pole; half the measured a_y / g puts
+  // both axles past the peak (share < 0.002); 1.5 a_y / g gives u = 2/3,
+  // share 0.41 (arctan: sin(pi u) / (pi u)).
+  const float peaks[3] = {0.0f, float(0.5 * std::fabs(car.ay) / 9.80665), float(1.5 * std::fabs(car.ay) / 9.80665)};
+  double err[3] = {};
+  for (int k = 0; k < 3; ++k) {
+    Observer obs;
+    obs.init(p);
+    obs.reset(float(car.beta() + e0), float(car.r));
+    for (int n = 0; n < 100; ++n) obs.step(s, d, float(mu), 1.0f, peaks[k]);
+    err[k] = obs.beta_rad() - car.beta();
+  }
+  std::printf("\n  beta error after 1 s from +3 deg: full pole %.4f deg, share 0.41 %.4f deg, no information %.4f deg\n",
+              err[0] * kDeg, err[2] * kDeg, err[1] * kDeg);
+  CHECK(std::fabs(err[0]) < 0.1 / kDeg);
+  // Kinematic: a_y / v - gamma of the steady corner is the true beta' = 0,
+  // so the error stays (3 deg * (1 - exp(-10 * 0.002 * 1 s)) = 0.06 deg decay at most).
+  DOUBLES_EQUAL(e0, err[1], 0.07 / kDeg);
+  CHECK(std::fabs(err[2]) > 2.0 * std::fabs(err[0]) && std::fabs(err[2]) < 0.5 * e0);
+  // The paper's gain: peak_mu has no effect.
+  p.observer.gain = GainStructure::Paper;
+  Observer a, b;
+  a.init(p);
+  b.init(p);
+  a.reset(float(car.beta() + e0), float(car.r));
+  b.reset(float(car.beta() + e0), float(car.r));
+  for (int n = 0; n < 50; ++n) {
+    a.step(s, d, float(mu), 1.0f);
+    b.step(s, d, float(mu), 1.0f, peaks[1]);
+    CHECK_EQUAL(a.beta_rad(), b.beta_rad());
+  }
+}

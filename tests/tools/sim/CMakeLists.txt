@@ -67,4 +67,14 @@ if(Python3_Interpreter_FOUND)
      --select '^(brush/0[.]3/traction|mf_c12_em15/1[.]0/traction|mf_c17_e05/0[.]6/traction|brush_qmu02/1[.]0/traction|mf/1[.]0/circle|brush/0[.]6/circle|mf/1[.]0/traction)@p130$|^mf/1[.]0/traction@70[+]grade_m5$' \
      > ${_out}/matrix_peak.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_peak.md) -eq 8")
   set_tests_properties(eval_matrix_peak PROPERTIES LABELS slow TIMEOUT 900)
+  # beta past the front axle's lateral peak (docs/observer.md, "The beta pole near the force
+  # peak"): the six steady circles at 1.3 x the front axle's peak slip (brush and magic formula on
+  # mu 0.3, 0.6, 1.0), beta RMS at most 1.0 deg and below the linear baseline's in each. Before
+  # the pole was rated by the tire model's information: 0.41-3.18 deg, the two mu 0.3 runs above
+  # the linear baseline; after: 0.27-0.99 deg.
+  add_test(NAME eval_matrix_past_peak_beta COMMAND sh -c
+    "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-beta 1.0 --jobs 2 --out ${_out}/matrix_past_peak_beta \
+     --select '^(brush|mf)/(0[.]3|0[.]6|1[.]0)/circle@p130$' \
+     > ${_out}/matrix_past_peak_beta.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_past_peak_beta.md) -eq 6")
+  set_tests_properties(eval_matrix_past_peak_beta PROPERTIES LABELS slow TIMEOUT 600)
 endif()

@@ -65,6 +65,15 @@ void cornering_powers(const Params& p, float alpha_f_rad, float alpha_r_rad, con
                       const float fx_n[4], float mu, float cp_n_per_rad[4], float sens_n[4],
                       float c_scale = 1.0f);
 
+/// Share of the beta error pole the tire model supports at the measured axle
+/// forces: sum_axle C tangent / sum_axle C secant of the law (tire.law) at
+/// each axle's utilisation u = |F_y| / (sum k_x mu F_z), F_y the quasi-steady
+/// share of m a_y (front l_r / L, rear l_f / L); c_n_per_rad and kx per tire,
+/// mu in law units. 1 at a_y = 0, sin(pi u) / (pi u) for the arctan law with
+/// equal utilisations, 0 at the peak (docs/observer.md).
+float beta_information(const Params& p, const StageValues& d, float mu, const float c_n_per_rad[4],
+                       const float kx[4]);
+
 struct ObserverDiagnostics {
   float alpha_front_rad = 0.0f, alpha_rear_rad = 0.0f;
   float cp_n_per_rad[4] = {};      ///< arctan c'_p per tire (after the floor), both models
@@ -97,8 +106,11 @@ class Observer {
   /// (offsets removed), the direct yaw moment N and the wheel loads and
   /// driving forces; tire_mu: the tire model's peak friction (law units);
   /// c_scale: the identified scale on both configured C
-  /// (cornering_adaptation.hpp), 1.
-  void step(const Signals& s, const StageValues& d, float tire_mu, float c_scale);
+  /// (cornering_adaptation.hpp), 1. peak_mu: with the decoupled gain, the
+  /// law-units mu at which peak evidence rates the axles' utilisation (the
+  /// beta pole is then scaled by beta_information, docs/observer.md "The
+  /// beta pole near the force peak"); <= 0: no evidence, the full pole.
+  void step(const Signals& s, const StageValues& d, float tire_mu, float c_scale, float peak_mu = 0.0f);
   float beta_rad() const { return x_(0); }
   float yaw_rate_radps() const { return x_(1); }
   const ObserverDiagnostics& diagnostics() const { return diag_; }
@@ -111,9 +123,14 @@ class Observer {
     float c_n_per_rad[4];  ///< each tire's cornering stiffness at its load, N/rad
     float kx[4];           ///< each tire's friction-ellipse factor, 1
     float cosd, sind;      ///< cos and sin of the (clamped) road-wheel angle, 1
+    float beta_weight;     ///< share of the beta pole the tire model supports, 0..1
   };
   void substep(const Signals& s, const StageValues& d, float tire_mu, float c_scale, const PeriodTerms& t,
                bool last);
+  /// The new state of one exact zero-order-hold step of x' = M x + w over
+  /// h: the Sylvester form for M with the eigenvalues {l1_, l2_}, or, when
+  /// the beta pole l1 differs from l1_ (decoupled, reduced), row by row.
+  Eigen::Vector2f zoh_step(const Eigen::Matrix2f& M, float l1, const Eigen::Vector2f& w) const;
   /// The diagnostics at the new state after the period's last sub-step: v
   /// the model speed, cf and cr the axle powers and fext the front driving
   /// forces' lateral component that sub-step used, g its gain.
@@ -125,6 +142,8 @@ class Observer {
   Eigen::Vector2f x_ = Eigen::Vector2f::Zero();
   float l1_ = -10.0f, l2_ = -12.0f;
   float a0_ = 1.0f, a1_ = 0.0f;  ///< exp(M h) = a0 I + a1 M for any M with eig {l1, l2}
+  float h_ = 0.01f;               ///< sub-step, s
+  float e2_ = 1.0f, g2_ = 0.0f;   ///< exp(l2 h) and (exp(l2 h) - 1) / l2 (s): the decoupled yaw row's ZOH
   float sign_memory_ = -1.0f;
   std::uint32_t substeps_ = 1;
   ObserverDiagnostics diag_{};
