@@ -175,15 +175,19 @@ bool guard_state(Eigen::Vector2f& xn, float yaw_rate_radps) {
 }  // namespace
 
 namespace {
-/// Tangent and secant of the law per unit C at utilisation u = |F| / (k_x mu F_z).
+/// Tangent and secant of the law's shape s(x) (per unit of k_x C; the brush
+/// law's in x = tan(alpha)) at utilisation u = |F| / (k_x mu F_z), clamped
+/// to [0, 0.999] (at the peak the tangent would be 0 and the slip infinite).
 void law_slopes(TireLaw law, float u, float& tangent, float& secant) {
   const float uc = clampf(u, 0.0f, 0.999f);
   if (law == TireLaw::Brush) {
+    // u = 1 - (1 - t)^3, t = C x / (3 mu F_z): s' = (1 - t)^2, s / x = u / (3 t).
     const float t = 1.0f - std::cbrt(1.0f - uc);
     tangent = (1.0f - t) * (1.0f - t);
     secant = t > 1.0e-6f ? uc / (3.0f * t) : 1.0f;
     return;
   }
+  // u = (2/pi) atan(z), z = tan(h), h = pi u / 2: s' = cos^2 h, s / x = h cos h / sin h.
   const float h = 0.5f * kPi * uc;
   const float c = std::cos(h);
   tangent = c * c;
@@ -192,25 +196,33 @@ void law_slopes(TireLaw law, float u, float& tangent, float& secant) {
 }  // namespace
 
 float beta_information(const Params& p, const StageValues& d, float mu, const float c_n_per_rad[4],
-                       const float kx[4]) {
-  const float m = p.vehicle.mass_kg;
-  const float lf = p.vehicle.cg_to_front_axle_m;
-  const float lr = p.vehicle.cg_to_rear_axle_m;
-  const float wb = lf + lr;
-  const float fy[2] = {m * d.lat_accel_mps2 * lr / wb, m * d.lat_accel_mps2 * lf / wb};
-  float num = 0.0f;
-  float den = 0.0f;
+                       const float kx[4], float cos_delta, float sin_delta) {
+  const float m = p.vehicle.mass_kg;                // kg
+  const float lf = p.vehicle.cg_to_front_axle_m;    // m
+  const float lr = p.vehicle.cg_to_rear_axle_m;     // m
+  const float wb = lf + lr;                         // m
+  // The tires' lateral force, N: m a_y less the front driving forces'
+  // lateral part (F_FL + F_FR) sin(delta), as the observer models it; split
+  // quasi-statically (yaw acceleration neglected), the front axle's turned by
+  // delta.
+  const float fy_sum = m * d.lat_accel_mps2 - (d.fx_n[0] + d.fx_n[1]) * sin_delta;
+  const float fy[2] = {fy_sum * lr / (wb * maxf(cos_delta, 0.5f)), fy_sum * lf / wb};  // N
+  float num = 0.0f;  // sum k_x C tangent, N/rad
+  float den = 0.0f;  // sum k_x C secant, N/rad
   for (int axle = 0; axle < 2; ++axle) {
     const int i0 = 2 * axle;
-    const float cap = mu * (kx[i0] * d.fz_n[i0] + kx[i0 + 1] * d.fz_n[i0 + 1]);
-    const float c = kx[i0] * c_n_per_rad[i0] + kx[i0 + 1] * c_n_per_rad[i0 + 1];
-    const float u = cap > 1.0f ? absf(fy[axle]) / cap : 0.0f;
+    const float cap = mu * (kx[i0] * d.fz_n[i0] + kx[i0 + 1] * d.fz_n[i0 + 1]);  // the axle's peak force, N
+    const float c = kx[i0] * c_n_per_rad[i0] + kx[i0 + 1] * c_n_per_rad[i0 + 1];  // N/rad
+    const float u = cap > 1.0f ? absf(fy[axle]) / cap : 0.0f;                     // 1
     float ta = 1.0f, se = 1.0f;
     law_slopes(p.tire.law, u, ta, se);
     num += c * ta;
     den += c * se;
   }
-  return den > 1.0f ? clampf(num / den, 0.0f, 1.0f) : 1.0f;
+  // Any non-finite input (not reachable from the estimator, whose inputs
+  // are validated) gives the full pole.
+  const float w = num / den;
+  return den > 1.0f && finite(w) ? clampf(w, 0.0f, 1.0f) : 1.0f;
 }
 
 void Observer::init(const Params& p) {
@@ -222,8 +234,11 @@ void Observer::init(const Params& p) {
   substeps_ = p.observer.substeps < 1u ? 1u : p.observer.substeps;
   const float h = static_cast<float>(p.observer.period_ms) * 1.0e-3f / static_cast<float>(substeps_);
   h_ = h;
-  e2_ = std::exp(l2_ * h);
-  g2_ = (e2_ - 1.0f) / l2_;
+  // exp(l2 h) and (exp(l2 h) - 1) / l2 through expm1 (no cancellation for a
+  // slow pole), h in the limit l2 -> 0.
+  const float em2 = std::expm1(l2_ * h);
+  e2_ = em2 + 1.0f;
+  g2_ = absf(l2_ * h) > 1.0e-6f ? em2 / l2_ : h;
   // exp(M h) = a0 I + a1 M (Sylvester, eigenvalues l1, l2 of M known).
   const float e1 = std::exp(l1_ * h);
   const float e2 = std::exp(l2_ * h);
@@ -265,7 +280,7 @@ void Observer::step(const Signals& s, const StageValues& d, float tire_mu, float
   t.cosd = std::cos(clampf(s.delta_rad, -1.0f, 1.0f));
   t.sind = std::sin(clampf(s.delta_rad, -1.0f, 1.0f));
   t.beta_weight = gain_ == GainStructure::Decoupled && peak_mu > 0.0f
-                      ? beta_information(*p_, d, peak_mu, t.c_n_per_rad, t.kx)
+                      ? beta_information(*p_, d, peak_mu, t.c_n_per_rad, t.kx, t.cosd, t.sind)
                       : 1.0f;
   for (std::uint32_t k = 0; k < substeps_; ++k) {
     substep(s, d, tire_mu, c_scale, t, k + 1u == substeps_);
@@ -333,14 +348,15 @@ void Observer::substep(const Signals& s, const StageValues& d, float tire_mu, fl
 }
 
 Eigen::Vector2f Observer::zoh_step(const Eigen::Matrix2f& M, float l1, const Eigen::Vector2f& w) const {
-  if (l1 != l1_) {
+  if (gain_ == GainStructure::Decoupled && l1 != l1_) {
     // The decoupled M = diag(l1, l2) with the beta pole reduced (the tire
-    // model's information, beta_information): exact ZOH of each row.
+    // model's information, beta_information): exact ZOH of each row,
+    // (exp(l1 h) - 1) / l1 through expm1 (s), h (1 + l1 h / 2) where l1 h is
+    // below float resolution.
     const float x1 = l1 * h_;
-    const float e1 = std::exp(x1);
-    // (e^x - 1) / l1 = h (1 + x/2 + ...): the series where l1 h is tiny.
-    const float g1 = absf(x1) > 1.0e-3f ? (e1 - 1.0f) / l1 : h_ * (1.0f + 0.5f * x1);
-    return Eigen::Vector2f(e1 * x_(0) + g1 * w(0), e2_ * x_(1) + g2_ * w(1));
+    const float em1 = std::expm1(x1);
+    const float g1 = absf(x1) > 1.0e-6f ? em1 / l1 : h_ * (1.0f + 0.5f * x1);  // s
+    return Eigen::Vector2f((em1 + 1.0f) * x_(0) + g1 * w(0), e2_ * x_(1) + g2_ * w(1));
   }
   // Exact ZOH step: x+ = Phi x + Gamma w, Phi = a0 I + a1 M,
   // Gamma = M^-1 (Phi - I) = (a0 - 1) M^-1 + a1 I, det M = l1 l2.

@@ -486,16 +486,50 @@ TEST(observer_peak_information, share_against_the_closed_forms) {
       // Negative a_y: the same share.
       d.lat_accel_mps2 = -d.lat_accel_mps2;
       DOUBLES_EQUAL(w, beta_information(p, d, float(mu), c, kx1), 1.0e-7);
-      // A friction-ellipse factor 0.5 on every tire halves the capacity: the
-      // share of twice the utilisation.
-      if (u <= 0.45) {
-        d.lat_accel_mps2 = float(0.5 * u * mu * g);
-        DOUBLES_EQUAL(w, beta_information(p, d, float(mu), c, kxh), 2.0e-5);
-      }
+      // A friction-ellipse factor 0.5 on every tire halves the capacity: half
+      // the a_y is the same utilisation, the same share.
+      d.lat_accel_mps2 = float(0.5 * u * mu * g);
+      DOUBLES_EQUAL(w, beta_information(p, d, float(mu), c, kxh), 2.0e-5);
+      // Front driving forces at a steering angle: the tires carry m a_y less
+      // (F_FL + F_FR) sin(delta), the front axle's share turned by delta. At
+      // delta 0.3 rad with 2 kN each in front, the a_y that leaves the
+      // tires' force of u gives the same share.
+      StageValues dd = d;
+      const double dl = 0.3, fx = 2000.0;
+      dd.fx_n[0] = dd.fx_n[1] = float(fx);
+      // Front and rear each at u: F_f = u mu F_zf cos(delta) ... with the
+      // quasi-steady split both axles see the same factor only at delta 0, so
+      // compare against the share of the two utilisations directly.
+      dd.lat_accel_mps2 = float((u * mu * g * m + 2.0 * fx * std::sin(dl)) / m);
+      const double uf = u / std::cos(dl), ur = u;
+      const double cf = c[0] + c[1], cr = c[2] + c[3];
+      auto slopes = [&](double uu, double& ta, double& se) {
+        uu = std::fmin(uu, 0.999);
+        if (law == TireLaw::Arctan) {
+          const double h = 0.5 * M_PI * uu;
+          ta = std::cos(h) * std::cos(h);
+          se = uu > 0.0 ? h * std::cos(h) / std::sin(h) : 1.0;
+        } else {
+          const double t = 1.0 - std::cbrt(1.0 - uu);
+          ta = (1.0 - t) * (1.0 - t);
+          se = uu > 0.0 ? uu / (3.0 * t) : 1.0;
+        }
+      };
+      double taf, sef, tar, ser;
+      slopes(uf, taf, sef);
+      slopes(ur, tar, ser);
+      DOUBLES_EQUAL((cf * taf + cr * tar) / (cf * sef + cr * ser),
+                    beta_information(p, dd, float(mu), c, kx1, float(std::cos(dl)), float(std::sin(dl))), 3.0e-5);
     }
     // At and past the peak (u clamped to 0.999): almost nothing left.
     d.lat_accel_mps2 = float(1.3 * mu * g);
     CHECK(beta_information(p, d, float(mu), c, kx1) < (law == TireLaw::Arctan ? 0.002 : 0.03));
+    // Non-finite inputs (not reachable from the estimator): the full pole.
+    d.lat_accel_mps2 = std::nanf("");
+    DOUBLES_EQUAL(1.0, beta_information(p, d, float(mu), c, kx1), 0.0);
+    d.lat_accel_mps2 = float(0.5 * mu * g);
+    const float cinf[4] = {INFINITY, 1.0f, 1.0f, 1.0f};
+    DOUBLES_EQUAL(1.0, beta_information(p, d, float(mu), cinf, kx1), 0.0);
   }
 }
 
@@ -551,4 +585,44 @@ TEST(observer_peak_information, beta_follows_the_kinematics_without_information)
     b.step(s, d, float(mu), 1.0f, peaks[1]);
     CHECK_EQUAL(a.beta_rad(), b.beta_rad());
   }
+}
+
+// The reduced pole's row-wise exact ZOH: one step per period against 64
+// (as observer_discretisation.substeps_against_a_fine_reference for the full
+// pole) with the share at 0.41, from a 3 deg error. Measured 0.011 deg (the
+// error of holding A and K over the period); an Euler input term (h in place
+// of (exp(l1 h) - 1) / l1) gave 0.088.
+TEST(observer_peak_information, reduced_pole_discretisation_against_a_fine_reference) {
+  Params p = testveh::params();
+  p.observer.gain = GainStructure::Decoupled;
+  const double mu = 0.9, v = 20.0;
+  testveh::Vehicle car(p, mu);
+  car.vx = v;
+  car.delta = testveh::steady_corner_delta(p, mu, v, 6.0);
+  car.settle(6.0);
+  Signals s;
+  s.delta_rad = float(car.delta);
+  StageValues d;
+  d.speed_mps = float(car.vx);
+  d.yaw_rate_radps = float(car.r);
+  d.lat_accel_mps2 = float(car.ay);
+  wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
+  const float peak = float(1.5 * std::fabs(car.ay) / 9.80665);
+  double b[2][100];
+  const std::uint32_t subs[2] = {1u, 64u};
+  for (int k = 0; k < 2; ++k) {
+    Params q = p;
+    q.observer.substeps = subs[k];
+    Observer obs;
+    obs.init(q);
+    obs.reset(float(car.beta() + 3.0 / kDeg), float(car.r));
+    for (int n = 0; n < 100; ++n) {
+      obs.step(s, d, float(mu), 1.0f, peak);
+      b[k][n] = obs.beta_rad();
+    }
+  }
+  double e = 0.0;
+  for (int n = 0; n < 100; ++n) e = std::fmax(e, std::fabs(b[0][n] - b[1][n]));
+  std::printf("\n  reduced pole: max |beta_1 - beta_64| over 1 s from +3 deg: %.5f deg\n", e * kDeg);
+  CHECK(e * kDeg < 0.025);
 }

@@ -66,13 +66,16 @@ void cornering_powers(const Params& p, float alpha_f_rad, float alpha_r_rad, con
                       float c_scale = 1.0f);
 
 /// Share of the beta error pole the tire model supports at the measured axle
-/// forces: sum_axle C tangent / sum_axle C secant of the law (tire.law) at
-/// each axle's utilisation u = |F_y| / (sum k_x mu F_z), F_y the quasi-steady
-/// share of m a_y (front l_r / L, rear l_f / L); c_n_per_rad and kx per tire,
-/// mu in law units. 1 at a_y = 0, sin(pi u) / (pi u) for the arctan law with
-/// equal utilisations, 0 at the peak (docs/observer.md).
+/// forces: sum_axle k_x C tangent / sum_axle k_x C secant of the law's shape
+/// (tire.law) at each axle's utilisation u = |F_y| / (sum k_x mu F_z), u
+/// clamped to 0.999. F_y: the quasi-steady split of the tires' lateral force
+/// m a_y - (F_FL + F_FR) sin(delta) (front l_r / (L cos(delta)), rear l_f / L);
+/// c_n_per_rad and kx per tire, mu in law units, cos_delta / sin_delta of the
+/// road-wheel angle. 1 at a_y = 0; sin(pi u) / (pi u) for the arctan law with
+/// equal utilisations; about 0.001 (arctan) or 0.03 (brush) at and past the
+/// peak; 1 for any non-finite input (docs/observer.md).
 float beta_information(const Params& p, const StageValues& d, float mu, const float c_n_per_rad[4],
-                       const float kx[4]);
+                       const float kx[4], float cos_delta = 1.0f, float sin_delta = 0.0f);
 
 struct ObserverDiagnostics {
   float alpha_front_rad = 0.0f, alpha_rear_rad = 0.0f;
