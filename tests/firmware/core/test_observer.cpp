@@ -456,6 +456,21 @@ TEST(observer_cornering_scale, the_input_scale_equals_scaled_parameters) {
 
 TEST_GROUP(observer_peak_information){};
 
+namespace {
+// The test vehicle settled in a 6 m/s^2 corner at 20 m/s on mu, and the
+// observer's inputs of that state.
+void steady_corner_inputs(const Params& p, double mu, testveh::Vehicle& car, Signals& s, StageValues& d) {
+  car.vx = 20.0;
+  car.delta = testveh::steady_corner_delta(p, mu, 20.0, 6.0);
+  car.settle(6.0);
+  s.delta_rad = float(car.delta);
+  d.speed_mps = float(car.vx);
+  d.yaw_rate_radps = float(car.r);
+  d.lat_accel_mps2 = float(car.ay);
+  wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
+}
+}  // namespace
+
 // beta_information against its closed forms: with both axles at the same
 // utilisation u (static axle loads in the l_r : l_f split, the lateral force
 // split likewise) the share is the law's tangent / secant at u whatever the
@@ -540,19 +555,11 @@ TEST(observer_peak_information, share_against_the_closed_forms) {
 TEST(observer_peak_information, beta_follows_the_kinematics_without_information) {
   Params p = testveh::params();
   p.observer.gain = GainStructure::Decoupled;
-  const double mu = 0.9, v = 20.0;
-  const double dl = testveh::steady_corner_delta(p, mu, v, 6.0);
+  const double mu = 0.9;
   testveh::Vehicle car(p, mu);
-  car.vx = v;
-  car.delta = dl;
-  car.settle(6.0);
   Signals s;
-  s.delta_rad = float(car.delta);
   StageValues d;
-  d.speed_mps = float(car.vx);
-  d.yaw_rate_radps = float(car.r);
-  d.lat_accel_mps2 = float(car.ay);
-  wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
+  steady_corner_inputs(p, mu, car, s, d);
   const double e0 = 3.0 / kDeg;
   // peak_mu 0 (no evidence): the full pole; half the measured a_y / g puts
   // both axles past the peak (share < 0.002); 1.5 a_y / g gives u = 2/3,
@@ -595,18 +602,11 @@ TEST(observer_peak_information, beta_follows_the_kinematics_without_information)
 TEST(observer_peak_information, reduced_pole_discretisation_against_a_fine_reference) {
   Params p = testveh::params();
   p.observer.gain = GainStructure::Decoupled;
-  const double mu = 0.9, v = 20.0;
+  const double mu = 0.9;
   testveh::Vehicle car(p, mu);
-  car.vx = v;
-  car.delta = testveh::steady_corner_delta(p, mu, v, 6.0);
-  car.settle(6.0);
   Signals s;
-  s.delta_rad = float(car.delta);
   StageValues d;
-  d.speed_mps = float(car.vx);
-  d.yaw_rate_radps = float(car.r);
-  d.lat_accel_mps2 = float(car.ay);
-  wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
+  steady_corner_inputs(p, mu, car, s, d);
   const float peak = float(1.5 * std::fabs(car.ay) / 9.80665);
   double b[2][100];
   const std::uint32_t subs[2] = {1u, 64u};
