@@ -99,6 +99,22 @@ constexpr float kPeakPersist_s = 0.1f;
 /// target, a driver at the limit) may never get there, and 0.4 is reached at 1.08
 /// times the peak slip. A tire that peaks later is read low: the safe side.
 constexpr float kPeakSecantLongitudinal = 0.4f;
+/// Graded evidence between the secant 0.4 and kPeakSecantGraded: a wheel held
+/// on a flat force top may creep there without reaching 0.4 nor growing its
+/// slip enough for the slope test (the C 1.65 magic formula on mu 0.3 and 0.6:
+/// 1.00-1.07 times its peak slip, secant 0.41-0.47). Its largest force share is
+/// then within the shape family's worst deficit at that secant of the peak
+/// (brush; magic formula C 1.2-1.7, E -1.5..0.5; the worst C 1.2 E 0.5): 7.4 % at
+/// 0.4, 10.0 % at 0.45, 13.0 % at 0.5 (where a brush tire is at 95 % of its peak),
+/// rated one-sided as 2 sigma. Such a wheel is evidence only where that rating
+/// alone pins mu within kIdentifiedBand (2 sigma <= 0.1 with its load term: a
+/// low-friction road, mu below about 0.7); on a high-friction road it is not
+/// evidence, and RoadFriction does not follow it. Beyond 0.5 the deficit grows
+/// to 29 % at 0.7 (a brush tire at 70 % of its peak), where utilisation, not
+/// the peak, is measured: no evidence.
+constexpr float kPeakSecantGraded = 0.5f;
+/// The worst deficit's 1 sigma (half of it) at the secants 0.40, 0.45, 0.50.
+constexpr float kGradedSigmaRel[3] = {0.037f, 0.050f, 0.065f};
 /// The slope test (a wheel on its force's flat top or past it): the local
 /// slope d rho / d slip, bounded from above at 2 sigma of its noise, at or below
 /// kPeakSlopeShare x k. Over the matrix's shapes (brush; magic formula C 1.2-1.7,
@@ -841,9 +857,10 @@ float to_nominal(float value, float signed_dev) {
   return value / maxf(1.0f - kMuLoadSensitivityNominal * clampf(signed_dev, -1.0f, 1.0f), 0.5f);
 }
 
-/// The longitudinal evidence's systematic variance: shape band and load, 1.
-float sys_var(float value, float dev) {
-  const float a = kEvidenceShapeSigmaRel * value;
+/// The longitudinal evidence's systematic variance: shape band (1 sigma
+/// shape_rel of the value) and load, 1.
+float sys_var(float value, float dev, float shape_rel = kEvidenceShapeSigmaRel) {
+  const float a = shape_rel * value;
   const float b = kMuLoadSensitivityHalfSpread * dev * value;
   return a * a + b * b;
 }
@@ -1019,7 +1036,7 @@ void MuEstimator::update_published_bound(std::uint64_t t, float ax, float ay, bo
   o.lower_bound = o.lower_bound_valid ? clampf(held, 0.0f, kMuMax) : 0.0f;
 }
 
-bool MuEstimator::at_or_past_peak(int i, const MuSample& sm, float k) {
+float MuEstimator::at_or_past_peak(int i, const MuSample& sm, float k) {
   // The slip against the corrected speed (track_speed_error) and the
   // correction's 1 sigma as slip.
   const float s_c = absf(slip_at_speed(sm.slip, speed_now_, dv_));
@@ -1029,6 +1046,7 @@ bool MuEstimator::at_or_past_peak(int i, const MuSample& sm, float k) {
   // error moves the criterion's point along the curve; the shape band rates
   // the force there).
   const bool secant = r <= kPeakSecantLongitudinal * k * s_c;
+  const float sec = s_c > 1.0e-6f ? r / (k * s_c) : 1.0f;  // the secant rho / (k s), 1
   // Slope: since the force share last rose significantly (by more than 2 sigma
   // of the difference of two readings, 2 sqrt(2) sigma_rho), the slip has grown
   // by ds (less the correction's 2 sigma: a drifting speed alone makes the slip
@@ -1046,7 +1064,17 @@ bool MuEstimator::at_or_past_peak(int i, const MuSample& sm, float k) {
   }
   const float ds = s_c - top_s_[i] - 2.0f * s_sd;
   const bool flat = ds > 0.0f && (r - top_rho_[i]) + rise <= kPeakSlopeShare * k * ds;
-  return secant || flat;
+  if (secant || flat) {
+    return kEvidenceShapeSigmaRel;
+  }
+  if (sec <= kPeakSecantGraded) {
+    // Graded: the worst deficit at this secant, interpolated (0.40, 0.45, 0.50).
+    const float x = clampf((sec - kPeakSecantLongitudinal) / (0.5f * (kPeakSecantGraded - kPeakSecantLongitudinal)),
+                           0.0f, 2.0f);
+    const int j = x < 1.0f ? 0 : 1;
+    return kGradedSigmaRel[j] + (x - static_cast<float>(j)) * (kGradedSigmaRel[j + 1] - kGradedSigmaRel[j]);
+  }
+  return -1.0f;
 }
 
 MuEvidence MuEstimator::longitudinal_evidence(const MuSample samples[4], const MuEvidenceLoads& loads) {
@@ -1071,12 +1099,16 @@ MuEvidence MuEstimator::longitudinal_evidence(const MuSample samples[4], const M
       // C 1.65 falls to 0.8 of its peak by the secant 1/3, which read 0.80 on
       // a 1.0 road).
       peak_rho_[i] = maxf(peak_rho_[i], minf(absf(sm.rho), kMuMax));
-      if (at_or_past_peak(i, sm, k)) {
+      const float shape_rel = at_or_past_peak(i, sm, k);
+      if (shape_rel > 0.0f) {
         peak_s_[i] = minf(peak_s_[i] + dt_, 1.0f);
-        if (peak_s_[i] >= kPeakPersist_s) {
-          const float mu_i = to_nominal(peak_rho_[i], loads.signed_dev(i));
+        const float mu_i = to_nominal(peak_rho_[i], loads.signed_dev(i));
+        const float var_i = sys_var(mu_i, loads.dev(i), shape_rel);
+        // Graded evidence only where it pins mu within the band on its own.
+        const bool pins = shape_rel <= kEvidenceShapeSigmaRel || 4.0f * var_i <= kIdentifiedBand * kIdentifiedBand;
+        if (peak_s_[i] >= kPeakPersist_s && pins) {
           m_l += mu_i;
-          var_l += sys_var(mu_i, loads.dev(i));
+          var_l += var_i;
           ++n_l;
         }
       } else {
@@ -1127,9 +1159,13 @@ void MuEstimator::fuse_and_publish(std::uint64_t t, const MuEvidence& e) {
       ev_mu_ = m;
       ev_var_ = var;
     } else {
+      // The fused variance keeps the newest evidence's systematic part as a
+      // floor (it does not average out), but fusing never raises it: a less
+      // certain reading (graded evidence near the peak) after a better one
+      // leaves the better one's rating.
       const float g = ev_var_ / (ev_var_ + var);
       ev_mu_ += g * (m - ev_mu_);
-      ev_var_ = maxf((1.0f - g) * ev_var_, var_sys);
+      ev_var_ = maxf((1.0f - g) * ev_var_, minf(var_sys, ev_var_));
       if (var > ev_var_ && m < ev_mu_) {
         // Never above what the newest evidence supports within its rating.
         ev_mu_ = maxf(m, ev_mu_ - std::sqrt(var));

@@ -628,7 +628,9 @@ TEST(mu_peak_evidence, downhill_integration_error_is_not_peak_evidence) {
 // A wheel creeping over a flat force top (rho 0.98 constant while its slip
 // grows from 0.10 by 0.01 per s: secant 0.49 to 0.45, never 0.4): the slope
 // test identifies it within 1 s at the force's value; a wheel whose force
-// still rises with half the initial slope (below its peak) is not identified.
+// still rises with half the initial slope (below its peak: for a brush tire
+// that is at the secant 0.74, beyond the graded evidence's 0.5; here from 0.67
+// at slip 0.06) is not identified.
 TEST(mu_peak_evidence, flat_force_top_is_identified_by_its_slope) {
   Params p = default_params();
   for (int flat = 1; flat >= 0; --flat) {
@@ -642,7 +644,7 @@ TEST(mu_peak_evidence, flat_force_top_is_identified_by_its_slope) {
       t += 10000;
       const float ds = 0.0001f * float(i);
       const float rho = flat ? 0.98f : 0.8f + 10.0f * ds;
-      set_all(ex, 0.10f + ds, rho, true);
+      set_all(ex, (flat ? 0.10f : 0.06f) + ds, rho, true);
       me.step(t, ex, 0.0f, 0.0f, true, none, 20.0f, true, nullptr, false);
       if (me.identified() && first < 0) first = i;
     }
@@ -652,6 +654,72 @@ TEST(mu_peak_evidence, flat_force_top_is_identified_by_its_slope) {
     } else {
       CHECK_EQUAL(-1, first);
     }
+  }
+}
+
+// Graded evidence (kPeakSecantGraded): a wheel that holds its force share and
+// its slip at the secant 0.45 (no slip growth: the slope test cannot act)
+// is within 10 % of its peak for every tire shape of the family; on a low-friction road
+// that pins mu within 0.1 (identified within 0.1 s + the 0.1 s persistence, at the
+// force's value; at 0.45 the rating is 0.05 of the value, 2 sigma = 0.1 at mu
+// 1.0), on a high-friction one (1.2) it does not (not identified,
+// RoadFriction stays the default raised to MuLowerBound), and at the secant
+// 0.55 it is no evidence on any road. Evidence rated worse than the held one
+// never raises MuUncertainty.
+TEST(mu_peak_evidence, graded_evidence_near_the_peak_pins_only_low_friction) {
+  Params p = default_params();
+  const float k = p.tire.longitudinal_stiffness;
+  struct Case {
+    float rho, secant;
+    bool identified;
+  };
+  const Case cases[] = {{0.3f, 0.45f, true}, {0.55f, 0.45f, true}, {1.2f, 0.45f, false}, {0.3f, 0.55f, false}};
+  for (const Case& c : cases) {
+    MuEstimator me;
+    me.init(p, 0.01f);
+    const LateralMuResult none;
+    MuSample ex[4];
+    std::uint64_t t = 0;
+    int first = -1;
+    for (int i = 0; i < 100; ++i) {
+      t += 10000;
+      set_all(ex, c.rho / (c.secant * k), c.rho, true);
+      me.step(t, ex, 0.0f, 0.0f, true, none, 20.0f, true, nullptr, false);
+      if (me.identified() && first < 0) first = i;
+      CHECK_EQUAL(c.identified || !me.published().from_longitudinal, true);
+    }
+    if (c.identified) {
+      CHECK(first >= 0 && first <= 20);
+      DOUBLES_EQUAL(c.rho, me.published().mu, 0.02);
+      CHECK(2.0f * me.published().sigma <= 0.1f);
+      CHECK(me.published().from_longitudinal);
+    } else {
+      CHECK_EQUAL(-1, first);
+      DOUBLES_EQUAL(2.0, me.published().sigma, 0.0);
+      DOUBLES_EQUAL(std::fmax(p.tire.mu_default, me.published().lower_bound), me.published().mu, 1e-6);
+    }
+  }
+  // Secant 0.35 (rated 0.037 of the value: sigma 0.0204) on mu 0.55, then
+  // 0.45 (0.05: 0.0275): the rating stays the better one's, grown only by the
+  // hold's random walk (0.0210 after 0.5 s), not raised to the newer one's.
+  MuEstimator me;
+  me.init(p, 0.01f);
+  const LateralMuResult none;
+  MuSample ex[4];
+  std::uint64_t t = 0;
+  for (int i = 0; i < 50; ++i) {
+    t += 10000;
+    set_all(ex, 0.55f / (0.35f * k), 0.55f, true);
+    me.step(t, ex, 0.0f, 0.0f, true, none, 20.0f, true, nullptr, false);
+  }
+  CHECK(me.identified());
+  const float sig_good = me.published().sigma;
+  for (int i = 0; i < 50; ++i) {
+    t += 10000;
+    set_all(ex, 0.55f / (0.45f * k), 0.55f, true);
+    me.step(t, ex, 0.0f, 0.0f, true, none, 20.0f, true, nullptr, false);
+    CHECK(me.identified());
+    CHECK(me.published().sigma >= sig_good - 1e-6f && me.published().sigma <= 0.0215f);
   }
 }
 

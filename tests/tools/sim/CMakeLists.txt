@@ -60,12 +60,13 @@ if(Python3_Interpreter_FOUND)
   # MuIdentified ticks. Also the default magic formula (C_x 1.65) on mu 1.0, whose wheels
   # creep over the force's flat top (the slope test identifies it; the secant alone took
   # 2.06 s), and the 5 % downhill traction run below the peak (the speed correction: its
-  # evidence was identified 0.26 low). Not in it: that tire's traction runs on mu 0.3 and 0.6,
-  # identified about 2 s after the peak (docs/results.md, "Robustness matrix").
+  # evidence was identified 0.26 low). Also that tire's traction runs on mu 0.3 and 0.6, whose
+  # wheels creep at the secant 0.41-0.47 with too little slip growth for the slope test: the
+  # graded evidence identifies them (before it: 1.98 and 2.13 s after the peak).
   add_test(NAME eval_matrix_peak COMMAND sh -c
     "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-peak --jobs 2 --out ${_out}/matrix_peak \
-     --select '^(brush/0[.]3/traction|mf_c12_em15/1[.]0/traction|mf_c17_e05/0[.]6/traction|brush_qmu02/1[.]0/traction|mf/1[.]0/circle|brush/0[.]6/circle|mf/1[.]0/traction)@p130$|^mf/1[.]0/traction@70[+]grade_m5$' \
-     > ${_out}/matrix_peak.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_peak.md) -eq 8")
+     --select '^(brush/0[.]3/traction|mf_c12_em15/1[.]0/traction|mf_c17_e05/0[.]6/traction|brush_qmu02/1[.]0/traction|mf/1[.]0/circle|brush/0[.]6/circle|mf/(0[.]3|0[.]6|1[.]0)/traction)@p130$|^mf/1[.]0/traction@70[+]grade_m5$' \
+     > ${_out}/matrix_peak.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_peak.md) -eq 10")
   set_tests_properties(eval_matrix_peak PROPERTIES LABELS slow TIMEOUT 900)
   # beta past the front axle's lateral peak (docs/observer.md, "The beta pole near the force
   # peak"): the six steady circles at 1.3 x the front axle's peak slip (brush and magic formula on

@@ -200,9 +200,12 @@ class MuEstimator {
   void update_published_bound(std::uint64_t t, float ax_mps2, float ay_mps2, bool accel_valid,
                               float speed_mps, bool speed_valid, const LateralMuInput* axles);
   /// Wheel i at or past its longitudinal force peak: the secant or the slope
-  /// test on the corrected slip (mu_estimator.cpp, kPeakSlopeShare). k: the
-  /// longitudinal stiffness, 1.
-  bool at_or_past_peak(int i, const MuSample& sm, float k);
+  /// test on the corrected slip (mu_estimator.cpp, kPeakSlopeShare), or near
+  /// it (kPeakSecantGraded). Returns the 1 sigma of its largest force share
+  /// from the tire's unknown shape, relative to the value (kEvidenceShapeSigmaRel
+  /// at or past the peak, more for graded evidence), or -1: not evidence. k:
+  /// the longitudinal stiffness, 1.
+  float at_or_past_peak(int i, const MuSample& sm, float k);
   /// The wheels at or past their longitudinal peak this period.
   MuEvidence longitudinal_evidence(const MuSample samples[4], const MuEvidenceLoads& loads);
   /// Fusion with the held evidence; MuIdentified, RoadFriction, MuUncertainty.
