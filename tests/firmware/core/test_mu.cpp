@@ -625,6 +625,21 @@ TEST(mu_peak_evidence, downhill_integration_error_is_not_peak_evidence) {
   }
 }
 
+// One MuEstimator fed the same sample on all four wheels every 10 ms (no
+// acceleration, 20 m/s, no lateral solution, the speed from the wheels).
+struct WheelFeed {
+  explicit WheelFeed(const Params& p) { me.init(p, 0.01f); }
+  void tick(float slip, float rho) {
+    t += 10000;
+    set_all(ex, slip, rho, true);
+    me.step(t, ex, 0.0f, 0.0f, true, none, 20.0f, true, nullptr, false);
+  }
+  MuEstimator me;
+  const LateralMuResult none{};
+  MuSample ex[4];
+  std::uint64_t t = 0;
+};
+
 // A wheel creeping over a flat force top (rho 0.98 constant while its slip
 // grows from 0.10 by 0.01 per s: secant 0.49 to 0.45, never 0.4): the slope
 // test identifies it within 1 s at the force's value; a wheel whose force
@@ -634,18 +649,13 @@ TEST(mu_peak_evidence, downhill_integration_error_is_not_peak_evidence) {
 TEST(mu_peak_evidence, flat_force_top_is_identified_by_its_slope) {
   Params p = default_params();
   for (int flat = 1; flat >= 0; --flat) {
-    MuEstimator me;
-    me.init(p, 0.01f);
-    const LateralMuResult none;
-    MuSample ex[4];
-    std::uint64_t t = 0;
+    WheelFeed w(p);
+    const MuEstimator& me = w.me;
     int first = -1;
     for (int i = 0; i < 200; ++i) {
-      t += 10000;
       const float ds = 0.0001f * float(i);
       const float rho = flat ? 0.98f : 0.8f + 10.0f * ds;
-      set_all(ex, (flat ? 0.10f : 0.06f) + ds, rho, true);
-      me.step(t, ex, 0.0f, 0.0f, true, none, 20.0f, true, nullptr, false);
+      w.tick((flat ? 0.10f : 0.06f) + ds, rho);
       if (me.identified() && first < 0) first = i;
     }
     if (flat) {
@@ -675,16 +685,11 @@ TEST(mu_peak_evidence, graded_evidence_near_the_peak_pins_only_low_friction) {
   };
   const Case cases[] = {{0.3f, 0.45f, true}, {0.55f, 0.45f, true}, {1.2f, 0.45f, false}, {0.3f, 0.55f, false}};
   for (const Case& c : cases) {
-    MuEstimator me;
-    me.init(p, 0.01f);
-    const LateralMuResult none;
-    MuSample ex[4];
-    std::uint64_t t = 0;
+    WheelFeed w(p);
+    const MuEstimator& me = w.me;
     int first = -1;
     for (int i = 0; i < 100; ++i) {
-      t += 10000;
-      set_all(ex, c.rho / (c.secant * k), c.rho, true);
-      me.step(t, ex, 0.0f, 0.0f, true, none, 20.0f, true, nullptr, false);
+      w.tick(c.rho / (c.secant * k), c.rho);
       if (me.identified() && first < 0) first = i;
       CHECK_EQUAL(c.identified || !me.published().from_longitudinal, true);
     }
@@ -702,22 +707,13 @@ TEST(mu_peak_evidence, graded_evidence_near_the_peak_pins_only_low_friction) {
   // Secant 0.35 (rated 0.037 of the value: sigma 0.0204) on mu 0.55, then
   // 0.45 (0.05: 0.0275): the rating stays the better one's, grown only by the
   // hold's random walk (0.0210 after 0.5 s), not raised to the newer one's.
-  MuEstimator me;
-  me.init(p, 0.01f);
-  const LateralMuResult none;
-  MuSample ex[4];
-  std::uint64_t t = 0;
-  for (int i = 0; i < 50; ++i) {
-    t += 10000;
-    set_all(ex, 0.55f / (0.35f * k), 0.55f, true);
-    me.step(t, ex, 0.0f, 0.0f, true, none, 20.0f, true, nullptr, false);
-  }
+  WheelFeed w(p);
+  const MuEstimator& me = w.me;
+  for (int i = 0; i < 50; ++i) w.tick(0.55f / (0.35f * k), 0.55f);
   CHECK(me.identified());
   const float sig_good = me.published().sigma;
   for (int i = 0; i < 50; ++i) {
-    t += 10000;
-    set_all(ex, 0.55f / (0.45f * k), 0.55f, true);
-    me.step(t, ex, 0.0f, 0.0f, true, none, 20.0f, true, nullptr, false);
+    w.tick(0.55f / (0.45f * k), 0.55f);
     CHECK(me.identified());
     CHECK(me.published().sigma >= sig_good - 1e-6f && me.published().sigma <= 0.0215f);
   }
