@@ -83,7 +83,8 @@ constexpr float kEvidenceAgreement = 0.1f;
 /// may rely on, so the bound then falls to what the newer bins hold.
 constexpr std::uint64_t kLbBinUs = 250000u;
 /// A wheel's sample counts as peak evidence only after the criterion has held
-/// this long, s: the driving-force observer's low-pass (force_filter_hz,
+/// (and, for graded evidence, pinned mu) this long, s; a graded wheel's force
+/// must also not have risen significantly for this long: the driving-force observer's low-pass (force_filter_hz,
 /// 10 Hz: 5 time constants = 80 ms) lags a fast slip rise, which would read
 /// as a high slip at a low force, i.e. a low peak.
 constexpr float kPeakPersist_s = 0.1f;
@@ -107,14 +108,18 @@ constexpr float kPeakSecantLongitudinal = 0.4f;
 /// (brush; magic formula C 1.2-1.7, E -1.5..0.5; the worst C 1.2 E 0.5): 7.4 % at
 /// 0.4, 10.0 % at 0.45, 13.0 % at 0.5 (where a brush tire is at 95 % of its peak),
 /// rated one-sided as 2 sigma. Such a wheel is evidence only where that rating
-/// alone pins mu within kIdentifiedBand (2 sigma <= 0.1 with its load term: a
-/// low-friction road, mu below about 0.7); on a high-friction road it is not
-/// evidence, and RoadFriction does not follow it. Beyond 0.5 the deficit grows
-/// to 29 % at 0.7 (a brush tire at 70 % of its peak), where utilisation, not
-/// the peak, is measured: no evidence.
+/// alone pins mu within kIdentifiedBand (2 sigma <= 0.1 with its load term: at
+/// 0.45 up to mu 1.0, at 0.5 up to about 0.77); on a higher-friction road it is
+/// not evidence, and RoadFriction does not follow it. The secant is read on the
+/// corrected slip as the secant test reads it, and only on a force that has not
+/// risen significantly for kPeakPersist_s (a force still rising is below its
+/// peak whatever its secant). Beyond 0.5 the deficit grows to 29 % at 0.7 (a
+/// brush tire at 70 % of its peak), where utilisation, not the peak, is
+/// measured: no evidence. 1.
 constexpr float kPeakSecantGraded = 0.5f;
-/// The worst deficit's 1 sigma (half of it) at the secants 0.40, 0.45, 0.50.
-constexpr float kGradedSigmaRel[3] = {0.037f, 0.050f, 0.065f};
+/// The worst deficit's 1 sigma (half of it) at the secants 0.40, 0.45, 0.50
+/// (7.41, 10.03, 12.98 % as 2 sigma, rounded up), relative to the value, 1.
+constexpr float kGradedSigmaRel[3] = {0.0371f, 0.0502f, 0.0650f};
 /// The slope test (a wheel on its force's flat top or past it): the local
 /// slope d rho / d slip, bounded from above at 2 sigma of its noise, at or below
 /// kPeakSlopeShare x k. Over the matrix's shapes (brush; magic formula C 1.2-1.7,
@@ -568,6 +573,7 @@ void MuEstimator::reset() {
     top_rho_[i] = 0.0f;
     top_s_[i] = 0.0f;
     top_ok_[i] = false;
+    top_age_s_[i] = 0.0f;
   }
   speed_now_ = 0.0f;
   gx_ = 0.0f;
@@ -1046,7 +1052,6 @@ float MuEstimator::at_or_past_peak(int i, const MuSample& sm, float k) {
   // error moves the criterion's point along the curve; the shape band rates
   // the force there).
   const bool secant = r <= kPeakSecantLongitudinal * k * s_c;
-  const float sec = s_c > 1.0e-6f ? r / (k * s_c) : 1.0f;  // the secant rho / (k s), 1
   // Slope: since the force share last rose significantly (by more than 2 sigma
   // of the difference of two readings, 2 sqrt(2) sigma_rho), the slip has grown
   // by ds (less the correction's 2 sigma: a drifting speed alone makes the slip
@@ -1059,16 +1064,25 @@ float MuEstimator::at_or_past_peak(int i, const MuSample& sm, float k) {
     top_rho_[i] = r;
     top_s_[i] = s_c;
     top_ok_[i] = true;
-  } else if (s_c < top_s_[i]) {
-    top_s_[i] = s_c;
+    top_age_s_[i] = 0.0f;
+  } else {
+    top_age_s_[i] = minf(top_age_s_[i] + dt_, 1.0f);
+    if (s_c < top_s_[i]) {
+      top_s_[i] = s_c;
+    }
   }
   const float ds = s_c - top_s_[i] - 2.0f * s_sd;
   const bool flat = ds > 0.0f && (r - top_rho_[i]) + rise <= kPeakSlopeShare * k * ds;
   if (secant || flat) {
     return kEvidenceShapeSigmaRel;
   }
-  if (sec <= kPeakSecantGraded) {
-    // Graded: the worst deficit at this secant, interpolated (0.40, 0.45, 0.50).
+  // Graded: the secant on the corrected slip, as the secant test reads it (its
+  // error moves the point along the curve; read at the slip less its 2 sigma,
+  // the mu 0.3 and 0.6 runs above were identified 1.98 and 2.13 s after the
+  // peak again), the worst deficit there (interpolated between 0.40, 0.45,
+  // 0.50), on a force not risen for kPeakPersist_s.
+  const float sec = s_c > 1.0e-6f ? r / (k * s_c) : 1.0f;  // rho / (k s), 1
+  if (sec <= kPeakSecantGraded && top_age_s_[i] >= kPeakPersist_s) {
     const float x = clampf((sec - kPeakSecantLongitudinal) / (0.5f * (kPeakSecantGraded - kPeakSecantLongitudinal)),
                            0.0f, 2.0f);
     const int j = x < 1.0f ? 0 : 1;
@@ -1100,13 +1114,15 @@ MuEvidence MuEstimator::longitudinal_evidence(const MuSample samples[4], const M
       // a 1.0 road).
       peak_rho_[i] = maxf(peak_rho_[i], minf(absf(sm.rho), kMuMax));
       const float shape_rel = at_or_past_peak(i, sm, k);
-      if (shape_rel > 0.0f) {
+      const float mu_i = to_nominal(peak_rho_[i], loads.signed_dev(i));
+      const float var_i = sys_var(mu_i, loads.dev(i), shape_rel);
+      // Graded evidence only where it pins mu within the band on its own; the
+      // persistence counts only such periods.
+      const bool pins = shape_rel > 0.0f && (shape_rel <= kEvidenceShapeSigmaRel ||
+                                             4.0f * var_i <= kIdentifiedBand * kIdentifiedBand);
+      if (pins) {
         peak_s_[i] = minf(peak_s_[i] + dt_, 1.0f);
-        const float mu_i = to_nominal(peak_rho_[i], loads.signed_dev(i));
-        const float var_i = sys_var(mu_i, loads.dev(i), shape_rel);
-        // Graded evidence only where it pins mu within the band on its own.
-        const bool pins = shape_rel <= kEvidenceShapeSigmaRel || 4.0f * var_i <= kIdentifiedBand * kIdentifiedBand;
-        if (peak_s_[i] >= kPeakPersist_s && pins) {
+        if (peak_s_[i] >= kPeakPersist_s) {
           m_l += mu_i;
           var_l += var_i;
           ++n_l;
@@ -1143,7 +1159,9 @@ void MuEstimator::fuse_and_publish(std::uint64_t t, const MuEvidence& e) {
   // 3. Fusion with the held evidence: a random walk whose variance grows so
   //    that evidence rated kEvidenceSigmaNominal reaches 2 sigma = 0.1 when
   //    the hold expires (the road may change meanwhile). The fused variance
-  //    never falls below the newest evidence's systematic part.
+  //    never falls below the newest evidence's systematic part, except that
+  //    evidence which itself pins mu (2 sigma <= 0.1) never raises a better
+  //    held rating (graded evidence after evidence at or past the peak).
   const float hold_s = maxf(p_->observer.mu_hold_s, dt_);
   const float s_lim = 0.5f * kIdentifiedBand;
   const float q = (s_lim * s_lim - kEvidenceSigmaNominal * kEvidenceSigmaNominal) / hold_s;
@@ -1160,12 +1178,15 @@ void MuEstimator::fuse_and_publish(std::uint64_t t, const MuEvidence& e) {
       ev_var_ = var;
     } else {
       // The fused variance keeps the newest evidence's systematic part as a
-      // floor (it does not average out), but fusing never raises it: a less
-      // certain reading (graded evidence near the peak) after a better one
-      // leaves the better one's rating.
+      // floor (it does not average out); evidence that pins mu on its own does
+      // not raise a better held rating (graded evidence near the peak after
+      // evidence past it). Non-identifying evidence (a disagreement, a rating
+      // above the band) still raises it: RoadFriction must not follow it as
+      // identified.
       const float g = ev_var_ / (ev_var_ + var);
       ev_mu_ += g * (m - ev_mu_);
-      ev_var_ = maxf((1.0f - g) * ev_var_, minf(var_sys, ev_var_));
+      const bool pins = 4.0f * var_sys <= kIdentifiedBand * kIdentifiedBand;
+      ev_var_ = maxf((1.0f - g) * ev_var_, pins ? minf(var_sys, ev_var_) : var_sys);
       if (var > ev_var_ && m < ev_mu_) {
         // Never above what the newest evidence supports within its rating.
         ev_mu_ = maxf(m, ev_mu_ - std::sqrt(var));

@@ -643,9 +643,9 @@ struct WheelFeed {
 // A wheel creeping over a flat force top (rho 0.98 constant while its slip
 // grows from 0.10 by 0.01 per s: secant 0.49 to 0.45, never 0.4): the slope
 // test identifies it within 1 s at the force's value; a wheel whose force
-// still rises with half the initial slope (below its peak: for a brush tire
-// that is at the secant 0.74, beyond the graded evidence's 0.5; here from 0.67
-// at slip 0.06) is not identified.
+// still rises with half the initial slope (below its peak) at the secant
+// 0.40-0.42 is not identified: neither test, and graded evidence needs a force
+// that has not risen for 0.1 s (a force still rising is below its peak).
 TEST(mu_peak_evidence, flat_force_top_is_identified_by_its_slope) {
   Params p = default_params();
   for (int flat = 1; flat >= 0; --flat) {
@@ -655,7 +655,7 @@ TEST(mu_peak_evidence, flat_force_top_is_identified_by_its_slope) {
     for (int i = 0; i < 200; ++i) {
       const float ds = 0.0001f * float(i);
       const float rho = flat ? 0.98f : 0.8f + 10.0f * ds;
-      w.tick((flat ? 0.10f : 0.06f) + ds, rho);
+      w.tick(0.10f + ds, rho);
       if (me.identified() && first < 0) first = i;
     }
     if (flat) {
@@ -670,7 +670,8 @@ TEST(mu_peak_evidence, flat_force_top_is_identified_by_its_slope) {
 // Graded evidence (kPeakSecantGraded): a wheel that holds its force share and
 // its slip at the secant 0.45 (no slip growth: the slope test cannot act)
 // is within 10 % of its peak for every tire shape of the family; on a low-friction road
-// that pins mu within 0.1 (identified within 0.1 s + the 0.1 s persistence, at the
+// that pins mu within 0.1 (identified after 0.1 s without a rise of the force and
+// the 0.1 s persistence, at the
 // force's value; at 0.45 the rating is 0.05 of the value, 2 sigma = 0.1 at mu
 // 1.0), on a high-friction one (1.2) it does not (not identified,
 // RoadFriction stays the default raised to MuLowerBound), and at the secant
@@ -694,7 +695,7 @@ TEST(mu_peak_evidence, graded_evidence_near_the_peak_pins_only_low_friction) {
       CHECK_EQUAL(c.identified || !me.published().from_longitudinal, true);
     }
     if (c.identified) {
-      CHECK(first >= 0 && first <= 20);
+      CHECK(first >= 0 && first <= 22);
       DOUBLES_EQUAL(c.rho, me.published().mu, 0.02);
       CHECK(2.0f * me.published().sigma <= 0.1f);
       CHECK(me.published().from_longitudinal);

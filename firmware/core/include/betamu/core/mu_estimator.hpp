@@ -252,6 +252,7 @@ class MuEstimator {
   float top_rho_[4] = {};    ///< slope test: |rho| at the last significant rise, 1
   float top_s_[4] = {};      ///< slope test: the corrected |slip| there (or the least since), 1
   bool top_ok_[4] = {};      ///< slope test: a top is set in this excitation
+  float top_age_s_[4] = {};  ///< time since the force share last rose significantly (capped at 1), s
   float sigma_rho_[4] = {};  ///< 1 sigma of a wheel's force share from the force observer's noise, 1
   float speed_now_ = 0.0f;   ///< this period's speed (for the slip correction), m/s
   // The speed's missing acceleration (track_speed_error).
