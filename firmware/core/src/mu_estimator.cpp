@@ -863,6 +863,9 @@ float to_nominal(float value, float signed_dev) {
   return value / maxf(1.0f - kMuLoadSensitivityNominal * clampf(signed_dev, -1.0f, 1.0f), 0.5f);
 }
 
+/// A variance of mu that pins it within kIdentifiedBand (2 sigma <= 0.1), 1.
+bool pins_mu(float var) { return 4.0f * var <= kIdentifiedBand * kIdentifiedBand; }
+
 /// The longitudinal evidence's systematic variance: shape band (1 sigma
 /// shape_rel of the value) and load, 1.
 float sys_var(float value, float dev, float shape_rel = kEvidenceShapeSigmaRel) {
@@ -1118,8 +1121,7 @@ MuEvidence MuEstimator::longitudinal_evidence(const MuSample samples[4], const M
       const float var_i = sys_var(mu_i, loads.dev(i), shape_rel);
       // Graded evidence only where it pins mu within the band on its own; the
       // persistence counts only such periods.
-      const bool pins = shape_rel > 0.0f && (shape_rel <= kEvidenceShapeSigmaRel ||
-                                             4.0f * var_i <= kIdentifiedBand * kIdentifiedBand);
+      const bool pins = shape_rel > 0.0f && (shape_rel <= kEvidenceShapeSigmaRel || pins_mu(var_i));
       if (pins) {
         peak_s_[i] = minf(peak_s_[i] + dt_, 1.0f);
         if (peak_s_[i] >= kPeakPersist_s) {
@@ -1185,8 +1187,7 @@ void MuEstimator::fuse_and_publish(std::uint64_t t, const MuEvidence& e) {
       // identified.
       const float g = ev_var_ / (ev_var_ + var);
       ev_mu_ += g * (m - ev_mu_);
-      const bool pins = 4.0f * var_sys <= kIdentifiedBand * kIdentifiedBand;
-      ev_var_ = maxf((1.0f - g) * ev_var_, pins ? minf(var_sys, ev_var_) : var_sys);
+      ev_var_ = maxf((1.0f - g) * ev_var_, pins_mu(var_sys) ? minf(var_sys, ev_var_) : var_sys);
       if (var > ev_var_ && m < ev_mu_) {
         // Never above what the newest evidence supports within its rating.
         ev_mu_ = maxf(m, ev_mu_ - std::sqrt(var));

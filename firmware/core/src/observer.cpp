@@ -321,8 +321,8 @@ void Observer::substep(const Signals& s, const StageValues& d, float tire_mu, fl
   PlantModel pm;
   plant_model(*p_, v, cfe, cr, pm, arm);
   // The beta pole: observer.pole1 scaled by the share the tire model
-  // supports (1 unless peak evidence rated it, decoupled gain only).
-  const float l1 = gain_ == GainStructure::Decoupled ? l1_ * t.beta_weight : l1_;
+  // supports (exactly 1 unless peak evidence rated it, decoupled gain only).
+  const float l1 = l1_ * t.beta_weight;
   ObserverGain g;
   observer_gain(*p_, pm, cfe, cr, gain_, l1, l2_, sign_memory_, g);
   diag_.neutral_regularised = diag_.neutral_regularised || g.neutral_regularised;

@@ -224,6 +224,16 @@ TEST(observer_gain, cornering_power_floor_per_axle) {
 TEST_GROUP(observer_discretisation){};
 
 namespace {
+// The observer's inputs of the test vehicle's state: its steering, speed,
+// yaw rate, a_y, and the wheel loads of its accelerations.
+void observer_inputs(const Params& p, const testveh::Vehicle& car, Signals& s, StageValues& d) {
+  s.delta_rad = float(car.delta);
+  d.speed_mps = float(car.vx);
+  d.yaw_rate_radps = float(car.r);
+  d.lat_accel_mps2 = float(car.ay);
+  wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
+}
+
 // Runs the bare observer from a 5 degree error on a fixed input (the
 // vehicle's steady corner) and returns beta after t seconds.
 void run_observer(const Params& p, const testveh::Vehicle& car, double t, double* beta_out, int n_out) {
@@ -231,12 +241,8 @@ void run_observer(const Params& p, const testveh::Vehicle& car, double t, double
   obs.init(p);
   obs.reset(float(car.beta() + 5.0 / kDeg), float(car.r));
   Signals s;
-  s.delta_rad = float(car.delta);
   StageValues d;
-  d.speed_mps = float(car.vx);
-  d.yaw_rate_radps = float(car.r);
-  d.lat_accel_mps2 = float(car.ay);
-  wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
+  observer_inputs(p, car, s, d);
   const int steps = int(t / (p.observer.period_ms * 1e-3) + 0.5);
   for (int k = 0; k < steps; ++k) {
     obs.step(s, d, float(car.mu), 1.0f);
@@ -436,12 +442,8 @@ TEST(observer_cornering_scale, the_input_scale_equals_scaled_parameters) {
     by_params.init(p2);
     nominal.init(p);
     Signals s;
-    s.delta_rad = float(car.delta);
     StageValues dv;
-    dv.speed_mps = float(car.vx);
-    dv.yaw_rate_radps = float(car.r);
-    dv.lat_accel_mps2 = float(car.ay);
-    wheel_loads(p, float(car.ax), float(car.ay), dv.fz_n);
+    observer_inputs(p, car, s, dv);
     for (int k = 0; k < 200; ++k) {
       by_input.step(s, dv, float(car.mu), 2.0f);
       by_params.step(s, dv, float(car.mu), 1.0f);
@@ -457,18 +459,26 @@ TEST(observer_cornering_scale, the_input_scale_equals_scaled_parameters) {
 TEST_GROUP(observer_peak_information){};
 
 namespace {
-// The test vehicle settled in a 6 m/s^2 corner at 20 m/s on mu, and the
-// observer's inputs of that state.
-void steady_corner_inputs(const Params& p, double mu, testveh::Vehicle& car, Signals& s, StageValues& d) {
-  car.vx = 20.0;
-  car.delta = testveh::steady_corner_delta(p, mu, 20.0, 6.0);
-  car.settle(6.0);
-  s.delta_rad = float(car.delta);
-  d.speed_mps = float(car.vx);
-  d.yaw_rate_radps = float(car.r);
-  d.lat_accel_mps2 = float(car.ay);
-  wheel_loads(p, float(car.ax), float(car.ay), d.fz_n);
-}
+// The decoupled gain's parameters and the test vehicle settled in a 6 m/s^2
+// corner at 20 m/s on mu 0.9, with the observer's inputs of that state and
+// the peak_mu that rates both axles at u = 2/3 (share 0.41 for the arctan
+// law: sin(pi u) / (pi u)).
+struct PeakCorner {
+  static constexpr double kMu = 0.9;
+  PeakCorner() : p(testveh::params()), car(p, kMu) {
+    p.observer.gain = GainStructure::Decoupled;
+    car.vx = 20.0;
+    car.delta = testveh::steady_corner_delta(p, kMu, 20.0, 6.0);
+    car.settle(6.0);
+    observer_inputs(p, car, s, d);
+  }
+  /// peak_mu putting both axles at utilisation 1 / k of that mu.
+  float peak_mu(double k) const { return float(k * std::fabs(car.ay) / double(kGravity_mps2)); }
+  Params p;
+  testveh::Vehicle car;
+  Signals s;
+  StageValues d;
+};
 }  // namespace
 
 // beta_information against its closed forms: with both axles at the same
@@ -553,24 +563,21 @@ TEST(observer_peak_information, share_against_the_closed_forms) {
 // the full pole the error decays; in between, in between. The paper's gain
 // ignores peak_mu.
 TEST(observer_peak_information, beta_follows_the_kinematics_without_information) {
-  Params p = testveh::params();
-  p.observer.gain = GainStructure::Decoupled;
-  const double mu = 0.9;
-  testveh::Vehicle car(p, mu);
-  Signals s;
-  StageValues d;
-  steady_corner_inputs(p, mu, car, s, d);
+  PeakCorner c;
+  Params& p = c.p;
+  const testveh::Vehicle& car = c.car;
+  const double mu = PeakCorner::kMu;
   const double e0 = 3.0 / kDeg;
   // peak_mu 0 (no evidence): the full pole; half the measured a_y / g puts
   // both axles past the peak (share < 0.002); 1.5 a_y / g gives u = 2/3,
   // share 0.41 (arctan: sin(pi u) / (pi u)).
-  const float peaks[3] = {0.0f, float(0.5 * std::fabs(car.ay) / 9.80665), float(1.5 * std::fabs(car.ay) / 9.80665)};
+  const float peaks[3] = {0.0f, c.peak_mu(0.5), c.peak_mu(1.5)};
   double err[3] = {};
   for (int k = 0; k < 3; ++k) {
     Observer obs;
     obs.init(p);
     obs.reset(float(car.beta() + e0), float(car.r));
-    for (int n = 0; n < 100; ++n) obs.step(s, d, float(mu), 1.0f, peaks[k]);
+    for (int n = 0; n < 100; ++n) obs.step(c.s, c.d, float(mu), 1.0f, peaks[k]);
     err[k] = obs.beta_rad() - car.beta();
   }
   std::printf("\n  beta error after 1 s from +3 deg: full pole %.4f deg, share 0.41 %.4f deg, no information %.4f deg\n",
@@ -588,8 +595,8 @@ TEST(observer_peak_information, beta_follows_the_kinematics_without_information)
   a.reset(float(car.beta() + e0), float(car.r));
   b.reset(float(car.beta() + e0), float(car.r));
   for (int n = 0; n < 50; ++n) {
-    a.step(s, d, float(mu), 1.0f);
-    b.step(s, d, float(mu), 1.0f, peaks[1]);
+    a.step(c.s, c.d, float(mu), 1.0f);
+    b.step(c.s, c.d, float(mu), 1.0f, peaks[1]);
     CHECK_EQUAL(a.beta_rad(), b.beta_rad());
   }
 }
@@ -600,24 +607,18 @@ TEST(observer_peak_information, beta_follows_the_kinematics_without_information)
 // error of holding A and K over the period); an Euler input term (h in place
 // of (exp(l1 h) - 1) / l1) gave 0.088.
 TEST(observer_peak_information, reduced_pole_discretisation_against_a_fine_reference) {
-  Params p = testveh::params();
-  p.observer.gain = GainStructure::Decoupled;
-  const double mu = 0.9;
-  testveh::Vehicle car(p, mu);
-  Signals s;
-  StageValues d;
-  steady_corner_inputs(p, mu, car, s, d);
-  const float peak = float(1.5 * std::fabs(car.ay) / 9.80665);
+  const PeakCorner c;
+  const float peak = c.peak_mu(1.5);
   double b[2][100];
   const std::uint32_t subs[2] = {1u, 64u};
   for (int k = 0; k < 2; ++k) {
-    Params q = p;
+    Params q = c.p;
     q.observer.substeps = subs[k];
     Observer obs;
     obs.init(q);
-    obs.reset(float(car.beta() + 3.0 / kDeg), float(car.r));
+    obs.reset(float(c.car.beta() + 3.0 / kDeg), float(c.car.r));
     for (int n = 0; n < 100; ++n) {
-      obs.step(s, d, float(mu), 1.0f, peak);
+      obs.step(c.s, c.d, float(PeakCorner::kMu), 1.0f, peak);
       b[k][n] = obs.beta_rad();
     }
   }
