@@ -296,6 +296,58 @@ TEST(mu_estimator, utilised_friction_lifts_mu) {
   DOUBLES_EQUAL(p.tire.mu_default, me.published().mu, 1e-6);
 }
 
+// MuLowerBound's axle term in a steered steady corner, against forces built
+// from the balances (ISO 8855, each front wheel's force turned by delta; the
+// front lateral force shared in proportion to the loads, as the estimator's
+// model shares it): the front axle carries |F| / F_z = 1.06 while the
+// vehicle's |a| / g is 0.98. The steered front's lateral force points partly
+// backwards (the driving forces hold it, which a_x does not show) and the
+// outer front wheel's larger force has a yaw lever h_f sin(delta); without
+// either the bound read the front at 0.996.
+TEST(mu_estimator, lower_bound_reads_the_steered_front_axle) {
+  Params p = default_params();
+  p.observer.rolling_resistance = 0.0f;  // the accelerometer reads the tire forces alone
+  const double m = p.vehicle.mass_kg, lf = p.vehicle.cg_to_front_axle_m;
+  const double lr = p.vehicle.cg_to_rear_axle_m, hf = 0.5 * p.vehicle.track_front_m;
+  const double d = 0.2, sd = std::sin(d), cd = std::cos(d);  // rad
+  const double fz[4] = {800.0, 6400.0, 900.0, 5900.0};        // N: the inner wheels nearly unloaded
+  const double fx = 700.0;                                    // N, every wheel (wheel frame)
+  const double fyf = 7500.0;                                  // N, front axle (wheel frames)
+  const double fy_fl = fyf * fz[0] / (fz[0] + fz[1]), fy_fr = fyf - fy_fl;
+  // Steady (no yaw acceleration): the yaw moment of every force about the
+  // centre of gravity is zero; equal driving forces have no track moment.
+  const double fyr = (lf * (2.0 * fx * sd + fyf * cd) + hf * sd * (fy_fl - fy_fr)) / lr;
+  const double ay = (2.0 * fx * sd + fyf * cd + fyr) / m;        // m/s^2
+  const double ax = (2.0 * fx * cd - fyf * sd + 2.0 * fx) / m;   // m/s^2
+  const double n = lf * 2.0 * fx * sd;  // N m: the driving forces' yaw moment (front wheels turned)
+  const double front = std::hypot(2.0 * fx, fyf) / (fz[0] + fz[1]);
+  const double rear = std::hypot(2.0 * fx, fyr) / (fz[2] + fz[3]);
+  const double vehicle = std::hypot(ax, ay) / kGravity_mps2;
+  CHECK(front > rear + 0.1 && front > vehicle + 0.05);  // the case this test is about
+  LateralMuInput in;
+  in.valid = true;
+  in.speed_mps = 20.0f;
+  in.delta_rad = float(d);
+  in.lat_accel_mps2 = float(ay);
+  in.yaw_moment_nm = float(n);
+  for (int i = 0; i < 4; ++i) {
+    in.fx_n[i] = float(fx);
+    in.fz_n[i] = float(fz[i]);
+  }
+  MuEstimator me;
+  me.init(p, 0.01f);
+  const LateralMuResult none;
+  MuSample nos[4];
+  std::uint64_t t = 0;
+  for (int i = 0; i < 300; ++i) {
+    t += 10000;
+    me.step(t, nos, float(ax), float(ay), true, none, 20.0f, true, &in);
+  }
+  std::printf("\n  steered corner: front %.4f, rear %.4f, vehicle %.4f, MuLowerBound %.4f\n", front, rear,
+              vehicle, double(me.published().lower_bound));
+  DOUBLES_EQUAL(front, me.published().lower_bound, 0.002);
+}
+
 TEST_GROUP(mu_longitudinal_estimator){};
 
 TEST(mu_longitudinal_estimator, traction_phase_through_the_estimator) {
@@ -440,6 +492,8 @@ struct CornerResult {
   double mu_pub_end = 0.0;        // RoadFriction at the end
   double sigma_end = 0.0;         // MuUncertainty at the end
   double lb_end = 0.0;            // MuLowerBound at the end
+  double front_util_end = 0.0;    // the truth's front axle |F| / F_z at the end
+  double rear_util_end = 0.0;     // and the rear's
   bool any_lateral = false;       // MuFromLateral set at some tick
   double t_reach = -1.0;        // first time |a_y| >= 95 % of the target
   double mu_at_reach_1s = 0.0;  // mu 1 s after reaching the corner
@@ -448,6 +502,24 @@ struct CornerResult {
   double max_err_hold_deg = 0.0;  // over the steady corner
   double t_below_06 = -1.0;     // first time mu < 0.6, from the start of steering
 };
+
+// The truth's axle |F| / F_z (front, rear) from its own tire forces.
+void truth_axle_utilisation(const testveh::Vehicle& c, double u[2]) {
+  const double af = std::atan2(c.vy + c.lf * c.r, c.vx) - c.delta;
+  const double ar = std::atan2(c.vy - c.lr * c.r, c.vx);
+  const double L = c.lf + c.lr;
+  const double fs[2] = {0.5 * c.m * testveh::Vehicle::g * c.lr / L, 0.5 * c.m * testveh::Vehicle::g * c.lf / L};
+  for (int a = 0; a < 2; ++a) {
+    double fx = 0.0, fy = 0.0, fz = 0.0;
+    for (int i = 2 * a; i < 2 * a + 2; ++i) {
+      const double cs = (a == 0 ? c.cf : c.cr) * std::pow(c.fz[i] / fs[a], c.load_exp);
+      fy += testveh::Vehicle::arctan_fy(a == 0 ? af : ar, cs, c.mu, c.fz[i], c.fx[i]);
+      fx += c.fx[i];
+      fz += c.fz[i];
+    }
+    u[a] = std::hypot(fx, fy) / fz;
+  }
+}
 
 // Straight for 1 s, steering ramps in over 2 s to the steady-corner angle,
 // holds for 3 s. No traction (constant speed), no mu identification excitation.
@@ -477,6 +549,10 @@ CornerResult corner(Params p, double mu_true, double ay_target, double cs_scale)
     r.mu_pub_end = out.mu;
     r.sigma_end = out.mu_uncertainty;
     r.lb_end = out.mu_lower_bound;
+    double u[2];
+    truth_axle_utilisation(c, u);
+    r.front_util_end = u[0];
+    r.rear_util_end = u[1];
   });
   return r;
 }
@@ -506,19 +582,22 @@ TEST(mu_lateral, high_grip_road_with_a_low_default) {
   // would read it 9 % high).
   CHECK(r.any_lateral);
   DOUBLES_EQUAL(0.0, r.share_identified, 0.0);
-  // What the tires demonstrably transmit: in a steady corner at constant
-  // speed each axle carries m a_y l_other / L on the static load
-  // m g l_other / L, so both axles are at a_y / g = 1.2 (MuLowerBound's
-  // per-axle term). RoadFriction, the evidence raised to that bound, lies
-  // between the demonstration and the arctan truth's supremum 1.5 (its
-  // asymptote: no finite slip reaches it); a RoadFriction below the
-  // demonstrated 1.2 would be contradicted by the car itself.
-  std::printf("  MuLowerBound at the end %.3f\n", r.lb_end);
-  DOUBLES_EQUAL(1.2, r.lb_end, 0.03);
+  // What the tires demonstrably transmit: the larger axle's |F| / F_z
+  // (MuLowerBound's per-axle term). At 1.15 g and 18 deg of steering the
+  // steered wheels' track moment (the outer wheel's larger force turned by
+  // delta) puts the front axle at 1.34 and the rear at 1.00, not both at
+  // a_y / g. RoadFriction, the evidence raised to that bound, lies between
+  // the demonstration and the arctan truth's supremum 1.5 (its asymptote: no
+  // finite slip reaches it); a RoadFriction below the demonstrated grip would
+  // be contradicted by the car itself.
+  std::printf("  MuLowerBound at the end %.3f; the truth's axles |F| / F_z %.3f front, %.3f rear\n", r.lb_end,
+              r.front_util_end, r.rear_util_end);
+  CHECK(r.front_util_end > r.rear_util_end + 0.2);
+  DOUBLES_EQUAL(r.front_util_end, r.lb_end, 0.01);
   // RoadFriction: the demonstrated grip (the default raised to the bound),
-  // not above the truth's physical peak 1.5 / 1.18623 = 1.265.
+  // below the truth's supremum.
   CHECK(r.mu_pub_end >= r.lb_end - 1e-6);
-  CHECK(r.mu_pub_end <= 1.5 / kArctanPeakRatio);
+  CHECK(r.mu_pub_end < 1.5);
   DOUBLES_EQUAL(2.0, r.sigma_end, 0.0);
   CHECK(r.max_err_hold_deg < 0.5);
   CHECK(r.max_err_deg < 0.5);

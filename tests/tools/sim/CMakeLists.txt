@@ -44,10 +44,10 @@ if(Python3_Interpreter_FOUND)
   # than 0.05 above the road's mu in any run (bank, grade, roll tilt, sensor and vehicle-file
   # errors included; in the mu-step-down runs without the 2.35 s after the drop, which the
   # bound's window still holds), and at least 0.84 x the truth's peak u x mu of the last 2 s.
-  # The target is 0.85: two runs sit at 0.846 (brush/1.2/circle@90: the truth's u counts the
-  # load-sensitive mu(F_z), which the tires' |F|/F_z cannot show) and 0.850
-  # (mf/1.0/traction@70+lf_m05), listed in docs/results.md; 0.84 is asserted so that the test
-  # passes while they stay open, and fails on any regression below it.
+  # The target is 0.85: one run sits at 0.8497 (mf/1.0/traction@70+lf_m05: the vehicle file's
+  # l_f 5 % short puts 4.2 % too much static load on the front axle, which the bound divides
+  # by; its base run reads 0.88), listed in docs/results.md; 0.84 is asserted so that the test
+  # passes while it stays open, and fails on any regression below it.
   add_test(NAME eval_matrix_lower_bound COMMAND sh -c
     "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-plausibility --check-lower-bound --lower-bound-ratio-min 0.84     --jobs 2 --out ${_out}/matrix_lower_bound > ${_out}/matrix_lower_bound.md")
   set_tests_properties(eval_matrix_lower_bound PROPERTIES LABELS slow TIMEOUT 1800)
