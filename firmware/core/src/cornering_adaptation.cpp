@@ -43,14 +43,14 @@ float ramp(float x, float lo, float hi) { return clampf((x - lo) / (hi - lo), 0.
 /// The model's slip difference X = alpha_f - alpha_r (rad, into x_rad) for
 /// the measured axle lateral forces at the configured C (s = 1) and the model
 /// mu (law units), d the clamped road-wheel angle, cd its cosine floored at
-/// 0.5. False when the axle split is singular or X is not finite.
-bool model_slip_difference(const Params& p, const LateralMuInput& in, float mu, float d, float cd,
+/// 0.5, sd its sine. False when the axle split is singular or X is not finite.
+bool model_slip_difference(const Params& p, const LateralMuInput& in, float mu, float cd, float sd,
                            float& x_rad) {
   const float m = p.vehicle.mass_kg;
   const float lf = p.vehicle.cg_to_front_axle_m;
   const float lr = p.vehicle.cg_to_rear_axle_m;
   // Measured axle lateral forces (ISO 8855), as in solve_lateral_mu.
-  const float y_meas = m * in.lat_accel_mps2 - (in.fx_n[0] + in.fx_n[1]) * std::sin(d);
+  const float y_meas = m * in.lat_accel_mps2 - (in.fx_n[0] + in.fx_n[1]) * sd;
   const float mz_meas = p.vehicle.yaw_inertia_kgm2 * in.yaw_accel_radps2 - in.yaw_moment_nm;
   // Split over the axles, with the front track's moment of the steered
   // wheels' forces (h_f sin(delta) (F_FL - F_FR)): the model shares an
@@ -59,7 +59,7 @@ bool model_slip_difference(const Params& p, const LateralMuInput& in, float mu, 
   // difference alpha_f - alpha_r (a third of alpha_f) amplifies to 1.5 % in s.
   const float fzf = maxf(in.fz_n[0] + in.fz_n[1], kTireFzMin_n);
   const float share = (in.fz_n[0] - in.fz_n[1]) / fzf;  // (F_FL - F_FR) / (F_FL + F_FR)
-  const float kd = 0.5f * p.vehicle.track_front_m * std::sin(d);
+  const float kd = 0.5f * p.vehicle.track_front_m * sd;
   const float den = (lf + lr) * cd + kd * share;
   if (!(absf(den) > 0.1f)) {
     return false;
@@ -126,7 +126,8 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
   float fx_sum = 0.0f;
   for (int i = 0; i < 4; ++i) fx_sum += finite(in.fx_n[i]) ? in.fx_n[i] : 1.0e9f;
   const float d = clampf(in.delta_rad, -1.0f, 1.0f);
-  const float cd = maxf(std::cos(d), 0.5f);
+  const SinCos trig = steering_trig(in, d);
+  const float cd = maxf(trig.c, 0.5f);
   const float dalpha = wb * in.yaw_rate_radps / v - d;
   // Each condition is a weight that tapers to 0 over a band rather than a
   // hard gate: a sample near a limit then counts a little instead of all or
@@ -142,7 +143,7 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
     return false;
   }
   float x = 0.0f;
-  if (!model_slip_difference(*p_, in, mu, d, cd, x)) {
+  if (!model_slip_difference(*p_, in, mu, cd, trig.s, x)) {
     return false;
   }
   // Weighted least squares X = s dalpha through the origin, recursively

@@ -62,10 +62,18 @@ float rolling_resistance_share(const Params& p, float wheel_speed_radps) {
   return wheel_speed_radps >= 0.0f ? p.observer.rolling_resistance : -p.observer.rolling_resistance;
 }
 
+float direct_yaw_moment_angle(float delta_rad) {
+  return finite(delta_rad) ? clampf(delta_rad, -1.0f, 1.0f) : 0.0f;
+}
+
 float direct_yaw_moment(const Params& p, const float fx_n[4], float delta_rad) {
-  const float d = finite(delta_rad) ? clampf(delta_rad, -1.0f, 1.0f) : 0.0f;
-  const float c = std::cos(d);
-  const float s = std::sin(d);
+  const float d = direct_yaw_moment_angle(delta_rad);
+  return direct_yaw_moment(p, fx_n, SinCos{std::cos(d), std::sin(d)});
+}
+
+float direct_yaw_moment(const Params& p, const float fx_n[4], SinCos delta) {
+  const float c = delta.c;
+  const float s = delta.s;
   const float hf = 0.5f * p.vehicle.track_front_m;
   const float hr = 0.5f * p.vehicle.track_rear_m;
   const float lf = p.vehicle.cg_to_front_axle_m;

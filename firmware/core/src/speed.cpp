@@ -18,13 +18,17 @@ float wheel_y(const Params& p, int i) {
 }  // namespace
 
 float wheel_ground_speed(const Params& p, int i, float v, float vy, float r, float delta) {
+  return wheel_ground_speed(p, i, v, vy, r, SinCos{std::cos(delta), std::sin(delta)});
+}
+
+float wheel_ground_speed(const Params& p, int i, float v, float vy, float r, SinCos delta) {
   const float y = wheel_y(p, i);
   const float vx_w = v - r * y;
   if (i >= 2) {
     return vx_w;
   }
   const float vy_w = vy + r * p.vehicle.cg_to_front_axle_m;
-  return vx_w * std::cos(delta) + vy_w * std::sin(delta);
+  return vx_w * delta.c + vy_w * delta.s;
 }
 
 void SpeedEstimator::init(const Params& p, float dt_s) {
@@ -103,10 +107,11 @@ void SpeedEstimator::wheel_cg_speeds(const Signals& s, const StageValues& d, flo
   float* cand = w.cand;
   int& n = w.n;
   float& drive_nm = w.drive_nm;
-  // cos and sin of the steering angle once for both front wheels (libm calls
-  // of about 30 instructions each on the ECU, tools/ecu-profile).
-  const float cd = maxf(std::cos(delta), 0.5f);
-  const float sd = std::sin(delta);
+  // cos and sin of the steering angle: the period's (StageValues), once for
+  // both front wheels.
+  const SinCos trig = steering_trig(d, delta);
+  const float cd = maxf(trig.c, 0.5f);
+  const float sd = trig.s;
   for (int i = 0; i < 4; ++i) {
     if (!s.wheel_speed_ok[i]) {
       continue;

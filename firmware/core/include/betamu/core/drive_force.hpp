@@ -2,6 +2,7 @@
 // and the direct yaw moment N of the four longitudinal forces.
 #pragma once
 
+#include "betamu/core/signals.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
@@ -42,5 +43,10 @@ float rolling_resistance_share(const Params& p, float wheel_speed_radps);
 /// Direct yaw moment N about z (ISO 8855, N m) of the four longitudinal
 /// forces (N); the front forces are turned by delta_f (rad).
 float direct_yaw_moment(const Params& p, const float fx_n[4], float delta_rad);
+/// The angle direct_yaw_moment turns the front forces by: delta_f within
+/// [-1, 1] rad, 0 when not finite.
+float direct_yaw_moment_angle(float delta_rad);
+/// The same with cos and sin of direct_yaw_moment_angle(delta_f) given.
+float direct_yaw_moment(const Params& p, const float fx_n[4], SinCos delta);
 
 }  // namespace betamu::core

@@ -23,7 +23,9 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
+#include "betamu/core/signals.hpp"
 #include "betamu/params.hpp"
 
 namespace betamu::core {
@@ -97,7 +99,18 @@ struct LateralMuInput {
   float mu_current = 0.9f;           ///< the mu the observer uses now (the hypothesis to test)
   float cornering_scale = 1.0f;      ///< identified scale on both configured C (cornering_adaptation.hpp), 1
   bool valid = false;                ///< inputs valid and the observer running
+  /// cos and sin of delta_rad clamped to [-1, 1] rad, computed once a period
+  /// (Estimator::filter_lateral_inputs) for the lateral solution, the
+  /// stiffness adaptation and MuLowerBound's axle term; read through
+  /// steering_trig, which checks the angle (a hand-built input computes them).
+  float trig_delta_rad = std::numeric_limits<float>::quiet_NaN();  ///< the angle trig holds, rad
+  SinCos trig;
 };
+
+/// cos and sin of delta_rad (the clamped angle of in): in's when it holds that angle.
+inline SinCos steering_trig(const LateralMuInput& in, float delta_rad) {
+  return cached_trig(in.trig_delta_rad, in.trig, delta_rad);
+}
 
 struct LateralMuResult {
   float mu = 0.0f;             ///< mu that makes both axles' model forces equal the measured ones

@@ -7,7 +7,10 @@
 // (docs/observer.md, "One step").
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 
 #include "betamu/params.hpp"
 
@@ -64,6 +67,12 @@ struct Signals {
 /// its part in order (offsets, then loads and forces, then speed). The later
 /// stages (speed, the observer) read it by const reference beside the
 /// Signals: their inputs are these two and a few stage-specific values.
+/// cos and sin of an angle, 1.
+struct SinCos {
+  float c = 1.0f;
+  float s = 0.0f;
+};
+
 struct StageValues {
   float yaw_rate_radps = 0.0f;   ///< gamma, offset removed (0 when not ok), rad/s
   float lat_accel_mps2 = 0.0f;   ///< a_y, offset removed (0 when not ok), m/s^2
@@ -74,7 +83,32 @@ struct StageValues {
   float speed_mps = 0.0f;        ///< the speed estimate of this period, m/s
   bool speed_ok = false;         ///< a speed source exists
   bool beta_observable = false;  ///< speed, yaw rate, a_y and steering usable, v >= observer.min_speed
+  /// cos and sin of the period's steering angle, computed once (Estimator::step)
+  /// for the stages that turn the front wheels' forces and speeds (libm calls of
+  /// about 25 instructions each on the host, 55 on the ECU: six pairs a period
+  /// before). Read through steering_trig, which checks the angle.
+  float trig_delta_rad = std::numeric_limits<float>::quiet_NaN();  ///< the angle trig holds, rad
+  SinCos trig;
+  void set_steering_trig(float delta_rad) {
+    trig_delta_rad = delta_rad;
+    trig = SinCos{std::cos(delta_rad), std::sin(delta_rad)};
+  }
 };
+
+/// cos and sin of delta_rad: d's, computed once a period, when d holds that
+/// very angle (the same bits), else computed here. Bit-identical to calling
+/// std::cos and std::sin at each site, and never stale for a StageValues
+/// built without set_steering_trig (a test's).
+inline SinCos cached_trig(float cached_rad, SinCos cached, float delta_rad) {
+  std::uint32_t a = 0u, b = 0u;
+  std::memcpy(&a, &delta_rad, sizeof a);
+  std::memcpy(&b, &cached_rad, sizeof b);
+  if (a == b) return cached;
+  return SinCos{std::cos(delta_rad), std::sin(delta_rad)};
+}
+inline SinCos steering_trig(const StageValues& d, float delta_rad) {
+  return cached_trig(d.trig_delta_rad, d.trig, delta_rad);
+}
 
 /// The validation stage: the values of in, each flagged ok only if the
 /// vehicle has the input (p.inputs.*), its *_valid flag is set, and it is

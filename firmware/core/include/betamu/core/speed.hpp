@@ -85,5 +85,8 @@ class SpeedEstimator {
 /// the slip ratio.
 float wheel_ground_speed(const Params& p, int i, float v_mps, float vy_mps, float yaw_rate_radps,
                          float delta_rad);
+/// The same with cos and sin of the steering angle given.
+float wheel_ground_speed(const Params& p, int i, float v_mps, float vy_mps, float yaw_rate_radps,
+                         SinCos delta);
 
 }  // namespace betamu::core
