@@ -105,12 +105,35 @@ class LogSource final : public betamu::task::FrameSource {
   char line_[256] = {};
 };
 
+/// The tick's sent frames, kept as the CAN controller's transmit mailboxes
+/// keep them, and written to the output log as candump lines by write_tick()
+/// after the tick: the cost measured around ControlTask::tick excludes the
+/// text formatting and the semihosting I/O on the output side as it does on
+/// the input side (load_tick_frames). A frame beyond the tick's capacity
+/// (never: the task sends at most kMaxTxFramesPerTick) is written at once.
 class LogSink final : public betamu::task::FrameSink {
  public:
   LogSink(betamu::ecu::SemihostWriter& w, const char* iface) : w_(w), iface_(iface) {}
   std::uint64_t time_us = 0;
   std::uint32_t frames = 0;
   bool send(const betamu::hal::CanFrame& f) override {
+    if (held_ < kCapacity) {
+      tick_[held_++] = f;
+      return true;
+    }
+    return write(f);
+  }
+  /// Writes the frames the tick sent, in their order; false on a format error.
+  bool write_tick() {
+    bool ok = true;
+    for (std::uint32_t i = 0; i < held_; ++i) ok = write(tick_[i]) && ok;
+    held_ = 0;
+    return ok;
+  }
+
+ private:
+  static constexpr std::uint32_t kCapacity = betamu::task::kMaxTxFramesPerTick;
+  bool write(const betamu::hal::CanFrame& f) {
     char line[64];
     const std::uint32_t n = betamu::ecu::format_candump_line(time_us, iface_, f, line, sizeof(line));
     if (n == 0u) return false;
@@ -118,10 +141,10 @@ class LogSink final : public betamu::task::FrameSink {
     ++frames;
     return true;
   }
-
- private:
   betamu::ecu::SemihostWriter& w_;
   const char* iface_;
+  betamu::hal::CanFrame tick_[kCapacity] = {};
+  std::uint32_t held_ = 0;
 };
 
 /// This tick's frames, read from the log before the tick so that the cost
@@ -228,6 +251,7 @@ int main() {
     // The body every loop shares, at the log's time of this period.
     betamu::task::run_tick(g_task, info, t, tick_frames, sink, &exec_clock);
     const std::uint64_t c1 = g_timebase.now_counts();
+    if (!sink.write_tick()) return fail("a sent frame could not be written as a candump line");
     const std::uint64_t cost = c1 - c0;
     cost_total += cost;
     cost_max = cost > cost_max ? cost : cost_max;
