@@ -287,8 +287,9 @@ LatGeometry lat_geometry(const Params& p, const LateralMuInput& in) {
   g.wb = lf + g.lr;
   const float v = maxf(in.speed_mps, 1.0f);
   const float d = clampf(in.delta_rad, -1.0f, 1.0f);
-  const float cd = maxf(std::cos(d), 0.5f);
-  const float sd = std::sin(d);
+  const SinCos trig = steering_trig(in, d);
+  const float cd = maxf(trig.c, 0.5f);
+  const float sd = trig.s;
   const float fxf = in.fx_n[0] + in.fx_n[1];
   const float hf = 0.5f * p.vehicle.track_front_m;
   // Measured lateral force and yaw moment of the tires' lateral forces
@@ -765,22 +766,62 @@ void MuEstimator::hold_model(std::uint64_t t, bool event) {
                     ? clampf(event_conf_ * (1.0f - age_us / maxf(hold_us, 1.0f)), 0.0f, 1.0f)
                     : 0.0f;
 }
+namespace {
+/// MuEstimator::axle_utilisation's longitudinal forces of the front and rear
+/// axle (each in its wheels' frame, magnitudes, N) from the x balance, for the
+/// front axle's lateral force fy_front (N), cd = cos(delta) floored at 0.5,
+/// sd = sin(delta), the driving-force observer's forces fx_obs and the axle
+/// loads fz (N).
+void axle_longitudinal_forces(const Params& p, float ax, float fy_front, float cd, float sd,
+                              const float fx_obs[4], const float fz[2], float fx[2]) {
+  const float m = p.vehicle.mass_kg;
+  const float fxf = fx_obs[0] + fx_obs[1];
+  const float fxr = fx_obs[2] + fx_obs[3];
+  // F_x,f cos(delta) + F_x,r, less the rolling resistance. The balance's
+  // steering term counts only as far as the driving-force observer's forces
+  // confirm it: a force the tires do not carry (a test rig's speed hold, a
+  // sender that subtracts gravity on a grade) would otherwise read as grip,
+  // and a lower bound rests on no single model's claim. |m a_x| caps only
+  // the confirmation (friction brakes, which no motor current shows): the
+  // result never exceeds the balance, which under braking in a corner reads
+  // |m a_x| less F_y,f sin(delta), the tires' own force.
+  const float fx_balance = absf(m * ax + fy_front * sd);
+  const float fx_confirmed = maxf(absf(m * ax), absf(fxf * cd + fxr));
+  const float fx_vehicle =
+      maxf(minf(fx_balance, fx_confirmed) - m * p.observer.rolling_resistance * kGravity_mps2, 0.0f);
+  // The split: the observed driving forces' shares while their sum is at
+  // least 0.05 m g and both axles' forces have its sign; else the loads'.
+  const float sum = fxf + fxr;
+  float share_f = fz[0] / maxf(fz[0] + fz[1], 1.0f);
+  if (absf(sum) >= 0.05f * m * kGravity_mps2 && fxf * sum >= 0.0f && fxr * sum >= 0.0f) {
+    share_f = clampf(fxf / sum, 0.0f, 1.0f);
+  }
+  // F_x,f + F_x,r from the balance's sum (the front's share counts cos(delta)).
+  const float fx_total = fx_vehicle / (1.0f - share_f * (1.0f - cd));
+  fx[0] = share_f * fx_total;
+  fx[1] = (1.0f - share_f) * fx_total;
+}
+}  // namespace
+
 float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
-  // The axle forces the measurements imply (single track, ISO 8855): the
-  // tires' lateral force m a_y - F_x,front sin(delta) and their yaw moment
-  // Iz gamma_dot - N, split over the axles by the moment balance about each
-  // axle. The longitudinal forces (each in its wheel's frame) from the x
-  // balance m a_x = F_x,f cos(delta) + F_x,r - F_y,f sin(delta): the steered
-  // front's lateral force points partly backwards and the driving forces hold
-  // it, which a_x does not show (the matrix's 1.2 g circle on mu 1.2 steers
-  // 12.5 deg: 1 600 N of the wheels' 2 700 N, a_x 0.7 m/s^2). Its magnitude
-  // less the rolling resistance m f_r g (which decelerates without grip, as
-  // in MuLowerBound's vehicle term; the safe side under traction), split over
-  // the axles as the driving-force observer's forces are (as the loads while
-  // they are small or disagree in sign): the magnitude from the accelerometer
-  // and the lateral split, so that neither the vehicle file's mass (it
-  // cancels against the loads, which scale with it) nor the motor constant
-  // K_t enters. Each axle's |F| / F_z with its estimated load. The
+  // The axle forces the measurements imply (ISO 8855), each in its wheels'
+  // frame: the tires' lateral force m a_y - F_x,front sin(delta) and their
+  // yaw moment Iz gamma_dot - N, split over the axles by the moment balance
+  // about the rear axle and the lateral sum. The longitudinal forces from
+  // the x balance m a_x = F_x,f cos(delta) + F_x,r - F_y,f sin(delta): the
+  // steered front's lateral force points partly backwards and the driving
+  // forces hold it, which a_x does not show (the matrix's 1.2 g circle on
+  // mu 1.2 steers 12.5 deg: 1 600 N of the wheels' 2 700 N, a_x 0.7 m/s^2).
+  // Its magnitude less the rolling resistance m f_r g (which decelerates
+  // without grip, as in MuLowerBound's vehicle term; the safe side under
+  // traction), split over the axles as the driving-force observer's forces
+  // are (as the loads while they are small or disagree in sign). The
+  // magnitudes come from the accelerometer and the lateral split, so the
+  // vehicle file's mass cancels against the loads (which scale with it); the
+  // motor constant K_t enters only through the front driving forces' lateral
+  // part F_x,f sin(delta) and the confirmation below, which never raises the
+  // longitudinal force above the balance. Each axle's |F| / F_z with its
+  // estimated load. The
   // larger axle's ratio is what the truth's utilisation u x mu counts; the
   // vehicle's |a| / g is the load-weighted mean of the two and reads the
   // larger one low by up to the axles' imbalance (0.1-0.2 in a lane change,
@@ -794,16 +835,19 @@ float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
   const float lr = p_->vehicle.cg_to_rear_axle_m;
   const float wb = lf + lr;
   const float d = clampf(in.delta_rad, -1.0f, 1.0f);
-  const float cd = maxf(std::cos(d), 0.5f);
-  const float sd = std::sin(d);
+  const SinCos trig = steering_trig(in, d);
+  const float cd = maxf(trig.c, 0.5f);
+  const float sd = trig.s;
   const float fxf = in.fx_n[0] + in.fx_n[1];
-  const float fxr = in.fx_n[2] + in.fx_n[3];
   const float y = m * in.lat_accel_mps2 - fxf * sd;
   const float mz = iz * in.yaw_accel_radps2 - in.yaw_moment_nm;
   const float fz[2] = {in.fz_n[0] + in.fz_n[1], in.fz_n[2] + in.fz_n[3]};
   // The moment balance about the rear axle, with the steered wheels' track
   // moment h_f sin(delta) (F_FL - F_FR) and the front force shared in
-  // proportion to the loads (as the lateral solution's model shares it):
+  // proportion to the loads (the lateral solution's tire model shares it in
+  // proportion to each tire's force at its load: the same with the default
+  // observer.cornering_load_exponent 1 and equal driving forces; a less than
+  // proportional share reads the front up to 0.005 high):
   // F_y,f (L cos(delta) + h_f sin(delta) (F_z,FL - F_z,FR) / F_z,f) = l_r y + Mz.
   // Without it the front axle read 5.5 % low on the matrix's 1.2 g circle
   // (12.5 deg of steering, the inner front wheel at 10 % of the axle's load).
@@ -812,26 +856,8 @@ float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
   const float lever_f = maxf(wb * cd + hf * sd * rz, 0.5f * wb * cd);
   const float fy_f = (lr * y + mz) / lever_f;
   const float fy[2] = {fy_f, y - fy_f * cd};
-  // F_x,f cos(delta) + F_x,r, less the rolling resistance. The balance's
-  // steering term counts only as far as the driving-force observer's forces
-  // confirm it: a force the tires do not carry (a test rig's speed hold, a
-  // sender that subtracts gravity on a grade) would otherwise read as grip,
-  // and a lower bound rests on no single model's claim. |m a_x| alone
-  // (friction brakes, which no motor current shows) counts as before.
-  const float fx_balance = absf(m * ax + fy[0] * sd);
-  const float fx_confirmed = maxf(absf(m * ax), absf(fxf * cd + fxr));
-  const float fx_vehicle =
-      maxf(minf(fx_balance, fx_confirmed) - m * p_->observer.rolling_resistance * kGravity_mps2, 0.0f);
-  // The split: the observed driving forces' shares while their sum is at
-  // least 0.05 m g and both axles' forces have its sign; else the loads'.
-  const float sum = fxf + fxr;
-  float share_f = fz[0] / maxf(fz[0] + fz[1], 1.0f);
-  if (absf(sum) >= 0.05f * m * kGravity_mps2 && fxf * sum >= 0.0f && fxr * sum >= 0.0f) {
-    share_f = clampf(fxf / sum, 0.0f, 1.0f);
-  }
-  // F_x,f + F_x,r from the balance's sum (the front's share counts cos(delta)).
-  const float fx_total = fx_vehicle / (1.0f - share_f * (1.0f - cd));
-  const float fx[2] = {share_f * fx_total, (1.0f - share_f) * fx_total};
+  float fx[2];
+  axle_longitudinal_forces(*p_, ax, fy_f, cd, sd, in.fx_n, fz, fx);
   float best = 0.0f;
   for (int a = 0; a < 2; ++a) {
     if (!(fz[a] > 0.05f * m * kGravity_mps2) || !finite(fy[a]) || !finite(fx[a])) {

@@ -296,42 +296,51 @@ TEST(mu_estimator, utilised_friction_lifts_mu) {
   DOUBLES_EQUAL(p.tire.mu_default, me.published().mu, 1e-6);
 }
 
-// MuLowerBound's axle term in a steered steady corner, against forces built
+// MuLowerBound's axle term in steered steady corners, against forces built
 // from the balances (ISO 8855, each front wheel's force turned by delta; the
 // front lateral force shared in proportion to the loads, as the estimator's
-// model shares it): the front axle carries |F| / F_z = 1.06 while the
-// vehicle's |a| / g is 0.98. The steered front's lateral force points partly
-// backwards (the driving forces hold it, which a_x does not show) and the
-// outer front wheel's larger force has a yaw lever h_f sin(delta); without
-// either the bound read the front at 0.996.
-TEST(mu_estimator, lower_bound_reads_the_steered_front_axle) {
+// model shares it; the driving forces all seen by the driving-force
+// observer). The steered front's lateral force points partly backwards (the
+// driving forces hold it, which a_x does not show) and the outer front
+// wheel's larger force has a yaw lever h_f sin(delta); without either the
+// bound read the first case's front axle (|F| / F_z 1.06, the vehicle's
+// |a| / g 0.98) at 0.996.
+namespace {
+struct SteeredCase {
+  double delta_rad, fx_front_n, fx_rear_n, fy_front_n;  // per wheel F_x (wheel frame), front axle F_y
+  double fz_n[4];
+};
+struct SteeredResult {
+  double front = 0.0, rear = 0.0, vehicle = 0.0, bound = 0.0;
+};
+SteeredResult steered_corner_bound(const SteeredCase& k) {
   Params p = default_params();
   p.observer.rolling_resistance = 0.0f;  // the accelerometer reads the tire forces alone
   const double m = p.vehicle.mass_kg, lf = p.vehicle.cg_to_front_axle_m;
   const double lr = p.vehicle.cg_to_rear_axle_m, hf = 0.5 * p.vehicle.track_front_m;
-  const double d = 0.2, sd = std::sin(d), cd = std::cos(d);  // rad
-  const double fz[4] = {800.0, 6400.0, 900.0, 5900.0};        // N: the inner wheels nearly unloaded
-  const double fx = 700.0;                                    // N, every wheel (wheel frame)
-  const double fyf = 7500.0;                                  // N, front axle (wheel frames)
+  const double sd = std::sin(k.delta_rad), cd = std::cos(k.delta_rad);
+  const double* fz = k.fz_n;
+  const double fxf = 2.0 * k.fx_front_n, fxr = 2.0 * k.fx_rear_n, fyf = k.fy_front_n;
   const double fy_fl = fyf * fz[0] / (fz[0] + fz[1]), fy_fr = fyf - fy_fl;
   // Steady (no yaw acceleration): the yaw moment of every force about the
-  // centre of gravity is zero; equal driving forces have no track moment.
-  const double fyr = (lf * (2.0 * fx * sd + fyf * cd) + hf * sd * (fy_fl - fy_fr)) / lr;
-  const double ay = (2.0 * fx * sd + fyf * cd + fyr) / m;        // m/s^2
-  const double ax = (2.0 * fx * cd - fyf * sd + 2.0 * fx) / m;   // m/s^2
-  const double n = lf * 2.0 * fx * sd;  // N m: the driving forces' yaw moment (front wheels turned)
-  const double front = std::hypot(2.0 * fx, fyf) / (fz[0] + fz[1]);
-  const double rear = std::hypot(2.0 * fx, fyr) / (fz[2] + fz[3]);
-  const double vehicle = std::hypot(ax, ay) / kGravity_mps2;
-  CHECK(front > rear + 0.1 && front > vehicle + 0.05);  // the case this test is about
+  // centre of gravity is zero; equal driving forces on an axle have no track
+  // moment.
+  const double fyr = (lf * (fxf * sd + fyf * cd) + hf * sd * (fy_fl - fy_fr)) / lr;
+  const double ay = (fxf * sd + fyf * cd + fyr) / m;  // m/s^2
+  const double ax = (fxf * cd - fyf * sd + fxr) / m;  // m/s^2
+  const double n = lf * fxf * sd;  // N m: the driving forces' yaw moment (front wheels turned)
+  SteeredResult r;
+  r.front = std::hypot(fxf, fyf) / (fz[0] + fz[1]);
+  r.rear = std::hypot(fxr, fyr) / (fz[2] + fz[3]);
+  r.vehicle = std::hypot(ax, ay) / kGravity_mps2;
   LateralMuInput in;
   in.valid = true;
   in.speed_mps = 20.0f;
-  in.delta_rad = float(d);
+  in.delta_rad = float(k.delta_rad);
   in.lat_accel_mps2 = float(ay);
   in.yaw_moment_nm = float(n);
   for (int i = 0; i < 4; ++i) {
-    in.fx_n[i] = float(fx);
+    in.fx_n[i] = float(i < 2 ? k.fx_front_n : k.fx_rear_n);
     in.fz_n[i] = float(fz[i]);
   }
   MuEstimator me;
@@ -343,9 +352,34 @@ TEST(mu_estimator, lower_bound_reads_the_steered_front_axle) {
     t += 10000;
     me.step(t, nos, float(ax), float(ay), true, none, 20.0f, true, &in);
   }
-  std::printf("\n  steered corner: front %.4f, rear %.4f, vehicle %.4f, MuLowerBound %.4f\n", front, rear,
-              vehicle, double(me.published().lower_bound));
-  DOUBLES_EQUAL(front, me.published().lower_bound, 0.002);
+  r.bound = me.published().lower_bound;
+  return r;
+}
+}  // namespace
+
+TEST(mu_estimator, lower_bound_reads_the_steered_front_axle) {
+  const SteeredCase cases[] = {
+      // traction in a tight left corner, the inner wheels nearly unloaded
+      {0.2, 700.0, 700.0, 7500.0, {800.0, 6400.0, 900.0, 5900.0}},
+      // regenerative braking on all four motors in a left corner
+      {0.15, -800.0, -800.0, 6000.0, {1500.0, 6000.0, 1600.0, 5200.0}},
+      // countersteer (steering right, the car turning left), rear drive
+      {-0.1, 0.0, 1200.0, 3000.0, {2200.0, 5200.0, 1800.0, 4800.0}},
+      // large steering with strong traction: the wheels' sum F_x,f + F_x,r
+      // is 6.6 % more than what the x balance shows, F_x,f cos(delta) + F_x,r
+      {0.5, 1500.0, 1500.0, 3000.0, {2600.0, 4600.0, 2800.0, 3800.0}},
+  };
+  for (const SteeredCase& k : cases) {
+    const SteeredResult r = steered_corner_bound(k);
+    const double expected = std::fmax(std::fmax(r.front, r.rear), r.vehicle);
+    std::printf("\n  delta %+.2f rad: front %.4f, rear %.4f, vehicle %.4f, MuLowerBound %.4f", k.delta_rad,
+                r.front, r.rear, r.vehicle, r.bound);
+    DOUBLES_EQUAL(expected, r.bound, 0.002);
+  }
+  std::printf("\n");
+  // The case this test is about: the front axle well above the vehicle.
+  const SteeredResult r0 = steered_corner_bound(cases[0]);
+  CHECK(r0.front > r0.rear + 0.1 && r0.front > r0.vehicle + 0.05);
 }
 
 TEST_GROUP(mu_longitudinal_estimator){};
