@@ -252,25 +252,24 @@ void ControlTask::drain(std::uint64_t tick_time_us, FrameSource& rx) {
 }
 
 void ControlTask::refresh_samples(std::uint64_t tick_time_us) {
-  auto refresh = [this, tick_time_us](Sample& s, RxMsg msg) {
-    const std::uint32_t i = idx(msg);
-    s.age_us = (frame_seen_[i] && tick_time_us >= frame_rx_us_[i]) ? tick_time_us - frame_rx_us_[i]
-                                                                   : 0u;
-    s.usable = expected(msg) && frame_seen_[i] && !rx_.missing(msg, tick_time_us) && s.valid_bit;
-    s.aligned = aligned_value(s, tick_time_us, align_delay_us_, s.instant_us);
-  };
+  // What a frame's signals share (its age, whether it is expected, seen and
+  // not missing) once per frame, then each signal's Valid bit and value.
+  report_.align_delay_us = align_delay_us_;
   for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
+    const RxMsg msg = static_cast<RxMsg>(i);
+    const std::uint64_t age =
+        (frame_seen_[i] && tick_time_us >= frame_rx_us_[i]) ? tick_time_us - frame_rx_us_[i] : 0u;
+    const bool frame_usable = expected(msg) && frame_seen_[i] && !rx_.missing(msg, tick_time_us);
+    report_.frame_seen[i] = frame_seen_[i];
+    report_.frame_age_us[i] = age;
     const protocol::RxFrameRow& row = protocol::kRxFrames[i];
     const std::uint32_t first = static_cast<std::uint32_t>(row.first_signal);
     for (std::uint32_t k = 0; k < row.signal_count; ++k) {
-      refresh(samples_[first + k], static_cast<RxMsg>(i));
+      Sample& s = samples_[first + k];
+      s.age_us = age;
+      s.usable = frame_usable && s.valid_bit;
+      s.aligned = aligned_value(s, tick_time_us, align_delay_us_, s.instant_us);
     }
-  }
-  report_.align_delay_us = align_delay_us_;
-  for (std::uint32_t i = 0; i < protocol::kRxMsgCount; ++i) {
-    report_.frame_seen[i] = frame_seen_[i];
-    report_.frame_age_us[i] =
-        (frame_seen_[i] && tick_time_us >= frame_rx_us_[i]) ? tick_time_us - frame_rx_us_[i] : 0u;
   }
 }
 
