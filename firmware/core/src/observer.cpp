@@ -175,23 +175,20 @@ bool guard_state(Eigen::Vector2f& xn, float yaw_rate_radps) {
 }  // namespace
 
 namespace {
-/// Tangent and secant of the law's shape s(x) (per unit of k_x C; the brush
-/// law's in x = tan(alpha)) at utilisation u = |F| / (k_x mu F_z), clamped
-/// to [0, 0.999] (at the peak the tangent would be 0 and the slip infinite).
-void law_slopes(TireLaw law, float u, float& tangent, float& secant) {
+/// Tangent of the law's shape s(x) per unit of its initial slope (k_x C; the
+/// brush law's in x = tan(alpha)), dF/dalpha / (k_x C), at utilisation
+/// u = |F| / (k_x mu F_z), clamped to [0, 0.999] (at the peak the tangent
+/// would be 0 and the slip infinite).
+float law_tangent(TireLaw law, float u) {
   const float uc = clampf(u, 0.0f, 0.999f);
   if (law == TireLaw::Brush) {
-    // u = 1 - (1 - t)^3, t = C x / (3 mu F_z): s' = (1 - t)^2, s / x = u / (3 t).
+    // u = 1 - (1 - t)^3, t = C x / (3 mu F_z): s' = (1 - t)^2 = (1 - u)^(2/3).
     const float t = 1.0f - std::cbrt(1.0f - uc);
-    tangent = (1.0f - t) * (1.0f - t);
-    secant = t > 1.0e-6f ? uc / (3.0f * t) : 1.0f;
-    return;
+    return (1.0f - t) * (1.0f - t);
   }
-  // u = (2/pi) atan(z), z = tan(h), h = pi u / 2: s' = cos^2 h, s / x = h cos h / sin h.
-  const float h = 0.5f * kPi * uc;
-  const float c = std::cos(h);
-  tangent = c * c;
-  secant = h > 1.0e-4f ? h * c / std::sin(h) : 1.0f;
+  // u = (2/pi) atan(z), h = pi u / 2: s' = 1 / (1 + z^2) = cos^2 h.
+  const float c = std::cos(0.5f * kPi * uc);
+  return c * c;
 }
 }  // namespace
 
@@ -207,17 +204,15 @@ float beta_information(const Params& p, const StageValues& d, float mu, const fl
   // delta.
   const float fy_sum = m * d.lat_accel_mps2 - (d.fx_n[0] + d.fx_n[1]) * sin_delta;
   const float fy[2] = {fy_sum * lr / (wb * maxf(cos_delta, 0.5f)), fy_sum * lf / wb};  // N
-  float num = 0.0f;  // sum k_x C tangent, N/rad
-  float den = 0.0f;  // sum k_x C secant, N/rad
+  float num = 0.0f;  // sum dF/dalpha = sum k_x C tangent, N/rad
+  float den = 0.0f;  // sum k_x C, N/rad
   for (int axle = 0; axle < 2; ++axle) {
     const int i0 = 2 * axle;
     const float cap = mu * (kx[i0] * d.fz_n[i0] + kx[i0 + 1] * d.fz_n[i0 + 1]);  // the axle's peak force, N
     const float c = kx[i0] * c_n_per_rad[i0] + kx[i0 + 1] * c_n_per_rad[i0 + 1];  // N/rad
     const float u = cap > 1.0f ? absf(fy[axle]) / cap : 0.0f;                     // 1
-    float ta = 1.0f, se = 1.0f;
-    law_slopes(p.tire.law, u, ta, se);
-    num += c * ta;
-    den += c * se;
+    num += c * law_tangent(p.tire.law, u);
+    den += c;
   }
   // Any non-finite input (not reachable from the estimator, whose inputs
   // are validated) gives the full pole.

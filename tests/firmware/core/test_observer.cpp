@@ -461,8 +461,8 @@ TEST_GROUP(observer_peak_information){};
 namespace {
 // The decoupled gain's parameters and the test vehicle settled in a 6 m/s^2
 // corner at 20 m/s on mu 0.9, with the observer's inputs of that state and
-// the peak_mu that rates both axles at u = 2/3 (share 0.41 for the arctan
-// law: sin(pi u) / (pi u)).
+// the peak_mu that rates both axles at u = 2/3 (share 0.25 for the arctan
+// law: cos^2(pi u / 2)).
 struct PeakCorner {
   static constexpr double kMu = 0.9;
   PeakCorner() : p(testveh::params()), car(p, kMu) {
@@ -483,9 +483,10 @@ struct PeakCorner {
 
 // beta_information against its closed forms: with both axles at the same
 // utilisation u (static axle loads in the l_r : l_f split, the lateral force
-// split likewise) the share is the law's tangent / secant at u whatever the
-// stiffnesses: sin(pi u) / (pi u) for the arctan law, 3 t (1 - t)^2 / u with
-// t = 1 - cbrt(1 - u) for the brush law; 1 at u = 0, near 0 at the peak.
+// split likewise) the share is the law's tangent over its initial slope at u
+// whatever the stiffnesses: cos^2(pi u / 2) for the arctan law (dF/dalpha =
+// C / (1 + z^2), u = (2/pi) atan z), (1 - u)^(2/3) for the brush law
+// (dF/dalpha = C (1 - t)^2, u = 1 - (1 - t)^3); 1 at u = 0, near 0 at the peak.
 TEST(observer_peak_information, share_against_the_closed_forms) {
   Params p = testveh::params();
   const double m = p.vehicle.mass_kg, lf = p.vehicle.cg_to_front_axle_m, lr = p.vehicle.cg_to_rear_axle_m;
@@ -500,12 +501,8 @@ TEST(observer_peak_information, share_against_the_closed_forms) {
     p.tire.law = law;
     for (double u : {0.0, 0.1, 0.3, 0.5, 0.7, 0.9, 0.97}) {
       d.lat_accel_mps2 = float(u * mu * g);
-      double expect = 1.0;
-      if (u > 0.0 && law == TireLaw::Arctan) expect = std::sin(M_PI * u) / (M_PI * u);
-      if (u > 0.0 && law == TireLaw::Brush) {
-        const double t = 1.0 - std::cbrt(1.0 - u);
-        expect = 3.0 * t * (1.0 - t) * (1.0 - t) / u;
-      }
+      const double expect = law == TireLaw::Arctan ? std::pow(std::cos(0.5 * M_PI * u), 2.0)
+                                                   : std::pow(1.0 - u, 2.0 / 3.0);
       const double w = beta_information(p, d, float(mu), c, kx1);
       DOUBLES_EQUAL(expect, w, 2.0e-5);
       // Negative a_y: the same share.
@@ -528,27 +525,16 @@ TEST(observer_peak_information, share_against_the_closed_forms) {
       dd.lat_accel_mps2 = float((u * mu * g * m + 2.0 * fx * std::sin(dl)) / m);
       const double uf = u / std::cos(dl), ur = u;
       const double cf = c[0] + c[1], cr = c[2] + c[3];
-      auto slopes = [&](double uu, double& ta, double& se) {
+      auto tangent = [&](double uu) {
         uu = std::fmin(uu, 0.999);
-        if (law == TireLaw::Arctan) {
-          const double h = 0.5 * M_PI * uu;
-          ta = std::cos(h) * std::cos(h);
-          se = uu > 0.0 ? h * std::cos(h) / std::sin(h) : 1.0;
-        } else {
-          const double t = 1.0 - std::cbrt(1.0 - uu);
-          ta = (1.0 - t) * (1.0 - t);
-          se = uu > 0.0 ? uu / (3.0 * t) : 1.0;
-        }
+        return law == TireLaw::Arctan ? std::pow(std::cos(0.5 * M_PI * uu), 2.0) : std::pow(1.0 - uu, 2.0 / 3.0);
       };
-      double taf, sef, tar, ser;
-      slopes(uf, taf, sef);
-      slopes(ur, tar, ser);
-      DOUBLES_EQUAL((cf * taf + cr * tar) / (cf * sef + cr * ser),
+      DOUBLES_EQUAL((cf * tangent(uf) + cr * tangent(ur)) / (cf + cr),
                     beta_information(p, dd, float(mu), c, kx1, float(std::cos(dl)), float(std::sin(dl))), 3.0e-5);
     }
     // At and past the peak (u clamped to 0.999): almost nothing left.
     d.lat_accel_mps2 = float(1.3 * mu * g);
-    CHECK(beta_information(p, d, float(mu), c, kx1) < (law == TireLaw::Arctan ? 0.002 : 0.03));
+    CHECK(beta_information(p, d, float(mu), c, kx1) < (law == TireLaw::Arctan ? 1.0e-5 : 0.011));
     // Non-finite inputs (not reachable from the estimator): the full pole.
     d.lat_accel_mps2 = std::nanf("");
     DOUBLES_EQUAL(1.0, beta_information(p, d, float(mu), c, kx1), 0.0);
@@ -569,8 +555,8 @@ TEST(observer_peak_information, beta_follows_the_kinematics_without_information)
   const double mu = PeakCorner::kMu;
   const double e0 = 3.0 / kDeg;
   // peak_mu 0 (no evidence): the full pole; half the measured a_y / g puts
-  // both axles past the peak (share < 0.002); 1.5 a_y / g gives u = 2/3,
-  // share 0.41 (arctan: sin(pi u) / (pi u)).
+  // both axles past the peak (share < 1e-5); 1.5 a_y / g gives u = 2/3,
+  // share 0.25 (arctan: cos^2(pi u / 2)).
   const float peaks[3] = {0.0f, c.peak_mu(0.5), c.peak_mu(1.5)};
   double err[3] = {};
   for (int k = 0; k < 3; ++k) {
@@ -580,12 +566,12 @@ TEST(observer_peak_information, beta_follows_the_kinematics_without_information)
     for (int n = 0; n < 100; ++n) obs.step(c.s, c.d, float(mu), 1.0f, peaks[k]);
     err[k] = obs.beta_rad() - car.beta();
   }
-  std::printf("\n  beta error after 1 s from +3 deg: full pole %.4f deg, share 0.41 %.4f deg, no information %.4f deg\n",
+  std::printf("\n  beta error after 1 s from +3 deg: full pole %.4f deg, share 0.25 %.4f deg, no information %.4f deg\n",
               err[0] * kDeg, err[2] * kDeg, err[1] * kDeg);
   CHECK(std::fabs(err[0]) < 0.1 / kDeg);
   // Kinematic: a_y / v - gamma of the steady corner is the true beta' = 0,
-  // so the error stays (3 deg * (1 - exp(-10 * 0.002 * 1 s)) = 0.06 deg decay at most).
-  DOUBLES_EQUAL(e0, err[1], 0.07 / kDeg);
+  // so the error stays (share below 1e-5: 3 deg x 10 x 1e-5 x 1 s = 0.0003 deg of decay at most).
+  DOUBLES_EQUAL(e0, err[1], 0.01 / kDeg);
   CHECK(std::fabs(err[2]) > 2.0 * std::fabs(err[0]) && std::fabs(err[2]) < 0.5 * e0);
   // The paper's gain: peak_mu has no effect.
   p.observer.gain = GainStructure::Paper;
@@ -603,9 +589,10 @@ TEST(observer_peak_information, beta_follows_the_kinematics_without_information)
 
 // The reduced pole's row-wise exact ZOH: one step per period against 64
 // (as observer_discretisation.substeps_against_a_fine_reference for the full
-// pole) with the share at 0.41, from a 3 deg error. Measured 0.011 deg (the
-// error of holding A and K over the period); an Euler input term (h in place
-// of (exp(l1 h) - 1) / l1) gave 0.088.
+// pole) with the share at 0.25, from a 3 deg error. Measured 0.0065 deg (the
+// error of holding A and K over the period); at the share 0.41 of the
+// earlier tangent / secant rating 0.011 deg, where an Euler input term (h in
+// place of (exp(l1 h) - 1) / l1) gave 0.088.
 TEST(observer_peak_information, reduced_pole_discretisation_against_a_fine_reference) {
   const PeakCorner c;
   const float peak = c.peak_mu(1.5);

@@ -70,11 +70,12 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(eval_matrix_peak PROPERTIES LABELS slow TIMEOUT 900)
   # beta past the front axle's lateral peak (docs/observer.md, "The beta pole near the force
   # peak"): the six steady circles at 1.3 x the front axle's peak slip (brush and magic formula on
-  # mu 0.3, 0.6, 1.0), beta RMS at most 1.1 deg and below the linear baseline's in each. Before
+  # mu 0.3, 0.6, 1.0), beta RMS at most 0.9 deg and below the linear baseline's in each. Before
   # the pole was rated by the tire model's information: 0.41-3.18 deg, the two mu 0.3 runs above
-  # the linear baseline; after: 0.27-1.00 deg.
+  # the linear baseline; rated by the tangent / secant ratio 0.27-1.00 deg; by the tangent over
+  # the initial slope (the absolute force errors' slip) 0.22-0.87 deg.
   add_test(NAME eval_matrix_past_peak_beta COMMAND sh -c
-    "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-beta 1.1 --jobs 2 --out ${_out}/matrix_past_peak_beta \
+    "BETAMU_BIN=${_bin} ${Python3_EXECUTABLE} ${_eval} --matrix --check-beta 0.9 --jobs 2 --out ${_out}/matrix_past_peak_beta \
      --select '^(brush|mf)/(0[.]3|0[.]6|1[.]0)/circle@p130$' \
      > ${_out}/matrix_past_peak_beta.md && test $(grep -c '^| [a-z_0-9]*/' ${_out}/matrix_past_peak_beta.md) -eq 6")
   set_tests_properties(eval_matrix_past_peak_beta PROPERTIES LABELS slow TIMEOUT 600)

@@ -66,14 +66,15 @@ void cornering_powers(const Params& p, float alpha_f_rad, float alpha_r_rad, con
                       float c_scale = 1.0f);
 
 /// Share of the beta error pole the tire model supports at the measured axle
-/// forces: sum_axle k_x C tangent / sum_axle k_x C secant of the law's shape
-/// (tire.law) at each axle's utilisation u = |F_y| / (sum k_x mu F_z), u
-/// clamped to 0.999. F_y: the quasi-steady split of the tires' lateral force
-/// m a_y - (F_FL + F_FR) sin(delta) (front l_r / (L cos(delta)), rear l_f / L);
-/// c_n_per_rad and kx per tire, mu in law units, cos_delta / sin_delta of the
-/// road-wheel angle. 1 at a_y = 0; sin(pi u) / (pi u) for the arctan law with
-/// equal utilisations; about 0.001 (arctan) or 0.03 (brush) at and past the
-/// peak; 1 for any non-finite input (docs/observer.md).
+/// forces: sum_axle dF/dalpha / sum_axle k_x C, the axles' tangent of the
+/// law's shape (tire.law) at each axle's utilisation u = |F_y| / (sum k_x mu
+/// F_z), u clamped to 0.999, over their initial slope. F_y: the quasi-steady
+/// split of the tires' lateral force m a_y - (F_FL + F_FR) sin(delta) (front
+/// l_r / (L cos(delta)), rear l_f / L); c_n_per_rad and kx per tire, mu in
+/// law units, cos_delta / sin_delta of the road-wheel angle. 1 at a_y = 0;
+/// cos^2(pi u / 2) for the arctan law and (1 - u)^(2/3) for the brush law
+/// with equal utilisations; about 2.5e-6 (arctan) or 0.01 (brush) at and past
+/// the peak; 1 for any non-finite input (docs/observer.md).
 float beta_information(const Params& p, const StageValues& d, float mu, const float c_n_per_rad[4],
                        const float kx[4], float cos_delta = 1.0f, float sin_delta = 0.0f);
 
