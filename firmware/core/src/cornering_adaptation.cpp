@@ -42,8 +42,8 @@ float ramp(float x, float lo, float hi) { return clampf((x - lo) / (hi - lo), 0.
 
 /// The model's slip difference X = alpha_f - alpha_r (rad, into x_rad) for
 /// the measured axle lateral forces at the configured C (s = 1) and the model
-/// mu (law units), d the clamped road-wheel angle, cd its cosine floored at
-/// 0.5, sd its sine. False when the axle split is singular or X is not finite.
+/// mu (law units), cd the clamped road-wheel angle's cosine floored at 0.5,
+/// sd its sine. False when the axle split is singular or X is not finite.
 bool model_slip_difference(const Params& p, const LateralMuInput& in, float mu, float cd, float sd,
                            float& x_rad) {
   const float m = p.vehicle.mass_kg;

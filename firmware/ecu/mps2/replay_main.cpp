@@ -110,7 +110,8 @@ class LogSource final : public betamu::task::FrameSource {
 /// after the tick: the cost measured around ControlTask::tick excludes the
 /// text formatting and the semihosting I/O on the output side as it does on
 /// the input side (load_tick_frames). A frame beyond the tick's capacity
-/// (never: the task sends at most kMaxTxFramesPerTick) is written at once.
+/// (never: the task sends at most kMaxTxFramesPerTick) is written at once,
+/// after the held ones (the order of sending kept).
 class LogSink final : public betamu::task::FrameSink {
  public:
   LogSink(betamu::ecu::SemihostWriter& w, const char* iface) : w_(w), iface_(iface) {}
@@ -121,7 +122,7 @@ class LogSink final : public betamu::task::FrameSink {
       tick_[held_++] = f;
       return true;
     }
-    return write(f);
+    return write_tick() && write(f);
   }
   /// Writes the frames the tick sent, in their order; false on a format error.
   bool write_tick() {

@@ -9,11 +9,13 @@
 // speed stage takes GROUND_SPEED when configured and valid.
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "betamu/core/estimator.hpp"
 #include "betamu/core/input_limits.hpp"
 #include "betamu/core/loads.hpp"
+#include "betamu/core/mu_estimator.hpp"
 #include "betamu/default_vehicle.hpp"
 #include "betamu/params.hpp"
 
@@ -83,6 +85,35 @@ struct Run {
 }  // namespace
 
 TEST_GROUP(estimator_stages) {};
+
+// The period's cos and sin of the steering angle (steering_trig): the cached
+// values only for the very angle (its bits) they were computed for, else
+// std::cos and std::sin of the angle asked for; an empty cache (a StageValues
+// or LateralMuInput built by hand) is never read as a value, NaN included.
+TEST(estimator_stages, steering_trig_is_the_angle_asked_for) {
+  auto same = [](float a, float b) {
+    std::uint32_t x = 0u, y = 0u;
+    std::memcpy(&x, &a, sizeof x);
+    std::memcpy(&y, &b, sizeof y);
+    return x == y;
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const float d : {0.0f, -0.0f, 0.3f, -1.0f, 1.0e-30f, nan, std::nanf("")}) {
+    StageValues empty;
+    LateralMuInput lat;
+    const SinCos a = steering_trig(empty, d), b = steering_trig(lat, d);
+    CHECK(same(std::cos(d), a.c) && same(std::sin(d), a.s));
+    CHECK(same(std::cos(d), b.c) && same(std::sin(d), b.s));
+    StageValues set;
+    set.set_steering_trig(0.3f);
+    const SinCos c = steering_trig(set, d);
+    CHECK(same(std::cos(d), c.c) && same(std::sin(d), c.s));
+  }
+  // -0 and +0 are different bits: the cache of +0 does not answer for -0.
+  StageValues z;
+  z.set_steering_trig(0.0f);
+  CHECK(std::signbit(steering_trig(z, -0.0f).s));
+}
 
 // Each input at its bound is ok, just beyond it, or NaN / Inf, it is not;
 // the value is kept as it came (the plausibility stage sees it).

@@ -103,8 +103,8 @@ struct LateralMuInput {
   /// (Estimator::filter_lateral_inputs) for the lateral solution, the
   /// stiffness adaptation and MuLowerBound's axle term; read through
   /// steering_trig, which checks the angle (a hand-built input computes them).
-  float trig_delta_rad = std::numeric_limits<float>::quiet_NaN();  ///< the angle trig holds, rad
-  SinCos trig;
+  float trig_delta_rad = kTrigUnset;  ///< the angle trig holds, rad
+  SinCos trig{kTrigUnset, kTrigUnset};
 };
 
 /// cos and sin of delta_rad (the clamped angle of in): in's when it holds that angle.

@@ -63,16 +63,20 @@ struct Signals {
   std::uint16_t excluded_inputs = 0;  ///< the plausibility stage's ExcludedInput bits (plausibility.hpp)
 };
 
-/// What the stages of one period derive from the Signals, each stage filling
-/// its part in order (offsets, then loads and forces, then speed). The later
-/// stages (speed, the observer) read it by const reference beside the
-/// Signals: their inputs are these two and a few stage-specific values.
 /// cos and sin of an angle, 1.
 struct SinCos {
   float c = 1.0f;
   float s = 0.0f;
 };
 
+/// An empty cache of steering_trig: NaN as the angle and as its cos and sin,
+/// so that a NaN angle looked up in it gives NaN, as std::cos and std::sin do.
+inline constexpr float kTrigUnset = std::numeric_limits<float>::quiet_NaN();
+
+/// What the stages of one period derive from the Signals, each stage filling
+/// its part in order (offsets, then loads and forces, then speed). The later
+/// stages (speed, the observer) read it by const reference beside the
+/// Signals: their inputs are these two and a few stage-specific values.
 struct StageValues {
   float yaw_rate_radps = 0.0f;   ///< gamma, offset removed (0 when not ok), rad/s
   float lat_accel_mps2 = 0.0f;   ///< a_y, offset removed (0 when not ok), m/s^2
@@ -87,8 +91,8 @@ struct StageValues {
   /// for the stages that turn the front wheels' forces and speeds (libm calls of
   /// about 25 instructions each on the host, 55 on the ECU: six pairs a period
   /// before). Read through steering_trig, which checks the angle.
-  float trig_delta_rad = std::numeric_limits<float>::quiet_NaN();  ///< the angle trig holds, rad
-  SinCos trig;
+  float trig_delta_rad = kTrigUnset;  ///< the angle trig holds, rad
+  SinCos trig{kTrigUnset, kTrigUnset};
   void set_steering_trig(float delta_rad) {
     trig_delta_rad = delta_rad;
     trig = SinCos{std::cos(delta_rad), std::sin(delta_rad)};
