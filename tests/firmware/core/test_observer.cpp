@@ -6,6 +6,7 @@
 #include "betamu/core/estimator.hpp"
 #include "betamu/core/loads.hpp"
 #include "betamu/core/observer.hpp"
+#include "betamu/core/tire.hpp"
 #include "betamu/params.hpp"
 #include "test_vehicle.hpp"
 
@@ -542,6 +543,45 @@ TEST(observer_peak_information, share_against_the_closed_forms) {
     const float cinf[4] = {INFINITY, 1.0f, 1.0f, 1.0f};
     DOUBLES_EQUAL(1.0, beta_information(p, d, float(mu), cinf, kx1), 0.0);
   }
+}
+
+// The share is the tire law's own slope: against central differences of
+// tire_force (the function the observer's model evaluates) at the slip where
+// the force is u mu F_z, found by bisection. Per unit of the law's variable
+// (alpha for the arctan law, tan(alpha) for the brush law) over k_x C.
+TEST(observer_peak_information, share_is_the_laws_slope_by_finite_differences) {
+  Params p = testveh::params();
+  const double m = p.vehicle.mass_kg, lf = p.vehicle.cg_to_front_axle_m, lr = p.vehicle.cg_to_rear_axle_m;
+  const double wb = lf + lr, g = 9.80665, mu = 0.8, c = 42000.0;
+  StageValues d;
+  d.fz_n[0] = d.fz_n[1] = float(m * g * lr / (2.0 * wb));
+  d.fz_n[2] = d.fz_n[3] = float(m * g * lf / (2.0 * wb));
+  const float cs[4] = {float(c), float(c), float(c), float(c)};
+  const float kx1[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+  const double fz = d.fz_n[0];
+  for (TireLaw law : {TireLaw::Arctan, TireLaw::Brush}) {
+    p.tire.law = law;
+    // The force at the law's variable x (alpha, or tan(alpha) for the brush law), N.
+    auto force = [&](double x) {
+      const double a = law == TireLaw::Brush ? std::atan(x) : x;
+      return double(tire_force(law, float(a), float(c), float(mu), float(fz), 1.0f).force_n);
+    };
+    for (double u : {0.2, 0.5, 0.7, 0.9}) {
+      double lo = 0.0, hi = 1.0;  // x: both laws reach u 0.9 below 0.3 at this load and stiffness
+      for (int i = 0; i < 60; ++i) {
+        const double x = 0.5 * (lo + hi);
+        (force(x) < u * mu * fz ? lo : hi) = x;
+      }
+      const double x = 0.5 * (lo + hi), h = 1.0e-3 * x;
+      const double slope = (force(x + h) - force(x - h)) / (2.0 * h) / c;
+      d.lat_accel_mps2 = float(u * mu * g);
+      const double w = beta_information(p, d, float(mu), cs, kx1);
+      std::printf("\n  %s u %.1f: share %.5f, tire_force's slope %.5f", law == TireLaw::Arctan ? "arctan" : "brush",
+                  u, w, slope);
+      DOUBLES_EQUAL(slope, w, 5.0e-4);
+    }
+  }
+  std::printf("\n");
 }
 
 // The beta pole scaled by the share: with no information the beta row is
