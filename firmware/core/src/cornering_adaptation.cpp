@@ -46,26 +46,19 @@ float ramp(float x, float lo, float hi) { return clampf((x - lo) / (hi - lo), 0.
 /// sd its sine. False when the axle split is singular or X is not finite.
 bool model_slip_difference(const Params& p, const LateralMuInput& in, float mu, float cd, float sd,
                            float& x_rad) {
-  const float m = p.vehicle.mass_kg;
-  const float lf = p.vehicle.cg_to_front_axle_m;
   const float lr = p.vehicle.cg_to_rear_axle_m;
-  // Measured axle lateral forces (ISO 8855), as in solve_lateral_mu.
-  const float y_meas = m * in.lat_accel_mps2 - (in.fx_n[0] + in.fx_n[1]) * sd;
-  const float mz_meas = p.vehicle.yaw_inertia_kgm2 * in.yaw_accel_radps2 - in.yaw_moment_nm;
-  // Split over the axles, with the front track's moment of the steered
-  // wheels' forces (h_f sin(delta) (F_FL - F_FR)): the model shares an
-  // axle's force in proportion to the loads (C and the peak both scale with
-  // F_z). Without that term the split was 0.2 % off at 0.3 g, which the
-  // difference alpha_f - alpha_r (a third of alpha_f) amplifies to 1.5 % in s.
-  const float fzf = maxf(in.fz_n[0] + in.fz_n[1], kTireFzMin_n);
-  const float share = (in.fz_n[0] - in.fz_n[1]) / fzf;  // (F_FL - F_FR) / (F_FL + F_FR)
-  const float kd = 0.5f * p.vehicle.track_front_m * sd;
-  const float den = (lf + lr) * cd + kd * share;
-  if (!(absf(den) > 0.1f)) {
+  // Measured axle lateral forces (ISO 8855), split over the axles with the
+  // front track's moment of the steered wheels' forces (axle_lateral_inputs):
+  // the model shares an axle's force in proportion to the loads (C and the
+  // peak both scale with F_z). Without that term the split was 0.2 % off at
+  // 0.3 g, which the difference alpha_f - alpha_r (a third of alpha_f)
+  // amplifies to 1.5 % in s.
+  const AxleLateralInputs lat = axle_lateral_inputs(p, in, cd, sd);
+  if (!(absf(lat.lever) > 0.1f)) {
     return false;
   }
-  const float f_front = (mz_meas + lr * y_meas) / den;
-  const float f_rear = y_meas - cd * f_front;
+  const float f_front = (lat.mz + lr * lat.y) / lat.lever;
+  const float f_rear = lat.y - cd * f_front;
   // The model's axle slip angles for those forces at the configured C (s = 1).
   float c_ax[2] = {0.0f, 0.0f}, fz_ax[2] = {0.0f, 0.0f}, kx_ax[2] = {0.0f, 0.0f};
   for (int i = 0; i < 4; ++i) {

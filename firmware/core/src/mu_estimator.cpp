@@ -512,6 +512,17 @@ LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in) {
               finite(mu) && finite(ar);
   return res;
 }
+AxleLateralInputs axle_lateral_inputs(const Params& p, const LateralMuInput& in, float cd, float sd) {
+  AxleLateralInputs a;
+  a.y = p.vehicle.mass_kg * in.lat_accel_mps2 - (in.fx_n[0] + in.fx_n[1]) * sd;
+  a.mz = p.vehicle.yaw_inertia_kgm2 * in.yaw_accel_radps2 - in.yaw_moment_nm;
+  const float fzf = maxf(in.fz_n[0] + in.fz_n[1], kTireFzMin_n);
+  const float share = (in.fz_n[0] - in.fz_n[1]) / fzf;  // (F_FL - F_FR) / (F_FL + F_FR)
+  const float kd = 0.5f * p.vehicle.track_front_m * sd;
+  a.lever = (p.vehicle.cg_to_front_axle_m + p.vehicle.cg_to_rear_axle_m) * cd + kd * share;
+  return a;
+}
+
 void MuEstimator::init(const Params& p, float dt_s) {
   p_ = &p;
   dt_ = dt_s;
@@ -830,32 +841,24 @@ float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
     return 0.0f;
   }
   const float m = p_->vehicle.mass_kg;
-  const float iz = p_->vehicle.yaw_inertia_kgm2;
-  const float lf = p_->vehicle.cg_to_front_axle_m;
   const float lr = p_->vehicle.cg_to_rear_axle_m;
-  const float wb = lf + lr;
+  const float wb = p_->vehicle.cg_to_front_axle_m + lr;
   const float d = clampf(in.delta_rad, -1.0f, 1.0f);
   const SinCos trig = steering_trig(in, d);
   const float cd = maxf(trig.c, 0.5f);
   const float sd = trig.s;
-  const float fxf = in.fx_n[0] + in.fx_n[1];
-  const float y = m * in.lat_accel_mps2 - fxf * sd;
-  const float mz = iz * in.yaw_accel_radps2 - in.yaw_moment_nm;
   const float fz[2] = {in.fz_n[0] + in.fz_n[1], in.fz_n[2] + in.fz_n[3]};
   // The moment balance about the rear axle, with the steered wheels' track
-  // moment h_f sin(delta) (F_FL - F_FR) and the front force shared in
-  // proportion to the loads (the lateral solution's tire model shares it in
-  // proportion to each tire's force at its load: the same with the default
-  // observer.cornering_load_exponent 1 and equal driving forces; a less than
-  // proportional share reads the front up to 0.005 high):
-  // F_y,f (L cos(delta) + h_f sin(delta) (F_z,FL - F_z,FR) / F_z,f) = l_r y + Mz.
-  // Without it the front axle read 5.5 % low on the matrix's 1.2 g circle
-  // (12.5 deg of steering, the inner front wheel at 10 % of the axle's load).
-  const float hf = 0.5f * p_->vehicle.track_front_m;
-  const float rz = fz[0] > 1.0f ? clampf((in.fz_n[0] - in.fz_n[1]) / fz[0], -1.0f, 1.0f) : 0.0f;
-  const float lever_f = maxf(wb * cd + hf * sd * rz, 0.5f * wb * cd);
-  const float fy_f = (lr * y + mz) / lever_f;
-  const float fy[2] = {fy_f, y - fy_f * cd};
+  // moment (axle_lateral_inputs; the lateral solution's tire model shares the
+  // front force in proportion to each tire's force at its load: the same as
+  // the loads' with the default observer.cornering_load_exponent 1 and equal
+  // driving forces; a less than proportional share reads the front up to
+  // 0.005 high). Without the track moment the front axle read 5.5 % low on
+  // the matrix's 1.2 g circle (12.5 deg of steering, the inner front wheel at
+  // 10 % of the axle's load).
+  const AxleLateralInputs lat = axle_lateral_inputs(*p_, in, cd, sd);
+  const float fy_f = (lr * lat.y + lat.mz) / maxf(lat.lever, 0.5f * wb * cd);
+  const float fy[2] = {fy_f, lat.y - fy_f * cd};
   float fx[2];
   axle_longitudinal_forces(*p_, ax, fy_f, cd, sd, in.fx_n, fz, fx);
   float best = 0.0f;

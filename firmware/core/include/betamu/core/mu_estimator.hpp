@@ -134,6 +134,19 @@ struct LateralMuResult {
 /// saturation (in the linear region the forces do not depend on mu).
 LateralMuResult solve_lateral_mu(const Params& p, const LateralMuInput& in);
 
+/// The tires' lateral forces the inputs imply (ISO 8855), for the split over
+/// the axles: the front axle's force (in its wheels' frame) is
+/// (l_r y + mz) / lever, the rear's y - cos(delta) times it. The front force
+/// is shared between FL and FR in proportion to their loads, so the steered
+/// wheels' track moment h_f sin(delta) (F_FL - F_FR) enters the lever.
+struct AxleLateralInputs {
+  float y = 0.0f;      ///< the tires' lateral force sum m a_y - (F_FL + F_FR) sin(delta), N
+  float mz = 0.0f;     ///< their yaw moment Iz gamma_dot - N, N m
+  float lever = 0.0f;  ///< L cos(delta) + h_f sin(delta) (F_z,FL - F_z,FR) / F_z,f, m
+};
+/// cd: cos(delta) floored at 0.5, sd: sin(delta), of the clamped angle.
+AxleLateralInputs axle_lateral_inputs(const Params& p, const LateralMuInput& in, float cd, float sd);
+
 /// What MuEstimator publishes (RoadFriction and FRICTION_DETAIL,
 /// docs/observer.md "mu: what is published"): physical peak friction,
 /// independent of the tire law inside.
