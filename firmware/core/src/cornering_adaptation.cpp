@@ -119,7 +119,7 @@ bool CorneringAdaptation::step(const LateralMuInput& in, float mu_in_use) {
   float fx_sum = 0.0f;
   for (int i = 0; i < 4; ++i) fx_sum += finite(in.fx_n[i]) ? in.fx_n[i] : 1.0e9f;
   const float d = clampf(in.delta_rad, -1.0f, 1.0f);
-  const SinCos trig = steering_trig(in, d);
+  const SinCos trig = in.steer_trig.of(d);
   const float cd = maxf(trig.c, 0.5f);
   const float dalpha = wb * in.yaw_rate_radps / v - d;
   // Each condition is a weight that tapers to 0 over a band rather than a

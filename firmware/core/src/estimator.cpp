@@ -133,7 +133,7 @@ void Estimator::step(const EstimatorInputs& in, EstimatorOutputs& out) {
   // (plausibility.hpp, docs/plausibility.md). Both count as missing.
   const Signals s = exclude_implausible(validate_inputs(in, params_));
   StageValues d;
-  d.set_steering_trig(s.delta_rad);  // |delta| <= 1 rad or 0 (validated, rejected values zeroed)
+  d.steer_trig.set(s.delta_rad);  // |delta| <= 1 rad or 0 (validated, rejected values zeroed)
   remove_offsets(s, d);    // 3. sensor offsets (with the previous period's speed)
   loads_and_forces(s, d);  // 4. loads, driving forces, yaw moment
   estimate_speed(s, d);    // 5. speed
@@ -186,7 +186,7 @@ void Estimator::loads_and_forces(const Signals& s, StageValues& d) {
   for (int i = 0; i < 4; ++i) {
     d.fx_n[i] = drive_.force_n(i);
   }
-  d.yaw_moment_nm = direct_yaw_moment(params_, d.fx_n, steering_trig(d, direct_yaw_moment_angle(s.delta_rad)));
+  d.yaw_moment_nm = direct_yaw_moment(params_, d.fx_n, d.steer_trig.of(direct_yaw_moment_angle(s.delta_rad)));
 }
 
 void Estimator::estimate_speed(const Signals& s, StageValues& d) {
@@ -207,7 +207,7 @@ void Estimator::longitudinal_evidence(const Signals& s, const StageValues& d, Mu
     samples[i].valid = d.speed_ok && v >= p.observer.min_speed_mps && s.wheel_speed_ok[i] && drive_.full(i) &&
                        absf(s.wheel_speed_radps[i]) < kWheelSpeedFullScale_radps - 1.0f;
     if (samples[i].valid) {
-      const float vw = wheel_ground_speed(p, i, v, vy, d.yaw_rate_radps, steering_trig(d, s.delta_rad));
+      const float vw = wheel_ground_speed(p, i, v, vy, d.yaw_rate_radps, d.steer_trig.of(s.delta_rad));
       samples[i].slip = slip_ratio(s.wheel_speed_radps[i] * p.wheel.radius_m, vw);
       // The tire's own force: the driving-force observer's (K_t i - J w')/r
       // still contains the rolling-resistance moment's share f_r F_z, which
@@ -266,8 +266,7 @@ void Estimator::filter_lateral_inputs(const Signals& s, const StageValues& d) {
     lp(f.fx_n[i], d.fx_n[i]);
     lp(f.fz_n[i], d.fz_n[i]);
   }
-  f.trig_delta_rad = clampf(f.delta_rad, -1.0f, 1.0f);
-  f.trig = SinCos{std::cos(f.trig_delta_rad), std::sin(f.trig_delta_rad)};
+  f.steer_trig.set(clampf(f.delta_rad, -1.0f, 1.0f));
 }
 
 LateralMuResult Estimator::lateral_evidence() {

@@ -287,7 +287,7 @@ LatGeometry lat_geometry(const Params& p, const LateralMuInput& in) {
   g.wb = lf + g.lr;
   const float v = maxf(in.speed_mps, 1.0f);
   const float d = clampf(in.delta_rad, -1.0f, 1.0f);
-  const SinCos trig = steering_trig(in, d);
+  const SinCos trig = in.steer_trig.of(d);
   const float cd = maxf(trig.c, 0.5f);
   const float sd = trig.s;
   const float fxf = in.fx_n[0] + in.fx_n[1];
@@ -844,7 +844,7 @@ float MuEstimator::axle_utilisation(const LateralMuInput& in, float ax) const {
   const float lr = p_->vehicle.cg_to_rear_axle_m;
   const float wb = p_->vehicle.cg_to_front_axle_m + lr;
   const float d = clampf(in.delta_rad, -1.0f, 1.0f);
-  const SinCos trig = steering_trig(in, d);
+  const SinCos trig = in.steer_trig.of(d);
   const float cd = maxf(trig.c, 0.5f);
   const float sd = trig.s;
   const float fz[2] = {in.fz_n[0] + in.fz_n[1], in.fz_n[2] + in.fz_n[3]};

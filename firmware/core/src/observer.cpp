@@ -272,7 +272,7 @@ void Observer::step(const Signals& s, const StageValues& d, float tire_mu, float
   // tire's stiffness at load and friction-ellipse factor, cos and sin of delta.
   PeriodTerms t;
   tire_factors(*p_, d.fz_n, d.fx_n, tire_mu, c_scale, t.c_n_per_rad, t.kx);
-  const SinCos trig = steering_trig(d, clampf(s.delta_rad, -1.0f, 1.0f));
+  const SinCos trig = d.steer_trig.of(clampf(s.delta_rad, -1.0f, 1.0f));
   t.cosd = trig.c;
   t.sind = trig.s;
   t.beta_weight = gain_ == GainStructure::Decoupled && peak_mu > 0.0f

@@ -109,7 +109,7 @@ void SpeedEstimator::wheel_cg_speeds(const Signals& s, const StageValues& d, flo
   float& drive_nm = w.drive_nm;
   // cos and sin of the steering angle: the period's (StageValues), once for
   // both front wheels.
-  const SinCos trig = steering_trig(d, delta);
+  const SinCos trig = d.steer_trig.of(delta);
   const float cd = maxf(trig.c, 0.5f);
   const float sd = trig.s;
   for (int i = 0; i < 4; ++i) {

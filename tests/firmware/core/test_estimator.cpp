@@ -86,7 +86,7 @@ struct Run {
 
 TEST_GROUP(estimator_stages) {};
 
-// The period's cos and sin of the steering angle (steering_trig): the cached
+// The period's cos and sin of the steering angle (SteeringTrig): the held
 // values only for the very angle (its bits) they were computed for, else
 // std::cos and std::sin of the angle asked for; an empty cache (a StageValues
 // or LateralMuInput built by hand) is never read as a value, NaN included.
@@ -101,18 +101,18 @@ TEST(estimator_stages, steering_trig_is_the_angle_asked_for) {
   for (const float d : {0.0f, -0.0f, 0.3f, -1.0f, 1.0e-30f, nan, std::nanf("")}) {
     StageValues empty;
     LateralMuInput lat;
-    const SinCos a = steering_trig(empty, d), b = steering_trig(lat, d);
+    const SinCos a = empty.steer_trig.of(d), b = lat.steer_trig.of(d);
     CHECK(same(std::cos(d), a.c) && same(std::sin(d), a.s));
     CHECK(same(std::cos(d), b.c) && same(std::sin(d), b.s));
     StageValues set;
-    set.set_steering_trig(0.3f);
-    const SinCos c = steering_trig(set, d);
+    set.steer_trig.set(0.3f);
+    const SinCos c = set.steer_trig.of(d);
     CHECK(same(std::cos(d), c.c) && same(std::sin(d), c.s));
   }
   // -0 and +0 are different bits: the cache of +0 does not answer for -0.
   StageValues z;
-  z.set_steering_trig(0.0f);
-  CHECK(std::signbit(steering_trig(z, -0.0f).s));
+  z.steer_trig.set(0.0f);
+  CHECK(std::signbit(z.steer_trig.of(-0.0f).s));
 }
 
 // Each input at its bound is ok, just beyond it, or NaN / Inf, it is not;

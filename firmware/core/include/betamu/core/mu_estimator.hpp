@@ -23,7 +23,6 @@
 #pragma once
 
 #include <cstdint>
-#include <limits>
 
 #include "betamu/core/signals.hpp"
 #include "betamu/params.hpp"
@@ -99,18 +98,11 @@ struct LateralMuInput {
   float mu_current = 0.9f;           ///< the mu the observer uses now (the hypothesis to test)
   float cornering_scale = 1.0f;      ///< identified scale on both configured C (cornering_adaptation.hpp), 1
   bool valid = false;                ///< inputs valid and the observer running
-  /// cos and sin of delta_rad clamped to [-1, 1] rad, computed once a period
+  /// cos and sin of delta_rad clamped to [-1, 1] rad, set once a period
   /// (Estimator::filter_lateral_inputs) for the lateral solution, the
-  /// stiffness adaptation and MuLowerBound's axle term; read through
-  /// steering_trig, which checks the angle (a hand-built input computes them).
-  float trig_delta_rad = kTrigUnset;  ///< the angle trig holds, rad
-  SinCos trig{kTrigUnset, kTrigUnset};
+  /// stiffness adaptation and MuLowerBound's axle term.
+  SteeringTrig steer_trig;
 };
-
-/// cos and sin of delta_rad (the clamped angle of in): in's when it holds that angle.
-inline SinCos steering_trig(const LateralMuInput& in, float delta_rad) {
-  return cached_trig(in.trig_delta_rad, in.trig, delta_rad);
-}
 
 struct LateralMuResult {
   float mu = 0.0f;             ///< mu that makes both axles' model forces equal the measured ones

@@ -69,9 +69,28 @@ struct SinCos {
   float s = 0.0f;
 };
 
-/// An empty cache of steering_trig: NaN as the angle and as its cos and sin,
-/// so that a NaN angle looked up in it gives NaN, as std::cos and std::sin do.
-inline constexpr float kTrigUnset = std::numeric_limits<float>::quiet_NaN();
+/// cos and sin of a steering angle, computed once a period (set) for the
+/// stages that turn the front wheels' forces and speeds (libm calls of about
+/// 25 instructions each on the host, 55 on the ECU), and read back (of) for
+/// that very angle: the held values when the angle has the same bits, else
+/// std::cos and std::sin of the angle asked for. So of() is bit-identical to
+/// calling std::cos and std::sin, also for a holder built without set() (a
+/// test's): the empty holder is NaN throughout, and a NaN angle gives NaN.
+struct SteeringTrig {
+  float delta_rad = std::numeric_limits<float>::quiet_NaN();  ///< the angle held, rad
+  SinCos held{std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN()};
+  void set(float angle_rad) {
+    delta_rad = angle_rad;
+    held = SinCos{std::cos(angle_rad), std::sin(angle_rad)};
+  }
+  SinCos of(float angle_rad) const {
+    std::uint32_t a = 0u, b = 0u;
+    std::memcpy(&a, &angle_rad, sizeof a);
+    std::memcpy(&b, &delta_rad, sizeof b);
+    if (a == b) return held;
+    return SinCos{std::cos(angle_rad), std::sin(angle_rad)};
+  }
+};
 
 /// What the stages of one period derive from the Signals, each stage filling
 /// its part in order (offsets, then loads and forces, then speed). The later
@@ -87,32 +106,10 @@ struct StageValues {
   float speed_mps = 0.0f;        ///< the speed estimate of this period, m/s
   bool speed_ok = false;         ///< a speed source exists
   bool beta_observable = false;  ///< speed, yaw rate, a_y and steering usable, v >= observer.min_speed
-  /// cos and sin of the period's steering angle, computed once (Estimator::step)
-  /// for the stages that turn the front wheels' forces and speeds (libm calls of
-  /// about 25 instructions each on the host, 55 on the ECU: six pairs a period
-  /// before). Read through steering_trig, which checks the angle.
-  float trig_delta_rad = kTrigUnset;  ///< the angle trig holds, rad
-  SinCos trig{kTrigUnset, kTrigUnset};
-  void set_steering_trig(float delta_rad) {
-    trig_delta_rad = delta_rad;
-    trig = SinCos{std::cos(delta_rad), std::sin(delta_rad)};
-  }
+  /// cos and sin of the period's steering angle, set once (Estimator::step;
+  /// six pairs of calls a period before).
+  SteeringTrig steer_trig;
 };
-
-/// cos and sin of delta_rad: d's, computed once a period, when d holds that
-/// very angle (the same bits), else computed here. Bit-identical to calling
-/// std::cos and std::sin at each site, and never stale for a StageValues
-/// built without set_steering_trig (a test's).
-inline SinCos cached_trig(float cached_rad, SinCos cached, float delta_rad) {
-  std::uint32_t a = 0u, b = 0u;
-  std::memcpy(&a, &delta_rad, sizeof a);
-  std::memcpy(&b, &cached_rad, sizeof b);
-  if (a == b) return cached;
-  return SinCos{std::cos(delta_rad), std::sin(delta_rad)};
-}
-inline SinCos steering_trig(const StageValues& d, float delta_rad) {
-  return cached_trig(d.trig_delta_rad, d.trig, delta_rad);
-}
 
 /// The validation stage: the values of in, each flagged ok only if the
 /// vehicle has the input (p.inputs.*), its *_valid flag is set, and it is
